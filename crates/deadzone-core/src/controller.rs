@@ -1,0 +1,327 @@
+//! The discrete controller: one step per control period, composing the tracking law, the
+//! feedback-linearizing command, the fuzzy precompensator and the width estimator (Fig. 2).
+
+use num_traits::Float;
+
+use crate::{
+    dot, linearizing_input, norm, tracking_input, Crisp, Error, FuzzyCompensator, Membership,
+    WidthEstimator,
+};
+
+/// How the controller compensates the deadzone.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mode<T> {
+    /// No compensation: `v = w`, `d̂` is neither used nor updated.
+    Off,
+    /// A fixed inverse: `v = w + d̂ᵀX(w)` with `d̂` held at its initial value.
+    Fixed,
+    /// The adaptive fuzzy compensator: `v = w + d̂ᵀX(w)` and `d̂` tuned by the estimator.
+    Adaptive(WidthEstimator<T>),
+}
+
+/// What the controller reads at a control instant `t_k`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement<T, const R: usize> {
+    /// Normal-form coordinates `ξ = T(x) = [h, L_f h, …, L_f^{R−1} h]` of the plant.
+    pub xi: [T; R],
+    /// Reference-model state `z_m`.
+    pub zm: [T; R],
+    /// `α(x) = L_g L_f^{R−1} h(x)`.
+    pub alpha: T,
+    /// `β(x) = L_f^R h(x)`.
+    pub beta: T,
+    /// Reference input `r_d(t_k)`.
+    pub r_d: T,
+}
+
+/// What one controller step computed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step<T> {
+    /// The linear command `r = −Fξ + r_d`, eq. (31).
+    pub r: T,
+    /// The linearizing command `w = (r − β)/α`, eq. (27).
+    pub w: T,
+    /// The basis `X(w)`, eq. (19).
+    pub basis: [T; 2],
+    /// The rule base's output `w_F = d̂ᵀX(w)` (0 with [`Mode::Off`]).
+    pub w_f: T,
+    /// The actuator command `v = w + w_F`, eq. (21).
+    pub v: T,
+    /// The filtered tracking error `σ = z̃ᵀPb`.
+    pub sigma: T,
+    /// `‖z̃‖`, with `z̃ = ξ − z_m`.
+    pub ztilde_norm: T,
+    /// The width estimates `d̂_k` used in this step (before the update).
+    pub dhat: [T; 2],
+}
+
+/// The adaptive fuzzy deadzone compensator with feedback linearization, as one discrete
+/// step per control period `T_s` (SCENARIO.md steps 2–7):
+///
+/// ```text
+/// r_k = −F ξ_k + r_d(t_k)              (31)
+/// w_k = (r_k − β(x_k)) / α(x_k)        (27)
+/// v_k = w_k + d̂_kᵀ X(w_k)              (21)
+/// z̃_k = ξ_k − z_m,k,   σ_k = z̃_kᵀ Pb
+/// d̂_{k+1} = d̂_k + T_s(−α Γ X(w_k) σ_k − Γ k_e ‖z̃_k‖ d̂_k)   (34), ERRATA E6
+/// ```
+///
+/// ```
+/// use deadzone_core::{Controller, Measurement, Mode};
+/// let mut ctl = Controller::<f32, 2>::builder([4.0, 4.0], [2.0, 1.0])
+///     .mode(Mode::Fixed)
+///     .dhat0([0.1, 0.2])
+///     .build()
+///     .unwrap();
+/// let m = Measurement { xi: [0.0, 0.0], zm: [0.0, 0.0], alpha: 2.0, beta: -1.0, r_d: 1.0 };
+/// let s = ctl.step(&m, 1e-3).unwrap();
+/// assert_eq!((s.w, s.v), (1.0, 1.1));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Controller<T, const R: usize, M = Crisp> {
+    f: [T; R],
+    pb: [T; R],
+    compensator: FuzzyCompensator<M>,
+    mode: Mode<T>,
+    dhat: [T; 2],
+    alpha_min: T,
+}
+
+/// Builder of a [`Controller`]; see [`Controller::builder`].
+#[derive(Debug, Clone, Copy)]
+pub struct ControllerBuilder<T, const R: usize, M> {
+    f: [T; R],
+    pb: [T; R],
+    membership: M,
+    mode: Mode<T>,
+    dhat0: [T; 2],
+    alpha_min: T,
+}
+
+impl<T: Float, const R: usize> Controller<T, R, Crisp> {
+    /// Starts a controller with tracking gains `F` (ascending coefficients of the closed-loop
+    /// polynomial) and `Pb` (the last column of the Lyapunov matrix `P`). Defaults: crisp
+    /// memberships, [`Mode::Off`], `d̂(0) = 0`, `α_min = ε` of `T`.
+    pub fn builder(f: [T; R], pb: [T; R]) -> ControllerBuilder<T, R, Crisp> {
+        ControllerBuilder {
+            f,
+            pb,
+            membership: Crisp,
+            mode: Mode::Off,
+            dhat0: [T::zero(); 2],
+            alpha_min: T::epsilon(),
+        }
+    }
+}
+
+impl<T: Float, const R: usize, M> ControllerBuilder<T, R, M> {
+    /// The membership functions of the precompensator.
+    pub fn membership<M2: Membership<T>>(self, membership: M2) -> ControllerBuilder<T, R, M2> {
+        ControllerBuilder {
+            f: self.f,
+            pb: self.pb,
+            membership,
+            mode: self.mode,
+            dhat0: self.dhat0,
+            alpha_min: self.alpha_min,
+        }
+    }
+
+    /// The compensation mode.
+    pub fn mode(mut self, mode: Mode<T>) -> Self {
+        self.mode = mode;
+        self
+    }
+
+    /// The initial width estimates `d̂(0) = [d̂₊, d̂₋]` (units of the actuator command).
+    pub fn dhat0(mut self, dhat0: [T; 2]) -> Self {
+        self.dhat0 = dhat0;
+        self
+    }
+
+    /// The smallest admissible `|α(x)|`; below it a step fails with [`Error::SingularAlpha`].
+    pub fn alpha_min(mut self, alpha_min: T) -> Self {
+        self.alpha_min = alpha_min;
+        self
+    }
+
+    /// Checks the parameters and builds the controller.
+    pub fn build(self) -> Result<Controller<T, R, M>, Error> {
+        let finite = |field, v: &[T]| {
+            v.iter().try_for_each(|x| {
+                if x.is_finite() {
+                    Ok(())
+                } else {
+                    Err(Error::InvalidParameter {
+                        field,
+                        expected: "finite",
+                        value: crate::to_f64(*x),
+                    })
+                }
+            })
+        };
+        finite("F", &self.f)?;
+        finite("Pb", &self.pb)?;
+        finite("dhat0", &self.dhat0)?;
+        Error::check_positive("alpha_min", self.alpha_min, true)?;
+        Ok(Controller {
+            f: self.f,
+            pb: self.pb,
+            compensator: FuzzyCompensator::new(self.membership),
+            mode: self.mode,
+            dhat: self.dhat0,
+            alpha_min: self.alpha_min,
+        })
+    }
+}
+
+impl<T: Float, const R: usize, M: Membership<T>> Controller<T, R, M> {
+    /// One control step at `t_k` with period `ts` seconds: returns `w_k`, `v_k` and the
+    /// `d̂_k` used, and advances the estimates to `d̂_{k+1}` (in [`Mode::Adaptive`]).
+    ///
+    /// Fails, leaving the state unchanged, when `α` is not finite or `|α| < α_min`, or when
+    /// `w` is not finite.
+    #[inline]
+    pub fn step(&mut self, m: &Measurement<T, R>, ts: T) -> Result<Step<T>, Error> {
+        if !m.alpha.is_finite() {
+            return Err(Error::NonFinite {
+                signal: "alpha",
+                value: crate::to_f64(m.alpha),
+            });
+        }
+        if m.alpha.abs() < self.alpha_min {
+            return Err(Error::SingularAlpha {
+                alpha: crate::to_f64(m.alpha),
+                alpha_min: crate::to_f64(self.alpha_min),
+            });
+        }
+        let r = tracking_input(&self.f, &m.xi, m.r_d);
+        let w = linearizing_input(r, m.alpha, m.beta);
+        if !w.is_finite() {
+            return Err(Error::NonFinite {
+                signal: "w",
+                value: crate::to_f64(w),
+            });
+        }
+        let dhat = self.dhat;
+        let (basis, w_f, v) = match self.mode {
+            Mode::Off => (self.compensator.membership().basis(w), T::zero(), w),
+            Mode::Fixed | Mode::Adaptive(_) => {
+                let p = self.compensator.compensate(w, &dhat);
+                (p.basis, p.w_f, p.v)
+            }
+        };
+        let mut ztilde = m.xi;
+        for (z, zm) in ztilde.iter_mut().zip(m.zm.iter()) {
+            *z = *z - *zm;
+        }
+        let sigma = dot(&ztilde, &self.pb);
+        let ztilde_norm = norm(&ztilde);
+        if let Mode::Adaptive(est) = &self.mode {
+            self.dhat = est.update(dhat, basis, sigma, ztilde_norm, m.alpha, ts);
+        }
+        Ok(Step {
+            r,
+            w,
+            basis,
+            w_f,
+            v,
+            sigma,
+            ztilde_norm,
+            dhat,
+        })
+    }
+
+    /// The current width estimates `d̂ = [d̂₊, d̂₋]` (those the next step will use).
+    pub fn dhat(&self) -> [T; 2] {
+        self.dhat
+    }
+
+    /// Overwrites the width estimates (e.g. on a restart from stored values).
+    pub fn set_dhat(&mut self, dhat: [T; 2]) {
+        self.dhat = dhat;
+    }
+
+    /// The tracking gains `F`.
+    pub fn gains(&self) -> &[T; R] {
+        &self.f
+    }
+
+    /// `Pb`.
+    pub fn pb(&self) -> &[T; R] {
+        &self.pb
+    }
+
+    /// The compensation mode.
+    pub fn mode(&self) -> &Mode<T> {
+        &self.mode
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn meas(alpha: f64) -> Measurement<f64, 2> {
+        Measurement {
+            xi: [0.1, 0.0],
+            zm: [0.0, 0.0],
+            alpha,
+            beta: 0.0,
+            r_d: 0.0,
+        }
+    }
+
+    #[test]
+    fn singular_alpha_is_an_error_and_keeps_state() {
+        let est = WidthEstimator::new([1.0, 1.0], 0.0).unwrap();
+        let mut c = Controller::builder([1.0, 2.0], [1.0, 1.0])
+            .mode(Mode::Adaptive(est))
+            .dhat0([0.3, 0.3])
+            .alpha_min(1e-9)
+            .build()
+            .unwrap();
+        assert!(matches!(
+            c.step(&meas(1e-12), 1e-3),
+            Err(Error::SingularAlpha { .. })
+        ));
+        assert!(matches!(
+            c.step(&meas(f64::NAN), 1e-3),
+            Err(Error::NonFinite {
+                signal: "alpha",
+                ..
+            })
+        ));
+        assert_eq!(c.dhat(), [0.3, 0.3]);
+        assert!(c.step(&meas(1.0), 1e-3).is_ok());
+        assert_ne!(c.dhat(), [0.3, 0.3]);
+    }
+
+    #[test]
+    fn modes() {
+        let build = |mode| {
+            Controller::builder([1.0, 2.0], [1.0, 1.0])
+                .mode(mode)
+                .dhat0([0.3, 0.2])
+                .build()
+                .unwrap()
+        };
+        // w = −F ξ / α = −0.1
+        let s = build(Mode::Off).step(&meas(1.0), 1e-3).unwrap();
+        assert_eq!((s.w, s.v, s.w_f), (-0.1, -0.1, 0.0));
+        let mut fixed = build(Mode::Fixed);
+        let s = fixed.step(&meas(1.0), 1e-3).unwrap();
+        assert!((s.v - -0.3).abs() < 1e-15);
+        assert_eq!(fixed.dhat(), [0.3, 0.2]);
+        assert!((s.sigma - 0.1).abs() < 1e-15 && (s.ztilde_norm - 0.1).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rejects_non_finite_gains() {
+        assert!(Controller::builder([f64::NAN], [1.0]).build().is_err());
+        assert!(Controller::builder([1.0], [1.0])
+            .alpha_min(-1.0)
+            .build()
+            .is_err());
+    }
+}

@@ -1,0 +1,78 @@
+//! `deadzone-core`: the controller of adaptive fuzzy-logic deadzone compensation with
+//! feedback linearization, for microcontrollers and simulators alike.
+//!
+//! `#![no_std]`, no allocation, generic over `f32` and `f64` (any [`num_traits::Float`]).
+//! Nothing here knows the plant: the caller supplies the normal-form coordinates
+//! `ξ = T(x)`, `α(x) = L_g L_f^{ρ-1} h` and `β(x) = L_f^ρ h` at each control instant.
+//!
+//! Equation numbers refer to the seed paper; the corrected forms are those of its errata
+//! (E4 for the saturation form of the deadzone, E5/E6 for the throughput and the tuning law).
+//!
+//! | module | concept | paper |
+//! |---|---|---|
+//! | [`deadzone`] | actuator deadzone `u = N(v)` | (10)-(12) |
+//! | [`membership`] | fuzzy basis `X(w) = [X₊(w), −X₋(w)]` | (14), (19) |
+//! | [`compensator`] | precompensator `v = w + d̂ᵀX(w)` | (16)-(21) |
+//! | [`adaptation`] | width estimator `d̂` (corrected tuning law) | (34), E6 |
+//! | [`tracking`] | reference model, tracking law `r = −Fξ + r_d`, `w = (r − β)/α` | (27), (31), (32) |
+//! | [`controller`] | one step per control period | Fig. 2 |
+//! | [`rk4`] | classical Runge–Kutta step on fixed arrays | — |
+//!
+//! ```
+//! use deadzone_core::{Controller, Measurement, Mode, WidthEstimator, Crisp};
+//! // Relative degree 1 plant, ẏ = u, with a deadzone in front of it.
+//! let estimator = WidthEstimator::new([1.0, 1.0], 0.0).unwrap();
+//! let mut ctl = Controller::<f64, 1, _>::builder([5.0], [1.0])
+//!     .mode(Mode::Adaptive(estimator))
+//!     .membership(Crisp)
+//!     .build()
+//!     .unwrap();
+//! let m = Measurement { xi: [0.1], zm: [0.0], alpha: 1.0, beta: 0.0, r_d: 0.0 };
+//! let step = ctl.step(&m, 1e-3).unwrap();
+//! assert_eq!(step.w, -0.5); // w = (r − β)/α with r = −F ξ + r_d
+//! assert_eq!(step.v, -0.5); // d̂ starts at zero
+//! // σ = z̃ᵀPb = 0.1 > 0 on the negative side: the law raises d̂₋ (E6).
+//! assert!(ctl.dhat()[1] > 0.0 && ctl.dhat()[0] == 0.0);
+//! ```
+#![no_std]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod adaptation;
+pub mod compensator;
+pub mod controller;
+pub mod deadzone;
+mod error;
+pub mod membership;
+pub mod rk4;
+pub mod tracking;
+
+pub use adaptation::WidthEstimator;
+pub use compensator::{FuzzyCompensator, Precompensation};
+pub use controller::{Controller, ControllerBuilder, Measurement, Mode, Step};
+pub use deadzone::Deadzone;
+pub use error::Error;
+pub use membership::{Crisp, Membership, Tanh};
+pub use tracking::{linearizing_input, tracking_input, ReferenceModel};
+
+/// Euclidean dot product `aᵀb` of two fixed-size vectors, summed in ascending index order.
+#[inline]
+pub fn dot<T: num_traits::Float, const N: usize>(a: &[T; N], b: &[T; N]) -> T {
+    let mut s = T::zero();
+    for i in 0..N {
+        s = s + a[i] * b[i];
+    }
+    s
+}
+
+/// Euclidean norm `‖a‖ = √(aᵀa)`.
+#[inline]
+pub fn norm<T: num_traits::Float, const N: usize>(a: &[T; N]) -> T {
+    dot(a, a).sqrt()
+}
+
+/// Lossy conversion of a scalar to `f64`, for error reports.
+#[inline]
+pub(crate) fn to_f64<T: num_traits::Float>(x: T) -> f64 {
+    x.to_f64().unwrap_or(f64::NAN)
+}

@@ -1,1 +1,9 @@
+//! `deadzone`: plants, linear design, sampled-data simulation and output for adaptive
+//! fuzzy-logic deadzone compensation of feedback-linearizable plants.
+//!
+//! The controller itself lives in [`deadzone_core`] (`no_std`), re-exported as [`core`].
 
+pub use deadzone_core as core;
+
+pub mod design;
+pub mod plant;

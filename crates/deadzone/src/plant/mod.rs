@@ -1,0 +1,68 @@
+//! Control-affine SISO plants `ẋ = f(x) + g(x)u`, `y = h(x)`, and their normal forms.
+//!
+//! A plant's `f`, `g` and `h` are written once, generically over the scalar type
+//! ([`Scalar`]: `f64` or any nested dual number of `num-dual`), so the same code is
+//! simulated in `f64` and differentiated exactly for Lie derivatives.
+
+pub mod flex_arm;
+
+pub use flex_arm::{ArmParams, FlexArm};
+
+use num_dual::DualNum;
+
+/// A scalar a plant can be evaluated in: `f64` or a (nested) dual number over `f64`.
+pub trait Scalar: DualNum<Primitive = f64> + Copy {}
+impl<D: DualNum<Primitive = f64> + Copy> Scalar for D {}
+
+/// A single-input single-output control-affine plant with `N` states,
+/// `ẋ = f(x) + g(x) u`, `y = h(x)` (paper eq. (4)).
+pub trait ControlAffine<const N: usize> {
+    /// The drift vector field `f(x)`.
+    fn f<D: Scalar>(&self, x: &[D; N]) -> [D; N];
+    /// The input vector field `g(x)`.
+    fn g<D: Scalar>(&self, x: &[D; N]) -> [D; N];
+    /// The output `y = h(x)`.
+    fn h<D: Scalar>(&self, x: &[D; N]) -> D;
+
+    /// The state derivative `ẋ = f(x) + g(x) u` in `f64`. Plants may override it with a
+    /// faster form of the same equations.
+    #[inline]
+    fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
+        let f = self.f(x);
+        let g = self.g(x);
+        core::array::from_fn(|i| f[i] + g[i] * u)
+    }
+}
+
+/// The normal-form quantities at a state: `ξ = T(x)`, `α(x)`, `β(x)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NormalForm<const R: usize> {
+    /// `ξ = [h, L_f h, …, L_f^{R−1} h]`.
+    pub xi: [f64; R],
+    /// `α(x) = L_g L_f^{R−1} h(x)`.
+    pub alpha: f64,
+    /// `β(x) = L_f^R h(x)`.
+    pub beta: f64,
+}
+
+/// A map from plant states to the normal form of relative degree `R`: hand-coded for a
+/// known plant, or computed by automatic differentiation for any plant.
+pub trait Linearization<const N: usize, const R: usize> {
+    /// `ξ = T(x)`, `α(x)`, `β(x)` at `x`.
+    fn normal_form(&self, x: &[f64; N]) -> NormalForm<R>;
+}
+
+/// Errors in a plant's definition.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlantError {
+    /// A physical parameter is out of range.
+    #[error("plant.{field}: {reason} (got {value})")]
+    Parameter {
+        /// The parameter's name.
+        field: &'static str,
+        /// Why it is rejected.
+        reason: &'static str,
+        /// The value given.
+        value: f64,
+    },
+}

@@ -6,4 +6,12 @@
 pub use deadzone_core as core;
 
 pub mod design;
+pub mod metrics;
 pub mod plant;
+pub mod sim;
+pub mod trajectory;
+
+pub use metrics::Metrics;
+pub use trajectory::Trajectory;
+pub mod output;
+pub mod plot;

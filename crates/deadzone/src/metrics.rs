@@ -1,0 +1,101 @@
+//! Tracking metrics of a run, over every control instant (SCENARIO.md, "Metrics").
+
+use crate::trajectory::Trajectory;
+
+/// Tracking metrics of `e_k = x1_k − z_m1,k` over `k = 0..N`, plus the final estimates and
+/// the closest approach of `w` to the switch of `X(w)`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Metrics {
+    /// `√(Σ e_k² / (N + 1))` [rad].
+    pub rms: f64,
+    /// RMS over the last 20 %, `k ≥ round(0.8 N)` [rad].
+    pub rms_last20: f64,
+    /// `max |e_k|` [rad].
+    pub max_abs: f64,
+    /// `max |e_k|` over the last 20 % [rad].
+    pub max_abs_last20: f64,
+    /// `IAE = T_s Σ |e_k|` [rad·s].
+    pub iae: f64,
+    /// `ISE = T_s Σ e_k²` [rad²·s].
+    pub ise: f64,
+    /// `ITAE = T_s Σ t_k |e_k|` [rad·s²].
+    pub itae: f64,
+    /// `d̂₊` at the last control instant.
+    pub final_dhat_plus: f64,
+    /// `d̂₋` at the last control instant.
+    pub final_dhat_minus: f64,
+    /// `min |w_k|` over `k ≥ 1`.
+    pub min_abs_w: f64,
+    /// Number of control instants `N + 1`.
+    pub samples: usize,
+}
+
+impl Metrics {
+    /// The metrics of a (non-empty) trajectory.
+    pub fn of(traj: &Trajectory) -> Self {
+        let len = traj.len();
+        let n = len.saturating_sub(1);
+        let tail_start = (0.8 * n as f64).round() as usize;
+        let (mut ss, mut ss_tail, mut max, mut max_tail) = (0.0, 0.0, 0.0f64, 0.0f64);
+        let (mut iae, mut itae) = (0.0, 0.0);
+        for (k, e) in traj.error().enumerate() {
+            let a = e.abs();
+            ss += e * e;
+            iae += a;
+            itae += traj.t[k] * a;
+            max = max.max(a);
+            if k >= tail_start {
+                ss_tail += e * e;
+                max_tail = max_tail.max(a);
+            }
+        }
+        let tail_len = len.saturating_sub(tail_start).max(1);
+        let last = |c: &Vec<f64>| c.last().copied().unwrap_or(f64::NAN);
+        Self {
+            rms: (ss / len.max(1) as f64).sqrt(),
+            rms_last20: (ss_tail / tail_len as f64).sqrt(),
+            max_abs: max,
+            max_abs_last20: max_tail,
+            iae: traj.ts * iae,
+            ise: traj.ts * ss,
+            itae: traj.ts * itae,
+            final_dhat_plus: last(&traj.dhat[0]),
+            final_dhat_minus: last(&traj.dhat[1]),
+            min_abs_w: traj
+                .w
+                .iter()
+                .skip(1)
+                .fold(f64::INFINITY, |m, w| m.min(w.abs())),
+            samples: len,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn known_values() {
+        // e = [0, 1, −2, 1, 0] over N = 4, Ts = 0.5; tail k ≥ round(3.2) = 3.
+        let mut t = Trajectory::with_capacity(1, 1, 0.5, 5);
+        let e = [0.0, 1.0, -2.0, 1.0, 0.0];
+        for (k, ek) in e.iter().enumerate() {
+            t.t.push(k as f64 * 0.5);
+            t.x[0].push(*ek + 3.0);
+            t.zm1.push(3.0);
+            t.w.push(ek - 0.5);
+            t.dhat[0].push(k as f64);
+            t.dhat[1].push(-(k as f64));
+        }
+        let m = Metrics::of(&t);
+        assert!((m.rms - (6.0f64 / 5.0).sqrt()).abs() < 1e-15);
+        assert!((m.rms_last20 - (0.5f64).sqrt()).abs() < 1e-15);
+        assert_eq!((m.max_abs, m.max_abs_last20), (2.0, 1.0));
+        assert!((m.iae - 2.0).abs() < 1e-15 && (m.ise - 3.0).abs() < 1e-15);
+        assert!((m.itae - 0.5 * (0.5 + 2.0 + 1.5)).abs() < 1e-15);
+        assert_eq!((m.final_dhat_plus, m.final_dhat_minus), (4.0, -4.0));
+        assert_eq!(m.min_abs_w, 0.5);
+        assert_eq!(m.samples, 5);
+    }
+}

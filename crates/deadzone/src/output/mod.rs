@@ -1,0 +1,27 @@
+//! Output files: CSV trajectories, JSON reports, Markdown tables, and atomic writes.
+
+pub mod atomic;
+pub mod csv;
+
+pub use atomic::{write_atomic, AtomicFile};
+
+/// Errors while writing output.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// A file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A figure could not be drawn.
+    #[error("cannot draw {path}: {reason}")]
+    Plot {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The cause.
+        reason: String,
+    },
+}

@@ -1,0 +1,311 @@
+//! The sampled-data closed-loop simulator: zero-order hold at the control period `T_s`,
+//! classical RK4 (with optional sub-steps) for the plant and the reference model between
+//! control instants, in the exact order of SCENARIO.md:
+//!
+//! ```text
+//! at t_k = k T_s, k = 0..N:
+//!   1. ξ_k = T(x_k), z̃_k = ξ_k − z_m,k
+//!   2. r_k = −F ξ_k + r_d(t_k)
+//!   3. w_k = (r_k − β(x_k)) / α(x_k)
+//!   4. X_k = X(w_k)
+//!   5. v_k = w_k + d̂_kᵀX_k          (compensated; otherwise v_k = w_k)
+//!   6. u_k = N(v_k)                  (deadzone; otherwise u_k = v_k)
+//!   7. d̂_{k+1} from d̂_k, X_k, z̃_k    (adaptive; otherwise held)
+//!   8. RK4 of s = [x; z_m] over [t_k, t_{k+1}] with u_k held and r_d at the stage times
+//! ```
+//!
+//! The plant and the reference model are integrated by separate RK4 steps: their equations
+//! are decoupled (the model sees only `r_d`), so this is the same arithmetic as one step of
+//! the stacked state.
+
+use deadzone_core::{
+    rk4::rk4_step, Controller, Deadzone, Measurement, Membership, ReferenceModel, Step,
+};
+
+use crate::plant::{ControlAffine, Linearization};
+use crate::trajectory::Trajectory;
+
+/// The actuator between the command `v` and the plant input `u`.
+pub trait Actuator {
+    /// `u` for the command `v`; `step` gives the controller's other signals of this period.
+    fn apply(&self, v: f64, step: &Step<f64>) -> f64;
+}
+
+/// An ideal actuator, `u = v`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Linear;
+
+impl Actuator for Linear {
+    #[inline]
+    fn apply(&self, v: f64, _step: &Step<f64>) -> f64 {
+        v
+    }
+}
+
+impl Actuator for Deadzone<f64> {
+    #[inline]
+    fn apply(&self, v: f64, _step: &Step<f64>) -> f64 {
+        Deadzone::apply(self, v)
+    }
+}
+
+/// The reference input `r_d(t)` of the reference model (32).
+pub trait Reference {
+    /// `r_d(t)`.
+    fn r_d(&self, t: f64) -> f64;
+}
+
+/// `r_d(t) = amp · sin(ω t)`, computed exactly in that form.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sine {
+    /// Amplitude of `r_d` (units of `ξ_ρ`'s derivative; `z_m1` has amplitude `amp/F₀` at low
+    /// frequency).
+    pub amp: f64,
+    /// Angular frequency `ω = 2π/period` [rad/s].
+    pub omega: f64,
+}
+
+impl Reference for Sine {
+    #[inline]
+    fn r_d(&self, t: f64) -> f64 {
+        self.amp * (self.omega * t).sin()
+    }
+}
+
+/// Sampling, horizon and safety limits of one simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Control period `T_s` [s].
+    pub ts: f64,
+    /// Number of control periods `N` (the run has `N + 1` control instants).
+    pub steps: usize,
+    /// RK4 sub-steps per control period (`h = T_s / substeps`).
+    pub substeps: usize,
+    /// A state component beyond `±state_bound` stops the run as diverged.
+    pub state_bound: f64,
+}
+
+/// The Lyapunov function `V = ½(z̃ᵀPz̃ + d̃ᵀΓ⁻¹d̃)` (36), with `d̃ = d − d̂`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LyapunovFunction<const R: usize> {
+    /// `P`.
+    pub p: [[f64; R]; R],
+    /// The diagonal of `Γ`.
+    pub gamma: [f64; 2],
+    /// The true widths `d` (zero where there is no deadzone).
+    pub d: [f64; 2],
+}
+
+impl<const R: usize> LyapunovFunction<R> {
+    /// `V(z̃, d̂)`.
+    #[inline]
+    pub fn value(&self, ztilde: &[f64; R], dhat: &[f64; 2]) -> f64 {
+        let mut quad = 0.0;
+        for i in 0..R {
+            let mut row = 0.0;
+            for j in 0..R {
+                row += self.p[i][j] * ztilde[j];
+            }
+            quad += ztilde[i] * row;
+        }
+        let mut par = 0.0;
+        for i in 0..2 {
+            let dt = self.d[i] - dhat[i];
+            par += dt * dt / self.gamma[i];
+        }
+        0.5 * (quad + par)
+    }
+}
+
+/// Everything one closed-loop run needs.
+#[derive(Debug, Clone)]
+pub struct ClosedLoop<'a, P, L, A, Rf, M, const N: usize, const R: usize> {
+    /// The plant `ẋ = f(x) + g(x)u`.
+    pub plant: &'a P,
+    /// Its normal form `ξ = T(x)`, `α`, `β`.
+    pub linearization: &'a L,
+    /// The actuator `u = A(v)`.
+    pub actuator: &'a A,
+    /// The reference input `r_d(t)`.
+    pub reference: &'a Rf,
+    /// The controller, in its initial state.
+    pub controller: Controller<f64, R, M>,
+    /// The Lyapunov function recorded along the run.
+    pub lyapunov: LyapunovFunction<R>,
+    /// `x(0)`.
+    pub x0: [f64; N],
+    /// `z_m(0)`.
+    pub zm0: [f64; R],
+    /// Sampling and limits.
+    pub config: SimConfig,
+}
+
+/// Why a run stopped early.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Failure {
+    /// The controller could not take a step (singular `α`, non-finite `w`).
+    #[error("controller: {0}")]
+    Controller(#[from] deadzone_core::Error),
+    /// A state component became NaN or infinite.
+    #[error("{name} = {value} is not finite")]
+    NonFinite {
+        /// `x1`…`xn`, or `zm1`…
+        name: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A state component left `±state_bound`.
+    #[error("|{name}| = {value:e} exceeds the bound {bound:e}")]
+    Diverged {
+        /// `x1`…`xn`, or `zm1`…
+        name: String,
+        /// Its value.
+        value: f64,
+        /// The bound.
+        bound: f64,
+    },
+}
+
+/// A run that stopped early: when, where, why, and all it computed before.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("simulation stopped at t = {t} s (control step {step}): {failure}; x = {x:?}")]
+pub struct SimError {
+    /// The control step `k` at which it stopped.
+    pub step: usize,
+    /// `t_k` [s].
+    pub t: f64,
+    /// The state at `t_k`.
+    pub x: Vec<f64>,
+    /// Why.
+    pub failure: Failure,
+    /// The rows `0..k` recorded before the failure.
+    pub partial: Box<Trajectory>,
+}
+
+/// How many control steps pass between two progress reports.
+pub const PROGRESS_EVERY: usize = 1 << 14;
+
+/// Runs the closed loop over `N` control periods and records every control instant.
+///
+/// `progress` is called with the number of control steps done since its last call, about
+/// every [`PROGRESS_EVERY`] steps and once at the end.
+pub fn simulate<P, L, A, Rf, M, const N: usize, const R: usize>(
+    lp: ClosedLoop<'_, P, L, A, Rf, M, N, R>,
+    progress: &dyn Fn(u64),
+) -> Result<Trajectory, SimError>
+where
+    P: ControlAffine<N>,
+    L: Linearization<N, R>,
+    A: Actuator,
+    Rf: Reference,
+    M: Membership<f64>,
+{
+    let ClosedLoop {
+        plant,
+        linearization,
+        actuator,
+        reference,
+        mut controller,
+        lyapunov,
+        x0,
+        zm0,
+        config,
+    } = lp;
+    let model = ReferenceModel::new(*controller.gains()).expect("controller gains are finite");
+    let ts = config.ts;
+    let substeps = config.substeps.max(1);
+    let h = ts / substeps as f64;
+    let mut traj = Trajectory::with_capacity(N, R, ts, config.steps + 1);
+    let mut x = x0;
+    let mut zm = zm0;
+    let mut since_report = 0usize;
+    for k in 0..=config.steps {
+        let t = k as f64 * ts;
+        let nf = linearization.normal_form(&x);
+        let m = Measurement {
+            xi: nf.xi,
+            zm,
+            alpha: nf.alpha,
+            beta: nf.beta,
+            r_d: reference.r_d(t),
+        };
+        let step = match controller.step(&m, ts) {
+            Ok(s) => s,
+            Err(e) => {
+                return Err(fail(
+                    traj,
+                    k,
+                    t,
+                    &x,
+                    Failure::Controller(e),
+                    progress,
+                    since_report,
+                ))
+            }
+        };
+        let u = actuator.apply(step.v, &step);
+        let ztilde: [f64; R] = core::array::from_fn(|i| nf.xi[i] - zm[i]);
+        let v_lyap = lyapunov.value(&ztilde, &step.dhat);
+        traj.push(t, &x, zm[0], &step, u, &ztilde, v_lyap);
+        if k == config.steps {
+            break;
+        }
+        // 8. hold u over [t_k, t_{k+1}]
+        for j in 0..substeps {
+            let tj = t + j as f64 * h;
+            x = rk4_step(|_, x| plant.dynamics(x, u), tj, &x, h);
+            zm = model.rk4_step(&zm, tj, h, |t| reference.r_d(t));
+        }
+        if let Some(failure) =
+            check(&x, "x", config.state_bound).or_else(|| check(&zm, "zm", config.state_bound))
+        {
+            let t1 = (k + 1) as f64 * ts;
+            return Err(fail(traj, k + 1, t1, &x, failure, progress, since_report));
+        }
+        since_report += 1;
+        if since_report == PROGRESS_EVERY {
+            progress(since_report as u64);
+            since_report = 0;
+        }
+    }
+    progress(since_report as u64);
+    Ok(traj)
+}
+
+fn check<const K: usize>(s: &[f64; K], prefix: &str, bound: f64) -> Option<Failure> {
+    for (i, &value) in s.iter().enumerate() {
+        if !value.is_finite() {
+            return Some(Failure::NonFinite {
+                name: format!("{prefix}{}", i + 1),
+                value,
+            });
+        }
+        if value.abs() > bound {
+            return Some(Failure::Diverged {
+                name: format!("{prefix}{}", i + 1),
+                value,
+                bound,
+            });
+        }
+    }
+    None
+}
+
+fn fail(
+    traj: Trajectory,
+    step: usize,
+    t: f64,
+    x: &[f64],
+    failure: Failure,
+    progress: &dyn Fn(u64),
+    since_report: usize,
+) -> SimError {
+    progress(since_report as u64);
+    SimError {
+        step,
+        t,
+        x: x.to_vec(),
+        failure,
+        partial: Box::new(traj),
+    }
+}

@@ -15,3 +15,5 @@ pub use metrics::Metrics;
 pub use trajectory::Trajectory;
 pub mod output;
 pub mod plot;
+pub mod run;
+pub mod scenario;

@@ -18,6 +18,7 @@ use super::{ControlAffine, Linearization, NormalForm, PlantError, Scalar};
 
 /// Physical parameters of the arm (SI units).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct ArmParams {
     /// Link mass `M` [kg].
     #[serde(rename = "M")]
@@ -37,6 +38,13 @@ pub struct ArmParams {
     pub ke: f64,
     /// Joint damping `b` [N·m·s/rad].
     pub b: f64,
+}
+
+impl Default for ArmParams {
+    /// The paper's values with the damping of case (b), `b = 0.07`.
+    fn default() -> Self {
+        Self::paper(0.07)
+    }
 }
 
 impl ArmParams {

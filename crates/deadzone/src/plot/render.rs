@@ -1,0 +1,320 @@
+//! Shared machinery: the bundled font, the figure trait, PNG + SVG rendering with atomic
+//! output, the colour palette, tick-label formatting, axis ranges and envelope paths.
+
+use std::fmt::Display;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::output::{write_atomic, OutputError};
+
+/// Width of every figure [px].
+pub const WIDTH: u32 = 1600;
+
+/// The font family used for all text (registered from the bundled DejaVu Sans).
+pub(crate) const FAMILY: &str = "sans-serif";
+
+/// Font sizes [px].
+pub(crate) const TITLE_SIZE: u32 = 34;
+pub(crate) const CAPTION_SIZE: u32 = 26;
+pub(crate) const DESC_SIZE: u32 = 22;
+pub(crate) const TICK_SIZE: u32 = 18;
+pub(crate) const LEGEND_SIZE: u32 = 19;
+
+/// Space left of every plot for tick labels and the rotated axis description [px].
+pub(crate) const Y_LABEL_AREA: u32 = 125;
+/// Space under a plot for tick labels and the axis description [px].
+pub(crate) const X_LABEL_AREA: u32 = 70;
+
+/// Colour-blind-safe palette (Okabe–Ito), in drawing order.
+pub(crate) const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),   // blue
+    RGBColor(213, 94, 0),    // vermillion
+    RGBColor(0, 158, 115),   // bluish green
+    RGBColor(204, 121, 167), // reddish purple
+    RGBColor(230, 159, 0),   // orange
+    RGBColor(86, 180, 233),  // sky blue
+    RGBColor(0, 0, 0),       // black
+];
+
+/// The `i`-th palette colour (cycling).
+pub(crate) fn colour(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+static FONT_OK: OnceLock<bool> = OnceLock::new();
+
+/// Registers the bundled font as [`FAMILY`] once; whether that succeeded.
+fn ensure_font() -> bool {
+    *FONT_OK.get_or_init(|| {
+        plotters::style::register_font(
+            FAMILY,
+            FontStyle::Normal,
+            include_bytes!("../../assets/DejaVuSans.ttf"),
+        )
+        .is_ok()
+    })
+}
+
+/// A text style of the given size in [`FAMILY`], black.
+pub(crate) fn font(size: u32) -> TextStyle<'static> {
+    TextStyle::from((FAMILY, size).into_font()).color(&BLACK)
+}
+
+/// Converts any displayable error into the `reason` string of [`OutputError::Plot`].
+pub(crate) trait Reason<T> {
+    /// The result with its error rendered as text.
+    fn reason(self) -> Result<T, String>;
+}
+
+impl<T, E: Display> Reason<T> for Result<T, E> {
+    fn reason(self) -> Result<T, String> {
+        self.map_err(|e| e.to_string())
+    }
+}
+
+/// A figure that can be drawn on any plotters backend.
+pub(crate) trait Figure {
+    /// Height of the figure [px] for the fixed [`WIDTH`].
+    fn height(&self) -> u32;
+    /// Draws the whole figure on `root` (already filled white).
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+/// `stem` with `.ext` appended (an existing dot in the stem is kept).
+pub(crate) fn with_ext(stem: &Path, ext: &str) -> PathBuf {
+    let mut name = stem.as_os_str().to_owned();
+    name.push(".");
+    name.push(ext);
+    PathBuf::from(name)
+}
+
+/// An [`OutputError::Plot`] for the PNG of `stem`.
+pub(crate) fn invalid(stem: &Path, reason: impl Into<String>) -> OutputError {
+    OutputError::Plot {
+        path: with_ext(stem, "png"),
+        reason: reason.into(),
+    }
+}
+
+/// Removes a temporary file on drop unless disarmed.
+struct TempFile(Option<PathBuf>);
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        if let Some(p) = self.0.take() {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
+static TMP_COUNTER: AtomicUsize = AtomicUsize::new(0);
+
+/// Draws `fig` into `<stem>.png` and `<stem>.svg`, each appearing only when complete.
+///
+/// The SVG is rendered into memory and written with [`write_atomic`]. The PNG encoder of
+/// plotters picks the format from the file extension, so it draws into a hidden temporary
+/// `.<name>.<pid>-<n>.tmp.png` beside the target, which is synced and renamed into place.
+pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, OutputError> {
+    let png = with_ext(stem, "png");
+    let svg = with_ext(stem, "svg");
+    let plot_err = |path: &Path, reason: String| OutputError::Plot {
+        path: path.to_path_buf(),
+        reason,
+    };
+    if !ensure_font() {
+        return Err(plot_err(&png, "the bundled font DejaVuSans.ttf is invalid".into()));
+    }
+    let size = (WIDTH, fig.height());
+
+    let mut svg_text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg_text, size).into_drawing_area();
+        root.fill(&WHITE)
+            .reason()
+            .and_then(|()| fig.draw(&root))
+            .and_then(|()| root.present().reason())
+            .map_err(|r| plot_err(&svg, r))?;
+    }
+
+    let io = |path: &Path, source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    if let Some(dir) = png.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir).map_err(|e| io(&png, e))?;
+        }
+    }
+    let name = png.file_name().unwrap_or_default().to_string_lossy();
+    let tmp = png.with_file_name(format!(
+        ".{name}.{}-{}.tmp.png",
+        std::process::id(),
+        TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let mut guard = TempFile(Some(tmp.clone()));
+    {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        root.fill(&WHITE)
+            .reason()
+            .and_then(|()| fig.draw(&root))
+            .and_then(|()| root.present().reason())
+            .map_err(|r| plot_err(&png, r))?;
+    }
+    std::fs::File::open(&tmp)
+        .and_then(|f| f.sync_all())
+        .map_err(|e| io(&png, e))?;
+    std::fs::rename(&tmp, &png).map_err(|e| io(&png, e))?;
+    guard.0 = None;
+
+    let svg = write_atomic(&svg, svg_text.as_bytes())?;
+    Ok(vec![png, svg])
+}
+
+/// Minimum and maximum of the finite values, if any.
+pub(crate) fn finite_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
+    values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold(None, |acc, v| match acc {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+        })
+}
+
+/// An axis range around `[lo, hi]` with 5 % padding (or a sensible width if degenerate).
+pub(crate) fn padded(range: Option<(f64, f64)>) -> (f64, f64) {
+    match range {
+        None => (-1.0, 1.0),
+        Some((lo, hi)) if hi - lo > 1e-12 * lo.abs().max(hi.abs()).max(1e-300) => {
+            let pad = 0.05 * (hi - lo);
+            (lo - pad, hi + pad)
+        }
+        Some((lo, _)) if lo == 0.0 => (-1.0, 1.0),
+        Some((lo, _)) => (lo - 0.1 * lo.abs(), lo + 0.1 * lo.abs()),
+    }
+}
+
+/// An axis range exactly spanning `[lo, hi]` (widened if degenerate).
+pub(crate) fn tight(range: Option<(f64, f64)>) -> (f64, f64) {
+    match range {
+        Some((lo, hi)) if hi > lo => (lo, hi),
+        other => padded(other),
+    }
+}
+
+/// Decimals needed to tell apart ticks `step` apart.
+fn decimals(step: f64) -> usize {
+    if !(step.is_finite() && step > 0.0) {
+        return 2;
+    }
+    (-step.log10().floor()).clamp(0.0, 8.0) as usize + 1
+}
+
+/// Drops trailing zeros (and a trailing point) from a decimal mantissa.
+fn trim(s: &str) -> String {
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s.to_string()
+    }
+}
+
+/// A tick-label formatter for an axis spanning `[lo, hi]` with about `ticks` labels:
+/// plain decimals normally, scientific notation (`2.5e-4`) for very small or large values.
+pub(crate) fn tick_formatter(lo: f64, hi: f64, ticks: usize) -> impl Fn(&f64) -> String {
+    let mag = lo.abs().max(hi.abs());
+    let span = (hi - lo).abs();
+    let step = span / ticks.max(1) as f64;
+    let sci = mag > 0.0 && !(1e-2..1e4).contains(&mag);
+    let exp = if mag > 0.0 { mag.log10().floor() } else { 0.0 };
+    move |v: &f64| {
+        let v = *v;
+        if v == 0.0 || v.abs() < span * 1e-9 {
+            return "0".into();
+        }
+        if sci {
+            let d = decimals(step / 10f64.powf(exp));
+            let s = format!("{v:.d$e}");
+            match s.split_once('e') {
+                Some((m, e)) => format!("{}e{e}", trim(m)),
+                None => s,
+            }
+        } else {
+            let d = decimals(step);
+            trim(&format!("{v:.d$}"))
+        }
+    }
+}
+
+/// A polyline through an envelope `(t, min, max)`: a vertical stroke `min..max` in every
+/// column, each entered from the end nearer the previous point, so a steady signal is a
+/// plain line and a fast oscillation a solid band.
+pub(crate) fn envelope_path(env: &[(f64, f64, f64)]) -> Vec<(f64, f64)> {
+    let mut pts: Vec<(f64, f64)> = Vec::with_capacity(2 * env.len());
+    for &(t, lo, hi) in env {
+        if lo == hi {
+            pts.push((t, lo));
+            continue;
+        }
+        let prev = pts.last().map_or(lo, |p| p.1);
+        if (prev - lo).abs() <= (prev - hi).abs() {
+            pts.push((t, lo));
+            pts.push((t, hi));
+        } else {
+            pts.push((t, hi));
+            pts.push((t, lo));
+        }
+    }
+    pts
+}
+
+/// A zero-order-hold polyline through `(t_k, y_k)`, each value held until `t_{k+1}`
+/// (the last one for `hold`).
+pub(crate) fn step_path(t: &[f64], y: &[f64], hold: f64) -> Vec<(f64, f64)> {
+    let n = t.len().min(y.len());
+    let mut pts = Vec::with_capacity(2 * n);
+    for k in 0..n {
+        let end = if k + 1 < n { t[k + 1] } else { t[k] + hold };
+        pts.push((t[k], y[k]));
+        pts.push((end, y[k]));
+    }
+    pts
+}
+
+/// A light grey for the grid.
+pub(crate) fn grid_light() -> RGBAColor {
+    BLACK.mix(0.06)
+}
+
+/// A darker grey for the main grid lines.
+pub(crate) fn grid_bold() -> RGBAColor {
+    BLACK.mix(0.15)
+}
+
+/// The legend box style used by every chart.
+pub(crate) fn draw_legend<DB: DrawingBackend, CT: CoordTranslate>(
+    chart: &mut ChartContext<'_, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .margin(12)
+        .legend_area_size(36)
+        .label_font(font(LEGEND_SIZE))
+        .background_style(WHITE.mix(0.88))
+        .border_style(BLACK.mix(0.4))
+        .draw()
+        .reason()
+}
+
+/// A short legend sample line in `style`.
+pub(crate) fn legend_line(
+    style: ShapeStyle,
+) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> + 'static {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], style)
+}

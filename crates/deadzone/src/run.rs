@@ -1,0 +1,186 @@
+//! Running resolved scenarios: one [`RunSpec`] to one [`RunOutcome`], and a whole scenario
+//! in parallel.
+
+use deadzone_core::{Controller, Crisp, Deadzone, Mode, WidthEstimator};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::metrics::Metrics;
+use crate::plant::{FlexArm, Linearization};
+use crate::scenario::{Case, Condition, RunSpec};
+use crate::sim::{
+    simulate, Actuator, ClosedLoop, Linear, LyapunovFunction, SimConfig, SimError, Sine,
+};
+use crate::trajectory::Trajectory;
+
+/// The result of one run: the trajectory (complete, or up to the failure) and its metrics.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// What was run.
+    pub spec: RunSpec,
+    /// What was recorded (all rows, or those before the failure).
+    pub trajectory: Trajectory,
+    /// Metrics of what was recorded.
+    pub metrics: Metrics,
+    /// Why the run stopped early, if it did.
+    pub failure: Option<SimError>,
+}
+
+/// The JSON report of a run: the full resolved scenario, its metrics, and any failure.
+#[derive(Debug, Serialize)]
+pub struct RunReport<'a> {
+    /// What was run.
+    pub spec: &'a RunSpec,
+    /// Metrics over the recorded control instants.
+    pub metrics: &'a Metrics,
+    /// `"ok"` or `"failed"`.
+    pub status: &'static str,
+    /// The failure, in words.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
+}
+
+impl RunOutcome {
+    /// The JSON report.
+    pub fn report(&self) -> RunReport<'_> {
+        RunReport {
+            spec: &self.spec,
+            metrics: &self.metrics,
+            status: if self.failure.is_some() {
+                "failed"
+            } else {
+                "ok"
+            },
+            failure: self.failure.as_ref().map(|e| e.to_string()),
+        }
+    }
+}
+
+/// Errors that keep a run from starting.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// A controller parameter was rejected by the core.
+    #[error("{0}")]
+    Core(#[from] deadzone_core::Error),
+    /// The plant was rejected.
+    #[error("{0}")]
+    Plant(#[from] crate::plant::PlantError),
+}
+
+/// Runs one resolved scenario run. `progress` receives control steps as they are done.
+pub fn execute(spec: &RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<RunOutcome, RunError> {
+    let arm = FlexArm::new(spec.plant)?;
+    let result = match spec.case {
+        Case::Flex => run_arm::<4>(spec, &arm, progress),
+        Case::Flexdamp => run_arm::<3>(spec, &arm, progress),
+    }?;
+    let (trajectory, failure) = match result {
+        Ok(t) => (t, None),
+        Err(e) => (*e.partial.clone(), Some(e)),
+    };
+    Ok(RunOutcome {
+        spec: spec.clone(),
+        metrics: Metrics::of(&trajectory),
+        trajectory,
+        failure,
+    })
+}
+
+/// Runs every spec in parallel (results in the order of `specs`).
+pub fn execute_all(
+    specs: &[RunSpec],
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<RunOutcome>, RunError> {
+    specs.par_iter().map(|s| execute(s, progress)).collect()
+}
+
+fn array<const K: usize>(v: &[f64]) -> [f64; K] {
+    v.try_into().expect("lengths checked by the scenario")
+}
+
+fn run_arm<const R: usize>(
+    spec: &RunSpec,
+    arm: &FlexArm,
+    progress: &dyn Fn(u64),
+) -> Result<Result<Trajectory, SimError>, RunError>
+where
+    FlexArm: Linearization<4, R>,
+{
+    let mode = match spec.condition {
+        Condition::Dzcomp => {
+            let mut est = WidthEstimator::new([spec.gamma; 2], spec.k_e)?;
+            if let Some(m) = spec.d_max {
+                est = est.with_bounds(m)?;
+            }
+            Mode::Adaptive(est)
+        }
+        Condition::Nodz | Condition::Dz => Mode::Off,
+    };
+    let controller = Controller::builder(array::<R>(&spec.f), array::<R>(&spec.pb))
+        .membership(Crisp)
+        .mode(mode)
+        .dhat0(spec.dhat0)
+        .alpha_min(spec.alpha_min)
+        .build()?;
+    let d = if spec.condition.has_deadzone() {
+        spec.d
+    } else {
+        [0.0; 2]
+    };
+    let lyapunov = LyapunovFunction {
+        p: core::array::from_fn(|i| array::<R>(&spec.p[i])),
+        gamma: [spec.gamma; 2],
+        d,
+    };
+    let reference = Sine {
+        amp: spec.amp,
+        omega: spec.omega,
+    };
+    let config = SimConfig {
+        ts: spec.ts,
+        steps: spec.steps,
+        substeps: spec.substeps,
+        state_bound: spec.state_bound,
+    };
+    let x0 = array::<4>(&spec.x0);
+    let zm0 = array::<R>(&spec.zm0);
+    fn go<A: Actuator, const R: usize>(
+        arm: &FlexArm,
+        actuator: &A,
+        reference: &Sine,
+        controller: Controller<f64, R, Crisp>,
+        lyapunov: LyapunovFunction<R>,
+        x0: [f64; 4],
+        zm0: [f64; R],
+        config: SimConfig,
+        progress: &dyn Fn(u64),
+    ) -> Result<Trajectory, SimError>
+    where
+        FlexArm: Linearization<4, R>,
+    {
+        simulate(
+            ClosedLoop {
+                plant: arm,
+                linearization: arm,
+                actuator,
+                reference,
+                controller,
+                lyapunov,
+                x0,
+                zm0,
+                config,
+            },
+            progress,
+        )
+    }
+    Ok(if spec.condition.has_deadzone() {
+        let dz = Deadzone::new(spec.d[0], spec.d[1])?;
+        go(
+            arm, &dz, &reference, controller, lyapunov, x0, zm0, config, progress,
+        )
+    } else {
+        go(
+            arm, &Linear, &reference, controller, lyapunov, x0, zm0, config, progress,
+        )
+    })
+}

@@ -1,0 +1,826 @@
+//! Scenario files (TOML): every number of an experiment, with the `main` scenario of
+//! SCENARIO.md as the default of each field, and their validation into runnable [`RunSpec`]s.
+//!
+//! ```toml
+//! name = "main"
+//! case = ["flex", "flexdamp"]          # or one of them
+//! condition = ["nodz", "dz", "dzcomp"] # or a subset
+//! horizon = 72.0                       # [s], a whole number of periods
+//! x0 = [0.0, 0.0, 0.0, 0.0]
+//! dhat0 = [0.0, 0.0]
+//!
+//! [plant]      # (46); b is the damping of case flexdamp (flex is undamped)
+//! M = 1.0
+//! g = 9.8
+//! L = 1.0
+//! I = 1.5
+//! J = 0.2
+//! ke = 10.0
+//! b = 0.07
+//!
+//! [deadzone]
+//! d_plus = 0.2
+//! d_minus = 0.2
+//!
+//! [reference]  # r_d = amp sin(2π t/period), amp = F[0]·a, or amp given directly
+//! period = 18.0
+//! a = 1.0
+//!
+//! [sim]
+//! ts = 0.001
+//! substeps = 1
+//! state_bound = 1e6
+//! csv_every = 1
+//!
+//! [design]     # F = (s+p)^ρ, σ-design of P, γ = λp/α², k_e = κ α F₀/(p d_nom)
+//! p = 5.0
+//! lambda = 1.0
+//! kappa = 0.01
+//! d_nom = 0.2
+//! route = "sigma"   # or "lyapunov": P from P Ac + Acᵀ P = −2 q I
+//!
+//! [flexdamp]   # per-case overrides: F, Pb, gamma, k_e, zm0
+//! gamma = 50.0
+//! ```
+
+use serde::{Deserialize, Deserializer, Serialize};
+
+use crate::design::{self, LinearDesign};
+use crate::plant::{ArmParams, FlexArm, Linearization};
+
+/// The plant case of the paper's experiments.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Case {
+    /// `b = 0`: flexible joint, relative degree 4.
+    Flex,
+    /// `b > 0`: flexible joint with damping, relative degree 3.
+    Flexdamp,
+}
+
+impl Case {
+    /// All cases, in report order.
+    pub const ALL: [Case; 2] = [Case::Flex, Case::Flexdamp];
+
+    /// The name used in files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Case::Flex => "flex",
+            Case::Flexdamp => "flexdamp",
+        }
+    }
+
+    /// The relative degree of the arm in this case.
+    pub fn rho(self) -> usize {
+        match self {
+            Case::Flex => 4,
+            Case::Flexdamp => 3,
+        }
+    }
+}
+
+/// The experimental condition.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Condition {
+    /// No deadzone: `u = v = w`.
+    Nodz,
+    /// Deadzone, no compensation: `u = N(w)`.
+    Dz,
+    /// Deadzone and the adaptive fuzzy compensator: `u = N(w + d̂ᵀX(w))`.
+    Dzcomp,
+}
+
+impl Condition {
+    /// All conditions, in report order.
+    pub const ALL: [Condition; 3] = [Condition::Nodz, Condition::Dz, Condition::Dzcomp];
+
+    /// The name used in files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Condition::Nodz => "nodz",
+            Condition::Dz => "dz",
+            Condition::Dzcomp => "dzcomp",
+        }
+    }
+
+    /// A label for figures.
+    pub fn label(self) -> &'static str {
+        match self {
+            Condition::Nodz => "no deadzone",
+            Condition::Dz => "deadzone",
+            Condition::Dzcomp => "deadzone + adaptive fuzzy compensator",
+        }
+    }
+
+    /// Whether the actuator has the deadzone.
+    pub fn has_deadzone(self) -> bool {
+        self != Condition::Nodz
+    }
+}
+
+/// A scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Name of the scenario (output folder).
+    pub name: String,
+    /// The cases to run.
+    #[serde(deserialize_with = "one_or_many")]
+    pub case: Vec<Case>,
+    /// The conditions to run for each case.
+    #[serde(deserialize_with = "one_or_many")]
+    pub condition: Vec<Condition>,
+    /// Horizon [s]: a whole number of control periods and of reference periods.
+    pub horizon: f64,
+    /// Initial plant state `x(0)`.
+    pub x0: Vec<f64>,
+    /// Initial width estimates `d̂(0)` of the compensated condition [N·m].
+    pub dhat0: [f64; 2],
+    /// Physical parameters; `b` is the damping of case `flexdamp` (case `flex` has `b = 0`).
+    pub plant: ArmParams,
+    /// True deadzone widths.
+    pub deadzone: DeadzoneSpec,
+    /// Reference input.
+    pub reference: ReferenceSpec,
+    /// Sampling and integration.
+    pub sim: SimSpec,
+    /// Design recipe.
+    pub design: DesignSpec,
+    /// Overrides for case `flex`.
+    pub flex: CaseOverrides,
+    /// Overrides for case `flexdamp`.
+    pub flexdamp: CaseOverrides,
+}
+
+/// True deadzone widths (10), both positive, in N·m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DeadzoneSpec {
+    /// Right width `d₊` (breakpoint `+d₊`).
+    pub d_plus: f64,
+    /// Left width `d₋` (breakpoint `−d₋`).
+    pub d_minus: f64,
+}
+
+/// The reference input `r_d(t) = amp sin(2π t / period)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReferenceSpec {
+    /// Period [s].
+    pub period: f64,
+    /// Amplitude of `z_m1` [rad]: `amp = F[0]·a`. Exclusive with `amp`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub a: Option<f64>,
+    /// Amplitude of `r_d` itself. Exclusive with `a`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amp: Option<f64>,
+}
+
+/// Sampling, integration and output density.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSpec {
+    /// Control period `T_s` [s].
+    pub ts: f64,
+    /// RK4 sub-steps per control period.
+    pub substeps: usize,
+    /// `|x_i|` or `|z_m,i|` beyond this stops a run as diverged.
+    pub state_bound: f64,
+    /// Write every `csv_every`-th control instant to the CSV (metrics use all of them).
+    pub csv_every: usize,
+}
+
+/// How `P` is designed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Route {
+    /// The σ-design of SCENARIO.md (`Pb` = coefficients of `(s + p)^(ρ−1)`).
+    Sigma,
+    /// The paper's route: `P A_c + A_cᵀ P = −2Q` with `Q = q I`.
+    Lyapunov,
+}
+
+/// The design recipe of SCENARIO.md.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DesignSpec {
+    /// Closed-loop pole `−p` of multiplicity `ρ` [1/s].
+    pub p: f64,
+    /// Quasi-static adaptation rate `λ` [1/s]: `γ = λ p / α²`.
+    pub lambda: f64,
+    /// Relative leakage `κ`: `k_e = κ α F₀ / (p d_nom)`.
+    pub kappa: f64,
+    /// Nominal width `d_nom` [N·m] used for `k_e` (not the true width).
+    pub d_nom: f64,
+    /// How `P` is designed.
+    pub route: Route,
+    /// `Q = q I` for the Lyapunov route.
+    pub q: f64,
+    /// Optional projection of `d̂` onto `[0, d_max]` [N·m].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub d_max: Option<[f64; 2]>,
+    /// Smallest admissible `|α(x)|`.
+    pub alpha_min: f64,
+}
+
+/// Per-case overrides of the designed values.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CaseOverrides {
+    /// Tracking gains `F` (length `ρ`).
+    #[serde(rename = "F", skip_serializing_if = "Option::is_none")]
+    pub f: Option<Vec<f64>>,
+    /// `Pb` (length `ρ`).
+    #[serde(rename = "Pb", skip_serializing_if = "Option::is_none")]
+    pub pb: Option<Vec<f64>>,
+    /// Adaptation gain `γ` (`Γ = γI`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f64>,
+    /// e-modification gain `k_e`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k_e: Option<f64>,
+    /// `z_m(0)` (length `ρ`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zm0: Option<Vec<f64>>,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self::main()
+    }
+}
+
+impl Default for DeadzoneSpec {
+    fn default() -> Self {
+        Self {
+            d_plus: 0.2,
+            d_minus: 0.2,
+        }
+    }
+}
+
+impl Default for ReferenceSpec {
+    fn default() -> Self {
+        Self {
+            period: 18.0,
+            a: None,
+            amp: None,
+        }
+    }
+}
+
+impl Default for SimSpec {
+    fn default() -> Self {
+        Self {
+            ts: 1e-3,
+            substeps: 1,
+            state_bound: 1e6,
+            csv_every: 1,
+        }
+    }
+}
+
+impl Default for DesignSpec {
+    fn default() -> Self {
+        Self {
+            p: 5.0,
+            lambda: 1.0,
+            kappa: 0.01,
+            d_nom: 0.2,
+            route: Route::Sigma,
+            q: 1.0,
+            d_max: None,
+            alpha_min: 1e-12,
+        }
+    }
+}
+
+fn one_or_many<'de, D, T>(d: D) -> Result<Vec<T>, D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum OneOrMany<T> {
+        One(T),
+        Many(Vec<T>),
+    }
+    Ok(match OneOrMany::deserialize(d)? {
+        OneOrMany::One(t) => vec![t],
+        OneOrMany::Many(v) => v,
+    })
+}
+
+/// A scenario that cannot be run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file is not valid TOML or has an unknown field or a value of the wrong type.
+    #[error("{0}")]
+    Parse(String),
+    /// A field has an impossible value.
+    #[error("{field}: {reason}")]
+    Invalid {
+        /// The field, as written in the file (`plant.I`, `flex.F`, …).
+        field: String,
+        /// Why.
+        reason: String,
+    },
+}
+
+fn invalid(field: impl Into<String>, reason: impl Into<String>) -> ScenarioError {
+    ScenarioError::Invalid {
+        field: field.into(),
+        reason: reason.into(),
+    }
+}
+
+/// Everything one run needs, fully resolved (this is what the JSON report records).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSpec {
+    /// Scenario name.
+    pub scenario: String,
+    /// Plant case.
+    pub case: Case,
+    /// Condition.
+    pub condition: Condition,
+    /// Physical parameters, with the damping of this case.
+    pub plant: ArmParams,
+    /// True widths `[d₊, d₋]` of the actuator deadzone (unused for `nodz`).
+    pub d: [f64; 2],
+    /// Relative degree `ρ`.
+    pub rho: usize,
+    /// `α(x₀)` used by the gain recipe.
+    pub alpha: f64,
+    /// Tracking gains `F`.
+    #[serde(rename = "F")]
+    pub f: Vec<f64>,
+    /// Lyapunov matrix `P` (rows), used for `V(t)`.
+    #[serde(rename = "P")]
+    pub p: Vec<Vec<f64>>,
+    /// `Pb` used by the tuning law.
+    #[serde(rename = "Pb")]
+    pub pb: Vec<f64>,
+    /// Adaptation gain `γ`.
+    pub gamma: f64,
+    /// e-modification gain `k_e`.
+    pub k_e: f64,
+    /// Projection bounds of `d̂`.
+    pub d_max: Option<[f64; 2]>,
+    /// Smallest admissible `|α|`.
+    pub alpha_min: f64,
+    /// Amplitude of `r_d`.
+    pub amp: f64,
+    /// `ω = 2π/period` [rad/s].
+    pub omega: f64,
+    /// Period of `r_d` [s].
+    pub period: f64,
+    /// Control period [s].
+    pub ts: f64,
+    /// Number of control periods `N`.
+    pub steps: usize,
+    /// RK4 sub-steps per period.
+    pub substeps: usize,
+    /// Divergence bound.
+    pub state_bound: f64,
+    /// CSV decimation.
+    pub csv_every: usize,
+    /// `x(0)`.
+    pub x0: Vec<f64>,
+    /// `z_m(0)`.
+    pub zm0: Vec<f64>,
+    /// `d̂(0)` (zero unless compensated).
+    pub dhat0: [f64; 2],
+}
+
+impl RunSpec {
+    /// `<case>_<condition>`, the file stem of this run.
+    pub fn stem(&self) -> String {
+        format!("{}_{}", self.case.name(), self.condition.name())
+    }
+}
+
+impl Scenario {
+    /// The `main` scenario of SCENARIO.md.
+    pub fn main() -> Self {
+        Self {
+            name: "main".into(),
+            case: Case::ALL.to_vec(),
+            condition: Condition::ALL.to_vec(),
+            horizon: 72.0,
+            x0: vec![0.0; 4],
+            dhat0: [0.0; 2],
+            plant: ArmParams::default(),
+            deadzone: DeadzoneSpec::default(),
+            reference: ReferenceSpec {
+                period: 18.0,
+                a: Some(1.0),
+                amp: None,
+            },
+            sim: SimSpec::default(),
+            design: DesignSpec::default(),
+            flex: CaseOverrides::default(),
+            flexdamp: CaseOverrides::default(),
+        }
+    }
+
+    /// The `paper` scenario of SCENARIO.md: `r_d = sin(2πt/1800)` over 1800 s (1.8 M steps a
+    /// run); its CSV keeps every 100th control instant.
+    pub fn paper() -> Self {
+        let mut s = Self::main();
+        s.name = "paper".into();
+        s.horizon = 1800.0;
+        s.reference = ReferenceSpec {
+            period: 1800.0,
+            a: None,
+            amp: Some(1.0),
+        };
+        s.sim.csv_every = 100;
+        s
+    }
+
+    /// A built-in scenario by name.
+    pub fn builtin(name: &str) -> Option<Self> {
+        match name {
+            "main" => Some(Self::main()),
+            "paper" => Some(Self::paper()),
+            _ => None,
+        }
+    }
+
+    /// Parses a scenario file; unknown fields and wrong types are errors with line and column.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        let mut s: Scenario =
+            toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        // `a` defaults to 1 rad only when neither amplitude is given.
+        if s.reference.a.is_none() && s.reference.amp.is_none() {
+            s.reference.a = Some(1.0);
+        }
+        Ok(s)
+    }
+
+    /// The scenario as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scenario serializes")
+    }
+
+    /// Checks every field and resolves the runs, case by case and condition by condition.
+    pub fn runs(&self) -> Result<Vec<RunSpec>, ScenarioError> {
+        self.check_common()?;
+        let mut out = Vec::new();
+        for &case in &self.case {
+            for &condition in &self.condition {
+                out.push(self.resolve(case, condition)?);
+            }
+        }
+        Ok(out)
+    }
+
+    fn check_common(&self) -> Result<(), ScenarioError> {
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(invalid(
+                "name",
+                format!(
+                    "must be a non-empty word of letters, digits, '-' or '_', got {:?}",
+                    self.name
+                ),
+            ));
+        }
+        if self.case.is_empty() {
+            return Err(invalid("case", "at least one case is needed"));
+        }
+        if self.condition.is_empty() {
+            return Err(invalid("condition", "at least one condition is needed"));
+        }
+        for (field, dup) in [
+            ("case", has_duplicates(&self.case)),
+            ("condition", has_duplicates(&self.condition)),
+        ] {
+            if dup {
+                return Err(invalid(field, "lists a value twice"));
+            }
+        }
+        positive("sim.ts", self.sim.ts)?;
+        positive("horizon", self.horizon)?;
+        positive("reference.period", self.reference.period)?;
+        whole_multiple("horizon", self.horizon, "sim.ts", self.sim.ts)?;
+        whole_multiple(
+            "horizon",
+            self.horizon,
+            "reference.period",
+            self.reference.period,
+        )?;
+        if self.sim.substeps == 0 {
+            return Err(invalid("sim.substeps", "must be at least 1"));
+        }
+        if self.sim.csv_every == 0 {
+            return Err(invalid("sim.csv_every", "must be at least 1"));
+        }
+        positive("sim.state_bound", self.sim.state_bound)?;
+        non_negative("deadzone.d_plus", self.deadzone.d_plus)?;
+        non_negative("deadzone.d_minus", self.deadzone.d_minus)?;
+        match (self.reference.a, self.reference.amp) {
+            (Some(_), Some(_)) => {
+                return Err(invalid(
+                    "reference.amp",
+                    "give either reference.a (the z_m1 amplitude) or reference.amp, not both",
+                ))
+            }
+            (Some(a), None) => {
+                finite("reference.a", a)?;
+            }
+            (None, Some(amp)) => {
+                finite("reference.amp", amp)?;
+            }
+            (None, None) => return Err(invalid("reference.a", "an amplitude is needed")),
+        }
+        positive("design.p", self.design.p)?;
+        positive("design.lambda", self.design.lambda)?;
+        non_negative("design.kappa", self.design.kappa)?;
+        positive("design.d_nom", self.design.d_nom)?;
+        positive("design.q", self.design.q)?;
+        non_negative("design.alpha_min", self.design.alpha_min)?;
+        if let Some(m) = self.design.d_max {
+            positive("design.d_max[0]", m[0])?;
+            positive("design.d_max[1]", m[1])?;
+        }
+        if self.x0.len() != 4 {
+            return Err(invalid(
+                "x0",
+                format!("the arm has 4 states, got {} values", self.x0.len()),
+            ));
+        }
+        for (i, v) in self.x0.iter().enumerate() {
+            finite(&format!("x0[{i}]"), *v)?;
+        }
+        for (i, v) in self.dhat0.iter().enumerate() {
+            finite(&format!("dhat0[{i}]"), *v)?;
+        }
+        FlexArm::new(self.plant)
+            .map_err(|e| invalid(format!("plant.{}", plant_field(&e)), e.to_string()))?;
+        Ok(())
+    }
+
+    fn overrides(&self, case: Case) -> &CaseOverrides {
+        match case {
+            Case::Flex => &self.flex,
+            Case::Flexdamp => &self.flexdamp,
+        }
+    }
+
+    fn resolve(&self, case: Case, condition: Condition) -> Result<RunSpec, ScenarioError> {
+        let cname = case.name();
+        let rho = case.rho();
+        let mut plant = self.plant;
+        match case {
+            Case::Flex => plant.b = 0.0,
+            Case::Flexdamp => {
+                if plant.b <= 0.0 {
+                    return Err(invalid(
+                        "plant.b",
+                        format!("case flexdamp needs joint damping b > 0, got {}", plant.b),
+                    ));
+                }
+            }
+        }
+        let arm = FlexArm::new(plant).map_err(|e| invalid("plant", e.to_string()))?;
+        let x0: [f64; 4] = self.x0.clone().try_into().expect("checked length");
+        let alpha = match case {
+            Case::Flex => Linearization::<4, 4>::normal_form(&arm, &x0).alpha,
+            Case::Flexdamp => Linearization::<4, 3>::normal_form(&arm, &x0).alpha,
+        };
+        let ov = self.overrides(case);
+        let vec_field =
+            |name: &str, v: &Option<Vec<f64>>| -> Result<Option<Vec<f64>>, ScenarioError> {
+                match v {
+                    None => Ok(None),
+                    Some(v) if v.len() != rho => Err(invalid(
+                        format!("{cname}.{name}"),
+                        format!(
+                            "case {cname} has relative degree {rho}, got {} values",
+                            v.len()
+                        ),
+                    )),
+                    Some(v) => {
+                        for (i, x) in v.iter().enumerate() {
+                            finite(&format!("{cname}.{name}[{i}]"), *x)?;
+                        }
+                        Ok(Some(v.clone()))
+                    }
+                }
+            };
+        let f_override = vec_field("F", &ov.f)?;
+        let pb_override = vec_field("Pb", &ov.pb)?;
+        let zm0 = vec_field("zm0", &ov.zm0)?.unwrap_or_else(|| vec![0.0; rho]);
+        let design_err =
+            |field: String| move |e: design::DesignError| invalid(field, e.to_string());
+        let lin: LinearDesign = match (&f_override, self.design.route) {
+            (None, Route::Sigma) => {
+                design::sigma_design(self.design.p, rho).map_err(design_err("design.p".into()))?
+            }
+            (f, _) => {
+                let f = f
+                    .clone()
+                    .unwrap_or_else(|| design::repeated_root(self.design.p, rho)[..rho].to_vec());
+                let q = nalgebra::DMatrix::identity(rho, rho) * self.design.q;
+                design::lyapunov_design(f, &q).map_err(design_err(format!(
+                    "{cname}.F (with design.route = \"lyapunov\", q = {})",
+                    self.design.q
+                )))?
+            }
+        };
+        let gamma = match ov.gamma {
+            Some(g) => positive(&format!("{cname}.gamma"), g)?,
+            None => design::adaptation_gain(self.design.lambda, self.design.p, alpha),
+        };
+        let k_e = match ov.k_e {
+            Some(k) => non_negative(&format!("{cname}.k_e"), k)?,
+            None => design::emod_gain(
+                self.design.kappa,
+                alpha,
+                lin.f[0],
+                self.design.p,
+                self.design.d_nom,
+            ),
+        };
+        if !(gamma.is_finite() && gamma > 0.0) {
+            return Err(invalid(
+                format!("{cname}.gamma"),
+                format!("designed gamma = {gamma} is not > 0 (alpha = {alpha})"),
+            ));
+        }
+        let amp = match (self.reference.a, self.reference.amp) {
+            (_, Some(amp)) => amp,
+            (Some(a), None) => lin.f[0] * a,
+            (None, None) => unreachable!("checked"),
+        };
+        let p_rows = (0..rho)
+            .map(|i| (0..rho).map(|j| lin.p[(i, j)]).collect())
+            .collect();
+        Ok(RunSpec {
+            scenario: self.name.clone(),
+            case,
+            condition,
+            plant,
+            d: [self.deadzone.d_plus, self.deadzone.d_minus],
+            rho,
+            alpha,
+            f: lin.f.clone(),
+            p: p_rows,
+            pb: pb_override.unwrap_or(lin.pb),
+            gamma,
+            k_e,
+            d_max: self.design.d_max,
+            alpha_min: self.design.alpha_min,
+            amp,
+            omega: 2.0 * std::f64::consts::PI / self.reference.period,
+            period: self.reference.period,
+            ts: self.sim.ts,
+            steps: (self.horizon / self.sim.ts).round() as usize,
+            substeps: self.sim.substeps,
+            state_bound: self.sim.state_bound,
+            csv_every: self.sim.csv_every,
+            x0: self.x0.clone(),
+            zm0,
+            dhat0: if condition == Condition::Dzcomp {
+                self.dhat0
+            } else {
+                [0.0; 2]
+            },
+        })
+    }
+}
+
+fn plant_field(e: &crate::plant::PlantError) -> &'static str {
+    match e {
+        crate::plant::PlantError::Parameter { field, .. } => field,
+    }
+}
+
+fn has_duplicates<T: PartialEq>(v: &[T]) -> bool {
+    v.iter().enumerate().any(|(i, a)| v[..i].contains(a))
+}
+
+fn finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(invalid(field, format!("must be finite, got {v}")))
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(field, format!("must be finite and > 0, got {v}")))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(field, format!("must be finite and >= 0, got {v}")))
+    }
+}
+
+fn whole_multiple(field: &str, x: f64, of_field: &str, of: f64) -> Result<(), ScenarioError> {
+    let n = x / of;
+    if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
+        return Err(invalid(
+            field,
+            format!("{x} is not a whole number of {of_field} = {of} ({n} of them)"),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_main() {
+        let s = Scenario::from_toml("").unwrap();
+        assert_eq!(s, Scenario::main());
+        let runs = s.runs().unwrap();
+        assert_eq!(runs.len(), 6);
+        let flex = &runs[2];
+        assert_eq!((flex.case, flex.condition), (Case::Flex, Condition::Dzcomp));
+        assert_eq!(flex.f, vec![625.0, 500.0, 150.0, 20.0]);
+        assert_eq!(flex.pb, vec![125.0, 75.0, 15.0, 1.0]);
+        assert_eq!(flex.gamma, 0.004500000000000001);
+        assert_eq!(flex.k_e, 208.33333333333331);
+        assert_eq!(flex.amp, 625.0);
+        assert_eq!(flex.steps, 72_000);
+        let damp = &runs[5];
+        assert_eq!(damp.f, vec![125.0, 75.0, 15.0]);
+        assert_eq!(damp.pb, vec![25.0, 10.0, 1.0]);
+        assert_eq!(damp.gamma, 91.83673469387757);
+        assert_eq!(damp.k_e, 0.29166666666666663);
+        assert_eq!(damp.plant.b, 0.07);
+        assert_eq!(runs[0].plant.b, 0.0);
+    }
+
+    #[test]
+    fn paper_scenario() {
+        let runs = Scenario::paper().runs().unwrap();
+        assert_eq!(runs[0].steps, 1_800_000);
+        assert_eq!(runs[0].amp, 1.0);
+    }
+
+    #[test]
+    fn round_trips_through_toml() {
+        for s in [Scenario::main(), Scenario::paper()] {
+            assert_eq!(Scenario::from_toml(&s.to_toml()).unwrap(), s);
+        }
+    }
+
+    fn err(text: &str) -> String {
+        match Scenario::from_toml(text).and_then(|s| s.runs()) {
+            Ok(_) => panic!("accepted: {text}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn errors_name_the_field() {
+        assert!(err("[plant]\nI = -1.5").contains("plant.I"));
+        assert!(err("[sim]\nts = 0.0").contains("sim.ts"));
+        assert!(err("horizon = 71.5").contains("horizon"));
+        assert!(err("horizon = 72.0005").contains("sim.ts"));
+        let e = err("[plant]\ninertia = 1.0");
+        assert!(e.contains("inertia") && e.contains("line 2"), "{e}");
+        assert!(err("case = \"rigid\"").contains("case"));
+        assert!(err("[flex]\nF = [1.0, 2.0]").contains("flex.F"));
+        assert!(err("[flex]\nF = [-1.0, 2.0, 3.0, 4.0]").contains("flex.F"));
+        assert!(err("[flexdamp]\nzm0 = [0.0]").contains("flexdamp.zm0"));
+        assert!(err("[plant]\nb = 0.0\n").contains("plant.b"));
+        assert!(err("[deadzone]\nd_plus = -0.2").contains("deadzone.d_plus"));
+        assert!(err("[reference]\na = 1.0\namp = 2.0").contains("reference.amp"));
+        assert!(err("x0 = [0.0, 0.0]").contains("x0"));
+        assert!(err("condition = [\"dz\", \"dz\"]").contains("condition"));
+        assert!(err("[flex]\ngamma = 0.0").contains("flex.gamma"));
+        assert!(err("name = \"a/b\"").contains("name"));
+    }
+
+    #[test]
+    fn overrides_apply() {
+        let s = Scenario::from_toml(
+            "case = \"flexdamp\"\ncondition = \"dzcomp\"\n[flexdamp]\nF = [27.0, 27.0, 9.0]\nPb = [1.0, 2.0, 3.0]\ngamma = 5.0\nk_e = 0.0\nzm0 = [0.1, 0.0, 0.0]\n[reference]\nperiod = 6.0\namp = 3.0",
+        )
+        .unwrap();
+        let r = &s.runs().unwrap()[0];
+        assert_eq!(r.f, vec![27.0, 27.0, 9.0]);
+        assert_eq!(r.pb, vec![1.0, 2.0, 3.0]);
+        assert_eq!((r.gamma, r.k_e, r.amp), (5.0, 0.0, 3.0));
+        assert_eq!(r.zm0, vec![0.1, 0.0, 0.0]);
+    }
+}

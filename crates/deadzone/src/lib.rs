@@ -17,3 +17,4 @@ pub mod output;
 pub mod plot;
 pub mod run;
 pub mod scenario;
+// pub mod report; (waits for plot)

@@ -1,0 +1,166 @@
+//! Theorem 1 with the corrected tuning law (ERRATA E5, E6): with the ideal throughput
+//! `u = w − d̃ᵀX(w)` and no leakage (`k_e = 0`), `V = ½(z̃ᵀPz̃ + d̃ᵀΓ⁻¹d̃)` never rises beyond
+//! integration error, and `V(t) + ∫ z̃ᵀQz̃ dt = V(0)`.
+
+use deadzone::core::{Controller, Mode, Step, WidthEstimator};
+use deadzone::design::{sigma_design, LinearDesign};
+use deadzone::plant::{ArmParams, FlexArm, Linearization};
+use deadzone::sim::{simulate, Actuator, ClosedLoop, LyapunovFunction, SimConfig, Sine};
+use deadzone::Trajectory;
+use proptest::prelude::*;
+
+/// The throughput of compensator + deadzone when `v` is on the matching outer branch:
+/// `u = v − dᵀX(w) = w − d̃ᵀX(w)`.
+struct IdealThroughput {
+    d: [f64; 2],
+}
+
+impl Actuator for IdealThroughput {
+    fn apply(&self, v: f64, step: &Step<f64>) -> f64 {
+        v - (self.d[0] * step.basis[0] + self.d[1] * step.basis[1])
+    }
+}
+
+struct Run {
+    traj: Trajectory,
+    design: LinearDesign,
+}
+
+fn run<const R: usize>(
+    b: f64,
+    d: [f64; 2],
+    dhat0: [f64; 2],
+    law_sign: f64,
+    ts: f64,
+    seconds: f64,
+) -> Run
+where
+    FlexArm: Linearization<4, R>,
+{
+    let arm = FlexArm::new(ArmParams::paper(b)).unwrap();
+    let p = 5.0;
+    let design = sigma_design(p, R).unwrap();
+    let alpha = Linearization::<4, R>::normal_form(&arm, &[0.0; 4]).alpha;
+    let gamma = deadzone::design::adaptation_gain(1.0, p, alpha);
+    let f: [f64; R] = design.f.clone().try_into().unwrap();
+    // Negating Pb flips σ and so the gradient term: law_sign = −1 is the paper's printed (34).
+    let pb: [f64; R] = core::array::from_fn(|i| law_sign * design.pb[i]);
+    let controller = Controller::builder(f, pb)
+        .mode(Mode::Adaptive(
+            WidthEstimator::new([gamma; 2], 0.0).unwrap(),
+        ))
+        .dhat0(dhat0)
+        .build()
+        .unwrap();
+    let lyapunov = LyapunovFunction {
+        p: core::array::from_fn(|i| core::array::from_fn(|j| design.p[(i, j)])),
+        gamma: [gamma; 2],
+        d,
+    };
+    let reference = Sine {
+        amp: design.f[0],
+        omega: 2.0 * std::f64::consts::PI / 6.0,
+    };
+    let traj = simulate(
+        ClosedLoop {
+            plant: &arm,
+            linearization: &arm,
+            actuator: &IdealThroughput { d },
+            reference: &reference,
+            controller,
+            lyapunov,
+            x0: [0.0; 4],
+            zm0: [0.0; R],
+            config: SimConfig {
+                ts,
+                steps: (seconds / ts).round() as usize,
+                substeps: 1,
+                state_bound: 1e6,
+            },
+        },
+        &|_| {},
+    )
+    .unwrap();
+    Run { traj, design }
+}
+
+/// The largest rise of V between two samples, relative to V(0), and the error of the energy
+/// balance V(t) + ∫ z̃ᵀQz̃ = V(0), relative to V(0).
+fn lyapunov_checks(r: &Run) -> (f64, f64) {
+    let v = &r.traj.lyapunov;
+    let v0 = v[0];
+    let rise = v.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max) / v0;
+    let rho = r.design.rho();
+    let q = |k: usize| {
+        let z: Vec<f64> = (0..rho).map(|i| r.traj.ztilde[i][k]).collect();
+        let mut s = 0.0;
+        for i in 0..rho {
+            for j in 0..rho {
+                s += z[i] * r.design.q[(i, j)] * z[j];
+            }
+        }
+        s
+    };
+    let mut integral = 0.0;
+    let mut worst: f64 = 0.0;
+    for k in 1..v.len() {
+        integral += 0.5 * r.traj.ts * (q(k - 1) + q(k));
+        worst = worst.max((v[k] + integral - v0).abs() / v0);
+    }
+    (rise, worst)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    #[test]
+    fn v_does_not_rise_flex(dp in 0.05f64..0.5, dm in 0.05f64..0.5, h in 0.0f64..0.8) {
+        let r = run::<4>(0.0, [dp, dm], [h * dp, h * dm], 1.0, 2.5e-4, 12.0);
+        let (rise, balance) = lyapunov_checks(&r);
+        // Integration error of the zero-order hold and the Euler update at 0.25 ms.
+        prop_assert!(rise < 1e-4, "V rose by {rise:e} of V(0)");
+        prop_assert!(balance < 2e-2, "energy balance off by {balance:e} of V(0)");
+        prop_assert!(*r.traj.lyapunov.last().unwrap() < r.traj.lyapunov[0]);
+    }
+
+    #[test]
+    fn v_does_not_rise_flexdamp(dp in 0.05f64..0.5, dm in 0.05f64..0.5, h in 0.0f64..0.8) {
+        let r = run::<3>(0.07, [dp, dm], [h * dp, h * dm], 1.0, 2.5e-4, 12.0);
+        let (rise, balance) = lyapunov_checks(&r);
+        prop_assert!(rise < 1e-4, "V rose by {rise:e} of V(0)");
+        prop_assert!(balance < 2e-2, "energy balance off by {balance:e} of V(0)");
+    }
+}
+
+/// Both the rise and the balance residual shrink in proportion to T_s: they are integration
+/// error (first order, from the hold and the Euler update), not a flaw of the law.
+#[test]
+fn residuals_are_first_order_in_the_step() {
+    for (rho_case, b) in [(4, 0.0), (3, 0.07)] {
+        let check = |ts| {
+            if rho_case == 4 {
+                lyapunov_checks(&run::<4>(b, [0.2, 0.3], [0.0, 0.0], 1.0, ts, 6.0))
+            } else {
+                lyapunov_checks(&run::<3>(b, [0.2, 0.3], [0.0, 0.0], 1.0, ts, 6.0))
+            }
+        };
+        let (rise_c, bal_c) = check(1e-3);
+        let (rise_f, bal_f) = check(2.5e-4);
+        eprintln!("rho {rho_case}: rise {rise_c:e} -> {rise_f:e}, balance {bal_c:e} -> {bal_f:e}");
+        assert!(bal_f < bal_c / 3.0);
+        assert!(rise_f <= rise_c / 3.0 || rise_f < 1e-9);
+    }
+}
+
+/// The paper's sign of the gradient term (ERRATA E6) makes V grow: this test setup would catch it.
+#[test]
+fn paper_sign_makes_v_grow() {
+    let r = run::<4>(0.0, [0.2, 0.3], [0.0, 0.0], -1.0, 1e-3, 3.0);
+    let v = &r.traj.lyapunov;
+    assert!(
+        v.last().unwrap() > &(10.0 * v[0]),
+        "V(0) = {}, V(end) = {}",
+        v[0],
+        v.last().unwrap()
+    );
+}

@@ -38,6 +38,8 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub use num_traits;
+
 pub mod adaptation;
 pub mod compensator;
 pub mod controller;

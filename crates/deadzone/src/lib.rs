@@ -18,3 +18,4 @@ pub mod plot;
 pub mod run;
 pub mod scenario;
 // pub mod report; (waits for plot)
+pub mod expr;

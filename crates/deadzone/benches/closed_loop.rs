@@ -1,0 +1,37 @@
+//! Closed-loop throughput on the `main` scenario: one whole compensated run per case
+//! (72 001 control instants each: controller step, deadzone, one RK4 step of plant and
+//! reference model, recording), and the Lyapunov solve of the design.
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use deadzone::run::execute;
+use deadzone::scenario::{Case, Condition, Scenario};
+use nalgebra::DMatrix;
+use std::hint::black_box;
+
+fn main_runs(c: &mut Criterion) {
+    let specs = Scenario::main().runs().unwrap();
+    let mut g = c.benchmark_group("closed_loop_main");
+    g.sample_size(20);
+    for case in Case::ALL {
+        let spec = specs
+            .iter()
+            .find(|s| s.case == case && s.condition == Condition::Dzcomp)
+            .unwrap();
+        g.throughput(Throughput::Elements(spec.steps as u64 + 1));
+        g.bench_function(format!("{}_dzcomp_hand_coded", case.name()), |b| {
+            b.iter(|| black_box(execute(black_box(spec), &|_| {}).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+fn lyapunov(c: &mut Criterion) {
+    let ac = deadzone::design::closed_loop(&[625.0, 500.0, 150.0, 20.0]);
+    let q = DMatrix::identity(4, 4) * 2.0;
+    c.bench_function("lyapunov_solve_4x4", |b| {
+        b.iter(|| black_box(deadzone::design::solve_lyapunov(black_box(&ac), &q).unwrap()))
+    });
+}
+
+criterion_group!(benches, main_runs, lyapunov);
+criterion_main!(benches);

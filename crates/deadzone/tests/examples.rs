@@ -1,0 +1,18 @@
+//! The scenario files under `examples/` are the built-in scenarios.
+
+use deadzone::scenario::Scenario;
+
+fn load(name: &str) -> Scenario {
+    let path = format!("{}/../../examples/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    Scenario::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap()
+}
+
+#[test]
+fn main_file_is_the_main_scenario() {
+    assert_eq!(load("main"), Scenario::main());
+}
+
+#[test]
+fn paper_file_is_the_paper_scenario() {
+    assert_eq!(load("paper"), Scenario::paper());
+}

@@ -19,3 +19,4 @@ pub mod run;
 pub mod scenario;
 // pub mod report; (waits for plot)
 pub mod expr;
+pub mod lie;

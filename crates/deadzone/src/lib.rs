@@ -20,3 +20,4 @@ pub mod scenario;
 // pub mod report; (waits for plot)
 pub mod expr;
 pub mod lie;
+pub mod normal_form;

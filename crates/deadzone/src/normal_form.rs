@@ -1,0 +1,342 @@
+//! Feedback linearization computed from the plant itself: relative degree, the normal form
+//! `ξ = T(x)`, `α(x) = L_g L_f^{ρ−1} h`, `β(x) = L_f^ρ h`, the Jacobian `∂T/∂x`, and the zero
+//! dynamics for `ρ < n` (paper Section 2, eqs. (5)-(9)). Nothing is derived by hand: every
+//! quantity comes from [`crate::lie`].
+
+use nalgebra::{Complex, DMatrix};
+
+use crate::lie::{lie_f, lie_f_jacobian, lie_g_lie_f, Output, ScalarField, MAX_ORDER};
+use crate::plant::{ControlAffine, Linearization, NormalForm, Scalar};
+
+/// The highest relative degree the engine linearizes.
+pub const MAX_RELATIVE_DEGREE: usize = 6;
+
+/// The feedback-linearization engine: [`Linearization`] of relative degree `R` for any plant.
+///
+/// ```
+/// use deadzone::normal_form::Engine;
+/// use deadzone::plant::{ArmParams, FlexArm, Linearization};
+/// let arm = FlexArm::new(ArmParams::paper(0.0)).unwrap();
+/// let engine = Engine::<_, 4, 4>::new(arm);
+/// let x = [0.3, -0.2, 0.1, 0.5];
+/// let (auto, hand) = (engine.normal_form(&x), Linearization::<4, 4>::normal_form(&arm, &x));
+/// assert!((auto.beta - hand.beta).abs() < 1e-12 * hand.beta.abs());
+/// assert!((auto.alpha - 10.0 / 0.3).abs() < 1e-12);
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct Engine<P, const N: usize, const R: usize> {
+    plant: P,
+}
+
+impl<P: ControlAffine<N>, const N: usize, const R: usize> Engine<P, N, R> {
+    /// The engine for `plant`, of relative degree `R` (check it with [`relative_degree`]).
+    ///
+    /// # Panics
+    /// If `R` is 0, larger than `N` or than [`MAX_RELATIVE_DEGREE`].
+    pub fn new(plant: P) -> Self {
+        assert!(
+            (1..=N.min(MAX_RELATIVE_DEGREE)).contains(&R),
+            "relative degree {R} is not in 1..={}",
+            N.min(MAX_RELATIVE_DEGREE)
+        );
+        Self { plant }
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &P {
+        &self.plant
+    }
+}
+
+impl<P: ControlAffine<N>, const N: usize, const R: usize> Linearization<N, R> for Engine<P, N, R> {
+    /// `ξ = [L_f^k h]_{k<R}`, `β = L_f^R h` (one chain of depth `R`) and
+    /// `α = L_g L_f^{R−1} h` (one chain of depth `R − 1` along `g`).
+    #[inline]
+    fn normal_form(&self, x: &[f64; N]) -> NormalForm<R> {
+        let out = Output(&self.plant);
+        let phi = lie_f(&self.plant, &out, x, R);
+        let (_, lg) = lie_g_lie_f(&self.plant, &out, x, R - 1);
+        NormalForm {
+            xi: core::array::from_fn(|i| phi[i]),
+            alpha: lg[R - 1],
+            beta: phi[R],
+        }
+    }
+}
+
+/// Why the relative degree is not defined at a point.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RelativeDegreeError {
+    /// `L_g L_f^k h` vanishes for every `k < min(n, MAX_RELATIVE_DEGREE)`.
+    #[error(
+        "the relative degree is not defined at x = {x:?}: L_g L_f^k h = 0 for every k < {checked} \
+         (the input does not reach the output there, or only through order > {max})",
+        max = MAX_RELATIVE_DEGREE
+    )]
+    Undefined {
+        /// The state.
+        x: Vec<f64>,
+        /// How many orders were checked.
+        checked: usize,
+    },
+}
+
+/// The relative degree at one state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointDegree {
+    /// `ρ`: the first `k + 1` with `L_g L_f^k h ≠ 0`.
+    pub rho: usize,
+    /// `L_g L_f^k h(x)` for `k < ρ` (the last one is `α(x)`).
+    pub lg_lf: Vec<f64>,
+    /// The size of the terms `|∂(L_f^k h)/∂x_i g_i|` summed, per `k`, against which a value
+    /// counts as zero (relative tolerance).
+    pub scale: Vec<f64>,
+}
+
+/// The relative degree at `x`: the first `ρ` with `|L_g L_f^{ρ−1} h| > rel_tol · Σᵢ|∂ᵢ(L_f^{ρ−1} h) gᵢ|`.
+///
+/// The tolerance is relative to the terms of the sum, so a value that is zero up to rounding
+/// (a cancellation) counts as zero.
+pub fn relative_degree<P: ControlAffine<N>, const N: usize>(
+    plant: &P,
+    x: &[f64; N],
+    rel_tol: f64,
+) -> Result<PointDegree, RelativeDegreeError> {
+    let kmax = N.min(MAX_RELATIVE_DEGREE);
+    let out = Output(plant);
+    let rows = lie_f_jacobian(plant, &out, x, kmax - 1);
+    let g = plant.g(x);
+    let mut lg_lf = Vec::new();
+    let mut scale = Vec::new();
+    for (k, row) in rows.iter().enumerate() {
+        let value: f64 = row.iter().zip(&g).map(|(a, b)| a * b).sum();
+        let size: f64 = row.iter().zip(&g).map(|(a, b)| (a * b).abs()).sum();
+        lg_lf.push(value);
+        scale.push(size);
+        if size > 0.0 && value.abs() > rel_tol * size {
+            return Ok(PointDegree {
+                rho: k + 1,
+                lg_lf,
+                scale,
+            });
+        }
+    }
+    Err(RelativeDegreeError::Undefined {
+        x: x.to_vec(),
+        checked: kmax,
+    })
+}
+
+/// Zero-dynamics coordinates `η(x) ∈ ℝ^{n−ρ}` chosen by the user for a plant with `ρ < n`.
+pub trait InternalCoordinates<const N: usize> {
+    /// `n − ρ`.
+    fn count(&self) -> usize;
+    /// `η_j(x)`.
+    fn eta<D: Scalar>(&self, x: &[D; N], j: usize) -> D;
+}
+
+struct Eta<'a, Z>(&'a Z, usize);
+
+impl<Z: InternalCoordinates<N>, const N: usize> ScalarField<N> for Eta<'_, Z> {
+    fn eval<D: Scalar>(&self, x: &[D; N]) -> D {
+        self.0.eta(x, self.1)
+    }
+}
+
+/// The coordinates `Φ(x) = [ξ; η]`, their Jacobian, and the zero dynamics at a state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coordinates {
+    /// `Φ(x) = [ξ; η]`.
+    pub phi: Vec<f64>,
+    /// `∂Φ/∂x` (n × n).
+    pub jacobian: DMatrix<f64>,
+    /// `det ∂Φ/∂x`.
+    pub det: f64,
+    /// The 2-norm condition number of `∂Φ/∂x` (∞ if singular).
+    pub condition: f64,
+    /// `L_g η_j(x)` (must vanish).
+    pub lg_eta: Vec<f64>,
+    /// `η̇ = q(ξ, η) = L_f η(x)` at this state.
+    pub eta_dot: Vec<f64>,
+    /// `∂q/∂η` ((n−ρ) × (n−ρ)): the linearization of the internal dynamics.
+    pub q_eta: DMatrix<f64>,
+}
+
+/// `Φ(x) = [ξ; η]`, `∂Φ/∂x`, `L_g η`, `L_f η` and `∂q/∂η` at `x` for relative degree `rho`.
+///
+/// `∂q/∂η = ∇ₓ(L_f η) · (∂Φ/∂x)⁻¹[:, ρ..n]` by the inverse-function theorem (`η̇ = L_f η` as
+/// `L_g η = 0`). With `ρ = n`, `η` is empty and `q_eta` is 0 × 0.
+pub fn coordinates<P, Z, const N: usize>(
+    plant: &P,
+    eta: &Z,
+    x: &[f64; N],
+    rho: usize,
+) -> Coordinates
+where
+    P: ControlAffine<N>,
+    Z: InternalCoordinates<N>,
+{
+    assert!(rho <= MAX_ORDER && rho >= 1);
+    let m = eta.count();
+    let out = Output(plant);
+    let phi_chain = lie_f(plant, &out, x, rho - 1);
+    let mut rows = lie_f_jacobian(plant, &out, x, rho - 1);
+    let mut phi: Vec<f64> = phi_chain[..rho].to_vec();
+    let g = plant.g(x);
+    let mut lg_eta = Vec::new();
+    let mut eta_dot = Vec::new();
+    let mut grad_lf_eta = Vec::new();
+    for j in 0..m {
+        let e = Eta(eta, j);
+        let r = lie_f_jacobian(plant, &e, x, 1);
+        let c = lie_f(plant, &e, x, 1);
+        phi.push(c[0]);
+        eta_dot.push(c[1]);
+        lg_eta.push(r[0].iter().zip(&g).map(|(a, b)| a * b).sum());
+        rows.push(r[0]);
+        grad_lf_eta.push(r[1]);
+    }
+    let jac = DMatrix::from_fn(rows.len(), N, |i, k| rows[i][k]);
+    let (det, condition, q_eta) = if jac.nrows() == N {
+        let det = jac.determinant();
+        let sv = jac.clone().svd(false, false).singular_values;
+        let (smax, smin) = (sv.max(), sv.min());
+        let condition = if smin > 0.0 {
+            smax / smin
+        } else {
+            f64::INFINITY
+        };
+        let q = match jac.clone().try_inverse() {
+            Some(inv) => {
+                let gl = DMatrix::from_fn(m, N, |j, k| grad_lf_eta[j][k]);
+                gl * inv.columns(rho, m)
+            }
+            None => DMatrix::from_element(m, m, f64::NAN),
+        };
+        (det, condition, q)
+    } else {
+        (
+            f64::NAN,
+            f64::INFINITY,
+            DMatrix::from_element(m, m, f64::NAN),
+        )
+    };
+    Coordinates {
+        phi,
+        jacobian: jac,
+        det,
+        condition,
+        lg_eta,
+        eta_dot,
+        q_eta,
+    }
+}
+
+/// No internal coordinates (for `ρ = n`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoInternal;
+
+impl<const N: usize> InternalCoordinates<N> for NoInternal {
+    fn count(&self) -> usize {
+        0
+    }
+    fn eta<D: Scalar>(&self, _x: &[D; N], _j: usize) -> D {
+        unreachable!("no internal coordinates")
+    }
+}
+
+/// Eigenvalues of a square matrix (complex, unsorted).
+pub fn eigenvalues(m: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    if m.nrows() == 0 {
+        return Vec::new();
+    }
+    m.complex_eigenvalues().iter().copied().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::{ArmParams, FlexArm};
+    use proptest::prelude::*;
+
+    struct MotorAngle;
+    impl InternalCoordinates<4> for MotorAngle {
+        fn count(&self) -> usize {
+            1
+        }
+        fn eta<D: Scalar>(&self, x: &[D; 4], _j: usize) -> D {
+            x[2]
+        }
+    }
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs().max(1e-300)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100))]
+
+        /// The engine's T, α, β equal the hand-coded forms of ERRATA B to 1e-12 (relative).
+        #[test]
+        fn engine_equals_hand_coded(x in prop::array::uniform4(-3.0f64..3.0)) {
+            let a = FlexArm::new(ArmParams::paper(0.0)).unwrap();
+            let (e, h) = (Engine::<_, 4, 4>::new(a).normal_form(&x), Linearization::<4, 4>::normal_form(&a, &x));
+            for k in 0..4 { prop_assert!(rel(e.xi[k], h.xi[k]) < 1e-12 || (e.xi[k] - h.xi[k]).abs() < 1e-14); }
+            prop_assert!(rel(e.alpha, h.alpha) < 1e-12);
+            prop_assert!(rel(e.beta, h.beta) < 1e-12 || (e.beta - h.beta).abs() < 1e-12);
+            let a = FlexArm::new(ArmParams::paper(0.07)).unwrap();
+            let (e, h) = (Engine::<_, 4, 3>::new(a).normal_form(&x), Linearization::<4, 3>::normal_form(&a, &x));
+            for k in 0..3 { prop_assert!(rel(e.xi[k], h.xi[k]) < 1e-12 || (e.xi[k] - h.xi[k]).abs() < 1e-14); }
+            prop_assert!(rel(e.alpha, h.alpha) < 1e-12);
+            prop_assert!(rel(e.beta, h.beta) < 1e-12 || (e.beta - h.beta).abs() < 1e-12);
+        }
+
+        /// Relative degree 4 without damping and 3 with, at any state.
+        #[test]
+        fn arm_relative_degree(x in prop::array::uniform4(-3.0f64..3.0)) {
+            let a = FlexArm::new(ArmParams::paper(0.0)).unwrap();
+            prop_assert_eq!(relative_degree(&a, &x, 1e-9).unwrap().rho, 4);
+            let a = FlexArm::new(ArmParams::paper(0.07)).unwrap();
+            prop_assert_eq!(relative_degree(&a, &x, 1e-9).unwrap().rho, 3);
+        }
+    }
+
+    /// The engine reproduces ERRATA B's determinants and the zero dynamics' pole −k_e/b.
+    #[test]
+    fn arm_coordinates() {
+        let x = [0.4, -0.3, 0.2, 0.1];
+        let a = FlexArm::new(ArmParams::paper(0.0)).unwrap();
+        let c = coordinates(&a, &NoInternal, &x, 4);
+        assert!(rel(c.det, (10.0f64 / 1.5).powi(2)) < 1e-12);
+        let a = FlexArm::new(ArmParams::paper(0.07)).unwrap();
+        let c = coordinates(&a, &MotorAngle, &x, 3);
+        assert!(rel(c.det, -0.07 / 1.5) < 1e-12, "{}", c.det);
+        assert!(c.lg_eta[0].abs() < 1e-15);
+        assert!((c.eta_dot[0] - x[3]).abs() < 1e-15);
+        assert!(rel(c.q_eta[(0, 0)], -10.0 / 0.07) < 1e-10, "{}", c.q_eta);
+        let xi = [c.phi[0], c.phi[1], c.phi[2]];
+        assert!((a.zero_dynamics(&xi, c.phi[3]) - c.eta_dot[0]).abs() < 1e-12);
+    }
+
+    /// h = x₃ has no input path through orders < 4 in a chain of 3 integrators fed... here:
+    /// a plant whose input never reaches the output.
+    #[test]
+    fn undefined_relative_degree() {
+        struct Blind;
+        impl ControlAffine<2> for Blind {
+            fn f<D: Scalar>(&self, x: &[D; 2]) -> [D; 2] {
+                [-x[0], x[0] - x[1]]
+            }
+            fn g<D: Scalar>(&self, _x: &[D; 2]) -> [D; 2] {
+                [D::from(0.0), D::from(1.0)]
+            }
+            fn h<D: Scalar>(&self, x: &[D; 2]) -> D {
+                x[0]
+            }
+        }
+        assert!(matches!(
+            relative_degree(&Blind, &[0.3, 0.2], 1e-9),
+            Err(RelativeDegreeError::Undefined { checked: 2, .. })
+        ));
+    }
+}

@@ -301,6 +301,23 @@ mod tests {
         }
     }
 
+    /// The paper's printed controllers (48) and (50) differ from the engine's
+    /// `w = (r − β)/α`: a hand derivation with such an error is caught.
+    #[test]
+    fn printed_controllers_differ_from_the_engine() {
+        use crate::plant::flex_arm::printed::{w_paper_48, w_paper_50};
+        let x = [0.7, -0.4, 0.2, 0.9];
+        let r = 3.0;
+        let a = FlexArm::new(ArmParams::paper(0.0)).unwrap();
+        let nf = Engine::<_, 4, 4>::new(a).normal_form(&x);
+        let w = (r - nf.beta) / nf.alpha;
+        assert!(rel(w_paper_48(&a)(&x, r), w) > 1e-2);
+        let a = FlexArm::new(ArmParams::paper(0.07)).unwrap();
+        let nf = Engine::<_, 4, 3>::new(a).normal_form(&x);
+        let w = (r - nf.beta) / nf.alpha;
+        assert!(rel(w_paper_50(&a)(&x, r), w) > 1e-2);
+    }
+
     /// The engine reproduces ERRATA B's determinants and the zero dynamics' pole −k_e/b.
     #[test]
     fn arm_coordinates() {

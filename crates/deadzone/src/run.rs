@@ -6,11 +6,10 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::metrics::Metrics;
-use crate::plant::{FlexArm, Linearization};
-use crate::scenario::{Case, Condition, RunSpec};
-use crate::sim::{
-    simulate, Actuator, ClosedLoop, Linear, LyapunovFunction, SimConfig, SimError, Sine,
-};
+use crate::normal_form::Engine;
+use crate::plant::{ControlAffine, FlexArm, Linearization};
+use crate::scenario::{Case, Condition, LinearizationKind, RunSpec};
+use crate::sim::{simulate, ClosedLoop, Linear, LyapunovFunction, SimConfig, SimError, Sine};
 use crate::trajectory::Trajectory;
 
 /// The result of one run: the trajectory (complete, or up to the failure) and its metrics.
@@ -106,6 +105,26 @@ fn run_arm<const R: usize>(
 where
     FlexArm: Linearization<4, R>,
 {
+    match spec.linearization {
+        LinearizationKind::Hand => run_plant::<_, _, 4, R>(spec, arm, arm, progress),
+        LinearizationKind::Engine => {
+            run_plant::<_, _, 4, R>(spec, arm, &Engine::<_, 4, R>::new(*arm), progress)
+        }
+    }
+}
+
+/// Builds the controller, actuator, reference and Lyapunov function of `spec` and runs the
+/// closed loop of `plant` linearized by `lin`.
+fn run_plant<P, L, const N: usize, const R: usize>(
+    spec: &RunSpec,
+    plant: &P,
+    lin: &L,
+    progress: &dyn Fn(u64),
+) -> Result<Result<Trajectory, SimError>, RunError>
+where
+    P: ControlAffine<N>,
+    L: Linearization<N, R>,
+{
     let mode = match spec.condition {
         Condition::Dzcomp => {
             let mut est = WidthEstimator::new([spec.gamma; 2], spec.k_e)?;
@@ -127,60 +146,33 @@ where
     } else {
         [0.0; 2]
     };
-    let lyapunov = LyapunovFunction {
-        p: core::array::from_fn(|i| array::<R>(&spec.p[i])),
-        gamma: [spec.gamma; 2],
-        d,
+    let lp = ClosedLoop {
+        plant,
+        linearization: lin,
+        actuator: &Linear,
+        reference: &Sine {
+            amp: spec.amp,
+            omega: spec.omega,
+        },
+        controller,
+        lyapunov: LyapunovFunction {
+            p: core::array::from_fn(|i| array::<R>(&spec.p[i])),
+            gamma: [spec.gamma; 2],
+            d,
+        },
+        x0: array::<N>(&spec.x0),
+        zm0: array::<R>(&spec.zm0),
+        config: SimConfig {
+            ts: spec.ts,
+            steps: spec.steps,
+            substeps: spec.substeps,
+            state_bound: spec.state_bound,
+        },
     };
-    let reference = Sine {
-        amp: spec.amp,
-        omega: spec.omega,
-    };
-    let config = SimConfig {
-        ts: spec.ts,
-        steps: spec.steps,
-        substeps: spec.substeps,
-        state_bound: spec.state_bound,
-    };
-    let x0 = array::<4>(&spec.x0);
-    let zm0 = array::<R>(&spec.zm0);
-    fn go<A: Actuator, const R: usize>(
-        arm: &FlexArm,
-        actuator: &A,
-        reference: &Sine,
-        controller: Controller<f64, R, Crisp>,
-        lyapunov: LyapunovFunction<R>,
-        x0: [f64; 4],
-        zm0: [f64; R],
-        config: SimConfig,
-        progress: &dyn Fn(u64),
-    ) -> Result<Trajectory, SimError>
-    where
-        FlexArm: Linearization<4, R>,
-    {
-        simulate(
-            ClosedLoop {
-                plant: arm,
-                linearization: arm,
-                actuator,
-                reference,
-                controller,
-                lyapunov,
-                x0,
-                zm0,
-                config,
-            },
-            progress,
-        )
-    }
     Ok(if spec.condition.has_deadzone() {
         let dz = Deadzone::new(spec.d[0], spec.d[1])?;
-        go(
-            arm, &dz, &reference, controller, lyapunov, x0, zm0, config, progress,
-        )
+        simulate(lp.with_actuator(&dz), progress)
     } else {
-        go(
-            arm, &Linear, &reference, controller, lyapunov, x0, zm0, config, progress,
-        )
+        simulate(lp, progress)
     })
 }

@@ -201,6 +201,17 @@ pub enum Route {
     Lyapunov,
 }
 
+/// How `ξ = T(x)`, `α` and `β` are computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearizationKind {
+    /// The hand-coded forms of ERRATA part B (built-in arm only).
+    #[default]
+    Hand,
+    /// The engine: Lie derivatives of the plant by automatic differentiation.
+    Engine,
+}
+
 /// The design recipe of SCENARIO.md.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -222,6 +233,8 @@ pub struct DesignSpec {
     pub d_max: Option<[f64; 2]>,
     /// Smallest admissible `|α(x)|`.
     pub alpha_min: f64,
+    /// Hand-coded normal form or the automatic engine.
+    pub linearization: LinearizationKind,
 }
 
 /// Per-case overrides of the designed values.
@@ -292,6 +305,7 @@ impl Default for DesignSpec {
             q: 1.0,
             d_max: None,
             alpha_min: 1e-12,
+            linearization: LinearizationKind::Hand,
         }
     }
 }
@@ -370,6 +384,8 @@ pub struct RunSpec {
     pub d_max: Option<[f64; 2]>,
     /// Smallest admissible `|α|`.
     pub alpha_min: f64,
+    /// How the normal form is computed.
+    pub linearization: LinearizationKind,
     /// Amplitude of `r_d`.
     pub amp: f64,
     /// `ω = 2π/period` [rad/s].
@@ -678,6 +694,7 @@ impl Scenario {
             k_e,
             d_max: self.design.d_max,
             alpha_min: self.design.alpha_min,
+            linearization: self.design.linearization,
             amp,
             omega: 2.0 * std::f64::consts::PI / self.reference.period,
             period: self.reference.period,

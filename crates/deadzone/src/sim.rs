@@ -140,6 +140,23 @@ pub struct ClosedLoop<'a, P, L, A, Rf, M, const N: usize, const R: usize> {
     pub config: SimConfig,
 }
 
+impl<'a, P, L, A, Rf, M, const N: usize, const R: usize> ClosedLoop<'a, P, L, A, Rf, M, N, R> {
+    /// The same loop with another actuator.
+    pub fn with_actuator<A2>(self, actuator: &'a A2) -> ClosedLoop<'a, P, L, A2, Rf, M, N, R> {
+        ClosedLoop {
+            plant: self.plant,
+            linearization: self.linearization,
+            actuator,
+            reference: self.reference,
+            controller: self.controller,
+            lyapunov: self.lyapunov,
+            x0: self.x0,
+            zm0: self.zm0,
+            config: self.config,
+        }
+    }
+}
+
 /// Why a run stopped early.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Failure {

@@ -113,3 +113,29 @@ fn main_scenario_matches_the_acceptance_table() {
     }
     assert!(ok, "\n{report}");
 }
+
+/// The engine (automatic Lie derivatives) gives the same table as the hand-coded arm.
+#[test]
+fn engine_gives_the_same_table() {
+    let hand = execute_all(&Scenario::main().runs().unwrap(), &|_| {}).unwrap();
+    let mut s = Scenario::main();
+    s.design.linearization = deadzone::scenario::LinearizationKind::Engine;
+    let engine = execute_all(&s.runs().unwrap(), &|_| {}).unwrap();
+    for (h, e) in hand.iter().zip(&engine) {
+        let (a, b) = (&h.metrics, &e.metrics);
+        for (name, x, y) in [
+            ("rms", a.rms, b.rms),
+            ("rms_last20", a.rms_last20, b.rms_last20),
+            ("max_abs", a.max_abs, b.max_abs),
+            ("dhat_plus", a.final_dhat_plus, b.final_dhat_plus),
+            ("dhat_minus", a.final_dhat_minus, b.final_dhat_minus),
+        ] {
+            assert!(
+                (x - y).abs() <= 1e-6 * x.abs().max(1e-300),
+                "{} {}: hand {x:e}, engine {y:e}",
+                h.spec.stem(),
+                name
+            );
+        }
+    }
+}

@@ -253,6 +253,36 @@ impl Linearization<4, 3> for FlexArm {
     }
 }
 
+/// The controllers as the paper prints them, (48) and (50), kept to show that the tests
+/// catch their errors (ERRATA E1, E2). Never use them for control.
+#[cfg(test)]
+pub(crate) mod printed {
+    use super::FlexArm;
+
+    /// The paper's printed (48): the last term with + (ERRATA E1).
+    pub(crate) fn w_paper_48(a: &FlexArm) -> impl Fn(&[f64; 4], f64) -> f64 + '_ {
+        move |x, r| {
+            let p = a.params();
+            let (mi, ki, kj) = (p.mgl() / p.i, p.ke / p.i, p.ke / p.j);
+            p.i * p.j / p.ke
+                * (r - mi * x[0].sin() * (x[1] * x[1] + mi * x[0].cos() + ki)
+                    + ki * (x[0] - x[2]) * (ki + kj + mi * x[0].cos()))
+        }
+    }
+
+    /// The paper's printed (50): the (x₂ − x₄) term outside the factor IJ/b, and the
+    /// −(b/I)(MgL/I) sin x₁ term missing (ERRATA E2).
+    pub(crate) fn w_paper_50(a: &FlexArm) -> impl Fn(&[f64; 4], f64) -> f64 + '_ {
+        move |x, r| {
+            let p = a.params();
+            let (mi, ki, kj, bi, bj) =
+                (p.mgl() / p.i, p.ke / p.i, p.ke / p.j, p.b / p.i, p.b / p.j);
+            p.i * p.j / p.b * (r + mi * x[1] * x[0].cos() - bi * (ki + kj) * (x[0] - x[2]))
+                + (ki - bi * (bi + bj)) * (x[1] - x[3])
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -324,28 +354,7 @@ mod tests {
         }
     }
 
-    /// The paper's printed (48): the last term with + (ERRATA E1).
-    fn w_paper_48(a: &FlexArm) -> impl Fn(&[f64; 4], f64) -> f64 + '_ {
-        move |x, r| {
-            let p = a.params();
-            let (mi, ki, kj) = (p.mgl() / p.i, p.ke / p.i, p.ke / p.j);
-            p.i * p.j / p.ke
-                * (r - mi * x[0].sin() * (x[1] * x[1] + mi * x[0].cos() + ki)
-                    + ki * (x[0] - x[2]) * (ki + kj + mi * x[0].cos()))
-        }
-    }
-
-    /// The paper's printed (50): the (x₂ − x₄) term outside the factor IJ/b, and the
-    /// −(b/I)(MgL/I) sin x₁ term missing (ERRATA E2).
-    fn w_paper_50(a: &FlexArm) -> impl Fn(&[f64; 4], f64) -> f64 + '_ {
-        move |x, r| {
-            let p = a.params();
-            let (mi, ki, kj, bi, bj) =
-                (p.mgl() / p.i, p.ke / p.i, p.ke / p.j, p.b / p.i, p.b / p.j);
-            p.i * p.j / p.b * (r + mi * x[1] * x[0].cos() - bi * (ki + kj) * (x[0] - x[2]))
-                + (ki - bi * (bi + bj)) * (x[1] - x[3])
-        }
-    }
+    use printed::{w_paper_48, w_paper_50};
 
     fn state() -> impl Strategy<Value = [f64; 4]> {
         prop::array::uniform4(-2.0f64..2.0)

@@ -4,23 +4,30 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use deadzone::run::execute;
-use deadzone::scenario::{Case, Condition, Scenario};
+use deadzone::scenario::{Case, Condition, LinearizationKind, Scenario};
 use nalgebra::DMatrix;
 use std::hint::black_box;
 
 fn main_runs(c: &mut Criterion) {
-    let specs = Scenario::main().runs().unwrap();
     let mut g = c.benchmark_group("closed_loop_main");
     g.sample_size(20);
-    for case in Case::ALL {
-        let spec = specs
-            .iter()
-            .find(|s| s.case == case && s.condition == Condition::Dzcomp)
-            .unwrap();
-        g.throughput(Throughput::Elements(spec.steps as u64 + 1));
-        g.bench_function(format!("{}_dzcomp_hand_coded", case.name()), |b| {
-            b.iter(|| black_box(execute(black_box(spec), &|_| {}).unwrap()))
-        });
+    for (kind, label) in [
+        (LinearizationKind::Hand, "hand_coded"),
+        (LinearizationKind::Engine, "engine"),
+    ] {
+        let mut scenario = Scenario::main();
+        scenario.design.linearization = kind;
+        let specs = scenario.runs().unwrap();
+        for case in Case::ALL {
+            let spec = specs
+                .iter()
+                .find(|s| s.case == case && s.condition == Condition::Dzcomp)
+                .unwrap();
+            g.throughput(Throughput::Elements(spec.steps as u64 + 1));
+            g.bench_function(format!("{}_dzcomp_{label}", case.name()), |b| {
+                b.iter(|| black_box(execute(black_box(spec), &|_| {}).unwrap()))
+            });
+        }
     }
     g.finish();
 }

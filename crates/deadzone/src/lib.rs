@@ -13,11 +13,11 @@ pub mod trajectory;
 
 pub use metrics::Metrics;
 pub use trajectory::Trajectory;
-pub mod output;
-pub mod plot;
-pub mod run;
-pub mod scenario;
-// pub mod report; (waits for plot)
 pub mod expr;
 pub mod lie;
 pub mod normal_form;
+pub mod output;
+pub mod plot;
+pub mod report;
+pub mod run;
+pub mod scenario;

@@ -54,12 +54,22 @@ pub fn write_scenario(
 ) -> Result<Vec<PathBuf>, OutputError> {
     let dir = dir.join(&scenario.name);
     let mut files = Vec::new();
-    files.push(write_atomic(&dir.join("scenario.toml"), scenario.to_toml().as_bytes())?);
+    files.push(write_atomic(
+        &dir.join("scenario.toml"),
+        scenario.to_toml().as_bytes(),
+    )?);
     for o in outcomes {
         let stem = o.spec.stem();
-        files.push(save_csv(&dir.join(format!("{stem}.csv")), &o.trajectory, o.spec.csv_every)?);
+        files.push(save_csv(
+            &dir.join(format!("{stem}.csv")),
+            &o.trajectory,
+            o.spec.csv_every,
+        )?);
         let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
-        files.push(write_atomic(&dir.join(format!("{stem}.json")), json.as_bytes())?);
+        files.push(write_atomic(
+            &dir.join(format!("{stem}.json")),
+            json.as_bytes(),
+        )?);
     }
     for case in Case::ALL {
         let runs: Vec<&RunOutcome> = outcomes.iter().filter(|o| o.spec.case == case).collect();
@@ -75,16 +85,36 @@ pub fn write_scenario(
         let title = format!(
             "{} — {} (ρ = {}), scenario {}",
             case.name(),
-            if case == Case::Flex { "flexible joint" } else { "flexible joint with damping" },
+            if case == Case::Flex {
+                "flexible joint"
+            } else {
+                "flexible joint with damping"
+            },
             case.rho(),
             scenario.name
         );
-        files.extend(plot::case_figure(&dir.join(case.name()), &title, &labelled, last.spec.d)?);
+        files.extend(plot::case_figure(
+            &dir.join(case.name()),
+            &title,
+            &labelled,
+            last.spec.d,
+        )?);
         if !last.trajectory.is_empty() {
-            let title = format!("{}: w, v, u around a sign change of w ({})", case.name(), last.spec.condition.label());
-            files.extend(plot::zoom_figure(&dir.join(format!("{}_zoom", case.name())), &title, &last.trajectory)?);
+            let title = format!(
+                "{}: w, v, u around a sign change of w ({})",
+                case.name(),
+                last.spec.condition.label()
+            );
+            files.extend(plot::zoom_figure(
+                &dir.join(format!("{}_zoom", case.name())),
+                &title,
+                &last.trajectory,
+            )?);
         }
     }
-    files.push(write_atomic(&dir.join("metrics.md"), metrics_table(outcomes).as_bytes())?);
+    files.push(write_atomic(
+        &dir.join("metrics.md"),
+        metrics_table(outcomes).as_bytes(),
+    )?);
     Ok(files)
 }

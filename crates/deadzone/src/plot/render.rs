@@ -1,17 +1,20 @@
 //! Shared machinery: the bundled font, the figure trait, PNG + SVG rendering with atomic
-//! output, the colour palette, tick-label formatting, axis ranges and envelope paths.
+//! output, the colour palette, tick-label formatting, axis ranges and envelope drawing.
 
 use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::output::{write_atomic, OutputError};
 
-/// Width of every figure [px].
+/// Width of every figure, in pixels.
 pub const WIDTH: u32 = 1600;
 
 /// The font family used for all text (registered from the bundled DejaVu Sans).
@@ -25,9 +28,23 @@ pub(crate) const TICK_SIZE: u32 = 18;
 pub(crate) const LEGEND_SIZE: u32 = 19;
 
 /// Space left of every plot for tick labels and the rotated axis description [px].
-pub(crate) const Y_LABEL_AREA: u32 = 125;
+pub(crate) const Y_LABEL_AREA: u32 = 110;
 /// Space under a plot for tick labels and the axis description [px].
-pub(crate) const X_LABEL_AREA: u32 = 70;
+pub(crate) const X_LABEL_AREA: u32 = 62;
+
+/// Height reserved for a figure title [px].
+pub(crate) const TITLE_H: u32 = 64;
+
+/// Left chart margin [px].
+pub(crate) const MARGIN_L: u32 = 20;
+/// Right chart margin [px].
+pub(crate) const MARGIN_R: u32 = 40;
+
+/// Pixel columns of the plotting area of a chart built on `area` with the usual margins.
+pub(crate) fn columns<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> usize {
+    let w = area.dim_in_pixel().0;
+    w.saturating_sub(MARGIN_L + MARGIN_R + Y_LABEL_AREA).max(1) as usize
+}
 
 /// Colour-blind-safe palette (Okabe–Ito), in drawing order.
 pub(crate) const PALETTE: [RGBColor; 7] = [
@@ -126,7 +143,10 @@ pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, Out
         reason,
     };
     if !ensure_font() {
-        return Err(plot_err(&png, "the bundled font DejaVuSans.ttf is invalid".into()));
+        return Err(plot_err(
+            &png,
+            "the bundled font DejaVuSans.ttf is invalid".into(),
+        ));
     }
     let size = (WIDTH, fig.height());
 
@@ -193,7 +213,7 @@ pub(crate) fn padded(range: Option<(f64, f64)>) -> (f64, f64) {
             let pad = 0.05 * (hi - lo);
             (lo - pad, hi + pad)
         }
-        Some((lo, _)) if lo == 0.0 => (-1.0, 1.0),
+        Some((0.0, _)) => (-1.0, 1.0),
         Some((lo, _)) => (lo - 0.1 * lo.abs(), lo + 0.1 * lo.abs()),
     }
 }
@@ -250,26 +270,91 @@ pub(crate) fn tick_formatter(lo: f64, hi: f64, ticks: usize) -> impl Fn(&f64) ->
     }
 }
 
-/// A polyline through an envelope `(t, min, max)`: a vertical stroke `min..max` in every
-/// column, each entered from the end nearer the previous point, so a steady signal is a
-/// plain line and a fast oscillation a solid band.
-pub(crate) fn envelope_path(env: &[(f64, f64, f64)]) -> Vec<(f64, f64)> {
-    let mut pts: Vec<(f64, f64)> = Vec::with_capacity(2 * env.len());
-    for &(t, lo, hi) in env {
-        if lo == hi {
-            pts.push((t, lo));
-            continue;
-        }
-        let prev = pts.last().map_or(lo, |p| p.1);
-        if (prev - lo).abs() <= (prev - hi).abs() {
-            pts.push((t, lo));
-            pts.push((t, hi));
-        } else {
-            pts.push((t, hi));
-            pts.push((t, lo));
+/// Draws an envelope `(t, min, max)` as a band filled between the per-column minima and
+/// maxima, plus a line of `width` px through the column midpoints, in `colour`; registers a
+/// legend entry unless `label` is empty. A steady signal is thus a plain line, a fast
+/// oscillation a solid band, and a single-sample spike a peak.
+pub(crate) fn draw_envelope<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    env: &[(f64, f64, f64)],
+    colour: RGBColor,
+    width: u32,
+    label: &str,
+) -> Result<(), String> {
+    if env.iter().any(|&(_, lo, hi)| hi > lo) {
+        let band: Vec<(f64, f64)> = env
+            .iter()
+            .map(|&(t, _, hi)| (t, hi))
+            .chain(env.iter().rev().map(|&(t, lo, _)| (t, lo)))
+            .collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(band, colour.filled())))
+            .reason()?;
+    }
+    let style = colour.stroke_width(width);
+    let mid = env.iter().map(|&(t, lo, hi)| (t, 0.5 * (lo + hi)));
+    let anno = chart.draw_series(LineSeries::new(mid, style)).reason()?;
+    if !label.is_empty() {
+        anno.label(label).legend(legend_line(style));
+    }
+    Ok(())
+}
+
+/// A series prepared for drawing: a plain polyline or a per-column envelope.
+pub(crate) enum Trace {
+    /// Points joined in order.
+    Line(Vec<(f64, f64)>),
+    /// `(t, min, max)` per pixel column, see [`draw_envelope`].
+    Envelope(Vec<(f64, f64, f64)>),
+}
+
+impl Trace {
+    /// The finite `(min, max)` of the drawn values.
+    pub(crate) fn y_range(&self) -> Option<(f64, f64)> {
+        match self {
+            Trace::Line(p) => finite_range(p.iter().map(|p| p.1)),
+            Trace::Envelope(e) => finite_range(e.iter().flat_map(|e| [e.1, e.2])),
         }
     }
-    pts
+
+    /// Number of points (or columns).
+    pub(crate) fn len(&self) -> usize {
+        match self {
+            Trace::Line(p) => p.len(),
+            Trace::Envelope(e) => e.len(),
+        }
+    }
+
+    /// The drawn points (column midpoints for an envelope).
+    pub(crate) fn points(&self) -> Vec<(f64, f64)> {
+        match self {
+            Trace::Line(p) => p.clone(),
+            Trace::Envelope(e) => e.iter().map(|&(t, lo, hi)| (t, 0.5 * (lo + hi))).collect(),
+        }
+    }
+
+    /// Draws the trace in `colour`, `width` px wide; a legend entry unless `label` is empty.
+    pub(crate) fn draw<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        colour: RGBColor,
+        width: u32,
+        label: &str,
+    ) -> Result<(), String> {
+        match self {
+            Trace::Envelope(e) => draw_envelope(chart, e, colour, width, label),
+            Trace::Line(p) => {
+                let style = colour.stroke_width(width);
+                let anno = chart
+                    .draw_series(LineSeries::new(p.iter().copied(), style))
+                    .reason()?;
+                if !label.is_empty() {
+                    anno.label(label).legend(legend_line(style));
+                }
+                Ok(())
+            }
+        }
+    }
 }
 
 /// A zero-order-hold polyline through `(t_k, y_k)`, each value held until `t_{k+1}`
@@ -296,8 +381,8 @@ pub(crate) fn grid_bold() -> RGBAColor {
 }
 
 /// The legend box style used by every chart.
-pub(crate) fn draw_legend<DB: DrawingBackend, CT: CoordTranslate>(
-    chart: &mut ChartContext<'_, DB, CT>,
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
     position: SeriesLabelPosition,
 ) -> Result<(), String> {
     chart
@@ -310,6 +395,26 @@ pub(crate) fn draw_legend<DB: DrawingBackend, CT: CoordTranslate>(
         .border_style(BLACK.mix(0.4))
         .draw()
         .reason()
+}
+
+/// Draws `title` centred in the top [`TITLE_H`] pixels of `root` and returns the rest.
+pub(crate) fn draw_title<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let (head, body) = root.split_vertically(TITLE_H);
+    let style = font(TITLE_SIZE).pos(Pos::new(HPos::Center, VPos::Center));
+    let x = head.dim_in_pixel().0 as i32 / 2;
+    head.draw_text(title, &style, (x, TITLE_H as i32 / 2 + 4))
+        .reason()?;
+    Ok(body)
+}
+
+/// A short dashed legend sample in `style`.
+pub(crate) fn legend_dashed(
+    style: ShapeStyle,
+) -> impl Fn((i32, i32)) -> DashedPathElement<std::array::IntoIter<(i32, i32), 2>, i32> + 'static {
+    move |(x, y)| DashedPathElement::new([(x, y), (x + 30, y)], 9, 6, style)
 }
 
 /// A short legend sample line in `style`.

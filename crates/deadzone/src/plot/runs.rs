@@ -1,0 +1,418 @@
+//! Figures of closed-loop runs: the tracking comparison (paper Fig. 4/5) and a zoom on the
+//! commands around a sign change of `w`.
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::envelope;
+use super::render::{
+    colour, columns, draw_envelope, draw_legend, draw_title, finite_range, font, grid_bold,
+    grid_light, invalid, legend_dashed, padded, render, step_path, tick_formatter, Figure, Reason,
+    Trace, CAPTION_SIZE, DESC_SIZE, MARGIN_L, MARGIN_R, TICK_SIZE, TITLE_H, X_LABEL_AREA,
+    Y_LABEL_AREA,
+};
+use crate::output::OutputError;
+use crate::Trajectory;
+
+/// Height of the tracking plot of one run [px].
+const MAIN_H: u32 = 330;
+/// Height of the error plot under it [px].
+const ERR_H: u32 = 185;
+/// Height of the width-estimate panel [px].
+const WIDTH_H: u32 = 420;
+/// Height of the zoom figure [px].
+const ZOOM_H: u32 = 900;
+
+/// Rows of a trajectory usable for plotting: the common length of `t` and `cols`.
+fn rows(
+    stem: &Path,
+    label: &str,
+    traj: &Trajectory,
+    cols: &[&[f64]],
+) -> Result<usize, OutputError> {
+    let n = cols.iter().fold(traj.t.len(), |n, c| n.min(c.len()));
+    if n == 0 {
+        return Err(invalid(
+            stem,
+            format!("run \"{label}\" has no samples to plot"),
+        ));
+    }
+    Ok(n)
+}
+
+/// The finite `(min, max)` over several envelopes.
+fn env_range<'a>(envs: impl IntoIterator<Item = &'a [(f64, f64, f64)]>) -> Option<(f64, f64)> {
+    finite_range(
+        envs.into_iter()
+            .flat_map(|e| e.iter().flat_map(|&(_, lo, hi)| [lo, hi])),
+    )
+}
+
+/// One run of the case figure, ready to draw.
+struct Run<'a> {
+    label: &'a str,
+    t: &'a [f64],
+    x1: &'a [f64],
+    zm1: &'a [f64],
+    e: Vec<f64>,
+}
+
+/// Paper-style tracking comparison (see [`case_figure`]).
+struct CaseFigure<'a> {
+    title: &'a str,
+    runs: Vec<Run<'a>>,
+    /// `t`, `d̂₊`, `d̂₋` of the last run.
+    dhat: (&'a [f64], &'a [f64], &'a [f64]),
+    d_true: [f64; 2],
+    t_range: (f64, f64),
+}
+
+impl CaseFigure<'_> {
+    fn draw_run<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        index: usize,
+        run: &Run<'_>,
+    ) -> Result<(), String> {
+        let (t0, t1) = self.t_range;
+        let (top, bottom) = area.split_vertically(MAIN_H);
+        let letter = (b'a' + (index % 26) as u8) as char;
+
+        // Tracking: x1 against zm1.
+        let cols = columns(area);
+        let ex = envelope(run.t, run.x1, t0, t1, cols);
+        let ez = envelope(run.t, run.zm1, t0, t1, cols);
+        let (y0, y1) = padded(env_range([&ex[..], &ez[..]]));
+        let mut chart = ChartBuilder::on(&top)
+            .caption(format!("({letter}) {}", run.label), font(CAPTION_SIZE))
+            .margin_left(MARGIN_L)
+            .margin_right(MARGIN_R)
+            .margin_top(8)
+            .x_label_area_size(0)
+            .y_label_area_size(Y_LABEL_AREA)
+            .build_cartesian_2d(t0..t1, y0..y1)
+            .reason()?;
+        let fy = tick_formatter(y0, y1, 6);
+        chart
+            .configure_mesh()
+            .x_labels(10)
+            .y_labels(6)
+            .y_label_formatter(&fy)
+            .y_desc("angle [rad]")
+            .label_style(font(TICK_SIZE))
+            .axis_desc_style(font(DESC_SIZE))
+            .light_line_style(grid_light())
+            .bold_line_style(grid_bold())
+            .draw()
+            .reason()?;
+        draw_envelope(&mut chart, &ex, colour(0), 5, "x1 (plant output)")?;
+        draw_envelope(&mut chart, &ez, colour(1), 2, "zm1 (reference model)")?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+
+        // Tracking error, on its own axis right under it.
+        let ee = envelope(run.t, &run.e, t0, t1, cols);
+        let (e0, e1) = padded(env_range([&ee[..]]));
+        let mut chart = ChartBuilder::on(&bottom)
+            .margin_left(MARGIN_L)
+            .margin_right(MARGIN_R)
+            .margin_top(14)
+            .margin_bottom(10)
+            .x_label_area_size(X_LABEL_AREA)
+            .y_label_area_size(Y_LABEL_AREA)
+            .build_cartesian_2d(t0..t1, e0..e1)
+            .reason()?;
+        let fe = tick_formatter(e0, e1, 4);
+        let ft = tick_formatter(t0, t1, 10);
+        chart
+            .configure_mesh()
+            .x_labels(10)
+            .y_labels(4)
+            .x_label_formatter(&ft)
+            .y_label_formatter(&fe)
+            .x_desc("t [s]")
+            .y_desc("error [rad]")
+            .label_style(font(TICK_SIZE))
+            .axis_desc_style(font(DESC_SIZE))
+            .light_line_style(grid_light())
+            .bold_line_style(grid_bold())
+            .draw()
+            .reason()?;
+        draw_envelope(&mut chart, &ee, colour(2), 2, "")?;
+        Ok(())
+    }
+
+    fn draw_widths<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let (t0, t1) = self.t_range;
+        let (t, dp, dm) = self.dhat;
+        let letter = (b'a' + (self.runs.len() % 26) as u8) as char;
+        let caption = format!(
+            "({letter}) width estimates, {}",
+            self.runs.last().map_or("", |r| r.label)
+        );
+        let cols = columns(area);
+        let ep = envelope(t, dp, t0, t1, cols);
+        let em = envelope(t, dm, t0, t1, cols);
+        let truth = self.d_true;
+        let range = env_range([&ep[..], &em[..]]);
+        let range = finite_range(
+            range
+                .into_iter()
+                .flat_map(|(a, b)| [a, b])
+                .chain(truth.iter().copied()),
+        );
+        let (y0, y1) = padded(range);
+        let mut chart = ChartBuilder::on(area)
+            .margin_left(MARGIN_L)
+            .margin_right(MARGIN_R)
+            .margin_bottom(10)
+            .caption(&caption, font(CAPTION_SIZE))
+            .x_label_area_size(X_LABEL_AREA)
+            .y_label_area_size(Y_LABEL_AREA)
+            .build_cartesian_2d(t0..t1, y0..y1)
+            .reason()?;
+        let fy = tick_formatter(y0, y1, 6);
+        let ft = tick_formatter(t0, t1, 10);
+        chart
+            .configure_mesh()
+            .x_labels(10)
+            .y_labels(6)
+            .x_label_formatter(&ft)
+            .y_label_formatter(&fy)
+            .x_desc("t [s]")
+            .y_desc("width [N m]")
+            .label_style(font(TICK_SIZE))
+            .axis_desc_style(font(DESC_SIZE))
+            .light_line_style(grid_light())
+            .bold_line_style(grid_bold())
+            .draw()
+            .reason()?;
+        let names = [("d+", &ep), ("d-", &em)];
+        for (i, (name, env)) in names.iter().enumerate() {
+            let c = colour(i);
+            draw_envelope(&mut chart, env, c, 3, &format!("estimated {name}"))?;
+        }
+        // The true widths on top, dashed black (one legend entry).
+        let dashed = BLACK.mix(0.75).stroke_width(2);
+        for (i, &d) in truth.iter().enumerate().filter(|(_, d)| d.is_finite()) {
+            let anno = chart
+                .draw_series(DashedLineSeries::new([(t0, d), (t1, d)], 14, 9, dashed))
+                .reason()?;
+            if i == 0 || !truth[0].is_finite() {
+                anno.label("true widths").legend(legend_dashed(dashed));
+            }
+        }
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
+    }
+}
+
+impl Figure for CaseFigure<'_> {
+    fn height(&self) -> u32 {
+        TITLE_H + self.runs.len() as u32 * (MAIN_H + ERR_H) + WIDTH_H
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let mut rest = draw_title(root, self.title)?;
+        for (i, run) in self.runs.iter().enumerate() {
+            let (panel, below) = rest.split_vertically(MAIN_H + ERR_H);
+            self.draw_run(&panel, i, run)?;
+            rest = below;
+        }
+        self.draw_widths(&rest)
+    }
+}
+
+/// Writes `<stem>.png` and `<stem>.svg`: the tracking comparison of the paper's Fig. 4/5.
+///
+/// For every labelled run, a panel (a), (b), (c), … shows the plant output `x1`
+/// (`trajectory.x[0]`) and the reference-model output `zm1` against time, with the tracking
+/// error `e = x1 − zm1` on its own axis right under it. A last panel shows the width
+/// estimates `d̂₊`, `d̂₋` of the **last** run with the true widths `d_true = [d₊, d₋]` as dashed
+/// lines (non-finite entries are skipped). All runs share one time axis; every series is drawn
+/// through its per-pixel [`envelope`], so no excursion is lost to decimation.
+///
+/// Fails with [`OutputError::Plot`] if `runs` is empty, a run has no samples, or the runs
+/// together span no time.
+pub fn case_figure(
+    stem: &Path,
+    title: &str,
+    runs: &[(&str, &Trajectory)],
+    d_true: [f64; 2],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let Some(&(last_label, last)) = runs.last() else {
+        return Err(invalid(stem, "case figure without runs"));
+    };
+    let mut prepared = Vec::with_capacity(runs.len());
+    for &(label, traj) in runs {
+        let Some(x1) = traj.x.first() else {
+            return Err(invalid(
+                stem,
+                format!("run \"{label}\" has no state columns"),
+            ));
+        };
+        let n = rows(stem, label, traj, &[x1, &traj.zm1])?;
+        let (t, x1, zm1) = (&traj.t[..n], &x1[..n], &traj.zm1[..n]);
+        let e = x1.iter().zip(zm1).map(|(x, z)| x - z).collect();
+        prepared.push(Run {
+            label,
+            t,
+            x1,
+            zm1,
+            e,
+        });
+    }
+    let n = rows(stem, last_label, last, &[&last.dhat[0], &last.dhat[1]])?;
+    let t_range = finite_range(prepared.iter().flat_map(|r| r.t.iter().copied()));
+    let Some(t_range) = t_range.filter(|(a, b)| b > a) else {
+        return Err(invalid(
+            stem,
+            "case figure needs a time span of positive length",
+        ));
+    };
+    let fig = CaseFigure {
+        title,
+        runs: prepared,
+        dhat: (&last.t[..n], &last.dhat[0][..n], &last.dhat[1][..n]),
+        d_true,
+        t_range,
+    };
+    render(stem, &fig)
+}
+
+/// The zoom on the commands (see [`zoom_figure`]).
+struct ZoomFigure<'a> {
+    title: &'a str,
+    t: &'a [f64],
+    series: [(&'static str, &'a [f64]); 3],
+    hold: f64,
+    crossing: Option<f64>,
+}
+
+impl Figure for ZoomFigure<'_> {
+    fn height(&self) -> u32 {
+        ZOOM_H
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let body = draw_title(root, self.title)?;
+        let t = self.t;
+        let (t0, t1) = (t[0], t[t.len() - 1] + self.hold);
+        let (t0, t1) = if t1 > t0 {
+            (t0, t1)
+        } else {
+            padded(Some((t0, t0)))
+        };
+        let build = |y0: f64, y1: f64| {
+            ChartBuilder::on(&body)
+                .margin_left(MARGIN_L)
+                .margin_right(MARGIN_R)
+                .margin_top(10)
+                .margin_bottom(10)
+                .x_label_area_size(X_LABEL_AREA)
+                .y_label_area_size(Y_LABEL_AREA)
+                .build_cartesian_2d(t0..t1, y0..y1)
+        };
+        let cols = columns(&body);
+        // Raw held samples when they fit the pixel columns, else their envelope.
+        let traces: Vec<Trace> = self
+            .series
+            .iter()
+            .map(|&(_, y)| {
+                if t.len() <= cols {
+                    Trace::Line(step_path(t, y, self.hold))
+                } else {
+                    Trace::Envelope(envelope(t, y, t0, t1, cols))
+                }
+            })
+            .collect();
+        let (y0, y1) = padded(finite_range(
+            traces
+                .iter()
+                .filter_map(Trace::y_range)
+                .flat_map(|(a, b)| [a, b]),
+        ));
+        let mut chart = build(y0, y1).reason()?;
+        let fy = tick_formatter(y0, y1, 8);
+        let ft = tick_formatter(t0, t1, 10);
+        chart
+            .configure_mesh()
+            .x_labels(10)
+            .y_labels(8)
+            .x_label_formatter(&ft)
+            .y_label_formatter(&fy)
+            .x_desc("t [s]")
+            .y_desc("command [N m]")
+            .label_style(font(TICK_SIZE))
+            .axis_desc_style(font(DESC_SIZE))
+            .light_line_style(grid_light())
+            .bold_line_style(grid_bold())
+            .draw()
+            .reason()?;
+        if let Some(tc) = self.crossing {
+            let grey = BLACK.mix(0.45).stroke_width(2);
+            chart
+                .draw_series(DashedLineSeries::new([(tc, y0), (tc, y1)], 10, 8, grey))
+                .reason()?
+                .label("sign change of w")
+                .legend(legend_dashed(grey));
+        }
+        let widths = [5, 3, 2];
+        for (i, ((name, _), trace)) in self.series.iter().zip(&traces).enumerate() {
+            trace.draw(&mut chart, colour(i), widths[i], name)?;
+        }
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)
+    }
+}
+
+/// Index of the first sign change of `w` at or after `from` (`w[k−1]`, `w[k]` on different
+/// sides of zero, zero counting as positive), if any.
+pub(crate) fn first_sign_change(w: &[f64], from: usize) -> Option<usize> {
+    (from.max(1)..w.len()).find(|&k| {
+        let (a, b) = (w[k - 1], w[k]);
+        a.is_finite() && b.is_finite() && (a < 0.0) != (b < 0.0)
+    })
+}
+
+/// Writes `<stem>.png` and `<stem>.svg`: the commands `w`, `v` and `u` around a sign change
+/// of `w`, as held (step) signals.
+///
+/// The window is centred on the first sign change of `w` after the first 5 % of the run (to
+/// skip the start transient), or on the middle of the run if there is none, and spans
+/// ±2 % of the run (at least ±20 samples). The crossing is marked by a dashed line. Should the
+/// window hold more samples than the plot has pixel columns, their [`envelope`] is drawn
+/// instead of the raw steps.
+///
+/// Fails with [`OutputError::Plot`] if the trajectory has no samples.
+pub fn zoom_figure(
+    stem: &Path,
+    title: &str,
+    traj: &Trajectory,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let n = rows(stem, title, traj, &[&traj.w, &traj.v, &traj.u])?;
+    let w = &traj.w[..n];
+    let crossing = first_sign_change(w, n / 20);
+    let centre = crossing.unwrap_or(n / 2);
+    let half = ((0.02 * n as f64).ceil() as usize).max(20);
+    let lo = centre.saturating_sub(half);
+    let hi = (centre + half + 1).min(n);
+    let hold = if traj.ts > 0.0 {
+        traj.ts
+    } else if n > 1 {
+        (traj.t[n - 1] - traj.t[0]) / (n - 1) as f64
+    } else {
+        0.0
+    };
+    let fig = ZoomFigure {
+        title,
+        t: &traj.t[lo..hi],
+        series: [
+            ("w (linearizing command)", &traj.w[lo..hi]),
+            ("v (actuator command)", &traj.v[lo..hi]),
+            ("u (plant input)", &traj.u[lo..hi]),
+        ],
+        hold,
+        crossing: crossing.map(|k| traj.t[k]),
+    };
+    render(stem, &fig)
+}

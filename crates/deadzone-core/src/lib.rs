@@ -37,6 +37,8 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// Index loops mirror the equations (`Σ_i F_i ξ_i`); iterator chains would hide them.
+#![allow(clippy::needless_range_loop)]
 
 pub use num_traits;
 

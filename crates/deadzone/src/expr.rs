@@ -1154,3 +1154,6 @@ pub fn parse(src: &str, vars: &[&str], params: &[&str]) -> Result<Expr, ExprErro
         params: params.iter().map(|s| s.to_string()).collect(),
     })
 }
+
+#[cfg(test)]
+mod tests;

@@ -3,6 +3,9 @@
 //!
 //! The controller itself lives in [`deadzone_core`] (`no_std`), re-exported as [`core`].
 
+// Index loops mirror the equations (`Σ_i P_ij z_j`); iterator chains would hide them.
+#![allow(clippy::needless_range_loop)]
+
 pub use deadzone_core as core;
 
 pub mod design;

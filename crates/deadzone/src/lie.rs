@@ -61,12 +61,13 @@ macro_rules! chain {
             let f = p.f(x);
             let y: [Dual<D>; N] = core::array::from_fn(|i| Dual::new(x[i], f[i]));
             let inner = $inner(p, s, &y);
-            let mut out = [inner[0].re; $len];
-            for i in 1..$len - 1 {
-                out[i] = inner[i].re;
-            }
-            out[$len - 1] = inner[$len - 2].eps;
-            out
+            core::array::from_fn(|i| {
+                if i + 1 < $len {
+                    inner[i].re
+                } else {
+                    inner[i - 1].eps
+                }
+            })
         }
     };
 }

@@ -176,7 +176,7 @@ where
     P: ControlAffine<N>,
     Z: InternalCoordinates<N>,
 {
-    assert!(rho <= MAX_ORDER && rho >= 1);
+    assert!((1..=MAX_ORDER).contains(&rho));
     let m = eta.count();
     let out = Output(plant);
     let phi_chain = lie_f(plant, &out, x, rho - 1);

@@ -2,6 +2,8 @@
 //! `u = w − d̃ᵀX(w)` and no leakage (`k_e = 0`), `V = ½(z̃ᵀPz̃ + d̃ᵀΓ⁻¹d̃)` never rises beyond
 //! integration error, and `V(t) + ∫ z̃ᵀQz̃ dt = V(0)`.
 
+#![allow(clippy::needless_range_loop)]
+
 use deadzone::core::{Controller, Mode, Step, WidthEstimator};
 use deadzone::design::{sigma_design, LinearDesign};
 use deadzone::plant::{ArmParams, FlexArm, Linearization};

@@ -578,8 +578,13 @@ impl Scenario {
         for (i, v) in self.dhat0.iter().enumerate() {
             finite(&format!("dhat0[{i}]"), *v)?;
         }
-        FlexArm::new(self.plant)
-            .map_err(|e| invalid(format!("plant.{}", plant_field(&e)), e.to_string()))?;
+        FlexArm::new(self.plant).map_err(|e| match e {
+            crate::plant::PlantError::Parameter {
+                field,
+                reason,
+                value,
+            } => invalid(format!("plant.{field}"), format!("{reason} (got {value})")),
+        })?;
         Ok(())
     }
 
@@ -711,12 +716,6 @@ impl Scenario {
                 [0.0; 2]
             },
         })
-    }
-}
-
-fn plant_field(e: &crate::plant::PlantError) -> &'static str {
-    match e {
-        crate::plant::PlantError::Parameter { field, .. } => field,
     }
 }
 

@@ -40,5 +40,27 @@ fn lyapunov(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, main_runs, lyapunov);
+fn normal_forms(c: &mut Criterion) {
+    use deadzone::normal_form::Engine;
+    use deadzone::plant::{ArmParams, FlexArm, Linearization};
+    let x = [0.3, -0.2, 0.1, 0.5];
+    let flex = black_box(FlexArm::new(ArmParams::paper(0.0)).unwrap());
+    let damp = black_box(FlexArm::new(ArmParams::paper(0.07)).unwrap());
+    let mut g = c.benchmark_group("normal_form");
+    g.bench_function("flex_hand", |b| {
+        b.iter(|| Linearization::<4, 4>::normal_form(&flex, black_box(&x)))
+    });
+    let e4 = Engine::<_, 4, 4>::new(flex);
+    g.bench_function("flex_engine", |b| b.iter(|| e4.normal_form(black_box(&x))));
+    g.bench_function("flexdamp_hand", |b| {
+        b.iter(|| Linearization::<4, 3>::normal_form(&damp, black_box(&x)))
+    });
+    let e3 = Engine::<_, 4, 3>::new(damp);
+    g.bench_function("flexdamp_engine", |b| {
+        b.iter(|| e3.normal_form(black_box(&x)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, main_runs, lyapunov, normal_forms);
 criterion_main!(benches);

@@ -35,6 +35,7 @@
 //! `M*g*L/I` are evaluated in `f64`, not in the dual type), and one of `D` for the parts
 //! that depend on the state. Integer literal exponents (`x^2`) use `powi`, other constant
 //! exponents `powf`, and state-dependent exponents `powd`. Evaluation does not allocate.
+//! When the parameter values are fixed, [`Expr::bind`] folds them into the program too.
 //!
 //! # Smoothness
 //!
@@ -549,6 +550,22 @@ impl Compiler {
     }
 }
 
+/// Compiles a tree: the program, whether its result is on the `D` stack, and the stack
+/// depth it needs.
+fn compile(root: &Node) -> (Vec<Instr>, bool, usize) {
+    let mut c = Compiler::default();
+    let dual_result = match c.compile(root) {
+        Class::Lit(v) => {
+            c.emit(Instr::RConst(v));
+            false
+        }
+        Class::Real => false,
+        Class::Dual => true,
+    };
+    let needed = c.r_max.max(c.d_max);
+    (c.code, dual_result, needed)
+}
+
 /// A parsed expression over state variables and parameters, compiled for evaluation.
 ///
 /// Created by [`parse`]; evaluated with [`Expr::eval`]; checked for non-differentiable
@@ -572,55 +589,64 @@ impl Expr {
     ///
     /// If `x` or `params` is too short for an index the expression uses.
     pub fn eval<D: Scalar>(&self, x: &[D], params: &[f64]) -> D {
+        // Stack machine with the top of each stack cached in a local (`rt`, `dt`); the
+        // arrays hold the values below it. Depths were checked against `STACK` at parse time.
         let mut r = [0.0_f64; STACK];
         let mut d = [D::from(0.0); STACK];
         let (mut rp, mut dp) = (0_usize, 0_usize);
+        let mut rt = 0.0_f64;
+        let mut dt = D::from(0.0);
         for ins in &self.code {
             match *ins {
                 Instr::RConst(v) => {
-                    r[rp] = v;
+                    r[rp] = rt;
                     rp += 1;
+                    rt = v;
                 }
                 Instr::RParam(i) => {
-                    r[rp] = params[i as usize];
+                    r[rp] = rt;
                     rp += 1;
+                    rt = params[i as usize];
                 }
-                Instr::RNeg => r[rp - 1] = -r[rp - 1],
-                Instr::RCall(f) => r[rp - 1] = f.apply_f64(r[rp - 1]),
+                Instr::RNeg => rt = -rt,
+                Instr::RCall(f) => rt = f.apply_f64(rt),
                 Instr::RBin(op) => {
                     rp -= 1;
-                    r[rp - 1] = op.rr(r[rp - 1], r[rp]);
+                    rt = op.rr(r[rp], rt);
                 }
-                Instr::RBinK(op, k) => r[rp - 1] = op.rr(r[rp - 1], k),
-                Instr::RKBin(op, k) => r[rp - 1] = op.rr(k, r[rp - 1]),
-                Instr::RPowi(n) => r[rp - 1] = r[rp - 1].powi(n),
+                Instr::RBinK(op, k) => rt = op.rr(rt, k),
+                Instr::RKBin(op, k) => rt = op.rr(k, rt),
+                Instr::RPowi(n) => rt = rt.powi(n),
                 Instr::DVar(i) => {
-                    d[dp] = x[i as usize];
+                    d[dp] = dt;
                     dp += 1;
+                    dt = x[i as usize];
                 }
-                Instr::DNeg => d[dp - 1] = -d[dp - 1],
-                Instr::DCall(f) => d[dp - 1] = f.apply(d[dp - 1]),
+                Instr::DNeg => dt = -dt,
+                Instr::DCall(f) => dt = f.apply(dt),
                 Instr::DBin(op) => {
                     dp -= 1;
-                    d[dp - 1] = op.dd(d[dp - 1], d[dp]);
+                    dt = op.dd(d[dp], dt);
                 }
                 Instr::DBinR(op) => {
+                    dt = op.dr(dt, rt);
                     rp -= 1;
-                    d[dp - 1] = op.dr(d[dp - 1], r[rp]);
+                    rt = r[rp];
                 }
                 Instr::RBinD(op) => {
+                    dt = op.rd(rt, dt);
                     rp -= 1;
-                    d[dp - 1] = op.rd(r[rp], d[dp - 1]);
+                    rt = r[rp];
                 }
-                Instr::DBinK(op, k) => d[dp - 1] = op.dr(d[dp - 1], k),
-                Instr::KBinD(op, k) => d[dp - 1] = op.rd(k, d[dp - 1]),
-                Instr::DPowi(n) => d[dp - 1] = d[dp - 1].powi(n),
+                Instr::DBinK(op, k) => dt = op.dr(dt, k),
+                Instr::KBinD(op, k) => dt = op.rd(k, dt),
+                Instr::DPowi(n) => dt = dt.powi(n),
             }
         }
         if self.dual_result {
-            d[0]
+            dt
         } else {
-            D::from(r[0])
+            D::from(rt)
         }
     }
 
@@ -720,6 +746,41 @@ impl Expr {
         }
     }
 
+    /// The expression specialized to fixed parameter values: every parameter becomes a
+    /// literal and constant subtrees are folded, so evaluation does only the state-dependent
+    /// work. The result evaluates like `self` with these `params` (its own `eval` and
+    /// `check_smooth` ignore their `params` argument, which may be empty), reports the same
+    /// columns, and prints the values in place of the parameter names.
+    ///
+    /// Folding never deepens the evaluation stacks, so this cannot fail.
+    ///
+    /// # Panics
+    ///
+    /// If `params` is too short for an index the expression uses.
+    pub fn bind(&self, params: &[f64]) -> Expr {
+        fn subst(n: &Node, params: &[f64]) -> Node {
+            let kind = match &n.kind {
+                Kind::Param(i) => Kind::Num(params[*i]),
+                Kind::Num(_) | Kind::Const(..) | Kind::Var(_) => n.kind.clone(),
+                Kind::Neg(a) => Kind::Neg(Box::new(subst(a, params))),
+                Kind::Call(f, a) => Kind::Call(*f, Box::new(subst(a, params))),
+                Kind::Bin(op, a, b) => {
+                    Kind::Bin(*op, Box::new(subst(a, params)), Box::new(subst(b, params)))
+                }
+            };
+            Node { kind, col: n.col }
+        }
+        let root = subst(&self.root, params);
+        let (code, dual_result, _) = compile(&root);
+        Expr {
+            root,
+            code,
+            dual_result,
+            vars: self.vars.clone(),
+            params: self.params.clone(),
+        }
+    }
+
     /// The indices of the state variables the expression uses, ascending, without repeats.
     pub fn variables_used(&self) -> Vec<usize> {
         let mut used = Vec::new();
@@ -759,10 +820,17 @@ impl Expr {
     fn fmt_node(&self, n: &Node, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match &n.kind {
             Kind::Num(v) => {
-                if v.fract() == 0.0 && v.abs() < 1e15 {
-                    write!(f, "{v}")
+                // Negative numbers only come from `bind`; parenthesize them so that
+                // `(-2) ^ 2` prints back as such.
+                let (open, close) = if v.is_sign_negative() {
+                    ("(", ")")
                 } else {
-                    write!(f, "{v:?}")
+                    ("", "")
+                };
+                if v.fract() == 0.0 && v.abs() < 1e15 {
+                    write!(f, "{open}{v}{close}")
+                } else {
+                    write!(f, "{open}{v:?}{close}")
                 }
             }
             Kind::Const(name, _) => f.write_str(name),
@@ -1133,22 +1201,13 @@ pub fn parse(src: &str, vars: &[&str], params: &[&str]) -> Result<Expr, ExprErro
             found: t.found(),
         });
     }
-    let mut c = Compiler::default();
-    let dual_result = match c.compile(&root) {
-        Class::Lit(v) => {
-            c.emit(Instr::RConst(v));
-            false
-        }
-        Class::Real => false,
-        Class::Dual => true,
-    };
-    let needed = c.r_max.max(c.d_max);
+    let (code, dual_result, needed) = compile(&root);
     if needed > STACK {
         return Err(ExprError::TooComplex { needed });
     }
     Ok(Expr {
         root,
-        code: c.code,
+        code,
         dual_result,
         vars: vars.iter().map(|s| s.to_string()).collect(),
         params: params.iter().map(|s| s.to_string()).collect(),

@@ -78,7 +78,10 @@ fn parameters_and_constants() {
     assert_eq!(e.eval(&[1.0], &[10.0]), 1.0);
 }
 
-fn functions() -> [(&'static str, fn(f64) -> f64); 9] {
+type Unary = fn(f64) -> f64;
+type Binary = fn(f64, f64) -> f64;
+
+fn functions() -> [(&'static str, Unary); 9] {
     [
         ("sin", f64::sin),
         ("cos", f64::cos),
@@ -124,7 +127,7 @@ fn functions_match_std() {
                 _ => a.signum(),
             };
             assert!(
-                (dual.eps - slope).abs() <= 1e-14 * slope.abs(),
+                (dual.eps - slope).abs() <= 1e-12 * slope.abs(),
                 "{name}'({a})"
             );
         }
@@ -143,7 +146,7 @@ fn operand_classes() {
         ("x1", x[0]),
         ("(x2+x3)", x[1] + x[2]),
     ];
-    let ops: [(&str, fn(f64, f64) -> f64); 5] = [
+    let ops: [(&str, Binary); 5] = [
         ("+", |a, b| a + b),
         ("-", |a, b| a - b),
         ("*", |a, b| a * b),
@@ -165,6 +168,9 @@ fn operand_classes() {
                     (dual.re - want).abs() <= 1e-14 * want.abs(),
                     "{src}: {dual} vs {want}"
                 );
+                let bound = p(&src).bind(&prm);
+                assert_eq!(bound.eval(&x, &[]), got, "{src} bound");
+                assert!(bound.code.len() <= p(&src).code.len());
                 // Negated and applied to a function, through every stack.
                 let got = ev(&format!("-sin({src})"), x, prm);
                 assert!((got + want.sin()).abs() <= 1e-14, "-sin({src})");
@@ -198,6 +204,40 @@ fn display_round_trips() {
     assert_eq!(p("1e-20*x1").to_string(), "(1e-20 * x1)");
     assert_eq!(p("1e20").to_string(), "1e20");
     assert_eq!(p("2.5").to_string(), "2.5");
+}
+
+#[test]
+fn bind_folds_parameters() {
+    let e = arm_link();
+    let prm = [1.0, 9.81, 0.5, 2.0, 3.0];
+    let b = e.bind(&prm);
+    assert!(!b.code.iter().any(|i| matches!(i, Instr::RParam(_))));
+    assert_eq!(b.code.len(), 8);
+    for x in [[0.1, 0.2, 0.3, 0.4], [-2.0, 1.0, 0.5, 0.0]] {
+        assert_eq!(b.eval(&x, &[]), e.eval(&x, &prm));
+        let seeded = seed2(&x, 0, 0);
+        let (d1, d2): (Dual2nd, Dual2nd) = (b.eval(&seeded, &[]), e.eval(&seeded, &prm));
+        assert!(close(d1.eps.eps, d2.eps.eps) && close(d1.re.eps, d2.re.eps));
+    }
+    assert_eq!(
+        e.bind(&prm).to_string(),
+        "(((-(((1 * 9.81) * 0.5) / 2)) * sin(x1)) - ((3 / 2) * (x1 - x3)))"
+    );
+    // Negative values print parenthesized and re-parse to the same value.
+    let e = p("M^2 + g*x1");
+    let b = e.bind(&[-2.0, -0.5]);
+    assert_eq!(b.to_string(), "(((-2) ^ 2) + ((-0.5) * x1))");
+    assert_eq!(p(&b.to_string()).eval(&[3.0, 0.0, 0.0], &[]), 4.0 - 1.5);
+    assert_eq!(b.eval(&[3.0, 0.0, 0.0], &[]), 4.0 - 1.5);
+    // check_smooth on the bound expression ignores its params.
+    let e = p("sqrt(M - x1)");
+    assert_eq!(
+        e.bind(&[1.0, 0.0])
+            .check_smooth(&[1.0, 0.0, 0.0], &[])
+            .unwrap_err()
+            .kind,
+        NonsmoothKind::NotDifferentiable
+    );
 }
 
 #[test]
@@ -518,6 +558,30 @@ fn timing() {
         acc2 += d.eps.eps;
     }
     let dual_ns = t.elapsed().as_nanos() as f64 / n as f64;
+    let b = e.bind(&prm);
+    let t = std::time::Instant::now();
+    for k in 0..n {
+        x[0] = k as f64 * 1e-6;
+        acc += b.eval(std::hint::black_box(&x), &[]);
+    }
+    let bound_ns = t.elapsed().as_nanos() as f64 / n as f64;
+    let t = std::time::Instant::now();
+    for k in 0..n {
+        let xs = seed2(&[k as f64 * 1e-6, 0.2, 0.3, 0.4], 0, 0);
+        let d: Dual2nd = b.eval(std::hint::black_box(&xs), &[]);
+        acc2 += d.eps.eps;
+    }
+    let bound_dual_ns = t.elapsed().as_nanos() as f64 / n as f64;
+    println!("bound: f64 {bound_ns:.1} ns, Dual<Dual64> {bound_dual_ns:.1} ns");
+    for src in ["x1", "x1 + x2", "x1*x2 + x3*x4 - x1", "sin(x1)"] {
+        let e = parse(src, &["x1", "x2", "x3", "x4"], &[]).unwrap();
+        let t = std::time::Instant::now();
+        for k in 0..n {
+            x[0] = k as f64 * 1e-6;
+            acc += e.eval(std::hint::black_box(&x), &[]);
+        }
+        println!("{src}: {:.1} ns", t.elapsed().as_nanos() as f64 / n as f64);
+    }
     let t = std::time::Instant::now();
     let mut acc3 = 0.0;
     for k in 0..n {

@@ -5,8 +5,10 @@
 //! simulated in `f64` and differentiated exactly for Lie derivatives.
 
 pub mod flex_arm;
+pub mod model;
 
 pub use flex_arm::{ArmParams, FlexArm};
+pub use model::{ModelError, ModelPlant, ModelSpec};
 
 use num_dual::DualNum;
 
@@ -31,6 +33,25 @@ pub trait ControlAffine<const N: usize> {
         let f = self.f(x);
         let g = self.g(x);
         core::array::from_fn(|i| f[i] + g[i] * u)
+    }
+}
+
+impl<P: ControlAffine<N>, const N: usize> ControlAffine<N> for &P {
+    #[inline]
+    fn f<D: Scalar>(&self, x: &[D; N]) -> [D; N] {
+        (**self).f(x)
+    }
+    #[inline]
+    fn g<D: Scalar>(&self, x: &[D; N]) -> [D; N] {
+        (**self).g(x)
+    }
+    #[inline]
+    fn h<D: Scalar>(&self, x: &[D; N]) -> D {
+        (**self).h(x)
+    }
+    #[inline]
+    fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
+        (**self).dynamics(x, u)
     }
 }
 

@@ -1,0 +1,360 @@
+//! Plants written as text in a scenario file: `f`, `g`, `h` (and the zero-dynamics
+//! coordinates `η`) as expressions over the states and named parameters, parsed once and
+//! evaluated over any dual-number type, so the engine differentiates them exactly.
+//!
+//! ```toml
+//! [model]
+//! name = "maglev"
+//! states = ["y", "v", "i"]
+//! f = ["v", "g - (k/m)*i^2/y^2", "-(R/L)*i"]
+//! g = ["0", "0", "1/L"]
+//! h = "y"
+//! [model.params]
+//! g = 9.81
+//! k = 1e-4
+//! m = 0.05
+//! R = 1.0
+//! L = 0.01
+//! ```
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::{ControlAffine, Scalar};
+use crate::expr::{parse, Expr, Nonsmooth};
+use crate::normal_form::InternalCoordinates;
+
+/// The largest number of states a model may have.
+pub const MAX_STATES: usize = 8;
+
+/// A plant as written in a scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// A name for reports and file names.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// State names (default `x1`, `x2`, …, one per entry of `f`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub states: Option<Vec<String>>,
+    /// The drift `f(x)`, one expression per state.
+    pub f: Vec<String>,
+    /// The input field `g(x)`, one expression per state.
+    pub g: Vec<String>,
+    /// The output `h(x)`.
+    pub h: String,
+    /// Zero-dynamics coordinates `η(x)` (`n − ρ` expressions, each with `L_g η = 0`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub eta: Vec<String>,
+    /// Named parameters.
+    #[serde(default)]
+    pub params: BTreeMap<String, f64>,
+}
+
+fn default_name() -> String {
+    "model".into()
+}
+
+/// A model that cannot be built; the message starts with the field (`model.f[2]: …`).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {reason}")]
+pub struct ModelError {
+    /// The field, e.g. `model.f[2]`.
+    pub field: String,
+    /// Why.
+    pub reason: String,
+}
+
+fn err(field: impl Into<String>, reason: impl Into<String>) -> ModelError {
+    ModelError {
+        field: field.into(),
+        reason: reason.into(),
+    }
+}
+
+/// A parsed model plant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelPlant {
+    name: String,
+    states: Vec<String>,
+    f: Vec<Expr>,
+    g: Vec<Expr>,
+    h: Expr,
+    eta: Vec<Expr>,
+    params: Vec<f64>,
+}
+
+impl ModelPlant {
+    /// Parses and checks a model: lengths, names, every expression.
+    pub fn new(spec: &ModelSpec) -> Result<Self, ModelError> {
+        let n = spec.f.len();
+        if n == 0 || n > MAX_STATES {
+            return Err(err(
+                "model.f",
+                format!("needs 1 to {MAX_STATES} entries (one per state), got {n}"),
+            ));
+        }
+        if spec.g.len() != n {
+            return Err(err(
+                "model.g",
+                format!(
+                    "needs {n} entries (one per state, as f), got {}",
+                    spec.g.len()
+                ),
+            ));
+        }
+        let states: Vec<String> = match &spec.states {
+            Some(s) if s.len() != n => {
+                return Err(err(
+                    "model.states",
+                    format!("f has {n} entries, states names {}", s.len()),
+                ))
+            }
+            Some(s) => s.clone(),
+            None => (1..=n).map(|i| format!("x{i}")).collect(),
+        };
+        let param_names: Vec<&str> = spec.params.keys().map(String::as_str).collect();
+        for (i, s) in states.iter().enumerate() {
+            if !is_identifier(s) {
+                return Err(err(
+                    format!("model.states[{i}]"),
+                    format!("{s:?} is not a name"),
+                ));
+            }
+            if states[..i].contains(s) {
+                return Err(err(
+                    format!("model.states[{i}]"),
+                    format!("{s:?} is named twice"),
+                ));
+            }
+            if spec.params.contains_key(s) {
+                return Err(err(
+                    format!("model.params.{s}"),
+                    "has the name of a state".to_string(),
+                ));
+            }
+        }
+        for (name, v) in &spec.params {
+            if !is_identifier(name) {
+                return Err(err(format!("model.params.{name}"), "is not a name"));
+            }
+            if !v.is_finite() {
+                return Err(err(
+                    format!("model.params.{name}"),
+                    format!("must be finite, got {v}"),
+                ));
+            }
+        }
+        let vars: Vec<&str> = states.iter().map(String::as_str).collect();
+        let parse_field = |field: String, src: &str| {
+            parse(src, &vars, &param_names).map_err(|e| err(field, format!("{e} in {src:?}")))
+        };
+        let f = spec
+            .f
+            .iter()
+            .enumerate()
+            .map(|(i, s)| parse_field(format!("model.f[{i}]"), s))
+            .collect::<Result<Vec<_>, _>>()?;
+        let g = spec
+            .g
+            .iter()
+            .enumerate()
+            .map(|(i, s)| parse_field(format!("model.g[{i}]"), s))
+            .collect::<Result<Vec<_>, _>>()?;
+        let h = parse_field("model.h".into(), &spec.h)?;
+        let eta = spec
+            .eta
+            .iter()
+            .enumerate()
+            .map(|(i, s)| parse_field(format!("model.eta[{i}]"), s))
+            .collect::<Result<Vec<_>, _>>()?;
+        if eta.len() >= n {
+            return Err(err(
+                "model.eta",
+                format!("at most n - 1 = {} coordinates, got {}", n - 1, eta.len()),
+            ));
+        }
+        Ok(Self {
+            name: spec.name.clone(),
+            states,
+            f,
+            g,
+            h,
+            eta,
+            params: spec.params.values().copied().collect(),
+        })
+    }
+
+    /// The model's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The number of states `n`.
+    pub fn n(&self) -> usize {
+        self.f.len()
+    }
+
+    /// The state names.
+    pub fn states(&self) -> &[String] {
+        &self.states
+    }
+
+    /// The number of zero-dynamics coordinates given.
+    pub fn eta_count(&self) -> usize {
+        self.eta.len()
+    }
+
+    /// Checks that every expression is differentiable at `x`; names the first that is not.
+    pub fn check_smooth(&self, x: &[f64]) -> Result<(), (String, Nonsmooth)> {
+        let groups: [(&str, &[Expr]); 4] = [
+            ("f", &self.f),
+            ("g", &self.g),
+            ("h", std::slice::from_ref(&self.h)),
+            ("eta", &self.eta),
+        ];
+        for (name, exprs) in groups {
+            for (i, e) in exprs.iter().enumerate() {
+                if let Err(ns) = e.check_smooth(x, &self.params) {
+                    let field = if name == "h" {
+                        "model.h".to_string()
+                    } else {
+                        format!("model.{name}[{i}]")
+                    };
+                    return Err((field, ns));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn is_identifier(s: &str) -> bool {
+    let mut c = s.chars();
+    matches!(c.next(), Some(ch) if ch.is_ascii_alphabetic() || ch == '_')
+        && c.all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
+}
+
+impl<const N: usize> ControlAffine<N> for ModelPlant {
+    #[inline]
+    fn f<D: Scalar>(&self, x: &[D; N]) -> [D; N] {
+        debug_assert_eq!(self.f.len(), N);
+        core::array::from_fn(|i| self.f[i].eval(x, &self.params))
+    }
+
+    #[inline]
+    fn g<D: Scalar>(&self, x: &[D; N]) -> [D; N] {
+        core::array::from_fn(|i| self.g[i].eval(x, &self.params))
+    }
+
+    #[inline]
+    fn h<D: Scalar>(&self, x: &[D; N]) -> D {
+        self.h.eval(x, &self.params)
+    }
+}
+
+impl<const N: usize> InternalCoordinates<N> for ModelPlant {
+    fn count(&self) -> usize {
+        self.eta.len()
+    }
+
+    fn eta<D: Scalar>(&self, x: &[D; N], j: usize) -> D {
+        self.eta[j].eval(x, &self.params)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::normal_form::Engine;
+    use crate::plant::{ArmParams, FlexArm, Linearization};
+
+    /// The arm (46) written as text.
+    pub(crate) fn arm_spec(b: f64) -> ModelSpec {
+        let p = |k: &str, v: f64| (k.to_string(), v);
+        ModelSpec {
+            name: "arm".into(),
+            states: None,
+            f: vec![
+                "x2".into(),
+                "-(M*g*L/I)*sin(x1) - (ke/I)*(x1 - x3) - (b/I)*(x2 - x4)".into(),
+                "x4".into(),
+                "(ke/J)*(x1 - x3) + (b/J)*(x2 - x4)".into(),
+            ],
+            g: vec!["0".into(), "0".into(), "0".into(), "1/J".into()],
+            h: "x1".into(),
+            eta: vec![],
+            params: [
+                p("M", 1.0),
+                p("g", 9.8),
+                p("L", 1.0),
+                p("I", 1.5),
+                p("J", 0.2),
+                p("ke", 10.0),
+                p("b", b),
+            ]
+            .into_iter()
+            .collect(),
+        }
+    }
+
+    #[test]
+    fn text_arm_equals_rust_arm() {
+        let m = ModelPlant::new(&arm_spec(0.07)).unwrap();
+        let a = FlexArm::new(ArmParams::paper(0.07)).unwrap();
+        let x = [0.4, -0.3, 0.2, 0.9];
+        let (fm, fa): ([f64; 4], [f64; 4]) = (ControlAffine::<4>::f(&m, &x), a.f(&x));
+        for i in 0..4 {
+            assert!((fm[i] - fa[i]).abs() < 1e-14);
+        }
+        let (em, ha) = (
+            Engine::<_, 4, 3>::new(&m).normal_form(&x),
+            Linearization::<4, 3>::normal_form(&a, &x),
+        );
+        assert!((em.beta - ha.beta).abs() < 1e-12 * ha.beta.abs().max(1.0));
+        assert!((em.alpha - ha.alpha).abs() < 1e-14);
+    }
+
+    fn error_of(spec: ModelSpec) -> String {
+        ModelPlant::new(&spec).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn bad_models_get_one_clear_error() {
+        let mut s = arm_spec(0.0);
+        s.f[1] = "-(M*g*L/I)*sin(x1) - (ke/I)*(x1 - x3".into();
+        let e = error_of(s);
+        assert!(
+            e.starts_with("model.f[1]: column") && e.contains("')'"),
+            "{e}"
+        );
+        let mut s = arm_spec(0.0);
+        s.g.pop();
+        assert!(error_of(s).starts_with("model.g: needs 4 entries"));
+        let mut s = arm_spec(0.0);
+        s.h = "x1 + q".into();
+        let e = error_of(s);
+        assert!(
+            e.starts_with("model.h: column 6: unknown symbol 'q'"),
+            "{e}"
+        );
+        let mut s = arm_spec(0.0);
+        s.params.insert("x2".into(), 1.0);
+        assert!(error_of(s).contains("model.params.x2"));
+        let mut s = arm_spec(0.0);
+        s.params.insert("k".into(), f64::NAN);
+        assert!(error_of(s).contains("model.params.k"));
+    }
+
+    #[test]
+    fn nonsmooth_points_are_named() {
+        let mut s = arm_spec(0.0);
+        s.f[1] = "-abs(x1)".into();
+        let m = ModelPlant::new(&s).unwrap();
+        assert!(m.check_smooth(&[0.3, 0.0, 0.0, 0.0]).is_ok());
+        let (field, ns) = m.check_smooth(&[0.0; 4]).unwrap_err();
+        assert_eq!(field, "model.f[1]");
+        assert_eq!(ns.function, "abs");
+    }
+}

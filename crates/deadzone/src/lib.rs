@@ -8,6 +8,9 @@
 
 pub use deadzone_core as core;
 
+#[macro_use]
+mod dispatch;
+
 pub mod design;
 pub mod metrics;
 pub mod plant;

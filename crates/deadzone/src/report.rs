@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use crate::output::{csv::save_csv, write_atomic, OutputError};
 use crate::plot;
 use crate::run::RunOutcome;
-use crate::scenario::{Case, Scenario};
+use crate::scenario::{Case, PlantSpec, Scenario};
 
 /// The Markdown table of the metrics of `outcomes` (4 significant digits).
 pub fn metrics_table(outcomes: &[RunOutcome]) -> String {
@@ -27,7 +27,7 @@ pub fn metrics_table(outcomes: &[RunOutcome]) -> String {
         s += &format!(
             "| {} | {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.4} | {:.4} | {:.2e} | {} |\n",
             o.spec.scenario,
-            o.spec.case.name(),
+            o.spec.case,
             o.spec.condition.name(),
             m.rms,
             m.rms_last20,
@@ -71,7 +71,13 @@ pub fn write_scenario(
             json.as_bytes(),
         )?);
     }
-    for case in Case::ALL {
+    let mut cases: Vec<&str> = Vec::new();
+    for o in outcomes {
+        if !cases.contains(&o.spec.case.as_str()) {
+            cases.push(&o.spec.case);
+        }
+    }
+    for case in cases {
         let runs: Vec<&RunOutcome> = outcomes.iter().filter(|o| o.spec.case == case).collect();
         let Some(last) = runs.last() else { continue };
         let labelled: Vec<(&str, &crate::Trajectory)> = runs
@@ -82,19 +88,19 @@ pub fn write_scenario(
         if labelled.is_empty() {
             continue;
         }
+        let what = match &last.spec.plant {
+            PlantSpec::Arm {
+                case: Case::Flex, ..
+            } => "flexible joint",
+            PlantSpec::Arm { .. } => "flexible joint with damping",
+            PlantSpec::Model(_) => "model",
+        };
         let title = format!(
-            "{} — {} (ρ = {}), scenario {}",
-            case.name(),
-            if case == Case::Flex {
-                "flexible joint"
-            } else {
-                "flexible joint with damping"
-            },
-            case.rho(),
-            scenario.name
+            "{case} — {what} (ρ = {}, n = {}), scenario {}",
+            last.spec.rho, last.spec.n, scenario.name
         );
         files.extend(plot::case_figure(
-            &dir.join(case.name()),
+            &dir.join(case),
             &title,
             &labelled,
             last.spec.d,
@@ -102,11 +108,11 @@ pub fn write_scenario(
         if !last.trajectory.is_empty() {
             let title = format!(
                 "{}: w, v, u around a sign change of w ({})",
-                case.name(),
+                case,
                 last.spec.condition.label()
             );
             files.extend(plot::zoom_figure(
-                &dir.join(format!("{}_zoom", case.name())),
+                &dir.join(format!("{}_zoom", case)),
                 &title,
                 &last.trajectory,
             )?);

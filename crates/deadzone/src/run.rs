@@ -7,8 +7,8 @@ use serde::Serialize;
 
 use crate::metrics::Metrics;
 use crate::normal_form::Engine;
-use crate::plant::{ControlAffine, FlexArm, Linearization};
-use crate::scenario::{Case, Condition, LinearizationKind, RunSpec};
+use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant};
+use crate::scenario::{Case, Condition, LinearizationKind, PlantSpec, RunSpec};
 use crate::sim::{simulate, ClosedLoop, Linear, LyapunovFunction, SimConfig, SimError, Sine};
 use crate::trajectory::Trajectory;
 
@@ -64,14 +64,41 @@ pub enum RunError {
     /// The plant was rejected.
     #[error("{0}")]
     Plant(#[from] crate::plant::PlantError),
+    /// A model plant was rejected.
+    #[error("{0}")]
+    Model(#[from] crate::plant::ModelError),
+    /// No monomorphized simulator exists for these dimensions.
+    #[error("n = {n} states with relative degree {rho} is not supported (n <= 8, rho <= 6)")]
+    Dimensions {
+        /// States.
+        n: usize,
+        /// Relative degree.
+        rho: usize,
+    },
 }
 
 /// Runs one resolved scenario run. `progress` receives control steps as they are done.
 pub fn execute(spec: &RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<RunOutcome, RunError> {
-    let arm = FlexArm::new(spec.plant)?;
-    let result = match spec.case {
-        Case::Flex => run_arm::<4>(spec, &arm, progress),
-        Case::Flexdamp => run_arm::<3>(spec, &arm, progress),
+    let result = match &spec.plant {
+        PlantSpec::Arm { case, params } => {
+            let arm = FlexArm::new(*params)?;
+            match case {
+                Case::Flex => run_arm::<4>(spec, &arm, progress),
+                Case::Flexdamp => run_arm::<3>(spec, &arm, progress),
+            }
+        }
+        PlantSpec::Model(model) => {
+            let plant = ModelPlant::new(model)?;
+            dispatch_nr!(
+                spec.n,
+                spec.rho,
+                Err(RunError::Dimensions {
+                    n: spec.n,
+                    rho: spec.rho
+                }),
+                run_model(spec, &plant, progress)
+            )
+        }
     }?;
     let (trajectory, failure) = match result {
         Ok(t) => (t, None),
@@ -106,11 +133,21 @@ where
     FlexArm: Linearization<4, R>,
 {
     match spec.linearization {
-        LinearizationKind::Hand => run_plant::<_, _, 4, R>(spec, arm, arm, progress),
         LinearizationKind::Engine => {
             run_plant::<_, _, 4, R>(spec, arm, &Engine::<_, 4, R>::new(*arm), progress)
         }
+        LinearizationKind::Hand | LinearizationKind::Auto => {
+            run_plant::<_, _, 4, R>(spec, arm, arm, progress)
+        }
     }
+}
+
+fn run_model<const N: usize, const R: usize>(
+    spec: &RunSpec,
+    plant: &ModelPlant,
+    progress: &dyn Fn(u64),
+) -> Result<Result<Trajectory, SimError>, RunError> {
+    run_plant::<_, _, N, R>(spec, plant, &Engine::<_, N, R>::new(plant), progress)
 }
 
 /// Builds the controller, actuator, reference and Lyapunov function of `spec` and runs the
@@ -153,6 +190,7 @@ where
         reference: &Sine {
             amp: spec.amp,
             omega: spec.omega,
+            bias: spec.bias,
         },
         controller,
         lyapunov: LyapunovFunction {

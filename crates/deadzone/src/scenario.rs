@@ -46,7 +46,7 @@
 use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::design::{self, LinearDesign};
-use crate::plant::{ArmParams, FlexArm, Linearization};
+use crate::plant::{ArmParams, FlexArm, Linearization, ModelPlant, ModelSpec};
 
 /// The plant case of the paper's experiments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -133,8 +133,9 @@ pub struct Scenario {
     pub condition: Vec<Condition>,
     /// Horizon [s]: a whole number of control periods and of reference periods.
     pub horizon: f64,
-    /// Initial plant state `x(0)`.
-    pub x0: Vec<f64>,
+    /// Initial plant state `x(0)` (default: zero).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub x0: Option<Vec<f64>>,
     /// Initial width estimates `d̂(0)` of the compensated condition [N·m].
     pub dhat0: [f64; 2],
     /// Physical parameters; `b` is the damping of case `flexdamp` (case `flex` has `b = 0`).
@@ -151,6 +152,11 @@ pub struct Scenario {
     pub flex: CaseOverrides,
     /// Overrides for case `flexdamp`.
     pub flexdamp: CaseOverrides,
+    /// A plant written as text (instead of the built-in arm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelSpec>,
+    /// Overrides of the designed values for a `[model]` plant.
+    pub tuning: CaseOverrides,
 }
 
 /// True deadzone widths (10), both positive, in N·m.
@@ -175,6 +181,9 @@ pub struct ReferenceSpec {
     /// Amplitude of `r_d` itself. Exclusive with `a`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub amp: Option<f64>,
+    /// Operating point of `z_m1` (units of `y`): adds `F[0]·offset` to `r_d` and starts
+    /// `z_m` at `[offset, 0, …]` unless `zm0` is given.
+    pub offset: f64,
 }
 
 /// Sampling, integration and output density.
@@ -205,8 +214,10 @@ pub enum Route {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LinearizationKind {
-    /// The hand-coded forms of ERRATA part B (built-in arm only).
+    /// Hand-coded where the plant has it (the built-in arm), the engine otherwise.
     #[default]
+    Auto,
+    /// The hand-coded forms of ERRATA part B (built-in arm only).
     Hand,
     /// The engine: Lie derivatives of the plant by automatic differentiation.
     Engine,
@@ -279,6 +290,7 @@ impl Default for ReferenceSpec {
             period: 18.0,
             a: None,
             amp: None,
+            offset: 0.0,
         }
     }
 }
@@ -305,7 +317,7 @@ impl Default for DesignSpec {
             q: 1.0,
             d_max: None,
             alpha_min: 1e-12,
-            linearization: LinearizationKind::Hand,
+            linearization: LinearizationKind::Auto,
         }
     }
 }
@@ -350,17 +362,34 @@ fn invalid(field: impl Into<String>, reason: impl Into<String>) -> ScenarioError
     }
 }
 
+/// The plant of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", content = "spec", rename_all = "lowercase")]
+pub enum PlantSpec {
+    /// The built-in flexible-joint arm in one of its cases.
+    Arm {
+        /// The case.
+        case: Case,
+        /// Its parameters (with the damping of the case).
+        params: ArmParams,
+    },
+    /// A plant written as text.
+    Model(ModelSpec),
+}
+
 /// Everything one run needs, fully resolved (this is what the JSON report records).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunSpec {
     /// Scenario name.
     pub scenario: String,
-    /// Plant case.
-    pub case: Case,
+    /// Case name: `flex`, `flexdamp`, or the model's name.
+    pub case: String,
     /// Condition.
     pub condition: Condition,
-    /// Physical parameters, with the damping of this case.
-    pub plant: ArmParams,
+    /// The plant.
+    pub plant: PlantSpec,
+    /// Number of states `n`.
+    pub n: usize,
     /// True widths `[d₊, d₋]` of the actuator deadzone (unused for `nodz`).
     pub d: [f64; 2],
     /// Relative degree `ρ`.
@@ -388,6 +417,8 @@ pub struct RunSpec {
     pub linearization: LinearizationKind,
     /// Amplitude of `r_d`.
     pub amp: f64,
+    /// Constant part of `r_d`, `F[0]·offset`.
+    pub bias: f64,
     /// `ω = 2π/period` [rad/s].
     pub omega: f64,
     /// Period of `r_d` [s].
@@ -413,7 +444,7 @@ pub struct RunSpec {
 impl RunSpec {
     /// `<case>_<condition>`, the file stem of this run.
     pub fn stem(&self) -> String {
-        format!("{}_{}", self.case.name(), self.condition.name())
+        format!("{}_{}", self.case, self.condition.name())
     }
 }
 
@@ -425,7 +456,7 @@ impl Scenario {
             case: Case::ALL.to_vec(),
             condition: Condition::ALL.to_vec(),
             horizon: 72.0,
-            x0: vec![0.0; 4],
+            x0: None,
             dhat0: [0.0; 2],
             plant: ArmParams::default(),
             deadzone: DeadzoneSpec::default(),
@@ -433,11 +464,14 @@ impl Scenario {
                 period: 18.0,
                 a: Some(1.0),
                 amp: None,
+                offset: 0.0,
             },
             sim: SimSpec::default(),
             design: DesignSpec::default(),
             flex: CaseOverrides::default(),
             flexdamp: CaseOverrides::default(),
+            model: None,
+            tuning: CaseOverrides::default(),
         }
     }
 
@@ -451,6 +485,7 @@ impl Scenario {
             period: 1800.0,
             a: None,
             amp: Some(1.0),
+            offset: 0.0,
         };
         s.sim.csv_every = 100;
         s
@@ -485,9 +520,16 @@ impl Scenario {
     pub fn runs(&self) -> Result<Vec<RunSpec>, ScenarioError> {
         self.check_common()?;
         let mut out = Vec::new();
-        for &case in &self.case {
+        if let Some(model) = &self.model {
+            let plant = self.model_plant(model)?;
             for &condition in &self.condition {
-                out.push(self.resolve(case, condition)?);
+                out.push(self.resolve_model(model, &plant, condition)?);
+            }
+        } else {
+            for &case in &self.case {
+                for &condition in &self.condition {
+                    out.push(self.resolve_arm(case, condition)?);
+                }
             }
         }
         Ok(out)
@@ -566,14 +608,50 @@ impl Scenario {
             positive("design.d_max[0]", m[0])?;
             positive("design.d_max[1]", m[1])?;
         }
-        if self.x0.len() != 4 {
-            return Err(invalid(
-                "x0",
-                format!("the arm has 4 states, got {} values", self.x0.len()),
-            ));
+        let n = self.model.as_ref().map_or(4, |m| m.f.len());
+        let what = if self.model.is_some() {
+            "the model"
+        } else {
+            "the arm"
+        };
+        if let Some(x0) = &self.x0 {
+            if x0.len() != n {
+                return Err(invalid(
+                    "x0",
+                    format!("{what} has {n} states, got {} values", x0.len()),
+                ));
+            }
+            for (i, v) in x0.iter().enumerate() {
+                finite(&format!("x0[{i}]"), *v)?;
+            }
         }
-        for (i, v) in self.x0.iter().enumerate() {
-            finite(&format!("x0[{i}]"), *v)?;
+        finite("reference.offset", self.reference.offset)?;
+        if self.model.is_some() {
+            let defaults = Scenario::main();
+            for (field, used) in [
+                ("case", self.case != defaults.case),
+                ("plant", self.plant != defaults.plant),
+                ("flex", self.flex != CaseOverrides::default()),
+                ("flexdamp", self.flexdamp != CaseOverrides::default()),
+            ] {
+                if used {
+                    return Err(invalid(
+                        field,
+                        "is for the built-in arm; a [model] plant is tuned in [tuning]",
+                    ));
+                }
+            }
+            if self.design.linearization == LinearizationKind::Hand {
+                return Err(invalid(
+                    "design.linearization",
+                    "\"hand\" exists only for the built-in arm; a [model] uses the engine",
+                ));
+            }
+        } else if self.tuning != CaseOverrides::default() {
+            return Err(invalid(
+                "tuning",
+                "is for [model] plants; the arm is tuned in [flex] and [flexdamp]",
+            ));
         }
         for (i, v) in self.dhat0.iter().enumerate() {
             finite(&format!("dhat0[{i}]"), *v)?;
@@ -595,8 +673,34 @@ impl Scenario {
         }
     }
 
-    fn resolve(&self, case: Case, condition: Condition) -> Result<RunSpec, ScenarioError> {
-        let cname = case.name();
+    fn x0(&self, n: usize) -> Vec<f64> {
+        self.x0.clone().unwrap_or_else(|| vec![0.0; n])
+    }
+
+    fn model_plant(&self, model: &ModelSpec) -> Result<ModelPlant, ScenarioError> {
+        if !model
+            .name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+            || model.name.is_empty()
+        {
+            return Err(invalid(
+                "model.name",
+                format!(
+                    "must be a word of letters, digits, '-' or '_', got {:?}",
+                    model.name
+                ),
+            ));
+        }
+        let plant = ModelPlant::new(model).map_err(|e| invalid(e.field, e.reason))?;
+        let x0 = self.x0(plant.n());
+        if let Err((field, ns)) = plant.check_smooth(&x0) {
+            return Err(invalid(field, format!("{ns} at x0 = {x0:?}")));
+        }
+        Ok(plant)
+    }
+
+    fn resolve_arm(&self, case: Case, condition: Condition) -> Result<RunSpec, ScenarioError> {
         let rho = case.rho();
         let mut plant = self.plant;
         match case {
@@ -611,34 +715,105 @@ impl Scenario {
             }
         }
         let arm = FlexArm::new(plant).map_err(|e| invalid("plant", e.to_string()))?;
-        let x0: [f64; 4] = self.x0.clone().try_into().expect("checked length");
+        let x0: [f64; 4] = self.x0(4).try_into().expect("checked length");
         let alpha = match case {
             Case::Flex => Linearization::<4, 4>::normal_form(&arm, &x0).alpha,
             Case::Flexdamp => Linearization::<4, 3>::normal_form(&arm, &x0).alpha,
         };
-        let ov = self.overrides(case);
+        let linearization = match self.design.linearization {
+            LinearizationKind::Auto => LinearizationKind::Hand,
+            k => k,
+        };
+        self.finish(
+            case.name(),
+            PlantSpec::Arm {
+                case,
+                params: plant,
+            },
+            4,
+            rho,
+            alpha,
+            linearization,
+            self.overrides(case),
+            condition,
+        )
+    }
+
+    fn resolve_model(
+        &self,
+        model: &ModelSpec,
+        plant: &ModelPlant,
+        condition: Condition,
+    ) -> Result<RunSpec, ScenarioError> {
+        let x0 = self.x0(plant.n());
+        let degree = plant
+            .relative_degree_at(&x0, RELATIVE_DEGREE_TOL)
+            .map_err(|e| invalid("model", e.to_string()))?;
+        let rho = degree.rho;
+        self.finish(
+            &model.name,
+            PlantSpec::Model(model.clone()),
+            plant.n(),
+            rho,
+            degree.lg_lf[rho - 1],
+            LinearizationKind::Engine,
+            &self.tuning,
+            condition,
+        )
+    }
+
+    /// The design and every number of a run, for a plant of `n` states and relative degree
+    /// `rho` with `α(x₀) = alpha`.
+    #[allow(clippy::too_many_arguments)]
+    fn finish(
+        &self,
+        cname: &str,
+        plant: PlantSpec,
+        n: usize,
+        rho: usize,
+        alpha: f64,
+        linearization: LinearizationKind,
+        ov: &CaseOverrides,
+        condition: Condition,
+    ) -> Result<RunSpec, ScenarioError> {
+        let table = if matches!(plant, PlantSpec::Model(_)) {
+            "tuning"
+        } else {
+            cname
+        };
         let vec_field =
             |name: &str, v: &Option<Vec<f64>>| -> Result<Option<Vec<f64>>, ScenarioError> {
                 match v {
                     None => Ok(None),
                     Some(v) if v.len() != rho => Err(invalid(
-                        format!("{cname}.{name}"),
-                        format!(
-                            "case {cname} has relative degree {rho}, got {} values",
-                            v.len()
-                        ),
+                        format!("{table}.{name}"),
+                        format!("{cname} has relative degree {rho}, got {} values", v.len()),
                     )),
                     Some(v) => {
                         for (i, x) in v.iter().enumerate() {
-                            finite(&format!("{cname}.{name}[{i}]"), *x)?;
+                            finite(&format!("{table}.{name}[{i}]"), *x)?;
                         }
                         Ok(Some(v.clone()))
                     }
                 }
             };
+        if !(alpha.is_finite() && alpha.abs() > self.design.alpha_min) {
+            return Err(invalid(
+                "x0",
+                format!(
+                    "alpha(x0) = {alpha:e} is singular (design.alpha_min = {:e})",
+                    self.design.alpha_min
+                ),
+            ));
+        }
         let f_override = vec_field("F", &ov.f)?;
         let pb_override = vec_field("Pb", &ov.pb)?;
-        let zm0 = vec_field("zm0", &ov.zm0)?.unwrap_or_else(|| vec![0.0; rho]);
+        let offset = self.reference.offset;
+        let zm0 = vec_field("zm0", &ov.zm0)?.unwrap_or_else(|| {
+            let mut z = vec![0.0; rho];
+            z[0] = offset;
+            z
+        });
         let design_err =
             |field: String| move |e: design::DesignError| invalid(field, e.to_string());
         let lin: LinearDesign = match (&f_override, self.design.route) {
@@ -651,20 +826,21 @@ impl Scenario {
                     .unwrap_or_else(|| design::repeated_root(self.design.p, rho)[..rho].to_vec());
                 let q = nalgebra::DMatrix::identity(rho, rho) * self.design.q;
                 design::lyapunov_design(f, &q).map_err(design_err(format!(
-                    "{cname}.F (with design.route = \"lyapunov\", q = {})",
+                    "{table}.F (with design.route = \"lyapunov\", q = {})",
                     self.design.q
                 )))?
             }
         };
+        // The recipe uses |α| so that a plant with α < 0 gets the same positive gains.
         let gamma = match ov.gamma {
-            Some(g) => positive(&format!("{cname}.gamma"), g)?,
+            Some(g) => positive(&format!("{table}.gamma"), g)?,
             None => design::adaptation_gain(self.design.lambda, self.design.p, alpha),
         };
         let k_e = match ov.k_e {
-            Some(k) => non_negative(&format!("{cname}.k_e"), k)?,
+            Some(k) => non_negative(&format!("{table}.k_e"), k)?,
             None => design::emod_gain(
                 self.design.kappa,
-                alpha,
+                alpha.abs(),
                 lin.f[0],
                 self.design.p,
                 self.design.d_nom,
@@ -672,7 +848,7 @@ impl Scenario {
         };
         if !(gamma.is_finite() && gamma > 0.0) {
             return Err(invalid(
-                format!("{cname}.gamma"),
+                format!("{table}.gamma"),
                 format!("designed gamma = {gamma} is not > 0 (alpha = {alpha})"),
             ));
         }
@@ -686,12 +862,14 @@ impl Scenario {
             .collect();
         Ok(RunSpec {
             scenario: self.name.clone(),
-            case,
+            case: cname.to_string(),
             condition,
             plant,
+            n,
             d: [self.deadzone.d_plus, self.deadzone.d_minus],
             rho,
             alpha,
+            bias: lin.f[0] * offset,
             f: lin.f.clone(),
             p: p_rows,
             pb: pb_override.unwrap_or(lin.pb),
@@ -699,7 +877,7 @@ impl Scenario {
             k_e,
             d_max: self.design.d_max,
             alpha_min: self.design.alpha_min,
-            linearization: self.design.linearization,
+            linearization,
             amp,
             omega: 2.0 * std::f64::consts::PI / self.reference.period,
             period: self.reference.period,
@@ -708,7 +886,7 @@ impl Scenario {
             substeps: self.sim.substeps,
             state_bound: self.sim.state_bound,
             csv_every: self.sim.csv_every,
-            x0: self.x0.clone(),
+            x0: self.x0(n),
             zm0,
             dhat0: if condition == Condition::Dzcomp {
                 self.dhat0
@@ -718,6 +896,9 @@ impl Scenario {
         })
     }
 }
+
+/// Relative tolerance of the relative-degree test of a model at `x0`.
+pub const RELATIVE_DEGREE_TOL: f64 = 1e-9;
 
 fn has_duplicates<T: PartialEq>(v: &[T]) -> bool {
     v.iter().enumerate().any(|(i, a)| v[..i].contains(a))
@@ -769,7 +950,10 @@ mod tests {
         let runs = s.runs().unwrap();
         assert_eq!(runs.len(), 6);
         let flex = &runs[2];
-        assert_eq!((flex.case, flex.condition), (Case::Flex, Condition::Dzcomp));
+        assert_eq!(
+            (flex.case.as_str(), flex.condition),
+            ("flex", Condition::Dzcomp)
+        );
         assert_eq!(flex.f, vec![625.0, 500.0, 150.0, 20.0]);
         assert_eq!(flex.pb, vec![125.0, 75.0, 15.0, 1.0]);
         assert_eq!(flex.gamma, 0.004500000000000001);
@@ -781,8 +965,12 @@ mod tests {
         assert_eq!(damp.pb, vec![25.0, 10.0, 1.0]);
         assert_eq!(damp.gamma, 91.83673469387757);
         assert_eq!(damp.k_e, 0.29166666666666663);
-        assert_eq!(damp.plant.b, 0.07);
-        assert_eq!(runs[0].plant.b, 0.0);
+        let b = |r: &RunSpec| match r.plant {
+            PlantSpec::Arm { params, .. } => params.b,
+            PlantSpec::Model(_) => unreachable!(),
+        };
+        assert_eq!(b(damp), 0.07);
+        assert_eq!(b(&runs[0]), 0.0);
     }
 
     #[test]

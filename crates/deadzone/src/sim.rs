@@ -55,7 +55,8 @@ pub trait Reference {
     fn r_d(&self, t: f64) -> f64;
 }
 
-/// `r_d(t) = amp · sin(ω t)`, computed exactly in that form.
+/// `r_d(t) = amp · sin(ω t) + bias`, computed exactly in that form (`bias = F₀ · offset`
+/// holds `z_m1` around an operating point; it is 0 in the paper's scenarios).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sine {
     /// Amplitude of `r_d` (units of `ξ_ρ`'s derivative; `z_m1` has amplitude `amp/F₀` at low
@@ -63,12 +64,14 @@ pub struct Sine {
     pub amp: f64,
     /// Angular frequency `ω = 2π/period` [rad/s].
     pub omega: f64,
+    /// Constant part of `r_d`.
+    pub bias: f64,
 }
 
 impl Reference for Sine {
     #[inline]
     fn r_d(&self, t: f64) -> f64 {
-        self.amp * (self.omega * t).sin()
+        self.amp * (self.omega * t).sin() + self.bias
     }
 }
 

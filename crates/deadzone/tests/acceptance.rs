@@ -76,7 +76,10 @@ fn main_scenario_matches_the_acceptance_table() {
     let mut report = String::new();
     let mut ok = true;
     for (o, row) in outcomes.iter().zip(TABLE) {
-        assert_eq!((o.spec.case, o.spec.condition), (row.0, row.1));
+        assert_eq!(
+            (o.spec.case.as_str(), o.spec.condition),
+            (row.0.name(), row.1)
+        );
         assert!(o.failure.is_none(), "{:?}", o.failure);
         let m = &o.metrics;
         // The flex/dz row is given to 3 significant digits, the rest to 4.

@@ -1,4 +1,4 @@
-//! The scenario files under `examples/` are the built-in scenarios.
+//! The scenario files under `examples/` resolve to the same runs as the built-in scenarios.
 
 use deadzone::scenario::Scenario;
 
@@ -9,10 +9,16 @@ fn load(name: &str) -> Scenario {
 
 #[test]
 fn main_file_is_the_main_scenario() {
-    assert_eq!(load("main"), Scenario::main());
+    assert_eq!(
+        load("main").runs().unwrap(),
+        Scenario::main().runs().unwrap()
+    );
 }
 
 #[test]
 fn paper_file_is_the_paper_scenario() {
-    assert_eq!(load("paper"), Scenario::paper());
+    assert_eq!(
+        load("paper").runs().unwrap(),
+        Scenario::paper().runs().unwrap()
+    );
 }

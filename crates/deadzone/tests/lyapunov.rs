@@ -62,6 +62,7 @@ where
     let reference = Sine {
         amp: design.f[0],
         omega: 2.0 * std::f64::consts::PI / 6.0,
+        bias: 0.0,
     };
     let traj = simulate(
         ClosedLoop {

@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{ControlAffine, Scalar};
 use crate::expr::{parse, Expr, Nonsmooth};
-use crate::normal_form::InternalCoordinates;
+use crate::normal_form::{relative_degree, InternalCoordinates, PointDegree, RelativeDegreeError};
 
 /// The largest number of states a model may have.
 pub const MAX_STATES: usize = 8;
@@ -227,6 +227,26 @@ impl ModelPlant {
             }
         }
         Ok(())
+    }
+}
+
+impl ModelPlant {
+    /// The relative degree at `x` (see [`crate::normal_form::relative_degree`]).
+    pub fn relative_degree_at(
+        &self,
+        x: &[f64],
+        rel_tol: f64,
+    ) -> Result<PointDegree, RelativeDegreeError> {
+        fn at<const N: usize>(
+            m: &ModelPlant,
+            x: &[f64],
+            tol: f64,
+        ) -> Result<PointDegree, RelativeDegreeError> {
+            let x: [f64; N] = x.try_into().expect("x has n entries");
+            relative_degree(m, &x, tol)
+        }
+        assert_eq!(x.len(), self.n(), "x must have n entries");
+        dispatch_n!(self.n(), unreachable!("n is checked"), at(self, x, rel_tol))
     }
 }
 

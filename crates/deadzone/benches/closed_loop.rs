@@ -21,7 +21,7 @@ fn main_runs(c: &mut Criterion) {
         for case in Case::ALL {
             let spec = specs
                 .iter()
-                .find(|s| s.case == case && s.condition == Condition::Dzcomp)
+                .find(|s| s.case == case.name() && s.condition == Condition::Dzcomp)
                 .unwrap();
             g.throughput(Throughput::Elements(spec.steps as u64 + 1));
             g.bench_function(format!("{}_dzcomp_{label}", case.name()), |b| {

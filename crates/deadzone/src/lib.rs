@@ -19,6 +19,7 @@ pub mod trajectory;
 
 pub use metrics::Metrics;
 pub use trajectory::Trajectory;
+pub mod analysis;
 pub mod expr;
 pub mod lie;
 pub mod normal_form;

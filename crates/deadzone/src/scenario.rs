@@ -45,6 +45,7 @@
 
 use serde::{Deserialize, Deserializer, Serialize};
 
+use crate::analysis::{analyze, halton_box, Analysis, AnalysisConfig};
 use crate::design::{self, LinearDesign};
 use crate::plant::{ArmParams, FlexArm, Linearization, ModelPlant, ModelSpec};
 
@@ -157,6 +158,42 @@ pub struct Scenario {
     pub model: Option<ModelSpec>,
     /// Overrides of the designed values for a `[model]` plant.
     pub tuning: CaseOverrides,
+    /// The region `deadzone analyze` samples.
+    pub analysis: AnalysisSpec,
+}
+
+/// The region and tolerances of `deadzone analyze`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AnalysisSpec {
+    /// Lower corner of the sampled box (default `x0 − 1`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lo: Option<Vec<f64>>,
+    /// Upper corner of the sampled box (default `x0 + 1`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hi: Option<Vec<f64>>,
+    /// Number of samples (Halton sequence).
+    pub samples: usize,
+    /// Relative tolerance of the zero tests.
+    pub rel_tol: f64,
+    /// `|α| < singular_ratio · |α(x0)|` is reported as near-singular.
+    pub singular_ratio: f64,
+    /// Equilibrium for the zero dynamics (default `x0`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub equilibrium: Option<Vec<f64>>,
+}
+
+impl Default for AnalysisSpec {
+    fn default() -> Self {
+        Self {
+            lo: None,
+            hi: None,
+            samples: 2000,
+            rel_tol: 1e-9,
+            singular_ratio: 1e-3,
+            equilibrium: None,
+        }
+    }
 }
 
 /// True deadzone widths (10), both positive, in N·m.
@@ -472,6 +509,7 @@ impl Scenario {
             flexdamp: CaseOverrides::default(),
             model: None,
             tuning: CaseOverrides::default(),
+            analysis: AnalysisSpec::default(),
         }
     }
 
@@ -894,6 +932,65 @@ impl Scenario {
                 [0.0; 2]
             },
         })
+    }
+}
+
+impl Scenario {
+    /// The analysis of each plant of the scenario (each arm case, or the model): relative
+    /// degree, normal form, singular points, zero dynamics and verdict.
+    pub fn analyze(&self) -> Result<Vec<(String, Analysis)>, ScenarioError> {
+        self.check_common()?;
+        let n = self.model.as_ref().map_or(4, |m| m.f.len());
+        let x0 = self.x0(n);
+        let a = &self.analysis;
+        let vec_n = |field: &str, v: &Option<Vec<f64>>, default: Vec<f64>| match v {
+            None => Ok(default),
+            Some(v) if v.len() != n => Err(invalid(
+                format!("analysis.{field}"),
+                format!("needs {n} values, got {}", v.len()),
+            )),
+            Some(v) => {
+                for (i, x) in v.iter().enumerate() {
+                    finite(&format!("analysis.{field}[{i}]"), *x)?;
+                }
+                Ok(v.clone())
+            }
+        };
+        let lo = vec_n("lo", &a.lo, x0.iter().map(|v| v - 1.0).collect())?;
+        let hi = vec_n("hi", &a.hi, x0.iter().map(|v| v + 1.0).collect())?;
+        if lo.iter().zip(&hi).any(|(l, h)| l > h) {
+            return Err(invalid(
+                "analysis.hi",
+                "must be >= analysis.lo in every component",
+            ));
+        }
+        positive("analysis.rel_tol", a.rel_tol)?;
+        positive("analysis.singular_ratio", a.singular_ratio)?;
+        let cfg = AnalysisConfig {
+            x0: x0.clone(),
+            equilibrium: vec_n("equilibrium", &a.equilibrium, x0.clone())?,
+            samples: halton_box(&lo, &hi, a.samples),
+            rel_tol: a.rel_tol,
+            singular_ratio: a.singular_ratio,
+        };
+        if let Some(model) = &self.model {
+            let plant = self.model_plant(model)?;
+            fn go<const N: usize>(p: &ModelPlant, cfg: &AnalysisConfig) -> Analysis {
+                analyze::<_, N>(p, cfg)
+            }
+            let result = dispatch_n!(plant.n(), unreachable!("n is checked"), go(&plant, &cfg));
+            return Ok(vec![(model.name.clone(), result)]);
+        }
+        let mut out = Vec::new();
+        for &case in &self.case {
+            let mut params = self.plant;
+            if case == Case::Flex {
+                params.b = 0.0;
+            }
+            let arm = FlexArm::new(params).map_err(|e| invalid("plant", e.to_string()))?;
+            out.push((case.name().to_string(), analyze::<_, 4>(&arm, &cfg)));
+        }
+        Ok(out)
     }
 }
 

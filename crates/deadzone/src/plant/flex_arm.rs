@@ -192,6 +192,17 @@ impl ControlAffine<4> for FlexArm {
     }
 }
 
+/// The zero-dynamics coordinate of case (b), `η = x₃` (none in case (a)).
+impl crate::normal_form::InternalCoordinates<4> for FlexArm {
+    fn count(&self) -> usize {
+        usize::from(self.p.b != 0.0)
+    }
+
+    fn eta<D: Scalar>(&self, x: &[D; 4], _j: usize) -> D {
+        x[2]
+    }
+}
+
 /// Case (a), `b = 0`, relative degree 4 (ERRATA B, the corrected (47)-(48)):
 ///
 /// ```text

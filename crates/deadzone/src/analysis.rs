@@ -227,7 +227,7 @@ fn verdict(a: &Analysis, m: usize, cfg: &AnalysisConfig) -> Verdict {
             a.lg_eta
         ));
     }
-    if !(a.det.is_finite() && a.det.abs() > 0.0) || !a.condition.is_finite() {
+    if !(a.det.is_finite() && a.det.abs() > 0.0 && a.condition.is_finite()) {
         return Verdict::NotApplicable("the Jacobian of [xi; eta] is singular at x0".into());
     }
     let re_max = a

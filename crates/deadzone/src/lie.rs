@@ -139,6 +139,36 @@ where
     (c.map(|d| d.re), c.map(|d| d.eps))
 }
 
+/// The chain `L_f^k s(x)`, `k = 0..=order − 1`, with both of its derivatives `L_f L_f^k s` and
+/// `L_g L_f^k s` from a single evaluation: the base scalar carries two independent
+/// directions (`Dual<Dual<f64>>`, the outer `ε` along `f`, the inner along `g`; the cross
+/// term is unused). Returns `(L_f^k s, L_f^{k+1} s, L_g L_f^k s)` for `k < order`.
+///
+/// This is what the linearizing law needs per control step (`ξ`, `β = L_f^ρ h`,
+/// `α = L_g L_f^{ρ−1} h`) with `order = ρ`: `ρ` evaluations of `f` instead of `2ρ − 1`
+/// for two separate chains.
+///
+/// # Panics
+/// If `order` is 0 or `order − 1 > MAX_ORDER`.
+#[inline]
+pub fn lie_f_and_g<P, S, const N: usize>(
+    plant: &P,
+    s: &S,
+    x: &[f64; N],
+    order: usize,
+) -> ([f64; CHAIN_LEN], [f64; CHAIN_LEN], [f64; CHAIN_LEN])
+where
+    P: ControlAffine<N>,
+    S: ScalarField<N>,
+{
+    let f = plant.f(x);
+    let g = plant.g(x);
+    let y: [Dual<Dual<f64>>; N] =
+        core::array::from_fn(|i| Dual::new(Dual::new(x[i], g[i]), Dual::new(f[i], 0.0)));
+    let c = chain_any(plant, s, &y, order - 1);
+    (c.map(|d| d.re.re), c.map(|d| d.eps.re), c.map(|d| d.re.eps))
+}
+
 /// `L_g L_f^k s(x)` for `k = 0..=order`, and the chain `L_f^k s(x)` itself.
 #[inline]
 pub fn lie_g_lie_f<P, S, const N: usize>(
@@ -214,7 +244,24 @@ mod tests {
             prop_assert!(rel(lg[2], nf.alpha) < 1e-13);
         }
 
-        /// A Jacobian row is the gradient: compare with central differences.
+        /// The one-pass chain equals the two separate ones.
+    #[test]
+    fn one_pass_equals_two(x in prop::array::uniform4(-2.0f64..2.0), b in prop_oneof![Just(0.0), Just(0.07)]) {
+        let arm = FlexArm::new(ArmParams::paper(b)).unwrap();
+        let out = Output(&arm);
+        for order in 1..=4 {
+            let (phi, lf, lg) = lie_f_and_g(&arm, &out, &x, order);
+            let chain = lie_f(&arm, &out, &x, order);
+            let (_, lg2) = lie_g_lie_f(&arm, &out, &x, order - 1);
+            for k in 0..order {
+                prop_assert!(rel(phi[k], chain[k]) < 1e-14);
+                prop_assert!(rel(lf[k], chain[k + 1]) < 1e-13);
+                prop_assert!((lg[k] - lg2[k]).abs() < 1e-13 * (1.0 + lg2[k].abs()));
+            }
+        }
+    }
+
+    /// A Jacobian row is the gradient: compare with central differences.
         #[test]
         fn jacobian_matches_differences(x in prop::array::uniform4(-2.0f64..2.0)) {
             let arm = FlexArm::new(ArmParams::paper(0.07)).unwrap();

@@ -5,7 +5,7 @@
 
 use nalgebra::{Complex, DMatrix};
 
-use crate::lie::{lie_f, lie_f_jacobian, lie_g_lie_f, Output, ScalarField, MAX_ORDER};
+use crate::lie::{lie_f, lie_f_and_g, lie_f_jacobian, Output, ScalarField, MAX_ORDER};
 use crate::plant::{ControlAffine, Linearization, NormalForm, Scalar};
 
 /// The highest relative degree the engine linearizes.
@@ -49,17 +49,16 @@ impl<P: ControlAffine<N>, const N: usize, const R: usize> Engine<P, N, R> {
 }
 
 impl<P: ControlAffine<N>, const N: usize, const R: usize> Linearization<N, R> for Engine<P, N, R> {
-    /// `ξ = [L_f^k h]_{k<R}`, `β = L_f^R h` (one chain of depth `R`) and
-    /// `α = L_g L_f^{R−1} h` (one chain of depth `R − 1` along `g`).
+    /// `ξ = [L_f^k h]_{k<R}`, `β = L_f^R h` and `α = L_g L_f^{R−1} h`, from one chain of
+    /// depth `R − 1` over a scalar that carries the directions `f` and `g` together
+    /// ([`lie_f_and_g`]).
     #[inline]
     fn normal_form(&self, x: &[f64; N]) -> NormalForm<R> {
-        let out = Output(&self.plant);
-        let phi = lie_f(&self.plant, &out, x, R);
-        let (_, lg) = lie_g_lie_f(&self.plant, &out, x, R - 1);
+        let (phi, lf, lg) = lie_f_and_g(&self.plant, &Output(&self.plant), x, R);
         NormalForm {
             xi: core::array::from_fn(|i| phi[i]),
             alpha: lg[R - 1],
-            beta: phi[R],
+            beta: lf[R - 1],
         }
     }
 }

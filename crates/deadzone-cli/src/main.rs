@@ -32,6 +32,14 @@ enum Command {
         #[arg(long, default_value = "results")]
         out: PathBuf,
     },
+    /// Can the method be applied to a plant? Relative degree, α and β at the initial state,
+    /// det ∂T/∂x and its condition number, singular points over the sampled region
+    /// (`[analysis]` in the file), the zero dynamics' eigenvalues, and a verdict.
+    Analyze {
+        /// A scenario file (its `[model]`, or the arm), or a built-in plant: `flex`,
+        /// `flexdamp` or `arm` (both cases).
+        plant: String,
+    },
     /// Run one scenario file (TOML; see `examples/`), with the same outputs as `paper`.
     Run {
         /// The scenario file.
@@ -70,15 +78,35 @@ fn real_main() -> Result<()> {
             };
             run_scenarios(&scenarios, &out)
         }
+        Command::Analyze { plant } => {
+            let scenario = match plant.as_str() {
+                "flex" | "flexdamp" | "arm" => {
+                    let mut s = Scenario::main();
+                    s.case.retain(|c| plant == "arm" || c.name() == plant);
+                    s
+                }
+                file => load(Path::new(file))?,
+            };
+            let reports = scenario
+                .analyze()
+                .with_context(|| format!("cannot analyse {plant}"))?;
+            for (name, a) in reports {
+                println!("== {name}\n{a}\n");
+            }
+            Ok(())
+        }
         Command::Run { file, out } => {
-            let text = std::fs::read_to_string(&file)
-                .with_context(|| format!("cannot read scenario file {}", file.display()))?;
-            let scenario = Scenario::from_toml(&text)
-                .with_context(|| format!("invalid scenario file {}", file.display()))?;
+            let scenario = load(&file)?;
             run_scenarios(&[scenario], &out)
                 .with_context(|| format!("scenario file {}", file.display()))
         }
     }
+}
+
+fn load(file: &Path) -> Result<Scenario> {
+    let text = std::fs::read_to_string(file)
+        .with_context(|| format!("cannot read scenario file {}", file.display()))?;
+    Scenario::from_toml(&text).with_context(|| format!("invalid scenario file {}", file.display()))
 }
 
 fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {

@@ -1,14 +1,16 @@
 //! Running resolved scenarios: one [`RunSpec`] to one [`RunOutcome`], and a whole scenario
 //! in parallel.
 
-use deadzone_core::{Controller, Crisp, Deadzone, Mode, WidthEstimator};
+use deadzone_core::{Controller, Crisp, Deadzone, Membership, Mode, Tanh, WidthEstimator};
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::metrics::Metrics;
 use crate::normal_form::Engine;
 use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant};
-use crate::scenario::{Case, Condition, LinearizationKind, PlantSpec, RunSpec};
+use crate::scenario::{
+    Case, CompensatorKind, LinearizationKind, MembershipKind, PlantSpec, RunSpec,
+};
 use crate::sim::{simulate, ClosedLoop, Linear, LyapunovFunction, SimConfig, SimError, Sine};
 use crate::trajectory::Trajectory;
 
@@ -67,6 +69,9 @@ pub enum RunError {
     /// A model plant was rejected.
     #[error("{0}")]
     Model(#[from] crate::plant::ModelError),
+    /// The nominal plant is not of the same kind as the true plant.
+    #[error("the nominal plant must be of the same kind as the plant")]
+    NominalMismatch,
     /// No monomorphized simulator exists for these dimensions.
     #[error("n = {n} states with relative degree {rho} is not supported (n <= 8, rho <= 6)")]
     Dimensions {
@@ -79,16 +84,18 @@ pub enum RunError {
 
 /// Runs one resolved scenario run. `progress` receives control steps as they are done.
 pub fn execute(spec: &RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<RunOutcome, RunError> {
-    let result = match &spec.plant {
-        PlantSpec::Arm { case, params } => {
-            let arm = FlexArm::new(*params)?;
+    // The controller is designed for `nominal_plant` when it differs from the true plant.
+    let nominal = spec.nominal_plant.as_ref().unwrap_or(&spec.plant);
+    let result = match (&spec.plant, nominal) {
+        (PlantSpec::Arm { case, params }, PlantSpec::Arm { params: nom, .. }) => {
+            let (arm, nom) = (FlexArm::new(*params)?, FlexArm::new(*nom)?);
             match case {
-                Case::Flex => run_arm::<4>(spec, &arm, progress),
-                Case::Flexdamp => run_arm::<3>(spec, &arm, progress),
+                Case::Flex => run_arm::<4>(spec, &arm, &nom, progress),
+                Case::Flexdamp => run_arm::<3>(spec, &arm, &nom, progress),
             }
         }
-        PlantSpec::Model(model) => {
-            let plant = ModelPlant::new(model)?;
+        (PlantSpec::Model(model), PlantSpec::Model(nom)) => {
+            let (plant, nom) = (ModelPlant::new(model)?, ModelPlant::new(nom)?);
             dispatch_nr!(
                 spec.n,
                 spec.rho,
@@ -96,9 +103,10 @@ pub fn execute(spec: &RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<RunOut
                     n: spec.n,
                     rho: spec.rho
                 }),
-                run_model(spec, &plant, progress)
+                run_model(spec, &plant, &nom, progress)
             )
         }
+        _ => Err(RunError::NominalMismatch),
     }?;
     let (trajectory, failure) = match result {
         Ok(t) => (t, None),
@@ -124,9 +132,12 @@ fn array<const K: usize>(v: &[f64]) -> [f64; K] {
     v.try_into().expect("lengths checked by the scenario")
 }
 
+/// The arm `arm` controlled through the normal form of `nominal` (the same arm unless a
+/// study perturbs the true plant).
 fn run_arm<const R: usize>(
     spec: &RunSpec,
     arm: &FlexArm,
+    nominal: &FlexArm,
     progress: &dyn Fn(u64),
 ) -> Result<Result<Trajectory, SimError>, RunError>
 where
@@ -134,10 +145,10 @@ where
 {
     match spec.linearization {
         LinearizationKind::Engine => {
-            run_plant::<_, _, 4, R>(spec, arm, &Engine::<_, 4, R>::new(*arm), progress)
+            run_plant::<_, _, 4, R>(spec, arm, &Engine::<_, 4, R>::new(*nominal), progress)
         }
         LinearizationKind::Hand | LinearizationKind::Auto => {
-            run_plant::<_, _, 4, R>(spec, arm, arm, progress)
+            run_plant::<_, _, 4, R>(spec, arm, nominal, progress)
         }
     }
 }
@@ -145,9 +156,10 @@ where
 fn run_model<const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &ModelPlant,
+    nominal: &ModelPlant,
     progress: &dyn Fn(u64),
 ) -> Result<Result<Trajectory, SimError>, RunError> {
-    run_plant::<_, _, N, R>(spec, plant, &Engine::<_, N, R>::new(plant), progress)
+    run_plant::<_, _, N, R>(spec, plant, &Engine::<_, N, R>::new(nominal), progress)
 }
 
 /// Builds the controller, actuator, reference and Lyapunov function of `spec` and runs the
@@ -162,18 +174,42 @@ where
     P: ControlAffine<N>,
     L: Linearization<N, R>,
 {
-    let mode = match spec.condition {
-        Condition::Dzcomp => {
+    match spec.compensator.membership {
+        MembershipKind::Crisp => {
+            run_with_membership::<P, L, _, N, R>(spec, plant, lin, Crisp, progress)
+        }
+        MembershipKind::Tanh => {
+            let m = Tanh::new(spec.compensator.epsilon)?;
+            run_with_membership::<P, L, _, N, R>(spec, plant, lin, m, progress)
+        }
+    }
+}
+
+fn run_with_membership<P, L, M, const N: usize, const R: usize>(
+    spec: &RunSpec,
+    plant: &P,
+    lin: &L,
+    membership: M,
+    progress: &dyn Fn(u64),
+) -> Result<Result<Trajectory, SimError>, RunError>
+where
+    P: ControlAffine<N>,
+    L: Linearization<N, R>,
+    M: Membership<f64>,
+{
+    let mode = match spec.compensator.kind {
+        CompensatorKind::Adaptive => {
             let mut est = WidthEstimator::new([spec.gamma; 2], spec.k_e)?;
             if let Some(m) = spec.d_max {
                 est = est.with_bounds(m)?;
             }
             Mode::Adaptive(est)
         }
-        Condition::Nodz | Condition::Dz => Mode::Off,
+        CompensatorKind::FixedTrue | CompensatorKind::FixedNominal => Mode::Fixed,
+        CompensatorKind::None => Mode::Off,
     };
     let controller = Controller::builder(array::<R>(&spec.f), array::<R>(&spec.pb))
-        .membership(Crisp)
+        .membership(membership)
         .mode(mode)
         .dhat0(spec.dhat0)
         .alpha_min(spec.alpha_min)

@@ -160,6 +160,8 @@ pub struct Scenario {
     pub tuning: CaseOverrides,
     /// The region `deadzone analyze` samples.
     pub analysis: AnalysisSpec,
+    /// The compensator of condition `dzcomp`.
+    pub compensator: CompensatorSpec,
 }
 
 /// The region and tolerances of `deadzone analyze`.
@@ -245,6 +247,58 @@ pub enum Route {
     Sigma,
     /// The paper's route: `P A_c + A_cᵀ P = −2Q` with `Q = q I`.
     Lyapunov,
+}
+
+/// What compensates the deadzone in condition `dzcomp` (the baselines of a comparison).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CompensatorKind {
+    /// The adaptive fuzzy compensator (the paper's method).
+    #[default]
+    Adaptive,
+    /// A fixed inverse with the true widths: the ideal that adaptation should approach.
+    FixedTrue,
+    /// A fixed inverse with the nominal (wrong) widths `compensator.nominal`.
+    FixedNominal,
+    /// No compensation.
+    None,
+}
+
+/// The membership functions of the precompensator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MembershipKind {
+    /// The crisp indicators of (14).
+    #[default]
+    Crisp,
+    /// `X₊ = (1 + tanh(w/ε))/2`: no switching of `v` at `w = 0`.
+    Tanh,
+}
+
+/// The compensator of condition `dzcomp`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CompensatorSpec {
+    /// Which compensator.
+    pub kind: CompensatorKind,
+    /// Its membership functions.
+    pub membership: MembershipKind,
+    /// Width `ε` of the tanh membership (units of `w`).
+    pub epsilon: f64,
+    /// Widths of the fixed nominal inverse (default `[d_nom, d_nom]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nominal: Option<[f64; 2]>,
+}
+
+impl Default for CompensatorSpec {
+    fn default() -> Self {
+        Self {
+            kind: CompensatorKind::Adaptive,
+            membership: MembershipKind::Crisp,
+            epsilon: 0.01,
+            nominal: None,
+        }
+    }
 }
 
 /// How `ξ = T(x)`, `α` and `β` are computed.
@@ -474,8 +528,14 @@ pub struct RunSpec {
     pub x0: Vec<f64>,
     /// `z_m(0)`.
     pub zm0: Vec<f64>,
-    /// `d̂(0)` (zero unless compensated).
+    /// `d̂(0)` (zero unless compensated; the fixed widths of a fixed inverse).
     pub dhat0: [f64; 2],
+    /// The compensator (kind `none` unless the condition is `dzcomp`).
+    pub compensator: CompensatorSpec,
+    /// The plant the controller is designed for, where it differs from the true `plant`
+    /// (Monte Carlo over plant parameters).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nominal_plant: Option<PlantSpec>,
 }
 
 impl RunSpec {
@@ -510,6 +570,7 @@ impl Scenario {
             model: None,
             tuning: CaseOverrides::default(),
             analysis: AnalysisSpec::default(),
+            compensator: CompensatorSpec::default(),
         }
     }
 
@@ -635,6 +696,13 @@ impl Scenario {
                 finite("reference.amp", amp)?;
             }
             (None, None) => return Err(invalid("reference.a", "an amplitude is needed")),
+        }
+        if self.compensator.membership == MembershipKind::Tanh {
+            positive("compensator.epsilon", self.compensator.epsilon)?;
+        }
+        if let Some(n) = self.compensator.nominal {
+            non_negative("compensator.nominal[0]", n[0])?;
+            non_negative("compensator.nominal[1]", n[1])?;
         }
         positive("design.p", self.design.p)?;
         positive("design.lambda", self.design.lambda)?;
@@ -898,6 +966,11 @@ impl Scenario {
         let p_rows = (0..rho)
             .map(|i| (0..rho).map(|j| lin.p[(i, j)]).collect())
             .collect();
+        let mut compensator = self.compensator;
+        compensator.nominal = Some(compensator.nominal.unwrap_or([self.design.d_nom; 2]));
+        if condition != Condition::Dzcomp {
+            compensator.kind = CompensatorKind::None;
+        }
         Ok(RunSpec {
             scenario: self.name.clone(),
             case: cname.to_string(),
@@ -926,11 +999,18 @@ impl Scenario {
             csv_every: self.sim.csv_every,
             x0: self.x0(n),
             zm0,
-            dhat0: if condition == Condition::Dzcomp {
-                self.dhat0
-            } else {
-                [0.0; 2]
+            dhat0: match (condition, compensator.kind) {
+                (Condition::Dzcomp, CompensatorKind::Adaptive) => self.dhat0,
+                (Condition::Dzcomp, CompensatorKind::FixedTrue) => {
+                    [self.deadzone.d_plus, self.deadzone.d_minus]
+                }
+                (Condition::Dzcomp, CompensatorKind::FixedNominal) => {
+                    compensator.nominal.expect("resolved")
+                }
+                _ => [0.0; 2],
             },
+            compensator,
+            nominal_plant: None,
         })
     }
 }

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use deadzone::report::{metrics_table, write_scenario};
 use deadzone::run::execute_all;
 use deadzone::scenario::Scenario;
+use deadzone::study::{self, compare, montecarlo, sweep};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Adaptive fuzzy-logic deadzone compensation of feedback-linearizable plants.
@@ -40,6 +41,56 @@ enum Command {
         /// `flexdamp` or `arm` (both cases).
         plant: String,
     },
+    /// Compare the adaptive fuzzy compensator with the baselines on one scenario: no
+    /// deadzone, uncompensated, fixed inverse with the true and with the nominal widths, and
+    /// the adaptive compensator with crisp and tanh memberships. Writes a table and overlays
+    /// of the error and of u into `<OUT>/<name>/compare/`.
+    Compare {
+        /// The scenario file.
+        file: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+    },
+    /// Run the grid of the file's `[[sweep]]` axes: one summary row per run in
+    /// `<OUT>/<name>/sweep/summary.csv`, a line plot (one axis) or heat maps (two axes).
+    Sweep {
+        /// The scenario file with `[[sweep]]` axes.
+        file: PathBuf,
+        #[command(flatten)]
+        study: StudyArgs,
+        /// The metric plotted (rms, rms_last20, max_abs, iae, ise, itae, final_dhat_plus, …).
+        #[arg(long, default_value = "rms_last20")]
+        metric: String,
+    },
+    /// Run the file's `[montecarlo]` study: widths and plant parameters drawn per run, the
+    /// controller keeping its nominal design. Statistics, histograms and the worst runs go to
+    /// `<OUT>/<name>/montecarlo/`.
+    Montecarlo {
+        /// The scenario file with a `[montecarlo]` table.
+        file: PathBuf,
+        #[command(flatten)]
+        study: StudyArgs,
+        /// Number of draws (overrides montecarlo.runs).
+        #[arg(long)]
+        runs: Option<usize>,
+        /// Seed (overrides montecarlo.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+    },
+    /// Join the folders of a sharded sweep or Monte Carlo study (`--shard i/N` runs) into one
+    /// folder and write its summary, identical to a single-machine run.
+    Merge {
+        /// Where the merged study goes.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shard folders (each `<OUT>/<name>/sweep` or `<OUT>/<name>/montecarlo`).
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// The metric plotted by a merged sweep.
+        #[arg(long, default_value = "rms_last20")]
+        metric: String,
+    },
     /// Run one scenario file (TOML; see `examples/`), with the same outputs as `paper`.
     Run {
         /// The scenario file.
@@ -48,6 +99,21 @@ enum Command {
         #[arg(long, default_value = "results")]
         out: PathBuf,
     },
+}
+
+/// Options shared by the studies.
+#[derive(Debug, clap::Args)]
+struct StudyArgs {
+    /// Output folder.
+    #[arg(long, default_value = "results")]
+    out: PathBuf,
+    /// Skip the runs already recorded in the output folder (after an interruption).
+    #[arg(long)]
+    resume: bool,
+    /// Run only the slice i/N of the study (indices k with k mod N = i); join the slices
+    /// with `deadzone merge`.
+    #[arg(long, value_name = "i/N")]
+    shard: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -95,12 +161,128 @@ fn real_main() -> Result<()> {
             }
             Ok(())
         }
+        Command::Compare { file, out } => {
+            let scenario = load(&file)?;
+            let bar = progress_bar(compare::total_steps(&scenario)?);
+            let runs = compare::compare(&scenario, &|n| bar.inc(n))
+                .with_context(|| format!("comparing on {}", file.display()))?;
+            bar.finish_and_clear();
+            let dir = out.join(&scenario.name).join("compare");
+            let files = compare::write(&dir, &runs)?;
+            eprintln!("wrote {} files to {}", files.len(), dir.display());
+            print!("{}", compare::table(&runs));
+            Ok(())
+        }
+        Command::Sweep {
+            file,
+            study,
+            metric,
+        } => {
+            let scenario = load(&file)?;
+            let jobs =
+                sweep::plan(&scenario).with_context(|| format!("sweep of {}", file.display()))?;
+            let dir = study.out.join(&scenario.name).join("sweep");
+            let records = run_study(&dir, &scenario, &jobs, &study)?;
+            if let Some(records) = records {
+                let files = sweep::write(&dir, &scenario, &records, &metric)?;
+                report_study(&dir, files.len(), &records);
+            }
+            Ok(())
+        }
+        Command::Montecarlo {
+            file,
+            study,
+            runs,
+            seed,
+        } => {
+            let mut scenario = load(&file)?;
+            let mc = scenario
+                .montecarlo
+                .as_mut()
+                .with_context(|| format!("{} has no [montecarlo] table", file.display()))?;
+            if let Some(r) = runs {
+                mc.runs = r;
+            }
+            if let Some(s) = seed {
+                mc.seed = s;
+            }
+            let jobs = montecarlo::plan(&scenario)
+                .with_context(|| format!("Monte Carlo study of {}", file.display()))?;
+            let dir = study.out.join(&scenario.name).join("montecarlo");
+            if let Some(records) = run_study(&dir, &scenario, &jobs, &study)? {
+                let files = montecarlo::write(&dir, &scenario, &records)?;
+                report_study(&dir, files.len(), &records);
+                print!("{}", std::fs::read_to_string(dir.join("summary.md"))?);
+            }
+            Ok(())
+        }
+        Command::Merge {
+            out,
+            shards,
+            metric,
+        } => {
+            let (scenario, records) = study::merge(&out, &shards).context("merging shards")?;
+            let files = if scenario.montecarlo.is_some() {
+                montecarlo::write(&out, &scenario, &records)?
+            } else {
+                sweep::write(&out, &scenario, &records, &metric)?
+            };
+            report_study(&out, files.len(), &records);
+            Ok(())
+        }
         Command::Run { file, out } => {
             let scenario = load(&file)?;
             run_scenarios(&[scenario], &out)
                 .with_context(|| format!("scenario file {}", file.display()))
         }
     }
+}
+
+fn progress_bar(total: u64) -> ProgressBar {
+    ProgressBar::new(total).with_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} steps ({per_sec}, eta {eta})",
+        )
+        .expect("valid template"),
+    )
+}
+
+/// Runs a study's jobs (this shard's, resuming if asked); returns the records when the
+/// study is complete here (not sharded), for its summary.
+fn run_study(
+    dir: &Path,
+    scenario: &Scenario,
+    jobs: &[study::Job],
+    args: &StudyArgs,
+) -> Result<Option<Vec<study::RunRecord>>> {
+    let shard = match &args.shard {
+        Some(s) => study::Shard::parse(s)?,
+        None => study::Shard::ALL,
+    };
+    study::write_definition(dir, scenario)?;
+    let bar = progress_bar(study::total_steps(jobs, shard));
+    let records = study::run_jobs(dir, jobs, shard, args.resume, &|n| bar.inc(n))?;
+    bar.finish_and_clear();
+    if shard.count > 1 {
+        eprintln!(
+            "shard {}/{}: {} runs recorded in {}; join the shards with `deadzone merge`",
+            shard.index,
+            shard.count,
+            records.len(),
+            dir.join("runs").display()
+        );
+        return Ok(None);
+    }
+    Ok(Some(records))
+}
+
+fn report_study(dir: &Path, files: usize, records: &[study::RunRecord]) {
+    let failed = records.iter().filter(|r| !r.ok()).count();
+    eprintln!(
+        "{} runs ({failed} failed); wrote {files} summary files to {}",
+        records.len(),
+        dir.display()
+    );
 }
 
 fn load(file: &Path) -> Result<Scenario> {
@@ -118,12 +300,7 @@ fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
         );
     }
     let total: u64 = specs.iter().flatten().map(|r| r.steps as u64 + 1).sum();
-    let bar = ProgressBar::new(total).with_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} steps ({per_sec}, eta {eta})",
-        )
-        .expect("valid template"),
-    );
+    let bar = progress_bar(total);
     let mut failed = 0;
     let mut tables = String::new();
     for (s, runs) in scenarios.iter().zip(&specs) {

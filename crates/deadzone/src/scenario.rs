@@ -48,6 +48,8 @@ use serde::{Deserialize, Deserializer, Serialize};
 use crate::analysis::{analyze, halton_box, Analysis, AnalysisConfig};
 use crate::design::{self, LinearDesign};
 use crate::plant::{ArmParams, FlexArm, Linearization, ModelPlant, ModelSpec};
+use crate::study::montecarlo::MonteCarloSpec;
+use crate::study::sweep::SweepAxis;
 
 /// The plant case of the paper's experiments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -162,6 +164,12 @@ pub struct Scenario {
     pub analysis: AnalysisSpec,
     /// The compensator of condition `dzcomp`.
     pub compensator: CompensatorSpec,
+    /// The axes of `deadzone sweep`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub sweep: Vec<SweepAxis>,
+    /// The study of `deadzone montecarlo`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub montecarlo: Option<MonteCarloSpec>,
 }
 
 /// The region and tolerances of `deadzone analyze`.
@@ -571,6 +579,8 @@ impl Scenario {
             tuning: CaseOverrides::default(),
             analysis: AnalysisSpec::default(),
             compensator: CompensatorSpec::default(),
+            sweep: Vec::new(),
+            montecarlo: None,
         }
     }
 

@@ -1,0 +1,503 @@
+//! `deadzone montecarlo`: true widths and plant parameters drawn from declared
+//! distributions, unknown to the compensator, which keeps its nominal design:
+//!
+//! ```toml
+//! [montecarlo]
+//! runs = 1000
+//! seed = 1
+//!
+//! [[montecarlo.vary]]
+//! field = "deadzone.d_plus"
+//! uniform = [0.1, 0.4]
+//!
+//! [[montecarlo.vary]]
+//! field = "plant.I"
+//! normal = { mean = 1.5, sd = 0.1, min = 1.2, max = 1.8 }
+//! ```
+//!
+//! Draw `k` comes from a ChaCha8 generator seeded with `seed` on stream `k`, so every run
+//! is reproducible on its own, whatever the thread count, order or shard.
+
+use std::path::{Path, PathBuf};
+
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::output::{csv::save_csv, write_atomic, OutputError};
+use crate::plot;
+use crate::run::execute;
+use crate::scenario::{CompensatorKind, RunSpec, Scenario, ScenarioError};
+
+use super::{metric, records_csv, set_field, Job, RunRecord, Stats, METRICS};
+
+/// The Monte Carlo study of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonteCarloSpec {
+    /// Number of draws (each runs every case and condition of the scenario).
+    #[serde(default = "default_runs")]
+    pub runs: usize,
+    /// Seed of the generator.
+    #[serde(default)]
+    pub seed: u64,
+    /// A run has converged if both final estimates are within this fraction of the true widths.
+    #[serde(default = "default_within")]
+    pub converged_within: f64,
+    /// How many of the worst runs (largest RMS over the last 20 %) keep their trajectories.
+    #[serde(default = "default_worst")]
+    pub keep_worst: usize,
+    /// The drawn fields.
+    #[serde(default)]
+    pub vary: Vec<Vary>,
+}
+
+fn default_runs() -> usize {
+    100
+}
+fn default_within() -> f64 {
+    0.05
+}
+fn default_worst() -> usize {
+    3
+}
+
+/// One drawn field and its distribution (exactly one of `uniform`, `normal`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vary {
+    /// The field's path in the scenario file.
+    pub field: String,
+    /// Uniform on `[lo, hi]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uniform: Option<[f64; 2]>,
+    /// Normal, truncated to `[min, max]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<Normal>,
+}
+
+/// A normal distribution truncated to `[min, max]` (by rejection).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Normal {
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation (> 0).
+    pub sd: f64,
+    /// Lower bound.
+    pub min: f64,
+    /// Upper bound.
+    pub max: f64,
+}
+
+/// Fields that describe the controller, not the unknown plant: they cannot be drawn.
+const DESIGN_TABLES: [&str; 6] = [
+    "design",
+    "compensator",
+    "tuning",
+    "flex",
+    "flexdamp",
+    "montecarlo",
+];
+
+impl MonteCarloSpec {
+    fn check(&self) -> Result<(), ScenarioError> {
+        let bad = |field: String, reason: String| ScenarioError::Invalid { field, reason };
+        if self.runs == 0 {
+            return Err(bad("montecarlo.runs".into(), "must be at least 1".into()));
+        }
+        if !(self.converged_within.is_finite() && self.converged_within > 0.0) {
+            return Err(bad(
+                "montecarlo.converged_within".into(),
+                "must be > 0".into(),
+            ));
+        }
+        for (i, v) in self.vary.iter().enumerate() {
+            let f = |x: &str| format!("montecarlo.vary[{i}].{x}");
+            if DESIGN_TABLES
+                .iter()
+                .any(|t| v.field.split('.').next() == Some(t))
+            {
+                return Err(bad(
+                    f("field"),
+                    format!("{:?} belongs to the controller's design, which knows only nominal values: use a sweep", v.field),
+                ));
+            }
+            match (v.uniform, v.normal) {
+                (Some([lo, hi]), None) if lo.is_finite() && hi.is_finite() && lo <= hi => {}
+                (Some(_), None) => {
+                    return Err(bad(
+                        f("uniform"),
+                        "needs finite [lo, hi] with lo <= hi".into(),
+                    ))
+                }
+                (None, Some(n)) => {
+                    if !(n.sd > 0.0 && n.sd.is_finite() && n.mean.is_finite() && n.min < n.max) {
+                        return Err(bad(
+                            f("normal"),
+                            "needs finite mean, sd > 0 and min < max".into(),
+                        ));
+                    }
+                    if n.max < n.mean - 6.0 * n.sd || n.min > n.mean + 6.0 * n.sd {
+                        return Err(bad(
+                            f("normal"),
+                            "[min, max] lies beyond 6 sd of the mean".into(),
+                        ));
+                    }
+                }
+                _ => {
+                    return Err(bad(
+                        f("field"),
+                        "give exactly one of uniform = [lo, hi] or normal = {...}".into(),
+                    ))
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A uniform `f64` in `[0, 1)` from 53 random bits.
+fn unit(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// The values of draw `k`: one per `vary` entry, in order.
+pub fn draw(spec: &MonteCarloSpec, k: usize) -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
+    rng.set_stream(k as u64);
+    spec.vary
+        .iter()
+        .map(|v| match (v.uniform, v.normal) {
+            (Some([lo, hi]), _) => lo + (hi - lo) * unit(&mut rng),
+            (_, Some(n)) => loop {
+                // Box–Muller; 1 − u ∈ (0, 1] keeps the logarithm finite.
+                let (u1, u2) = (1.0 - unit(&mut rng), unit(&mut rng));
+                let z = (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
+                let x = n.mean + n.sd * z;
+                if (n.min..=n.max).contains(&x) {
+                    break x;
+                }
+            },
+            _ => unreachable!("checked"),
+        })
+        .collect()
+}
+
+/// The runs of a Monte Carlo study: draw `k` runs every case and condition, with the true
+/// plant and widths drawn and the controller designed for the nominal scenario.
+pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
+    let mc = s
+        .montecarlo
+        .as_ref()
+        .ok_or_else(|| ScenarioError::Invalid {
+            field: "montecarlo".into(),
+            reason: "declare a [montecarlo] table with [[montecarlo.vary]] entries".into(),
+        })?;
+    mc.check()?;
+    let mut nominal = s.clone();
+    nominal.montecarlo = None;
+    let base = nominal.runs()?;
+    for (i, v) in mc.vary.iter().enumerate() {
+        set_field(&nominal, &v.field, 0.0).map_err(|e| ScenarioError::Invalid {
+            field: format!("montecarlo.vary[{i}].field"),
+            reason: e.to_string(),
+        })?;
+    }
+    let per = base.len();
+    let mut jobs = Vec::with_capacity(mc.runs * per);
+    for k in 0..mc.runs {
+        let x = draw(mc, k);
+        let values: Vec<(String, f64)> = mc.vary.iter().map(|v| v.field.clone()).zip(x).collect();
+        let mut sc = nominal.clone();
+        let mut err = None;
+        for (f, v) in &values {
+            match set_field(&sc, f, *v) {
+                Ok(t) => sc = t,
+                Err(e) => err = Some(e.to_string()),
+            }
+        }
+        let specs = match err {
+            Some(e) => Err(e),
+            None => sc.runs().map_err(|e| e.to_string()),
+        };
+        for j in 0..per {
+            let spec = specs
+                .as_ref()
+                .map(|v| with_nominal_design(&v[j], &base[j]))
+                .map_err(Clone::clone);
+            jobs.push(Job {
+                index: k * per + j,
+                values: values.clone(),
+                spec,
+                labels: (base[j].case.clone(), base[j].condition.name().to_string()),
+            });
+        }
+    }
+    Ok(jobs)
+}
+
+/// The drawn run with the controller of the nominal run: gains, reference, initial model
+/// state and the nominal plant for the linearizing law.
+fn with_nominal_design(drawn: &RunSpec, nominal: &RunSpec) -> RunSpec {
+    let mut r = drawn.clone();
+    r.alpha = nominal.alpha;
+    r.f = nominal.f.clone();
+    r.p = nominal.p.clone();
+    r.pb = nominal.pb.clone();
+    r.gamma = nominal.gamma;
+    r.k_e = nominal.k_e;
+    r.amp = nominal.amp;
+    r.bias = nominal.bias;
+    r.zm0 = nominal.zm0.clone();
+    r.compensator = nominal.compensator;
+    r.linearization = nominal.linearization;
+    if r.compensator.kind != CompensatorKind::FixedTrue {
+        r.dhat0 = nominal.dhat0;
+    }
+    r.nominal_plant = Some(nominal.plant.clone());
+    r
+}
+
+/// Whether both final estimates are within `tol` (relative) of the true widths.
+pub fn converged(r: &RunRecord, tol: f64) -> bool {
+    r.metrics.as_ref().is_some_and(|m| {
+        (m.final_dhat_plus - r.d[0]).abs() <= tol * r.d[0].abs()
+            && (m.final_dhat_minus - r.d[1]).abs() <= tol * r.d[1].abs()
+    })
+}
+
+/// Writes `summary.csv` (one row per run), `stats.csv` and `summary.md` (mean, median,
+/// 5/95 % of every metric per case and condition, convergence rate, failures),
+/// histograms, and the worst runs' trajectories and figures under `worst/`.
+pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Vec<PathBuf>, OutputError> {
+    let mc = s.montecarlo.as_ref().expect("planned");
+    let mut files = vec![write_atomic(
+        &dir.join("summary.csv"),
+        records_csv(records).as_bytes(),
+    )?];
+    let mut groups: Vec<(String, String)> = Vec::new();
+    for r in records {
+        let g = (r.case.clone(), r.condition.clone());
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    let mut md = format!(
+        "# Monte Carlo: {} draws, seed {}\n\n| case | condition | runs | failed | converged within {} % | metric | mean | median | 5 % | 95 % |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        mc.runs,
+        mc.seed,
+        100.0 * mc.converged_within
+    );
+    let mut stats_csv = String::from("case,condition,metric,n,mean,median,p5,p95\n");
+    let mut buf = ryu::Buffer::new();
+    for (c, k) in &groups {
+        let rs: Vec<&RunRecord> = records
+            .iter()
+            .filter(|r| &r.case == c && &r.condition == k)
+            .collect();
+        let ok: Vec<&RunRecord> = rs.iter().copied().filter(|r| r.ok()).collect();
+        let failed = rs.len() - ok.len();
+        let conv = if k == "dzcomp" {
+            format!(
+                "{:.1} %",
+                100.0
+                    * ok.iter()
+                        .filter(|r| converged(r, mc.converged_within))
+                        .count() as f64
+                    / rs.len().max(1) as f64
+            )
+        } else {
+            "-".into()
+        };
+        for (mi, m) in METRICS.iter().enumerate() {
+            let st = Stats::of(
+                ok.iter()
+                    .filter_map(|r| r.metrics.as_ref().map(|mm| metric(mm, m))),
+            );
+            stats_csv += &format!("{c},{k},{m},{}", st.n);
+            for v in [st.mean, st.median, st.p5, st.p95] {
+                stats_csv.push(',');
+                stats_csv += buf.format(v);
+            }
+            stats_csv.push('\n');
+            let lead = if mi == 0 {
+                format!("| {c} | {k} | {} | {failed} | {conv} ", rs.len())
+            } else {
+                "| | | | | ".into()
+            };
+            md += &format!(
+                "{lead}| {m} | {:.3e} | {:.3e} | {:.3e} | {:.3e} |\n",
+                st.mean, st.median, st.p5, st.p95
+            );
+        }
+        let values: Vec<f64> = ok
+            .iter()
+            .filter_map(|r| r.metrics.map(|m| m.rms_last20))
+            .collect();
+        if !values.is_empty() {
+            files.extend(plot::histogram(
+                &dir.join(format!("hist_rms_last20_{c}_{k}")),
+                &format!(
+                    "RMS error over the last 20 %, {c} {k} ({} runs)",
+                    values.len()
+                ),
+                "RMS e, last 20 % [rad]",
+                &values,
+                30,
+            )?);
+        }
+        if k == "dzcomp" {
+            let err: Vec<f64> = ok
+                .iter()
+                .filter_map(|r| {
+                    r.metrics.map(|m| {
+                        ((m.final_dhat_plus - r.d[0]) / r.d[0])
+                            .abs()
+                            .max(((m.final_dhat_minus - r.d[1]) / r.d[1]).abs())
+                    })
+                })
+                .collect();
+            if !err.is_empty() {
+                files.extend(plot::histogram(
+                    &dir.join(format!("hist_dhat_error_{c}")),
+                    &format!("largest relative error of the final width estimates, {c}"),
+                    "max |dhat - d| / d",
+                    &err,
+                    30,
+                )?);
+            }
+        }
+    }
+    let failures: Vec<&RunRecord> = records.iter().filter(|r| !r.ok()).collect();
+    if !failures.is_empty() {
+        md += "\n## Failed runs\n\n| index | case | condition | values | reason |\n|---|---|---|---|---|\n";
+        for r in failures.iter().take(50) {
+            md += &format!(
+                "| {} | {} | {} | {:?} | {} |\n",
+                r.index,
+                r.case,
+                r.condition,
+                r.values,
+                r.failure.as_deref().unwrap_or("")
+            );
+        }
+    }
+    files.push(write_atomic(&dir.join("stats.csv"), stats_csv.as_bytes())?);
+    files.push(write_atomic(&dir.join("summary.md"), md.as_bytes())?);
+    files.extend(write_worst(dir, s, records, mc.keep_worst)?);
+    Ok(files)
+}
+
+/// Re-runs the `count` worst compensated runs (by RMS over the last 20 %, failures first)
+/// and keeps their trajectories and figures under `worst/`.
+fn write_worst(
+    dir: &Path,
+    s: &Scenario,
+    records: &[RunRecord],
+    count: usize,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let mut cand: Vec<&RunRecord> = records.iter().filter(|r| r.condition == "dzcomp").collect();
+    let score = |r: &RunRecord| {
+        if r.ok() {
+            r.metrics.map_or(f64::INFINITY, |m| m.rms_last20)
+        } else {
+            f64::INFINITY
+        }
+    };
+    cand.sort_by(|a, b| score(b).total_cmp(&score(a)).then(a.index.cmp(&b.index)));
+    cand.truncate(count);
+    let Ok(jobs) = plan(s) else {
+        return Ok(Vec::new());
+    };
+    let mut files = Vec::new();
+    for r in cand {
+        let Some(Ok(spec)) = jobs
+            .iter()
+            .find(|j| j.index == r.index)
+            .map(|j| j.spec.as_ref())
+        else {
+            continue;
+        };
+        let Ok(o) = execute(spec, &|_| {}) else {
+            continue;
+        };
+        if o.trajectory.is_empty() {
+            continue;
+        }
+        let stem = dir
+            .join("worst")
+            .join(format!("{:06}_{}", r.index, spec.stem()));
+        files.push(save_csv(
+            &stem.with_extension("csv"),
+            &o.trajectory,
+            spec.csv_every,
+        )?);
+        files.extend(plot::case_figure(
+            &stem,
+            &format!(
+                "worst run {}: {} {} with {:?}",
+                r.index,
+                spec.case,
+                spec.condition.name(),
+                r.values
+            ),
+            &[(spec.condition.label(), &o.trajectory)],
+            spec.d,
+        )?);
+    }
+    Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> MonteCarloSpec {
+        MonteCarloSpec {
+            runs: 10,
+            seed: 7,
+            converged_within: 0.05,
+            keep_worst: 1,
+            vary: vec![
+                Vary {
+                    field: "deadzone.d_plus".into(),
+                    uniform: Some([0.1, 0.3]),
+                    normal: None,
+                },
+                Vary {
+                    field: "plant.I".into(),
+                    uniform: None,
+                    normal: Some(Normal {
+                        mean: 1.5,
+                        sd: 0.1,
+                        min: 1.4,
+                        max: 1.6,
+                    }),
+                },
+            ],
+        }
+    }
+
+    #[test]
+    fn draws_are_reproducible_and_in_range() {
+        let s = spec();
+        for k in 0..200 {
+            let a = draw(&s, k);
+            assert_eq!(a, draw(&s, k));
+            assert!((0.1..0.3).contains(&a[0]) && (1.4..=1.6).contains(&a[1]));
+        }
+        assert_ne!(draw(&s, 0), draw(&s, 1));
+    }
+
+    #[test]
+    fn design_fields_cannot_be_drawn() {
+        let mut s = spec();
+        s.vary[0].field = "design.lambda".into();
+        assert!(s
+            .check()
+            .unwrap_err()
+            .to_string()
+            .contains("montecarlo.vary[0].field"));
+    }
+}

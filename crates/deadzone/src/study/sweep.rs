@@ -1,0 +1,284 @@
+//! `deadzone sweep`: a grid over numeric scenario fields, declared in the file:
+//!
+//! ```toml
+//! [[sweep]]
+//! field = "deadzone.d_minus"
+//! values = [0.1, 0.2, 0.4]
+//!
+//! [[sweep]]
+//! field = "design.lambda"
+//! from = 0.25
+//! to = 4.0
+//! steps = 5
+//! scale = "log"
+//! ```
+//!
+//! Every grid point runs the scenario's cases and conditions; one summary row per run.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::output::{write_atomic, OutputError};
+use crate::plot;
+use crate::scenario::{Scenario, ScenarioError};
+
+use super::{metric, records_csv, set_field, Job, RunRecord};
+
+/// Spacing of a `from`/`to`/`steps` axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scale {
+    /// Equal steps.
+    #[default]
+    Linear,
+    /// Equal ratios (`from`, `to` > 0).
+    Log,
+}
+
+/// One swept field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepAxis {
+    /// The field's path in the scenario file (`deadzone.d_plus`, `plant.I`, `model.params.k`).
+    pub field: String,
+    /// Explicit values (exclusive with `from`/`to`/`steps`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<f64>>,
+    /// First value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<f64>,
+    /// Last value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to: Option<f64>,
+    /// Number of values (≥ 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<usize>,
+    /// Spacing.
+    #[serde(default)]
+    pub scale: Scale,
+}
+
+impl SweepAxis {
+    /// The values of the axis.
+    pub fn values(&self, i: usize) -> Result<Vec<f64>, ScenarioError> {
+        let field = |f: &str| format!("sweep[{i}].{f}");
+        let bad = |f: &str, r: String| ScenarioError::Invalid {
+            field: field(f),
+            reason: r,
+        };
+        let v = match (&self.values, self.from, self.to, self.steps) {
+            (Some(v), None, None, None) => v.clone(),
+            (None, Some(a), Some(b), Some(n)) => {
+                if n < 2 {
+                    return Err(bad("steps", format!("must be at least 2, got {n}")));
+                }
+                if self.scale == Scale::Log && !(a > 0.0 && b > 0.0) {
+                    return Err(bad("from", "a log axis needs from > 0 and to > 0".into()));
+                }
+                (0..n)
+                    .map(|k| {
+                        let s = k as f64 / (n - 1) as f64;
+                        match self.scale {
+                            Scale::Linear => a + (b - a) * s,
+                            Scale::Log => a * (b / a).powf(s),
+                        }
+                    })
+                    .collect()
+            }
+            _ => {
+                return Err(bad(
+                    "values",
+                    "give either values = [...] or from, to and steps".into(),
+                ))
+            }
+        };
+        if v.is_empty() || v.iter().any(|x| !x.is_finite()) {
+            return Err(bad("values", "needs at least one value, all finite".into()));
+        }
+        Ok(v)
+    }
+}
+
+/// The values of each axis, and the grid points (one value per axis).
+pub type Grid = (Vec<Vec<f64>>, Vec<Vec<f64>>);
+
+/// The grid of a scenario's `[[sweep]]` axes: the axis values and the points in row-major
+/// order (the last axis fastest).
+pub fn grid(s: &Scenario) -> Result<Grid, ScenarioError> {
+    if s.sweep.is_empty() {
+        return Err(ScenarioError::Invalid {
+            field: "sweep".into(),
+            reason: "declare at least one [[sweep]] axis (field and values)".into(),
+        });
+    }
+    let axes: Vec<Vec<f64>> = s
+        .sweep
+        .iter()
+        .enumerate()
+        .map(|(i, a)| a.values(i))
+        .collect::<Result<_, _>>()?;
+    let mut points = vec![Vec::new()];
+    for axis in &axes {
+        points = points
+            .into_iter()
+            .flat_map(|p| {
+                axis.iter().map(move |v| {
+                    let mut q = p.clone();
+                    q.push(*v);
+                    q
+                })
+            })
+            .collect();
+    }
+    Ok((axes, points))
+}
+
+/// The runs of a sweep: for every grid point, every case and condition of the scenario.
+/// A grid point whose scenario is invalid gives failed jobs, and the sweep goes on.
+pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
+    let base = s.runs()?;
+    let per_point = base.len();
+    let (_, points) = grid(s)?;
+    let fields: Vec<String> = s.sweep.iter().map(|a| a.field.clone()).collect();
+    // Check every field once on the base scenario, so a typo is an error, not failed runs.
+    for f in &fields {
+        let current = toml::Value::try_from(s).expect("serializes");
+        let mut node = &current;
+        for part in f.split('.') {
+            node = node.get(part).ok_or_else(|| ScenarioError::Invalid {
+                field: format!("sweep field {f:?}"),
+                reason: "no such field in the scenario (give it a value in the file first if it is optional)".into(),
+            })?;
+        }
+        if !(node.is_float() || node.is_integer()) {
+            return Err(ScenarioError::Invalid {
+                field: format!("sweep field {f:?}"),
+                reason: "is not a number".into(),
+            });
+        }
+    }
+    let mut jobs = Vec::with_capacity(points.len() * per_point);
+    for (gi, point) in points.iter().enumerate() {
+        let values: Vec<(String, f64)> =
+            fields.iter().cloned().zip(point.iter().copied()).collect();
+        let mut sc = s.clone();
+        let mut err = None;
+        for (f, v) in &values {
+            match set_field(&sc, f, *v) {
+                Ok(t) => sc = t,
+                Err(e) => err = Some(e.to_string()),
+            }
+        }
+        sc.sweep.clear();
+        let specs = match err {
+            Some(e) => Err(e),
+            None => sc.runs().map_err(|e| e.to_string()),
+        };
+        for j in 0..per_point {
+            jobs.push(Job {
+                index: gi * per_point + j,
+                values: values.clone(),
+                spec: match &specs {
+                    Ok(v) => Ok(v[j].clone()),
+                    Err(e) => Err(e.clone()),
+                },
+                labels: (base[j].case.clone(), base[j].condition.name().to_string()),
+            });
+        }
+    }
+    Ok(jobs)
+}
+
+/// Writes `summary.csv` (one row per run) and the figures: for one axis a line plot of
+/// `metric_name` against the value per case and condition, for two a heat map per case and
+/// condition.
+pub fn write(
+    dir: &Path,
+    s: &Scenario,
+    records: &[RunRecord],
+    metric_name: &str,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let mut files = vec![write_atomic(
+        &dir.join("summary.csv"),
+        records_csv(records).as_bytes(),
+    )?];
+    let Ok((axes, _)) = grid(s) else {
+        return Ok(files);
+    };
+    let mut groups: Vec<(String, String)> = Vec::new();
+    for r in records {
+        let g = (r.case.clone(), r.condition.clone());
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    let value_of = |r: &RunRecord| {
+        r.metrics
+            .as_ref()
+            .map_or(f64::NAN, |m| metric(m, metric_name))
+    };
+    match axes.len() {
+        1 => {
+            let data: Vec<(String, Vec<f64>, Vec<f64>)> = groups
+                .iter()
+                .map(|(c, k)| {
+                    let mut pts: Vec<(f64, f64)> = records
+                        .iter()
+                        .filter(|r| &r.case == c && &r.condition == k)
+                        .map(|r| (r.values[0].1, value_of(r)))
+                        .collect();
+                    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    (
+                        format!("{c} {k}"),
+                        pts.iter().map(|p| p.0).collect(),
+                        pts.iter().map(|p| p.1).collect(),
+                    )
+                })
+                .collect();
+            let series: Vec<(&str, &[f64], &[f64])> = data
+                .iter()
+                .map(|(l, x, y)| (l.as_str(), x.as_slice(), y.as_slice()))
+                .collect();
+            files.extend(plot::line_plot(
+                &dir.join(format!("sweep_{metric_name}")),
+                &format!("{metric_name} against {}", s.sweep[0].field),
+                &s.sweep[0].field,
+                metric_name,
+                &series,
+            )?);
+        }
+        2 => {
+            let mut xs = axes[0].clone();
+            let mut ys = axes[1].clone();
+            xs.sort_by(f64::total_cmp);
+            ys.sort_by(f64::total_cmp);
+            xs.dedup();
+            ys.dedup();
+            for (c, k) in &groups {
+                let mut z = vec![f64::NAN; xs.len() * ys.len()];
+                for r in records.iter().filter(|r| &r.case == c && &r.condition == k) {
+                    let i = xs.iter().position(|x| *x == r.values[0].1);
+                    let j = ys.iter().position(|y| *y == r.values[1].1);
+                    if let (Some(i), Some(j)) = (i, j) {
+                        z[j * xs.len() + i] = value_of(r);
+                    }
+                }
+                if z.iter().any(|v| v.is_finite()) {
+                    files.extend(plot::heat_map(
+                        &dir.join(format!("sweep_{metric_name}_{c}_{k}")),
+                        &format!("{metric_name}, {c} {k}"),
+                        &s.sweep[0].field,
+                        &s.sweep[1].field,
+                        &xs,
+                        &ys,
+                        &z,
+                        metric_name,
+                    )?);
+                }
+            }
+        }
+        _ => {}
+    }
+    Ok(files)
+}

@@ -1,9 +1,17 @@
 #!/usr/bin/env bash
-# Regenerates the figures the README shows (docs/*.png) from `deadzone paper`.
+# Regenerates the figures the README shows (docs/*.png) from the commands the README lists.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=target/docs-figures
-cargo run --release -q -- paper --scenario main --out "$out" > /dev/null
+bin=target/release/deadzone
+cargo build --release -q -p deadzone-cli
+"$bin" paper --scenario main --out "$out" > /dev/null
 cp "$out/main/flex.png" docs/flex.png
 cp "$out/main/flexdamp_zoom.png" docs/flexdamp_zoom.png
-echo "updated docs/flex.png docs/flexdamp_zoom.png"
+"$bin" compare examples/compare.toml --out "$out" > /dev/null
+cp "$out/compare/compare/flex_error.png" docs/compare_flex_error.png
+"$bin" sweep examples/sweep_widths.toml --out "$out" > /dev/null
+cp "$out/sweep_widths/sweep/sweep_rms_last20_flex_dzcomp.png" docs/sweep_widths.png
+"$bin" montecarlo examples/montecarlo.toml --runs 1000 --seed 1 --out "$out" > /dev/null
+cp "$out/montecarlo/montecarlo/hist_dhat_error_flex.png" docs/montecarlo_dhat_error_flex.png
+echo "updated docs/*.png"

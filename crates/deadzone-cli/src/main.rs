@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use deadzone::report::{metrics_table, write_scenario};
 use deadzone::run::execute_all;
-use deadzone::scenario::Scenario;
+use deadzone::scenario::{LinearizationKind, Scenario};
 use deadzone::study::{self, compare, montecarlo, sweep};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -32,6 +32,10 @@ enum Command {
         /// Output folder; each scenario writes into `<OUT>/<scenario>/`.
         #[arg(long, default_value = "results")]
         out: PathBuf,
+        /// How T(x), alpha and beta are computed: the hand-coded forms of ERRATA part B
+        /// (`hand`, the default through `auto`) or automatic Lie derivatives (`engine`).
+        #[arg(long, value_enum, default_value_t = Lin::Auto)]
+        linearization: Lin,
     },
     /// Can the method be applied to a plant? Relative degree, α and β at the initial state,
     /// det ∂T/∂x and its condition number, singular points over the sampled region
@@ -117,6 +121,13 @@ struct StudyArgs {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Lin {
+    Auto,
+    Hand,
+    Engine,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Which {
     Main,
     Paper,
@@ -136,12 +147,23 @@ fn main() -> ExitCode {
 fn real_main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Paper { scenario, out } => {
-            let scenarios = match scenario {
+        Command::Paper {
+            scenario,
+            out,
+            linearization,
+        } => {
+            let mut scenarios = match scenario {
                 Which::Main => vec![Scenario::main()],
                 Which::Paper => vec![Scenario::paper()],
                 Which::All => vec![Scenario::main(), Scenario::paper()],
             };
+            for s in &mut scenarios {
+                s.design.linearization = match linearization {
+                    Lin::Auto => LinearizationKind::Auto,
+                    Lin::Hand => LinearizationKind::Hand,
+                    Lin::Engine => LinearizationKind::Engine,
+                };
+            }
             run_scenarios(&scenarios, &out)
         }
         Command::Analyze { plant } => {

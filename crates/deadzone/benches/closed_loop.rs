@@ -62,5 +62,78 @@ fn normal_forms(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, main_runs, lyapunov, normal_forms);
+/// `simulate` alone (no scenario resolution, no metrics), 2 000 control steps of the
+/// compensated arm with the deadzone: the cost of one closed-loop step (normal form,
+/// controller, deadzone, RK4 of plant and reference model, recording), hand-coded against
+/// the engine.
+fn sim_steps(c: &mut Criterion) {
+    use deadzone::core::{Controller, Deadzone, Mode, WidthEstimator};
+    use deadzone::design::sigma_design;
+    use deadzone::normal_form::Engine;
+    use deadzone::plant::{ArmParams, FlexArm, Linearization};
+    use deadzone::sim::{simulate, ClosedLoop, LyapunovFunction, SimConfig, Sine};
+
+    fn bench<L: Linearization<4, R> + Clone, const R: usize>(
+        g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+        name: &str,
+        arm: &FlexArm,
+        lin: &L,
+    ) {
+        const STEPS: usize = 2_000;
+        let design = sigma_design(5.0, R).unwrap();
+        let controller = Controller::builder(
+            design.f.clone().try_into().unwrap(),
+            design.pb.clone().try_into().unwrap(),
+        )
+        .mode(Mode::Adaptive(WidthEstimator::new([1.0; 2], 0.1).unwrap()))
+        .build()
+        .unwrap();
+        let dz = Deadzone::new(0.2, 0.2).unwrap();
+        let reference = Sine {
+            amp: design.f[0],
+            omega: 2.0 * std::f64::consts::PI / 6.0,
+            bias: 0.0,
+        };
+        let lp = ClosedLoop {
+            plant: arm,
+            linearization: lin,
+            actuator: &dz,
+            reference: &reference,
+            controller,
+            lyapunov: LyapunovFunction {
+                p: core::array::from_fn(|i| core::array::from_fn(|j| design.p[(i, j)])),
+                gamma: [1.0; 2],
+                d: [0.2; 2],
+            },
+            x0: [0.0; 4],
+            zm0: [0.0; R],
+            config: SimConfig {
+                ts: 1e-3,
+                steps: STEPS - 1,
+                substeps: 1,
+                state_bound: 1e6,
+            },
+        };
+        g.throughput(Throughput::Elements(STEPS as u64));
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(simulate(black_box(lp.clone()), &|_| {}).unwrap()))
+        });
+    }
+
+    let flex = FlexArm::new(ArmParams::paper(0.0)).unwrap();
+    let damp = FlexArm::new(ArmParams::paper(0.07)).unwrap();
+    let mut g = c.benchmark_group("sim_steps");
+    bench::<_, 4>(&mut g, "flex_hand", &flex, &flex);
+    bench::<_, 4>(&mut g, "flex_engine", &flex, &Engine::<_, 4, 4>::new(flex));
+    bench::<_, 3>(&mut g, "flexdamp_hand", &damp, &damp);
+    bench::<_, 3>(
+        &mut g,
+        "flexdamp_engine",
+        &damp,
+        &Engine::<_, 4, 3>::new(damp),
+    );
+    g.finish();
+}
+
+criterion_group!(benches, main_runs, lyapunov, normal_forms, sim_steps);
 criterion_main!(benches);

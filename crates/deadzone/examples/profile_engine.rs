@@ -1,7 +1,36 @@
-//! Profiling driver: the `main` scenario's flex/dzcomp run with the engine, repeated.
-//! `cargo run --release -p deadzone --example profile_engine -- [repeats]`
+//! Profiling driver: the `main` scenario's compensated run with the engine (or the
+//! hand-coded normal form), repeated.
+//!
+//! `cargo run --release -p deadzone --example profile_engine -- [repeats] [engine|hand] [flex|flexdamp]`
+//!
+//! Prints the time per run, the control steps per second, and a checksum of every recorded
+//! value (bits), so two builds can be compared for identical results.
 use deadzone::run::execute;
 use deadzone::scenario::{LinearizationKind, Scenario};
+
+fn checksum(t: &deadzone::Trajectory) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let cols = [
+        &t.t,
+        &t.zm1,
+        &t.w,
+        &t.v,
+        &t.u,
+        &t.dhat[0],
+        &t.dhat[1],
+        &t.sigma,
+        &t.lyapunov,
+    ]
+    .into_iter()
+    .chain(&t.x)
+    .chain(&t.ztilde);
+    for c in cols {
+        for v in c {
+            h = (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h
+}
 
 fn main() {
     let repeats: usize = std::env::args()
@@ -12,21 +41,25 @@ fn main() {
         Some("hand") => LinearizationKind::Hand,
         _ => LinearizationKind::Engine,
     };
+    let case = std::env::args().nth(3).unwrap_or_else(|| "flex".into());
     let mut s = Scenario::main();
     s.design.linearization = kind;
+    let stem = format!("{case}_dzcomp");
     let spec = s
         .runs()
         .unwrap()
         .into_iter()
-        .find(|r| r.stem() == "flex_dzcomp")
+        .find(|r| r.stem() == stem)
         .unwrap();
+    let mut last = None;
     let t = std::time::Instant::now();
     for _ in 0..repeats {
-        std::hint::black_box(execute(&spec, &|_| {}).unwrap());
+        last = Some(std::hint::black_box(execute(&spec, &|_| {}).unwrap()));
     }
     let per = t.elapsed().as_secs_f64() / repeats as f64;
+    let sum = last.map_or(0, |out| checksum(&out.trajectory));
     println!(
-        "{:?}: {:.3} ms per run, {:.2} M steps/s",
+        "{stem} {:?}: {:.3} ms per run, {:.2} M steps/s, checksum {sum:016x}",
         kind,
         per * 1e3,
         (spec.steps + 1) as f64 / per / 1e6

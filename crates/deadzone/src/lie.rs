@@ -11,7 +11,7 @@
 //! generic function cannot recurse on `Dual<D>`); the runtime `order` selects one. Orders
 //! up to [`MAX_ORDER`] are supported.
 
-use num_dual::Dual;
+use num_dual::{Dual, Dual2, Dual3};
 
 use crate::plant::{ControlAffine, Scalar};
 
@@ -145,8 +145,15 @@ where
 /// term is unused). Returns `(L_f^k s, L_f^{k+1} s, L_g L_f^k s)` for `k < order`.
 ///
 /// This is what the linearizing law needs per control step (`ξ`, `β = L_f^ρ h`,
-/// `α = L_g L_f^{ρ−1} h`) with `order = ρ`: `ρ` evaluations of `f` instead of `2ρ − 1`
-/// for two separate chains.
+/// `α = L_g L_f^{ρ−1} h`) with `order = ρ`.
+///
+/// Up to `order = 4` the chain is a truncated Taylor expansion of the flow of `f` (univariate
+/// jets `Dual`, `Dual2`, `Dual3` over the two-direction base): with `x(t)` the solution of
+/// `ẋ = f(x)` from the base point, `x⁽ᵏ⁺¹⁾ = dᵏ/dtᵏ f(x(t))` is read off one evaluation of `f`
+/// on the jet of order `k`, and `L_f^k s = dᵏ/dtᵏ s(x(t))` off one evaluation of `s` on the
+/// jet of order `order − 1`. That is `order` evaluations of `f` on scalars of 4, 8, 12
+/// components instead of the nested duals' 4, 8, 16 (and fewer operations per component);
+/// higher orders use the nested chain.
 ///
 /// # Panics
 /// If `order` is 0 or `order − 1 > MAX_ORDER`.
@@ -161,12 +168,57 @@ where
     P: ControlAffine<N>,
     S: ScalarField<N>,
 {
+    assert!(order >= 1, "lie_f_and_g needs order >= 1");
     let f = plant.f(x);
     let g = plant.g(x);
     let y: [Dual<Dual<f64>>; N] =
         core::array::from_fn(|i| Dual::new(Dual::new(x[i], g[i]), Dual::new(f[i], 0.0)));
-    let c = chain_any(plant, s, &y, order - 1);
-    (c.map(|d| d.re.re), c.map(|d| d.eps.re), c.map(|d| d.re.eps))
+    let mut out = ([0.0; CHAIN_LEN], [0.0; CHAIN_LEN], [0.0; CHAIN_LEN]);
+    let mut put = |k: usize, d: Dual<Dual<f64>>| {
+        out.0[k] = d.re.re;
+        out.1[k] = d.eps.re;
+        out.2[k] = d.re.eps;
+    };
+    match order {
+        1 => put(0, s.eval(&y)),
+        2 => {
+            let x1 = plant.f(&y);
+            let p = s.eval(&core::array::from_fn(|i| Dual::new(y[i], x1[i])));
+            put(0, p.re);
+            put(1, p.eps);
+        }
+        3 => {
+            let x1 = plant.f(&y);
+            let x2 = plant.f(&core::array::from_fn(|i| Dual::new(y[i], x1[i])));
+            let p = s.eval(&core::array::from_fn(|i| {
+                Dual2::new(y[i], x1[i], x2[i].eps)
+            }));
+            put(0, p.re);
+            put(1, p.v1);
+            put(2, p.v2);
+        }
+        4 => {
+            let x1 = plant.f(&y);
+            let x2 = plant.f(&core::array::from_fn(|i| Dual::new(y[i], x1[i])));
+            let x3 = plant.f(&core::array::from_fn(|i| {
+                Dual2::new(y[i], x1[i], x2[i].eps)
+            }));
+            let p = s.eval(&core::array::from_fn(|i| {
+                Dual3::new(y[i], x1[i], x2[i].eps, x3[i].v2)
+            }));
+            put(0, p.re);
+            put(1, p.v1);
+            put(2, p.v2);
+            put(3, p.v3);
+        }
+        _ => {
+            let c = chain_any(plant, s, &y, order - 1);
+            for (k, d) in c.into_iter().enumerate().take(order) {
+                put(k, d);
+            }
+        }
+    }
+    out
 }
 
 /// `L_g L_f^k s(x)` for `k = 0..=order`, and the chain `L_f^k s(x)` itself.

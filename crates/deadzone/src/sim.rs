@@ -49,7 +49,8 @@ impl Actuator for Deadzone<f64> {
     }
 }
 
-/// The reference input `r_d(t)` of the reference model (32).
+/// The reference input `r_d(t)` of the reference model (32). It must be a function of `t`
+/// alone: [`simulate`] evaluates it once per distinct time and reuses the value.
 pub trait Reference {
     /// `r_d(t)`.
     fn r_d(&self, t: f64) -> f64;
@@ -239,6 +240,9 @@ where
     let mut x = x0;
     let mut zm = zm0;
     let mut since_report = 0usize;
+    // r_d is evaluated once per distinct time: the measurement at t_k is RK4's first stage,
+    // the two mid stages share t + h/2, and the last stage is usually bit-equal to t_{k+1}.
+    let r_d = LastValue::new(reference);
     for k in 0..=config.steps {
         let t = k as f64 * ts;
         let nf = linearization.normal_form(&x);
@@ -247,7 +251,7 @@ where
             zm,
             alpha: nf.alpha,
             beta: nf.beta,
-            r_d: reference.r_d(t),
+            r_d: r_d.at(t),
         };
         let step = match controller.step(&m, ts) {
             Ok(s) => s,
@@ -274,13 +278,15 @@ where
         for j in 0..substeps {
             let tj = t + j as f64 * h;
             x = rk4_step(|_, x| plant.dynamics(x, u), tj, &x, h);
-            zm = model.rk4_step(&zm, tj, h, |t| reference.r_d(t));
+            zm = model.rk4_step(&zm, tj, h, |t| r_d.at(t));
         }
-        if let Some(failure) =
-            check(&x, "x", config.state_bound).or_else(|| check(&zm, "zm", config.state_bound))
-        {
-            let t1 = (k + 1) as f64 * ts;
-            return Err(fail(traj, k + 1, t1, &x, failure, progress, since_report));
+        if !(within(&x, config.state_bound) && within(&zm, config.state_bound)) {
+            if let Some(failure) =
+                check(&x, "x", config.state_bound).or_else(|| check(&zm, "zm", config.state_bound))
+            {
+                let t1 = (k + 1) as f64 * ts;
+                return Err(fail(traj, k + 1, t1, &x, failure, progress, since_report));
+            }
         }
         since_report += 1;
         if since_report == PROGRESS_EVERY {
@@ -292,6 +298,48 @@ where
     Ok(traj)
 }
 
+/// `r_d` with the value at the last time asked for kept: asking again for the same time (bit
+/// for bit) returns it without evaluating `r_d`, so the results are those of evaluating it
+/// every time (`r_d` is a function of `t`).
+struct LastValue<'a, Rf> {
+    reference: &'a Rf,
+    last: core::cell::Cell<(f64, f64)>,
+}
+
+impl<'a, Rf: Reference> LastValue<'a, Rf> {
+    fn new(reference: &'a Rf) -> Self {
+        Self {
+            reference,
+            last: core::cell::Cell::new((f64::NAN, f64::NAN)),
+        }
+    }
+
+    #[inline(always)]
+    fn at(&self, t: f64) -> f64 {
+        let (tl, rl) = self.last.get();
+        if t == tl {
+            rl
+        } else {
+            let r = self.reference.r_d(t);
+            self.last.set((t, r));
+            r
+        }
+    }
+}
+
+/// Whether every component is finite and within `±bound` (the fast path of [`check`]; a NaN
+/// fails the comparison).
+#[inline(always)]
+fn within<const K: usize>(s: &[f64; K], bound: f64) -> bool {
+    let mut ok = true;
+    for &v in s {
+        ok &= v.abs() <= bound && v.abs() < f64::INFINITY;
+    }
+    ok
+}
+
+#[cold]
+#[inline(never)]
 fn check<const K: usize>(s: &[f64; K], prefix: &str, bound: f64) -> Option<Failure> {
     for (i, &value) in s.iter().enumerate() {
         if !value.is_finite() {
@@ -311,6 +359,8 @@ fn check<const K: usize>(s: &[f64; K], prefix: &str, bound: f64) -> Option<Failu
     None
 }
 
+#[cold]
+#[inline(never)]
 fn fail(
     traj: Trajectory,
     step: usize,

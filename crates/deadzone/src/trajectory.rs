@@ -48,7 +48,7 @@ impl Trajectory {
     }
 
     /// Appends row `k`.
-    #[inline]
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,

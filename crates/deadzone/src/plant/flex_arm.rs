@@ -71,6 +71,44 @@ impl ArmParams {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlexArm {
     p: ArmParams,
+    c: Coefficients,
+}
+
+/// The coefficients of (46), divided once in [`FlexArm::new`] (each is the same quotient the
+/// printed formula divides, so the results are those of dividing on every call).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Coefficients {
+    /// `MgL/I`.
+    mgl_i: f64,
+    /// `k_e/I`.
+    ke_i: f64,
+    /// `b/I`.
+    b_i: f64,
+    /// `k_e/J`.
+    ke_j: f64,
+    /// `b/J`.
+    b_j: f64,
+    /// `1/J`.
+    inv_j: f64,
+    /// `k_e/(I J)`.
+    ke_ij: f64,
+    /// `b/(I J)`.
+    b_ij: f64,
+}
+
+impl Coefficients {
+    fn of(p: &ArmParams) -> Self {
+        Self {
+            mgl_i: p.mgl() / p.i,
+            ke_i: p.ke / p.i,
+            b_i: p.b / p.i,
+            ke_j: p.ke / p.j,
+            b_j: p.b / p.j,
+            inv_j: 1.0 / p.j,
+            ke_ij: p.ke / (p.i * p.j),
+            b_ij: p.b / (p.i * p.j),
+        }
+    }
 }
 
 impl FlexArm {
@@ -99,7 +137,10 @@ impl FlexArm {
         check("J", p.j, false)?;
         check("ke", p.ke, false)?;
         check("b", p.b, true)?;
-        Ok(Self { p })
+        Ok(Self {
+            p,
+            c: Coefficients::of(&p),
+        })
     }
 
     /// The parameters.
@@ -157,37 +198,40 @@ impl FlexArm {
 }
 
 impl ControlAffine<4> for FlexArm {
+    #[inline(always)]
     fn f<D: Scalar>(&self, x: &[D; 4]) -> [D; 4] {
-        let p = &self.p;
+        let c = &self.c;
         let dq = x[0] - x[2];
         let dv = x[1] - x[3];
         [
             x[1],
-            -x[0].sin() * (p.mgl() / p.i) - dq * (p.ke / p.i) - dv * (p.b / p.i),
+            -x[0].sin() * c.mgl_i - dq * c.ke_i - dv * c.b_i,
             x[3],
-            dq * (p.ke / p.j) + dv * (p.b / p.j),
+            dq * c.ke_j + dv * c.b_j,
         ]
     }
 
+    #[inline]
     fn g<D: Scalar>(&self, _x: &[D; 4]) -> [D; 4] {
         let z = D::from(0.0);
-        [z, z, z, D::from(1.0 / self.p.j)]
+        [z, z, z, D::from(self.c.inv_j)]
     }
 
+    #[inline]
     fn h<D: Scalar>(&self, x: &[D; 4]) -> D {
         x[0]
     }
 
     #[inline]
     fn dynamics(&self, x: &[f64; 4], u: f64) -> [f64; 4] {
-        let p = &self.p;
+        let c = &self.c;
         let dq = x[0] - x[2];
         let dv = x[1] - x[3];
         [
             x[1],
-            -x[0].sin() * (p.mgl() / p.i) - dq * (p.ke / p.i) - dv * (p.b / p.i),
+            -x[0].sin() * c.mgl_i - dq * c.ke_i - dv * c.b_i,
             x[3],
-            dq * (p.ke / p.j) + dv * (p.b / p.j) + u / p.j,
+            dq * c.ke_j + dv * c.b_j + u / self.p.j,
         ]
     }
 }
@@ -217,8 +261,8 @@ impl Linearization<4, 4> for FlexArm {
     fn normal_form(&self, x: &[f64; 4]) -> NormalForm<4> {
         let p = &self.p;
         debug_assert!(p.b == 0.0, "the relative-degree-4 form needs b = 0");
-        let a = p.mgl() / p.i;
-        let ki = p.ke / p.i;
+        let a = self.c.mgl_i;
+        let ki = self.c.ke_i;
         let (s, c) = x[0].sin_cos();
         NormalForm {
             xi: [
@@ -227,9 +271,9 @@ impl Linearization<4, 4> for FlexArm {
                 -a * s - ki * (x[0] - x[2]),
                 -a * x[1] * c - ki * (x[1] - x[3]),
             ],
-            alpha: p.ke / (p.i * p.j),
+            alpha: self.c.ke_ij,
             beta: a * s * (x[1] * x[1] + a * c + ki)
-                + ki * (x[0] - x[2]) * (ki + p.ke / p.j + a * c),
+                + ki * (x[0] - x[2]) * (ki + self.c.ke_j + a * c),
         }
     }
 }
@@ -247,19 +291,17 @@ impl Linearization<4, 3> for FlexArm {
     fn normal_form(&self, x: &[f64; 4]) -> NormalForm<3> {
         let p = &self.p;
         debug_assert!(p.b > 0.0, "the relative-degree-3 form needs b > 0");
-        let a = p.mgl() / p.i;
-        let ki = p.ke / p.i;
-        let bi = p.b / p.i;
+        let (a, ki, bi) = (self.c.mgl_i, self.c.ke_i, self.c.b_i);
         let (s, c) = x[0].sin_cos();
         let dq = x[0] - x[2];
         let dv = x[1] - x[3];
         NormalForm {
             xi: [x[0], x[1], -a * s - ki * dq - bi * dv],
-            alpha: p.b / (p.i * p.j),
+            alpha: self.c.b_ij,
             beta: -a * x[1] * c
                 + bi * a * s
-                + bi * (ki + p.ke / p.j) * dq
-                + (bi * (bi + p.b / p.j) - ki) * dv,
+                + bi * (ki + self.c.ke_j) * dq
+                + (bi * (bi + self.c.b_j) - ki) * dv,
         }
     }
 }

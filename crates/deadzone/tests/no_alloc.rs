@@ -1,0 +1,118 @@
+//! The simulation loop allocates nothing after start-up: a counting global allocator shows
+//! that a run of 10 control steps and runs of 10 000 and 40 000 steps (past two progress
+//! reports) make the same number of allocations, for the hand-coded normal form and for the
+//! engine, with the deadzone and the adaptive compensator in the loop.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use deadzone::core::{Controller, Deadzone, Mode, WidthEstimator};
+use deadzone::design::sigma_design;
+use deadzone::normal_form::Engine;
+use deadzone::plant::{ArmParams, FlexArm, Linearization};
+use deadzone::sim::{simulate, ClosedLoop, LyapunovFunction, SimConfig, Sine, PROGRESS_EVERY};
+
+/// Counts every allocation and reallocation (a growing `Vec` reallocates).
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        System.alloc(layout)
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        System.alloc_zeroed(layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        System.realloc(ptr, layout, new_size)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// The allocations made by one call of `simulate` over `steps` control periods of the arm
+/// (`b = 0` with relative degree 4, `b = 0.07` with 3), everything built beforehand.
+fn allocations<L: Linearization<4, R>, const R: usize>(
+    arm: &FlexArm,
+    lin: &L,
+    steps: usize,
+) -> usize {
+    let design = sigma_design(5.0, R).unwrap();
+    let f: [f64; R] = design.f.clone().try_into().unwrap();
+    let pb: [f64; R] = design.pb.clone().try_into().unwrap();
+    let controller = Controller::builder(f, pb)
+        .mode(Mode::Adaptive(WidthEstimator::new([1.0; 2], 0.1).unwrap()))
+        .build()
+        .unwrap();
+    let dz = Deadzone::new(0.2, 0.2).unwrap();
+    let reference = Sine {
+        amp: design.f[0],
+        omega: 2.0 * std::f64::consts::PI / 6.0,
+        bias: 0.0,
+    };
+    let lp = ClosedLoop {
+        plant: arm,
+        linearization: lin,
+        actuator: &dz,
+        reference: &reference,
+        controller,
+        lyapunov: LyapunovFunction {
+            p: core::array::from_fn(|i| core::array::from_fn(|j| design.p[(i, j)])),
+            gamma: [1.0; 2],
+            d: [0.2; 2],
+        },
+        x0: [0.0; 4],
+        zm0: [0.0; R],
+        config: SimConfig {
+            ts: 1e-3,
+            steps,
+            substeps: 1,
+            state_bound: 1e6,
+        },
+    };
+    let progress = |_: u64| {};
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let traj = simulate(lp, &progress).expect("the run completes");
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(traj.len(), steps + 1);
+    drop(traj);
+    after - before
+}
+
+fn same_for_every_length<L: Linearization<4, R>, const R: usize>(
+    label: &str,
+    arm: &FlexArm,
+    lin: &L,
+) {
+    let short = allocations::<L, R>(arm, lin, 10);
+    assert!(
+        short > 0,
+        "{label}: the trajectory is allocated at start-up"
+    );
+    for steps in [10_000, 2 * PROGRESS_EVERY + 7_000] {
+        let long = allocations::<L, R>(arm, lin, steps);
+        assert_eq!(
+            long, short,
+            "{label}: {steps} steps allocate {long} times, 10 steps {short} times"
+        );
+    }
+}
+
+/// One test function, so no other test allocates while the counter is read.
+#[test]
+fn the_loop_allocates_nothing_after_start_up() {
+    let flex = FlexArm::new(ArmParams::paper(0.0)).unwrap();
+    same_for_every_length::<_, 4>("flex, hand-coded", &flex, &flex);
+    same_for_every_length::<_, 4>("flex, engine", &flex, &Engine::<_, 4, 4>::new(flex));
+    let damp = FlexArm::new(ArmParams::paper(0.07)).unwrap();
+    same_for_every_length::<_, 3>("flexdamp, hand-coded", &damp, &damp);
+    same_for_every_length::<_, 3>("flexdamp, engine", &damp, &Engine::<_, 4, 3>::new(damp));
+}

@@ -323,22 +323,25 @@ fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
     }
     let total: u64 = specs.iter().flatten().map(|r| r.steps as u64 + 1).sum();
     let bar = progress_bar(total);
+    // All runs of all scenarios in one parallel batch, so short and long runs share the cores.
+    let all: Vec<_> = specs.iter().flatten().cloned().collect();
+    let mut outcomes = execute_all(&all, &|n| bar.inc(n)).context("running the scenarios")?;
     let mut failed = 0;
     let mut tables = String::new();
     for (s, runs) in scenarios.iter().zip(&specs) {
-        let outcomes =
-            execute_all(runs, &|n| bar.inc(n)).with_context(|| format!("scenario {:?}", s.name))?;
+        let rest = outcomes.split_off(runs.len());
+        let these = std::mem::replace(&mut outcomes, rest);
         bar.set_message(format!("writing {}", s.name));
-        let files = write_scenario(out, s, &outcomes)
+        let files = write_scenario(out, s, &these)
             .with_context(|| format!("writing the outputs of scenario {:?}", s.name))?;
-        failed += outcomes.iter().filter(|o| o.failure.is_some()).count();
-        for o in outcomes
+        failed += these.iter().filter(|o| o.failure.is_some()).count();
+        for o in these
             .iter()
             .filter_map(|o| o.failure.as_ref().map(|f| (o, f)))
         {
             bar.suspend(|| eprintln!("warning: {} {}: {}", s.name, o.0.spec.stem(), o.1));
         }
-        tables += &metrics_table(&outcomes);
+        tables += &metrics_table(&these);
         bar.suspend(|| {
             eprintln!(
                 "wrote {} files to {}",

@@ -11,6 +11,7 @@ use crate::output::{csv::save_csv, write_atomic, OutputError};
 use crate::plot;
 use crate::run::RunOutcome;
 use crate::scenario::{Case, PlantSpec, Scenario};
+use rayon::prelude::*;
 
 /// The Markdown table of the metrics of `outcomes` (4 significant digits).
 pub fn metrics_table(outcomes: &[RunOutcome]) -> String {
@@ -53,74 +54,97 @@ pub fn write_scenario(
     outcomes: &[RunOutcome],
 ) -> Result<Vec<PathBuf>, OutputError> {
     let dir = dir.join(&scenario.name);
-    let mut files = Vec::new();
-    files.push(write_atomic(
+    let mut files = vec![write_atomic(
         &dir.join("scenario.toml"),
         scenario.to_toml().as_bytes(),
-    )?);
-    for o in outcomes {
-        let stem = o.spec.stem();
-        files.push(save_csv(
-            &dir.join(format!("{stem}.csv")),
-            &o.trajectory,
-            o.spec.csv_every,
-        )?);
-        let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
-        files.push(write_atomic(
-            &dir.join(format!("{stem}.json")),
-            json.as_bytes(),
-        )?);
-    }
+    )?];
+    // Files are independent: CSV/JSON per run and the figures per case are written in
+    // parallel, so output keeps up with the simulation.
+    let per_run: Vec<Result<Vec<PathBuf>, OutputError>> = outcomes
+        .par_iter()
+        .map(|o| {
+            let stem = o.spec.stem();
+            let csv = save_csv(
+                &dir.join(format!("{stem}.csv")),
+                &o.trajectory,
+                o.spec.csv_every,
+            )?;
+            let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
+            let json = write_atomic(&dir.join(format!("{stem}.json")), json.as_bytes())?;
+            Ok(vec![csv, json])
+        })
+        .collect();
     let mut cases: Vec<&str> = Vec::new();
     for o in outcomes {
         if !cases.contains(&o.spec.case.as_str()) {
             cases.push(&o.spec.case);
         }
     }
-    for case in cases {
-        let runs: Vec<&RunOutcome> = outcomes.iter().filter(|o| o.spec.case == case).collect();
-        let Some(last) = runs.last() else { continue };
-        let labelled: Vec<(&str, &crate::Trajectory)> = runs
-            .iter()
-            .filter(|o| !o.trajectory.is_empty())
-            .map(|o| (o.spec.condition.label(), &o.trajectory))
-            .collect();
-        if labelled.is_empty() {
-            continue;
-        }
-        let what = match &last.spec.plant {
-            PlantSpec::Arm {
-                case: Case::Flex, ..
-            } => "flexible joint",
-            PlantSpec::Arm { .. } => "flexible joint with damping",
-            PlantSpec::Model(_) => "model",
-        };
-        let title = format!(
-            "{case} — {what} (ρ = {}, n = {}), scenario {}",
-            last.spec.rho, last.spec.n, scenario.name
-        );
-        files.extend(plot::case_figure(
-            &dir.join(case),
-            &title,
-            &labelled,
-            last.spec.d,
-        )?);
-        if !last.trajectory.is_empty() {
-            let title = format!(
-                "{}: w, v, u around a sign change of w ({})",
-                case,
-                last.spec.condition.label()
-            );
-            files.extend(plot::zoom_figure(
-                &dir.join(format!("{}_zoom", case)),
-                &title,
-                &last.trajectory,
-            )?);
-        }
+    let figures: Vec<Result<Vec<PathBuf>, OutputError>> = cases
+        .par_iter()
+        .flat_map(|case| {
+            let runs: Vec<&RunOutcome> = outcomes.iter().filter(|o| o.spec.case == *case).collect();
+            [
+                FigureJob::Case(case, runs.clone()),
+                FigureJob::Zoom(case, runs.last().copied()),
+            ]
+        })
+        .map(|job| job.draw(&dir, &scenario.name))
+        .collect();
+    for r in per_run.into_iter().chain(figures) {
+        files.extend(r?);
     }
     files.push(write_atomic(
         &dir.join("metrics.md"),
         metrics_table(outcomes).as_bytes(),
     )?);
     Ok(files)
+}
+
+/// One figure of a scenario's outputs.
+enum FigureJob<'a> {
+    /// Panels (a)-(c) of every condition and the estimates (d) of the last one.
+    Case(&'a str, Vec<&'a RunOutcome>),
+    /// `w`, `v`, `u` around a sign change of `w` in the last condition.
+    Zoom(&'a str, Option<&'a RunOutcome>),
+}
+
+impl FigureJob<'_> {
+    fn draw(&self, dir: &Path, scenario: &str) -> Result<Vec<PathBuf>, OutputError> {
+        match self {
+            FigureJob::Case(case, runs) => {
+                let Some(last) = runs.last() else {
+                    return Ok(Vec::new());
+                };
+                let labelled: Vec<(&str, &crate::Trajectory)> = runs
+                    .iter()
+                    .filter(|o| !o.trajectory.is_empty())
+                    .map(|o| (o.spec.condition.label(), &o.trajectory))
+                    .collect();
+                if labelled.is_empty() {
+                    return Ok(Vec::new());
+                }
+                let what = match &last.spec.plant {
+                    PlantSpec::Arm {
+                        case: Case::Flex, ..
+                    } => "flexible joint",
+                    PlantSpec::Arm { .. } => "flexible joint with damping",
+                    PlantSpec::Model(_) => "model",
+                };
+                let title = format!(
+                    "{case} — {what} (ρ = {}, n = {}), scenario {scenario}",
+                    last.spec.rho, last.spec.n
+                );
+                plot::case_figure(&dir.join(case), &title, &labelled, last.spec.d)
+            }
+            FigureJob::Zoom(case, Some(last)) if !last.trajectory.is_empty() => {
+                let title = format!(
+                    "{case}: w, v, u around a sign change of w ({})",
+                    last.spec.condition.label()
+                );
+                plot::zoom_figure(&dir.join(format!("{case}_zoom")), &title, &last.trajectory)
+            }
+            FigureJob::Zoom(..) => Ok(Vec::new()),
+        }
+    }
 }

@@ -10,7 +10,7 @@ use crate::plot;
 use crate::run::{execute_all, RunOutcome};
 use crate::scenario::{CompensatorKind, CompensatorSpec, Condition, MembershipKind, Scenario};
 
-use super::StudyError;
+use super::{metric, StudyError, METRICS};
 
 /// One compensator of a comparison.
 #[derive(Debug, Clone, PartialEq)]
@@ -135,25 +135,14 @@ pub fn write(dir: &Path, runs: &[CompareRun]) -> Result<Vec<PathBuf>, OutputErro
         &dir.join("compare.md"),
         table(runs).as_bytes(),
     )?];
-    let mut csv = String::from("case,compensator,rms,rms_last20,max_abs,max_abs_last20,iae,ise,itae,final_dhat_plus,final_dhat_minus,min_abs_w,status\n");
+    let mut csv = format!("case,compensator,{},status\n", METRICS.join(","));
     let mut buf = ryu::Buffer::new();
     for r in runs {
         let m = &r.outcome.metrics;
         csv += &format!("{},\"{}\"", r.outcome.spec.case, r.label);
-        for v in [
-            m.rms,
-            m.rms_last20,
-            m.max_abs,
-            m.max_abs_last20,
-            m.iae,
-            m.ise,
-            m.itae,
-            m.final_dhat_plus,
-            m.final_dhat_minus,
-            m.min_abs_w,
-        ] {
+        for name in METRICS {
             csv.push(',');
-            csv += buf.format(v);
+            csv += buf.format(metric(m, name));
         }
         csv += if r.outcome.failure.is_some() {
             ",failed\n"

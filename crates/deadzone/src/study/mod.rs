@@ -253,6 +253,16 @@ pub fn set_field(s: &Scenario, path: &str, value: f64) -> Result<Scenario, Scena
     Scenario::from_toml(&text)
 }
 
+/// The runs of `s` with the study variables `values` set: the scenario's runs, or why the
+/// values make it invalid (the run is then recorded as failed and the study goes on).
+pub fn runs_with(s: &Scenario, values: &[(String, f64)]) -> Result<Vec<RunSpec>, String> {
+    let mut sc = s.clone();
+    for (f, v) in values {
+        sc = set_field(&sc, f, *v).map_err(|e| e.to_string())?;
+    }
+    sc.runs().map_err(|e| e.to_string())
+}
+
 /// Mean, median, 5 % and 95 % quantiles (linear interpolation) of the finite values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Stats {

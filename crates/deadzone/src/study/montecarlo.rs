@@ -29,7 +29,7 @@ use crate::plot;
 use crate::run::execute;
 use crate::scenario::{CompensatorKind, RunSpec, Scenario, ScenarioError};
 
-use super::{metric, records_csv, set_field, Job, RunRecord, Stats, METRICS};
+use super::{metric, records_csv, runs_with, set_field, Job, RunRecord, Stats, METRICS};
 
 /// The Monte Carlo study of a scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -209,18 +209,7 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
     for k in 0..mc.runs {
         let x = draw(mc, k);
         let values: Vec<(String, f64)> = mc.vary.iter().map(|v| v.field.clone()).zip(x).collect();
-        let mut sc = nominal.clone();
-        let mut err = None;
-        for (f, v) in &values {
-            match set_field(&sc, f, *v) {
-                Ok(t) => sc = t,
-                Err(e) => err = Some(e.to_string()),
-            }
-        }
-        let specs = match err {
-            Some(e) => Err(e),
-            None => sc.runs().map_err(|e| e.to_string()),
-        };
+        let specs = runs_with(&nominal, &values);
         for j in 0..per {
             let spec = specs
                 .as_ref()

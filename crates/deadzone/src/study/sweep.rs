@@ -23,7 +23,7 @@ use crate::output::{write_atomic, OutputError};
 use crate::plot;
 use crate::scenario::{Scenario, ScenarioError};
 
-use super::{metric, records_csv, set_field, Job, RunRecord};
+use super::{metric, records_csv, runs_with, Job, RunRecord};
 
 /// Spacing of a `from`/`to`/`steps` axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -158,23 +158,13 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
             });
         }
     }
+    let mut grid_free = s.clone();
+    grid_free.sweep.clear();
     let mut jobs = Vec::with_capacity(points.len() * per_point);
     for (gi, point) in points.iter().enumerate() {
         let values: Vec<(String, f64)> =
             fields.iter().cloned().zip(point.iter().copied()).collect();
-        let mut sc = s.clone();
-        let mut err = None;
-        for (f, v) in &values {
-            match set_field(&sc, f, *v) {
-                Ok(t) => sc = t,
-                Err(e) => err = Some(e.to_string()),
-            }
-        }
-        sc.sweep.clear();
-        let specs = match err {
-            Some(e) => Err(e),
-            None => sc.runs().map_err(|e| e.to_string()),
-        };
+        let specs = runs_with(&grid_free, &values);
         for j in 0..per_point {
             jobs.push(Job {
                 index: gi * per_point + j,

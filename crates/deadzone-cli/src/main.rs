@@ -44,6 +44,10 @@ enum Command {
         /// A scenario file (its `[model]`, or the arm), or a built-in plant: `flex`,
         /// `flexdamp` or `arm` (both cases).
         plant: String,
+        /// Sample the region along the closed-loop trajectory (condition `nodz`) instead of
+        /// the box `[analysis] lo, hi`.
+        #[arg(long)]
+        along_trajectory: bool,
     },
     /// Compare the adaptive fuzzy compensator with the baselines on one scenario: no
     /// deadzone, uncompensated, fixed inverse with the true and with the nominal widths, and
@@ -166,7 +170,10 @@ fn real_main() -> Result<()> {
             }
             run_scenarios(&scenarios, &out)
         }
-        Command::Analyze { plant } => {
+        Command::Analyze {
+            plant,
+            along_trajectory,
+        } => {
             let scenario = match plant.as_str() {
                 "flex" | "flexdamp" | "arm" => {
                     let mut s = Scenario::main();
@@ -175,9 +182,12 @@ fn real_main() -> Result<()> {
                 }
                 file => load(Path::new(file))?,
             };
-            let reports = scenario
-                .analyze()
-                .with_context(|| format!("cannot analyse {plant}"))?;
+            let reports = if along_trajectory {
+                scenario.analyze_along_trajectory()
+            } else {
+                scenario.analyze()
+            }
+            .with_context(|| format!("cannot analyse {plant}"))?;
             for (name, a) in reports {
                 println!("== {name}\n{a}\n");
             }

@@ -1027,8 +1027,38 @@ impl Scenario {
 
 impl Scenario {
     /// The analysis of each plant of the scenario (each arm case, or the model): relative
-    /// degree, normal form, singular points, zero dynamics and verdict.
+    /// degree, normal form, singular points, zero dynamics and verdict, over the sampled box
+    /// `[analysis] lo, hi, samples`.
     pub fn analyze(&self) -> Result<Vec<(String, Analysis)>, ScenarioError> {
+        self.analyze_over(None)
+    }
+
+    /// As [`analyze`](Self::analyze), with the region sampled along the closed-loop
+    /// trajectory of condition `nodz` instead of a box (at most `analysis.samples` states; a
+    /// run that stops early contributes the states it reached).
+    pub fn analyze_along_trajectory(&self) -> Result<Vec<(String, Analysis)>, ScenarioError> {
+        let mut s = self.clone();
+        s.condition = vec![Condition::Nodz];
+        let mut along = Vec::new();
+        for spec in s.runs()? {
+            let traj = match crate::run::execute(&spec, &|_| {}) {
+                Ok(o) => o.trajectory,
+                Err(e) => return Err(invalid("model", e.to_string())),
+            };
+            let stride = (traj.len() / self.analysis.samples.max(1)).max(1);
+            let states = (0..traj.len())
+                .step_by(stride)
+                .map(|k| traj.x.iter().map(|c| c[k]).collect())
+                .collect();
+            along.push((spec.case.clone(), states));
+        }
+        self.analyze_over(Some(along))
+    }
+
+    fn analyze_over(
+        &self,
+        along: Option<Vec<(String, Vec<Vec<f64>>)>>,
+    ) -> Result<Vec<(String, Analysis)>, ScenarioError> {
         self.check_common()?;
         let n = self.model.as_ref().map_or(4, |m| m.f.len());
         let x0 = self.x0(n);
@@ -1063,7 +1093,20 @@ impl Scenario {
             rel_tol: a.rel_tol,
             singular_ratio: a.singular_ratio,
         };
+        // The region of each case: the box, or the states along its trajectory.
+        let cfg_for = |case: &str| {
+            let mut c = cfg.clone();
+            if let Some(along) = &along {
+                c.samples = along
+                    .iter()
+                    .find(|(name, _)| name == case)
+                    .map(|(_, s)| s.clone())
+                    .unwrap_or_default();
+            }
+            c
+        };
         if let Some(model) = &self.model {
+            let cfg = cfg_for(&model.name);
             let plant = self.model_plant(model)?;
             fn go<const N: usize>(p: &ModelPlant, cfg: &AnalysisConfig) -> Analysis {
                 analyze::<_, N>(p, cfg)
@@ -1078,7 +1121,10 @@ impl Scenario {
                 params.b = 0.0;
             }
             let arm = FlexArm::new(params).map_err(|e| invalid("plant", e.to_string()))?;
-            out.push((case.name().to_string(), analyze::<_, 4>(&arm, &cfg)));
+            out.push((
+                case.name().to_string(),
+                analyze::<_, 4>(&arm, &cfg_for(case.name())),
+            ));
         }
         Ok(out)
     }

@@ -92,9 +92,16 @@ fn maglev() {
     assert!(a.alpha < 0.0, "alpha = -2ki/(mLy^2) < 0");
     // Along the closed-loop trajectory the ball stays near 10 mm: alpha stays near alpha(x0).
     let along = s.analyze_along_trajectory().unwrap().remove(0).1;
-    assert_eq!(along.region.rho_counts.get(&3).copied(), Some(along.region.samples));
+    assert_eq!(
+        along.region.rho_counts.get(&3).copied(),
+        Some(along.region.samples)
+    );
     let (lo, hi) = along.region.alpha_range;
-    assert!(lo > 1.5 * a.alpha && hi < 0.5 * a.alpha, "{lo} {hi} vs {}", a.alpha);
+    assert!(
+        lo > 1.5 * a.alpha && hi < 0.5 * a.alpha,
+        "{lo} {hi} vs {}",
+        a.alpha
+    );
     // The current never reverses: only d_plus is excited.
     compensates(&run(&s), 3.0, [Some(0.1), None], 0.02);
 }

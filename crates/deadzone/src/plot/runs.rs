@@ -379,7 +379,7 @@ pub(crate) fn first_sign_change(w: &[f64], from: usize) -> Option<usize> {
 ///
 /// The window is centred on the first sign change of `w` after the first 5 % of the run (to
 /// skip the start transient), or on the middle of the run if there is none, and spans
-/// ±2 % of the run (at least ±20 samples). The crossing is marked by a dashed line. Should the
+/// ±0.2 % of the run (at least ±50 samples). The crossing is marked by a dashed line. Should the
 /// window hold more samples than the plot has pixel columns, their [`envelope`] is drawn
 /// instead of the raw steps.
 ///
@@ -393,7 +393,7 @@ pub fn zoom_figure(
     let w = &traj.w[..n];
     let crossing = first_sign_change(w, n / 20);
     let centre = crossing.unwrap_or(n / 2);
-    let half = ((0.02 * n as f64).ceil() as usize).max(20);
+    let half = ((0.002 * n as f64).ceil() as usize).max(50);
     let lo = centre.saturating_sub(half);
     let hi = (centre + half + 1).min(n);
     let hold = if traj.ts > 0.0 {

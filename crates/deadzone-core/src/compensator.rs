@@ -99,7 +99,7 @@ mod tests {
             prop_assert!((dz.apply(p.v) - w).abs() < 1e-12);
         }
 
-        /// Off the matching branch, u = w − (1 − θ) d̃ᵀX(w) with θ ∈ [0, 1] (δ = −θX).
+        /// Off the matching branch, u = w − (1 − θ) d̃ᵀX(w) with θ ∈ \[0, 1\] (δ = −θX).
         #[test]
         fn mismatch_is_bounded(
             w in -3.0f64..3.0,

@@ -6,19 +6,19 @@ use crate::trajectory::Trajectory;
 /// the closest approach of `w` to the switch of `X(w)`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Metrics {
-    /// `√(Σ e_k² / (N + 1))` [rad].
+    /// `√(Σ e_k² / (N + 1))` \[rad\].
     pub rms: f64,
-    /// RMS over the last 20 %, `k ≥ round(0.8 N)` [rad].
+    /// RMS over the last 20 %, `k ≥ round(0.8 N)` \[rad\].
     pub rms_last20: f64,
-    /// `max |e_k|` [rad].
+    /// `max |e_k|` \[rad\].
     pub max_abs: f64,
-    /// `max |e_k|` over the last 20 % [rad].
+    /// `max |e_k|` over the last 20 % \[rad\].
     pub max_abs_last20: f64,
-    /// `IAE = T_s Σ |e_k|` [rad·s].
+    /// `IAE = T_s Σ |e_k|` \[rad·s\].
     pub iae: f64,
-    /// `ISE = T_s Σ e_k²` [rad²·s].
+    /// `ISE = T_s Σ e_k²` \[rad²·s\].
     pub ise: f64,
-    /// `ITAE = T_s Σ t_k |e_k|` [rad·s²].
+    /// `ITAE = T_s Σ t_k |e_k|` \[rad·s²\].
     pub itae: f64,
     /// `d̂₊` at the last control instant.
     pub final_dhat_plus: f64,

@@ -134,12 +134,12 @@ pub struct Scenario {
     /// The conditions to run for each case.
     #[serde(deserialize_with = "one_or_many")]
     pub condition: Vec<Condition>,
-    /// Horizon [s]: a whole number of control periods and of reference periods.
+    /// Horizon \[s\]: a whole number of control periods and of reference periods.
     pub horizon: f64,
     /// Initial plant state `x(0)` (default: zero).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub x0: Option<Vec<f64>>,
-    /// Initial width estimates `d̂(0)` of the compensated condition [N·m].
+    /// Initial width estimates `d̂(0)` of the compensated condition \[N·m\].
     pub dhat0: [f64; 2],
     /// Physical parameters; `b` is the damping of case `flexdamp` (case `flex` has `b = 0`).
     pub plant: ArmParams,
@@ -220,9 +220,9 @@ pub struct DeadzoneSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ReferenceSpec {
-    /// Period [s].
+    /// Period \[s\].
     pub period: f64,
-    /// Amplitude of `z_m1` [rad]: `amp = F[0]·a`. Exclusive with `amp`.
+    /// Amplitude of `z_m1` \[rad\]: `amp = F[0]·a`. Exclusive with `amp`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub a: Option<f64>,
     /// Amplitude of `r_d` itself. Exclusive with `a`.
@@ -237,7 +237,7 @@ pub struct ReferenceSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimSpec {
-    /// Control period `T_s` [s].
+    /// Control period `T_s` \[s\].
     pub ts: f64,
     /// RK4 sub-steps per control period.
     pub substeps: usize,
@@ -326,19 +326,19 @@ pub enum LinearizationKind {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DesignSpec {
-    /// Closed-loop pole `−p` of multiplicity `ρ` [1/s].
+    /// Closed-loop pole `−p` of multiplicity `ρ` \[1/s\].
     pub p: f64,
     /// Quasi-static adaptation rate `λ` [1/s]: `γ = λ p / α²`.
     pub lambda: f64,
     /// Relative leakage `κ`: `k_e = κ α F₀ / (p d_nom)`.
     pub kappa: f64,
-    /// Nominal width `d_nom` [N·m] used for `k_e` (not the true width).
+    /// Nominal width `d_nom` \[N·m\] used for `k_e` (not the true width).
     pub d_nom: f64,
     /// How `P` is designed.
     pub route: Route,
     /// `Q = q I` for the Lyapunov route.
     pub q: f64,
-    /// Optional projection of `d̂` onto `[0, d_max]` [N·m].
+    /// Optional projection of `d̂` onto `[0, d_max]` \[N·m\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub d_max: Option<[f64; 2]>,
     /// Smallest admissible `|α(x)|`.
@@ -518,11 +518,11 @@ pub struct RunSpec {
     pub amp: f64,
     /// Constant part of `r_d`, `F[0]·offset`.
     pub bias: f64,
-    /// `ω = 2π/period` [rad/s].
+    /// `ω = 2π/period` \[rad/s\].
     pub omega: f64,
-    /// Period of `r_d` [s].
+    /// Period of `r_d` \[s\].
     pub period: f64,
-    /// Control period [s].
+    /// Control period \[s\].
     pub ts: f64,
     /// Number of control periods `N`.
     pub steps: usize,

@@ -63,7 +63,7 @@ pub struct Sine {
     /// Amplitude of `r_d` (units of `ξ_ρ`'s derivative; `z_m1` has amplitude `amp/F₀` at low
     /// frequency).
     pub amp: f64,
-    /// Angular frequency `ω = 2π/period` [rad/s].
+    /// Angular frequency `ω = 2π/period` \[rad/s\].
     pub omega: f64,
     /// Constant part of `r_d`.
     pub bias: f64,
@@ -79,7 +79,7 @@ impl Reference for Sine {
 /// Sampling, horizon and safety limits of one simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
-    /// Control period `T_s` [s].
+    /// Control period `T_s` \[s\].
     pub ts: f64,
     /// Number of control periods `N` (the run has `N + 1` control instants).
     pub steps: usize,
@@ -193,7 +193,7 @@ pub enum Failure {
 pub struct SimError {
     /// The control step `k` at which it stopped.
     pub step: usize,
-    /// `t_k` [s].
+    /// `t_k` \[s\].
     pub t: f64,
     /// The state at `t_k`.
     pub x: Vec<f64>,

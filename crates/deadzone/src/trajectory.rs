@@ -4,9 +4,9 @@
 /// `w_k, v_k, u_k, d̂_k` used during `[t_k, t_{k+1})`, plus `z̃_k`, `σ_k` and `V(t_k)`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trajectory {
-    /// Control period `T_s` [s].
+    /// Control period `T_s` \[s\].
     pub ts: f64,
-    /// `t_k` [s].
+    /// `t_k` \[s\].
     pub t: Vec<f64>,
     /// State components `x_i`, one column each.
     pub x: Vec<Vec<f64>>,

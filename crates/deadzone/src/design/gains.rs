@@ -1,7 +1,7 @@
 //! The adaptation gains of the canonical scenario (SCENARIO.md, "Design recipe").
 
 /// `γ = λ p / α²` [1/(N·m)² per s · …]: with `Γ = γI`, the quasi-static rate of the
-/// parameter loop is `λ` [1/s] for poles at `−p` and input gain `α`.
+/// parameter loop is `λ` \[1/s\] for poles at `−p` and input gain `α`.
 ///
 /// ```
 /// let g = deadzone::design::adaptation_gain(1.0, 5.0, 10.0 / 0.3);
@@ -11,7 +11,7 @@ pub fn adaptation_gain(lambda: f64, p: f64, alpha: f64) -> f64 {
     lambda * p / (alpha * alpha)
 }
 
-/// `k_e = κ α F₀ / (p d_nom)`: the e-modification gain for a nominal width `d_nom` [N·m]
+/// `k_e = κ α F₀ / (p d_nom)`: the e-modification gain for a nominal width `d_nom` \[N·m\]
 /// (it equals the paper's `k` times `α ‖Pb‖`).
 ///
 /// ```

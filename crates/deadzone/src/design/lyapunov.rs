@@ -60,7 +60,7 @@ mod tests {
         assert!(p.cholesky().is_some());
     }
 
-    /// A known value: A = [[0, 1], [−2, −3]], Q = I gives P = [[1.25, 0.25], [0.25, 0.25]].
+    /// A known value: A = [\[0, 1\], \[−2, −3\]], Q = I gives P = [\[1.25, 0.25\], \[0.25, 0.25\]].
     #[test]
     fn known_solution() {
         let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -2.0, -3.0]);

@@ -20,23 +20,23 @@ use super::{ControlAffine, Linearization, NormalForm, PlantError, Scalar};
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ArmParams {
-    /// Link mass `M` [kg].
+    /// Link mass `M` \[kg\].
     #[serde(rename = "M")]
     pub m: f64,
-    /// Gravity `g` [m/s²].
+    /// Gravity `g` \[m/s²\].
     pub g: f64,
-    /// Distance to the link's centre of mass `L` [m].
+    /// Distance to the link's centre of mass `L` \[m\].
     #[serde(rename = "L")]
     pub l: f64,
-    /// Link inertia `I` [kg·m²].
+    /// Link inertia `I` \[kg·m²\].
     #[serde(rename = "I")]
     pub i: f64,
-    /// Motor inertia `J` [kg·m²].
+    /// Motor inertia `J` \[kg·m²\].
     #[serde(rename = "J")]
     pub j: f64,
-    /// Joint stiffness `k_e` [N·m/rad].
+    /// Joint stiffness `k_e` \[N·m/rad\].
     pub ke: f64,
-    /// Joint damping `b` [N·m·s/rad].
+    /// Joint damping `b` \[N·m·s/rad\].
     pub b: f64,
 }
 
@@ -61,7 +61,7 @@ impl ArmParams {
         }
     }
 
-    /// `MgL` [N·m].
+    /// `MgL` \[N·m\].
     pub fn mgl(&self) -> f64 {
         self.m * self.g * self.l
     }
@@ -186,7 +186,7 @@ impl FlexArm {
     }
 
     /// The internal dynamics of case (b), eq. (51):
-    /// `η̇ = −(k_e/b) η + (I/b) ξ₃ + (MgL/b) sin ξ₁ + (k_e/b) ξ₁ + ξ₂` [rad/s].
+    /// `η̇ = −(k_e/b) η + (I/b) ξ₃ + (MgL/b) sin ξ₁ + (k_e/b) ξ₁ + ξ₂` \[rad/s\].
     pub fn zero_dynamics(&self, xi: &[f64; 3], eta: f64) -> f64 {
         let p = &self.p;
         -(p.ke / p.b) * eta

@@ -13,11 +13,11 @@ use super::render::{
 };
 use crate::output::OutputError;
 
-/// Height of the line plot and the histogram [px].
+/// Height of the line plot and the histogram \[px\].
 const PLOT_H: u32 = 900;
-/// Height of the heat map [px].
+/// Height of the heat map \[px\].
 const HEAT_H: u32 = 1000;
-/// Width of the colour-bar column of the heat map [px].
+/// Width of the colour-bar column of the heat map \[px\].
 const BAR_W: u32 = 250;
 /// Series with at most this many points also get a marker per point.
 const MARKER_MAX: usize = 60;

@@ -20,24 +20,24 @@ pub const WIDTH: u32 = 1600;
 /// The font family used for all text (registered from the bundled DejaVu Sans).
 pub(crate) const FAMILY: &str = "sans-serif";
 
-/// Font sizes [px].
+/// Font sizes \[px\].
 pub(crate) const TITLE_SIZE: u32 = 34;
 pub(crate) const CAPTION_SIZE: u32 = 26;
 pub(crate) const DESC_SIZE: u32 = 22;
 pub(crate) const TICK_SIZE: u32 = 18;
 pub(crate) const LEGEND_SIZE: u32 = 19;
 
-/// Space left of every plot for tick labels and the rotated axis description [px].
+/// Space left of every plot for tick labels and the rotated axis description \[px\].
 pub(crate) const Y_LABEL_AREA: u32 = 110;
-/// Space under a plot for tick labels and the axis description [px].
+/// Space under a plot for tick labels and the axis description \[px\].
 pub(crate) const X_LABEL_AREA: u32 = 62;
 
-/// Height reserved for a figure title [px].
+/// Height reserved for a figure title \[px\].
 pub(crate) const TITLE_H: u32 = 64;
 
-/// Left chart margin [px].
+/// Left chart margin \[px\].
 pub(crate) const MARGIN_L: u32 = 20;
-/// Right chart margin [px].
+/// Right chart margin \[px\].
 pub(crate) const MARGIN_R: u32 = 40;
 
 /// Pixel columns of the plotting area of a chart built on `area` with the usual margins.
@@ -95,7 +95,7 @@ impl<T, E: Display> Reason<T> for Result<T, E> {
 
 /// A figure that can be drawn on any plotters backend.
 pub(crate) trait Figure {
-    /// Height of the figure [px] for the fixed [`WIDTH`].
+    /// Height of the figure \[px\] for the fixed [`WIDTH`].
     fn height(&self) -> u32;
     /// Draws the whole figure on `root` (already filled white).
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;

@@ -16,13 +16,13 @@ use super::render::{
 use crate::output::OutputError;
 use crate::Trajectory;
 
-/// Height of the tracking plot of one run [px].
+/// Height of the tracking plot of one run \[px\].
 const MAIN_H: u32 = 330;
-/// Height of the error plot under it [px].
+/// Height of the error plot under it \[px\].
 const ERR_H: u32 = 185;
-/// Height of the width-estimate panel [px].
+/// Height of the width-estimate panel \[px\].
 const WIDTH_H: u32 = 420;
-/// Height of the zoom figure [px].
+/// Height of the zoom figure \[px\].
 const ZOOM_H: u32 = 900;
 
 /// Rows of a trajectory usable for plotting: the common length of `t` and `cols`.

@@ -23,7 +23,8 @@ pub struct RunOutcome {
     pub trajectory: Trajectory,
     /// Metrics of what was recorded.
     pub metrics: Metrics,
-    /// Why the run stopped early, if it did.
+    /// Why the run stopped early, if it did (its `partial` trajectory is moved to
+    /// [`trajectory`](Self::trajectory)).
     pub failure: Option<SimError>,
 }
 
@@ -110,7 +111,8 @@ pub fn execute(spec: &RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<RunOut
     }?;
     let (trajectory, failure) = match result {
         Ok(t) => (t, None),
-        Err(e) => (*e.partial.clone(), Some(e)),
+        // The partial trajectory moves to the outcome; the error keeps when, where and why.
+        Err(mut e) => (std::mem::take(&mut *e.partial), Some(e)),
     };
     Ok(RunOutcome {
         spec: spec.clone(),

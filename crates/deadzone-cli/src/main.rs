@@ -291,7 +291,7 @@ fn run_study(
         Some(s) => study::Shard::parse(s)?,
         None => study::Shard::ALL,
     };
-    study::write_definition(dir, scenario)?;
+    study::write_definition(dir, scenario, args.resume)?;
     let bar = progress_bar(study::total_steps(jobs, shard));
     let records = study::run_jobs(dir, jobs, shard, args.resume, &|n| bar.inc(n))?;
     bar.finish_and_clear();

@@ -60,7 +60,7 @@ fn run_mc(dir: &Path, s: &Scenario, shard: Shard, threads: usize) {
         .build()
         .unwrap();
     pool.install(|| {
-        study::write_definition(dir, s).unwrap();
+        study::write_definition(dir, s, false).unwrap();
         let records = study::run_jobs(dir, &jobs, shard, false, &|_| {}).unwrap();
         if shard.count == 1 {
             montecarlo::write(dir, s, &records).unwrap();
@@ -84,6 +84,11 @@ fn monte_carlo_is_identical_across_threads_and_shards() {
     let (sc, records) = study::merge(&merged, &[s0.clone(), s1.clone()]).unwrap();
     montecarlo::write(&merged, &sc, &records).unwrap();
     assert_eq!(files(&merged), a, "merged shards differ from one machine");
+    // A missing shard is an error, not a partial summary.
+    assert!(study::merge(&tmp("lone"), std::slice::from_ref(&s0))
+        .unwrap_err()
+        .to_string()
+        .contains("of the study's 6 runs"));
     for d in [one, two, s0, s1, merged] {
         std::fs::remove_dir_all(d).unwrap();
     }

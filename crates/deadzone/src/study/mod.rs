@@ -380,8 +380,22 @@ pub fn records_csv(records: &[RunRecord]) -> String {
 }
 
 /// Writes the study definition beside its records, so that shards can be checked and merged.
-pub fn write_definition(dir: &Path, scenario: &Scenario) -> Result<(), StudyError> {
-    write_atomic(&dir.join("study.toml"), scenario.to_toml().as_bytes())?;
+/// With `resume`, a folder that holds another study's records is an error (its runs would
+/// be taken for this study's).
+pub fn write_definition(dir: &Path, scenario: &Scenario, resume: bool) -> Result<(), StudyError> {
+    let path = dir.join("study.toml");
+    let text = scenario.to_toml();
+    if resume {
+        if let Ok(old) = std::fs::read_to_string(&path) {
+            if old != text {
+                return Err(StudyError::Invalid(format!(
+                    "--resume: {} holds another study (its study.toml differs); use another --out",
+                    dir.display()
+                )));
+            }
+        }
+    }
+    write_atomic(&path, text.as_bytes())?;
     Ok(())
 }
 
@@ -408,14 +422,28 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<(Scenario, Vec<RunRecord>
         all.extend(read_records(dir)?);
     }
     let text = definition.ok_or_else(|| StudyError::Invalid("no shard folder given".into()))?;
+    let scenario = Scenario::from_toml(&text)?;
+    // Only this study's runs: a folder reused for a larger study may hold more.
+    let planned = if scenario.montecarlo.is_some() {
+        montecarlo::plan(&scenario)?.len()
+    } else {
+        sweep::plan(&scenario)?.len()
+    };
+    all.retain(|r| r.index < planned);
     all.sort_by_key(|r| r.index);
     all.dedup_by_key(|r| r.index);
+    if all.len() != planned {
+        return Err(StudyError::Invalid(format!(
+            "the shards hold {} of the study's {planned} runs; run the missing shards (or --resume them) first",
+            all.len()
+        )));
+    }
     for r in &all {
         let json = serde_json::to_string_pretty(r).expect("records serialize");
         write_atomic(&record_path(out, r.index), json.as_bytes())?;
     }
     write_atomic(&out.join("study.toml"), text.as_bytes())?;
-    Ok((Scenario::from_toml(&text)?, all))
+    Ok((scenario, all))
 }
 
 #[cfg(test)]

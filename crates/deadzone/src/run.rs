@@ -11,7 +11,7 @@ use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant};
 use crate::scenario::{
     Case, CompensatorKind, LinearizationKind, MembershipKind, PlantSpec, RunSpec,
 };
-use crate::sim::{simulate, ClosedLoop, Linear, LyapunovFunction, SimConfig, SimError, Sine};
+use crate::sim::{simulate_into, ClosedLoop, Linear, LyapunovFunction, SimConfig, SimError, Sine};
 use crate::trajectory::Trajectory;
 
 /// The result of one run: the trajectory (complete, or up to the failure) and its metrics.
@@ -85,14 +85,24 @@ pub enum RunError {
 
 /// Runs one resolved scenario run. `progress` receives control steps as they are done.
 pub fn execute(spec: &RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<RunOutcome, RunError> {
+    execute_into(spec, progress, Trajectory::default())
+}
+
+/// As [`execute`], recording into `buffer` (see [`crate::sim::simulate_into`]): pass back the
+/// trajectory of an earlier outcome to run many runs without fresh memory.
+pub fn execute_into(
+    spec: &RunSpec,
+    progress: &(dyn Fn(u64) + Sync),
+    buffer: Trajectory,
+) -> Result<RunOutcome, RunError> {
     // The controller is designed for `nominal_plant` when it differs from the true plant.
     let nominal = spec.nominal_plant.as_ref().unwrap_or(&spec.plant);
     let result = match (&spec.plant, nominal) {
         (PlantSpec::Arm { case, params }, PlantSpec::Arm { params: nom, .. }) => {
             let (arm, nom) = (FlexArm::new(*params)?, FlexArm::new(*nom)?);
             match case {
-                Case::Flex => run_arm::<4>(spec, &arm, &nom, progress),
-                Case::Flexdamp => run_arm::<3>(spec, &arm, &nom, progress),
+                Case::Flex => run_arm::<4>(spec, &arm, &nom, buffer, progress),
+                Case::Flexdamp => run_arm::<3>(spec, &arm, &nom, buffer, progress),
             }
         }
         (PlantSpec::Model(model), PlantSpec::Model(nom)) => {
@@ -104,7 +114,7 @@ pub fn execute(spec: &RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<RunOut
                     n: spec.n,
                     rho: spec.rho
                 }),
-                run_model(spec, &plant, &nom, progress)
+                run_model(spec, &plant, &nom, buffer, progress)
             )
         }
         _ => Err(RunError::NominalMismatch),
@@ -140,17 +150,22 @@ fn run_arm<const R: usize>(
     spec: &RunSpec,
     arm: &FlexArm,
     nominal: &FlexArm,
+    buffer: Trajectory,
     progress: &dyn Fn(u64),
 ) -> Result<Result<Trajectory, SimError>, RunError>
 where
     FlexArm: Linearization<4, R>,
 {
     match spec.linearization {
-        LinearizationKind::Engine => {
-            run_plant::<_, _, 4, R>(spec, arm, &Engine::<_, 4, R>::new(*nominal), progress)
-        }
+        LinearizationKind::Engine => run_plant::<_, _, 4, R>(
+            spec,
+            arm,
+            &Engine::<_, 4, R>::new(*nominal),
+            buffer,
+            progress,
+        ),
         LinearizationKind::Hand | LinearizationKind::Auto => {
-            run_plant::<_, _, 4, R>(spec, arm, nominal, progress)
+            run_plant::<_, _, 4, R>(spec, arm, nominal, buffer, progress)
         }
     }
 }
@@ -159,9 +174,16 @@ fn run_model<const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &ModelPlant,
     nominal: &ModelPlant,
+    buffer: Trajectory,
     progress: &dyn Fn(u64),
 ) -> Result<Result<Trajectory, SimError>, RunError> {
-    run_plant::<_, _, N, R>(spec, plant, &Engine::<_, N, R>::new(nominal), progress)
+    run_plant::<_, _, N, R>(
+        spec,
+        plant,
+        &Engine::<_, N, R>::new(nominal),
+        buffer,
+        progress,
+    )
 }
 
 /// Builds the controller, actuator, reference and Lyapunov function of `spec` and runs the
@@ -170,6 +192,7 @@ fn run_plant<P, L, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &P,
     lin: &L,
+    buffer: Trajectory,
     progress: &dyn Fn(u64),
 ) -> Result<Result<Trajectory, SimError>, RunError>
 where
@@ -178,11 +201,11 @@ where
 {
     match spec.compensator.membership {
         MembershipKind::Crisp => {
-            run_with_membership::<P, L, _, N, R>(spec, plant, lin, Crisp, progress)
+            run_with_membership::<P, L, _, N, R>(spec, plant, lin, Crisp, buffer, progress)
         }
         MembershipKind::Tanh => {
             let m = Tanh::new(spec.compensator.epsilon)?;
-            run_with_membership::<P, L, _, N, R>(spec, plant, lin, m, progress)
+            run_with_membership::<P, L, _, N, R>(spec, plant, lin, m, buffer, progress)
         }
     }
 }
@@ -192,6 +215,7 @@ fn run_with_membership<P, L, M, const N: usize, const R: usize>(
     plant: &P,
     lin: &L,
     membership: M,
+    buffer: Trajectory,
     progress: &dyn Fn(u64),
 ) -> Result<Result<Trajectory, SimError>, RunError>
 where
@@ -247,8 +271,8 @@ where
     };
     Ok(if spec.condition.has_deadzone() {
         let dz = Deadzone::new(spec.d[0], spec.d[1])?;
-        simulate(lp.with_actuator(&dz), progress)
+        simulate_into(lp.with_actuator(&dz), buffer, progress)
     } else {
-        simulate(lp, progress)
+        simulate_into(lp, buffer, progress)
     })
 }

@@ -221,6 +221,24 @@ where
     Rf: Reference,
     M: Membership<f64>,
 {
+    simulate_into(lp, Trajectory::default(), progress)
+}
+
+/// As [`simulate`], recording into `buffer` (cleared first): a buffer kept from an earlier
+/// run of the same length is reused without allocating or touching fresh memory, which is
+/// what studies of many runs do.
+pub fn simulate_into<P, L, A, Rf, M, const N: usize, const R: usize>(
+    lp: ClosedLoop<'_, P, L, A, Rf, M, N, R>,
+    buffer: Trajectory,
+    progress: &dyn Fn(u64),
+) -> Result<Trajectory, SimError>
+where
+    P: ControlAffine<N>,
+    L: Linearization<N, R>,
+    A: Actuator,
+    Rf: Reference,
+    M: Membership<f64>,
+{
     let ClosedLoop {
         plant,
         linearization,
@@ -236,7 +254,7 @@ where
     let ts = config.ts;
     let substeps = config.substeps.max(1);
     let h = ts / substeps as f64;
-    let mut traj = Trajectory::with_capacity(N, R, ts, config.steps + 1);
+    let mut traj = buffer.reset(N, R, ts, config.steps + 1);
     let mut x = x0;
     let mut zm = zm0;
     let mut since_report = 0usize;

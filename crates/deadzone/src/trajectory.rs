@@ -47,6 +47,35 @@ impl Trajectory {
         }
     }
 
+    /// This record emptied for `n` states and relative degree `rho`, with room for `rows`;
+    /// the memory it already has is kept.
+    pub fn reset(mut self, n: usize, rho: usize, ts: f64, rows: usize) -> Self {
+        self.ts = ts;
+        self.x.resize_with(n, Vec::new);
+        self.ztilde.resize_with(rho, Vec::new);
+        let [d0, d1] = &mut self.dhat;
+        let columns = [
+            &mut self.t,
+            &mut self.zm1,
+            &mut self.w,
+            &mut self.v,
+            &mut self.u,
+            d0,
+            d1,
+            &mut self.sigma,
+            &mut self.lyapunov,
+        ];
+        for c in columns
+            .into_iter()
+            .chain(self.x.iter_mut())
+            .chain(self.ztilde.iter_mut())
+        {
+            c.clear();
+            c.reserve(rows);
+        }
+        self
+    }
+
     /// Appends row `k`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]

@@ -22,8 +22,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::metrics::Metrics;
 use crate::output::{write_atomic, OutputError};
-use crate::run::execute;
+use crate::run::execute_into;
 use crate::scenario::{RunSpec, Scenario, ScenarioError};
+use crate::trajectory::Trajectory;
 
 /// Errors of a study.
 #[derive(Debug, thiserror::Error)]
@@ -138,18 +139,28 @@ pub fn record(job: &Job, progress: &(dyn Fn(u64) + Sync)) -> RunRecord {
         }
     };
     let (case, condition) = (spec.case.clone(), spec.condition.name().to_string());
-    match execute(spec, progress) {
+    // A study keeps only the metrics of a run, so each thread records every run into the
+    // same buffer: no allocation and no fresh memory after the first run.
+    thread_local! {
+        static BUFFER: std::cell::RefCell<Trajectory> = std::cell::RefCell::default();
+    }
+    let buffer = BUFFER.with(|b| std::mem::take(&mut *b.borrow_mut()));
+    match execute_into(spec, progress, buffer) {
         Err(e) => failed(e.to_string(), case, condition, spec.d),
-        Ok(o) => RunRecord {
-            index: job.index,
-            values: job.values.clone(),
-            case,
-            condition,
-            d: spec.d,
-            status: if o.failure.is_some() { "failed" } else { "ok" }.into(),
-            failure: o.failure.as_ref().map(|f| f.to_string()),
-            metrics: (!o.trajectory.is_empty()).then_some(o.metrics),
-        },
+        Ok(o) => {
+            let record = RunRecord {
+                index: job.index,
+                values: job.values.clone(),
+                case,
+                condition,
+                d: spec.d,
+                status: if o.failure.is_some() { "failed" } else { "ok" }.into(),
+                failure: o.failure.as_ref().map(|f| f.to_string()),
+                metrics: (!o.trajectory.is_empty()).then_some(o.metrics),
+            };
+            BUFFER.with(|b| *b.borrow_mut() = o.trajectory);
+            record
+        }
     }
 }
 

@@ -683,8 +683,26 @@ impl Scenario {
             "reference.period",
             self.reference.period,
         )?;
-        if self.sim.substeps == 0 {
-            return Err(invalid("sim.substeps", "must be at least 1"));
+        let steps = self.horizon / self.sim.ts;
+        if steps > MAX_STEPS as f64 {
+            return Err(invalid(
+                "horizon",
+                format!(
+                    "horizon / sim.ts = {steps:.3e} control steps; at most {MAX_STEPS:e} are recorded (use a larger sim.ts or a shorter horizon)"
+                ),
+            ));
+        }
+        if self.sim.substeps == 0 || self.sim.substeps > 10_000 {
+            return Err(invalid(
+                "sim.substeps",
+                format!("must be 1 to 10000, got {}", self.sim.substeps),
+            ));
+        }
+        if self.analysis.samples > 1_000_000 {
+            return Err(invalid(
+                "analysis.samples",
+                format!("at most 1000000, got {}", self.analysis.samples),
+            ));
         }
         if self.sim.csv_every == 0 {
             return Err(invalid("sim.csv_every", "must be at least 1"));
@@ -1130,6 +1148,9 @@ impl Scenario {
     }
 }
 
+/// The most control steps a run may have (its trajectory is kept in memory).
+pub const MAX_STEPS: usize = 100_000_000;
+
 /// Relative tolerance of the relative-degree test of a model at `x0`.
 pub const RELATIVE_DEGREE_TOL: f64 = 1e-9;
 
@@ -1243,6 +1264,8 @@ mod tests {
         assert!(err("[deadzone]\nd_plus = -0.2").contains("deadzone.d_plus"));
         assert!(err("[reference]\na = 1.0\namp = 2.0").contains("reference.amp"));
         assert!(err("x0 = [0.0, 0.0]").contains("x0"));
+        assert!(err("horizon = 1e300\n[reference]\nperiod = 1e300").starts_with("horizon:"));
+        assert!(err("[sim]\nsubsteps = 0").contains("sim.substeps"));
         assert!(err("condition = [\"dz\", \"dz\"]").contains("condition"));
         assert!(err("[flex]\ngamma = 0.0").contains("flex.gamma"));
         assert!(err("name = \"a/b\"").contains("name"));

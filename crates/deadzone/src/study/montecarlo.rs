@@ -103,8 +103,11 @@ const DESIGN_TABLES: [&str; 6] = [
 impl MonteCarloSpec {
     fn check(&self) -> Result<(), ScenarioError> {
         let bad = |field: String, reason: String| ScenarioError::Invalid { field, reason };
-        if self.runs == 0 {
-            return Err(bad("montecarlo.runs".into(), "must be at least 1".into()));
+        if self.runs == 0 || self.runs > 10_000_000 {
+            return Err(bad(
+                "montecarlo.runs".into(),
+                format!("must be 1 to 10000000, got {}", self.runs),
+            ));
         }
         if !(self.converged_within.is_finite() && self.converged_within > 0.0) {
             return Err(bad(

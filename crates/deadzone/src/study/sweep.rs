@@ -70,8 +70,8 @@ impl SweepAxis {
         let v = match (&self.values, self.from, self.to, self.steps) {
             (Some(v), None, None, None) => v.clone(),
             (None, Some(a), Some(b), Some(n)) => {
-                if n < 2 {
-                    return Err(bad("steps", format!("must be at least 2, got {n}")));
+                if !(2..=10_000_000).contains(&n) {
+                    return Err(bad("steps", format!("must be 2 to 10000000, got {n}")));
                 }
                 if self.scale == Scale::Log && !(a > 0.0 && b > 0.0) {
                     return Err(bad("from", "a log axis needs from > 0 and to > 0".into()));
@@ -118,6 +118,13 @@ pub fn grid(s: &Scenario) -> Result<Grid, ScenarioError> {
         .enumerate()
         .map(|(i, a)| a.values(i))
         .collect::<Result<_, _>>()?;
+    let size: f64 = axes.iter().map(|a| a.len() as f64).product();
+    if size > 1e7 {
+        return Err(ScenarioError::Invalid {
+            field: "sweep".into(),
+            reason: format!("the grid has {size:e} points; at most 1e7"),
+        });
+    }
     let mut points = vec![Vec::new()];
     for axis in &axes {
         points = points

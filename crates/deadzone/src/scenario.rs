@@ -351,7 +351,8 @@ pub struct DesignSpec {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CaseOverrides {
-    /// Tracking gains `F` (length `ρ`).
+    /// Tracking gains `F` (length `ρ`, Hurwitz). With `design.route = "sigma"`, `P` and `Pb`
+    /// keep the recipe's values from `p`; with `"lyapunov"` they follow from this `F`.
     #[serde(rename = "F", skip_serializing_if = "Option::is_none")]
     pub f: Option<Vec<f64>>,
     /// `Pb` (length `ρ`).
@@ -950,12 +951,14 @@ impl Scenario {
         });
         let design_err =
             |field: String| move |e: design::DesignError| invalid(field, e.to_string());
-        let lin: LinearDesign = match (&f_override, self.design.route) {
-            (None, Route::Sigma) => {
+        // Each override replaces its own value only: with the sigma route, P and Pb follow
+        // the recipe from p whatever F is; the Lyapunov route derives P (and Pb) from F.
+        let mut lin: LinearDesign = match self.design.route {
+            Route::Sigma => {
                 design::sigma_design(self.design.p, rho).map_err(design_err("design.p".into()))?
             }
-            (f, _) => {
-                let f = f
+            Route::Lyapunov => {
+                let f = f_override
                     .clone()
                     .unwrap_or_else(|| design::repeated_root(self.design.p, rho)[..rho].to_vec());
                 let q = nalgebra::DMatrix::identity(rho, rho) * self.design.q;
@@ -965,6 +968,15 @@ impl Scenario {
                 )))?
             }
         };
+        if let Some(f) = f_override {
+            if !design::is_hurwitz(&f) {
+                return Err(invalid(
+                    format!("{table}.F"),
+                    format!("{f:?} does not make A - bF stable (a closed-loop pole has Re >= 0)"),
+                ));
+            }
+            lin.f = f;
+        }
         // The recipe uses |α| so that a plant with α < 0 gets the same positive gains.
         let gamma = match ov.gamma {
             Some(g) => positive(&format!("{table}.gamma"), g)?,
@@ -1269,6 +1281,22 @@ mod tests {
         assert!(err("condition = [\"dz\", \"dz\"]").contains("condition"));
         assert!(err("[flex]\ngamma = 0.0").contains("flex.gamma"));
         assert!(err("name = \"a/b\"").contains("name"));
+    }
+
+    /// An override replaces its own value only.
+    #[test]
+    fn f_override_keeps_the_recipes_pb() {
+        let s =
+            Scenario::from_toml("case = \"flex\"\n[flex]\nF = [81.0, 108.0, 54.0, 12.0]").unwrap();
+        let r = &s.runs().unwrap()[0];
+        assert_eq!(r.f, vec![81.0, 108.0, 54.0, 12.0]);
+        assert_eq!(r.pb, vec![125.0, 75.0, 15.0, 1.0]);
+        assert_eq!(r.amp, 81.0);
+        let s = Scenario::from_toml(
+            "case = \"flex\"\n[design]\nroute = \"lyapunov\"\n[flex]\nF = [81.0, 108.0, 54.0, 12.0]",
+        )
+        .unwrap();
+        assert_ne!(s.runs().unwrap()[0].pb, vec![125.0, 75.0, 15.0, 1.0]);
     }
 
     #[test]

@@ -47,6 +47,16 @@ pub fn closed_loop(f: &[f64]) -> DMatrix<f64> {
     a - b * DMatrix::from_row_slice(1, rho, f)
 }
 
+/// Whether every eigenvalue of `A − bF` lies in the open left half-plane.
+pub fn is_hurwitz(f: &[f64]) -> bool {
+    !f.is_empty()
+        && f.iter().all(|v| v.is_finite())
+        && closed_loop(f)
+            .complex_eigenvalues()
+            .iter()
+            .all(|z| z.re < 0.0)
+}
+
 /// A complete linear design: gains, Lyapunov matrix and its `Q`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearDesign {
@@ -181,6 +191,13 @@ mod tests {
         assert!((&d.q - DMatrix::<f64>::identity(4, 4)).norm() < 1e-9);
         // An unstable F has no positive definite P.
         assert!(lyapunov_design(vec![-1.0, 2.0], &DMatrix::identity(2, 2)).is_err());
+    }
+
+    #[test]
+    fn hurwitz_test() {
+        assert!(is_hurwitz(&[625.0, 500.0, 150.0, 20.0]));
+        assert!(!is_hurwitz(&[-1.0, 2.0]));
+        assert!(!is_hurwitz(&[1.0, 0.0])); // s² + 1: on the imaginary axis
     }
 
     #[test]

@@ -273,7 +273,7 @@ fn real_main() -> Result<()> {
 fn progress_bar(total: u64) -> ProgressBar {
     ProgressBar::new(total).with_style(
         ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} steps ({per_sec}, eta {eta})",
+            "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% of {human_len} control steps, eta {eta}",
         )
         .expect("valid template"),
     )

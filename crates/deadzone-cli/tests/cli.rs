@@ -75,7 +75,7 @@ fn bad_input_is_one_clear_error() {
     let cases = [
         ("[plant]\nI = -1.5\n", "plant.I: must be finite and > 0"),
         ("[sim]\nts = 0.0\n", "sim.ts"),
-        ("horizon = 71.5\n", "not a whole number of reference.period"),
+        ("horizon = 71.5005\n", "not a whole number of sim.ts"),
         ("[plant]\ninertia = 1.0\n", "unknown field `inertia`"),
         (
             "[model]\nf = [\"x2\", \"-sin(x1\"]\ng = [\"0\", \"1\"]\nh = \"x1\"\n",

@@ -5,7 +5,7 @@
 //! name = "main"
 //! case = ["flex", "flexdamp"]          # or one of them
 //! condition = ["nodz", "dz", "dzcomp"] # or a subset
-//! horizon = 72.0                       # [s], a whole number of periods
+//! horizon = 72.0                       # [s], a whole number of control periods sim.ts
 //! x0 = [0.0, 0.0, 0.0, 0.0]
 //! dhat0 = [0.0, 0.0]
 //!
@@ -134,7 +134,7 @@ pub struct Scenario {
     /// The conditions to run for each case.
     #[serde(deserialize_with = "one_or_many")]
     pub condition: Vec<Condition>,
-    /// Horizon \[s\]: a whole number of control periods and of reference periods.
+    /// Horizon \[s\]: a whole number of control periods `sim.ts`.
     pub horizon: f64,
     /// Initial plant state `x(0)` (default: zero).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -677,13 +677,9 @@ impl Scenario {
         positive("sim.ts", self.sim.ts)?;
         positive("horizon", self.horizon)?;
         positive("reference.period", self.reference.period)?;
+        // N = horizon / Ts control periods must be whole; the reference's period is free
+        // (SCENARIO.md's runs happen to span whole periods of the sine, but nothing needs it).
         whole_multiple("horizon", self.horizon, "sim.ts", self.sim.ts)?;
-        whole_multiple(
-            "horizon",
-            self.horizon,
-            "reference.period",
-            self.reference.period,
-        )?;
         let steps = self.horizon / self.sim.ts;
         if steps > MAX_STEPS as f64 {
             return Err(invalid(
@@ -1264,7 +1260,11 @@ mod tests {
     fn errors_name_the_field() {
         assert!(err("[plant]\nI = -1.5").contains("plant.I"));
         assert!(err("[sim]\nts = 0.0").contains("sim.ts"));
-        assert!(err("horizon = 71.5").contains("horizon"));
+        assert!(err("horizon = 71.5005").contains("sim.ts"));
+        assert!(Scenario::from_toml("horizon = 71.5")
+            .unwrap()
+            .runs()
+            .is_ok());
         assert!(err("horizon = 72.0005").contains("sim.ts"));
         let e = err("[plant]\ninertia = 1.0");
         assert!(e.contains("inertia") && e.contains("line 2"), "{e}");

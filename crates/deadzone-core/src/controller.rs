@@ -316,6 +316,71 @@ mod tests {
         assert!((s.sigma - 0.1).abs() < 1e-15 && (s.ztilde_norm - 0.1).abs() < 1e-15);
     }
 
+    /// The same controller in `f32` follows the `f64` one to single precision over many
+    /// steps, both rules and the adaptation included (what a microcontroller would run).
+    #[test]
+    fn f32_follows_f64() {
+        let est64 = WidthEstimator::new([0.0045f64; 2], 208.33).unwrap();
+        let est32 = WidthEstimator::new([0.0045f32; 2], 208.33).unwrap();
+        let f = [625.0, 500.0, 150.0, 20.0];
+        let pb = [125.0, 75.0, 15.0, 1.0];
+        let mut c64 = Controller::<f64, 4>::builder(f, pb)
+            .mode(Mode::Adaptive(est64))
+            .build()
+            .unwrap();
+        let mut c32 = Controller::<f32, 4>::builder(f.map(|v| v as f32), pb.map(|v| v as f32))
+            .mode(Mode::Adaptive(est32))
+            .build()
+            .unwrap();
+        for k in 0..2000 {
+            let t = k as f64 * 1e-3;
+            let xi = [
+                0.01 * t.sin(),
+                0.01 * t.cos(),
+                -0.01 * t.sin(),
+                -0.01 * t.cos(),
+            ];
+            let zm = [
+                0.29 * t.sin(),
+                0.3 * t.cos(),
+                -0.3 * t.sin(),
+                -0.31 * t.cos(),
+            ];
+            let m64 = Measurement {
+                xi,
+                zm,
+                alpha: 33.3,
+                beta: 1.0,
+                r_d: 40.0 * (3.0 * t).sin(),
+            };
+            let m32 = Measurement {
+                xi: xi.map(|v| v as f32),
+                zm: zm.map(|v| v as f32),
+                alpha: 33.3,
+                beta: 1.0,
+                r_d: m64.r_d as f32,
+            };
+            let (a, b) = (c64.step(&m64, 1e-3).unwrap(), c32.step(&m32, 1e-3).unwrap());
+            assert!(
+                (a.v - b.v as f64).abs() < 1e-4 * (1.0 + a.v.abs()),
+                "step {k}: {} vs {}",
+                a.v,
+                b.v
+            );
+        }
+        let (d64, d32) = (c64.dhat(), c32.dhat());
+        assert!(
+            d64[0] != 0.0 && d64[1] != 0.0,
+            "both rules adapted: {d64:?}"
+        );
+        for i in 0..2 {
+            assert!(
+                (d64[i] - d32[i] as f64).abs() < 1e-4 * (1.0 + d64[i].abs()),
+                "{d64:?} {d32:?}"
+            );
+        }
+    }
+
     #[test]
     fn rejects_non_finite_gains() {
         assert!(Controller::builder([f64::NAN], [1.0]).build().is_err());

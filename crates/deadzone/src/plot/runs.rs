@@ -123,12 +123,12 @@ impl CaseFigure<'_> {
             .y_label_area_size(Y_LABEL_AREA)
             .build_cartesian_2d(t0..t1, e0..e1)
             .reason()?;
-        let fe = tick_formatter(e0, e1, 4);
+        let fe = tick_formatter(e0, e1, 6);
         let ft = tick_formatter(t0, t1, 10);
         chart
             .configure_mesh()
             .x_labels(10)
-            .y_labels(4)
+            .y_labels(6)
             .x_label_formatter(&ft)
             .y_label_formatter(&fe)
             .x_desc("t [s]")

@@ -51,6 +51,9 @@ pub struct RegionReport {
     pub near_singular: Vec<(Vec<f64>, f64)>,
     /// Smallest and largest `α` over the samples with the relative degree of `x0`.
     pub alpha_range: (f64, f64),
+    /// Samples where the plant's expressions are not differentiable (text plants): how many,
+    /// and the first few, in words.
+    pub nonsmooth: (usize, Vec<String>),
 }
 
 /// The result of [`analyze`].
@@ -324,6 +327,12 @@ impl fmt::Display for Analysis {
                 }
                 for (x, al) in &r.near_singular {
                     writeln!(f, "  near-singular: alpha = {al:e} at x = {x:?}")?;
+                }
+                if r.nonsmooth.0 > 0 {
+                    writeln!(f, "  not differentiable at {} samples, e.g.", r.nonsmooth.0)?;
+                    for w in &r.nonsmooth.1 {
+                        writeln!(f, "    {w}")?;
+                    }
                 }
             }
         }

@@ -1137,7 +1137,17 @@ impl Scenario {
             fn go<const N: usize>(p: &ModelPlant, cfg: &AnalysisConfig) -> Analysis {
                 analyze::<_, N>(p, cfg)
             }
-            let result = dispatch_n!(plant.n(), unreachable!("n is checked"), go(&plant, &cfg));
+            let mut result = dispatch_n!(plant.n(), unreachable!("n is checked"), go(&plant, &cfg));
+            // Dual numbers would differentiate abs or sqrt at 0 silently: say where it happens.
+            for x in &cfg.samples {
+                if let Err((field, ns)) = plant.check_smooth(x) {
+                    let n = &mut result.region.nonsmooth;
+                    n.0 += 1;
+                    if n.1.len() < 3 {
+                        n.1.push(format!("{field}: {ns} at x = {x:?}"));
+                    }
+                }
+            }
             return Ok(vec![(model.name.clone(), result)]);
         }
         let mut out = Vec::new();

@@ -148,6 +148,23 @@ fn a_good_model_runs() {
     assert_eq!(s.runs().unwrap()[0].rho, 2);
 }
 
+/// Non-differentiable points inside the analysed region are said, not silently differentiated.
+#[test]
+fn nonsmooth_points_in_the_region_are_reported() {
+    let s = Scenario::from_toml(&format!(
+        "x0 = [0.5, 0.0]\n{}",
+        GOOD.replace("-sin(x1) - c*x2", "-abs(x1) - c*x2")
+    ))
+    .unwrap();
+    let a = s.analyze().unwrap().remove(0).1;
+    let (count, examples) = &a.region.nonsmooth;
+    assert!(
+        *count > 0 && examples[0].contains("model.f[1]") && examples[0].contains("abs"),
+        "{examples:?}"
+    );
+    assert!(a.to_string().contains("not differentiable at"));
+}
+
 #[test]
 fn bad_plant_files_get_one_clear_error() {
     let e = error_of(&GOOD.replace("-sin(x1) - c*x2", "-sin(x1 - c*x2"));

@@ -352,6 +352,21 @@ fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
             bar.suspend(|| eprintln!("warning: {} {}: {}", s.name, o.0.spec.stem(), o.1));
         }
         tables += &metrics_table(&these);
+        // The main scenario, however it is linearized, is checked against SCENARIO.md.
+        let mut plain = s.clone();
+        plain.design.linearization = LinearizationKind::Auto;
+        if plain == Scenario::main() {
+            let bad = deadzone::acceptance::mismatches(&these);
+            tables += &if bad.is_empty() {
+                "\nmain: every row matches SCENARIO.md's acceptance table to the digits it gives.\n"
+                    .to_string()
+            } else {
+                format!(
+                    "\nmain: differs from SCENARIO.md's acceptance table:\n  {}\n",
+                    bad.join("\n  ")
+                )
+            };
+        }
         bar.suspend(|| {
             eprintln!(
                 "wrote {} files to {}",

@@ -11,6 +11,7 @@ pub use deadzone_core as core;
 #[macro_use]
 mod dispatch;
 
+pub mod acceptance;
 pub mod design;
 pub mod metrics;
 pub mod plant;

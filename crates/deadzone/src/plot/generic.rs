@@ -7,9 +7,9 @@ use plotters::prelude::*;
 
 use super::envelope;
 use super::render::{
-    colour, columns, draw_legend, draw_title, finite_range, font, grid_bold, grid_light, invalid,
-    padded, render, tick_formatter, tight, Figure, Reason, Trace, DESC_SIZE, MARGIN_L, MARGIN_R,
-    TICK_SIZE, X_LABEL_AREA, Y_LABEL_AREA,
+    colour, columns, draw_legend, draw_title, finite_range, font, house_style, invalid, padded,
+    render, tick_formatter, tight, Figure, Reason, Trace, DESC_SIZE, MARGIN_L, MARGIN_R, TICK_SIZE,
+    X_LABEL_AREA, Y_LABEL_AREA,
 };
 use crate::output::OutputError;
 
@@ -92,20 +92,18 @@ impl Figure for LinePlot<'_> {
         let mut chart = builder(&body).build_cartesian_2d(x0..x1, y0..y1).reason()?;
         let fx = tick_formatter(x0, x1, 10);
         let fy = tick_formatter(y0, y1, 8);
-        chart
-            .configure_mesh()
-            .x_labels(10)
-            .y_labels(8)
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fy)
-            .x_desc(self.x_label)
-            .y_desc(self.y_label)
-            .label_style(font(TICK_SIZE))
-            .axis_desc_style(font(DESC_SIZE))
-            .light_line_style(grid_light())
-            .bold_line_style(grid_bold())
-            .draw()
-            .reason()?;
+        house_style(
+            chart
+                .configure_mesh()
+                .x_labels(10)
+                .y_labels(8)
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fy)
+                .x_desc(self.x_label)
+                .y_desc(self.y_label),
+        )
+        .draw()
+        .reason()?;
         let mut labelled = false;
         for (i, (&(label, _, _), trace)) in self.series.iter().zip(&traces).enumerate() {
             if trace.len() <= MARKER_MAX {
@@ -374,21 +372,19 @@ impl Figure for Histogram<'_> {
                 String::new()
             }
         };
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(10)
-            .y_labels(8)
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fy)
-            .x_desc(self.x_label)
-            .y_desc("count")
-            .label_style(font(TICK_SIZE))
-            .axis_desc_style(font(DESC_SIZE))
-            .light_line_style(grid_light())
-            .bold_line_style(grid_bold())
-            .draw()
-            .reason()?;
+        house_style(
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(10)
+                .y_labels(8)
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fy)
+                .x_desc(self.x_label)
+                .y_desc("count"),
+        )
+        .draw()
+        .reason()?;
         let w = (x1 - x0) / self.counts.len() as f64;
         let fill = colour(0).mix(0.85).filled();
         let edge = colour(0).stroke_width(1);

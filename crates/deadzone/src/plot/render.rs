@@ -375,6 +375,16 @@ pub(crate) fn grid_light() -> RGBAColor {
     BLACK.mix(0.06)
 }
 
+/// The house style of every chart's mesh: tick and axis-title fonts and the grid greys.
+pub(crate) fn house_style<'a, 'b, 'c, DB: DrawingBackend>(
+    mesh: &'c mut plotters::chart::MeshStyle<'a, 'b, RangedCoordf64, RangedCoordf64, DB>,
+) -> &'c mut plotters::chart::MeshStyle<'a, 'b, RangedCoordf64, RangedCoordf64, DB> {
+    mesh.label_style(font(TICK_SIZE))
+        .axis_desc_style(font(DESC_SIZE))
+        .light_line_style(grid_light())
+        .bold_line_style(grid_bold())
+}
+
 /// A darker grey for the main grid lines.
 pub(crate) fn grid_bold() -> RGBAColor {
     BLACK.mix(0.15)

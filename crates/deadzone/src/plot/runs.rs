@@ -8,10 +8,9 @@ use plotters::prelude::*;
 
 use super::envelope;
 use super::render::{
-    colour, columns, draw_envelope, draw_legend, draw_title, finite_range, font, grid_bold,
-    grid_light, invalid, legend_dashed, padded, render, step_path, tick_formatter, Figure, Reason,
-    Trace, CAPTION_SIZE, DESC_SIZE, MARGIN_L, MARGIN_R, TICK_SIZE, TITLE_H, X_LABEL_AREA,
-    Y_LABEL_AREA,
+    colour, columns, draw_envelope, draw_legend, draw_title, finite_range, font, house_style,
+    invalid, legend_dashed, padded, render, step_path, tick_formatter, Figure, Reason, Trace,
+    CAPTION_SIZE, MARGIN_L, MARGIN_R, TITLE_H, X_LABEL_AREA, Y_LABEL_AREA,
 };
 use crate::output::OutputError;
 use crate::Trajectory;
@@ -95,18 +94,16 @@ impl CaseFigure<'_> {
             .build_cartesian_2d(t0..t1, y0..y1)
             .reason()?;
         let fy = tick_formatter(y0, y1, 6);
-        chart
-            .configure_mesh()
-            .x_labels(10)
-            .y_labels(6)
-            .y_label_formatter(&fy)
-            .y_desc("angle [rad]")
-            .label_style(font(TICK_SIZE))
-            .axis_desc_style(font(DESC_SIZE))
-            .light_line_style(grid_light())
-            .bold_line_style(grid_bold())
-            .draw()
-            .reason()?;
+        house_style(
+            chart
+                .configure_mesh()
+                .x_labels(10)
+                .y_labels(6)
+                .y_label_formatter(&fy)
+                .y_desc("angle [rad]"),
+        )
+        .draw()
+        .reason()?;
         draw_envelope(&mut chart, &ex, colour(0), 5, "x1 (plant output)")?;
         draw_envelope(&mut chart, &ez, colour(1), 2, "zm1 (reference model)")?;
         draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
@@ -125,20 +122,18 @@ impl CaseFigure<'_> {
             .reason()?;
         let fe = tick_formatter(e0, e1, 6);
         let ft = tick_formatter(t0, t1, 10);
-        chart
-            .configure_mesh()
-            .x_labels(10)
-            .y_labels(6)
-            .x_label_formatter(&ft)
-            .y_label_formatter(&fe)
-            .x_desc("t [s]")
-            .y_desc("error [rad]")
-            .label_style(font(TICK_SIZE))
-            .axis_desc_style(font(DESC_SIZE))
-            .light_line_style(grid_light())
-            .bold_line_style(grid_bold())
-            .draw()
-            .reason()?;
+        house_style(
+            chart
+                .configure_mesh()
+                .x_labels(10)
+                .y_labels(6)
+                .x_label_formatter(&ft)
+                .y_label_formatter(&fe)
+                .x_desc("t [s]")
+                .y_desc("error [rad]"),
+        )
+        .draw()
+        .reason()?;
         draw_envelope(&mut chart, &ee, colour(2), 2, "")?;
         Ok(())
     }
@@ -174,20 +169,18 @@ impl CaseFigure<'_> {
             .reason()?;
         let fy = tick_formatter(y0, y1, 6);
         let ft = tick_formatter(t0, t1, 10);
-        chart
-            .configure_mesh()
-            .x_labels(10)
-            .y_labels(6)
-            .x_label_formatter(&ft)
-            .y_label_formatter(&fy)
-            .x_desc("t [s]")
-            .y_desc("width [N m]")
-            .label_style(font(TICK_SIZE))
-            .axis_desc_style(font(DESC_SIZE))
-            .light_line_style(grid_light())
-            .bold_line_style(grid_bold())
-            .draw()
-            .reason()?;
+        house_style(
+            chart
+                .configure_mesh()
+                .x_labels(10)
+                .y_labels(6)
+                .x_label_formatter(&ft)
+                .y_label_formatter(&fy)
+                .x_desc("t [s]")
+                .y_desc("width [N m]"),
+        )
+        .draw()
+        .reason()?;
         let names = [("d+", &ep), ("d-", &em)];
         for (i, (name, env)) in names.iter().enumerate() {
             let c = colour(i);
@@ -335,20 +328,18 @@ impl Figure for ZoomFigure<'_> {
         let mut chart = build(y0, y1).reason()?;
         let fy = tick_formatter(y0, y1, 8);
         let ft = tick_formatter(t0, t1, 10);
-        chart
-            .configure_mesh()
-            .x_labels(10)
-            .y_labels(8)
-            .x_label_formatter(&ft)
-            .y_label_formatter(&fy)
-            .x_desc("t [s]")
-            .y_desc("command [N m]")
-            .label_style(font(TICK_SIZE))
-            .axis_desc_style(font(DESC_SIZE))
-            .light_line_style(grid_light())
-            .bold_line_style(grid_bold())
-            .draw()
-            .reason()?;
+        house_style(
+            chart
+                .configure_mesh()
+                .x_labels(10)
+                .y_labels(8)
+                .x_label_formatter(&ft)
+                .y_label_formatter(&fy)
+                .x_desc("t [s]")
+                .y_desc("command [N m]"),
+        )
+        .draw()
+        .reason()?;
         if let Some(tc) = self.crossing {
             let grey = BLACK.mix(0.45).stroke_width(2);
             chart

@@ -74,14 +74,7 @@ fn main() {
             actuator: &deadzone,
             reference: &reference,
             controller,
-            lyapunov: LyapunovFunction {
-                p: [
-                    [design.p[(0, 0)], design.p[(0, 1)]],
-                    [design.p[(1, 0)], design.p[(1, 1)]],
-                ],
-                gamma: [gamma; 2],
-                d: deadzone.widths(),
-            },
+            lyapunov: LyapunovFunction::from_matrix(&design.p, [gamma; 2], deadzone.widths()),
             x0,
             zm0: [0.0; 2],
             config,

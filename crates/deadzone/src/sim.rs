@@ -101,6 +101,19 @@ pub struct LyapunovFunction<const R: usize> {
 }
 
 impl<const R: usize> LyapunovFunction<R> {
+    /// `V` for the `P` of a design (see [`crate::design::LinearDesign`]).
+    ///
+    /// # Panics
+    /// If `p` is not `R × R`.
+    pub fn from_matrix(p: &nalgebra::DMatrix<f64>, gamma: [f64; 2], d: [f64; 2]) -> Self {
+        assert_eq!(p.shape(), (R, R), "P must be {R} x {R}");
+        Self {
+            p: core::array::from_fn(|i| core::array::from_fn(|j| p[(i, j)])),
+            gamma,
+            d,
+        }
+    }
+
     /// `V(z̃, d̂)`.
     #[inline]
     pub fn value(&self, ztilde: &[f64; R], dhat: &[f64; 2]) -> f64 {
@@ -395,5 +408,20 @@ fn fail(
         x: x.to_vec(),
         failure,
         partial: Box::new(traj),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `V = ½(z̃ᵀPz̃ + d̃ᵀΓ⁻¹d̃)` with `d̃ = d − d̂`, from a design's matrix.
+    #[test]
+    fn lyapunov_value() {
+        let p = nalgebra::DMatrix::from_row_slice(2, 2, &[2.0, 1.0, 1.0, 4.0]);
+        let v = LyapunovFunction::<2>::from_matrix(&p, [2.0, 0.5], [0.3, 0.1]);
+        // With z̃ = [1, −1]: z̃ᵀPz̃ = 2 − 1 − 1 + 4 = 4; d̃ = [0.2, −0.1].
+        let expected = 0.5 * (4.0 + 0.04 / 2.0 + 0.01 / 0.5);
+        assert!((v.value(&[1.0, -1.0], &[0.1, 0.2]) - expected).abs() < 1e-15);
     }
 }

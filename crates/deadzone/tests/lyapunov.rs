@@ -54,11 +54,7 @@ where
         .dhat0(dhat0)
         .build()
         .unwrap();
-    let lyapunov = LyapunovFunction {
-        p: core::array::from_fn(|i| core::array::from_fn(|j| design.p[(i, j)])),
-        gamma: [gamma; 2],
-        d,
-    };
+    let lyapunov = LyapunovFunction::from_matrix(&design.p, [gamma; 2], d);
     let reference = Sine {
         amp: design.f[0],
         omega: 2.0 * std::f64::consts::PI / 6.0,

@@ -64,11 +64,7 @@ fn allocations<L: Linearization<4, R>, const R: usize>(
         actuator: &dz,
         reference: &reference,
         controller,
-        lyapunov: LyapunovFunction {
-            p: core::array::from_fn(|i| core::array::from_fn(|j| design.p[(i, j)])),
-            gamma: [1.0; 2],
-            d: [0.2; 2],
-        },
+        lyapunov: LyapunovFunction::from_matrix(&design.p, [1.0; 2], [0.2; 2]),
         x0: [0.0; 4],
         zm0: [0.0; R],
         config: SimConfig {

@@ -194,7 +194,7 @@ fn real_main() -> Result<()> {
             Ok(())
         }
         Command::Compare { file, out } => {
-            let scenario = load(&file)?;
+            let scenario = load_applicable(&file)?;
             let bar = progress_bar(compare::total_steps(&scenario)?);
             let runs = compare::compare(&scenario, &|n| bar.inc(n))
                 .with_context(|| format!("comparing on {}", file.display()))?;
@@ -210,7 +210,7 @@ fn real_main() -> Result<()> {
             study,
             metric,
         } => {
-            let scenario = load(&file)?;
+            let scenario = load_applicable(&file)?;
             let jobs =
                 sweep::plan(&scenario).with_context(|| format!("sweep of {}", file.display()))?;
             let dir = study.out.join(&scenario.name).join("sweep");
@@ -227,7 +227,7 @@ fn real_main() -> Result<()> {
             runs,
             seed,
         } => {
-            let mut scenario = load(&file)?;
+            let mut scenario = load_applicable(&file)?;
             let mc = scenario
                 .montecarlo
                 .as_mut()
@@ -263,7 +263,7 @@ fn real_main() -> Result<()> {
             Ok(())
         }
         Command::Run { file, out } => {
-            let scenario = load(&file)?;
+            let scenario = load_applicable(&file)?;
             run_scenarios(&[scenario], &out)
                 .with_context(|| format!("scenario file {}", file.display()))
         }
@@ -323,6 +323,19 @@ fn load(file: &Path) -> Result<Scenario> {
     Scenario::from_toml(&text).with_context(|| format!("invalid scenario file {}", file.display()))
 }
 
+/// Loads a scenario file and checks that the method applies to its plant (the analysis
+/// verdict binds; warnings are printed).
+fn load_applicable(file: &Path) -> Result<Scenario> {
+    let scenario = load(file)?;
+    let warnings = scenario
+        .check_applicable()
+        .with_context(|| format!("scenario file {}", file.display()))?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(scenario)
+}
+
 fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
     let mut specs = Vec::new();
     for s in scenarios {
@@ -349,7 +362,14 @@ fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
             .iter()
             .filter_map(|o| o.failure.as_ref().map(|f| (o, f)))
         {
-            bar.suspend(|| eprintln!("warning: {} {}: {}", s.name, o.0.spec.stem(), o.1));
+            bar.suspend(|| {
+                eprintln!(
+                    "warning: {} {}: {}",
+                    s.name,
+                    o.0.spec.stem(),
+                    o.1.describe(&o.0.spec.signals)
+                )
+            });
         }
         tables += &metrics_table(&these);
         // The main scenario, however it is linearized, is checked against SCENARIO.md.

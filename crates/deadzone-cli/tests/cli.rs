@@ -26,6 +26,15 @@ fn help_lists_every_command() {
     let o = deadzone(&["--help"]);
     assert!(o.status.success());
     let h = text(&o.stdout);
+    // The command names as clap lists them: the first word of a line of the Commands section
+    // (a bare substring test would find "run" in any sentence about runs).
+    let listed: Vec<&str> = h
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
     for c in [
         "paper",
         "run",
@@ -35,7 +44,7 @@ fn help_lists_every_command() {
         "montecarlo",
         "merge",
     ] {
-        assert!(h.contains(c), "{c} missing from\n{h}");
+        assert!(listed.contains(&c), "{c} missing from {listed:?} in\n{h}");
     }
     let o = deadzone(&["paper", "--help"]);
     assert!(text(&o.stdout).contains("--scenario"));
@@ -64,7 +73,7 @@ fn paper_writes_csv_json_figures_and_metrics() {
         "{table}"
     );
     let csv = std::fs::read_to_string(dir.join("flex_dzcomp.csv")).unwrap();
-    assert!(csv.starts_with("t,x1,x2,x3,x4,zm1,w,v,u,dhat_plus,dhat_minus\n"));
+    assert!(csv.starts_with("t,x1,x2,x3,x4,y,zm1,w,v,u,dhat_plus,dhat_minus\n"));
     assert_eq!(csv.lines().count(), 72_002);
     std::fs::remove_dir_all(out).unwrap();
 }

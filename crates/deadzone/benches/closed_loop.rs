@@ -108,6 +108,7 @@ fn sim_steps(c: &mut Criterion) {
                 steps: STEPS - 1,
                 substeps: 1,
                 state_bound: 1e6,
+                ..SimConfig::default()
             },
         };
         g.throughput(Throughput::Elements(STEPS as u64));

@@ -59,6 +59,7 @@ fn main() {
         steps: 32_000,
         substeps: 1,
         state_bound: 1e3,
+        ..SimConfig::default()
     };
     for (label, mode) in [
         ("uncompensated", Mode::Off),

@@ -7,7 +7,9 @@ use std::fmt;
 
 use nalgebra::Complex;
 
-use crate::normal_form::{coordinates, eigenvalues, relative_degree, InternalCoordinates};
+use crate::normal_form::{
+    coordinates, eigenvalues, relative_degree, relative_degree_near, InternalCoordinates,
+};
 use crate::plant::ControlAffine;
 
 /// What to analyse and how.
@@ -23,6 +25,9 @@ pub struct AnalysisConfig {
     pub rel_tol: f64,
     /// A sample with `|α| < singular_ratio · |α(x0)|` is reported as near-singular.
     pub singular_ratio: f64,
+    /// The size of the region per state (half the box's width): the relative degree at `x0`
+    /// is checked on `x0 ± NEIGHBOURHOOD · scale` ([`relative_degree_near`]).
+    pub scale: Vec<f64>,
 }
 
 /// How the method applies.
@@ -94,7 +99,7 @@ where
 {
     let arr = |v: &[f64]| -> [f64; N] { v.try_into().expect("states have n entries") };
     let x0 = arr(&cfg.x0);
-    let at_x0 = relative_degree(plant, &x0, cfg.rel_tol);
+    let at_x0 = relative_degree_near(plant, &x0, &arr(&cfg.scale), cfg.rel_tol);
     let mut a = Analysis {
         n: N,
         x0: cfg.x0.clone(),

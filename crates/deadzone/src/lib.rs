@@ -13,6 +13,7 @@ mod dispatch;
 
 pub mod acceptance;
 pub mod design;
+pub mod format;
 pub mod metrics;
 pub mod plant;
 pub mod sim;
@@ -29,4 +30,5 @@ pub mod plot;
 pub mod report;
 pub mod run;
 pub mod scenario;
+pub mod signals;
 pub mod study;

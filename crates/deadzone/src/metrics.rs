@@ -2,23 +2,23 @@
 
 use crate::trajectory::Trajectory;
 
-/// Tracking metrics of `e_k = x1_k − z_m1,k` over `k = 0..N`, plus the final estimates and
+/// Tracking metrics of the output error `e_k = y_k − z_m1,k` (`y = h(x)`) over `k = 0..N`, plus the final estimates and
 /// the closest approach of `w` to the switch of `X(w)`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Metrics {
-    /// `√(Σ e_k² / (N + 1))` \[rad\].
+    /// `√(Σ e_k² / (N + 1))` \[unit of y\].
     pub rms: f64,
-    /// RMS over the last 20 %, `k ≥ round(0.8 N)` \[rad\].
+    /// RMS over the last 20 %, `k ≥ round(0.8 N)` \[unit of y\].
     pub rms_last20: f64,
-    /// `max |e_k|` \[rad\].
+    /// `max |e_k|` \[unit of y\].
     pub max_abs: f64,
-    /// `max |e_k|` over the last 20 % \[rad\].
+    /// `max |e_k|` over the last 20 % \[unit of y\].
     pub max_abs_last20: f64,
-    /// `IAE = T_s Σ |e_k|` \[rad·s\].
+    /// `IAE = T_s Σ |e_k|` \[unit of y · s\].
     pub iae: f64,
-    /// `ISE = T_s Σ e_k²` \[rad²·s\].
+    /// `ISE = T_s Σ e_k²` \[(unit of y)² · s\].
     pub ise: f64,
-    /// `ITAE = T_s Σ t_k |e_k|` \[rad·s²\].
+    /// `ITAE = T_s Σ t_k |e_k|` \[unit of y · s²\].
     pub itae: f64,
     /// `d̂₊` at the last control instant.
     pub final_dhat_plus: f64,
@@ -82,7 +82,8 @@ mod tests {
         let e = [0.0, 1.0, -2.0, 1.0, 0.0];
         for (k, ek) in e.iter().enumerate() {
             t.t.push(k as f64 * 0.5);
-            t.x[0].push(*ek + 3.0);
+            t.x[0].push(f64::NAN); // metrics read the output, not the first state
+            t.y.push(*ek + 3.0);
             t.zm1.push(3.0);
             t.w.push(ek - 0.5);
             t.dhat[0].push(k as f64);

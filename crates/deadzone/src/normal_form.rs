@@ -78,7 +78,29 @@ pub enum RelativeDegreeError {
         /// How many orders were checked.
         checked: usize,
     },
+    /// A lower term `L_g L_f^k h` (`k < ρ − 1`) vanishes at `x0` but not at a point nearby: the
+    /// relative degree is `k + 1` arbitrarily close to `x0`, so it is not defined at `x0`.
+    #[error(
+        "the relative degree is not defined at x0 = {x0:?}: L_g L_f^{k} h vanishes there but is {value:e} at x = {at:?} nearby, so the input reaches the output at order {order} arbitrarily close to x0 (the linearizing law is singular at x0)",
+        order = k + 1
+    )]
+    NotDefinedNear {
+        /// The state.
+        x0: Vec<f64>,
+        /// The order `k` of the term that vanishes only at `x0`.
+        k: usize,
+        /// A nearby state where it does not vanish.
+        at: Vec<f64>,
+        /// `L_g L_f^k h` there.
+        value: f64,
+    },
 }
+
+/// The neighbourhood [`relative_degree_near`] checks: `x0 ± NEIGHBOURHOOD · scale`.
+pub const NEIGHBOURHOOD: f64 = 1e-3;
+
+/// How many points around `x0` [`relative_degree_near`] checks.
+pub const NEIGHBOURS: usize = 16;
 
 /// The relative degree at one state.
 #[derive(Debug, Clone, PartialEq)]
@@ -102,17 +124,12 @@ pub fn relative_degree<P: ControlAffine<N>, const N: usize>(
     rel_tol: f64,
 ) -> Result<PointDegree, RelativeDegreeError> {
     let kmax = N.min(MAX_RELATIVE_DEGREE);
-    let out = Output(plant);
-    let rows = lie_f_jacobian(plant, &out, x, kmax - 1);
-    let g = plant.g(x);
     let mut lg_lf = Vec::new();
     let mut scale = Vec::new();
-    for (k, row) in rows.iter().enumerate() {
-        let value: f64 = row.iter().zip(&g).map(|(a, b)| a * b).sum();
-        let size: f64 = row.iter().zip(&g).map(|(a, b)| (a * b).abs()).sum();
+    for (k, (value, size)) in lg_lf_terms(plant, x, kmax).into_iter().enumerate() {
         lg_lf.push(value);
         scale.push(size);
-        if size > 0.0 && value.abs() > rel_tol * size {
+        if is_nonzero(value, size, rel_tol) {
             return Ok(PointDegree {
                 rho: k + 1,
                 lg_lf,
@@ -124,6 +141,87 @@ pub fn relative_degree<P: ControlAffine<N>, const N: usize>(
         x: x.to_vec(),
         checked: kmax,
     })
+}
+
+/// `(L_g L_f^k h(x), Σᵢ|∂ᵢ(L_f^k h) gᵢ|)` for `k < count`.
+fn lg_lf_terms<P: ControlAffine<N>, const N: usize>(
+    plant: &P,
+    x: &[f64; N],
+    count: usize,
+) -> Vec<(f64, f64)> {
+    if count == 0 {
+        return Vec::new();
+    }
+    let rows = lie_f_jacobian(plant, &Output(plant), x, count - 1);
+    let g = plant.g(x);
+    rows.iter()
+        .map(|row| {
+            let value: f64 = row.iter().zip(&g).map(|(a, b)| a * b).sum();
+            let size: f64 = row.iter().zip(&g).map(|(a, b)| (a * b).abs()).sum();
+            (value, size)
+        })
+        .collect()
+}
+
+/// Whether `value` is nonzero beyond rounding of terms of total size `size`.
+fn is_nonzero(value: f64, size: f64, rel_tol: f64) -> bool {
+    size > 0.0 && value.abs() > rel_tol * size
+}
+
+/// The relative degree at `x0`, which is defined only when it holds on a neighbourhood: the
+/// terms `L_g L_f^k h`, `k < ρ − 1`, that vanish at `x0` must vanish at the points around it
+/// too ([`NEIGHBOURS`] points of `x0 ± NEIGHBOURHOOD · scale`, every component perturbed).
+/// A term that vanishes only at the point (`L_g h = x₁` at `x₁ = 0`) gives
+/// [`RelativeDegreeError::NotDefinedNear`]; at such a point the test at one state alone
+/// ([`relative_degree`]) reports a relative degree that is too high. Points where the plant
+/// does not evaluate to finite numbers are skipped.
+pub fn relative_degree_near<P: ControlAffine<N>, const N: usize>(
+    plant: &P,
+    x0: &[f64; N],
+    scale: &[f64; N],
+    rel_tol: f64,
+) -> Result<PointDegree, RelativeDegreeError> {
+    let at = relative_degree(plant, x0, rel_tol)?;
+    for x in neighbours(x0, scale) {
+        for (k, (value, size)) in lg_lf_terms(plant, &x, at.rho - 1).into_iter().enumerate() {
+            if value.is_finite() && size.is_finite() && is_nonzero(value, size, rel_tol) {
+                return Err(RelativeDegreeError::NotDefinedNear {
+                    x0: x0.to_vec(),
+                    k,
+                    at: x.to_vec(),
+                    value,
+                });
+            }
+        }
+    }
+    Ok(at)
+}
+
+/// [`NEIGHBOURS`] points `x0 + NEIGHBOURHOOD · scale ∘ s_j`: `s_j` from the Halton sequence,
+/// with every component's size in `[0.5, 1]` (so that products of components, as in
+/// `L_g L_f² h = 2B x₁x₄`, are nonzero) and both signs.
+fn neighbours<const N: usize>(x0: &[f64; N], scale: &[f64; N]) -> impl Iterator<Item = [f64; N]> {
+    const PRIMES: [u64; 8] = [2, 3, 5, 7, 11, 13, 17, 19];
+    let (x0, scale) = (*x0, *scale);
+    (1..=NEIGHBOURS as u64).map(move |j| {
+        core::array::from_fn(|i| {
+            let u = radical_inverse(j, PRIMES[i % PRIMES.len()]) - 0.5;
+            let s = u.signum() * (0.5 + u.abs());
+            let delta = NEIGHBOURHOOD * scale[i].abs().max(x0[i].abs()).max(f64::MIN_POSITIVE);
+            x0[i] + delta * s
+        })
+    })
+}
+
+/// The van der Corput radical inverse of `j` in `base`, in `[0, 1)`.
+fn radical_inverse(mut j: u64, base: u64) -> f64 {
+    let (mut inv, mut f) = (0.0, 1.0 / base as f64);
+    while j > 0 {
+        inv += (j % base) as f64 * f;
+        j /= base;
+        f /= base as f64;
+    }
+    inv
 }
 
 /// Zero-dynamics coordinates `η(x) ∈ ℝ^{n−ρ}` chosen by the user for a plant with `ρ < n`.

@@ -78,6 +78,10 @@ mod tests {
     }
 
     /// A synthetic run of `n` samples; `gap` scales the tracking error, `dz` the deadzone.
+    fn arm() -> crate::signals::Signals {
+        crate::signals::Signals::arm()
+    }
+
     fn synthetic(n: usize, gap: f64, dz: f64) -> Trajectory {
         let ts = 0.01;
         let mut tr = Trajectory::with_capacity(4, 2, ts, n);
@@ -99,6 +103,7 @@ mod tests {
             for (i, c) in tr.x.iter_mut().enumerate() {
                 c.push(x1 * (i + 1) as f64);
             }
+            tr.y.push(x1);
             tr.zm1.push(zm1);
             tr.w.push(w);
             tr.v.push(v);
@@ -201,8 +206,14 @@ mod tests {
             ("deadzone", &dz),
             ("deadzone + adaptive fuzzy compensator", &comp),
         ];
-        let paths =
-            case_figure(&dir.join("case"), "Case figure test", &runs, [0.55, 0.45]).unwrap();
+        let paths = case_figure(
+            &dir.join("case"),
+            "Case figure test",
+            &arm(),
+            &runs,
+            [0.55, 0.45],
+        )
+        .unwrap();
         check_files(&paths, "Case figure test");
         let svg = std::fs::read_to_string(&paths[1]).unwrap();
         for text in [
@@ -220,12 +231,12 @@ mod tests {
     fn zoom_figure_writes_png_and_svg() {
         let dir = temp_dir("zoom");
         let tr = synthetic(5000, 0.01, 0.5);
-        let paths = zoom_figure(&dir.join("zoom"), "Zoom figure test", &tr).unwrap();
+        let paths = zoom_figure(&dir.join("zoom"), "Zoom figure test", &arm(), &tr).unwrap();
         check_files(&paths, "Zoom figure test");
         // Without any sign change (w > 0 throughout), the middle is shown.
         let mut flat = synthetic(100, 0.01, 0.5);
         flat.w.iter_mut().for_each(|w| *w = w.abs() + 0.1);
-        let paths = zoom_figure(&dir.join("flat"), "Zoom without crossing", &flat).unwrap();
+        let paths = zoom_figure(&dir.join("flat"), "Zoom without crossing", &arm(), &flat).unwrap();
         check_files(&paths, "Zoom without crossing");
         std::fs::remove_dir_all(&dir).unwrap();
     }
@@ -291,29 +302,39 @@ mod tests {
         let empty = Trajectory::with_capacity(4, 2, 0.01, 0);
         let full = synthetic(100, 0.01, 0.5);
         let stem = dir.join("x");
-        assert!(is_plot_error(case_figure(&stem, "t", &[], [0.1, 0.1])));
         assert!(is_plot_error(case_figure(
             &stem,
             "t",
+            &arm(),
+            &[],
+            [0.1, 0.1]
+        )));
+        assert!(is_plot_error(case_figure(
+            &stem,
+            "t",
+            &arm(),
             &[("e", &empty)],
             [0.1, 0.1]
         )));
         assert!(is_plot_error(case_figure(
             &stem,
             "t",
+            &arm(),
             &[("f", &full), ("e", &empty)],
             [0.1, 0.1]
         )));
         assert!(is_plot_error(case_figure(
             &stem,
             "t",
+            &arm(),
             &[("d", &Trajectory::default())],
             [0.1, 0.1]
         )));
-        assert!(is_plot_error(zoom_figure(&stem, "t", &empty)));
+        assert!(is_plot_error(zoom_figure(&stem, "t", &arm(), &empty)));
         assert!(is_plot_error(zoom_figure(
             &stem,
             "t",
+            &arm(),
             &Trajectory::default()
         )));
         assert!(is_plot_error(line_plot(&stem, "t", "x", "y", &[])));

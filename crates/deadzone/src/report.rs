@@ -23,7 +23,11 @@ pub fn metrics_table(outcomes: &[RunOutcome]) -> String {
         let m = &o.metrics;
         let status = match &o.failure {
             None => "ok".to_string(),
-            Some(e) => format!("failed at t = {} s: {}", e.t, e.failure),
+            Some(e) => format!(
+                "failed at t = {} s: {}",
+                crate::format::time(e.t),
+                e.failure.describe(&o.spec.signals)
+            ),
         };
         s += &format!(
             "| {} | {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.4} | {:.4} | {:.2e} | {} |\n",
@@ -67,6 +71,7 @@ pub fn write_scenario(
             let csv = save_csv(
                 &dir.join(format!("{stem}.csv")),
                 &o.trajectory,
+                &o.spec.signals,
                 o.spec.csv_every,
             )?;
             let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
@@ -135,14 +140,25 @@ impl FigureJob<'_> {
                     "{case} — {what} (ρ = {}, n = {}), scenario {scenario}",
                     last.spec.rho, last.spec.n
                 );
-                plot::case_figure(&dir.join(case), &title, &labelled, last.spec.d)
+                plot::case_figure(
+                    &dir.join(case),
+                    &title,
+                    &last.spec.signals,
+                    &labelled,
+                    last.spec.d,
+                )
             }
             FigureJob::Zoom(case, Some(last)) if !last.trajectory.is_empty() => {
                 let title = format!(
                     "{case}: w, v, u around a sign change of w ({})",
                     last.spec.condition.label()
                 );
-                plot::zoom_figure(&dir.join(format!("{case}_zoom")), &title, &last.trajectory)
+                plot::zoom_figure(
+                    &dir.join(format!("{case}_zoom")),
+                    &title,
+                    &last.spec.signals,
+                    &last.trajectory,
+                )
             }
             FigureJob::Zoom(..) => Ok(Vec::new()),
         }

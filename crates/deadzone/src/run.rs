@@ -53,7 +53,10 @@ impl RunOutcome {
             } else {
                 "ok"
             },
-            failure: self.failure.as_ref().map(|e| e.to_string()),
+            failure: self
+                .failure
+                .as_ref()
+                .map(|e| e.describe(&self.spec.signals)),
         }
     }
 }
@@ -267,6 +270,7 @@ where
             steps: spec.steps,
             substeps: spec.substeps,
             state_bound: spec.state_bound,
+            alpha_ratio_min: spec.alpha_ratio_min,
         },
     };
     Ok(if spec.condition.has_deadzone() {

@@ -45,9 +45,10 @@
 
 use serde::{Deserialize, Deserializer, Serialize};
 
-use crate::analysis::{analyze, halton_box, Analysis, AnalysisConfig};
+use crate::analysis::{analyze, halton_box, Analysis, AnalysisConfig, Verdict};
 use crate::design::{self, LinearDesign};
 use crate::plant::{ArmParams, FlexArm, Linearization, ModelPlant, ModelSpec};
+use crate::signals::Signals;
 use crate::study::montecarlo::MonteCarloSpec;
 use crate::study::sweep::SweepAxis;
 
@@ -191,6 +192,12 @@ pub struct AnalysisSpec {
     /// Equilibrium for the zero dynamics (default `x0`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub equilibrium: Option<Vec<f64>>,
+    /// Run even when the analysis says the method does not apply (unstable zero dynamics, a
+    /// relative degree that is not defined, `α` changing sign over the region): the user
+    /// accepts it explicitly. `run`, `compare`, `sweep` and `montecarlo` refuse such a plant
+    /// otherwise.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub accept_not_applicable: bool,
 }
 
 impl Default for AnalysisSpec {
@@ -202,6 +209,7 @@ impl Default for AnalysisSpec {
             rel_tol: 1e-9,
             singular_ratio: 1e-3,
             equilibrium: None,
+            accept_not_applicable: false,
         }
     }
 }
@@ -343,6 +351,9 @@ pub struct DesignSpec {
     pub d_max: Option<[f64; 2]>,
     /// Smallest admissible `|α(x)|`.
     pub alpha_min: f64,
+    /// A run stops when `α(x)` changes sign or `|α(x)| < alpha_ratio_min · |α(x₀)|`
+    /// (in `[0, 1)`; 0 keeps only the sign test).
+    pub alpha_ratio_min: f64,
     /// Hand-coded normal form or the automatic engine.
     pub linearization: LinearizationKind,
 }
@@ -417,6 +428,7 @@ impl Default for DesignSpec {
             q: 1.0,
             d_max: None,
             alpha_min: 1e-12,
+            alpha_ratio_min: crate::sim::DEFAULT_ALPHA_RATIO_MIN,
             linearization: LinearizationKind::Auto,
         }
     }
@@ -445,6 +457,17 @@ pub enum ScenarioError {
     /// The file is not valid TOML or has an unknown field or a value of the wrong type.
     #[error("{0}")]
     Parse(String),
+    /// The analysis says the method does not apply to the plant.
+    #[error(
+        "the method does not apply to {plant}: {reason} (deadzone analyze shows the analysis; \
+         set analysis.accept_not_applicable = true to run it anyway)"
+    )]
+    NotApplicable {
+        /// The plant (case or model name).
+        plant: String,
+        /// The verdict's reason.
+        reason: String,
+    },
     /// A field has an impossible value.
     #[error("{field}: {reason}")]
     Invalid {
@@ -463,6 +486,8 @@ fn invalid(field: impl Into<String>, reason: impl Into<String>) -> ScenarioError
 }
 
 /// The plant of a run.
+// A spec is built once per run and never in a loop: the size of the text variant is no cost.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", content = "spec", rename_all = "lowercase")]
 pub enum PlantSpec {
@@ -513,6 +538,10 @@ pub struct RunSpec {
     pub d_max: Option<[f64; 2]>,
     /// Smallest admissible `|α|`.
     pub alpha_min: f64,
+    /// The run stops when `α` changes sign or `|α| < alpha_ratio_min · |α(x₀)|`.
+    pub alpha_ratio_min: f64,
+    /// Names and units of the plant's states, input and output.
+    pub signals: Signals,
     /// How the normal form is computed.
     pub linearization: LinearizationKind,
     /// Amplitude of `r_d`.
@@ -619,6 +648,15 @@ impl Scenario {
             s.reference.a = Some(1.0);
         }
         Ok(s)
+    }
+
+    /// The names and units of the plant's signals: the arm's, or those the `[model]` declares
+    /// (`x1…xn`, `y`, `u` and no units where it declares none, or where it is invalid).
+    pub fn signals(&self) -> Signals {
+        match &self.model {
+            None => Signals::arm(),
+            Some(m) => m.signals().unwrap_or_else(|_| Signals::unnamed(m.f.len())),
+        }
     }
 
     /// The scenario as TOML.
@@ -735,6 +773,15 @@ impl Scenario {
         positive("design.d_nom", self.design.d_nom)?;
         positive("design.q", self.design.q)?;
         non_negative("design.alpha_min", self.design.alpha_min)?;
+        if !(0.0..1.0).contains(&self.design.alpha_ratio_min) {
+            return Err(invalid(
+                "design.alpha_ratio_min",
+                format!(
+                    "must be in [0, 1) (a fraction of |alpha(x0)|), got {}",
+                    self.design.alpha_ratio_min
+                ),
+            ));
+        }
         if let Some(m) = self.design.d_max {
             positive("design.d_max[0]", m[0])?;
             positive("design.d_max[1]", m[1])?;
@@ -804,6 +851,19 @@ impl Scenario {
         }
     }
 
+    /// Half the width of the analysis box per state (1 where `[analysis]` gives no box or a
+    /// malformed one): the scale of the neighbourhood on which the relative degree is checked.
+    fn region_scale(&self, n: usize) -> Vec<f64> {
+        match (&self.analysis.lo, &self.analysis.hi) {
+            (Some(lo), Some(hi)) if lo.len() == n && hi.len() == n => lo
+                .iter()
+                .zip(hi)
+                .map(|(l, h)| 0.5 * (h - l).abs())
+                .collect(),
+            _ => vec![1.0; n],
+        }
+    }
+
     fn x0(&self, n: usize) -> Vec<f64> {
         self.x0.clone().unwrap_or_else(|| vec![0.0; n])
     }
@@ -867,6 +927,7 @@ impl Scenario {
             linearization,
             self.overrides(case),
             condition,
+            Signals::arm(),
         )
     }
 
@@ -877,8 +938,12 @@ impl Scenario {
         condition: Condition,
     ) -> Result<RunSpec, ScenarioError> {
         let x0 = self.x0(plant.n());
+        // A relative degree that holds at x0 only is refused unless the user accepts a plant
+        // the method does not apply to; the point's own degree is used then.
+        let scale = self.region_scale(plant.n());
+        let scale = (!self.analysis.accept_not_applicable).then_some(&scale[..]);
         let degree = plant
-            .relative_degree_at(&x0, RELATIVE_DEGREE_TOL)
+            .relative_degree_at(&x0, scale, RELATIVE_DEGREE_TOL)
             .map_err(|e| invalid("model", e.to_string()))?;
         let rho = degree.rho;
         self.finish(
@@ -890,6 +955,7 @@ impl Scenario {
             LinearizationKind::Engine,
             &self.tuning,
             condition,
+            plant.signals().clone(),
         )
     }
 
@@ -906,6 +972,7 @@ impl Scenario {
         linearization: LinearizationKind,
         ov: &CaseOverrides,
         condition: Condition,
+        signals: Signals,
     ) -> Result<RunSpec, ScenarioError> {
         let table = if matches!(plant, PlantSpec::Model(_)) {
             "tuning"
@@ -1024,6 +1091,8 @@ impl Scenario {
             k_e,
             d_max: self.design.d_max,
             alpha_min: self.design.alpha_min,
+            alpha_ratio_min: self.design.alpha_ratio_min,
+            signals,
             linearization,
             amp,
             omega: 2.0 * std::f64::consts::PI / self.reference.period,
@@ -1052,6 +1121,30 @@ impl Scenario {
 }
 
 impl Scenario {
+    /// Whether the method applies to the scenario's plant: the [`analyze`](Self::analyze)
+    /// verdict of each case binds. A plant the method does not apply to (unstable zero
+    /// dynamics, a relative degree not defined over the region, `α` changing sign) is refused
+    /// with [`ScenarioError::NotApplicable`] unless `analysis.accept_not_applicable = true`.
+    /// Returns the warnings to show: verdicts accepted that way, and undetermined ones.
+    pub fn check_applicable(&self) -> Result<Vec<String>, ScenarioError> {
+        let mut warnings = Vec::new();
+        for (plant, a) in self.analyze()? {
+            match a.verdict {
+                Verdict::NotApplicable(reason) if !self.analysis.accept_not_applicable => {
+                    return Err(ScenarioError::NotApplicable { plant, reason })
+                }
+                Verdict::NotApplicable(reason) => warnings.push(format!(
+                    "{plant}: the method does not apply ({reason}); running anyway because analysis.accept_not_applicable = true"
+                )),
+                Verdict::Undetermined(reason) => warnings.push(format!(
+                    "{plant}: the analysis cannot tell whether the method applies: {reason}"
+                )),
+                Verdict::Full | Verdict::PartialStable => {}
+            }
+        }
+        Ok(warnings)
+    }
+
     /// The analysis of each plant of the scenario (each arm case, or the model): relative
     /// degree, normal form, singular points, zero dynamics and verdict, over the sampled box
     /// `[analysis] lo, hi, samples`.
@@ -1118,6 +1211,7 @@ impl Scenario {
             samples: halton_box(&lo, &hi, a.samples),
             rel_tol: a.rel_tol,
             singular_ratio: a.singular_ratio,
+            scale: lo.iter().zip(&hi).map(|(l, h)| 0.5 * (h - l)).collect(),
         };
         // The region of each case: the box, or the states along its trajectory.
         let cfg_for = |case: &str| {

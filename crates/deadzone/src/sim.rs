@@ -87,7 +87,28 @@ pub struct SimConfig {
     pub substeps: usize,
     /// A state component beyond `±state_bound` stops the run as diverged.
     pub state_bound: f64,
+    /// The run stops when `α(x_k)` changes sign or `|α(x_k)| < alpha_ratio_min · |α(x_0)|`
+    /// (the linearizing law `w = (r − β)/α` passes through a singularity there); 0 keeps only
+    /// the sign test.
+    pub alpha_ratio_min: f64,
 }
+
+impl Default for SimConfig {
+    /// `T_s` = 1 ms, one RK4 step a period, 0 periods, bound 1e6, `α` ratio 1e-3.
+    fn default() -> Self {
+        Self {
+            ts: 1e-3,
+            steps: 0,
+            substeps: 1,
+            state_bound: 1e6,
+            alpha_ratio_min: DEFAULT_ALPHA_RATIO_MIN,
+        }
+    }
+}
+
+/// The default of [`SimConfig::alpha_ratio_min`]: a run stops when `|α|` falls below a
+/// thousandth of `|α(x_0)|` (along their runs the shipped plants stay above 0.85).
+pub const DEFAULT_ALPHA_RATIO_MIN: f64 = 1e-3;
 
 /// The Lyapunov function `V = ½(z̃ᵀPz̃ + d̃ᵀΓ⁻¹d̃)` (36), with `d̃ = d − d̂`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -174,6 +195,34 @@ impl<'a, P, L, A, Rf, M, const N: usize, const R: usize> ClosedLoop<'a, P, L, A,
     }
 }
 
+/// A component of the simulated state: of the plant or of the reference model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Component {
+    /// Plant state `x_i` (index from 0).
+    State(usize),
+    /// Reference-model state `z_m,i` (index from 0).
+    Model(usize),
+}
+
+impl Component {
+    /// Its name: the plant state's from `states` (`x{i+1}` past them), or `zm{i+1}`.
+    pub fn name(self, signals: &crate::signals::Signals) -> String {
+        match self {
+            Component::State(i) => signals.state_name(i),
+            Component::Model(i) => format!("zm{}", i + 1),
+        }
+    }
+}
+
+impl core::fmt::Display for Component {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Component::State(i) => write!(f, "x{}", i + 1),
+            Component::Model(i) => write!(f, "zm{}", i + 1),
+        }
+    }
+}
+
 /// Why a run stopped early.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Failure {
@@ -181,28 +230,76 @@ pub enum Failure {
     #[error("controller: {0}")]
     Controller(#[from] deadzone_core::Error),
     /// A state component became NaN or infinite.
-    #[error("{name} = {value} is not finite")]
+    #[error("{component} = {value} is not finite")]
     NonFinite {
-        /// `x1`…`xn`, or `zm1`…
-        name: String,
+        /// Which component.
+        component: Component,
         /// Its value.
         value: f64,
     },
     /// A state component left `±state_bound`.
-    #[error("|{name}| = {value:e} exceeds the bound {bound:e}")]
+    #[error("|{component}| = {value:e} exceeds the bound {bound:e}")]
     Diverged {
-        /// `x1`…`xn`, or `zm1`…
-        name: String,
+        /// Which component.
+        component: Component,
         /// Its value.
         value: f64,
         /// The bound.
         bound: f64,
     },
+    /// `α(x)` changed sign: the linearizing law crossed a singular surface `α = 0`.
+    #[error(
+        "alpha changed sign: alpha = {} against alpha(x0) = {} (the linearizing law w = (r - beta)/alpha is singular between them)",
+        crate::format::number(*alpha), crate::format::number(*alpha0)
+    )]
+    AlphaSignChange {
+        /// `α(x_k)`.
+        alpha: f64,
+        /// `α(x_0)`.
+        alpha0: f64,
+    },
+    /// `|α(x)|` fell below `alpha_ratio_min · |α(x_0)|`.
+    #[error(
+        "|alpha| = {} fell below {} |alpha(x0)| = {} (design.alpha_ratio_min): the linearizing law is near-singular",
+        crate::format::number(alpha.abs()), crate::format::number(*ratio_min),
+        crate::format::number(ratio_min * alpha0.abs())
+    )]
+    AlphaSmall {
+        /// `α(x_k)`.
+        alpha: f64,
+        /// `α(x_0)`.
+        alpha0: f64,
+        /// The ratio that was crossed.
+        ratio_min: f64,
+    },
+}
+
+impl Failure {
+    /// The failure in words, with states named as in `signals`.
+    pub fn describe(&self, signals: &crate::signals::Signals) -> String {
+        use crate::format::number;
+        match self {
+            Failure::NonFinite { component, value } => {
+                format!("{} = {value} is not finite", component.name(signals))
+            }
+            Failure::Diverged {
+                component,
+                value,
+                bound,
+            } => format!(
+                "|{}| = {} exceeds the bound {} (sim.state_bound)",
+                component.name(signals),
+                number(*value),
+                number(*bound)
+            ),
+            other => other.to_string(),
+        }
+    }
 }
 
 /// A run that stopped early: when, where, why, and all it computed before.
 #[derive(Debug, Clone, thiserror::Error)]
-#[error("simulation stopped at t = {t} s (control step {step}): {failure}; x = {x:?}")]
+#[error("simulation stopped at t = {} s (control step {step}): {failure}; x = {x:?}", crate::format::time(*t))]
 pub struct SimError {
     /// The control step `k` at which it stopped.
     pub step: usize,
@@ -214,6 +311,19 @@ pub struct SimError {
     pub failure: Failure,
     /// The rows `0..k` recorded before the failure.
     pub partial: Box<Trajectory>,
+}
+
+impl SimError {
+    /// When, why and where, with the states named and in the units of `signals`.
+    pub fn describe(&self, signals: &crate::signals::Signals) -> String {
+        format!(
+            "simulation stopped at t = {} s (control step {}): {}; x = {}",
+            crate::format::time(self.t),
+            self.step,
+            self.failure.describe(signals),
+            signals.describe_state(&self.x)
+        )
+    }
 }
 
 /// How many control steps pass between two progress reports.
@@ -274,9 +384,23 @@ where
     // r_d is evaluated once per distinct time: the measurement at t_k is RK4's first stage,
     // the two mid stages share t + h/2, and the last stage is usually bit-equal to t_{k+1}.
     let r_d = LastValue::new(reference);
+    // α's sign and size at x_0: the guard against a singular linearizing law along the run.
+    // (An unusable α(x_0) disarms it; the controller then refuses the first step itself.)
+    let alpha0 = linearization.normal_form(&x).alpha;
+    let (alpha_sign, alpha_floor) = if alpha0.is_finite() && alpha0 != 0.0 {
+        (alpha0.signum(), config.alpha_ratio_min * alpha0.abs())
+    } else {
+        (1.0, f64::NEG_INFINITY)
+    };
     for k in 0..=config.steps {
         let t = k as f64 * ts;
         let nf = linearization.normal_form(&x);
+        // One comparison covers both: a sign change makes the product negative. A NaN α fails
+        // it too and is left to the controller, which names it.
+        if nf.alpha * alpha_sign <= alpha_floor && nf.alpha.is_finite() {
+            let failure = alpha_failure(nf.alpha, alpha0, config.alpha_ratio_min);
+            return Err(fail(traj, k, t, &x, failure, progress, since_report));
+        }
         let m = Measurement {
             xi: nf.xi,
             zm,
@@ -301,7 +425,7 @@ where
         let u = actuator.apply(step.v, &step);
         let ztilde: [f64; R] = core::array::from_fn(|i| nf.xi[i] - zm[i]);
         let v_lyap = lyapunov.value(&ztilde, &step.dhat);
-        traj.push(t, &x, zm[0], &step, u, &ztilde, v_lyap);
+        traj.push(t, &x, plant.h(&x), zm[0], &step, u, &ztilde, v_lyap);
         if k == config.steps {
             break;
         }
@@ -312,8 +436,8 @@ where
             zm = model.rk4_step(&zm, tj, h, |t| r_d.at(t));
         }
         if !(within(&x, config.state_bound) && within(&zm, config.state_bound)) {
-            if let Some(failure) =
-                check(&x, "x", config.state_bound).or_else(|| check(&zm, "zm", config.state_bound))
+            if let Some(failure) = check(&x, Component::State, config.state_bound)
+                .or_else(|| check(&zm, Component::Model, config.state_bound))
             {
                 let t1 = (k + 1) as f64 * ts;
                 return Err(fail(traj, k + 1, t1, &x, failure, progress, since_report));
@@ -371,23 +495,41 @@ fn within<const K: usize>(s: &[f64; K], bound: f64) -> bool {
 
 #[cold]
 #[inline(never)]
-fn check<const K: usize>(s: &[f64; K], prefix: &str, bound: f64) -> Option<Failure> {
+fn check<const K: usize>(
+    s: &[f64; K],
+    component: fn(usize) -> Component,
+    bound: f64,
+) -> Option<Failure> {
     for (i, &value) in s.iter().enumerate() {
         if !value.is_finite() {
             return Some(Failure::NonFinite {
-                name: format!("{prefix}{}", i + 1),
+                component: component(i),
                 value,
             });
         }
         if value.abs() > bound {
             return Some(Failure::Diverged {
-                name: format!("{prefix}{}", i + 1),
+                component: component(i),
                 value,
                 bound,
             });
         }
     }
     None
+}
+
+#[cold]
+#[inline(never)]
+fn alpha_failure(alpha: f64, alpha0: f64, ratio_min: f64) -> Failure {
+    if alpha * alpha0.signum() <= 0.0 {
+        Failure::AlphaSignChange { alpha, alpha0 }
+    } else {
+        Failure::AlphaSmall {
+            alpha,
+            alpha0,
+            ratio_min,
+        }
+    }
 }
 
 #[cold]

@@ -1,7 +1,8 @@
 //! The record of one closed-loop run: every control instant, column by column.
 
-/// Signals at the control instants `t_k = k T_s`. Row `k` holds `t_k`, `x_k`, `z_m1,k` and the
-/// `w_k, v_k, u_k, d̂_k` used during `[t_k, t_{k+1})`, plus `z̃_k`, `σ_k` and `V(t_k)`.
+/// Signals at the control instants `t_k = k T_s`. Row `k` holds `t_k`, `x_k`, the output
+/// `y_k = h(x_k)`, `z_m1,k` and the `w_k, v_k, u_k, d̂_k` used during `[t_k, t_{k+1})`, plus
+/// `z̃_k`, `σ_k` and `V(t_k)`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trajectory {
     /// Control period `T_s` \[s\].
@@ -10,6 +11,8 @@ pub struct Trajectory {
     pub t: Vec<f64>,
     /// State components `x_i`, one column each.
     pub x: Vec<Vec<f64>>,
+    /// The true plant's output `y = h(x)`.
+    pub y: Vec<f64>,
     /// Reference-model output `z_m1`.
     pub zm1: Vec<f64>,
     /// Linearizing command `w`.
@@ -36,6 +39,7 @@ impl Trajectory {
             ts,
             t: col(),
             x: (0..n).map(|_| col()).collect(),
+            y: col(),
             zm1: col(),
             w: col(),
             v: col(),
@@ -56,6 +60,7 @@ impl Trajectory {
         let [d0, d1] = &mut self.dhat;
         let columns = [
             &mut self.t,
+            &mut self.y,
             &mut self.zm1,
             &mut self.w,
             &mut self.v,
@@ -83,6 +88,7 @@ impl Trajectory {
         &mut self,
         t: f64,
         x: &[f64],
+        y: f64,
         zm1: f64,
         step: &deadzone_core::Step<f64>,
         u: f64,
@@ -93,6 +99,7 @@ impl Trajectory {
         for (c, &xi) in self.x.iter_mut().zip(x) {
             c.push(xi);
         }
+        self.y.push(y);
         self.zm1.push(zm1);
         self.w.push(step.w);
         self.v.push(step.v);
@@ -116,8 +123,8 @@ impl Trajectory {
         self.t.is_empty()
     }
 
-    /// The output tracking error `e_k = x1_k − z_m1,k`.
+    /// The output tracking error `e_k = y_k − z_m1,k`, with `y = h(x)` (eq. (32)'s `e`).
     pub fn error(&self) -> impl ExactSizeIterator<Item = f64> + '_ {
-        self.x[0].iter().zip(&self.zm1).map(|(x, z)| x - z)
+        self.y.iter().zip(&self.zm1).map(|(y, z)| y - z)
     }
 }

@@ -38,8 +38,10 @@ fn engine_gives_the_same_table() {
             ("dhat_plus", a.final_dhat_plus, b.final_dhat_plus),
             ("dhat_minus", a.final_dhat_minus, b.final_dhat_minus),
         ] {
+            // Measured: 9e-13 relative (the engine's jets round differently from the
+            // hand-coded forms); 1e-11 is what rounding over 72 000 steps explains.
             assert!(
-                (x - y).abs() <= 1e-6 * x.abs().max(1e-300),
+                (x - y).abs() <= 1e-11 * x.abs().max(1e-300),
                 "{} {}: hand {x:e}, engine {y:e}",
                 h.spec.stem(),
                 name

@@ -75,6 +75,7 @@ where
                 steps: (seconds / ts).round() as usize,
                 substeps: 1,
                 state_bound: 1e6,
+                ..SimConfig::default()
             },
         },
         &|_| {},
@@ -109,6 +110,15 @@ fn lyapunov_checks(r: &Run) -> (f64, f64) {
     (rise, worst)
 }
 
+/// The energy-balance residual is first order in `T_s` (the zero-order hold and the Euler
+/// update of `d̂`; see `residuals_are_first_order_in_the_step`): it is bounded by
+/// `BALANCE_PER_S · T_s` of `V(0)`. Measured: about 3 % at 0.25 ms, i.e. 120 T_s.
+const BALANCE_PER_S: f64 = 200.0;
+
+/// The largest rise of `V` between samples is bounded by `RISE_PER_S · T_s` of `V(0)`
+/// (measured: under 2e-5 at 0.25 ms).
+const RISE_PER_S: f64 = 0.4;
+
 proptest! {
     // A fixed seed: the cases are the same on every run (set PROPTEST_CASES to explore more).
     #![proptest_config(ProptestConfig {
@@ -119,20 +129,21 @@ proptest! {
 
     #[test]
     fn v_does_not_rise_flex(dp in 0.05f64..0.5, dm in 0.05f64..0.5, h in 0.0f64..0.5) {
-        let r = run::<4>(0.0, [dp, dm], [h * dp, h * dm], 1.0, 2.5e-4, 12.0);
+        let ts = 2.5e-4;
+        let r = run::<4>(0.0, [dp, dm], [h * dp, h * dm], 1.0, ts, 12.0);
         let (rise, balance) = lyapunov_checks(&r);
-        // Integration error of the zero-order hold and the Euler update at 0.25 ms.
-        prop_assert!(rise < 1e-4, "V rose by {rise:e} of V(0)");
-        prop_assert!(balance < 5e-2, "energy balance off by {balance:e} of V(0)");
+        prop_assert!(rise < RISE_PER_S * ts, "V rose by {rise:e} of V(0)");
+        prop_assert!(balance < BALANCE_PER_S * ts, "energy balance off by {balance:e} of V(0)");
         prop_assert!(*r.traj.lyapunov.last().unwrap() < r.traj.lyapunov[0]);
     }
 
     #[test]
     fn v_does_not_rise_flexdamp(dp in 0.05f64..0.5, dm in 0.05f64..0.5, h in 0.0f64..0.5) {
-        let r = run::<3>(0.07, [dp, dm], [h * dp, h * dm], 1.0, 2.5e-4, 12.0);
+        let ts = 2.5e-4;
+        let r = run::<3>(0.07, [dp, dm], [h * dp, h * dm], 1.0, ts, 12.0);
         let (rise, balance) = lyapunov_checks(&r);
-        prop_assert!(rise < 1e-4, "V rose by {rise:e} of V(0)");
-        prop_assert!(balance < 5e-2, "energy balance off by {balance:e} of V(0)");
+        prop_assert!(rise < RISE_PER_S * ts, "V rose by {rise:e} of V(0)");
+        prop_assert!(balance < BALANCE_PER_S * ts, "energy balance off by {balance:e} of V(0)");
     }
 }
 
@@ -151,6 +162,12 @@ fn residuals_are_first_order_in_the_step() {
         let (rise_c, bal_c) = check(1e-3);
         let (rise_f, bal_f) = check(2.5e-4);
         eprintln!("rho {rho_case}: rise {rise_c:e} -> {rise_f:e}, balance {bal_c:e} -> {bal_f:e}");
+        for (ts, rise, bal) in [(1e-3, rise_c, bal_c), (2.5e-4, rise_f, bal_f)] {
+            assert!(
+                bal < BALANCE_PER_S * ts && rise < RISE_PER_S * ts,
+                "at {ts}: {bal:e}, {rise:e}"
+            );
+        }
         assert!(bal_f < bal_c / 3.0);
         assert!(rise_f <= rise_c / 3.0 || rise_f < 1e-9);
     }

@@ -4,7 +4,7 @@
 //! engine, with the deadzone and the adaptive compensator in the loop.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use deadzone::core::{Controller, Deadzone, Mode, WidthEstimator};
 use deadzone::design::sigma_design;
@@ -12,22 +12,37 @@ use deadzone::normal_form::Engine;
 use deadzone::plant::{ArmParams, FlexArm, Linearization};
 use deadzone::sim::{simulate, ClosedLoop, LyapunovFunction, SimConfig, Sine, PROGRESS_EVERY};
 
-/// Counts every allocation and reallocation (a growing `Vec` reallocates).
+/// Counts every allocation and reallocation (a growing `Vec` reallocates) of the thread
+/// that makes it: the test harness's own threads (output capture, the other test binary's
+/// threads under load) allocate whenever they like, and must not change the count of the
+/// thread that runs the loop.
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// Allocations made by this thread (const-initialized: reading it never allocates).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    // `try_with`: a thread being torn down may still allocate after its locals are gone.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocations_so_far() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         System.alloc(layout)
     }
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         System.alloc_zeroed(layout)
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         System.realloc(ptr, layout, new_size)
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -72,12 +87,13 @@ fn allocations<L: Linearization<4, R>, const R: usize>(
             steps,
             substeps: 1,
             state_bound: 1e6,
+            ..SimConfig::default()
         },
     };
     let progress = |_: u64| {};
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations_so_far();
     let traj = simulate(lp, &progress).expect("the run completes");
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations_so_far();
     assert_eq!(traj.len(), steps + 1);
     drop(traj);
     after - before
@@ -102,7 +118,7 @@ fn same_for_every_length<L: Linearization<4, R>, const R: usize>(
     }
 }
 
-/// One test function, so no other test allocates while the counter is read.
+/// The counter is per thread, so other tests and the harness cannot disturb it.
 #[test]
 fn the_loop_allocates_nothing_after_start_up() {
     let flex = FlexArm::new(ArmParams::paper(0.0)).unwrap();

@@ -1,26 +1,50 @@
-//! Trajectories as CSV: `t,x1,…,xn,zm1,w,v,u,dhat_plus,dhat_minus`, full precision (the
-//! shortest representation that parses back to the same `f64`), optionally decimated.
+//! Trajectories as CSV: `t,<states…>,<y>,zm1,w,v,<u>,dhat_plus,dhat_minus`, with the state,
+//! output and input columns named as the scenario names them (`x1…xn`, `y`, `u` by
+//! default), full precision (the shortest representation that parses back to the same
+//! `f64`), optionally decimated.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::{AtomicFile, OutputError};
+use crate::signals::Signals;
 use crate::trajectory::Trajectory;
 
-/// The CSV header for `n` states.
-pub fn header(n: usize) -> String {
+/// The CSV header: `t`, the states by name, the output, `zm1,w,v`, the input, the estimates.
+pub fn header(signals: &Signals) -> String {
     let mut h = String::from("t");
-    for i in 1..=n {
-        h.push_str(&format!(",x{i}"));
+    for s in &signals.states {
+        h.push(',');
+        h.push_str(&s.name);
     }
-    h.push_str(",zm1,w,v,u,dhat_plus,dhat_minus");
+    h.push_str(&format!(
+        ",{},zm1,w,v,{},dhat_plus,dhat_minus",
+        signals.output.name, signals.input.name
+    ));
     h
 }
 
 /// Writes every `every`-th row (rows `0, every, 2·every, …`, and always the last) to `w`.
-pub fn write_csv(w: &mut impl Write, traj: &Trajectory, every: usize) -> std::io::Result<()> {
+/// Fails with [`std::io::ErrorKind::InvalidInput`] if `signals` does not name as many states
+/// as the trajectory has.
+pub fn write_csv(
+    w: &mut impl Write,
+    traj: &Trajectory,
+    signals: &Signals,
+    every: usize,
+) -> std::io::Result<()> {
+    if signals.states.len() != traj.x.len() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "{} state names for {} state columns",
+                signals.states.len(),
+                traj.x.len()
+            ),
+        ));
+    }
     let every = every.max(1);
-    writeln!(w, "{}", header(traj.x.len()))?;
+    writeln!(w, "{}", header(signals))?;
     let mut buf = ryu::Buffer::new();
     let mut line = Vec::with_capacity(512);
     let len = traj.len();
@@ -38,6 +62,7 @@ pub fn write_csv(w: &mut impl Write, traj: &Trajectory, every: usize) -> std::io
             put(c[k], false);
         }
         for v in [
+            traj.y[k],
             traj.zm1[k],
             traj.w[k],
             traj.v[k],
@@ -59,9 +84,14 @@ pub fn write_csv(w: &mut impl Write, traj: &Trajectory, every: usize) -> std::io
 }
 
 /// Writes the trajectory's CSV to `path` atomically.
-pub fn save_csv(path: &Path, traj: &Trajectory, every: usize) -> Result<PathBuf, OutputError> {
+pub fn save_csv(
+    path: &Path,
+    traj: &Trajectory,
+    signals: &Signals,
+    every: usize,
+) -> Result<PathBuf, OutputError> {
     let mut f = AtomicFile::create(path)?;
-    write_csv(f.writer(), traj, every).map_err(|source| OutputError::Io {
+    write_csv(f.writer(), traj, signals, every).map_err(|source| OutputError::Io {
         path: path.to_path_buf(),
         source,
     })?;
@@ -79,6 +109,7 @@ mod tests {
             t.t.push(k as f64 * 0.1);
             t.x[0].push(1.0 / 3.0 + k as f64);
             t.x[1].push(-2.5e-300);
+            t.y.push(7.0 + k as f64);
             t.zm1.push(0.0);
             t.w.push(1e17);
             t.v.push(f64::MIN_POSITIVE);
@@ -87,15 +118,19 @@ mod tests {
             t.dhat[1].push(0.1 + 0.2);
         }
         let mut out = Vec::new();
-        write_csv(&mut out, &t, 3).unwrap();
+        let mut names = Signals::unnamed(2);
+        names.states[1].name = "omega".into();
+        names.output.name = "level".into();
+        write_csv(&mut out, &t, &names, 3).unwrap();
         let text = String::from_utf8(out).unwrap();
         let lines: Vec<_> = text.lines().collect();
-        assert_eq!(lines[0], "t,x1,x2,zm1,w,v,u,dhat_plus,dhat_minus");
+        assert_eq!(lines[0], "t,x1,omega,level,zm1,w,v,u,dhat_plus,dhat_minus");
         assert_eq!(lines.len(), 1 + 3); // rows 0, 3, 4
         let row: Vec<f64> = lines[2].split(',').map(|s| s.parse().unwrap()).collect();
         assert_eq!(row[0], t.t[3]);
         assert_eq!(row[1], t.x[0][3]);
         assert_eq!(row[2], -2.5e-300);
-        assert_eq!(row[8], 0.1 + 0.2);
+        assert_eq!(row[3], 10.0);
+        assert_eq!(row[9], 0.1 + 0.2);
     }
 }

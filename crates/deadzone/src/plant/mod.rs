@@ -8,7 +8,7 @@ pub mod flex_arm;
 pub mod model;
 
 pub use flex_arm::{ArmParams, FlexArm};
-pub use model::{ModelError, ModelPlant, ModelSpec};
+pub use model::{ModelError, ModelPlant, ModelSpec, UnitsSpec};
 
 use num_dual::DualNum;
 

@@ -23,7 +23,10 @@ use serde::{Deserialize, Serialize};
 
 use super::{ControlAffine, Scalar};
 use crate::expr::{parse, Expr, Nonsmooth};
-use crate::normal_form::{relative_degree, InternalCoordinates, PointDegree, RelativeDegreeError};
+use crate::normal_form::{
+    relative_degree, relative_degree_near, InternalCoordinates, PointDegree, RelativeDegreeError,
+};
+use crate::signals::{Signal, Signals};
 
 /// The largest number of states a model may have.
 pub const MAX_STATES: usize = 8;
@@ -50,10 +53,62 @@ pub struct ModelSpec {
     /// Named parameters.
     #[serde(default)]
     pub params: BTreeMap<String, f64>,
+    /// The name of the output `y = h(x)` (default `y`): its CSV column and legend entry.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub output: Option<String>,
+    /// The name of the input `u` (default `u`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<String>,
+    /// Units of the states, the input, the output and time, for files, figures and messages.
+    #[serde(default, skip_serializing_if = "UnitsSpec::is_empty")]
+    pub units: UnitsSpec,
+}
+
+/// `[model.units]`: the units a model's signals are measured in (labels only: the equations
+/// are the user's, and time is always integrated in seconds).
+///
+/// ```toml
+/// [model.units]
+/// states = ["rad", "rad/s"]
+/// input = "V"
+/// output = "rad"
+/// ```
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct UnitsSpec {
+    /// One unit per state, in the order of `states` (empty: none given).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub states: Vec<String>,
+    /// The unit of the input `u` (and of `w`, `v` and the deadzone widths).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub input: Option<String>,
+    /// The unit of the output `y` (and of `z_m1` and the tracking error).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub output: Option<String>,
+    /// The unit of time (default `s`; the simulator works in seconds).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time: Option<String>,
+}
+
+impl UnitsSpec {
+    fn is_empty(&self) -> bool {
+        self == &Self::default()
+    }
 }
 
 fn default_name() -> String {
     "model".into()
+}
+
+impl ModelSpec {
+    /// The names and units of the model's signals (checked as [`ModelPlant::new`] checks them).
+    pub fn signals(&self) -> Result<Signals, ModelError> {
+        let states = match &self.states {
+            Some(s) => s.clone(),
+            None => (1..=self.f.len()).map(|i| format!("x{i}")).collect(),
+        };
+        signals(self, &states)
+    }
 }
 
 /// A model that cannot be built; the message starts with the field (`model.f[2]: …`).
@@ -83,6 +138,7 @@ pub struct ModelPlant {
     h: Expr,
     eta: Vec<Expr>,
     params: Vec<f64>,
+    signals: Signals,
 }
 
 impl ModelPlant {
@@ -175,8 +231,10 @@ impl ModelPlant {
                 format!("at most n - 1 = {} coordinates, got {}", n - 1, eta.len()),
             ));
         }
+        let signals = signals(spec, &states)?;
         Ok(Self {
             name: spec.name.clone(),
+            signals,
             states,
             f,
             g,
@@ -199,6 +257,11 @@ impl ModelPlant {
     /// The state names.
     pub fn states(&self) -> &[String] {
         &self.states
+    }
+
+    /// The names and units of its signals.
+    pub fn signals(&self) -> &Signals {
+        &self.signals
     }
 
     /// The number of zero-dynamics coordinates given.
@@ -231,23 +294,78 @@ impl ModelPlant {
 }
 
 impl ModelPlant {
-    /// The relative degree at `x` (see [`crate::normal_form::relative_degree`]).
+    /// The relative degree at `x`, checked on the neighbourhood `x ± NEIGHBOURHOOD · scale`
+    /// (see [`crate::normal_form::relative_degree_near`]), or at the point alone with `None`.
+    ///
+    /// # Panics
+    /// If `x` or `scale` does not have `n` entries.
     pub fn relative_degree_at(
         &self,
         x: &[f64],
+        scale: Option<&[f64]>,
         rel_tol: f64,
     ) -> Result<PointDegree, RelativeDegreeError> {
         fn at<const N: usize>(
             m: &ModelPlant,
             x: &[f64],
+            scale: Option<&[f64]>,
             tol: f64,
         ) -> Result<PointDegree, RelativeDegreeError> {
             let x: [f64; N] = x.try_into().expect("x has n entries");
-            relative_degree(m, &x, tol)
+            match scale {
+                Some(scale) => {
+                    let scale: [f64; N] = scale.try_into().expect("scale has n entries");
+                    relative_degree_near(m, &x, &scale, tol)
+                }
+                None => relative_degree(m, &x, tol),
+            }
         }
         assert_eq!(x.len(), self.n(), "x must have n entries");
-        dispatch_n!(self.n(), unreachable!("n is checked"), at(self, x, rel_tol))
+        dispatch_n!(
+            self.n(),
+            unreachable!("n is checked"),
+            at(self, x, scale, rel_tol)
+        )
     }
+}
+
+/// The signals of a model: its state names, the names of `y` and `u`, and `[model.units]`.
+fn signals(spec: &ModelSpec, states: &[String]) -> Result<Signals, ModelError> {
+    let n = states.len();
+    let units = &spec.units;
+    if !units.states.is_empty() && units.states.len() != n {
+        return Err(err(
+            "model.units.states",
+            format!("needs one unit per state ({n}), got {}", units.states.len()),
+        ));
+    }
+    let name = |field: &str, given: &Option<String>, default: &str| match given {
+        None => Ok(default.to_string()),
+        Some(s) if !is_identifier(s) => Err(err(field, format!("{s:?} is not a name"))),
+        Some(s) if states.contains(s) => Err(err(
+            field,
+            format!("{s:?} is the name of a state; the output and input need names of their own"),
+        )),
+        Some(s) => Ok(s.clone()),
+    };
+    let output = name("model.output", &spec.output, "y")?;
+    let input = name("model.input", &spec.input, "u")?;
+    if output == input {
+        return Err(err(
+            "model.input",
+            format!("{input:?} is also the output's name"),
+        ));
+    }
+    Ok(Signals {
+        states: states
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Signal::new(s, units.states.get(i).map(String::as_str)))
+            .collect(),
+        input: Signal::new(&input, units.input.as_deref()),
+        output: Signal::new(&output, units.output.as_deref()),
+        time: Signal::new("t", Some(units.time.as_deref().unwrap_or("s"))),
+    })
 }
 
 fn is_identifier(s: &str) -> bool {
@@ -316,6 +434,9 @@ mod tests {
             ]
             .into_iter()
             .collect(),
+            output: None,
+            input: None,
+            units: UnitsSpec::default(),
         }
     }
 

@@ -13,6 +13,7 @@ use super::render::{
     CAPTION_SIZE, MARGIN_L, MARGIN_R, TITLE_H, X_LABEL_AREA, Y_LABEL_AREA,
 };
 use crate::output::OutputError;
+use crate::signals::Signals;
 use crate::Trajectory;
 
 /// Height of the tracking plot of one run \[px\].
@@ -53,7 +54,7 @@ fn env_range<'a>(envs: impl IntoIterator<Item = &'a [(f64, f64, f64)]>) -> Optio
 struct Run<'a> {
     label: &'a str,
     t: &'a [f64],
-    x1: &'a [f64],
+    y: &'a [f64],
     zm1: &'a [f64],
     e: Vec<f64>,
 }
@@ -61,6 +62,7 @@ struct Run<'a> {
 /// Paper-style tracking comparison (see [`case_figure`]).
 struct CaseFigure<'a> {
     title: &'a str,
+    signals: &'a Signals,
     runs: Vec<Run<'a>>,
     /// `t`, `d̂₊`, `d̂₋` of the last run.
     dhat: (&'a [f64], &'a [f64], &'a [f64]),
@@ -79,9 +81,10 @@ impl CaseFigure<'_> {
         let (top, bottom) = area.split_vertically(MAIN_H);
         let letter = (b'a' + (index % 26) as u8) as char;
 
-        // Tracking: x1 against zm1.
+        // Tracking: the output y = h(x) against zm1.
         let cols = columns(area);
-        let ex = envelope(run.t, run.x1, t0, t1, cols);
+        let output = &self.signals.output;
+        let ex = envelope(run.t, run.y, t0, t1, cols);
         let ez = envelope(run.t, run.zm1, t0, t1, cols);
         let (y0, y1) = padded(env_range([&ex[..], &ez[..]]));
         let mut chart = ChartBuilder::on(&top)
@@ -100,11 +103,17 @@ impl CaseFigure<'_> {
                 .x_labels(10)
                 .y_labels(6)
                 .y_label_formatter(&fy)
-                .y_desc("angle [rad]"),
+                .y_desc(output.label()),
         )
         .draw()
         .reason()?;
-        draw_envelope(&mut chart, &ex, colour(0), 5, "x1 (plant output)")?;
+        draw_envelope(
+            &mut chart,
+            &ex,
+            colour(0),
+            5,
+            &format!("{} (plant output)", output.name),
+        )?;
         draw_envelope(&mut chart, &ez, colour(1), 2, "zm1 (reference model)")?;
         draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
 
@@ -129,8 +138,8 @@ impl CaseFigure<'_> {
                 .y_labels(6)
                 .x_label_formatter(&ft)
                 .y_label_formatter(&fe)
-                .x_desc("t [s]")
-                .y_desc("error [rad]"),
+                .x_desc(self.signals.time.label())
+                .y_desc(format!("e = {} - zm1 {}", output.name, output.unit_label())),
         )
         .draw()
         .reason()?;
@@ -176,8 +185,8 @@ impl CaseFigure<'_> {
                 .y_labels(6)
                 .x_label_formatter(&ft)
                 .y_label_formatter(&fy)
-                .x_desc("t [s]")
-                .y_desc("width [N m]"),
+                .x_desc(self.signals.time.label())
+                .y_desc(format!("width {}", self.signals.input.unit_label())),
         )
         .draw()
         .reason()?;
@@ -218,9 +227,10 @@ impl Figure for CaseFigure<'_> {
 
 /// Writes `<stem>.png` and `<stem>.svg`: the tracking comparison of the paper's Fig. 4/5.
 ///
-/// For every labelled run, a panel (a), (b), (c), … shows the plant output `x1`
-/// (`trajectory.x[0]`) and the reference-model output `zm1` against time, with the tracking
-/// error `e = x1 − zm1` on its own axis right under it. A last panel shows the width
+/// For every labelled run, a panel (a), (b), (c), … shows the plant output `y = h(x)`
+/// (`trajectory.y`) and the reference-model output `zm1` against time, with the tracking
+/// error `e = y − zm1` on its own axis right under it; axes and legends take the names and
+/// units of `signals`. A last panel shows the width
 /// estimates `d̂₊`, `d̂₋` of the **last** run with the true widths `d_true = [d₊, d₋]` as dashed
 /// lines (non-finite entries are skipped). All runs share one time axis; every series is drawn
 /// through its per-pixel [`envelope`], so no excursion is lost to decimation.
@@ -230,6 +240,7 @@ impl Figure for CaseFigure<'_> {
 pub fn case_figure(
     stem: &Path,
     title: &str,
+    signals: &Signals,
     runs: &[(&str, &Trajectory)],
     d_true: [f64; 2],
 ) -> Result<Vec<PathBuf>, OutputError> {
@@ -238,19 +249,13 @@ pub fn case_figure(
     };
     let mut prepared = Vec::with_capacity(runs.len());
     for &(label, traj) in runs {
-        let Some(x1) = traj.x.first() else {
-            return Err(invalid(
-                stem,
-                format!("run \"{label}\" has no state columns"),
-            ));
-        };
-        let n = rows(stem, label, traj, &[x1, &traj.zm1])?;
-        let (t, x1, zm1) = (&traj.t[..n], &x1[..n], &traj.zm1[..n]);
-        let e = x1.iter().zip(zm1).map(|(x, z)| x - z).collect();
+        let n = rows(stem, label, traj, &[&traj.y, &traj.zm1])?;
+        let (t, y, zm1) = (&traj.t[..n], &traj.y[..n], &traj.zm1[..n]);
+        let e = y.iter().zip(zm1).map(|(y, z)| y - z).collect();
         prepared.push(Run {
             label,
             t,
-            x1,
+            y,
             zm1,
             e,
         });
@@ -265,6 +270,7 @@ pub fn case_figure(
     };
     let fig = CaseFigure {
         title,
+        signals,
         runs: prepared,
         dhat: (&last.t[..n], &last.dhat[0][..n], &last.dhat[1][..n]),
         d_true,
@@ -276,6 +282,7 @@ pub fn case_figure(
 /// The zoom on the commands (see [`zoom_figure`]).
 struct ZoomFigure<'a> {
     title: &'a str,
+    signals: &'a Signals,
     t: &'a [f64],
     series: [(&'static str, &'a [f64]); 3],
     hold: f64,
@@ -335,8 +342,8 @@ impl Figure for ZoomFigure<'_> {
                 .y_labels(8)
                 .x_label_formatter(&ft)
                 .y_label_formatter(&fy)
-                .x_desc("t [s]")
-                .y_desc("command [N m]"),
+                .x_desc(self.signals.time.label())
+                .y_desc(format!("command {}", self.signals.input.unit_label())),
         )
         .draw()
         .reason()?;
@@ -378,6 +385,7 @@ pub(crate) fn first_sign_change(w: &[f64], from: usize) -> Option<usize> {
 pub fn zoom_figure(
     stem: &Path,
     title: &str,
+    signals: &Signals,
     traj: &Trajectory,
 ) -> Result<Vec<PathBuf>, OutputError> {
     let n = rows(stem, title, traj, &[&traj.w, &traj.v, &traj.u])?;
@@ -396,6 +404,7 @@ pub fn zoom_figure(
     };
     let fig = ZoomFigure {
         title,
+        signals,
         t: &traj.t[lo..hi],
         series: [
             ("w (linearizing command)", &traj.w[lo..hi]),

@@ -177,11 +177,13 @@ pub fn write(dir: &Path, runs: &[CompareRun]) -> Result<Vec<PathBuf>, OutputErro
                 )
             })
             .collect();
+        let signals = &these[0].outcome.spec.signals;
+        let y = &signals.output;
         files.extend(plot::line_plot(
             &dir.join(format!("{case}_error")),
-            &format!("{case}: tracking error e = x1 - zm1 by compensator"),
-            "t [s]",
-            "error",
+            &format!("{case}: tracking error e = {} - zm1 by compensator", y.name),
+            &signals.time.label(),
+            &format!("e {}", y.unit_label()),
             &series,
         )?);
         let series: Vec<(&str, &[f64], &[f64])> = these
@@ -196,9 +198,9 @@ pub fn write(dir: &Path, runs: &[CompareRun]) -> Result<Vec<PathBuf>, OutputErro
             .collect();
         files.extend(plot::line_plot(
             &dir.join(format!("{case}_u")),
-            &format!("{case}: plant input u by compensator"),
-            "t [s]",
-            "u",
+            &format!("{case}: plant input {} by compensator", signals.input.name),
+            &signals.time.label(),
+            &signals.input.label(),
             &series,
         )?);
     }

@@ -264,6 +264,7 @@ pub fn converged(r: &RunRecord, tol: f64) -> bool {
 /// histograms, and the worst runs' trajectories and figures under `worst/`.
 pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Vec<PathBuf>, OutputError> {
     let mc = s.montecarlo.as_ref().expect("planned");
+    let output = s.signals().output;
     let mut files = vec![write_atomic(
         &dir.join("summary.csv"),
         records_csv(records).as_bytes(),
@@ -334,7 +335,7 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Vec<Path
                     "RMS error over the last 20 %, {c} {k} ({} runs)",
                     values.len()
                 ),
-                "RMS e, last 20 % [rad]",
+                &format!("RMS e, last 20 % {}", output.unit_label()),
                 &values,
                 30,
             )?);
@@ -423,6 +424,7 @@ fn write_worst(
         files.push(save_csv(
             &stem.with_extension("csv"),
             &o.trajectory,
+            &spec.signals,
             spec.csv_every,
         )?);
         files.extend(plot::case_figure(
@@ -434,6 +436,7 @@ fn write_worst(
                 spec.condition.name(),
                 r.values
             ),
+            &spec.signals,
             &[(spec.condition.label(), &o.trajectory)],
             spec.d,
         )?);

@@ -21,7 +21,7 @@ use crate::Error;
 /// use deadzone_core::WidthEstimator;
 /// let est = WidthEstimator::new([2.0, 2.0], 0.0).unwrap();
 /// // w ≥ 0 (X = [1, 0]) with the output lagging (σ < 0): d̂₊ grows.
-/// let d = est.update([0.0, 0.0], [1.0, 0.0], -0.5, 0.5, 1.0, 0.01);
+/// let d = est.update([0.0, 0.0], [1.0, 0.0], -0.5, 0.5, 1.0, 0.01).unwrap();
 /// assert_eq!(d, [0.01, 0.0]);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,7 +81,27 @@ impl<T: Float> WidthEstimator<T> {
         r
     }
 
-    /// One forward-Euler step of [`rate`](Self::rate) over `ts` seconds, then the projection.
+    /// One forward-Euler step of [`rate`](Self::rate) over `ts` seconds, then the projection
+    /// onto `[0, d_max]` if bounds are set:
+    ///
+    /// ```text
+    /// d̂_{k+1} = proj( d̂_k + T_s (−α Γ X(w_k) σ_k − Γ k_e ‖z̃_k‖ d̂_k) )
+    /// ```
+    ///
+    /// Refuses the update (the caller keeps `d̂_k`) with
+    /// - [`Error::NonFinite`] naming the first non-finite input, in the order `dhat[i]`,
+    ///   `basis[i]`, `sigma`, `ztilde_norm`, `alpha`;
+    /// - [`Error::InvalidParameter`] (`field: "ts"`) when `ts` is not finite and `> 0`;
+    /// - [`Error::Overflow`] (`signal: "dhat_next"`) when finite inputs give a non-finite
+    ///   `d̂_{k+1}`. This is checked before the projection, which would otherwise turn a NaN
+    ///   into `0` and an infinity into `d_max` without a trace.
+    ///
+    /// ```
+    /// use deadzone_core::{Error, WidthEstimator};
+    /// let est = WidthEstimator::new([1e300, 1e300], 0.0).unwrap();
+    /// let e = est.update([0.0; 2], [1.0, 0.0], -1e300, 1.0, 1.0, 1e-3).unwrap_err();
+    /// assert!(matches!(e, Error::Overflow { signal: "dhat_next", index: Some(0), .. }));
+    /// ```
     #[inline]
     pub fn update(
         &self,
@@ -91,15 +111,81 @@ impl<T: Float> WidthEstimator<T> {
         ztilde_norm: T,
         alpha: T,
         ts: T,
+    ) -> Result<[T; 2], Error> {
+        let next = self.euler(dhat, basis, sigma, ztilde_norm, alpha, ts);
+        // Every input reaches both components of `next` through products and sums, so a
+        // non-finite input makes `next` non-finite: one test covers inputs and overflow.
+        if crate::all_finite(next) & (ts > T::zero()) {
+            Ok(self.project(next))
+        } else {
+            Err(update_error(
+                dhat,
+                basis,
+                sigma,
+                ztilde_norm,
+                alpha,
+                ts,
+                next,
+            ))
+        }
+    }
+
+    /// `d̂_k + T_s · rate`, before the projection (no check).
+    #[inline]
+    pub(crate) fn euler(
+        &self,
+        dhat: [T; 2],
+        basis: [T; 2],
+        sigma: T,
+        ztilde_norm: T,
+        alpha: T,
+        ts: T,
     ) -> [T; 2] {
         let r = self.rate(dhat, basis, sigma, ztilde_norm, alpha);
-        let mut next = [dhat[0] + ts * r[0], dhat[1] + ts * r[1]];
+        [dhat[0] + ts * r[0], dhat[1] + ts * r[1]]
+    }
+
+    /// The projection onto `[0, d_max]` (the identity without bounds).
+    #[inline]
+    pub(crate) fn project(&self, mut next: [T; 2]) -> [T; 2] {
         if let Some(max) = self.d_max {
             for i in 0..2 {
                 next[i] = next[i].max(T::zero()).min(max[i]);
             }
         }
         next
+    }
+}
+
+/// Why [`WidthEstimator::update`] refused: the first bad input, else the overflow.
+#[cold]
+#[inline(never)]
+fn update_error<T: Float>(
+    dhat: [T; 2],
+    basis: [T; 2],
+    sigma: T,
+    ztilde_norm: T,
+    alpha: T,
+    ts: T,
+    next: [T; 2],
+) -> Error {
+    Error::non_finite("dhat", &dhat, true)
+        .or_else(|| Error::non_finite("basis", &basis, true))
+        .or_else(|| Error::non_finite("sigma", &[sigma], false))
+        .or_else(|| Error::non_finite("ztilde_norm", &[ztilde_norm], false))
+        .or_else(|| Error::non_finite("alpha", &[alpha], false))
+        .or_else(|| Error::check_positive("ts", ts, false).err())
+        .unwrap_or_else(|| next_overflow(next))
+}
+
+/// [`Error::Overflow`] of `d̂_{k+1}`, for a caller whose every other check passed (so a
+/// component of `next` is not finite): the first such component.
+pub(crate) fn next_overflow<T: Float>(next: [T; 2]) -> Error {
+    let i = usize::from(next[0].is_finite());
+    Error::Overflow {
+        signal: "dhat_next",
+        index: Some(i),
+        value: crate::to_f64(next[i]),
     }
 }
 
@@ -144,11 +230,11 @@ mod tests {
             .unwrap();
         assert_eq!(
             e.update([0.4, 0.1], [1.0, 0.0], -100.0, 1.0, 1.0, 0.1),
-            [0.5, 0.1]
+            Ok([0.5, 0.1])
         );
         assert_eq!(
             e.update([0.4, 0.1], [0.0, -1.0], -100.0, 1.0, 1.0, 0.1),
-            [0.4, 0.0]
+            Ok([0.4, 0.0])
         );
     }
 }

@@ -179,30 +179,67 @@ impl<T: Float, const R: usize, M: Membership<T>> Controller<T, R, M> {
     /// One control step at `t_k` with period `ts` seconds: returns `w_k`, `v_k` and the
     /// `d̂_k` used, and advances the estimates to `d̂_{k+1}` (in [`Mode::Adaptive`]).
     ///
-    /// Fails, leaving the state unchanged, when `α` is not finite or `|α| < α_min`, or when
-    /// `w` is not finite.
+    /// Every input is validated, and on an error the controller is left exactly as it was
+    /// (bit for bit: `d̂`, mode, gains), so the caller may output a safe command and carry on
+    /// with the next sample. The checks, in the order in which the error is chosen:
+    ///
+    /// 1. [`Error::NonFinite`] when a measurement is NaN or `±∞`, naming the first one in the
+    ///    order `xi[i]`, `zm[i]` (with the component `i`), `alpha`, `beta`, `r_d`;
+    /// 2. [`Error::InvalidParameter`] (`field: "ts"`) when `ts` is not finite and `> 0`;
+    /// 3. [`Error::SingularAlpha`] when `|α| < α_min`;
+    /// 4. [`Error::Overflow`] when finite inputs give a non-finite `w`, `v`, `σ`, `‖z̃‖`,
+    ///    `X(w)` or (adaptive) `d̂_{k+1}` (checked before the projection onto the bounds).
+    ///
+    /// So a step that returns `Ok` has every field of its [`Step`] finite, and the new
+    /// `d̂` too. The checks add no rounding: a step that succeeds computes exactly what the
+    /// equations of [`Controller`] say, in the same order as without them
+    /// (`tests/arithmetic_pin.rs`).
+    ///
+    /// How it stays cheap: a NaN or `±∞` propagates through every product and sum (even
+    /// `0·∞` is NaN), so instead of testing each input the step tests, branch-free and in
+    /// one comparison, the few computed signals that every input reaches: in
+    /// [`Mode::Adaptive`] `v` (reached by `ξ`, `β`, `r_d`, `X(w)` through `w` and `d̂ᵀX`) and
+    /// the unprojected `d̂_{k+1}` (reached by `ξ`, `z_m` through `σ` and `‖z̃‖`, by `α`, `T_s`
+    /// and `X(w)`); with [`Mode::Fixed`] `v`, `σ`, `‖z̃‖`, `α` and `T_s` (which the outputs
+    /// do not reach: `α = ∞` gives `w = 0`); with [`Mode::Off`] those and `X(w)`. Overflow
+    /// shows in the same signals. Only when the test fails does a `#[cold]` function look
+    /// for the culprit, in the order above. `tests/step_validation.rs` feeds NaN and `±∞`
+    /// to every input in every mode, and random mixtures of finite, huge and non-finite
+    /// values, to hold this argument to account.
     #[inline]
     pub fn step(&mut self, m: &Measurement<T, R>, ts: T) -> Result<Step<T>, Error> {
-        if !m.alpha.is_finite() {
-            return Err(Error::NonFinite {
-                signal: "alpha",
-                value: crate::to_f64(m.alpha),
-            });
+        let s = self.outputs(m);
+        let ranges = (ts > T::zero()) & (m.alpha.abs() >= self.alpha_min);
+        // Which computed signals are enough to test depends on the mode (see above).
+        match &self.mode {
+            Mode::Adaptive(est) => {
+                let next = est.euler(s.dhat, s.basis, s.sigma, s.ztilde_norm, m.alpha, ts);
+                if !(ranges & crate::all_finite([s.v, next[0], next[1]])) {
+                    return Err(self.step_error(m, ts));
+                }
+                self.dhat = est.project(next);
+            }
+            Mode::Fixed => {
+                if !(ranges & crate::all_finite([m.alpha, ts, s.v, s.sigma, s.ztilde_norm])) {
+                    return Err(self.step_error(m, ts));
+                }
+            }
+            Mode::Off => {
+                let [b0, b1] = s.basis;
+                if !(ranges & crate::all_finite([m.alpha, ts, s.v, s.sigma, s.ztilde_norm, b0, b1]))
+                {
+                    return Err(self.step_error(m, ts));
+                }
+            }
         }
-        if m.alpha.abs() < self.alpha_min {
-            return Err(Error::SingularAlpha {
-                alpha: crate::to_f64(m.alpha),
-                alpha_min: crate::to_f64(self.alpha_min),
-            });
-        }
+        Ok(s)
+    }
+
+    /// The outputs of a step, unchecked (no update of `d̂`).
+    #[inline(always)]
+    fn outputs(&self, m: &Measurement<T, R>) -> Step<T> {
         let r = tracking_input(&self.f, &m.xi, m.r_d);
         let w = linearizing_input(r, m.alpha, m.beta);
-        if !w.is_finite() {
-            return Err(Error::NonFinite {
-                signal: "w",
-                value: crate::to_f64(w),
-            });
-        }
         let dhat = self.dhat;
         let (basis, w_f, v) = match self.mode {
             Mode::Off => (self.compensator.membership().basis(w), T::zero(), w),
@@ -217,10 +254,7 @@ impl<T: Float, const R: usize, M: Membership<T>> Controller<T, R, M> {
         }
         let sigma = dot(&ztilde, &self.pb);
         let ztilde_norm = norm(&ztilde);
-        if let Mode::Adaptive(est) = &self.mode {
-            self.dhat = est.update(dhat, basis, sigma, ztilde_norm, m.alpha, ts);
-        }
-        Ok(Step {
+        Step {
             r,
             w,
             basis,
@@ -229,7 +263,43 @@ impl<T: Float, const R: usize, M: Membership<T>> Controller<T, R, M> {
             sigma,
             ztilde_norm,
             dhat,
-        })
+        }
+    }
+
+    /// Why [`step`](Self::step) refused, in the order its documentation lists. Recomputes
+    /// the outputs (the same arithmetic, so the same values) rather than receiving them,
+    /// which would keep them in memory on the hot path.
+    #[cold]
+    #[inline(never)]
+    fn step_error(&self, m: &Measurement<T, R>, ts: T) -> Error {
+        let s = self.outputs(m);
+        Error::non_finite("xi", &m.xi, true)
+            .or_else(|| Error::non_finite("zm", &m.zm, true))
+            .or_else(|| Error::non_finite("alpha", &[m.alpha], false))
+            .or_else(|| Error::non_finite("beta", &[m.beta], false))
+            .or_else(|| Error::non_finite("r_d", &[m.r_d], false))
+            .or_else(|| Error::check_positive("ts", ts, false).err())
+            .or_else(|| {
+                (m.alpha.abs() < self.alpha_min).then(|| Error::SingularAlpha {
+                    alpha: crate::to_f64(m.alpha),
+                    alpha_min: crate::to_f64(self.alpha_min),
+                })
+            })
+            .or_else(|| Error::overflow("w", &[s.w], false))
+            .or_else(|| Error::overflow("v", &[s.v], false))
+            .or_else(|| Error::overflow("sigma", &[s.sigma], false))
+            .or_else(|| Error::overflow("ztilde_norm", &[s.ztilde_norm], false))
+            .or_else(|| Error::overflow("basis", &s.basis, true))
+            .unwrap_or_else(|| {
+                // Everything else passed, so the update failed its check: it overflows.
+                let next = match &self.mode {
+                    Mode::Adaptive(est) => {
+                        est.euler(s.dhat, s.basis, s.sigma, s.ztilde_norm, m.alpha, ts)
+                    }
+                    Mode::Off | Mode::Fixed => [T::nan(); 2],
+                };
+                crate::adaptation::next_overflow(next)
+            })
     }
 
     /// The current width estimates `d̂ = [d̂₊, d̂₋]` (those the next step will use).
@@ -238,8 +308,19 @@ impl<T: Float, const R: usize, M: Membership<T>> Controller<T, R, M> {
     }
 
     /// Overwrites the width estimates (e.g. on a restart from stored values).
-    pub fn set_dhat(&mut self, dhat: [T; 2]) {
+    ///
+    /// Fails with [`Error::InvalidParameter`] (`field: "dhat"`), keeping the current
+    /// estimates, when a component is not finite.
+    pub fn set_dhat(&mut self, dhat: [T; 2]) -> Result<(), Error> {
+        if let Some(&value) = dhat.iter().find(|v| !v.is_finite()) {
+            return Err(Error::InvalidParameter {
+                field: "dhat",
+                expected: "finite",
+                value: crate::to_f64(value),
+            });
+        }
         self.dhat = dhat;
+        Ok(())
     }
 
     /// The tracking gains `F`.

@@ -1,7 +1,12 @@
-/// Errors of the controller core: a rejected parameter or a step that cannot be taken.
+use core::fmt;
+
+/// Errors of the controller core: a rejected parameter or input, or a step that cannot be
+/// taken. Every fallible step of the core leaves its state unchanged when it returns one.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
-    /// A parameter given at construction is out of its admissible range.
+    /// A parameter given at construction, or the period `ts` of a step, is out of its
+    /// admissible range.
     #[error("{field} must be {expected}, got {value}")]
     InvalidParameter {
         /// The parameter's name.
@@ -19,14 +24,45 @@ pub enum Error {
         /// The configured threshold.
         alpha_min: f64,
     },
-    /// A measurement or a computed signal is NaN or infinite.
-    #[error("{signal} is not finite ({value})")]
+    /// An input of a step (a measurement such as `ξ`, `z_m`, `α`, `β`, `r_d`, or an argument
+    /// such as `d̂`) is NaN or infinite.
+    #[error("{} is not finite (got {value})", SignalName(signal, *index))]
     NonFinite {
-        /// Which signal.
+        /// Which signal (`"xi"`, `"zm"`, `"alpha"`, …).
         signal: &'static str,
-        /// Its value.
+        /// The component of a vector signal (`Some(i)` for `xi[i]`), `None` for a scalar.
+        index: Option<usize>,
+        /// Its value (converted to `f64`).
         value: f64,
     },
+    /// A signal computed from finite inputs is not finite: an overflow (inputs so large that
+    /// `w`, `v`, `σ`, `‖z̃‖` or the updated `d̂` leave the range of the scalar type), or a
+    /// membership that returned NaN. The step is refused.
+    #[error(
+        "{} = {value} although every input is finite (overflow); the step is refused",
+        SignalName(signal, *index)
+    )]
+    Overflow {
+        /// Which computed signal (`"w"`, `"v"`, `"sigma"`, `"ztilde_norm"`, `"basis"`,
+        /// `"dhat_next"` for the updated width estimates `d̂_{k+1}`).
+        signal: &'static str,
+        /// The component of a vector signal, `None` for a scalar.
+        index: Option<usize>,
+        /// Its value (converted to `f64`).
+        value: f64,
+    },
+}
+
+/// `xi[2]` or `alpha`: a signal's name with its component, for messages.
+struct SignalName<'a>(&'a str, Option<usize>);
+
+impl fmt::Display for SignalName<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.1 {
+            Some(i) => write!(f, "{}[{i}]", self.0),
+            None => f.write_str(self.0),
+        }
+    }
 }
 
 impl Error {
@@ -54,5 +90,70 @@ impl Error {
                 value: crate::to_f64(value),
             })
         }
+    }
+
+    /// [`Error::NonFinite`] for the first component of `values` that is not finite.
+    pub(crate) fn non_finite<T: num_traits::Float>(
+        signal: &'static str,
+        values: &[T],
+        vector: bool,
+    ) -> Option<Error> {
+        first_bad(values, vector).map(|(index, value)| Error::NonFinite {
+            signal,
+            index,
+            value,
+        })
+    }
+
+    /// [`Error::Overflow`] for the first component of `values` that is not finite.
+    pub(crate) fn overflow<T: num_traits::Float>(
+        signal: &'static str,
+        values: &[T],
+        vector: bool,
+    ) -> Option<Error> {
+        first_bad(values, vector).map(|(index, value)| Error::Overflow {
+            signal,
+            index,
+            value,
+        })
+    }
+}
+
+/// The index (for a vector) and value of the first non-finite component of `values`.
+fn first_bad<T: num_traits::Float>(values: &[T], vector: bool) -> Option<(Option<usize>, f64)> {
+    let i = values.iter().position(|v| !v.is_finite())?;
+    Some((vector.then_some(i), crate::to_f64(values[i])))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Messages name the signal with its component, the value and the reason.
+    #[test]
+    fn messages() {
+        extern crate std;
+        use std::string::ToString;
+        let e = Error::NonFinite {
+            signal: "xi",
+            index: Some(2),
+            value: f64::NAN,
+        };
+        assert_eq!(e.to_string(), "xi[2] is not finite (got NaN)");
+        let e = Error::NonFinite {
+            signal: "alpha",
+            index: None,
+            value: f64::NEG_INFINITY,
+        };
+        assert_eq!(e.to_string(), "alpha is not finite (got -inf)");
+        let e = Error::Overflow {
+            signal: "dhat_next",
+            index: Some(0),
+            value: f64::INFINITY,
+        };
+        assert_eq!(
+            e.to_string(),
+            "dhat_next[0] = inf although every input is finite (overflow); the step is refused"
+        );
     }
 }

@@ -75,6 +75,19 @@ pub fn norm<T: num_traits::Float, const N: usize>(a: &[T; N]) -> T {
     dot(a, a).sqrt()
 }
 
+/// Whether every component of `v` is finite, with one comparison: `x − x` is `+0` for every
+/// finite `x` and NaN for NaN and `±∞`, and a sum of such terms is `0` exactly when all are.
+/// Branch-free; the caller finds the culprit in a `#[cold]` function only when this fails.
+#[inline(always)]
+#[allow(clippy::eq_op)] // `x - x` is the point: it is not 0 for NaN and infinities
+pub(crate) fn all_finite<T: num_traits::Float, const K: usize>(v: [T; K]) -> bool {
+    let mut s = T::zero();
+    for x in v {
+        s = s + (x - x);
+    }
+    s == T::zero()
+}
+
 /// Lossy conversion of a scalar to `f64`, for error reports.
 #[inline]
 pub(crate) fn to_f64<T: num_traits::Float>(x: T) -> f64 {

@@ -63,10 +63,75 @@ impl<T: Float, const R: usize> ReferenceModel<T, R> {
     }
 
     /// One classical RK4 step over `h` with `r_d` sampled at `t`, `t + h/2` and `t + h`.
+    ///
+    /// Unchecked: a NaN or `±∞` in `zm`, `h` or `r_d` propagates into the result. For a
+    /// caller that checks its own state (the simulator bounds `z_m` after every step);
+    /// otherwise use [`try_rk4_step`](Self::try_rk4_step).
     #[inline]
     pub fn rk4_step(&self, zm: &[T; R], t: T, h: T, r_d: impl Fn(T) -> T) -> [T; R] {
         rk4_step(|t, z| self.derivative(z, r_d(t)), t, zm, h)
     }
+
+    /// [`rk4_step`](Self::rk4_step) with its inputs and result checked: the same result
+    /// bit for bit when it succeeds; otherwise an error and nothing to commit, in the order
+    /// - [`Error::NonFinite`] for `zm[i]`, then `t`;
+    /// - [`Error::InvalidParameter`] (`field: "h"`) when `h` is not finite and `> 0`;
+    /// - [`Error::NonFinite`] (`signal: "r_d"`) when a sample `r_d(t)`, `r_d(t + h/2)` or
+    ///   `r_d(t + h)` is not finite;
+    /// - [`Error::Overflow`] (`signal: "zm_next"`) when finite inputs give a non-finite step.
+    ///
+    /// Every `zm[i]` and every sample of `r_d` reach the result through sums and products,
+    /// so one branch-free test of the result (with `t` and `h`) covers them all.
+    ///
+    /// ```
+    /// use deadzone_core::{Error, ReferenceModel};
+    /// let m = ReferenceModel::new([2.0, 3.0]).unwrap();
+    /// let ok = m.try_rk4_step(&[0.0, 0.0], 0.0, 1e-3, |t| t).unwrap();
+    /// assert_eq!(ok, m.rk4_step(&[0.0, 0.0], 0.0, 1e-3, |t| t));
+    /// let e = m.try_rk4_step(&[0.0, 0.0], 0.0, 1e-3, |t| 1.0 / t).unwrap_err();
+    /// assert!(matches!(e, Error::NonFinite { signal: "r_d", index: None, .. }));
+    /// ```
+    #[inline]
+    pub fn try_rk4_step(
+        &self,
+        zm: &[T; R],
+        t: T,
+        h: T,
+        r_d: impl Fn(T) -> T,
+    ) -> Result<[T; R], Error> {
+        let next = self.rk4_step(zm, t, h, &r_d);
+        if crate::all_finite(next) & crate::all_finite([t, h]) & (h > T::zero()) {
+            Ok(next)
+        } else {
+            Err(rk4_error(zm, t, h, &r_d, &next))
+        }
+    }
+}
+
+/// Why [`ReferenceModel::try_rk4_step`] refused, in the order its documentation lists.
+#[cold]
+#[inline(never)]
+fn rk4_error<T: Float, const R: usize>(
+    zm: &[T; R],
+    t: T,
+    h: T,
+    r_d: &impl Fn(T) -> T,
+    next: &[T; R],
+) -> Error {
+    let half = h / (T::one() + T::one());
+    Error::non_finite("zm", zm, true)
+        .or_else(|| Error::non_finite("t", &[t], false))
+        .or_else(|| Error::check_positive("h", h, false).err())
+        .or_else(|| Error::non_finite("r_d", &[r_d(t), r_d(t + half), r_d(t + h)], false))
+        .unwrap_or_else(|| {
+            // Everything else passed, so `next` failed the check: the step overflows.
+            let i = next.iter().position(|v| !v.is_finite()).unwrap_or(0);
+            Error::Overflow {
+                signal: "zm_next",
+                index: Some(i),
+                value: crate::to_f64(next[i]),
+            }
+        })
 }
 
 #[cfg(test)]

@@ -17,6 +17,7 @@
 //! | [`tracking`] | reference model, tracking law `r = −Fξ + r_d`, `w = (r − β)/α` | (27), (31), (32) |
 //! | [`controller`] | one step per control period | Fig. 2 |
 //! | [`rk4`] | classical Runge–Kutta step on fixed arrays | — |
+//! | [`clock`] | time as an integer count of control periods (firmware) | — |
 //!
 //! ```
 //! use deadzone_core::{Controller, Measurement, Mode, WidthEstimator, Crisp};
@@ -43,6 +44,7 @@
 pub use num_traits;
 
 pub mod adaptation;
+pub mod clock;
 pub mod compensator;
 pub mod controller;
 pub mod deadzone;
@@ -52,6 +54,7 @@ pub mod rk4;
 pub mod tracking;
 
 pub use adaptation::WidthEstimator;
+pub use clock::TickClock;
 pub use compensator::{FuzzyCompensator, Precompensation};
 pub use controller::{Controller, ControllerBuilder, Measurement, Mode, Step};
 pub use deadzone::Deadzone;

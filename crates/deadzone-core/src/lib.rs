@@ -17,6 +17,7 @@
 //! | [`tracking`] | reference model, tracking law `r = −Fξ + r_d`, `w = (r − β)/α` | (27), (31), (32) |
 //! | [`controller`] | one step per control period | Fig. 2 |
 //! | [`rk4`] | classical Runge–Kutta step on fixed arrays | — |
+//! | [`clock`] | time as an integer count of control periods (firmware) | — |
 //!
 //! ```
 //! use deadzone_core::{Controller, Measurement, Mode, WidthEstimator, Crisp};
@@ -43,6 +44,7 @@
 pub use num_traits;
 
 pub mod adaptation;
+pub mod clock;
 pub mod compensator;
 pub mod controller;
 pub mod deadzone;
@@ -52,6 +54,7 @@ pub mod rk4;
 pub mod tracking;
 
 pub use adaptation::WidthEstimator;
+pub use clock::TickClock;
 pub use compensator::{FuzzyCompensator, Precompensation};
 pub use controller::{Controller, ControllerBuilder, Measurement, Mode, Step};
 pub use deadzone::Deadzone;
@@ -73,6 +76,19 @@ pub fn dot<T: num_traits::Float, const N: usize>(a: &[T; N], b: &[T; N]) -> T {
 #[inline]
 pub fn norm<T: num_traits::Float, const N: usize>(a: &[T; N]) -> T {
     dot(a, a).sqrt()
+}
+
+/// Whether every component of `v` is finite, with one comparison: `x − x` is `+0` for every
+/// finite `x` and NaN for NaN and `±∞`, and a sum of such terms is `0` exactly when all are.
+/// Branch-free; the caller finds the culprit in a `#[cold]` function only when this fails.
+#[inline(always)]
+#[allow(clippy::eq_op)] // `x - x` is the point: it is not 0 for NaN and infinities
+pub(crate) fn all_finite<T: num_traits::Float, const K: usize>(v: [T; K]) -> bool {
+    let mut s = T::zero();
+    for x in v {
+        s = s + (x - x);
+    }
+    s == T::zero()
 }
 
 /// Lossy conversion of a scalar to `f64`, for error reports.

@@ -27,6 +27,13 @@
 //! each with exactly one argument. Names are resolved when parsing, so evaluation does no
 //! string look-ups.
 //!
+//! Limits, so that no text overflows a thread's stack or makes one evaluation unbounded:
+//! parentheses, signs, powers and calls nest at most 100 levels deep, and an expression has
+//! at most [`MAX_TERMS`] numbers and names. A chain `a + b - c + …` (or `a * b / c …`) is
+//! one flat node evaluated left to right exactly as `((a + b) - c) + …`, so its length
+//! never deepens the tree. Error messages quote long names and numbers, and callers quote
+//! long expressions ([`excerpt`]), by at most 60 characters.
+//!
 //! # Evaluation
 //!
 //! The parsed tree is compiled to a flat postfix program over two small fixed-size stacks:
@@ -51,8 +58,16 @@ use crate::plant::Scalar;
 
 /// Capacity of each evaluation stack (`f64` and `D`).
 const STACK: usize = 32;
-/// Maximum nesting of parentheses, signs and powers accepted by the parser.
+/// Maximum nesting of parentheses, signs, powers and function calls accepted by the parser.
+/// Chains of `+ - * /` are flat nodes and do not nest, so the parsed tree is at most about
+/// three times this deep, whatever the length of the text: the recursive compiler and
+/// evaluators then need well under 100 kB of stack.
 const MAX_NESTING: usize = 100;
+/// The most terms (numbers and names) an expression may have: generous for any plant, it
+/// bounds the work of one evaluation.
+pub const MAX_TERMS: usize = 100_000;
+/// The most characters of an expression, a token or a name that an error message quotes.
+const QUOTE_CHARS: usize = 60;
 /// The function names, as listed in error messages.
 const FUNCTION_LIST: &str = "sin, cos, tan, exp, ln, sqrt, tanh, atan, abs";
 /// `tan` at `a` is reported as a pole if `|cos(a)|` is at most this.
@@ -86,7 +101,8 @@ pub enum ExprError {
     },
     /// A name that is neither a variable, a parameter nor a constant.
     #[error(
-        "column {column}: unknown symbol '{name}' (variables: {}; parameters: {})",
+        "column {column}: unknown symbol '{}' (variables: {}; parameters: {})",
+        clip(.name),
         list(.variables),
         list(.parameters)
     )]
@@ -101,7 +117,7 @@ pub enum ExprError {
         parameters: Vec<String>,
     },
     /// A call of a name that is not a function.
-    #[error("column {column}: unknown function '{name}' (functions: {FUNCTION_LIST})")]
+    #[error("column {column}: unknown function '{}' (functions: {FUNCTION_LIST})", clip(.name))]
     UnknownFunction {
         /// 1-based column of the name.
         column: usize,
@@ -124,6 +140,14 @@ pub enum ExprError {
         /// 1-based column where the limit was exceeded.
         column: usize,
     },
+    /// More than [`MAX_TERMS`] numbers and names.
+    #[error("column {column}: expression has {terms} terms; at most {MAX_TERMS}")]
+    TooLarge {
+        /// 1-based column of the first term beyond the limit.
+        column: usize,
+        /// The number of terms.
+        terms: usize,
+    },
     /// The expression needs more evaluation stack than is available (deeply
     /// right-nested operations such as `x^x^x^…`).
     #[error("column 1: expression too complex to evaluate (needs {needed} stack slots, at most {STACK})")]
@@ -143,17 +167,56 @@ impl ExprError {
             | ExprError::UnknownSymbol { column, .. }
             | ExprError::UnknownFunction { column, .. }
             | ExprError::ArgumentCount { column, .. }
-            | ExprError::TooDeep { column } => *column,
+            | ExprError::TooDeep { column }
+            | ExprError::TooLarge { column, .. } => *column,
         }
     }
 }
 
+/// The names for an error message: `none`, or the first 20 (each clipped by [`clip`]) and
+/// how many more there are.
 fn list(names: &[String]) -> String {
+    const MOST: usize = 20;
     if names.is_empty() {
-        "none".to_owned()
-    } else {
-        names.join(", ")
+        return "none".to_owned();
     }
+    let shown: Vec<String> = names.iter().take(MOST).map(|n| clip(n)).collect();
+    let mut s = shown.join(", ");
+    if names.len() > MOST {
+        s += &format!(" and {} more", names.len() - MOST);
+    }
+    s
+}
+
+/// `s` if it has at most [`QUOTE_CHARS`] characters, else its first [`QUOTE_CHARS`] and `…`.
+fn clip(s: &str) -> String {
+    match s.char_indices().nth(QUOTE_CHARS) {
+        None => s.to_owned(),
+        Some((end, _)) => format!("{}…", &s[..end]),
+    }
+}
+
+/// `src` quoted (escaped as by `{:?}`) for an error message: whole if it has at most 60
+/// characters, else the 60 around the 1-based `column` (in characters) with `…` where it
+/// is cut, e.g. `"…x1 + x1 + x1 $ x1 + …"`. Callers quote an expression with this, so a
+/// 200 kB expression does not end up whole in a message.
+pub fn excerpt(src: &str, column: usize) -> String {
+    let chars: Vec<char> = src.chars().collect();
+    if chars.len() <= QUOTE_CHARS {
+        return format!("{src:?}");
+    }
+    let at = column.saturating_sub(1).min(chars.len());
+    let start = at
+        .saturating_sub(QUOTE_CHARS / 2)
+        .min(chars.len() - QUOTE_CHARS);
+    let end = start + QUOTE_CHARS;
+    let window: String = chars[start..end].iter().collect();
+    format!(
+        "\"{}{}{}\"",
+        if start > 0 { "…" } else { "" },
+        window.escape_debug(),
+        if end < chars.len() { "…" } else { "" }
+    )
 }
 
 /// Why an operation is not smooth at the point where [`Expr::check_smooth`] evaluated it.
@@ -368,8 +431,23 @@ enum Kind {
     Var(usize),
     Param(usize),
     Neg(Box<Node>),
+    /// `a ^ b` (the only binary node: `+ - * /` form [`Kind::Chain`]s).
     Bin(BinOp, Box<Node>, Box<Node>),
+    /// A left-associative chain `((a op₁ b) op₂ c) …` of `+`/`-` or of `*`/`/`, flat, so
+    /// that a sum of 100 000 terms is one node of depth 1, not a tree 100 000 deep (which
+    /// the recursive compiler, evaluators and `Drop` would overflow the stack on). It
+    /// evaluates exactly as the left-deep tree it stands for, in the same order.
+    Chain(Box<Node>, Vec<Link>),
     Call(Func, Box<Node>),
+}
+
+/// One `op rhs` step of a [`Kind::Chain`].
+#[derive(Debug, Clone, PartialEq)]
+struct Link {
+    op: BinOp,
+    /// 1-based column of the operator.
+    col: usize,
+    rhs: Node,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -389,6 +467,12 @@ impl Node {
                 a.visit(f);
                 b.visit(f);
             }
+            Kind::Chain(a, links) => {
+                a.visit(f);
+                for l in links {
+                    l.rhs.visit(f);
+                }
+            }
         }
     }
 
@@ -398,6 +482,7 @@ impl Node {
                 Kind::Num(_) | Kind::Const(..) | Kind::Var(_) | Kind::Param(_) => false,
                 Kind::Neg(a) | Kind::Call(_, a) => a.any(pred),
                 Kind::Bin(_, a, b) => a.any(pred) || b.any(pred),
+                Kind::Chain(a, links) => a.any(pred) || links.iter().any(|l| l.rhs.any(pred)),
             }
     }
 
@@ -514,39 +599,53 @@ impl Compiler {
                 }
             },
             Kind::Bin(op, a, b) => {
-                let op = *op;
                 let ca = self.compile(a);
                 let cb = self.compile(b);
-                if let Class::Lit(k) = cb {
-                    if let Some(n) = integer_exponent(op, k) {
-                        return match ca {
-                            Class::Lit(v) => Class::Lit(v.powi(n)),
-                            Class::Real => {
-                                self.emit(Instr::RPowi(n));
-                                Class::Real
-                            }
-                            Class::Dual => {
-                                self.emit(Instr::DPowi(n));
-                                Class::Dual
-                            }
-                        };
-                    }
+                self.binary(*op, ca, cb)
+            }
+            // The code of the left-deep tree `((a op₁ b) op₂ c) …`, built by a loop.
+            Kind::Chain(a, links) => {
+                let mut ca = self.compile(a);
+                for l in links {
+                    let cb = self.compile(&l.rhs);
+                    ca = self.binary(l.op, ca, cb);
                 }
-                let (ins, class) = match (ca, cb) {
-                    (Class::Lit(a), Class::Lit(b)) => return Class::Lit(op.rr(a, b)),
-                    (Class::Lit(a), Class::Real) => (Instr::RKBin(op, a), Class::Real),
-                    (Class::Real, Class::Lit(b)) => (Instr::RBinK(op, b), Class::Real),
-                    (Class::Real, Class::Real) => (Instr::RBin(op), Class::Real),
-                    (Class::Lit(a), Class::Dual) => (Instr::KBinD(op, a), Class::Dual),
-                    (Class::Dual, Class::Lit(b)) => (Instr::DBinK(op, b), Class::Dual),
-                    (Class::Real, Class::Dual) => (Instr::RBinD(op), Class::Dual),
-                    (Class::Dual, Class::Real) => (Instr::DBinR(op), Class::Dual),
-                    (Class::Dual, Class::Dual) => (Instr::DBin(op), Class::Dual),
-                };
-                self.emit(ins);
-                class
+                ca
             }
         }
+    }
+
+    /// Combines the operands `ca op cb`, whose code (if any) is already emitted in that
+    /// order: folds two literals, else emits the one instruction for the operand classes.
+    fn binary(&mut self, op: BinOp, ca: Class, cb: Class) -> Class {
+        if let Class::Lit(k) = cb {
+            if let Some(n) = integer_exponent(op, k) {
+                return match ca {
+                    Class::Lit(v) => Class::Lit(v.powi(n)),
+                    Class::Real => {
+                        self.emit(Instr::RPowi(n));
+                        Class::Real
+                    }
+                    Class::Dual => {
+                        self.emit(Instr::DPowi(n));
+                        Class::Dual
+                    }
+                };
+            }
+        }
+        let (ins, class) = match (ca, cb) {
+            (Class::Lit(a), Class::Lit(b)) => return Class::Lit(op.rr(a, b)),
+            (Class::Lit(a), Class::Real) => (Instr::RKBin(op, a), Class::Real),
+            (Class::Real, Class::Lit(b)) => (Instr::RBinK(op, b), Class::Real),
+            (Class::Real, Class::Real) => (Instr::RBin(op), Class::Real),
+            (Class::Lit(a), Class::Dual) => (Instr::KBinD(op, a), Class::Dual),
+            (Class::Dual, Class::Lit(b)) => (Instr::DBinK(op, b), Class::Dual),
+            (Class::Real, Class::Dual) => (Instr::RBinD(op), Class::Dual),
+            (Class::Dual, Class::Real) => (Instr::DBinR(op), Class::Dual),
+            (Class::Dual, Class::Dual) => (Instr::DBin(op), Class::Dual),
+        };
+        self.emit(ins);
+        class
     }
 }
 
@@ -704,45 +803,80 @@ impl Expr {
                 (f.name(), f.apply_f64(a))
             }
             Kind::Bin(op, a, b) => {
-                let (va, vb) = (self.checked(a, x, params)?, self.checked(b, x, params)?);
-                let value = match op {
-                    BinOp::Div if vb == 0.0 => {
-                        return fail("/", vb, NonsmoothKind::DivisionByZero);
-                    }
-                    BinOp::Pow => {
-                        let bad = if b.has_var() {
-                            // `powd` = exp(ln(a) * b).
-                            match va {
-                                _ if va > 0.0 => None,
-                                _ if va == 0.0 => Some(NonsmoothKind::NotDifferentiable),
-                                _ => Some(NonsmoothKind::Undefined),
-                            }
-                        } else if vb.fract() == 0.0 {
-                            (va == 0.0 && vb < 0.0).then_some(NonsmoothKind::DivisionByZero)
-                        } else if va < 0.0 || (va == 0.0 && vb < 0.0) {
-                            Some(NonsmoothKind::Undefined)
-                        } else if va == 0.0 {
-                            Some(NonsmoothKind::NotDifferentiable)
-                        } else {
-                            None
-                        };
-                        if let Some(kind) = bad {
-                            return fail("^", va, kind);
-                        }
-                        match integer_exponent(*op, vb) {
-                            Some(n) => va.powi(n),
-                            None => va.powf(vb),
-                        }
-                    }
-                    _ => op.rr(va, vb),
-                };
-                (op.symbol(), value)
+                let va = self.checked(a, x, params)?;
+                return self.checked_binary(*op, n.col, va, b, x, params);
+            }
+            // As the left-deep tree it stands for: each step checked in order.
+            Kind::Chain(a, links) => {
+                let mut va = self.checked(a, x, params)?;
+                for l in links {
+                    va = self.checked_binary(l.op, l.col, va, &l.rhs, x, params)?;
+                }
+                return Ok(va);
             }
         };
         if v.is_finite() {
             Ok(v)
         } else {
             fail(name, v, NonsmoothKind::NotFinite)
+        }
+    }
+
+    /// `va op b` for [`Expr::checked`], the operator at column `col`: checks `b`, then the
+    /// operation, then that its result is finite.
+    fn checked_binary(
+        &self,
+        op: BinOp,
+        col: usize,
+        va: f64,
+        b: &Node,
+        x: &[f64],
+        params: &[f64],
+    ) -> Result<f64, Nonsmooth> {
+        let fail = |function: &str, value: f64, kind| {
+            Err(Nonsmooth {
+                column: col,
+                function: function.to_owned(),
+                value,
+                kind,
+            })
+        };
+        let vb = self.checked(b, x, params)?;
+        let v = match op {
+            BinOp::Div if vb == 0.0 => {
+                return fail("/", vb, NonsmoothKind::DivisionByZero);
+            }
+            BinOp::Pow => {
+                let bad = if b.has_var() {
+                    // `powd` = exp(ln(a) * b).
+                    match va {
+                        _ if va > 0.0 => None,
+                        _ if va == 0.0 => Some(NonsmoothKind::NotDifferentiable),
+                        _ => Some(NonsmoothKind::Undefined),
+                    }
+                } else if vb.fract() == 0.0 {
+                    (va == 0.0 && vb < 0.0).then_some(NonsmoothKind::DivisionByZero)
+                } else if va < 0.0 || (va == 0.0 && vb < 0.0) {
+                    Some(NonsmoothKind::Undefined)
+                } else if va == 0.0 {
+                    Some(NonsmoothKind::NotDifferentiable)
+                } else {
+                    None
+                };
+                if let Some(kind) = bad {
+                    return fail("^", va, kind);
+                }
+                match integer_exponent(op, vb) {
+                    Some(n) => va.powi(n),
+                    None => va.powf(vb),
+                }
+            }
+            _ => op.rr(va, vb),
+        };
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            fail(op.symbol(), v, NonsmoothKind::NotFinite)
         }
     }
 
@@ -767,6 +901,17 @@ impl Expr {
                 Kind::Bin(op, a, b) => {
                     Kind::Bin(*op, Box::new(subst(a, params)), Box::new(subst(b, params)))
                 }
+                Kind::Chain(a, links) => Kind::Chain(
+                    Box::new(subst(a, params)),
+                    links
+                        .iter()
+                        .map(|l| Link {
+                            op: l.op,
+                            col: l.col,
+                            rhs: subst(&l.rhs, params),
+                        })
+                        .collect(),
+                ),
             };
             Node { kind, col: n.col }
         }
@@ -848,6 +993,17 @@ impl Expr {
                 self.fmt_node(b, f)?;
                 f.write_str(")")
             }
+            // Flat, `(a + b - c)`: it parses back to the same chain (left-associative), and
+            // a long chain does not print as deeply nested parentheses.
+            Kind::Chain(a, links) => {
+                f.write_str("(")?;
+                self.fmt_node(a, f)?;
+                for l in links {
+                    write!(f, " {} ", l.op.symbol())?;
+                    self.fmt_node(&l.rhs, f)?;
+                }
+                f.write_str(")")
+            }
             Kind::Call(func, a) => {
                 write!(f, "{}(", func.name())?;
                 self.fmt_node(a, f)?;
@@ -858,8 +1014,11 @@ impl Expr {
 }
 
 impl fmt::Display for Expr {
-    /// Prints the expression back, fully parenthesized, with the names it was parsed with;
-    /// the output parses to an equal expression.
+    /// Prints the expression back with the names it was parsed with, every operation in
+    /// parentheses except that a chain of `+`/`-` (or of `*`/`/`) is one group,
+    /// `(a + b - c)`; the output parses to an expression that evaluates identically, unless
+    /// that text is nested too deeply (each sign and call prints its own parentheses, so
+    /// an input near the nesting limit can print beyond it).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         self.fmt_node(&self.root, f)
     }
@@ -891,7 +1050,7 @@ impl Token {
     fn found(&self) -> String {
         match self.tok {
             Tok::End => "end of input".to_owned(),
-            _ => format!("'{}'", self.text),
+            _ => format!("'{}'", clip(&self.text)),
         }
     }
 }
@@ -945,7 +1104,7 @@ fn lex(src: &str) -> Result<Vec<Token>, ExprError> {
                     return Err(ExprError::Syntax {
                         column: start + 1,
                         expected: "a finite number".to_owned(),
-                        found: format!("'{text}'"),
+                        found: format!("'{}'", clip(&text)),
                     });
                 }
             }
@@ -1022,37 +1181,45 @@ impl Parser<'_> {
     }
 
     fn expr(&mut self) -> Result<Node, ExprError> {
-        let mut lhs = self.term()?;
-        loop {
-            let op = match self.peek().tok {
-                Tok::Sym('+') => BinOp::Add,
-                Tok::Sym('-') => BinOp::Sub,
-                _ => return Ok(lhs),
-            };
-            let col = self.next().col;
-            let rhs = self.term()?;
-            lhs = Node {
-                kind: Kind::Bin(op, Box::new(lhs), Box::new(rhs)),
-                col,
-            };
-        }
+        let first = self.term()?;
+        self.chain(first, Self::term, |t| match t {
+            Tok::Sym('+') => Some(BinOp::Add),
+            Tok::Sym('-') => Some(BinOp::Sub),
+            _ => None,
+        })
     }
 
     fn term(&mut self) -> Result<Node, ExprError> {
-        let mut lhs = self.unary()?;
-        loop {
-            let op = match self.peek().tok {
-                Tok::Sym('*') => BinOp::Mul,
-                Tok::Sym('/') => BinOp::Div,
-                _ => return Ok(lhs),
-            };
+        let first = self.unary()?;
+        self.chain(first, Self::unary, |t| match t {
+            Tok::Sym('*') => Some(BinOp::Mul),
+            Tok::Sym('/') => Some(BinOp::Div),
+            _ => None,
+        })
+    }
+
+    /// `first (op operand)*` as one flat [`Kind::Chain`] (or `first` alone): the tree stays
+    /// as deep as the nesting, however long the chain.
+    fn chain(
+        &mut self,
+        first: Node,
+        operand: fn(&mut Self) -> Result<Node, ExprError>,
+        op_of: fn(&Tok) -> Option<BinOp>,
+    ) -> Result<Node, ExprError> {
+        let mut links = Vec::new();
+        while let Some(op) = op_of(&self.peek().tok) {
             let col = self.next().col;
-            let rhs = self.unary()?;
-            lhs = Node {
-                kind: Kind::Bin(op, Box::new(lhs), Box::new(rhs)),
-                col,
-            };
+            let rhs = operand(self)?;
+            links.push(Link { op, col, rhs });
         }
+        if links.is_empty() {
+            return Ok(first);
+        }
+        let col = first.col;
+        Ok(Node {
+            kind: Kind::Chain(Box::new(first), links),
+            col,
+        })
     }
 
     fn unary(&mut self) -> Result<Node, ExprError> {
@@ -1185,6 +1352,15 @@ pub fn parse(src: &str, vars: &[&str], params: &[&str]) -> Result<Expr, ExprErro
     let tokens = lex(src)?;
     if tokens.len() == 1 {
         return Err(ExprError::Empty);
+    }
+    let mut terms = tokens
+        .iter()
+        .filter(|t| matches!(t.tok, Tok::Num(_) | Tok::Ident(_)));
+    if let Some(beyond) = terms.nth(MAX_TERMS) {
+        return Err(ExprError::TooLarge {
+            column: beyond.col,
+            terms: MAX_TERMS + 1 + terms.count(),
+        });
     }
     let mut parser = Parser {
         tokens,

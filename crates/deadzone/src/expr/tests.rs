@@ -196,7 +196,7 @@ fn display_round_trips() {
     let e = p("-x1^2 + 2*sin(M*x2) / (g - 1e-3) ^ 0.5 - pi");
     assert_eq!(
         e.to_string(),
-        "(((-(x1 ^ 2)) + ((2 * sin((M * x2))) / ((g - 0.001) ^ 0.5))) - pi)"
+        "((-(x1 ^ 2)) + (2 * sin((M * x2)) / ((g - 0.001) ^ 0.5)) - pi)"
     );
     let again = p(&e.to_string());
     let (x, prm) = ([0.4, -1.2, 0.3], [1.5, 2.5]);
@@ -221,7 +221,7 @@ fn bind_folds_parameters() {
     }
     assert_eq!(
         e.bind(&prm).to_string(),
-        "(((-(((1 * 9.81) * 0.5) / 2)) * sin(x1)) - ((3 / 2) * (x1 - x3)))"
+        "(((-(1 * 9.81 * 0.5 / 2)) * sin(x1)) - ((3 / 2) * (x1 - x3)))"
     );
     // Negative values print parenthesized and re-parse to the same value.
     let e = p("M^2 + g*x1");
@@ -592,4 +592,61 @@ fn timing() {
     println!(
         "eval f64: {f64_ns:.1} ns, Dual<Dual64> (incl. seeding): {dual_ns:.1} ns, native f64: {native_ns:.1} ns ({acc} {acc2} {acc3})"
     );
+}
+
+/// A flat chain is one node however long, evaluates as the left-deep tree, and is bounded
+/// only by the number of terms; messages quote at most 60 characters of long text.
+#[test]
+fn long_chains_limits_and_excerpts() {
+    let sum = vec!["x1"; MAX_TERMS].join("-");
+    let e = p(&sum);
+    assert_eq!(e.eval(&[1.0, 0.0, 0.0], &[0.0; 2]), 2.0 - MAX_TERMS as f64);
+    // Same code as the left-deep tree: one `DBin(Sub)` per operator after the first var.
+    assert_eq!(e.code.len(), 2 * MAX_TERMS - 1);
+    let over = format!("{sum}-1-M");
+    let too_large = err(&over);
+    assert_eq!(
+        too_large,
+        ExprError::TooLarge {
+            column: 3 * MAX_TERMS + 1,
+            terms: MAX_TERMS + 2
+        }
+    );
+    assert_eq!(
+        too_large.to_string(),
+        format!("column 300001: expression has 100002 terms; at most {MAX_TERMS}")
+    );
+    // Long names and numbers are clipped in messages.
+    let name = "q".repeat(1000);
+    let msg = parse(&name, &[], &[]).unwrap_err().to_string();
+    assert_eq!(
+        msg,
+        format!(
+            "column 1: unknown symbol '{}…' (variables: none; parameters: none)",
+            "q".repeat(60)
+        )
+    );
+    let msg = err(&"9".repeat(400)).to_string();
+    assert_eq!(
+        msg,
+        format!(
+            "column 1: expected a finite number, found '{}…'",
+            "9".repeat(60)
+        )
+    );
+    let many: Vec<String> = (0..25).map(|i| format!("p{i}")).collect();
+    let names: Vec<&str> = many.iter().map(String::as_str).collect();
+    let msg = parse("q", &[], &names).unwrap_err().to_string();
+    assert!(msg.ends_with("p18, p19 and 5 more)"), "{msg}");
+    // Excerpts: whole when short, else 60 characters around the column.
+    assert_eq!(excerpt("x1 + \"y\"", 3), "\"x1 + \\\"y\\\"\"");
+    let long = format!("{}$ {}", "x1+".repeat(100), "x2+".repeat(100));
+    let q = excerpt(&long, 301);
+    assert_eq!(q.chars().count(), 60 + 4, "{q}");
+    assert!(
+        q.starts_with("\"…") && q.ends_with("…\"") && q.contains("x1+$ x2+"),
+        "{q}"
+    );
+    assert!(excerpt(&long, 1).starts_with("\"x1+x1+") && excerpt(&long, 1).ends_with("…\""));
+    assert!(excerpt(&long, 10_000).starts_with("\"…") && excerpt(&long, 10_000).ends_with("x2+\""));
 }

@@ -22,7 +22,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::{ControlAffine, Scalar};
-use crate::expr::{parse, Expr, Nonsmooth};
+use crate::expr::{excerpt, parse, Expr, Nonsmooth};
 use crate::normal_form::{relative_degree, InternalCoordinates, PointDegree, RelativeDegreeError};
 
 /// The largest number of states a model may have.
@@ -148,7 +148,8 @@ impl ModelPlant {
         }
         let vars: Vec<&str> = states.iter().map(String::as_str).collect();
         let parse_field = |field: String, src: &str| {
-            parse(src, &vars, &param_names).map_err(|e| err(field, format!("{e} in {src:?}")))
+            parse(src, &vars, &param_names)
+                .map_err(|e| err(field, format!("{e} in {}", excerpt(src, e.column()))))
         };
         let f = spec
             .f

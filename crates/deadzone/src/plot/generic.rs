@@ -178,16 +178,19 @@ pub(crate) fn viridis(s: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
-/// Cell edges around increasing centres (midpoints; the outer cells mirrored).
+/// Cell edges around increasing centres (midpoints; the outer cells mirrored). Halves are
+/// taken before adding, `0.5 a + 0.5 b` (equal to `0.5 (a + b)` unless that overflows), so
+/// centres near `±f64::MAX` give finite edges; the outer ones are kept within `±f64::MAX`.
 fn edges(c: &[f64]) -> Vec<f64> {
+    let finite = |v: f64| v.clamp(-f64::MAX, f64::MAX);
     match c.len() {
         0 => vec![],
-        1 => vec![c[0] - 0.5, c[0] + 0.5],
+        1 => vec![finite(c[0] - 0.5), finite(c[0] + 0.5)],
         n => {
             let mut e = Vec::with_capacity(n + 1);
-            e.push(c[0] - 0.5 * (c[1] - c[0]));
-            e.extend(c.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-            e.push(c[n - 1] + 0.5 * (c[n - 1] - c[n - 2]));
+            e.push(finite(c[0] - (0.5 * c[1] - 0.5 * c[0])));
+            e.extend(c.windows(2).map(|w| 0.5 * w[0] + 0.5 * w[1]));
+            e.push(finite(c[n - 1] + (0.5 * c[n - 1] - 0.5 * c[n - 2])));
             e
         }
     }
@@ -214,8 +217,8 @@ impl Figure for HeatMap<'_> {
         let body = draw_title(root, self.title)?;
         let (left, right) = body.split_horizontally(super::WIDTH - BAR_W);
         let (xe, ye) = (&self.x_edges, &self.y_edges);
-        let (x0, x1) = (xe[0], xe[xe.len() - 1]);
-        let (y0, y1) = (ye[0], ye[ye.len() - 1]);
+        let (x0, x1) = tight(Some((xe[0], xe[xe.len() - 1])));
+        let (y0, y1) = tight(Some((ye[0], ye[ye.len() - 1])));
         let mut chart = builder(&left).build_cartesian_2d(x0..x1, y0..y1).reason()?;
         let fx = tick_formatter(x0, x1, 10);
         let fy = tick_formatter(y0, y1, 10);
@@ -419,11 +422,11 @@ pub fn histogram(
     let Some((lo, hi)) = finite_range(values.iter().copied()) else {
         return Err(invalid(stem, "histogram without finite values"));
     };
-    let (lo, hi) = if hi > lo {
+    let (lo, hi) = tight(Some(if hi > lo {
         (lo, hi)
     } else {
         (lo - 0.5, lo + 0.5)
-    };
+    }));
     let mut counts = vec![0usize; bins];
     for &v in values.iter().filter(|v| v.is_finite()) {
         let k = ((v - lo) / (hi - lo) * bins as f64) as usize;

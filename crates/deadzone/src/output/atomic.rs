@@ -1,23 +1,129 @@
 //! Atomic file output: write to a temporary file beside the target, then rename, so an
 //! interrupted run never leaves a half-written file under the final name.
+//!
+//! Temporary names are `<name>.tmp-<pid>-<n>` (or `<stem>.tmp-<pid>-<n>.<ext>` for encoders
+//! that choose their format by extension): `pid` is the writing process, `n` a counter of the
+//! process. The temporary file is removed on every error path (creation, write, flush, sync,
+//! rename) and when an [`AtomicFile`] is dropped uncommitted; only a killed process leaves one
+//! behind, and [`remove_foreign_temps`] cleans those up (the studies call it on start).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::OutputError;
 
+static COUNTER: AtomicUsize = AtomicUsize::new(0);
+
 /// A buffered file that appears under its final name only on [`commit`](Self::commit).
-/// Dropped without commit, it removes its temporary file.
+/// Dropped without commit, or when committing fails, it removes its temporary file.
 pub struct AtomicFile {
     target: PathBuf,
     tmp: PathBuf,
     writer: Option<BufWriter<File>>,
+    /// Whether the temporary file still exists and must be removed on drop.
+    armed: bool,
+}
+
+/// The temporary path beside `path` for this process: `<name>.tmp-<pid>-<n>`, or with
+/// `keep_extension` `<stem>.tmp-<pid>-<n>.<ext>`.
+pub fn temp_path(path: &Path, keep_extension: bool) -> PathBuf {
+    let tag = format!(
+        ".tmp-{}-{}",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    );
+    let ext = path.extension().filter(|_| keep_extension);
+    let mut name = match ext {
+        Some(_) => path.file_stem().unwrap_or_default().to_os_string(),
+        None => path.file_name().unwrap_or_default().to_os_string(),
+    };
+    name.push(tag);
+    if let Some(ext) = ext {
+        name.push(".");
+        name.push(ext);
+    }
+    path.with_file_name(name)
+}
+
+/// The process id in a temporary file name made by [`temp_path`] (`….tmp-<pid>`,
+/// `….tmp-<pid>-<n>`, optionally followed by `.<ext>`), or `None` for any other name.
+pub fn temp_owner(file_name: &str) -> Option<u32> {
+    let at = file_name.rfind(".tmp-")?;
+    let rest = &file_name[at + ".tmp-".len()..];
+    let (tag, ext) = match rest.split_once('.') {
+        Some((tag, ext)) => (tag, Some(ext)),
+        None => (rest, None),
+    };
+    if ext.is_some_and(|e| e.is_empty() || !e.chars().all(|c| c.is_ascii_alphanumeric())) {
+        return None;
+    }
+    let (pid, n) = match tag.split_once('-') {
+        Some((pid, n)) => (pid, Some(n)),
+        None => (tag, None),
+    };
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    if !digits(pid) || n.is_some_and(|n| !digits(n)) {
+        return None;
+    }
+    pid.parse().ok()
+}
+
+/// Removes the temporary files of other processes directly in `dir` (not in sub-folders),
+/// and returns how many it removed. A missing `dir` has none.
+///
+/// Only call it while no other process may write into `dir` (the studies hold the folder's
+/// lock): a temporary file of another process is then the leftover of a killed one.
+pub fn remove_foreign_temps(dir: &Path) -> Result<usize, OutputError> {
+    let io = |source| OutputError::Io {
+        path: dir.to_path_buf(),
+        source,
+    };
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(io(e)),
+    };
+    let own = std::process::id();
+    let mut removed = 0;
+    for entry in entries {
+        let entry = entry.map_err(io)?;
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(temp_owner) else {
+            continue;
+        };
+        if pid != own && entry.file_type().map_err(io)?.is_file() {
+            match std::fs::remove_file(entry.path()) {
+                Ok(()) => removed += 1,
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(source) => {
+                    return Err(OutputError::Io {
+                        path: entry.path(),
+                        source,
+                    })
+                }
+            }
+        }
+    }
+    Ok(removed)
 }
 
 impl AtomicFile {
-    /// Opens `path.tmp-<pid>` for writing (creating parent folders).
+    /// Opens `<name>.tmp-<pid>-<n>` beside `path` for writing (creating parent folders).
     pub fn create(path: &Path) -> Result<Self, OutputError> {
+        Self::open(path, false)
+    }
+
+    /// Like [`create`](Self::create), but the temporary name keeps the extension of `path`
+    /// (`<stem>.tmp-<pid>-<n>.<ext>`), for encoders that pick the format from it; write
+    /// through [`tmp_path`](Self::tmp_path) and finish with
+    /// [`commit_written`](Self::commit_written).
+    pub fn create_keeping_extension(path: &Path) -> Result<Self, OutputError> {
+        Self::open(path, true)
+    }
+
+    fn open(path: &Path, keep_extension: bool) -> Result<Self, OutputError> {
         let io = |source| OutputError::Io {
             path: path.to_path_buf(),
             source,
@@ -27,14 +133,13 @@ impl AtomicFile {
                 std::fs::create_dir_all(dir).map_err(io)?;
             }
         }
-        let mut name = path.file_name().unwrap_or_default().to_os_string();
-        name.push(format!(".tmp-{}", std::process::id()));
-        let tmp = path.with_file_name(name);
+        let tmp = temp_path(path, keep_extension);
         let file = File::create(&tmp).map_err(io)?;
         Ok(Self {
             target: path.to_path_buf(),
             tmp,
             writer: Some(BufWriter::with_capacity(1 << 20, file)),
+            armed: true,
         })
     }
 
@@ -48,35 +153,44 @@ impl AtomicFile {
         self.writer.as_mut().expect("not committed")
     }
 
-    /// Flushes, syncs and renames the file to its final name.
-    pub fn commit(mut self) -> Result<PathBuf, OutputError> {
-        let io = |source| OutputError::Io {
+    fn io(&self, source: std::io::Error) -> OutputError {
+        OutputError::Io {
             path: self.target.clone(),
             source,
-        };
-        let w = self.writer.take().expect("not committed");
-        let file = w.into_inner().map_err(|e| io(e.into_error()))?;
-        file.sync_all().map_err(io)?;
-        drop(file);
-        std::fs::rename(&self.tmp, &self.target).map_err(io)?;
-        Ok(self.target.clone())
+        }
     }
 
-    /// Renames an already written temporary file (see [`tmp_path`](Self::tmp_path)).
+    /// Flushes, syncs and renames the file to its final name. On any error the temporary
+    /// file is removed.
+    pub fn commit(mut self) -> Result<PathBuf, OutputError> {
+        let w = self.writer.take().expect("not committed");
+        let file = w.into_inner().map_err(|e| self.io(e.into_error()))?;
+        file.sync_all().map_err(|e| self.io(e))?;
+        drop(file);
+        self.rename()
+    }
+
+    /// Syncs and renames a temporary file written by someone else through
+    /// [`tmp_path`](Self::tmp_path). On any error the temporary file is removed.
     pub fn commit_written(mut self) -> Result<PathBuf, OutputError> {
         self.writer.take();
-        std::fs::rename(&self.tmp, &self.target).map_err(|source| OutputError::Io {
-            path: self.target.clone(),
-            source,
-        })?;
+        File::open(&self.tmp)
+            .and_then(|f| f.sync_all())
+            .map_err(|e| self.io(e))?;
+        self.rename()
+    }
+
+    fn rename(&mut self) -> Result<PathBuf, OutputError> {
+        std::fs::rename(&self.tmp, &self.target).map_err(|e| self.io(e))?;
+        self.armed = false;
         Ok(self.target.clone())
     }
 }
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.writer.is_some() {
-            self.writer.take();
+        self.writer.take();
+        if self.armed {
             let _ = std::fs::remove_file(&self.tmp);
         }
     }
@@ -98,9 +212,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<PathBuf, OutputError> {
 mod tests {
     use super::*;
 
+    fn tmp_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("dz-atomic-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
     #[test]
     fn appears_only_on_commit() {
-        let dir = std::env::temp_dir().join(format!("dz-atomic-{}", std::process::id()));
+        let dir = tmp_dir("commit");
         let path = dir.join("a.txt");
         {
             let mut f = AtomicFile::create(&path).unwrap();
@@ -111,6 +231,69 @@ mod tests {
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
         write_atomic(&path, b"whole").unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"whole");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A rename that fails (the target is a non-empty folder) leaves no temporary file.
+    #[test]
+    fn a_failed_commit_removes_its_temporary_file() {
+        let dir = tmp_dir("fail");
+        let path = dir.join("a.json");
+        std::fs::create_dir_all(path.join("occupied")).unwrap();
+        let e = write_atomic(&path, b"whole").unwrap_err();
+        assert!(e.to_string().contains("a.json"), "{e}");
+        let f = AtomicFile::create_keeping_extension(&path).unwrap();
+        std::fs::write(f.tmp_path(), b"drawn").unwrap();
+        assert!(f.commit_written().is_err());
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["a.json"], "left over");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn temporary_names_and_their_owners() {
+        let p = temp_path(Path::new("d/flex.png"), true);
+        let name = p.file_name().unwrap().to_str().unwrap();
+        assert!(
+            name.starts_with("flex.tmp-") && name.ends_with(".png"),
+            "{name}"
+        );
+        assert_eq!(temp_owner(name), Some(std::process::id()));
+        let p = temp_path(Path::new("000001.json"), false);
+        assert_eq!(
+            temp_owner(p.to_str().unwrap()),
+            Some(std::process::id()),
+            "{p:?}"
+        );
+        assert_eq!(temp_owner("000001.json.tmp-42"), Some(42));
+        assert_eq!(temp_owner("a.svg.tmp-42-7"), Some(42));
+        for other in [
+            "000001.json",
+            "a.tmp-x",
+            "a.tmp-",
+            "a.tmp-1-",
+            "a.tmp-1.",
+            "tmp-1",
+        ] {
+            assert_eq!(temp_owner(other), None, "{other}");
+        }
+    }
+
+    #[test]
+    fn foreign_temporary_files_are_removed() {
+        let dir = tmp_dir("foreign");
+        std::fs::create_dir_all(&dir).unwrap();
+        for n in ["r.json.tmp-999999", "h.tmp-1-3.png", "keep.json"] {
+            std::fs::write(dir.join(n), b"x").unwrap();
+        }
+        let own = temp_path(&dir.join("mine.json"), false);
+        std::fs::write(&own, b"x").unwrap();
+        assert_eq!(remove_foreign_temps(&dir).unwrap(), 2);
+        assert!(dir.join("keep.json").exists() && own.exists());
+        assert_eq!(remove_foreign_temps(&dir.join("none")).unwrap(), 0);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -3,7 +3,6 @@
 
 use std::fmt::Display;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 
 use plotters::coord::types::RangedCoordf64;
@@ -12,7 +11,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::output::{write_atomic, OutputError};
+use crate::output::{write_atomic, AtomicFile, OutputError};
 
 /// Width of every figure, in pixels.
 pub const WIDTH: u32 = 1600;
@@ -117,24 +116,12 @@ pub(crate) fn invalid(stem: &Path, reason: impl Into<String>) -> OutputError {
     }
 }
 
-/// Removes a temporary file on drop unless disarmed.
-struct TempFile(Option<PathBuf>);
-
-impl Drop for TempFile {
-    fn drop(&mut self) {
-        if let Some(p) = self.0.take() {
-            let _ = std::fs::remove_file(p);
-        }
-    }
-}
-
-static TMP_COUNTER: AtomicUsize = AtomicUsize::new(0);
-
 /// Draws `fig` into `<stem>.png` and `<stem>.svg`, each appearing only when complete.
 ///
 /// The SVG is rendered into memory and written with [`write_atomic`]. The PNG encoder of
-/// plotters picks the format from the file extension, so it draws into a hidden temporary
-/// `.<name>.<pid>-<n>.tmp.png` beside the target, which is synced and renamed into place.
+/// plotters picks the format from the file extension, so it draws into the temporary
+/// `<stem>.tmp-<pid>-<n>.png` of an [`AtomicFile`], which is synced and renamed into place
+/// (and removed on every error).
 pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, OutputError> {
     let png = with_ext(stem, "png");
     let svg = with_ext(stem, "svg");
@@ -160,35 +147,16 @@ pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, Out
             .map_err(|r| plot_err(&svg, r))?;
     }
 
-    let io = |path: &Path, source| OutputError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    if let Some(dir) = png.parent() {
-        if !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(dir).map_err(|e| io(&png, e))?;
-        }
-    }
-    let name = png.file_name().unwrap_or_default().to_string_lossy();
-    let tmp = png.with_file_name(format!(
-        ".{name}.{}-{}.tmp.png",
-        std::process::id(),
-        TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let mut guard = TempFile(Some(tmp.clone()));
+    let file = AtomicFile::create_keeping_extension(&png)?;
     {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        let root = BitMapBackend::new(file.tmp_path(), size).into_drawing_area();
         root.fill(&WHITE)
             .reason()
             .and_then(|()| fig.draw(&root))
             .and_then(|()| root.present().reason())
             .map_err(|r| plot_err(&png, r))?;
     }
-    std::fs::File::open(&tmp)
-        .and_then(|f| f.sync_all())
-        .map_err(|e| io(&png, e))?;
-    std::fs::rename(&tmp, &png).map_err(|e| io(&png, e))?;
-    guard.0 = None;
+    let png = file.commit_written()?;
 
     let svg = write_atomic(&svg, svg_text.as_bytes())?;
     Ok(vec![png, svg])

@@ -1,9 +1,12 @@
-//! Output files: CSV trajectories, JSON reports, Markdown tables, and atomic writes.
+//! Output files: CSV trajectories, JSON reports (with [`Real`] for non-finite numbers),
+//! Markdown tables, and atomic writes.
 
 pub mod atomic;
 pub mod csv;
+pub mod real;
 
-pub use atomic::{write_atomic, AtomicFile};
+pub use atomic::{remove_foreign_temps, write_atomic, AtomicFile};
+pub use real::Real;
 
 /// Errors while writing output.
 #[derive(Debug, thiserror::Error)]

@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use deadzone::report::{metrics_table, write_scenario};
 use deadzone::run::execute_all;
 use deadzone::scenario::{LinearizationKind, Scenario};
-use deadzone::study::{self, compare, montecarlo, sweep};
+use deadzone::study::{self, compare, montecarlo, sweep, Metric, StudyFolder, StudyKind};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Adaptive fuzzy-logic deadzone compensation of feedback-linearizable plants.
@@ -67,9 +67,9 @@ enum Command {
         file: PathBuf,
         #[command(flatten)]
         study: StudyArgs,
-        /// The metric plotted (rms, rms_last20, max_abs, iae, ise, itae, final_dhat_plus, …).
-        #[arg(long, default_value = "rms_last20")]
-        metric: String,
+        /// The metric plotted (checked before anything runs).
+        #[arg(long, default_value = "rms_last20", value_parser = metric_parser())]
+        metric: Metric,
     },
     /// Run the file's `[montecarlo]` study: widths and plant parameters drawn per run, the
     /// controller keeping its nominal design. Statistics, histograms and the worst runs go to
@@ -96,8 +96,8 @@ enum Command {
         #[arg(required = true)]
         shards: Vec<PathBuf>,
         /// The metric plotted by a merged sweep.
-        #[arg(long, default_value = "rms_last20")]
-        metric: String,
+        #[arg(long, default_value = "rms_last20", value_parser = metric_parser())]
+        metric: Metric,
     },
     /// Run one scenario file (TOML; see `examples/`), with the same outputs as `paper`.
     Run {
@@ -115,13 +115,26 @@ struct StudyArgs {
     /// Output folder.
     #[arg(long, default_value = "results")]
     out: PathBuf,
-    /// Skip the runs already recorded in the output folder (after an interruption).
-    #[arg(long)]
+    /// Skip the runs of this study already recorded in the output folder (after an
+    /// interruption). A folder holding another study's records is refused.
+    #[arg(long, conflicts_with = "overwrite")]
     resume: bool,
+    /// Delete the records, summary and figures already in the output folder (of this or
+    /// another study) before running. Without it, a folder holding another study's records
+    /// is refused.
+    #[arg(long)]
+    overwrite: bool,
     /// Run only the slice i/N of the study (indices k with k mod N = i); join the slices
     /// with `deadzone merge`.
     #[arg(long, value_name = "i/N")]
     shard: Option<String>,
+}
+
+/// `--metric`: one of [`Metric::NAMES`], listed in the help and in the error.
+fn metric_parser() -> impl clap::builder::TypedValueParser<Value = Metric> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(Metric::NAMES)
+        .map(|name| name.parse::<Metric>().expect("a listed name"))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -214,10 +227,10 @@ fn real_main() -> Result<()> {
             let jobs =
                 sweep::plan(&scenario).with_context(|| format!("sweep of {}", file.display()))?;
             let dir = study.out.join(&scenario.name).join("sweep");
-            let records = run_study(&dir, &scenario, &jobs, &study)?;
+            let (folder, records) = run_study(&dir, StudyKind::Sweep, &scenario, &jobs, &study)?;
             if let Some(records) = records {
-                let files = sweep::write(&dir, &scenario, &records, &metric)?;
-                report_study(&dir, files.len(), &records);
+                let files = sweep::write(folder.dir(), &scenario, &records, metric)?;
+                report_study(folder.dir(), files.len(), &records);
             }
             Ok(())
         }
@@ -241,10 +254,13 @@ fn real_main() -> Result<()> {
             let jobs = montecarlo::plan(&scenario)
                 .with_context(|| format!("Monte Carlo study of {}", file.display()))?;
             let dir = study.out.join(&scenario.name).join("montecarlo");
-            if let Some(records) = run_study(&dir, &scenario, &jobs, &study)? {
-                let files = montecarlo::write(&dir, &scenario, &records)?;
-                report_study(&dir, files.len(), &records);
-                print!("{}", std::fs::read_to_string(dir.join("summary.md"))?);
+            let (folder, records) =
+                run_study(&dir, StudyKind::MonteCarlo, &scenario, &jobs, &study)?;
+            if let Some(records) = records {
+                let written = montecarlo::write(folder.dir(), &scenario, &records)?;
+                report_study(folder.dir(), written.files.len(), &records);
+                // The summary computed here, not read back from the folder.
+                print!("{}", written.summary);
             }
             Ok(())
         }
@@ -253,13 +269,13 @@ fn real_main() -> Result<()> {
             shards,
             metric,
         } => {
-            let (scenario, records) = study::merge(&out, &shards).context("merging shards")?;
-            let files = if scenario.montecarlo.is_some() {
-                montecarlo::write(&out, &scenario, &records)?
-            } else {
-                sweep::write(&out, &scenario, &records, &metric)?
+            let merged = study::merge(&out, &shards).context("merging shards")?;
+            let (scenario, records) = (&merged.scenario, &merged.records);
+            let files = match merged.folder.kind() {
+                StudyKind::MonteCarlo => montecarlo::write(&out, scenario, records)?.files,
+                StudyKind::Sweep => sweep::write(&out, scenario, records, metric)?,
             };
-            report_study(&out, files.len(), &records);
+            report_study(&out, files.len(), records);
             Ok(())
         }
         Command::Run { file, out } => {
@@ -279,21 +295,36 @@ fn progress_bar(total: u64) -> ProgressBar {
     )
 }
 
-/// Runs a study's jobs (this shard's, resuming if asked); returns the records when the
-/// study is complete here (not sharded), for its summary.
+/// Runs a study's jobs (this shard's, resuming if asked) in its folder, which stays locked
+/// while the returned [`StudyFolder`] lives; returns the records when the study is complete
+/// here (not sharded), for its summary.
 fn run_study(
     dir: &Path,
+    kind: StudyKind,
     scenario: &Scenario,
     jobs: &[study::Job],
     args: &StudyArgs,
-) -> Result<Option<Vec<study::RunRecord>>> {
+) -> Result<(StudyFolder, Option<Vec<study::RunRecord>>)> {
     let shard = match &args.shard {
         Some(s) => study::Shard::parse(s)?,
         None => study::Shard::ALL,
     };
-    study::write_definition(dir, scenario, args.resume)?;
+    let start = if args.resume {
+        study::Start::Resume
+    } else if args.overwrite {
+        study::Start::Overwrite
+    } else {
+        study::Start::Fresh
+    };
+    let folder = StudyFolder::open(dir, kind, scenario, start)?;
+    if let Some(pid) = folder.took_over() {
+        eprintln!(
+            "note: took over the lock of {} left by process {pid}, which is gone",
+            dir.display()
+        );
+    }
     let bar = progress_bar(study::total_steps(jobs, shard));
-    let records = study::run_jobs(dir, jobs, shard, args.resume, &|n| bar.inc(n))?;
+    let records = folder.run_jobs(jobs, shard, &|n| bar.inc(n))?;
     bar.finish_and_clear();
     if shard.count > 1 {
         eprintln!(
@@ -303,9 +334,9 @@ fn run_study(
             records.len(),
             dir.join("runs").display()
         );
-        return Ok(None);
+        return Ok((folder, None));
     }
-    Ok(Some(records))
+    Ok((folder, Some(records)))
 }
 
 fn report_study(dir: &Path, files: usize, records: &[study::RunRecord]) {

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use deadzone::run::execute_all;
 use deadzone::scenario::{CompensatorKind, Condition, MembershipKind, Scenario};
-use deadzone::study::{self, compare, montecarlo, sweep, Shard};
+use deadzone::study::{
+    self, compare, montecarlo, sweep, Metric, Shard, Start, StudyError, StudyFolder, StudyKind,
+};
 
 const MC: &str = r#"
 name = "mc"
@@ -60,8 +62,8 @@ fn run_mc(dir: &Path, s: &Scenario, shard: Shard, threads: usize) {
         .build()
         .unwrap();
     pool.install(|| {
-        study::write_definition(dir, s, false).unwrap();
-        let records = study::run_jobs(dir, &jobs, shard, false, &|_| {}).unwrap();
+        let folder = StudyFolder::open(dir, StudyKind::MonteCarlo, s, Start::Fresh).unwrap();
+        let records = folder.run_jobs(&jobs, shard, &|_| {}).unwrap();
         if shard.count == 1 {
             montecarlo::write(dir, s, &records).unwrap();
         }
@@ -81,8 +83,9 @@ fn monte_carlo_is_identical_across_threads_and_shards() {
     let (s0, s1, merged) = (tmp("s0"), tmp("s1"), tmp("merged"));
     run_mc(&s0, &s, Shard::parse("0/2").unwrap(), 2);
     run_mc(&s1, &s, Shard::parse("1/2").unwrap(), 2);
-    let (sc, records) = study::merge(&merged, &[s0.clone(), s1.clone()]).unwrap();
-    montecarlo::write(&merged, &sc, &records).unwrap();
+    let m = study::merge(&merged, &[s0.clone(), s1.clone()]).unwrap();
+    montecarlo::write(&merged, &m.scenario, &m.records).unwrap();
+    drop(m);
     assert_eq!(files(&merged), a, "merged shards differ from one machine");
     // A missing shard is an error, not a partial summary.
     assert!(study::merge(&tmp("lone"), std::slice::from_ref(&s0))
@@ -94,31 +97,125 @@ fn monte_carlo_is_identical_across_threads_and_shards() {
     }
 }
 
+fn open(dir: &Path, kind: StudyKind, s: &Scenario, start: Start) -> StudyFolder {
+    StudyFolder::open(dir, kind, s, start).unwrap()
+}
+
 #[test]
 fn resume_skips_recorded_runs_and_ignores_half_written_files() {
     let s = Scenario::from_toml(MC).unwrap();
     let jobs = montecarlo::plan(&s).unwrap();
     let (full, part) = (tmp("full"), tmp("part"));
-    let all = study::run_jobs(&full, &jobs, Shard::ALL, false, &|_| {}).unwrap();
+    let all = open(&full, StudyKind::MonteCarlo, &s, Start::Fresh)
+        .run_jobs(&jobs, Shard::ALL, &|_| {})
+        .unwrap();
     // An interrupted study: some runs recorded, a temporary file left behind.
-    study::run_jobs(&part, &jobs, Shard::parse("0/3").unwrap(), false, &|_| {}).unwrap();
-    std::fs::write(
-        study::record_path(&part, 1).with_extension("json.tmp-1"),
-        b"{ half",
-    )
-    .unwrap();
+    open(&part, StudyKind::MonteCarlo, &s, Start::Fresh)
+        .run_jobs(&jobs, Shard::parse("0/3").unwrap(), &|_| {})
+        .unwrap();
+    let leftover = study::record_path(&part, 1).with_extension("json.tmp-1");
+    std::fs::write(&leftover, b"{ half").unwrap();
     // Mark a recorded run, so that we can see it is not run again.
     let p0 = study::record_path(&part, 0);
-    let mut r0: study::RunRecord = serde_json::from_slice(&std::fs::read(&p0).unwrap()).unwrap();
+    let (id, mut r0) = study::RunRecord::from_json(&std::fs::read_to_string(&p0).unwrap()).unwrap();
     r0.values[0].0 = "marked".into();
-    std::fs::write(&p0, serde_json::to_vec(&r0).unwrap()).unwrap();
-    let resumed = study::run_jobs(&part, &jobs, Shard::ALL, true, &|_| {}).unwrap();
+    std::fs::write(&p0, r0.to_json(&id)).unwrap();
+    let folder = open(&part, StudyKind::MonteCarlo, &s, Start::Resume);
+    assert!(!leftover.exists(), "the leftover of another process stays");
+    let resumed = folder.run_jobs(&jobs, Shard::ALL, &|_| {}).unwrap();
     assert_eq!(resumed[0].values[0].0, "marked");
     assert_eq!(resumed.len(), all.len());
     assert_eq!(resumed[1..], all[1..]);
-    assert_eq!(study::read_records(&part).unwrap().len(), all.len());
+    assert_eq!(study::read_records(&part, &id).unwrap().len(), all.len());
+    drop(folder);
     std::fs::remove_dir_all(full).unwrap();
     std::fs::remove_dir_all(part).unwrap();
+}
+
+/// Issue 8: a grid point that cannot be set up has NaN widths; its record reads back, so
+/// resume keeps it and merge joins it.
+#[test]
+fn failed_jobs_round_trip_through_resume_and_merge() {
+    let s = Scenario::from_toml(
+        "case = \"flex\"\ncondition = \"dz\"\nhorizon = 1.0\n[[sweep]]\nfield = \"plant.I\"\nvalues = [1.5, -1.0]\n",
+    )
+    .unwrap();
+    let jobs = sweep::plan(&s).unwrap();
+    let dir = tmp("failed");
+    let folder = open(&dir, StudyKind::Sweep, &s, Start::Fresh);
+    let records = folder.run_jobs(&jobs, Shard::ALL, &|_| {}).unwrap();
+    assert!(records[1].d[0].is_nan() && !records[1].ok());
+    let id = folder.identity().clone();
+    drop(folder);
+    let back = study::read_records(&dir, &id).unwrap();
+    assert_eq!(back[0], records[0]);
+    assert!(back[1].d.iter().all(|x| x.is_nan()) && back[1].failure == records[1].failure);
+    // Resume does not run the failed job again.
+    let p1 = study::record_path(&dir, 1);
+    let (_, mut r1) = study::RunRecord::from_json(&std::fs::read_to_string(&p1).unwrap()).unwrap();
+    r1.failure = Some("marked".into());
+    std::fs::write(&p1, r1.to_json(&id)).unwrap();
+    let resumed = open(&dir, StudyKind::Sweep, &s, Start::Resume)
+        .run_jobs(&jobs, Shard::ALL, &|_| {})
+        .unwrap();
+    assert_eq!(resumed[1].failure.as_deref(), Some("marked"));
+    let merged = tmp("failed-merged");
+    let m = study::merge(&merged, std::slice::from_ref(&dir)).unwrap();
+    assert_eq!(m.records.len(), 2);
+    assert_eq!(m.records[1].failure.as_deref(), Some("marked"));
+    drop(m);
+    std::fs::remove_dir_all(dir).unwrap();
+    std::fs::remove_dir_all(merged).unwrap();
+}
+
+/// Issue 3: records of another study (another seed) are refused, with `--resume` or
+/// without, and by merge; naming the folder and both identities.
+#[test]
+fn records_of_another_study_are_refused() {
+    let a = Scenario::from_toml(MC).unwrap();
+    let mut b = a.clone();
+    b.montecarlo.as_mut().unwrap().seed = 43;
+    let dir = tmp("mixed");
+    let folder = open(&dir, StudyKind::MonteCarlo, &a, Start::Fresh);
+    let id_a = folder.identity().clone();
+    folder
+        .run_jobs(
+            &montecarlo::plan(&a).unwrap(),
+            Shard::parse("0/3").unwrap(),
+            &|_| {},
+        )
+        .unwrap();
+    drop(folder);
+    let id_b = study::Identity::of(StudyKind::MonteCarlo, &b.to_toml());
+    for start in [Start::Fresh, Start::Resume] {
+        let e = StudyFolder::open(&dir, StudyKind::MonteCarlo, &b, start).unwrap_err();
+        let text = e.to_string();
+        assert!(matches!(e, StudyError::Foreign { .. }), "{e}");
+        assert!(
+            text.contains(&dir.display().to_string())
+                && text.contains(id_a.as_str())
+                && text.contains(id_b.as_str()),
+            "{text}"
+        );
+    }
+    // Even when the manifest says B (a folder from before manifests, or edited by hand).
+    std::fs::copy(dir.join("manifest.json"), dir.join("a.json")).unwrap();
+    let b_dir = tmp("mixed-b");
+    drop(open(&b_dir, StudyKind::MonteCarlo, &b, Start::Fresh));
+    std::fs::copy(b_dir.join("manifest.json"), dir.join("manifest.json")).unwrap();
+    let e = StudyFolder::open(&dir, StudyKind::MonteCarlo, &b, Start::Resume).unwrap_err();
+    assert!(e.to_string().contains("/runs/0000"), "{e}");
+    let e = study::merge(&tmp("mixed-m"), &[b_dir.clone(), dir.clone()]).unwrap_err();
+    assert!(
+        e.to_string().contains("is not the study of manifest.json"),
+        "{e}"
+    );
+    // Asked to, B replaces A.
+    drop(open(&dir, StudyKind::MonteCarlo, &b, Start::Overwrite));
+    assert!(!dir.join("runs").exists() && !dir.join("a.json").exists());
+    for d in [dir, b_dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
 }
 
 #[test]
@@ -129,14 +226,16 @@ fn a_failing_grid_point_is_recorded_and_the_sweep_goes_on() {
     .unwrap();
     let jobs = sweep::plan(&s).unwrap();
     let dir = tmp("sweep");
-    let records = study::run_jobs(&dir, &jobs, Shard::ALL, false, &|_| {}).unwrap();
+    let folder = open(&dir, StudyKind::Sweep, &s, Start::Fresh);
+    let records = folder.run_jobs(&jobs, Shard::ALL, &|_| {}).unwrap();
     assert_eq!(records.len(), 3);
     assert!(records[0].ok() && records[2].ok());
     assert!(!records[1].ok() && records[1].failure.as_ref().unwrap().contains("plant.I"));
-    let files = sweep::write(&dir, &s, &records, "rms").unwrap();
+    let files = sweep::write(&dir, &s, &records, Metric::Rms).unwrap();
     assert!(files.iter().any(|f| f.ends_with("sweep_rms.png")));
     let csv = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
     assert_eq!(csv.lines().count(), 4);
+    drop(folder);
     std::fs::remove_dir_all(dir).unwrap();
     // A typo in a field is an error before anything runs.
     let bad =

@@ -10,7 +10,7 @@ use crate::plot;
 use crate::run::{execute_all, RunOutcome};
 use crate::scenario::{CompensatorKind, CompensatorSpec, Condition, MembershipKind, Scenario};
 
-use super::{metric, StudyError, METRICS};
+use super::{Metric, StudyError};
 
 /// One compensator of a comparison.
 #[derive(Debug, Clone, PartialEq)]
@@ -135,14 +135,14 @@ pub fn write(dir: &Path, runs: &[CompareRun]) -> Result<Vec<PathBuf>, OutputErro
         &dir.join("compare.md"),
         table(runs).as_bytes(),
     )?];
-    let mut csv = format!("case,compensator,{},status\n", METRICS.join(","));
+    let mut csv = format!("case,compensator,{},status\n", Metric::NAMES.join(","));
     let mut buf = ryu::Buffer::new();
     for r in runs {
         let m = &r.outcome.metrics;
         csv += &format!("{},\"{}\"", r.outcome.spec.case, r.label);
-        for name in METRICS {
+        for metric in Metric::ALL {
             csv.push(',');
-            csv += buf.format(metric(m, name));
+            csv += buf.format(metric.of(m));
         }
         csv += if r.outcome.failure.is_some() {
             ",failed\n"

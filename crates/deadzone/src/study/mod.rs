@@ -10,34 +10,132 @@
 //! files, and `--resume` skips the runs it already has. `--shard i/N` runs the indices
 //! `k ≡ i (mod N)`; [`merge`] joins shard folders, and the summary is computed from the
 //! records sorted by index, so the merged result equals a single-machine run bit for bit.
+//!
+//! A study folder cannot be mixed, raced or left dirty ([`folder`] has the details):
+//!
+//! ```text
+//! <out>/<name>/<kind>/  .lock  manifest.json  study.toml  runs/<index>.json  summary...
+//! ```
+//!
+//! - every record and the manifest carry the study's [`Identity`], the SHA-256 of its kind
+//!   and resolved definition (`study.toml`); `--resume`, a fresh run and [`merge`] refuse a
+//!   folder holding records of another identity (a fresh run replaces them only when asked,
+//!   [`Start::Overwrite`], `--overwrite` on the command line);
+//! - `.lock` holds the pid of the one process writing there; a second one is refused, a
+//!   lock left by a killed process is taken over;
+//! - temporary files are removed on every error path, and those of killed processes when
+//!   the next study starts in the folder; reading records ignores them;
+//! - non-finite numbers (the NaN widths of a job that could not be set up, an infinite
+//!   `min_abs_w`) are stored as `"NaN"`, `"inf"`, `"-inf"` and read back
+//!   ([`output::Real`](crate::output::Real)).
+//!
+//! A study killed at any moment and resumed leaves its folder byte-identical to an
+//! uninterrupted run (tested with SIGKILL at several points).
 
 pub mod compare;
+pub mod folder;
+pub mod metric;
 pub mod montecarlo;
+pub mod record;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::metrics::Metrics;
-use crate::output::{write_atomic, OutputError};
+use crate::output::OutputError;
 use crate::run::execute_into;
 use crate::scenario::{RunSpec, Scenario, ScenarioError};
 use crate::trajectory::Trajectory;
 
+pub use folder::{
+    lock_holder, read_manifest, read_records, Identity, Manifest, Start, StudyFolder, StudyKind,
+};
+pub use metric::{Metric, UnknownMetric};
+pub use record::RunRecord;
+
 /// Errors of a study.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum StudyError {
     /// The study definition is invalid.
-    #[error("{0}")]
+    #[error(transparent)]
     Scenario(#[from] ScenarioError),
     /// Output failed.
-    #[error("{0}")]
+    #[error(transparent)]
     Output(#[from] OutputError),
     /// A shard argument or folder is invalid.
     #[error("{0}")]
     Invalid(String),
+    /// A file or folder could not be read or created.
+    #[error("cannot read or create {path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file under `runs/` is not a record of this version of deadzone.
+    #[error("{path} is not a run record (remove it to run that job again): {source}")]
+    NotARecord {
+        /// The file.
+        path: PathBuf,
+        /// Why it does not parse.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A record file whose name is not its index.
+    #[error("{path} holds the record of run {index}, which belongs in another file")]
+    MisplacedRecord {
+        /// The file.
+        path: PathBuf,
+        /// The index inside.
+        index: usize,
+    },
+    /// `manifest.json` does not parse.
+    #[error("{path} is not a study manifest: {source}")]
+    NotAManifest {
+        /// The file.
+        path: PathBuf,
+        /// Why it does not parse.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// The folder holds records of another study.
+    #[error(
+        "{dir} holds {what} of another study (identity {found}; this study is {expected}): {hint}"
+    )]
+    Foreign {
+        /// The folder.
+        dir: PathBuf,
+        /// What is foreign (the records, one record, a shard).
+        what: String,
+        /// The identity found.
+        found: String,
+        /// This study's identity.
+        expected: String,
+        /// What to do.
+        hint: &'static str,
+    },
+    /// Another live process holds the folder's lock.
+    #[error("another deadzone process (pid {pid}) is writing to {dir}")]
+    Locked {
+        /// The folder.
+        dir: PathBuf,
+        /// The process holding `.lock`.
+        pid: u32,
+    },
+    /// A lock file without a pid.
+    #[error("{path} holds no process id ({content:?}); if no deadzone process is writing to {dir}, remove it")]
+    BadLock {
+        /// The lock file.
+        path: PathBuf,
+        /// The folder.
+        dir: PathBuf,
+        /// What it holds.
+        content: String,
+    },
 }
 
 /// A slice of a study: the runs with index `k ≡ index (mod count)`.
@@ -85,34 +183,6 @@ pub struct Job {
     pub spec: Result<RunSpec, String>,
     /// `(case, condition)` of the run, also when it could not be set up.
     pub labels: (String, String),
-}
-
-/// What is kept of one run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
-    /// Index in the study.
-    pub index: usize,
-    /// The study variables of this run.
-    pub values: Vec<(String, f64)>,
-    /// Case.
-    pub case: String,
-    /// Condition.
-    pub condition: String,
-    /// True widths `[d₊, d₋]` of the run.
-    pub d: [f64; 2],
-    /// `"ok"` or `"failed"`.
-    pub status: String,
-    /// The failure, in words.
-    pub failure: Option<String>,
-    /// Metrics of what was computed (absent if nothing was).
-    pub metrics: Option<Metrics>,
-}
-
-impl RunRecord {
-    /// Whether the run completed.
-    pub fn ok(&self) -> bool {
-        self.status == "ok"
-    }
 }
 
 /// Runs `job` and records it.
@@ -167,62 +237,6 @@ pub fn record(job: &Job, progress: &(dyn Fn(u64) + Sync)) -> RunRecord {
 /// The record file of run `index`.
 pub fn record_path(dir: &Path, index: usize) -> PathBuf {
     dir.join("runs").join(format!("{index:06}.json"))
-}
-
-/// Runs the jobs of `shard` (skipping those already recorded in `dir` when `resume`) in
-/// parallel, writing each record as it completes; returns this shard's records by index.
-pub fn run_jobs(
-    dir: &Path,
-    jobs: &[Job],
-    shard: Shard,
-    resume: bool,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<Vec<RunRecord>, StudyError> {
-    let mine: Vec<&Job> = jobs.iter().filter(|j| shard.owns(j.index)).collect();
-    let records: Result<Vec<RunRecord>, StudyError> = mine
-        .par_iter()
-        .map(|job| {
-            let path = record_path(dir, job.index);
-            if resume {
-                if let Some(r) = read_record(&path) {
-                    if let Ok(s) = &job.spec {
-                        progress(s.steps as u64 + 1);
-                    }
-                    return Ok(r);
-                }
-            }
-            let r = record(job, progress);
-            let json = serde_json::to_string_pretty(&r).expect("records serialize");
-            write_atomic(&path, json.as_bytes())?;
-            Ok(r)
-        })
-        .collect();
-    let mut records = records?;
-    records.sort_by_key(|r| r.index);
-    Ok(records)
-}
-
-fn read_record(path: &Path) -> Option<RunRecord> {
-    let text = std::fs::read_to_string(path).ok()?;
-    serde_json::from_str(&text).ok()
-}
-
-/// Reads every record under `dir/runs`, sorted by index.
-pub fn read_records(dir: &Path) -> Result<Vec<RunRecord>, StudyError> {
-    let runs = dir.join("runs");
-    let entries = std::fs::read_dir(&runs)
-        .map_err(|e| StudyError::Invalid(format!("cannot read {}: {e}", runs.display())))?;
-    let mut out = Vec::new();
-    for e in entries.flatten() {
-        let p = e.path();
-        if p.extension().is_some_and(|x| x == "json") {
-            out.push(read_record(&p).ok_or_else(|| {
-                StudyError::Invalid(format!("{} is not a run record", p.display()))
-            })?);
-        }
-    }
-    out.sort_by_key(|r| r.index);
-    Ok(out)
 }
 
 /// Total control steps of the jobs of `shard` (for a progress bar).
@@ -316,37 +330,6 @@ impl Stats {
     }
 }
 
-/// The metric columns of a summary, by name.
-pub const METRICS: [&str; 10] = [
-    "rms",
-    "rms_last20",
-    "max_abs",
-    "max_abs_last20",
-    "iae",
-    "ise",
-    "itae",
-    "final_dhat_plus",
-    "final_dhat_minus",
-    "min_abs_w",
-];
-
-/// The value of the metric `name` (see [`METRICS`]).
-pub fn metric(m: &Metrics, name: &str) -> f64 {
-    match name {
-        "rms" => m.rms,
-        "rms_last20" => m.rms_last20,
-        "max_abs" => m.max_abs,
-        "max_abs_last20" => m.max_abs_last20,
-        "iae" => m.iae,
-        "ise" => m.ise,
-        "itae" => m.itae,
-        "final_dhat_plus" => m.final_dhat_plus,
-        "final_dhat_minus" => m.final_dhat_minus,
-        "min_abs_w" => m.min_abs_w,
-        _ => f64::NAN,
-    }
-}
-
 /// The records as CSV: index, the study variables, case, condition, true widths, status,
 /// every metric, and the failure reason.
 pub fn records_csv(records: &[RunRecord]) -> String {
@@ -359,7 +342,7 @@ pub fn records_csv(records: &[RunRecord]) -> String {
         s += &format!(",{n}");
     }
     s += ",case,condition,d_plus,d_minus,status";
-    for m in METRICS {
+    for m in Metric::ALL {
         s += &format!(",{m}");
     }
     s += ",failure\n";
@@ -375,9 +358,9 @@ pub fn records_csv(records: &[RunRecord]) -> String {
         s.push(',');
         s += buf.format(r.d[1]);
         s += &format!(",{}", r.status);
-        for m in METRICS {
+        for m in Metric::ALL {
             s.push(',');
-            if let Some(x) = r.metrics.as_ref().map(|mm| metric(mm, m)) {
+            if let Some(x) = r.metrics.as_ref().map(|mm| m.of(mm)) {
                 s += buf.format(x);
             }
         }
@@ -390,71 +373,84 @@ pub fn records_csv(records: &[RunRecord]) -> String {
     s
 }
 
-/// Writes the study definition beside its records, so that shards can be checked and merged.
-/// With `resume`, a folder that holds another study's records is an error (its runs would
-/// be taken for this study's).
-pub fn write_definition(dir: &Path, scenario: &Scenario, resume: bool) -> Result<(), StudyError> {
-    let path = dir.join("study.toml");
-    let text = scenario.to_toml();
-    if resume {
-        if let Ok(old) = std::fs::read_to_string(&path) {
-            if old != text {
-                return Err(StudyError::Invalid(format!(
-                    "--resume: {} holds another study (its study.toml differs); use another --out",
-                    dir.display()
-                )));
-            }
-        }
-    }
-    write_atomic(&path, text.as_bytes())?;
-    Ok(())
+/// Shard folders joined by [`merge`]: the output folder (locked until dropped), the study
+/// and all its records by index.
+#[derive(Debug)]
+pub struct Merged {
+    /// The output folder, holding the merged records.
+    pub folder: StudyFolder,
+    /// The study definition.
+    pub scenario: Scenario,
+    /// Every record, by index.
+    pub records: Vec<RunRecord>,
 }
 
-/// Joins the records of shard folders into `out` (checking that all shards ran the same
-/// study) and returns the study definition and all records by index.
-pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<(Scenario, Vec<RunRecord>), StudyError> {
-    let mut definition: Option<String> = None;
+/// Joins the records of shard folders into `out`. Every shard must hold the same study (the
+/// identity of its manifest, its `study.toml` and each of its records), none may be being
+/// written, and together they must hold every run.
+pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged, StudyError> {
+    let mut first: Option<(PathBuf, Manifest, String)> = None;
     let mut all = Vec::new();
     for dir in shards {
+        if let Some(pid) = lock_holder(dir) {
+            return Err(StudyError::Locked {
+                dir: dir.clone(),
+                pid,
+            });
+        }
+        let manifest = read_manifest(dir)?.ok_or_else(|| {
+            StudyError::Invalid(format!(
+                "{} has no manifest.json: not the folder of a sweep or Monte Carlo study",
+                dir.display()
+            ))
+        })?;
         let path = dir.join("study.toml");
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| StudyError::Invalid(format!("{}: {e}", path.display())))?;
-        match &definition {
-            None => definition = Some(text),
-            Some(d) if *d != text => {
-                return Err(StudyError::Invalid(format!(
-                    "{} defines another study than {}",
-                    dir.display(),
-                    shards[0].display()
-                )))
+        let text =
+            std::fs::read_to_string(&path).map_err(|source| StudyError::Io { path, source })?;
+        let identity = Identity::of(manifest.kind, &text);
+        if identity.as_str() != manifest.study {
+            return Err(StudyError::Invalid(format!(
+                "{}: study.toml (identity {identity}) is not the study of manifest.json ({})",
+                dir.display(),
+                manifest.study
+            )));
+        }
+        match &first {
+            None => first = Some((dir.clone(), manifest, text)),
+            Some((first_dir, m, _)) if *m != manifest => {
+                return Err(StudyError::Foreign {
+                    dir: dir.clone(),
+                    what: "the shard".into(),
+                    found: manifest.study,
+                    expected: format!("{}, that of {}", m.study, first_dir.display()),
+                    hint: "merge joins the shards of one study",
+                })
             }
             Some(_) => {}
         }
-        all.extend(read_records(dir)?);
+        all.extend(read_records(dir, &identity)?);
     }
-    let text = definition.ok_or_else(|| StudyError::Invalid("no shard folder given".into()))?;
+    let (_, manifest, text) =
+        first.ok_or_else(|| StudyError::Invalid("no shard folder given".into()))?;
     let scenario = Scenario::from_toml(&text)?;
-    // Only this study's runs: a folder reused for a larger study may hold more.
-    let planned = if scenario.montecarlo.is_some() {
-        montecarlo::plan(&scenario)?.len()
-    } else {
-        sweep::plan(&scenario)?.len()
-    };
-    all.retain(|r| r.index < planned);
+    let planned = manifest.kind.plan(&scenario)?.len();
     all.sort_by_key(|r| r.index);
     all.dedup_by_key(|r| r.index);
-    if all.len() != planned {
+    if all.len() != planned || all.last().is_some_and(|r| r.index >= planned) {
         return Err(StudyError::Invalid(format!(
             "the shards hold {} of the study's {planned} runs; run the missing shards (or --resume them) first",
             all.len()
         )));
     }
+    let folder = StudyFolder::open_defined(out, manifest.kind, &text, Start::Fresh)?;
     for r in &all {
-        let json = serde_json::to_string_pretty(r).expect("records serialize");
-        write_atomic(&record_path(out, r.index), json.as_bytes())?;
+        folder.write_record(r)?;
     }
-    write_atomic(&out.join("study.toml"), text.as_bytes())?;
-    Ok((scenario, all))
+    Ok(Merged {
+        folder,
+        scenario,
+        records: all,
+    })
 }
 
 #[cfg(test)]

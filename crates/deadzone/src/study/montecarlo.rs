@@ -29,7 +29,7 @@ use crate::plot;
 use crate::run::execute;
 use crate::scenario::{CompensatorKind, RunSpec, Scenario, ScenarioError};
 
-use super::{metric, records_csv, runs_with, set_field, Job, RunRecord, Stats, METRICS};
+use super::{records_csv, runs_with, set_field, Job, Metric, RunRecord, Stats};
 
 /// The Monte Carlo study of a scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -262,7 +262,10 @@ pub fn converged(r: &RunRecord, tol: f64) -> bool {
 /// Writes `summary.csv` (one row per run), `stats.csv` and `summary.md` (mean, median,
 /// 5/95 % of every metric per case and condition, convergence rate, failures),
 /// histograms, and the worst runs' trajectories and figures under `worst/`.
-pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Vec<PathBuf>, OutputError> {
+///
+/// Returns the files and the text of `summary.md`, as computed here (to print it, never
+/// read it back: the folder is another process's once this one has released it).
+pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written, OutputError> {
     let mc = s.montecarlo.as_ref().expect("planned");
     let mut files = vec![write_atomic(
         &dir.join("summary.csv"),
@@ -302,10 +305,10 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Vec<Path
         } else {
             "-".into()
         };
-        for (mi, m) in METRICS.iter().enumerate() {
+        for (mi, m) in Metric::ALL.iter().enumerate() {
             let st = Stats::of(
                 ok.iter()
-                    .filter_map(|r| r.metrics.as_ref().map(|mm| metric(mm, m))),
+                    .filter_map(|r| r.metrics.as_ref().map(|mm| m.of(mm))),
             );
             stats_csv += &format!("{c},{k},{m},{}", st.n);
             for v in [st.mean, st.median, st.p5, st.p95] {
@@ -378,7 +381,16 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Vec<Path
     files.push(write_atomic(&dir.join("stats.csv"), stats_csv.as_bytes())?);
     files.push(write_atomic(&dir.join("summary.md"), md.as_bytes())?);
     files.extend(write_worst(dir, s, records, mc.keep_worst)?);
-    Ok(files)
+    Ok(Written { files, summary: md })
+}
+
+/// What [`write()`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Written {
+    /// The files.
+    pub files: Vec<PathBuf>,
+    /// The text of `summary.md`.
+    pub summary: String,
 }
 
 /// Re-runs the `count` worst compensated runs (by RMS over the last 20 %, failures first)

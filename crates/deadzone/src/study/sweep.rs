@@ -23,7 +23,7 @@ use crate::output::{write_atomic, OutputError};
 use crate::plot;
 use crate::scenario::{Scenario, ScenarioError};
 
-use super::{metric, records_csv, runs_with, Job, RunRecord};
+use super::{records_csv, runs_with, Job, Metric, RunRecord};
 
 /// Spacing of a `from`/`to`/`steps` axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -188,14 +188,15 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
 }
 
 /// Writes `summary.csv` (one row per run) and the figures: for one axis a line plot of
-/// `metric_name` against the value per case and condition, for two a heat map per case and
+/// `metric` against the value per case and condition, for two a heat map per case and
 /// condition.
 pub fn write(
     dir: &Path,
     s: &Scenario,
     records: &[RunRecord],
-    metric_name: &str,
+    metric: Metric,
 ) -> Result<Vec<PathBuf>, OutputError> {
+    let metric_name = metric.name();
     let mut files = vec![write_atomic(
         &dir.join("summary.csv"),
         records_csv(records).as_bytes(),
@@ -210,11 +211,7 @@ pub fn write(
             groups.push(g);
         }
     }
-    let value_of = |r: &RunRecord| {
-        r.metrics
-            .as_ref()
-            .map_or(f64::NAN, |m| metric(m, metric_name))
-    };
+    let value_of = |r: &RunRecord| r.metrics.as_ref().map_or(f64::NAN, |m| metric.of(m));
     match axes.len() {
         1 => {
             let data: Vec<(String, Vec<f64>, Vec<f64>)> = groups

@@ -1,0 +1,539 @@
+//! A study's folder: its identity, its manifest, its lock and its records.
+//!
+//! ```text
+//! <out>/<name>/<kind>/       kind = sweep | montecarlo
+//!   .lock                    pid of the process writing here (only while it runs)
+//!   manifest.json            {"format": 1, "kind": ..., "study": <identity>}
+//!   study.toml               the resolved study definition (the scenario as run)
+//!   runs/<index>.json        one record per run, each with "study": <identity>
+//!   summary.csv, ...         the summary, written when the whole study is here
+//! ```
+//!
+//! - **Identity**: the SHA-256 of the study kind and the resolved `study.toml` (the scenario
+//!   with its `[[sweep]]` axes or `[montecarlo]` table, after `--runs`/`--seed`), in hex. It
+//!   names what defines the runs, and nothing that does not (`--shard`, threads, `--metric`).
+//! - **Lock**: `.lock` is created exclusively (a hard link of a fully written temporary file,
+//!   so it never holds a partial pid) and removed when the [`StudyFolder`] is dropped. A lock
+//!   whose process is gone (killed) is taken over, and [`StudyFolder::took_over`] says so;
+//!   a live one is an error, [`StudyError::Locked`]. Whether a pid is alive is read from
+//!   `/proc` (on other systems every pid counts as alive: remove a stale lock by hand).
+//! - **Foreign records**: a folder whose manifest or any record names another identity is
+//!   refused, with `--resume` as without ([`Start::Fresh`]) — unless the study starts with
+//!   [`Start::Overwrite`], which first deletes the folder's records, summary and figures.
+//! - **Temporary files** of other processes (killed while writing) are removed on start;
+//!   with the lock held no other process can own them.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::output::{atomic::temp_path, remove_foreign_temps, write_atomic};
+use crate::scenario::Scenario;
+
+use super::{record, record_path, Job, RunRecord, Shard, StudyError};
+
+/// What kind of study a folder holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StudyKind {
+    /// A grid over `[[sweep]]` axes.
+    Sweep,
+    /// Draws of `[montecarlo]`.
+    MonteCarlo,
+}
+
+impl StudyKind {
+    /// `sweep` or `montecarlo` (also the folder's name).
+    pub fn name(self) -> &'static str {
+        match self {
+            StudyKind::Sweep => "sweep",
+            StudyKind::MonteCarlo => "montecarlo",
+        }
+    }
+
+    /// The jobs of `scenario` for this kind of study.
+    pub fn plan(self, scenario: &Scenario) -> Result<Vec<Job>, StudyError> {
+        Ok(match self {
+            StudyKind::Sweep => super::sweep::plan(scenario)?,
+            StudyKind::MonteCarlo => super::montecarlo::plan(scenario)?,
+        })
+    }
+}
+
+/// The identity of a study: SHA-256 (hex) of `"deadzone study\n" + kind + "\n" + study.toml`.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Identity(String);
+
+impl Identity {
+    /// The identity of the study of `kind` defined by `toml` (a resolved `study.toml`).
+    pub fn of(kind: StudyKind, toml: &str) -> Self {
+        let mut h = Sha256::new();
+        h.update(b"deadzone study\n");
+        h.update(kind.name().as_bytes());
+        h.update(b"\n");
+        h.update(toml.as_bytes());
+        Self(
+            h.finalize()
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect::<String>(),
+        )
+    }
+
+    /// An identity as stored in a file (not checked: a foreign one simply differs).
+    pub fn from_hex(hex: String) -> Self {
+        Self(hex)
+    }
+
+    /// The hex digits.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::fmt::Display for Identity {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// `manifest.json`: which study a folder holds.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// Version of the folder layout (1).
+    pub format: u32,
+    /// The study kind.
+    pub kind: StudyKind,
+    /// The study's [`Identity`] (hex).
+    pub study: String,
+}
+
+const MANIFEST: &str = "manifest.json";
+const DEFINITION: &str = "study.toml";
+const LOCK: &str = ".lock";
+
+/// Reads `dir/manifest.json`, if there is one.
+pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StudyError> {
+    let path = dir.join(MANIFEST);
+    match std::fs::read_to_string(&path) {
+        Ok(text) => serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|source| StudyError::NotAManifest { path, source }),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(source) => Err(StudyError::Io { path, source }),
+    }
+}
+
+/// How a study starts in a folder that may hold records already.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// Run every job (of the shard); records of this study already there are replaced,
+    /// records of another study are an error.
+    Fresh,
+    /// Keep the records of this study that are there and run the others; records of
+    /// another study are an error.
+    Resume,
+    /// Delete what the folder holds (records, summary, figures), then run every job.
+    Overwrite,
+}
+
+/// A study folder opened for writing: it holds the lock until dropped.
+#[derive(Debug)]
+pub struct StudyFolder {
+    dir: PathBuf,
+    kind: StudyKind,
+    identity: Identity,
+    /// This study's records found in the folder, by index (with [`Start::Resume`] only).
+    existing: BTreeMap<usize, RunRecord>,
+    lock: Lock,
+}
+
+impl StudyFolder {
+    /// Opens `dir` for the study of `kind` defined by `scenario`: takes the lock, removes
+    /// leftover temporary files, checks (or, with [`Start::Overwrite`], deletes) the records
+    /// there, and writes `study.toml` and `manifest.json`.
+    pub fn open(
+        dir: &Path,
+        kind: StudyKind,
+        scenario: &Scenario,
+        start: Start,
+    ) -> Result<Self, StudyError> {
+        Self::open_defined(dir, kind, &scenario.to_toml(), start)
+    }
+
+    /// [`open`](Self::open) with the resolved `study.toml` text.
+    pub(crate) fn open_defined(
+        dir: &Path,
+        kind: StudyKind,
+        toml: &str,
+        start: Start,
+    ) -> Result<Self, StudyError> {
+        std::fs::create_dir_all(dir).map_err(|source| StudyError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let lock = Lock::acquire(dir)?;
+        for d in [dir.to_path_buf(), dir.join("runs"), dir.join("worst")] {
+            remove_foreign_temps(&d)?;
+        }
+        let identity = Identity::of(kind, toml);
+        if start == Start::Overwrite {
+            clear(dir)?;
+        }
+        let hint = match start {
+            Start::Resume => "--resume would take such records for this study's; use another --out",
+            _ => "use another --out, or --overwrite to delete them first",
+        };
+        if let Some(m) = read_manifest(dir)? {
+            if m.study != identity.as_str() {
+                return Err(StudyError::Foreign {
+                    dir: dir.to_path_buf(),
+                    what: "the records".into(),
+                    found: m.study,
+                    expected: identity.to_string(),
+                    hint,
+                });
+            }
+        }
+        let records = read_records_checked(dir, &identity, hint)?;
+        write_atomic(&dir.join(DEFINITION), toml.as_bytes())?;
+        let manifest = Manifest {
+            format: 1,
+            kind,
+            study: identity.to_string(),
+        };
+        let json = serde_json::to_string_pretty(&manifest).expect("a manifest serializes");
+        write_atomic(&dir.join(MANIFEST), json.as_bytes())?;
+        let existing = if start == Start::Resume {
+            records.into_iter().map(|r| (r.index, r)).collect()
+        } else {
+            BTreeMap::new()
+        };
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            kind,
+            identity,
+            existing,
+            lock,
+        })
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The study kind.
+    pub fn kind(&self) -> StudyKind {
+        self.kind
+    }
+
+    /// The study's identity.
+    pub fn identity(&self) -> &Identity {
+        &self.identity
+    }
+
+    /// The pid of a killed process whose lock this folder took over, if it did.
+    pub fn took_over(&self) -> Option<u32> {
+        self.lock.took_over
+    }
+
+    /// Writes the record file of `r` atomically.
+    pub fn write_record(&self, r: &RunRecord) -> Result<PathBuf, StudyError> {
+        let path = record_path(&self.dir, r.index);
+        Ok(write_atomic(&path, r.to_json(&self.identity).as_bytes())?)
+    }
+
+    /// Runs the jobs of `shard` in parallel (skipping those whose records were found on a
+    /// [`Start::Resume`]), writing each record as it completes; returns this shard's
+    /// records by index.
+    pub fn run_jobs(
+        &self,
+        jobs: &[Job],
+        shard: Shard,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Vec<RunRecord>, StudyError> {
+        let mine: Vec<&Job> = jobs.iter().filter(|j| shard.owns(j.index)).collect();
+        let records: Result<Vec<RunRecord>, StudyError> = mine
+            .par_iter()
+            .map(|job| {
+                if let Some(r) = self.existing.get(&job.index) {
+                    if let Ok(s) = &job.spec {
+                        progress(s.steps as u64 + 1);
+                    }
+                    return Ok(r.clone());
+                }
+                let r = record(job, progress);
+                self.write_record(&r)?;
+                Ok(r)
+            })
+            .collect();
+        let mut records = records?;
+        records.sort_by_key(|r| r.index);
+        Ok(records)
+    }
+}
+
+/// Deletes what a study writes into `dir` (not the lock): `runs/`, `worst/` and the files
+/// directly in `dir`.
+fn clear(dir: &Path) -> Result<(), StudyError> {
+    let io = |path: &Path, source| StudyError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    for sub in ["runs", "worst"] {
+        let p = dir.join(sub);
+        match std::fs::remove_dir_all(&p) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&p, e)),
+            _ => {}
+        }
+    }
+    for e in std::fs::read_dir(dir).map_err(|e| io(dir, e))? {
+        let e = e.map_err(|e| io(dir, e))?;
+        if e.file_name() != LOCK && e.file_type().map_err(|x| io(&e.path(), x))?.is_file() {
+            std::fs::remove_file(e.path()).map_err(|x| io(&e.path(), x))?;
+        }
+    }
+    Ok(())
+}
+
+/// Reads every record under `dir/runs` (sorted by index), all of which must belong to the
+/// study `identity`. Temporary files are ignored; a record file that does not parse is an
+/// error that names it.
+pub fn read_records(dir: &Path, identity: &Identity) -> Result<Vec<RunRecord>, StudyError> {
+    read_records_checked(dir, identity, "merge joins the shards of one study")
+}
+
+fn read_records_checked(
+    dir: &Path,
+    identity: &Identity,
+    hint: &'static str,
+) -> Result<Vec<RunRecord>, StudyError> {
+    let runs = dir.join("runs");
+    let entries = match std::fs::read_dir(&runs) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(source) => return Err(StudyError::Io { path: runs, source }),
+    };
+    let mut out = Vec::new();
+    for e in entries {
+        let p = e
+            .map_err(|source| StudyError::Io {
+                path: runs.clone(),
+                source,
+            })?
+            .path();
+        if p.extension().is_none_or(|x| x != "json") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).map_err(|source| StudyError::Io {
+            path: p.clone(),
+            source,
+        })?;
+        let (id, r) = RunRecord::from_json(&text).map_err(|source| StudyError::NotARecord {
+            path: p.clone(),
+            source,
+        })?;
+        if id != *identity {
+            return Err(StudyError::Foreign {
+                dir: dir.to_path_buf(),
+                what: format!("the record {}", p.display()),
+                found: id.to_string(),
+                expected: identity.to_string(),
+                hint,
+            });
+        }
+        if record_path(dir, r.index) != p {
+            return Err(StudyError::MisplacedRecord {
+                path: p,
+                index: r.index,
+            });
+        }
+        out.push(r);
+    }
+    out.sort_by_key(|r| r.index);
+    Ok(out)
+}
+
+/// Whether process `pid` is alive (not a zombie). Read from `/proc` on Linux; elsewhere
+/// every pid counts as alive.
+fn alive(pid: u32) -> bool {
+    if !cfg!(target_os = "linux") {
+        return true;
+    }
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        // The state follows the parenthesized command name: `pid (comm) S ...`.
+        Ok(stat) => stat
+            .rsplit_once(')')
+            .and_then(|(_, rest)| rest.split_whitespace().next())
+            .is_none_or(|state| state != "Z" && state != "X"),
+        Err(_) => false,
+    }
+}
+
+/// The pid in a lock file's text, if it holds one.
+fn lock_pid(text: &str) -> Option<u32> {
+    text.trim().parse().ok()
+}
+
+/// The live process holding the lock of `dir`, if any.
+pub fn lock_holder(dir: &Path) -> Option<u32> {
+    std::fs::read_to_string(dir.join(LOCK))
+        .ok()
+        .and_then(|t| lock_pid(&t))
+        .filter(|&pid| alive(pid))
+}
+
+/// `dir/.lock`, held by this process until dropped.
+#[derive(Debug)]
+struct Lock {
+    path: PathBuf,
+    content: String,
+    took_over: Option<u32>,
+}
+
+impl Lock {
+    fn acquire(dir: &Path) -> Result<Self, StudyError> {
+        let path = dir.join(LOCK);
+        let io = |p: &Path, source| StudyError::Io {
+            path: p.to_path_buf(),
+            source,
+        };
+        let content = format!("{}\n", std::process::id());
+        let mut took_over = None;
+        let mut unreadable = 0;
+        loop {
+            match create_with(&path, &content) {
+                Ok(()) => {
+                    return Ok(Self {
+                        path,
+                        content,
+                        took_over,
+                    })
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                Err(e) => return Err(io(&path, e)),
+            }
+            let text = match std::fs::read_to_string(&path) {
+                Ok(t) => t,
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+                Err(e) => return Err(io(&path, e)),
+            };
+            let Some(pid) = lock_pid(&text) else {
+                // Written by a version that wrote the pid after creating the file: give it
+                // a moment.
+                unreadable += 1;
+                if unreadable > 20 {
+                    return Err(StudyError::BadLock {
+                        path,
+                        dir: dir.to_path_buf(),
+                        content: text,
+                    });
+                }
+                std::thread::sleep(std::time::Duration::from_millis(50));
+                continue;
+            };
+            if alive(pid) {
+                return Err(StudyError::Locked {
+                    dir: dir.to_path_buf(),
+                    pid,
+                });
+            }
+            // A stale lock: move it aside (atomically, so only one process takes it), and
+            // check that what was moved is the stale lock, not a fresh one of a process
+            // that took it over in between (then put that back).
+            let aside = temp_path(&path, false);
+            match std::fs::rename(&path, &aside) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+                Err(e) => return Err(io(&path, e)),
+            }
+            let moved = std::fs::read_to_string(&aside).unwrap_or_default();
+            if lock_pid(&moved) == Some(pid) {
+                took_over = Some(pid);
+            } else {
+                let _ = std::fs::hard_link(&aside, &path);
+            }
+            let _ = std::fs::remove_file(&aside);
+        }
+    }
+}
+
+/// Creates `path` holding `content`, failing with `AlreadyExists` if it exists. The file
+/// appears complete: it is a hard link of a written temporary file (or, where hard links
+/// are not supported, created with `create_new` and then written).
+fn create_with(path: &Path, content: &str) -> std::io::Result<()> {
+    let tmp = temp_path(path, false);
+    std::fs::write(&tmp, content)?;
+    let linked = std::fs::hard_link(&tmp, path);
+    let _ = std::fs::remove_file(&tmp);
+    match linked {
+        Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(path)?;
+            f.write_all(content.as_bytes())
+        }
+        other => other,
+    }
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        // Only our own lock (a lock taken over while we looked away is not ours to remove).
+        if std::fs::read_to_string(&self.path).is_ok_and(|t| t == self.content) {
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tmp(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("dz-folder-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn a_live_lock_refuses_a_stale_one_is_taken_over() {
+        let dir = tmp("lock");
+        let held = Lock::acquire(&dir).unwrap();
+        assert_eq!(held.took_over, None);
+        let e = Lock::acquire(&dir).unwrap_err().to_string();
+        let want = format!(
+            "another deadzone process (pid {}) is writing to {}",
+            std::process::id(),
+            dir.display()
+        );
+        assert!(e.starts_with(&want), "{e}");
+        drop(held);
+        assert!(!dir.join(LOCK).exists(), "not released");
+        // A lock of a process that is gone (pid beyond the kernel's maximum).
+        std::fs::write(dir.join(LOCK), "4194305\n").unwrap();
+        let l = Lock::acquire(&dir).unwrap();
+        assert_eq!(l.took_over, Some(4_194_305));
+        drop(l);
+        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+        assert!(names.is_empty(), "{names:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn identity_names_the_kind_and_the_definition() {
+        let a = Identity::of(StudyKind::MonteCarlo, "x = 1\n");
+        assert_eq!(a.as_str().len(), 64);
+        assert_eq!(a, Identity::of(StudyKind::MonteCarlo, "x = 1\n"));
+        assert_ne!(a, Identity::of(StudyKind::Sweep, "x = 1\n"));
+        assert_ne!(a, Identity::of(StudyKind::MonteCarlo, "x = 2\n"));
+    }
+}

@@ -1,0 +1,213 @@
+//! What is kept of one run of a study, and its file `runs/<index>.json`.
+//!
+//! A record file holds the identity of its study (`"study"`, see
+//! [`Identity`]) beside the record, and every `f64` as a
+//! [`Real`]: finite numbers as JSON numbers that read back to the same bits, NaN and ±∞ (the
+//! widths of a job that could not be set up, `min_abs_w` of a run without steps) as
+//! `"NaN"`, `"inf"`, `"-inf"`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::metrics::Metrics;
+use crate::output::Real;
+
+use super::Identity;
+
+/// What is kept of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunRecord {
+    /// Index in the study.
+    pub index: usize,
+    /// The study variables of this run.
+    pub values: Vec<(String, f64)>,
+    /// Case.
+    pub case: String,
+    /// Condition.
+    pub condition: String,
+    /// True widths `[d₊, d₋]` of the run (NaN if the run could not be set up).
+    pub d: [f64; 2],
+    /// `"ok"` or `"failed"`.
+    pub status: String,
+    /// The failure, in words.
+    pub failure: Option<String>,
+    /// Metrics of what was computed (absent if nothing was).
+    pub metrics: Option<Metrics>,
+}
+
+impl RunRecord {
+    /// Whether the run completed.
+    pub fn ok(&self) -> bool {
+        self.status == "ok"
+    }
+
+    /// The record file's text: the record of study `study`, pretty-printed JSON.
+    pub fn to_json(&self, study: &Identity) -> String {
+        let file = RecordFile {
+            study: study.as_str().to_string(),
+            index: self.index,
+            values: self
+                .values
+                .iter()
+                .map(|(n, v)| (n.clone(), Real(*v)))
+                .collect(),
+            case: self.case.clone(),
+            condition: self.condition.clone(),
+            d: self.d.map(Real),
+            status: self.status.clone(),
+            failure: self.failure.clone(),
+            metrics: self.metrics.as_ref().map(MetricsFile::from),
+        };
+        serde_json::to_string_pretty(&file).expect("a record serializes")
+    }
+
+    /// Reads a record file: the identity of its study and the record.
+    pub fn from_json(text: &str) -> Result<(Identity, RunRecord), serde_json::Error> {
+        let f: RecordFile = serde_json::from_str(text)?;
+        let record = RunRecord {
+            index: f.index,
+            values: f.values.into_iter().map(|(n, v)| (n, v.0)).collect(),
+            case: f.case,
+            condition: f.condition,
+            d: f.d.map(|x| x.0),
+            status: f.status,
+            failure: f.failure,
+            metrics: f.metrics.map(Metrics::from),
+        };
+        Ok((Identity::from_hex(f.study), record))
+    }
+}
+
+/// The form of a record on disk.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RecordFile {
+    study: String,
+    index: usize,
+    values: Vec<(String, Real)>,
+    case: String,
+    condition: String,
+    d: [Real; 2],
+    status: String,
+    failure: Option<String>,
+    metrics: Option<MetricsFile>,
+}
+
+/// [`Metrics`] on disk, every number a [`Real`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MetricsFile {
+    rms: Real,
+    rms_last20: Real,
+    max_abs: Real,
+    max_abs_last20: Real,
+    iae: Real,
+    ise: Real,
+    itae: Real,
+    final_dhat_plus: Real,
+    final_dhat_minus: Real,
+    min_abs_w: Real,
+    samples: usize,
+}
+
+impl From<&Metrics> for MetricsFile {
+    fn from(m: &Metrics) -> Self {
+        // Destructured, so that a new field of `Metrics` cannot be forgotten here.
+        let Metrics {
+            rms,
+            rms_last20,
+            max_abs,
+            max_abs_last20,
+            iae,
+            ise,
+            itae,
+            final_dhat_plus,
+            final_dhat_minus,
+            min_abs_w,
+            samples,
+        } = *m;
+        Self {
+            rms: Real(rms),
+            rms_last20: Real(rms_last20),
+            max_abs: Real(max_abs),
+            max_abs_last20: Real(max_abs_last20),
+            iae: Real(iae),
+            ise: Real(ise),
+            itae: Real(itae),
+            final_dhat_plus: Real(final_dhat_plus),
+            final_dhat_minus: Real(final_dhat_minus),
+            min_abs_w: Real(min_abs_w),
+            samples,
+        }
+    }
+}
+
+impl From<MetricsFile> for Metrics {
+    fn from(m: MetricsFile) -> Self {
+        Self {
+            rms: m.rms.0,
+            rms_last20: m.rms_last20.0,
+            max_abs: m.max_abs.0,
+            max_abs_last20: m.max_abs_last20.0,
+            iae: m.iae.0,
+            ise: m.ise.0,
+            itae: m.itae.0,
+            final_dhat_plus: m.final_dhat_plus.0,
+            final_dhat_minus: m.final_dhat_minus.0,
+            min_abs_w: m.min_abs_w.0,
+            samples: m.samples,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 8: NaN widths and an infinite `min_abs_w` read back (serde_json alone writes
+    /// `null` and then refuses the file).
+    #[test]
+    fn non_finite_numbers_round_trip() {
+        let m = Metrics {
+            rms: 0.1 + 0.2,
+            rms_last20: f64::NAN,
+            max_abs: -0.0,
+            max_abs_last20: 5e-324,
+            iae: f64::MAX,
+            ise: 1e-300,
+            itae: 2.0,
+            final_dhat_plus: 0.198,
+            final_dhat_minus: f64::NEG_INFINITY,
+            min_abs_w: f64::INFINITY,
+            samples: 1,
+        };
+        let r = RunRecord {
+            index: 7,
+            values: vec![("plant.I".into(), -0.25), ("x".into(), f64::NAN)],
+            case: "flex".into(),
+            condition: "dzcomp".into(),
+            d: [f64::NAN; 2],
+            status: "failed".into(),
+            failure: Some("plant.I: must be finite and > 0 (got -0.25)".into()),
+            metrics: Some(m),
+        };
+        let id = Identity::from_hex("ab".repeat(32));
+        let json = r.to_json(&id);
+        assert!(json.contains("\"NaN\"") && json.contains("\"inf\"") && json.contains("\"-inf\""));
+        let (back_id, back) = RunRecord::from_json(&json).unwrap();
+        assert_eq!(back_id, id);
+        // Bit patterns, since NaN != NaN (both are the canonical `f64::NAN` here).
+        let bits = |r: &RunRecord| {
+            let m = r.metrics.unwrap();
+            let mut v: Vec<u64> = r.values.iter().map(|x| x.1.to_bits()).collect();
+            v.extend(r.d.map(f64::to_bits));
+            v.extend(crate::study::Metric::ALL.map(|k| k.of(&m).to_bits()));
+            v
+        };
+        assert_eq!(bits(&back), bits(&r));
+        assert_eq!(
+            (back.index, &back.failure, back.metrics.unwrap().samples),
+            (7, &r.failure, 1)
+        );
+        assert_eq!(back.to_json(&id), json);
+    }
+}

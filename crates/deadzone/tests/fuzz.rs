@@ -257,6 +257,7 @@ fn flat_trajectory(n: usize, value: f64) -> Trajectory {
         for c in tr.x.iter_mut() {
             c.push(value);
         }
+        tr.y.push(value);
         tr.zm1.push(0.0);
         tr.w.push(if k % 2 == 0 { value } else { -value });
         tr.v.push(value);
@@ -306,10 +307,14 @@ fn figures_of_extreme_signals_return() {
             let mut span = flat_trajectory(400, 0.0);
             *span.dhat[0].last_mut().unwrap() = value;
             *span.x[0].last_mut().unwrap() = value;
+            *span.y.last_mut().unwrap() = value;
             let stem = |s: &str| dir.join(format!("{k}_{s}"));
+            let names = deadzone::signals::Signals::unnamed(2);
             for (name, t) in [("flat", &tr), ("span", &span)] {
-                deadzone::plot::case_figure(&stem(name), "t", &[("a", t)], [0.2, 0.2]).unwrap();
-                deadzone::plot::zoom_figure(&stem(&format!("{name}_zoom")), "t", t).unwrap();
+                deadzone::plot::case_figure(&stem(name), "t", &names, &[("a", t)], [0.2, 0.2])
+                    .unwrap();
+                deadzone::plot::zoom_figure(&stem(&format!("{name}_zoom")), "t", &names, t)
+                    .unwrap();
             }
             let xs: Vec<f64> = vec![0.0, value, 1.0];
             let pts = [("a", &xs[..], &xs[..])];
@@ -407,7 +412,8 @@ fn scenario_targets(text: &str) -> Result<usize, String> {
                     .filter(|x| x.len() == n)
                     .unwrap_or(vec![0.5; n]);
             let _ = plant.check_smooth(&x0);
-            let _ = plant.relative_degree_at(&x0, 1e-9);
+            let _ = plant.relative_degree_at(&x0, None, 1e-9);
+            let _ = plant.relative_degree_at(&x0, Some(&vec![1.0; n]), 1e-9);
         }
     }
     let runs = s.runs().map_err(|e| e.to_string())?;

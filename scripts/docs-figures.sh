@@ -14,4 +14,6 @@ cp "$out/compare/compare/flex_error.png" docs/compare_flex_error.png
 cp "$out/sweep_widths/sweep/sweep_rms_last20_flex_dzcomp.png" docs/sweep_widths.png
 "$bin" montecarlo examples/montecarlo.toml --runs 1000 --seed 1 --out "$out" > /dev/null
 cp "$out/montecarlo/montecarlo/hist_dhat_error_flex.png" docs/montecarlo_dhat_error_flex.png
+"$bin" run examples/two_tank.toml --out "$out" > /dev/null
+cp "$out/two_tank/two_tank.png" docs/two_tank.png
 echo "updated docs/*.png"

@@ -195,7 +195,7 @@ pub struct AnalysisSpec {
     /// Run even when the analysis says the method does not apply (unstable zero dynamics, a
     /// relative degree that is not defined, `α` changing sign over the region): the user
     /// accepts it explicitly. `run`, `compare`, `sweep` and `montecarlo` refuse such a plant
-    /// otherwise.
+    /// otherwise. With it, a relative degree that holds at `x0` only is taken at the point.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub accept_not_applicable: bool,
 }

@@ -266,7 +266,8 @@ fn fixed_true_inverse_matches_no_deadzone() {
             (nodz.max_abs, ideal.max_abs),
             (nodz.rms_last20, ideal.rms_last20),
         ] {
-            assert!((a - b).abs() <= 1e-6 * a, "{case}: {a:e} vs {b:e}");
+            // Measured: 2e-12 relative (v = w ± d and u = v ∓ d round once each per step).
+            assert!((a - b).abs() <= 2e-11 * a, "{case}: {a:e} vs {b:e}");
         }
     }
 }

@@ -75,6 +75,23 @@ impl<'de> Deserialize<'de> for Real {
     }
 }
 
+/// For an `f64` field written and read as a [`Real`]:
+/// `#[serde(with = "crate::output::real::as_real")]`.
+pub mod as_real {
+    use super::Real;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    /// Writes `x` as [`Real`] writes it.
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        Real(*x).serialize(s)
+    }
+
+    /// Reads what [`serialize`] wrote.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Real::deserialize(d).map(|r| r.0)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -55,7 +55,7 @@ impl RunRecord {
             d: self.d.map(Real),
             status: self.status.clone(),
             failure: self.failure.clone(),
-            metrics: self.metrics.as_ref().map(MetricsFile::from),
+            metrics: self.metrics,
         };
         serde_json::to_string_pretty(&file).expect("a record serializes")
     }
@@ -71,7 +71,7 @@ impl RunRecord {
             d: f.d.map(|x| x.0),
             status: f.status,
             failure: f.failure,
-            metrics: f.metrics.map(Metrics::from),
+            metrics: f.metrics,
         };
         Ok((Identity::from_hex(f.study), record))
     }
@@ -89,74 +89,7 @@ struct RecordFile {
     d: [Real; 2],
     status: String,
     failure: Option<String>,
-    metrics: Option<MetricsFile>,
-}
-
-/// [`Metrics`] on disk, every number a [`Real`].
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MetricsFile {
-    rms: Real,
-    rms_last20: Real,
-    max_abs: Real,
-    max_abs_last20: Real,
-    iae: Real,
-    ise: Real,
-    itae: Real,
-    final_dhat_plus: Real,
-    final_dhat_minus: Real,
-    min_abs_w: Real,
-    samples: usize,
-}
-
-impl From<&Metrics> for MetricsFile {
-    fn from(m: &Metrics) -> Self {
-        // Destructured, so that a new field of `Metrics` cannot be forgotten here.
-        let Metrics {
-            rms,
-            rms_last20,
-            max_abs,
-            max_abs_last20,
-            iae,
-            ise,
-            itae,
-            final_dhat_plus,
-            final_dhat_minus,
-            min_abs_w,
-            samples,
-        } = *m;
-        Self {
-            rms: Real(rms),
-            rms_last20: Real(rms_last20),
-            max_abs: Real(max_abs),
-            max_abs_last20: Real(max_abs_last20),
-            iae: Real(iae),
-            ise: Real(ise),
-            itae: Real(itae),
-            final_dhat_plus: Real(final_dhat_plus),
-            final_dhat_minus: Real(final_dhat_minus),
-            min_abs_w: Real(min_abs_w),
-            samples,
-        }
-    }
-}
-
-impl From<MetricsFile> for Metrics {
-    fn from(m: MetricsFile) -> Self {
-        Self {
-            rms: m.rms.0,
-            rms_last20: m.rms_last20.0,
-            max_abs: m.max_abs.0,
-            max_abs_last20: m.max_abs_last20.0,
-            iae: m.iae.0,
-            ise: m.ise.0,
-            itae: m.itae.0,
-            final_dhat_plus: m.final_dhat_plus.0,
-            final_dhat_minus: m.final_dhat_minus.0,
-            min_abs_w: m.min_abs_w.0,
-            samples: m.samples,
-        }
-    }
+    metrics: Option<Metrics>,
 }
 
 #[cfg(test)]

@@ -44,6 +44,9 @@ pub fn unit_label(unit: Option<&str>) -> String {
     }
 }
 
+/// The CSV columns that are not the plant's states, output or input.
+pub const RESERVED_COLUMNS: [&str; 6] = ["t", "zm1", "w", "v", "dhat_plus", "dhat_minus"];
+
 /// The signals of a plant.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Signals {
@@ -85,6 +88,23 @@ impl Signals {
             output: Signal::new("y", None),
             time: Signal::new("t", Some("s")),
         }
+    }
+
+    /// The CSV column names of the states: their names, except that a name the other columns
+    /// use (`t`, `zm1`, `w`, `v`, `dhat_plus`, `dhat_minus`, the output's or the input's, as a
+    /// maglev's velocity `v`) is written `x_<name>`.
+    pub fn state_columns(&self) -> Vec<String> {
+        self.states
+            .iter()
+            .map(|s| {
+                let n = s.name.as_str();
+                if RESERVED_COLUMNS.contains(&n) || n == self.output.name || n == self.input.name {
+                    format!("x_{n}")
+                } else {
+                    s.name.clone()
+                }
+            })
+            .collect()
     }
 
     /// The name of state `i` (from 0), or `x{i+1}` past the declared ones.
@@ -133,5 +153,17 @@ mod tests {
         s.states[0] = Signal::new("theta", Some("rad"));
         assert_eq!(s.describe_state(&[0.1, -2.0]), "[theta = 0.1 rad, x2 = -2]");
         assert_eq!(s.state_name(5), "x6");
+    }
+
+    #[test]
+    fn state_columns_never_repeat_another_column() {
+        let mut s = Signals::unnamed(3);
+        for (st, name) in s.states.iter_mut().zip(["y", "v", "i"]) {
+            st.name = name.into();
+        }
+        s.output.name = "gap".into();
+        assert_eq!(s.state_columns(), ["y", "x_v", "i"]);
+        s.output.name = "y".into();
+        assert_eq!(s.state_columns(), ["x_y", "x_v", "i"]);
     }
 }

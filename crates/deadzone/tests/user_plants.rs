@@ -300,3 +300,32 @@ fn the_verdict_binds_unless_accepted() {
         );
     }
 }
+
+/// The maglev's states are `y, v, i`: its CSV header still names every column once (the
+/// default output name gives way to the state `y`, the state `v` is written `x_v` beside the
+/// command `v`).
+#[test]
+fn csv_columns_are_unique_whatever_the_states_are_called() {
+    for name in ["maglev", "two_tank", "dc_motor", "main"] {
+        for spec in load(name).runs().unwrap() {
+            let h = deadzone::output::csv::header(&spec.signals);
+            let cols: Vec<&str> = h.split(',').collect();
+            let mut unique = cols.clone();
+            unique.sort();
+            unique.dedup();
+            assert_eq!(unique.len(), cols.len(), "{name}: {h}");
+        }
+    }
+    let spec = &load("maglev").runs().unwrap()[0];
+    assert_eq!(
+        deadzone::output::csv::header(&spec.signals),
+        "t,y,x_v,i,output,zm1,w,v,u,dhat_plus,dhat_minus"
+    );
+    let mut s = load("two_tank");
+    s.model.as_mut().unwrap().output = Some("zm1".into());
+    let e = s.runs().unwrap_err().to_string();
+    assert!(
+        e.starts_with("model.output: \"zm1\" names another signal"),
+        "{e}"
+    );
+}

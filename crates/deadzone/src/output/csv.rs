@@ -10,12 +10,13 @@ use super::{AtomicFile, OutputError};
 use crate::signals::Signals;
 use crate::trajectory::Trajectory;
 
-/// The CSV header: `t`, the states by name, the output, `zm1,w,v`, the input, the estimates.
+/// The CSV header: `t`, the states by name ([`Signals::state_columns`]), the output, `zm1,w,v`,
+/// the input, the estimates.
 pub fn header(signals: &Signals) -> String {
     let mut h = String::from("t");
-    for s in &signals.states {
+    for name in signals.state_columns() {
         h.push(',');
-        h.push_str(&s.name);
+        h.push_str(&name);
     }
     h.push_str(&format!(
         ",{},zm1,w,v,{},dhat_plus,dhat_minus",

@@ -349,8 +349,29 @@ fn signals(spec: &ModelSpec, states: &[String]) -> Result<Signals, ModelError> {
         )),
         Some(s) => Ok(s.clone()),
     };
-    let output = name("model.output", &spec.output, "y")?;
-    let input = name("model.input", &spec.input, "u")?;
+    // The defaults give way to a state of the same name (a maglev's gap `y`).
+    let free = |name: &'static str, instead: &'static str| {
+        if states.iter().any(|s| s == name) {
+            instead
+        } else {
+            name
+        }
+    };
+    let output = name("model.output", &spec.output, free("y", "output"))?;
+    let input = name("model.input", &spec.input, free("u", "input"))?;
+    for (field, given, n) in [
+        ("model.output", &spec.output, &output),
+        ("model.input", &spec.input, &input),
+    ] {
+        if given.is_some() && crate::signals::RESERVED_COLUMNS.contains(&n.as_str()) {
+            return Err(err(
+                field,
+                format!(
+                    "{n:?} names another signal of the run (t, zm1, w, v, dhat_plus, dhat_minus)"
+                ),
+            ));
+        }
+    }
     if output == input {
         return Err(err(
             "model.input",

@@ -61,17 +61,18 @@ impl RunOutcome {
     }
 }
 
-/// Errors that keep a run from starting.
+/// Errors that keep a run from starting. Each says its cause once: the wrapped errors are
+/// transparent (their message is this error's message, and their source its source).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RunError {
     /// A controller parameter was rejected by the core.
-    #[error("{0}")]
+    #[error(transparent)]
     Core(#[from] deadzone_core::Error),
     /// The plant was rejected.
-    #[error("{0}")]
+    #[error(transparent)]
     Plant(#[from] crate::plant::PlantError),
     /// A model plant was rejected.
-    #[error("{0}")]
+    #[error(transparent)]
     Model(#[from] crate::plant::ModelError),
     /// The nominal plant is not of the same kind as the true plant.
     #[error("the nominal plant must be of the same kind as the plant")]
@@ -279,4 +280,24 @@ where
     } else {
         simulate_into(lp, buffer, progress)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 9.7: a wrapped error is said once. With `#[error("{0}")]` and `#[from]` the core's
+    /// message was both this error's text and its source, so `{e:#}` printed it twice.
+    #[test]
+    fn wrapped_errors_say_their_message_once() {
+        let core = WidthEstimator::<f64>::new([1.0; 2], f64::INFINITY).unwrap_err();
+        let e = RunError::from(core);
+        assert_eq!(e.to_string(), core.to_string());
+        let source = std::error::Error::source(&e).map(|s| s.to_string());
+        assert_ne!(
+            source,
+            Some(core.to_string()),
+            "the message again as its source"
+        );
+    }
 }

@@ -5,6 +5,8 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
+use crate::format::number;
+
 use nalgebra::Complex;
 
 use crate::normal_form::{
@@ -278,27 +280,45 @@ impl fmt::Display for Verdict {
     }
 }
 
+/// `[a, b, …]`, each number to 6 significant digits ([`number`]).
+fn list(v: &[f64]) -> String {
+    let items: Vec<String> = v.iter().map(|x| number(*x)).collect();
+    format!("[{}]", items.join(", "))
+}
+
+/// `re`, or `re ± im i` when the imaginary part is not zero, to 6 significant digits.
+fn complex(re: f64, im: f64) -> String {
+    if im == 0.0 {
+        number(re)
+    } else {
+        let sign = if im < 0.0 { '-' } else { '+' };
+        format!("{}{sign}{}i", number(re), number(im.abs()))
+    }
+}
+
+/// The analysis as `deadzone analyze` prints it: one quantity a line, every number to 6
+/// significant digits (`33.3333`, `0` rather than `-0e0`, see [`crate::format`]).
 impl fmt::Display for Analysis {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "states n                 {}", self.n)?;
-        writeln!(f, "x0                       {:?}", self.x0)?;
+        writeln!(f, "x0                       {}", list(&self.x0))?;
         match self.rho {
             None => writeln!(f, "relative degree at x0    undefined")?,
             Some(r) => {
                 writeln!(f, "relative degree at x0    {r}")?;
                 for (k, v) in self.lg_lf.iter().enumerate() {
-                    writeln!(f, "  L_g L_f^{k} h(x0)       {v:e}")?;
+                    writeln!(f, "  L_g L_f^{k} h(x0)       {}", number(*v))?;
                 }
-                writeln!(f, "alpha(x0)                {:e}", self.alpha)?;
-                writeln!(f, "beta(x0)                 {:e}", self.beta)?;
-                writeln!(f, "det d[xi; eta]/dx (x0)   {:e}", self.det)?;
-                writeln!(f, "condition number         {:e}", self.condition)?;
+                writeln!(f, "alpha(x0)                {}", number(self.alpha))?;
+                writeln!(f, "beta(x0)                 {}", number(self.beta))?;
+                writeln!(f, "det d[xi; eta]/dx (x0)   {}", number(self.det))?;
+                writeln!(f, "condition number         {}", number(self.condition))?;
                 if self.n > r {
-                    writeln!(f, "max |L_g eta| (x0)       {:e}", self.lg_eta)?;
+                    writeln!(f, "max |L_g eta| (x0)       {}", number(self.lg_eta))?;
                     let ev: Vec<String> = self
                         .zero_dynamics
                         .iter()
-                        .map(|z| format!("{:.6}{:+.6}i", z.re, z.im))
+                        .map(|z| complex(z.re, z.im))
                         .collect();
                     writeln!(
                         f,
@@ -311,8 +331,8 @@ impl fmt::Display for Analysis {
                     )?;
                     writeln!(
                         f,
-                        "equilibrium residual     {:e}",
-                        self.equilibrium_residual
+                        "equilibrium residual     {}",
+                        number(self.equilibrium_residual)
                     )?;
                 }
                 let r = &self.region;
@@ -321,17 +341,23 @@ impl fmt::Display for Analysis {
                     writeln!(f, "  relative degree {rho}: {c} samples")?;
                 }
                 if !r.undefined.is_empty() {
-                    writeln!(f, "  undefined at e.g. {:?}", r.undefined[0])?;
+                    writeln!(f, "  undefined at e.g. {}", list(&r.undefined[0]))?;
                 }
                 if r.samples > 0 && r.alpha_range.0 <= r.alpha_range.1 {
                     writeln!(
                         f,
-                        "  alpha over the region  {:e} .. {:e}",
-                        r.alpha_range.0, r.alpha_range.1
+                        "  alpha over the region  {} .. {}",
+                        number(r.alpha_range.0),
+                        number(r.alpha_range.1)
                     )?;
                 }
                 for (x, al) in &r.near_singular {
-                    writeln!(f, "  near-singular: alpha = {al:e} at x = {x:?}")?;
+                    writeln!(
+                        f,
+                        "  near-singular: alpha = {} at x = {}",
+                        number(*al),
+                        list(x)
+                    )?;
                 }
                 if r.nonsmooth.0 > 0 {
                     writeln!(f, "  not differentiable at {} samples, e.g.", r.nonsmooth.0)?;

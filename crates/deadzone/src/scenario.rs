@@ -47,6 +47,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::analysis::{analyze, halton_box, Analysis, AnalysisConfig, Verdict};
 use crate::design::{self, LinearDesign};
+use crate::format::{number, significant};
 use crate::plant::{ArmParams, FlexArm, Linearization, ModelPlant, ModelSpec};
 use crate::signals::Signals;
 use crate::study::montecarlo::MonteCarloSpec;
@@ -130,10 +131,10 @@ pub struct Scenario {
     /// Name of the scenario (output folder).
     pub name: String,
     /// The cases to run.
-    #[serde(deserialize_with = "one_or_many")]
+    #[serde(deserialize_with = "cases")]
     pub case: Vec<Case>,
     /// The conditions to run for each case.
-    #[serde(deserialize_with = "one_or_many")]
+    #[serde(deserialize_with = "conditions")]
     pub condition: Vec<Condition>,
     /// Horizon \[s\]: a whole number of control periods `sim.ts`.
     pub horizon: f64,
@@ -434,20 +435,64 @@ impl Default for DesignSpec {
     }
 }
 
-fn one_or_many<'de, D, T>(d: D) -> Result<Vec<T>, D::Error>
+fn cases<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Case>, D::Error> {
+    one_or_many(d, "case", "a case name (flex, flexdamp) or a list of them")
+}
+
+fn conditions<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Condition>, D::Error> {
+    one_or_many(
+        d,
+        "condition",
+        "a condition (nodz, dz, dzcomp) or a list of them",
+    )
+}
+
+/// One value or a list of them, as a list. The inner value's own error (`unknown variant
+/// `stiff`, expected `flex` or `flexdamp``) is forwarded, prefixed with `field`; an untagged
+/// enum would replace it by "data did not match any variant".
+fn one_or_many<'de, D, T>(
+    d: D,
+    field: &'static str,
+    expected: &'static str,
+) -> Result<Vec<T>, D::Error>
 where
     D: Deserializer<'de>,
     T: Deserialize<'de>,
 {
-    #[derive(Deserialize)]
-    #[serde(untagged)]
-    enum OneOrMany<T> {
-        One(T),
-        Many(Vec<T>),
+    use serde::de::{self, value, Error as _};
+    struct Visitor<T> {
+        field: &'static str,
+        expected: &'static str,
+        item: std::marker::PhantomData<T>,
     }
-    Ok(match OneOrMany::deserialize(d)? {
-        OneOrMany::One(t) => vec![t],
-        OneOrMany::Many(v) => v,
+    impl<'de, T: Deserialize<'de>> de::Visitor<'de> for Visitor<T> {
+        type Value = Vec<T>;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str(self.expected)
+        }
+        fn visit_str<E: de::Error>(self, v: &str) -> Result<Vec<T>, E> {
+            T::deserialize(value::StrDeserializer::<E>::new(v))
+                .map(|t| vec![t])
+                .map_err(|e| E::custom(format!("{}: {e}", self.field)))
+        }
+        fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<Vec<T>, A::Error> {
+            Vec::<T>::deserialize(value::SeqAccessDeserializer::new(seq))
+                .map_err(|e| A::Error::custom(format!("{}: {e}", self.field)))
+        }
+    }
+    d.deserialize_any(Visitor {
+        field,
+        expected,
+        item: std::marker::PhantomData,
+    })
+    .map_err(|e: D::Error| {
+        // A type error raised by the visitor itself ("invalid type: integer, expected …").
+        let text = e.to_string();
+        if text.starts_with(field) {
+            e
+        } else {
+            D::Error::custom(format!("{field}: {text}"))
+        }
     })
 }
 
@@ -641,8 +686,8 @@ impl Scenario {
 
     /// Parses a scenario file; unknown fields and wrong types are errors with line and column.
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        let mut s: Scenario =
-            toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        let mut s: Scenario = toml::from_str(text)
+            .map_err(|e| ScenarioError::Parse(e.to_string().trim_end().into()))?;
         // `a` defaults to 1 rad only when neither amplitude is given.
         if s.reference.a.is_none() && s.reference.amp.is_none() {
             s.reference.a = Some(1.0);
@@ -723,7 +768,9 @@ impl Scenario {
             return Err(invalid(
                 "horizon",
                 format!(
-                    "horizon / sim.ts = {steps:.3e} control steps; at most {MAX_STEPS:e} are recorded (use a larger sim.ts or a shorter horizon)"
+                    "horizon / sim.ts = {} control steps; at most {} are recorded (use a larger sim.ts or a shorter horizon)",
+                    significant(steps, 4),
+                    number(MAX_STEPS as f64)
                 ),
             ));
         }
@@ -771,6 +818,17 @@ impl Scenario {
         positive("design.lambda", self.design.lambda)?;
         non_negative("design.kappa", self.design.kappa)?;
         positive("design.d_nom", self.design.d_nom)?;
+        if !self.design.d_nom.is_normal() {
+            return Err(invalid(
+                "design.d_nom",
+                format!(
+                    "must be a normal positive number (at least {}), got {}: k_e = kappa alpha F0/(p d_nom) would be inf",
+                    number(f64::MIN_POSITIVE),
+                    // A subnormal carries fewer than 6 digits: 1e-320 is 9.99989e-321.
+                    significant(self.design.d_nom, 3)
+                ),
+            ));
+        }
         positive("design.q", self.design.q)?;
         non_negative("design.alpha_min", self.design.alpha_min)?;
         if !(0.0..1.0).contains(&self.design.alpha_ratio_min) {
@@ -778,7 +836,7 @@ impl Scenario {
                 "design.alpha_ratio_min",
                 format!(
                     "must be in [0, 1) (a fraction of |alpha(x0)|), got {}",
-                    self.design.alpha_ratio_min
+                    number(self.design.alpha_ratio_min)
                 ),
             ));
         }
@@ -886,7 +944,7 @@ impl Scenario {
         let plant = ModelPlant::new(model).map_err(|e| invalid(e.field, e.reason))?;
         let x0 = self.x0(plant.n());
         if let Err((field, ns)) = plant.check_smooth(&x0) {
-            return Err(invalid(field, format!("{ns} at x0 = {x0:?}")));
+            return Err(invalid(field, format!("{ns} at x0 = {}", numbers(&x0))));
         }
         Ok(plant)
     }
@@ -900,7 +958,10 @@ impl Scenario {
                 if plant.b <= 0.0 {
                     return Err(invalid(
                         "plant.b",
-                        format!("case flexdamp needs joint damping b > 0, got {}", plant.b),
+                        format!(
+                            "case flexdamp needs joint damping b > 0, got {}",
+                            number(plant.b)
+                        ),
                     ));
                 }
             }
@@ -999,8 +1060,9 @@ impl Scenario {
             return Err(invalid(
                 "x0",
                 format!(
-                    "alpha(x0) = {alpha:e} is singular (design.alpha_min = {:e})",
-                    self.design.alpha_min
+                    "alpha(x0) = {} is singular (design.alpha_min = {})",
+                    number(alpha),
+                    number(self.design.alpha_min)
                 ),
             ));
         }
@@ -1012,6 +1074,26 @@ impl Scenario {
             z[0] = offset;
             z
         });
+        // P = CᵀC + … with C the coefficients of (s + p)^(ρ−1), and F those of (s + p)^ρ:
+        // a p so large that they overflow is named here, not as a singular design.
+        let largest = |k: usize| {
+            design::repeated_root(self.design.p, k)
+                .iter()
+                .fold(0.0f64, |m, v| m.max(v.abs()))
+        };
+        let (c_max, f_max) = (largest(rho - 1), largest(rho));
+        if !(c_max * c_max).is_finite() || !f_max.is_finite() {
+            return Err(invalid(
+                "design.p",
+                format!(
+                    "{} is too large for relative degree {rho}: F = (s + p)^{rho} reaches {} and P = CᵀC, C = (s + p)^{}, reaches {}; they must be finite",
+                    number(self.design.p),
+                    number(f_max),
+                    rho - 1,
+                    number(c_max * c_max)
+                ),
+            ));
+        }
         let design_err =
             |field: String| move |e: design::DesignError| invalid(field, e.to_string());
         // Each override replaces its own value only: with the sigma route, P and Pb follow
@@ -1027,7 +1109,7 @@ impl Scenario {
                 let q = nalgebra::DMatrix::identity(rho, rho) * self.design.q;
                 design::lyapunov_design(f, &q).map_err(design_err(format!(
                     "{table}.F (with design.route = \"lyapunov\", q = {})",
-                    self.design.q
+                    number(self.design.q)
                 )))?
             }
         };
@@ -1035,7 +1117,10 @@ impl Scenario {
             if !design::is_hurwitz(&f) {
                 return Err(invalid(
                     format!("{table}.F"),
-                    format!("{f:?} does not make A - bF stable (a closed-loop pole has Re >= 0)"),
+                    format!(
+                        "{} does not make A - bF stable (a closed-loop pole has Re >= 0)",
+                        numbers(&f)
+                    ),
                 ));
             }
             lin.f = f;
@@ -1055,10 +1140,49 @@ impl Scenario {
                 self.design.d_nom,
             ),
         };
-        if !(gamma.is_finite() && gamma > 0.0) {
+        // The recipe's products can overflow (or underflow to 0) for extreme inputs: name the
+        // input of the recipe, not the derived gain the core would reject at run time.
+        if !lin.f.iter().chain(&lin.pb).all(|v| v.is_finite())
+            || !lin.p.iter().all(|v| v.is_finite())
+        {
             return Err(invalid(
-                format!("{table}.gamma"),
-                format!("designed gamma = {gamma} is not > 0 (alpha = {alpha})"),
+                "design.p",
+                format!(
+                    "{} is too large: F = (s + p)^{rho} (F[0] = p^{rho} = {}) or P is not finite",
+                    number(self.design.p),
+                    number(lin.f[0])
+                ),
+            ));
+        }
+        if !(gamma.is_finite() && gamma > 0.0) {
+            let field = if ov.gamma.is_some() {
+                format!("{table}.gamma")
+            } else {
+                "design.lambda".to_string()
+            };
+            return Err(invalid(
+                field,
+                format!(
+                    "gamma = lambda p / alpha(x0)^2 = {} is not finite and > 0 (lambda = {}, p = {}, alpha(x0) = {})",
+                    number(gamma),
+                    number(self.design.lambda),
+                    number(self.design.p),
+                    number(alpha)
+                ),
+            ));
+        }
+        if !k_e.is_finite() {
+            return Err(invalid(
+                "design.kappa",
+                format!(
+                    "k_e = kappa alpha F0/(p d_nom) = {} is not finite (kappa = {}, alpha(x0) = {}, F0 = {}, p = {}, d_nom = {})",
+                    number(k_e),
+                    number(self.design.kappa),
+                    number(alpha),
+                    number(lin.f[0]),
+                    number(self.design.p),
+                    number(self.design.d_nom)
+                ),
             ));
         }
         let amp = match (self.reference.a, self.reference.amp) {
@@ -1266,6 +1390,12 @@ pub const MAX_STEPS: usize = 100_000_000;
 /// Relative tolerance of the relative-degree test of a model at `x0`.
 pub const RELATIVE_DEGREE_TOL: f64 = 1e-9;
 
+/// `[a, b, …]` with each number as [`number`] writes it.
+fn numbers(v: &[f64]) -> String {
+    let items: Vec<String> = v.iter().map(|x| number(*x)).collect();
+    format!("[{}]", items.join(", "))
+}
+
 fn has_duplicates<T: PartialEq>(v: &[T]) -> bool {
     v.iter().enumerate().any(|(i, a)| v[..i].contains(a))
 }
@@ -1274,7 +1404,7 @@ fn finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(invalid(field, format!("must be finite, got {v}")))
+        Err(invalid(field, format!("must be finite, got {}", number(v))))
     }
 }
 
@@ -1282,7 +1412,10 @@ fn positive(field: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(invalid(field, format!("must be finite and > 0, got {v}")))
+        Err(invalid(
+            field,
+            format!("must be finite and > 0, got {}", number(v)),
+        ))
     }
 }
 
@@ -1290,7 +1423,10 @@ fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(invalid(field, format!("must be finite and >= 0, got {v}")))
+        Err(invalid(
+            field,
+            format!("must be finite and >= 0, got {}", number(v)),
+        ))
     }
 }
 
@@ -1299,7 +1435,12 @@ fn whole_multiple(field: &str, x: f64, of_field: &str, of: f64) -> Result<(), Sc
     if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
         return Err(invalid(
             field,
-            format!("{x} is not a whole number of {of_field} = {of} ({n} of them)"),
+            format!(
+                "{} is not a whole number of {of_field} = {} ({} of them)",
+                number(x),
+                number(of),
+                number(n)
+            ),
         ));
     }
     Ok(())

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use deadzone::report::{metrics_table, write_scenario};
 use deadzone::run::execute_all;
@@ -11,9 +11,21 @@ use deadzone::scenario::{LinearizationKind, Scenario};
 use deadzone::study::{self, compare, montecarlo, sweep, Metric, StudyFolder, StudyKind};
 use indicatif::{ProgressBar, ProgressStyle};
 
+/// The exit codes, listed after `--help` (and in the README's "Exit codes").
+const EXIT_CODES: &str = "\
+Exit codes:
+  0  success
+  1  an internal error (a bug: please report it)
+  2  bad input: a command-line argument, a scenario file that does not parse or has an
+     impossible value, a plant the method does not apply to (the analysis verdict), or an
+     output folder refused (another study's records, a lock held by another process)
+  3  I/O failure: a file or folder that cannot be read or written
+  4  a run diverged or stopped early (run, paper: any run; sweep, montecarlo, merge:
+     every run, or more than --max-failed-share of them); outputs are still written";
+
 /// Adaptive fuzzy-logic deadzone compensation of feedback-linearizable plants.
 #[derive(Debug, Parser)]
-#[command(version, about, long_about = None)]
+#[command(version, about, long_about = None, after_help = EXIT_CODES)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -128,6 +140,23 @@ struct StudyArgs {
     /// with `deadzone merge`.
     #[arg(long, value_name = "i/N")]
     shard: Option<String>,
+    /// Exit with code 4 when more than this share of the runs failed (0 to 1). Every run
+    /// failing always exits 4; the default 1 accepts any other number of failures, which a
+    /// Monte Carlo study over wide ranges expects.
+    #[arg(long, default_value_t = 1.0, value_parser = share_parser)]
+    max_failed_share: f64,
+}
+
+/// `--max-failed-share`: a number in [0, 1].
+fn share_parser(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        Ok(v) => Err(format!(
+            "must be a share from 0 to 1, got {}",
+            deadzone::format::number(v)
+        )),
+        Err(e) => Err(format!("must be a number from 0 to 1, got {s:?} ({e})")),
+    }
 }
 
 /// `--metric`: one of [`Metric::NAMES`], listed in the help and in the error.
@@ -151,12 +180,99 @@ enum Which {
     All,
 }
 
+/// What went wrong, as an exit code (see [`EXIT_CODES`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Exit {
+    /// 1: nothing below classifies the error.
+    Internal = 1,
+    /// 2: a scenario, an argument, a verdict or an output folder refused.
+    Input = 2,
+    /// 3: a file or folder that cannot be read or written.
+    Io = 3,
+    /// 4: a run diverged or stopped early.
+    RunFailed = 4,
+}
+
+/// Runs stopped early: the command wrote what they computed and exits with [`Exit::RunFailed`].
+#[derive(Debug)]
+struct RunsFailed {
+    failed: usize,
+    total: usize,
+    /// "stopped early; their partial trajectories were written", "failed", …
+    what: String,
+    /// "; the first: <reason>" or "".
+    first: String,
+}
+
+impl std::fmt::Display for RunsFailed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (n, total, what, first) = (self.failed, self.total, &self.what, &self.first);
+        write!(f, "{n} of {total} runs {what}{first}")
+    }
+}
+
+impl std::error::Error for RunsFailed {}
+
+/// The exit code of an error: the first error of its chain (outermost first) that is one of
+/// the library's typed errors decides; an error nothing classifies is internal.
+fn classify(e: &anyhow::Error) -> Exit {
+    use deadzone::output::OutputError;
+    use deadzone::scenario::ScenarioError;
+    use deadzone::study::{StudyError, UnknownMetric};
+    for cause in e.chain() {
+        if cause.is::<RunsFailed>() {
+            return Exit::RunFailed;
+        }
+        if cause.is::<ScenarioError>()
+            || cause.is::<UnknownMetric>()
+            || cause.is::<deadzone::run::RunError>()
+            || cause.is::<deadzone::design::DesignError>()
+        {
+            return Exit::Input;
+        }
+        if let Some(o) = cause.downcast_ref::<OutputError>() {
+            return match o {
+                OutputError::Io { .. } => Exit::Io,
+                OutputError::Plot { .. } => Exit::Internal,
+            };
+        }
+        if let Some(s) = cause.downcast_ref::<StudyError>() {
+            return match s {
+                StudyError::Io { .. } => Exit::Io,
+                StudyError::Output(OutputError::Io { .. }) => Exit::Io,
+                StudyError::Output(OutputError::Plot { .. }) => Exit::Internal,
+                // A definition, a shard argument, or a folder refused.
+                _ => Exit::Input,
+            };
+        }
+        if cause.is::<std::io::Error>() {
+            return Exit::Io;
+        }
+    }
+    Exit::Internal
+}
+
+/// The error and its causes, outermost first, each said once: a cause whose text its
+/// wrapper already quotes (`cannot write F: <os error>` over the `<os error>` itself) is
+/// left out.
+fn message(e: &anyhow::Error) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if parts.last().is_some_and(|prev| prev.contains(&text)) {
+            continue;
+        }
+        parts.push(text);
+    }
+    parts.join(": ")
+}
+
 fn main() -> ExitCode {
     match real_main() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+            eprintln!("error: {}", message(&e));
+            ExitCode::from(classify(&e) as u8)
         }
     }
 }
@@ -227,10 +343,16 @@ fn real_main() -> Result<()> {
             let jobs =
                 sweep::plan(&scenario).with_context(|| format!("sweep of {}", file.display()))?;
             let dir = study.out.join(&scenario.name).join("sweep");
-            let (folder, records) = run_study(&dir, StudyKind::Sweep, &scenario, &jobs, &study)?;
-            if let Some(records) = records {
-                let files = sweep::write(folder.dir(), &scenario, &records, metric)?;
+            let (folder, records, complete) =
+                run_study(&dir, StudyKind::Sweep, &scenario, &jobs, &study)?;
+            if complete {
+                let files = summary_files(&records, || {
+                    sweep::write(folder.dir(), &scenario, &records, metric)
+                })?;
                 report_study(folder.dir(), files.len(), &records);
+                check_failures(&records, study.max_failed_share)?;
+            } else {
+                check_failures(&records, study.max_failed_share)?;
             }
             Ok(())
         }
@@ -241,10 +363,13 @@ fn real_main() -> Result<()> {
             seed,
         } => {
             let mut scenario = load_applicable(&file)?;
-            let mc = scenario
-                .montecarlo
-                .as_mut()
-                .with_context(|| format!("{} has no [montecarlo] table", file.display()))?;
+            let Some(mc) = scenario.montecarlo.as_mut() else {
+                return Err(deadzone::scenario::ScenarioError::Invalid {
+                    field: "montecarlo".into(),
+                    reason: "missing: deadzone montecarlo needs a [montecarlo] table".into(),
+                })
+                .with_context(|| format!("scenario file {}", file.display()));
+            };
             if let Some(r) = runs {
                 mc.runs = r;
             }
@@ -254,13 +379,21 @@ fn real_main() -> Result<()> {
             let jobs = montecarlo::plan(&scenario)
                 .with_context(|| format!("Monte Carlo study of {}", file.display()))?;
             let dir = study.out.join(&scenario.name).join("montecarlo");
-            let (folder, records) =
+            let (folder, records, complete) =
                 run_study(&dir, StudyKind::MonteCarlo, &scenario, &jobs, &study)?;
-            if let Some(records) = records {
-                let written = montecarlo::write(folder.dir(), &scenario, &records)?;
-                report_study(folder.dir(), written.files.len(), &records);
+            if complete {
+                let written = summary_files(&records, || {
+                    montecarlo::write(folder.dir(), &scenario, &records).map(Some)
+                })?;
+                let files = written.as_ref().map_or(0, |w| w.files.len());
+                report_study(folder.dir(), files, &records);
                 // The summary computed here, not read back from the folder.
-                print!("{}", written.summary);
+                if let Some(w) = written {
+                    print!("{}", w.summary);
+                }
+                check_failures(&records, study.max_failed_share)?;
+            } else {
+                check_failures(&records, study.max_failed_share)?;
             }
             Ok(())
         }
@@ -271,12 +404,14 @@ fn real_main() -> Result<()> {
         } => {
             let merged = study::merge(&out, &shards).context("merging shards")?;
             let (scenario, records) = (&merged.scenario, &merged.records);
-            let files = match merged.folder.kind() {
-                StudyKind::MonteCarlo => montecarlo::write(&out, scenario, records)?.files,
-                StudyKind::Sweep => sweep::write(&out, scenario, records, metric)?,
-            };
+            let files = summary_files(records, || match merged.folder.kind() {
+                StudyKind::MonteCarlo => {
+                    montecarlo::write(&out, scenario, records).map(|w| w.files)
+                }
+                StudyKind::Sweep => sweep::write(&out, scenario, records, metric),
+            })?;
             report_study(&out, files.len(), records);
-            Ok(())
+            check_failures(records, 1.0)
         }
         Command::Run { file, out } => {
             let scenario = load_applicable(&file)?;
@@ -296,15 +431,15 @@ fn progress_bar(total: u64) -> ProgressBar {
 }
 
 /// Runs a study's jobs (this shard's, resuming if asked) in its folder, which stays locked
-/// while the returned [`StudyFolder`] lives; returns the records when the study is complete
-/// here (not sharded), for its summary.
+/// while the returned [`StudyFolder`] lives; returns this shard's records and whether they
+/// are the whole study (not sharded), which then gets its summary.
 fn run_study(
     dir: &Path,
     kind: StudyKind,
     scenario: &Scenario,
     jobs: &[study::Job],
     args: &StudyArgs,
-) -> Result<(StudyFolder, Option<Vec<study::RunRecord>>)> {
+) -> Result<(StudyFolder, Vec<study::RunRecord>, bool)> {
     let shard = match &args.shard {
         Some(s) => study::Shard::parse(s)?,
         None => study::Shard::ALL,
@@ -334,13 +469,74 @@ fn run_study(
             records.len(),
             dir.join("runs").display()
         );
-        return Ok((folder, None));
+        return Ok((folder, records, false));
     }
-    Ok((folder, Some(records)))
+    Ok((folder, records, true))
+}
+
+/// Writes a study's summary with `write`. When every run failed, a figure that cannot be
+/// drawn (nothing finite to plot) is noted instead of failing the command, so the failures
+/// themselves are what the command reports (see [`check_failures`]).
+fn summary_files<T: Default>(
+    records: &[study::RunRecord],
+    write: impl FnOnce() -> Result<T, deadzone::output::OutputError>,
+) -> Result<T> {
+    match write() {
+        Err(deadzone::output::OutputError::Plot { path, .. })
+            if !records.is_empty() && records.iter().all(|r| !r.ok()) =>
+        {
+            eprintln!(
+                "note: the summary figures were not drawn ({} and the rest): every run failed",
+                path.display()
+            );
+            Ok(T::default())
+        }
+        r => Ok(r?),
+    }
+}
+
+/// Fails with [`RunsFailed`] (exit 4) when every run failed, or more than `max_share` of
+/// them; says how many and the first reason.
+fn check_failures(records: &[study::RunRecord], max_share: f64) -> Result<()> {
+    let failed: Vec<&study::RunRecord> = records.iter().filter(|r| !r.ok()).collect();
+    let total = records.len();
+    let all = total > 0 && failed.len() == total;
+    if failed.is_empty() || !(all || failed.len() as f64 > max_share * total as f64) {
+        return Ok(());
+    }
+    let first = failed[0];
+    Err(RunsFailed {
+        failed: failed.len(),
+        total,
+        what: if all {
+            "failed (every run)".into()
+        } else {
+            format!(
+                "failed, more than --max-failed-share = {}",
+                deadzone::format::number(max_share)
+            )
+        },
+        first: format!(
+            "; the first, run {} ({} {}): {}",
+            first.index,
+            first.case,
+            first.condition,
+            first.failure.as_deref().unwrap_or("no reason recorded")
+        ),
+    }
+    .into())
 }
 
 fn report_study(dir: &Path, files: usize, records: &[study::RunRecord]) {
     let failed = records.iter().filter(|r| !r.ok()).count();
+    if files == 0 {
+        eprintln!(
+            "{} runs ({failed} failed); the records are in {}",
+            records.len(),
+            dir.join("runs").display()
+        );
+        return;
+    }
     eprintln!(
         "{} runs ({failed} failed); wrote {files} summary files to {}",
         records.len(),
@@ -402,6 +598,28 @@ fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
                 )
             });
         }
+        // A case whose runs all stopped before their second control instant has no time span
+        // to draw: its figures are skipped (CSV and JSON are written).
+        let mut cases: Vec<&str> = Vec::new();
+        for o in &these {
+            if !cases.contains(&o.spec.case.as_str()) {
+                cases.push(&o.spec.case);
+            }
+        }
+        for case in cases {
+            if these
+                .iter()
+                .filter(|o| o.spec.case == case)
+                .all(|o| o.trajectory.len() < 2)
+            {
+                bar.suspend(|| {
+                    eprintln!(
+                        "note: {} {case}: no figures, every run stopped before its second control instant",
+                        s.name
+                    )
+                });
+            }
+        }
         tables += &metrics_table(&these);
         // The main scenario, however it is linearized, is checked against SCENARIO.md.
         let mut plain = s.clone();
@@ -429,7 +647,13 @@ fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
     bar.finish_and_clear();
     print!("{tables}");
     if failed > 0 {
-        bail!("{failed} run(s) stopped early; their partial trajectories were written");
+        return Err(RunsFailed {
+            failed,
+            total: all.len(),
+            what: "stopped early; their partial trajectories were written".into(),
+            first: String::new(),
+        }
+        .into());
     }
     Ok(())
 }

@@ -154,13 +154,283 @@ fn singular_alpha_is_reported() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+// ---- Issue 9.6 and 9.7: exit codes that say what happened, messages that say it once. ----
+
+/// Writes `toml` as `dir/name.toml` and runs `deadzone run` on it into `dir`.
+fn run_file(dir: &std::path::Path, name: &str, toml: &str) -> Output {
+    let f = dir.join(format!("{name}.toml"));
+    std::fs::write(&f, toml).unwrap();
+    deadzone(&["run", f.to_str().unwrap(), "--out", dir.to_str().unwrap()])
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().expect("exited, not killed")
+}
+
+/// 0 ok, 2 bad input, 3 I/O, 4 a run that stopped; `--help` lists them.
+#[test]
+fn exit_codes_say_what_happened() {
+    let dir = tmp("codes");
+    let h = text(&deadzone(&["--help"]).stdout);
+    assert!(
+        h.contains("Exit codes:") && h.contains("2  bad input") && h.contains("4  a run diverged"),
+        "{h}"
+    );
+    // Bad input: a scenario value, a clap usage error, a refused verdict.
+    let o = run_file(&dir, "bad", "[plant]\nI = -1.5\n");
+    assert_eq!(code(&o), 2, "{}", text(&o.stderr));
+    assert_eq!(code(&deadzone(&["run"])), 2);
+    assert_eq!(code(&deadzone(&["paper", "--scenario", "nope"])), 2);
+    // I/O: a file that cannot be read, an output folder that cannot be created.
+    let o = deadzone(&["run", "/no/such/file.toml"]);
+    assert_eq!(code(&o), 3, "{}", text(&o.stderr));
+    let blocker = dir.join("a-file");
+    std::fs::write(&blocker, "").unwrap();
+    let f = dir.join("ok.toml");
+    std::fs::write(
+        &f,
+        "name = \"ok\"\ncase = \"flex\"\ncondition = \"nodz\"\nhorizon = 0.01\n",
+    )
+    .unwrap();
+    let o = deadzone(&[
+        "run",
+        f.to_str().unwrap(),
+        "--out",
+        blocker.join("sub").to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 3, "{}", text(&o.stderr));
+    // The OS error once, not once per wrapper.
+    let e = text(&o.stderr);
+    assert_eq!(e.matches("Not a directory").count(), 1, "{e}");
+    assert_eq!(
+        e.lines().filter(|l| l.starts_with("error:")).count(),
+        1,
+        "{e}"
+    );
+    // A run that diverged.
+    let o = run_file(
+        &dir,
+        "div",
+        "name = \"div\"\ncase = \"flex\"\ncondition = \"nodz\"\n[sim]\nstate_bound = 0.5\n",
+    );
+    assert_eq!(code(&o), 4, "{}", text(&o.stderr));
+    // Success.
+    let o = deadzone(&["run", f.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// The cart-pole's verdict "does not apply" binds: refused (exit 2) with the way out named,
+/// and run with a warning when the file accepts it.
+#[test]
+fn a_verdict_of_not_applicable_binds_end_to_end() {
+    let dir = tmp("verdict");
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/cartpole.toml");
+    let accepted = std::fs::read_to_string(&file).unwrap();
+    let refused: String = accepted
+        .lines()
+        .filter(|l| !l.starts_with("accept_not_applicable"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let o = run_file(&dir, "refused", &refused);
+    let e = text(&o.stderr);
+    assert_eq!(code(&o), 2, "{e}");
+    assert!(
+        e.contains("the method does not apply to cartpole")
+            && e.contains("analysis.accept_not_applicable = true"),
+        "{e}"
+    );
+    assert!(!dir.join("cartpole").exists(), "ran a refused plant");
+    let o = run_file(&dir, "accepted", &accepted);
+    let e = text(&o.stderr);
+    assert_eq!(code(&o), 0, "{e}");
+    assert!(
+        e.contains("warning: cartpole: the method does not apply") && e.contains("running anyway"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// A run that stops at its first step: its failure is the message (time, state by name,
+/// cause), the figures that cannot be drawn are skipped with a note, CSV and JSON written.
+#[test]
+fn a_run_stopped_at_its_first_step_reports_its_failure() {
+    let dir = tmp("step1");
+    let o = run_file(
+        &dir,
+        "s",
+        "name = \"s\"\ncase = \"flex\"\ncondition = \"nodz\"\n[sim]\nstate_bound = 1e-9\n",
+    );
+    let e = text(&o.stderr);
+    assert_eq!(code(&o), 4, "{e}");
+    assert!(
+        !e.contains("cannot draw") && !e.contains("time span"),
+        "{e}"
+    );
+    assert!(
+        e.contains("simulation stopped at t = 0.001 s (control step 1): |zm3| = ")
+            && e.contains("exceeds the bound 1e-9 (sim.state_bound)")
+            && e.contains("x = [x1 = 0 rad, x2 = 0 rad/s"),
+        "{e}"
+    );
+    assert!(e.contains("note: s flex: no figures"), "{e}");
+    assert!(e.contains("1 of 1 runs stopped early"), "{e}");
+    for f in ["flex_nodz.csv", "flex_nodz.json", "metrics.md"] {
+        assert!(dir.join("s").join(f).is_file(), "{f}");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// A sweep whose every run fails says so (count, first reason) and exits 4, instead of
+/// "line plot without finite points"; some failures exit 0 unless `--max-failed-share`.
+#[test]
+fn a_study_whose_runs_fail_says_so_in_its_code() {
+    let dir = tmp("swfail");
+    let d = dir.to_str().unwrap();
+    let sweep = |name: &str, values: &str, extra: &[&str]| {
+        let f = dir.join(format!("{name}.toml"));
+        std::fs::write(
+            &f,
+            format!("name = \"{name}\"\ncase = \"flex\"\ncondition = \"dz\"\nhorizon = 0.5\n[[sweep]]\nfield = \"plant.I\"\nvalues = {values}\n"),
+        )
+        .unwrap();
+        let mut args = vec!["sweep", f.to_str().unwrap(), "--out", d];
+        args.extend_from_slice(extra);
+        deadzone(&args)
+    };
+    let o = sweep("all", "[-1.0, -2.0]", &[]);
+    let e = text(&o.stderr);
+    assert_eq!(code(&o), 4, "{e}");
+    assert!(!e.contains("without finite points"), "{e}");
+    assert!(
+        e.contains("2 of 2 runs failed (every run)")
+            && e.contains("plant.I: must be finite and > 0 (got -1)"),
+        "{e}"
+    );
+    assert!(dir.join("all/sweep/summary.csv").is_file());
+    let o = sweep("some", "[-1.0, 1.5, 1.6]", &[]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let o = sweep(
+        "some",
+        "[-1.0, 1.5, 1.6]",
+        &["--overwrite", "--max-failed-share", "0.2"],
+    );
+    let e = text(&o.stderr);
+    assert_eq!(code(&o), 4, "{e}");
+    assert!(
+        e.contains("1 of 3 runs failed, more than --max-failed-share = 0.2"),
+        "{e}"
+    );
+    let o = sweep("some", "[1.5]", &["--max-failed-share", "2"]);
+    assert_eq!(code(&o), 2, "{}", text(&o.stderr));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// The recipe's inputs are checked before any run, the message naming the input the user
+/// wrote (not the derived k_e), once.
+#[test]
+fn design_inputs_are_named_before_any_run() {
+    let dir = tmp("design");
+    let cases = [
+        (
+            "[design]\nd_nom = 1e-320\n",
+            "design.d_nom: must be a normal positive number",
+            "1e-320",
+        ),
+        (
+            "[design]\nkappa = 1e306\n",
+            "design.kappa: k_e = kappa alpha F0/(p d_nom) = inf",
+            "kappa = 1e306",
+        ),
+        (
+            "[design]\nlambda = 1e308\n",
+            "design.lambda: gamma = lambda p / alpha(x0)^2 = inf",
+            "lambda = 1e308",
+        ),
+        (
+            "[design]\np = 1e100\n",
+            "design.p: 1e100 is too large for relative degree",
+            "F = (s + p)^",
+        ),
+    ];
+    for (i, (toml, reason, value)) in cases.iter().enumerate() {
+        let o = run_file(&dir, &format!("d{i}"), &format!("name = \"d{i}\"\n{toml}"));
+        let e = text(&o.stderr);
+        assert_eq!(code(&o), 2, "{toml}: {e}");
+        assert!(e.contains(reason) && e.contains(value), "{toml}: {e}");
+        let field = reason.split(':').next().unwrap();
+        assert_eq!(e.matches(field).count(), 1, "{toml}: said twice: {e}");
+        assert!(!e.contains("k_e must be finite"), "{e}");
+        assert!(!dir.join(format!("d{i}")).exists(), "{toml}: ran");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// A misspelt case, condition or other choice lists the valid names and names the field.
+#[test]
+fn a_misspelt_choice_lists_the_valid_names() {
+    let dir = tmp("enums");
+    let cases = [
+        (
+            "case = \"stiff\"\n",
+            "case: unknown variant `stiff`, expected `flex` or `flexdamp`",
+        ),
+        (
+            "case = [\"flex\", \"stiff\"]\n",
+            "case: unknown variant `stiff`, expected `flex` or `flexdamp`",
+        ),
+        (
+            "condition = \"dzz\"\n",
+            "condition: unknown variant `dzz`, expected one of `nodz`, `dz`, `dzcomp`",
+        ),
+        (
+            "case = 3\n",
+            "case: invalid type: integer `3`, expected a case name (flex, flexdamp)",
+        ),
+        (
+            "[design]\nroute = \"sigmaa\"\n",
+            "unknown variant `sigmaa`, expected `sigma` or `lyapunov`",
+        ),
+    ];
+    for (i, (toml, expected)) in cases.iter().enumerate() {
+        let o = run_file(&dir, &format!("e{i}"), toml);
+        let e = text(&o.stderr);
+        assert_eq!(code(&o), 2, "{toml}: {e}");
+        assert!(e.contains(expected), "{toml}: {e}");
+        assert!(!e.contains("untagged"), "{e}");
+    }
+    // A valid list still reads.
+    let o = run_file(
+        &dir,
+        "ok",
+        "name = \"ok\"\ncase = [\"flex\"]\ncondition = [\"nodz\"]\nhorizon = 0.01\n",
+    );
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// `analyze` prints numbers the way an engineer writes them: `33.3333`, `0`.
+#[test]
+fn analyze_prints_plain_numbers() {
+    let o = deadzone(&["analyze", "flex"]);
+    assert!(o.status.success());
+    let t = text(&o.stdout);
+    assert!(t.contains("alpha(x0)                33.3333\n"), "{t}");
+    assert!(t.contains("beta(x0)                 0\n"), "{t}");
+    assert!(t.contains("x0                       [0, 0, 0, 0]"), "{t}");
+    assert!(
+        !t.contains("e0") && !t.contains("e1") && !t.contains("-0"),
+        "{t}"
+    );
+}
+
 #[test]
 fn analyze_gives_a_verdict() {
     let o = deadzone(&["analyze", "flexdamp"]);
     assert!(o.status.success());
     let t = text(&o.stdout);
     assert!(
-        t.contains("relative degree at x0    3") && t.contains("-142.857143"),
+        t.contains("relative degree at x0    3") && t.contains("-142.857"),
         "{t}"
     );
     assert!(t.contains("verdict: the method applies: partial feedback linearization"));

@@ -123,7 +123,8 @@ impl FigureJob<'_> {
                 };
                 let labelled: Vec<(&str, &crate::Trajectory)> = runs
                     .iter()
-                    .filter(|o| !o.trajectory.is_empty())
+                    // A time axis needs two control instants at least.
+                    .filter(|o| o.trajectory.len() >= 2)
                     .map(|o| (o.spec.condition.label(), &o.trajectory))
                     .collect();
                 if labelled.is_empty() {
@@ -148,7 +149,7 @@ impl FigureJob<'_> {
                     last.spec.d,
                 )
             }
-            FigureJob::Zoom(case, Some(last)) if !last.trajectory.is_empty() => {
+            FigureJob::Zoom(case, Some(last)) if last.trajectory.len() >= 2 => {
                 let title = format!(
                     "{case}: w, v, u around a sign change of w ({})",
                     last.spec.condition.label()

@@ -738,8 +738,8 @@ impl Scenario {
             return Err(invalid(
                 "name",
                 format!(
-                    "must be a non-empty word of letters, digits, '-' or '_', got {:?}",
-                    self.name
+                    "must be a non-empty word of letters, digits, '-' or '_', got {}",
+                    quoted(&self.name)
                 ),
             ));
         }
@@ -936,8 +936,8 @@ impl Scenario {
             return Err(invalid(
                 "model.name",
                 format!(
-                    "must be a word of letters, digits, '-' or '_', got {:?}",
-                    model.name
+                    "must be a word of letters, digits, '-' or '_', got {}",
+                    quoted(&model.name)
                 ),
             ));
         }
@@ -1389,6 +1389,16 @@ pub const MAX_STEPS: usize = 100_000_000;
 
 /// Relative tolerance of the relative-degree test of a model at `x0`.
 pub const RELATIVE_DEGREE_TOL: f64 = 1e-9;
+
+/// `text` in quotes, its first 60 characters only (a message never quotes a long value whole).
+fn quoted(text: &str) -> String {
+    let head: String = text.chars().take(60).collect();
+    if head.len() < text.len() {
+        format!("{head:?}… ({} characters)", text.chars().count())
+    } else {
+        format!("{text:?}")
+    }
+}
 
 /// `[a, b, …]` with each number as [`number`] writes it.
 fn numbers(v: &[f64]) -> String {

@@ -14,10 +14,11 @@
 //! - [`line_plot`], [`heat_map`], [`histogram`]: generic figures for studies.
 
 mod generic;
+mod legend;
 mod render;
 mod runs;
 
-pub use generic::{heat_map, histogram, line_plot};
+pub use generic::{heat_map, histogram, histogram_marked, line_plot, log_line_plot, LOG_FLOOR};
 pub use render::WIDTH;
 pub use runs::{case_figure, zoom_figure};
 
@@ -144,6 +145,34 @@ mod tests {
         }
     }
 
+    /// The `(font size, text)` of every `<text>` element of an SVG, the text trimmed.
+    fn svg_texts(svg: &str) -> Vec<(f64, String)> {
+        svg.split("<text")
+            .skip(1)
+            .filter_map(|t| {
+                let (tag, rest) = t.split_once('>')?;
+                let body = rest.split("</text>").next()?;
+                let size = tag
+                    .split("font-size=\"")
+                    .nth(1)?
+                    .split('"')
+                    .next()?
+                    .parse()
+                    .ok()?;
+                Some((size, body.trim().to_string()))
+            })
+            .collect()
+    }
+
+    /// Whether the SVG has a text element reading exactly `text`.
+    fn has_text(svg: &str, text: &str) -> bool {
+        svg_texts(svg).iter().any(|(_, t)| t == text)
+    }
+
+    fn stem_of(dir: &std::path::Path) -> PathBuf {
+        dir.join("x")
+    }
+
     fn is_plot_error<T: std::fmt::Debug>(r: Result<T, OutputError>) -> bool {
         matches!(r, Err(OutputError::Plot { .. }))
     }
@@ -221,9 +250,47 @@ mod tests {
             "(c) deadzone + adaptive",
             "t [s]",
             "width [N m]",
+            "y (plant output)",
+            "estimated d+",
+            "estimated d-",
+            "true widths",
         ] {
             assert!(svg.contains(text), "SVG lacks {text:?}");
         }
+        // The nodz run tracks to 1e-3 of a unit swing: y and zm1 are one curve at plotting
+        // resolution, and its legend says so; the deadzone run's 0.2 does not.
+        let note = "zm1 (reference model, dashed; equal to y within 1 px)";
+        assert_eq!(svg.matches(note).count(), 1, "{note:?}");
+        assert_eq!(svg.matches("zm1 (reference model, dashed)").count(), 2);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn long_titles_shrink_to_fit() {
+        let dir = temp_dir("title");
+        let tr = synthetic(500, 0.01, 0.5);
+        let title = "worst run 17: flex, dzcomp \u{2014} d+ = 0.248878 N m, d- = 0.285938 N m, \
+                     plant.I = 1.49845 kg m^2, plant.J = 0.200298 kg m^2, plant.ke = 9.96405 N m/rad";
+        let paths =
+            case_figure(&dir.join("t"), title, &arm(), &[("run", &tr)], [0.5, 0.5]).unwrap();
+        check_files(&paths, title);
+        let svg = std::fs::read_to_string(&paths[1]).unwrap();
+        // The title is set smaller than a short one.
+        let size = |svg: &str, title: &str| {
+            svg_texts(svg)
+                .into_iter()
+                .find(|(_, t)| t == title)
+                .unwrap()
+                .0
+        };
+        let short =
+            case_figure(&dir.join("s"), "short", &arm(), &[("run", &tr)], [0.5, 0.5]).unwrap();
+        let short_svg = std::fs::read_to_string(&short[1]).unwrap();
+        let (long, normal) = (size(&svg, title), size(&short_svg, "short"));
+        assert!(
+            long < 0.9 * normal && long >= 0.5 * normal,
+            "{long} vs {normal}"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -264,6 +331,55 @@ mod tests {
         )
         .unwrap();
         check_files(&paths, "Line plot test");
+        let svg = std::fs::read_to_string(&paths[1]).unwrap();
+        for text in ["sin", "small cos", "sweep"] {
+            assert!(has_text(&svg, text), "legend lacks {text:?}");
+        }
+
+        // Two series equal to a pixel: the second says so; a third, apart, does not.
+        let y3: Vec<f64> = y1.iter().map(|v| v + 1e-9).collect();
+        let y4: Vec<f64> = y1.iter().map(|v| v + 0.5).collect();
+        let twins: [(&str, &[f64], &[f64]); 3] =
+            [("first", &x, &y1), ("second", &x, &y3), ("third", &x, &y4)];
+        let paths = line_plot(&dir.join("twins"), "Twins", "x", "y", &twins).unwrap();
+        let svg = std::fs::read_to_string(&paths[1]).unwrap();
+        assert!(has_text(&svg, "second (equal to first within 1 px)"));
+        assert!(has_text(&svg, "third"));
+        assert!(has_text(&svg, "first"));
+        // A dashed series is a dashed path, the first is solid: the SVG holds dash arrays
+        // only if the backend draws dashes as separate segments, so count the segments.
+        let polylines = svg.matches("<polyline").count();
+        assert!(
+            polylines > 3,
+            "dashed series are many segments, got {polylines}"
+        );
+
+        // The log plot of |y|: ticks as powers of ten, the zeros at the floor.
+        let e1: Vec<f64> = x.iter().map(|x| 1e-2 * x.sin()).collect();
+        let e2: Vec<f64> = x.iter().map(|x| 1e-5 * x.cos()).collect();
+        let zero = vec![0.0; x.len()];
+        let errs: [(&str, &[f64], &[f64]); 3] =
+            [("big", &x, &e1), ("small", &x, &e2), ("zero", &x, &zero)];
+        let paths = log_line_plot(
+            &dir.join("log"),
+            "Log plot test",
+            "t [s]",
+            "|e| [rad]",
+            &errs,
+        )
+        .unwrap();
+        check_files(&paths, "Log plot test");
+        let svg = std::fs::read_to_string(&paths[1]).unwrap();
+        for tick in ["1e-2", "1e-5", "1e-10", "1e-18"] {
+            assert!(has_text(&svg, tick), "log axis lacks {tick:?}");
+        }
+        assert!(is_plot_error(log_line_plot(
+            &stem_of(&dir),
+            "t",
+            "x",
+            "y",
+            &[]
+        )));
 
         let z: Vec<f64> = (0..12)
             .map(|k| if k == 5 { f64::NAN } else { k as f64 })
@@ -280,6 +396,17 @@ mod tests {
         )
         .unwrap();
         check_files(&paths, "Heat map test");
+        // Ticks at the cell centres, labelled with the swept values (not the edges).
+        let svg = std::fs::read_to_string(&paths[1]).unwrap();
+        for label in ["0", "0.5", "1.5", "0.1", "0.2", "0.3"] {
+            assert!(
+                has_text(&svg, label),
+                "heat map lacks the centre label {label:?}"
+            );
+        }
+        for edge in ["-0.25", "1.75", "0.05", "0.35"] {
+            assert!(!has_text(&svg, edge), "heat map labels the edge {edge:?}");
+        }
 
         let values: Vec<f64> = (0..1000)
             .map(|k| ((k * 7919) % 1000) as f64 / 100.0)
@@ -293,6 +420,23 @@ mod tests {
         )
         .unwrap();
         check_files(&paths, "Histogram test");
+        // The threshold: a legend entry, and the bins reach out to it.
+        let paths = histogram_marked(
+            &dir.join("hist_marked"),
+            "Histogram with threshold",
+            "value [1]",
+            &values,
+            25,
+            Some((12.5, "converged within 5 %")),
+        )
+        .unwrap();
+        check_files(&paths, "Histogram with threshold");
+        let svg = std::fs::read_to_string(&paths[1]).unwrap();
+        assert!(has_text(&svg, "converged within 5 %"));
+        assert!(
+            has_text(&svg, "12"),
+            "the x axis reaches the threshold at 12.5"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

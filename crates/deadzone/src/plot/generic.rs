@@ -2,14 +2,17 @@
 
 use std::path::{Path, PathBuf};
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::envelope;
+use super::legend::{legend_size, line_samples, place, Axes};
 use super::render::{
     colour, columns, draw_legend, draw_title, finite_range, font, house_style, invalid, padded,
-    render, tick_formatter, tight, Figure, Reason, Trace, DESC_SIZE, MARGIN_L, MARGIN_R, TICK_SIZE,
-    X_LABEL_AREA, Y_LABEL_AREA,
+    pattern, render, tick_formatter, tight, Figure, Frame, Pattern, Reason, Stroke, Trace,
+    DESC_SIZE, TICK_SIZE, X_LABEL_AREA, Y_LABEL_AREA,
 };
 use crate::output::OutputError;
 
@@ -22,18 +25,18 @@ const BAR_W: u32 = 250;
 /// Series with at most this many points also get a marker per point.
 const MARKER_MAX: usize = 60;
 
+/// The frame of the line plot and the histogram.
+const FRAME: Frame = Frame {
+    top: 10,
+    bottom: 10,
+    x_label: X_LABEL_AREA,
+};
+
 /// A chart builder on `area` with the common margins and label areas.
 fn builder<'a, 'b, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
 ) -> ChartBuilder<'a, 'b, DB> {
-    let mut b = ChartBuilder::on(area);
-    b.margin_left(MARGIN_L)
-        .margin_right(MARGIN_R)
-        .margin_top(10)
-        .margin_bottom(10)
-        .x_label_area_size(X_LABEL_AREA)
-        .y_label_area_size(Y_LABEL_AREA);
-    b
+    FRAME.builder(area)
 }
 
 /// Whether the finite values of `x` never decrease.
@@ -53,6 +56,25 @@ struct LinePlot<'a> {
     y_label: &'a str,
     series: &'a [(&'a str, &'a [f64], &'a [f64])],
     x_range: (f64, f64),
+    /// `Some(floor)`: draw `log10(max(|y|, floor))` per column maximum, see [`log_line_plot`].
+    log_floor: Option<f64>,
+}
+
+/// `log10(max(v, floor))`.
+fn log_of(v: f64, floor: f64) -> f64 {
+    v.max(floor).log10()
+}
+
+/// Tick labels of a log10 axis: the power of ten the tick stands for, `1e-5`, or two
+/// significant digits between decades (`3.2e-3`).
+fn decade_label(v: &f64) -> String {
+    let p = 10f64.powf(*v);
+    if (v - v.round()).abs() < 1e-9 {
+        format!("1e{}", v.round() as i64)
+    } else {
+        let s = format!("{p:.1e}");
+        s.replace(".0e", "e")
+    }
 }
 
 impl Figure for LinePlot<'_> {
@@ -83,20 +105,77 @@ impl Figure for LinePlot<'_> {
                 }
             })
             .collect();
+        let traces: Vec<Trace> = match self.log_floor {
+            None => traces,
+            Some(floor) => traces
+                .into_iter()
+                .map(|t| match t {
+                    Trace::Envelope(e) => Trace::Line(
+                        e.iter()
+                            .map(|&(x, lo, hi)| (x, log_of(lo.abs().max(hi.abs()), floor)))
+                            .collect(),
+                    ),
+                    Trace::Line(p) => Trace::Line(
+                        p.iter()
+                            .map(|&(x, y)| (x, log_of(y.abs(), floor)))
+                            .collect(),
+                    ),
+                })
+                .collect(),
+        };
         let (y0, y1) = padded(finite_range(
             traces
                 .iter()
                 .filter_map(Trace::y_range)
                 .flat_map(|(a, b)| [a, b]),
         ));
+        let px = FRAME.plot_px(&body);
+        // A series equal to an earlier one to one pixel says so in its legend entry.
+        let one_px = (y1 - y0) / px.1 as f64;
+        let labels: Vec<String> = self
+            .series
+            .iter()
+            .enumerate()
+            .map(|(j, &(label, _, _))| {
+                let twin = (0..j).find(|&i| {
+                    !self.series[i].0.is_empty() && traces[i].coincides(&traces[j], one_px)
+                });
+                match twin {
+                    Some(i) if !label.is_empty() => {
+                        format!("{label} (equal to {} within 1 px)", self.series[i].0)
+                    }
+                    _ => label.to_string(),
+                }
+            })
+            .collect();
+        let shown: Vec<&String> = labels.iter().filter(|l| !l.is_empty()).collect();
+        let data: Vec<(f64, f64, f64)> = traces.iter().flat_map(Trace::samples).collect();
+        let axes = Axes {
+            x: (x0, x1),
+            y: (y0, y1),
+            px,
+        };
+        let legend = place(&data, &axes, legend_size(&shown));
+        let (y0, y1) = legend.y;
         let mut chart = builder(&body).build_cartesian_2d(x0..x1, y0..y1).reason()?;
         let fx = tick_formatter(x0, x1, 10);
         let fy = tick_formatter(y0, y1, 8);
+        let fy: &dyn Fn(&f64) -> String = if self.log_floor.is_some() {
+            &decade_label
+        } else {
+            &fy
+        };
+        // On the log axis up to 20 labels, so that every decade is labelled up to 20 decades.
+        let y_labels = if self.log_floor.is_some() {
+            ((y1 - y0).ceil() as usize + 1).clamp(2, 20)
+        } else {
+            8
+        };
         house_style(
             chart
                 .configure_mesh()
                 .x_labels(10)
-                .y_labels(8)
+                .y_labels(y_labels)
                 .x_label_formatter(&fx)
                 .y_label_formatter(&fy)
                 .x_desc(self.x_label)
@@ -104,19 +183,18 @@ impl Figure for LinePlot<'_> {
         )
         .draw()
         .reason()?;
-        let mut labelled = false;
-        for (i, (&(label, _, _), trace)) in self.series.iter().zip(&traces).enumerate() {
+        for (i, (label, trace)) in labels.iter().zip(&traces).enumerate() {
             if trace.len() <= MARKER_MAX {
                 let fill = colour(i).filled();
                 chart
                     .draw_series(trace.points().into_iter().map(|p| Circle::new(p, 5, fill)))
                     .reason()?;
             }
-            trace.draw(&mut chart, colour(i), 3, label)?;
-            labelled |= !label.is_empty();
+            let stroke = Stroke::solid(colour(i), 3).with(pattern(i));
+            trace.draw(&mut chart, stroke, label)?;
         }
-        if labelled {
-            draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        if !shown.is_empty() {
+            draw_legend(&mut chart, legend.corner)?;
         }
         Ok(())
     }
@@ -126,8 +204,11 @@ impl Figure for LinePlot<'_> {
 ///
 /// Series whose `x` never decreases (time series, sweeps) are drawn through their per-pixel
 /// [`envelope`]; others are drawn point to point. Series of at most 60 points also get a
-/// marker per point. Series with an empty label stay out of the legend; non-finite values
-/// are skipped.
+/// marker per point. Series `i` has colour and dash pattern `i` (the first solid, the others
+/// dashed, so overlaid series show through each other); a series equal to an earlier one to
+/// one pixel of the y axis says so in its legend entry (`… (on <earlier> to 1 px)`). The
+/// legend goes where it covers no data (see [`super::legend`]). Series with an empty label
+/// stay out of the legend; non-finite values are skipped.
 ///
 /// Fails with [`OutputError::Plot`] if no series holds a finite point.
 pub fn line_plot(
@@ -148,6 +229,49 @@ pub fn line_plot(
         y_label,
         series,
         x_range: tight(x_range),
+        log_floor: None,
+    };
+    render(stem, &fig)
+}
+
+/// The floor of [`log_line_plot`], relative to the largest `|y|`.
+pub const LOG_FLOOR: f64 = 1e-16;
+
+/// Writes `<stem>.png` and `<stem>.svg`: like [`line_plot`], with the magnitude `|y|` on a
+/// log10 axis, so that 1e-5 and 1e-2 read apart.
+///
+/// Per pixel column the largest `|y|` of the column's samples is drawn (the per-column
+/// envelope's `max(|min|, |max|)`; series that are not time series point by point), as
+/// `log10(max(|y|, floor))` with `floor =` [`LOG_FLOOR`] `×` the largest finite `|y|` of all
+/// series (1 when that is 0): zeros and values under the floor are drawn at the floor.
+/// Ticks read as powers of ten (`1e-5`). The y label should say `|y|`.
+///
+/// Fails with [`OutputError::Plot`] if no series holds a finite point.
+pub fn log_line_plot(
+    stem: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(&str, &[f64], &[f64])],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let points = series.iter().flat_map(|&(_, x, y)| x.iter().zip(y));
+    let x_range = finite_range(points.filter(|(_, y)| y.is_finite()).map(|(&x, _)| x));
+    if x_range.is_none() {
+        return Err(invalid(stem, "line plot without finite points"));
+    }
+    let top = series
+        .iter()
+        .flat_map(|&(_, _, y)| y.iter())
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let floor = if top > 0.0 { LOG_FLOOR * top } else { 1.0 };
+    let fig = LinePlot {
+        title,
+        x_label,
+        y_label,
+        series,
+        x_range: tight(x_range),
+        log_floor: Some(floor),
     };
     render(stem, &fig)
 }
@@ -196,12 +320,49 @@ fn edges(c: &[f64]) -> Vec<f64> {
     }
 }
 
+/// Tick marks and labels at the cell centres `xs` (under the x axis at `y0`) and `ys` (left
+/// of the y axis at `x0`), each label the centre's value as [`crate::format::number`] writes
+/// it, drawn on `area`, the area the chart was built on.
+fn centre_ticks<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    chart: &ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    xs: &[f64],
+    ys: &[f64],
+    (x0, y0): (f64, f64),
+) -> Result<(), String> {
+    let (bx, by) = area.get_base_pixel();
+    let at = |x: f64, y: f64| {
+        let (px, py) = chart.backend_coord(&(x, y));
+        (px - bx, py - by)
+    };
+    let mark = BLACK.stroke_width(1);
+    let below = font(TICK_SIZE).pos(Pos::new(HPos::Center, VPos::Top));
+    for &x in xs {
+        let (px, py) = at(x, y0);
+        area.draw(&PathElement::new(vec![(px, py), (px, py + 6)], mark))
+            .reason()?;
+        area.draw_text(&crate::format::number(x), &below, (px, py + 10))
+            .reason()?;
+    }
+    let left = font(TICK_SIZE).pos(Pos::new(HPos::Right, VPos::Center));
+    for &y in ys {
+        let (px, py) = at(x0, y);
+        area.draw(&PathElement::new(vec![(px - 6, py), (px, py)], mark))
+            .reason()?;
+        area.draw_text(&crate::format::number(y), &left, (px - 10, py))
+            .reason()?;
+    }
+    Ok(())
+}
+
 /// Heat map with colour bar (see [`heat_map`]).
 struct HeatMap<'a> {
     title: &'a str,
     x_label: &'a str,
     y_label: &'a str,
     z_label: &'a str,
+    xs: &'a [f64],
+    ys: &'a [f64],
     x_edges: Vec<f64>,
     y_edges: Vec<f64>,
     z: &'a [f64],
@@ -220,21 +381,19 @@ impl Figure for HeatMap<'_> {
         let (x0, x1) = tight(Some((xe[0], xe[xe.len() - 1])));
         let (y0, y1) = tight(Some((ye[0], ye[ye.len() - 1])));
         let mut chart = builder(&left).build_cartesian_2d(x0..x1, y0..y1).reason()?;
-        let fx = tick_formatter(x0, x1, 10);
-        let fy = tick_formatter(y0, y1, 10);
+        // No automatic ticks: the axes are ticked below at the cell centres.
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_labels(10)
-            .y_labels(10)
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fy)
+            .x_labels(0)
+            .y_labels(0)
             .x_desc(self.x_label)
             .y_desc(self.y_label)
             .label_style(font(TICK_SIZE))
             .axis_desc_style(font(DESC_SIZE))
             .draw()
             .reason()?;
+        centre_ticks(&left, &chart, self.xs, self.ys, (x0, y0))?;
         let (z0, z1) = self.z_range;
         let nx = xe.len() - 1;
         let missing = RGBColor(200, 200, 200);
@@ -290,7 +449,9 @@ impl Figure for HeatMap<'_> {
 /// Writes `<stem>.png` and `<stem>.svg`: a heat map of `z` over the grid `xs` × `ys` with a
 /// colour bar labelled `z_label`.
 ///
-/// `xs` and `ys` are the strictly increasing cell centres; `z` is row-major with `ys.len()`
+/// The axes are ticked at the cell centres and labelled with the values `xs`, `ys` (as
+/// [`crate::format::number`] writes them); `x_label`, `y_label` name the swept fields (with
+/// their units, where they have one). `xs` and `ys` are the strictly increasing cell centres; `z` is row-major with `ys.len()`
 /// rows of `xs.len()` values (`z[j * xs.len() + i]` belongs to `(xs[i], ys[j])`). Cells span
 /// the midpoints between centres; non-finite `z` values are drawn grey and ignored by the
 /// colour scale.
@@ -339,6 +500,8 @@ pub fn heat_map(
         x_label,
         y_label,
         z_label,
+        xs,
+        ys,
         x_edges: edges(xs),
         y_edges: edges(ys),
         z,
@@ -353,6 +516,7 @@ struct Histogram<'a> {
     x_label: &'a str,
     range: (f64, f64),
     counts: Vec<usize>,
+    marker: Option<(f64, &'a str)>,
 }
 
 impl Figure for Histogram<'_> {
@@ -364,6 +528,23 @@ impl Figure for Histogram<'_> {
         let body = draw_title(root, self.title)?;
         let (x0, x1) = self.range;
         let top = self.counts.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.08;
+        let w = (x1 - x0) / self.counts.len() as f64;
+        let mut data: Vec<(f64, f64, f64)> = Vec::new();
+        for (k, &c) in self.counts.iter().enumerate().filter(|(_, &c)| c > 0) {
+            let a = x0 + w * k as f64;
+            data.extend((0..=8).map(|s| (a + w * s as f64 / 8.0, 0.0, c as f64)));
+        }
+        let labels: Vec<&str> = self.marker.iter().map(|m| m.1).collect();
+        if let Some((m, _)) = self.marker {
+            data.extend(line_samples(&[(m, 0.0), (m, top)]));
+        }
+        let axes = Axes {
+            x: (x0, x1),
+            y: (0.0, top),
+            px: FRAME.plot_px(&body),
+        };
+        let legend = place(&data, &axes, legend_size(&labels));
+        let top = legend.y.1;
         let mut chart = builder(&body)
             .build_cartesian_2d(x0..x1, 0f64..top)
             .reason()?;
@@ -388,7 +569,6 @@ impl Figure for Histogram<'_> {
         )
         .draw()
         .reason()?;
-        let w = (x1 - x0) / self.counts.len() as f64;
         let fill = colour(0).mix(0.85).filled();
         let edge = colour(0).stroke_width(1);
         for style in [fill, edge] {
@@ -400,6 +580,15 @@ impl Figure for Histogram<'_> {
                     },
                 ))
                 .reason()?;
+        }
+        if let Some((m, label)) = self.marker {
+            let stroke = Stroke {
+                colour: colour(1),
+                width: 3,
+                pattern: Pattern::Dashed { dash: 14, gap: 8 },
+            };
+            stroke.draw_line(&mut chart, vec![(m, 0.0), (m, top)], label)?;
+            draw_legend(&mut chart, legend.corner)?;
         }
         Ok(())
     }
@@ -416,11 +605,32 @@ pub fn histogram(
     values: &[f64],
     bins: usize,
 ) -> Result<Vec<PathBuf>, OutputError> {
+    histogram_marked(stem, title, x_label, values, bins, None)
+}
+
+/// Like [`histogram`], with `marker = Some((x, label))` drawn as a vertical dashed line at
+/// `x` with the legend entry `label` (a threshold, say); the bins then span the values and
+/// `x` together, so the line is always on the plot. A non-finite `x` is left out.
+///
+/// Fails with [`OutputError::Plot`] if `bins` is zero or no value is finite.
+pub fn histogram_marked(
+    stem: &Path,
+    title: &str,
+    x_label: &str,
+    values: &[f64],
+    bins: usize,
+    marker: Option<(f64, &str)>,
+) -> Result<Vec<PathBuf>, OutputError> {
     if bins == 0 {
         return Err(invalid(stem, "histogram with zero bins"));
     }
     let Some((lo, hi)) = finite_range(values.iter().copied()) else {
         return Err(invalid(stem, "histogram without finite values"));
+    };
+    let marker = marker.filter(|m| m.0.is_finite());
+    let (lo, hi) = match marker {
+        Some((m, _)) => (lo.min(m), hi.max(m)),
+        None => (lo, hi),
     };
     let (lo, hi) = tight(Some(if hi > lo {
         (lo, hi)
@@ -437,6 +647,7 @@ pub fn histogram(
         x_label,
         range: (lo, hi),
         counts,
+        marker,
     };
     render(stem, &fig)
 }

@@ -274,15 +274,92 @@ pub(crate) fn tick_formatter(lo: f64, hi: f64, ticks: usize) -> impl Fn(&f64) ->
     }
 }
 
+/// A line pattern: solid, or dashes of `dash` px separated by `gap` px.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Pattern {
+    /// A continuous line.
+    Solid,
+    /// `dash` px drawn, `gap` px left out.
+    Dashed { dash: u32, gap: u32 },
+}
+
+/// The patterns of overlaid series, in drawing order: the first solid (drawn first, so
+/// underneath), the others dashed with distinct dash and gap lengths, so that series lying
+/// on top of each other still show each other through the gaps.
+pub(crate) const PATTERNS: [Pattern; 6] = [
+    Pattern::Solid,
+    Pattern::Dashed { dash: 18, gap: 8 },
+    Pattern::Dashed { dash: 6, gap: 6 },
+    Pattern::Dashed { dash: 28, gap: 6 },
+    Pattern::Dashed { dash: 3, gap: 6 },
+    Pattern::Dashed { dash: 12, gap: 12 },
+];
+
+/// The `i`-th pattern of [`PATTERNS`] (cycling).
+pub(crate) fn pattern(i: usize) -> Pattern {
+    PATTERNS[i % PATTERNS.len()]
+}
+
+/// How a trace is stroked: colour, width \[px\] and pattern.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Stroke {
+    /// The colour.
+    pub colour: RGBColor,
+    /// Line width \[px\].
+    pub width: u32,
+    /// Solid or dashed.
+    pub pattern: Pattern,
+}
+
+impl Stroke {
+    /// A solid line.
+    pub(crate) fn solid(colour: RGBColor, width: u32) -> Self {
+        Self {
+            colour,
+            width,
+            pattern: Pattern::Solid,
+        }
+    }
+
+    /// The same stroke with `pattern`.
+    pub(crate) fn with(self, pattern: Pattern) -> Self {
+        Self { pattern, ..self }
+    }
+
+    /// Draws the polyline through `points` and registers a legend entry (a short sample in the
+    /// same pattern) unless `label` is empty.
+    pub(crate) fn draw_line<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        points: Vec<(f64, f64)>,
+        label: &str,
+    ) -> Result<(), String> {
+        let style = self.colour.stroke_width(self.width);
+        let anno = match self.pattern {
+            Pattern::Solid => chart.draw_series(LineSeries::new(points, style)),
+            Pattern::Dashed { dash, gap } => chart.draw_series(DashedLineSeries::new(
+                points,
+                dash as i32,
+                gap as i32,
+                style,
+            )),
+        }
+        .reason()?;
+        if !label.is_empty() {
+            anno.label(label).legend(legend_sample(style, self.pattern));
+        }
+        Ok(())
+    }
+}
+
 /// Draws an envelope `(t, min, max)` as a band filled between the per-column minima and
-/// maxima, plus a line of `width` px through the column midpoints, in `colour`; registers a
-/// legend entry unless `label` is empty. A steady signal is thus a plain line, a fast
-/// oscillation a solid band, and a single-sample spike a peak.
+/// maxima, plus a line through the column midpoints in `stroke`; registers a legend entry
+/// unless `label` is empty. A steady signal is thus a plain line, a fast oscillation a solid
+/// band, and a single-sample spike a peak.
 pub(crate) fn draw_envelope<'a, DB: DrawingBackend + 'a>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     env: &[(f64, f64, f64)],
-    colour: RGBColor,
-    width: u32,
+    stroke: Stroke,
     label: &str,
 ) -> Result<(), String> {
     if env.iter().any(|&(_, lo, hi)| hi > lo) {
@@ -292,16 +369,14 @@ pub(crate) fn draw_envelope<'a, DB: DrawingBackend + 'a>(
             .chain(env.iter().rev().map(|&(t, lo, _)| (t, lo)))
             .collect();
         chart
-            .draw_series(std::iter::once(Polygon::new(band, colour.filled())))
+            .draw_series(std::iter::once(Polygon::new(band, stroke.colour.filled())))
             .reason()?;
     }
-    let style = colour.stroke_width(width);
-    let mid = env.iter().map(|&(t, lo, hi)| (t, 0.5 * (lo + hi)));
-    let anno = chart.draw_series(LineSeries::new(mid, style)).reason()?;
-    if !label.is_empty() {
-        anno.label(label).legend(legend_line(style));
-    }
-    Ok(())
+    let mid = env
+        .iter()
+        .map(|&(t, lo, hi)| (t, 0.5 * (lo + hi)))
+        .collect();
+    stroke.draw_line(chart, mid, label)
 }
 
 /// A series prepared for drawing: a plain polyline or a per-column envelope.
@@ -337,26 +412,45 @@ impl Trace {
         }
     }
 
-    /// Draws the trace in `colour`, `width` px wide; a legend entry unless `label` is empty.
+    /// The drawn data as columns `(x, min, max)` for [`super::legend`]: an envelope as it is,
+    /// a polyline sampled densely along its segments.
+    pub(crate) fn samples(&self) -> Vec<(f64, f64, f64)> {
+        match self {
+            Trace::Line(p) => super::legend::line_samples(p),
+            Trace::Envelope(e) => e.clone(),
+        }
+    }
+
+    /// Whether `self` and `other` are the same curve to within `tol` in y (the same columns
+    /// or points, every minimum and maximum within `tol`): equal at plotting resolution when
+    /// `tol` is one pixel.
+    pub(crate) fn coincides(&self, other: &Trace, tol: f64) -> bool {
+        let (a, b) = (self.samples_raw(), other.samples_raw());
+        !a.is_empty()
+            && a.len() == b.len()
+            && a.iter()
+                .zip(&b)
+                .all(|(p, q)| p.0 == q.0 && (p.1 - q.1).abs() <= tol && (p.2 - q.2).abs() <= tol)
+    }
+
+    /// The drawn values as `(x, min, max)` without densifying.
+    fn samples_raw(&self) -> Vec<(f64, f64, f64)> {
+        match self {
+            Trace::Line(p) => p.iter().map(|&(x, y)| (x, y, y)).collect(),
+            Trace::Envelope(e) => e.clone(),
+        }
+    }
+
+    /// Draws the trace in `stroke`; a legend entry unless `label` is empty.
     pub(crate) fn draw<'a, DB: DrawingBackend + 'a>(
         &self,
         chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
-        colour: RGBColor,
-        width: u32,
+        stroke: Stroke,
         label: &str,
     ) -> Result<(), String> {
         match self {
-            Trace::Envelope(e) => draw_envelope(chart, e, colour, width, label),
-            Trace::Line(p) => {
-                let style = colour.stroke_width(width);
-                let anno = chart
-                    .draw_series(LineSeries::new(p.iter().copied(), style))
-                    .reason()?;
-                if !label.is_empty() {
-                    anno.label(label).legend(legend_line(style));
-                }
-                Ok(())
-            }
+            Trace::Envelope(e) => draw_envelope(chart, e, stroke, label),
+            Trace::Line(p) => stroke.draw_line(chart, p.clone(), label),
         }
     }
 }
@@ -394,16 +488,21 @@ pub(crate) fn grid_bold() -> RGBAColor {
     BLACK.mix(0.15)
 }
 
-/// The legend box style used by every chart.
+/// Inner margin of the legend box \[px\].
+pub(crate) const LEGEND_MARGIN: u32 = 12;
+/// Width reserved in the legend box for the line samples \[px\].
+pub(crate) const LEGEND_SAMPLE: u32 = 36;
+
+/// The legend box style used by every chart, drawn in `corner` (see [`super::legend`]).
 pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
-    position: SeriesLabelPosition,
+    corner: super::legend::Corner,
 ) -> Result<(), String> {
     chart
         .configure_series_labels()
-        .position(position)
-        .margin(12)
-        .legend_area_size(36)
+        .position(corner.position())
+        .margin(LEGEND_MARGIN)
+        .legend_area_size(LEGEND_SAMPLE)
         .label_font(font(LEGEND_SIZE))
         .background_style(WHITE.mix(0.88))
         .border_style(BLACK.mix(0.4))
@@ -411,31 +510,84 @@ pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .reason()
 }
 
-/// Draws `title` centred in the top [`TITLE_H`] pixels of `root` and returns the rest.
+/// Margins and label areas of a chart: the one description from which both the chart is
+/// built and the size of its plotting area is known beforehand (to place the legend).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Frame {
+    /// Margin above the plotting area \[px\].
+    pub top: u32,
+    /// Margin under the x label area \[px\].
+    pub bottom: u32,
+    /// Height of the x label area (0: no x labels) \[px\].
+    pub x_label: u32,
+}
+
+impl Frame {
+    /// A chart builder on `area` with [`MARGIN_L`], [`MARGIN_R`], [`Y_LABEL_AREA`] and this frame.
+    pub(crate) fn builder<'a, 'b, DB: DrawingBackend>(
+        &self,
+        area: &'a DrawingArea<DB, Shift>,
+    ) -> ChartBuilder<'a, 'b, DB> {
+        let mut b = ChartBuilder::on(area);
+        b.margin_left(MARGIN_L)
+            .margin_right(MARGIN_R)
+            .margin_top(self.top)
+            .margin_bottom(self.bottom)
+            .x_label_area_size(self.x_label)
+            .y_label_area_size(Y_LABEL_AREA);
+        b
+    }
+
+    /// Width and height of the plotting area a chart built by [`Frame::builder`] on `area`
+    /// gets \[px\] (plotters splits the margins and label areas off exactly so).
+    pub(crate) fn plot_px<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> (u32, u32) {
+        let (w, h) = area.dim_in_pixel();
+        (
+            w.saturating_sub(MARGIN_L + MARGIN_R + Y_LABEL_AREA).max(1),
+            h.saturating_sub(self.top + self.bottom + self.x_label)
+                .max(1),
+        )
+    }
+}
+
+/// The smallest title font size \[px\] a long title is shrunk to.
+const TITLE_MIN: u32 = 18;
+
+/// Draws `title` centred in the top [`TITLE_H`] pixels of `root` and returns the rest. A
+/// title wider than the figure (less 40 px) is set in a smaller font, `TITLE_SIZE × available
+/// / width`, down to 18 px, so long titles (a Monte Carlo run's drawn values) stay whole.
 pub(crate) fn draw_title<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
 ) -> Result<DrawingArea<DB, Shift>, String> {
     let (head, body) = root.split_vertically(TITLE_H);
-    let style = font(TITLE_SIZE).pos(Pos::new(HPos::Center, VPos::Center));
+    let room = head.dim_in_pixel().0.saturating_sub(40).max(1);
+    let width = head
+        .estimate_text_size(title, &font(TITLE_SIZE))
+        .map_or(0, |(w, _)| w);
+    let size = if width > room {
+        ((TITLE_SIZE as u64 * room as u64 / width as u64) as u32).max(TITLE_MIN)
+    } else {
+        TITLE_SIZE
+    };
+    let style = font(size).pos(Pos::new(HPos::Center, VPos::Center));
     let x = head.dim_in_pixel().0 as i32 / 2;
     head.draw_text(title, &style, (x, TITLE_H as i32 / 2 + 4))
         .reason()?;
     Ok(body)
 }
 
-/// A short dashed legend sample in `style`.
-pub(crate) fn legend_dashed(
+/// A short legend sample in `style`: a 30 px line, solid or in `pattern` (a solid one is a
+/// single dash longer than the sample, so both are the same element type).
+pub(crate) fn legend_sample(
     style: ShapeStyle,
+    pattern: Pattern,
 ) -> impl Fn((i32, i32)) -> DashedPathElement<std::array::IntoIter<(i32, i32), 2>, i32> + 'static {
-    move |(x, y)| DashedPathElement::new([(x, y), (x + 30, y)], 9, 6, style)
-}
-
-/// A short legend sample line in `style`.
-pub(crate) fn legend_line(
-    style: ShapeStyle,
-) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> + 'static {
-    move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], style)
+    let (dash, gap) = match pattern {
+        Pattern::Solid => (40, 1),
+        Pattern::Dashed { dash, gap } => (dash as i32, gap as i32),
+    };
+    move |(x, y)| DashedPathElement::new([(x, y), (x + 30, y)], dash, gap, style)
 }
 
 #[cfg(test)]

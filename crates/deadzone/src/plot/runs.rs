@@ -7,10 +7,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::envelope;
+use super::legend::{legend_size, line_samples, place, Axes};
 use super::render::{
     colour, columns, draw_envelope, draw_legend, draw_title, finite_range, font, house_style,
-    invalid, legend_dashed, padded, render, step_path, tick_formatter, Figure, Reason, Trace,
-    CAPTION_SIZE, MARGIN_L, MARGIN_R, TITLE_H, X_LABEL_AREA, Y_LABEL_AREA,
+    invalid, padded, pattern, render, step_path, tick_formatter, Figure, Frame, Pattern, Reason,
+    Stroke, Trace, CAPTION_SIZE, TITLE_H, X_LABEL_AREA,
 };
 use crate::output::OutputError;
 use crate::signals::Signals;
@@ -81,19 +82,41 @@ impl CaseFigure<'_> {
         let (top, bottom) = area.split_vertically(MAIN_H);
         let letter = (b'a' + (index % 26) as u8) as char;
 
-        // Tracking: the output y = h(x) against zm1.
+        // Tracking: the output y = h(x) against zm1, the reference dashed on top of the
+        // thicker output so that both show where they coincide.
         let cols = columns(area);
         let output = &self.signals.output;
         let ex = envelope(run.t, run.y, t0, t1, cols);
         let ez = envelope(run.t, run.zm1, t0, t1, cols);
+        let frame = Frame {
+            top: 8,
+            bottom: 0,
+            x_label: 0,
+        };
+        let top = top
+            .titled(&format!("({letter}) {}", run.label), font(CAPTION_SIZE))
+            .reason()?;
+        let px = frame.plot_px(&top);
         let (y0, y1) = padded(env_range([&ex[..], &ez[..]]));
-        let mut chart = ChartBuilder::on(&top)
-            .caption(format!("({letter}) {}", run.label), font(CAPTION_SIZE))
-            .margin_left(MARGIN_L)
-            .margin_right(MARGIN_R)
-            .margin_top(8)
-            .x_label_area_size(0)
-            .y_label_area_size(Y_LABEL_AREA)
+        let one_px = (y1 - y0) / px.1 as f64;
+        let same = Trace::Envelope(ex.clone()).coincides(&Trace::Envelope(ez.clone()), one_px);
+        let labels = [
+            format!("{} (plant output)", output.name),
+            if same {
+                format!(
+                    "zm1 (reference model, dashed; equal to {} within 1 px)",
+                    output.name
+                )
+            } else {
+                "zm1 (reference model, dashed)".to_string()
+            },
+        ];
+        let data: Vec<_> = ex.iter().chain(&ez).copied().collect();
+        let x = (t0, t1);
+        let legend = place(&data, &Axes { x, y: (y0, y1), px }, legend_size(&labels));
+        let (y0, y1) = legend.y;
+        let mut chart = frame
+            .builder(&top)
             .build_cartesian_2d(t0..t1, y0..y1)
             .reason()?;
         let fy = tick_formatter(y0, y1, 6);
@@ -107,26 +130,21 @@ impl CaseFigure<'_> {
         )
         .draw()
         .reason()?;
-        draw_envelope(
-            &mut chart,
-            &ex,
-            colour(0),
-            5,
-            &format!("{} (plant output)", output.name),
-        )?;
-        draw_envelope(&mut chart, &ez, colour(1), 2, "zm1 (reference model)")?;
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        draw_envelope(&mut chart, &ex, Stroke::solid(colour(0), 5), &labels[0])?;
+        let dashed = Stroke::solid(colour(1), 2).with(Pattern::Dashed { dash: 12, gap: 8 });
+        draw_envelope(&mut chart, &ez, dashed, &labels[1])?;
+        draw_legend(&mut chart, legend.corner)?;
 
         // Tracking error, on its own axis right under it.
         let ee = envelope(run.t, &run.e, t0, t1, cols);
         let (e0, e1) = padded(env_range([&ee[..]]));
-        let mut chart = ChartBuilder::on(&bottom)
-            .margin_left(MARGIN_L)
-            .margin_right(MARGIN_R)
-            .margin_top(14)
-            .margin_bottom(10)
-            .x_label_area_size(X_LABEL_AREA)
-            .y_label_area_size(Y_LABEL_AREA)
+        let frame = Frame {
+            top: 14,
+            bottom: 10,
+            x_label: X_LABEL_AREA,
+        };
+        let mut chart = frame
+            .builder(&bottom)
             .build_cartesian_2d(t0..t1, e0..e1)
             .reason()?;
         let fe = tick_formatter(e0, e1, 6);
@@ -143,7 +161,7 @@ impl CaseFigure<'_> {
         )
         .draw()
         .reason()?;
-        draw_envelope(&mut chart, &ee, colour(2), 2, "")?;
+        draw_envelope(&mut chart, &ee, Stroke::solid(colour(2), 2), "")?;
         Ok(())
     }
 
@@ -166,14 +184,35 @@ impl CaseFigure<'_> {
                 .flat_map(|(a, b)| [a, b])
                 .chain(truth.iter().copied()),
         );
+        let frame = Frame {
+            top: 0,
+            bottom: 10,
+            x_label: X_LABEL_AREA,
+        };
+        let area = area.titled(&caption, font(CAPTION_SIZE)).reason()?;
+        let px = frame.plot_px(&area);
         let (y0, y1) = padded(range);
-        let mut chart = ChartBuilder::on(area)
-            .margin_left(MARGIN_L)
-            .margin_right(MARGIN_R)
-            .margin_bottom(10)
-            .caption(&caption, font(CAPTION_SIZE))
-            .x_label_area_size(X_LABEL_AREA)
-            .y_label_area_size(Y_LABEL_AREA)
+        let finite_truth: Vec<f64> = truth.iter().copied().filter(|d| d.is_finite()).collect();
+        let mut labels = vec!["estimated d+".to_string(), "estimated d-".to_string()];
+        if !finite_truth.is_empty() {
+            labels.push("true widths".into());
+        }
+        let mut data: Vec<_> = ep.iter().chain(&em).copied().collect();
+        for &d in &finite_truth {
+            data.extend(line_samples(&[(t0, d), (t1, d)]));
+        }
+        let legend = place(
+            &data,
+            &Axes {
+                x: (t0, t1),
+                y: (y0, y1),
+                px,
+            },
+            legend_size(&labels),
+        );
+        let (y0, y1) = legend.y;
+        let mut chart = frame
+            .builder(&area)
             .build_cartesian_2d(t0..t1, y0..y1)
             .reason()?;
         let fy = tick_formatter(y0, y1, 6);
@@ -190,22 +229,22 @@ impl CaseFigure<'_> {
         )
         .draw()
         .reason()?;
-        let names = [("d+", &ep), ("d-", &em)];
-        for (i, (name, env)) in names.iter().enumerate() {
-            let c = colour(i);
-            draw_envelope(&mut chart, env, c, 3, &format!("estimated {name}"))?;
+        // d+ solid, d- dashed: the two estimates converge to nearly the same value.
+        for (i, env) in [&ep, &em].into_iter().enumerate() {
+            let stroke = Stroke::solid(colour(i), 3).with(pattern(i));
+            draw_envelope(&mut chart, env, stroke, &labels[i])?;
         }
         // The true widths on top, dashed black (one legend entry).
-        let dashed = BLACK.mix(0.75).stroke_width(2);
-        for (i, &d) in truth.iter().enumerate().filter(|(_, d)| d.is_finite()) {
-            let anno = chart
-                .draw_series(DashedLineSeries::new([(t0, d), (t1, d)], 14, 9, dashed))
-                .reason()?;
-            if i == 0 || !truth[0].is_finite() {
-                anno.label("true widths").legend(legend_dashed(dashed));
-            }
+        let truth_stroke = Stroke {
+            colour: RGBColor(64, 64, 64),
+            width: 2,
+            pattern: Pattern::Dashed { dash: 14, gap: 9 },
+        };
+        for (i, &d) in finite_truth.iter().enumerate() {
+            let label = if i == 0 { labels[2].as_str() } else { "" };
+            truth_stroke.draw_line(&mut chart, vec![(t0, d), (t1, d)], label)?;
         }
-        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
+        draw_legend(&mut chart, legend.corner)
     }
 }
 
@@ -303,15 +342,10 @@ impl Figure for ZoomFigure<'_> {
         } else {
             padded(Some((t0, t0)))
         };
-        let build = |y0: f64, y1: f64| {
-            ChartBuilder::on(&body)
-                .margin_left(MARGIN_L)
-                .margin_right(MARGIN_R)
-                .margin_top(10)
-                .margin_bottom(10)
-                .x_label_area_size(X_LABEL_AREA)
-                .y_label_area_size(Y_LABEL_AREA)
-                .build_cartesian_2d(t0..t1, y0..y1)
+        let frame = Frame {
+            top: 10,
+            bottom: 10,
+            x_label: X_LABEL_AREA,
         };
         let cols = columns(&body);
         // Raw held samples when they fit the pixel columns, else their envelope.
@@ -332,7 +366,25 @@ impl Figure for ZoomFigure<'_> {
                 .filter_map(Trace::y_range)
                 .flat_map(|(a, b)| [a, b]),
         ));
-        let mut chart = build(y0, y1).reason()?;
+        let mut labels: Vec<&str> = Vec::new();
+        let mut data: Vec<(f64, f64, f64)> = Vec::new();
+        if let Some(tc) = self.crossing {
+            labels.push("sign change of w");
+            data.push((tc, y0, y1));
+        }
+        labels.extend(self.series.iter().map(|s| s.0));
+        data.extend(traces.iter().flat_map(Trace::samples));
+        let axes = Axes {
+            x: (t0, t1),
+            y: (y0, y1),
+            px: frame.plot_px(&body),
+        };
+        let legend = place(&data, &axes, legend_size(&labels));
+        let (y0, y1) = legend.y;
+        let mut chart = frame
+            .builder(&body)
+            .build_cartesian_2d(t0..t1, y0..y1)
+            .reason()?;
         let fy = tick_formatter(y0, y1, 8);
         let ft = tick_formatter(t0, t1, 10);
         house_style(
@@ -348,18 +400,19 @@ impl Figure for ZoomFigure<'_> {
         .draw()
         .reason()?;
         if let Some(tc) = self.crossing {
-            let grey = BLACK.mix(0.45).stroke_width(2);
-            chart
-                .draw_series(DashedLineSeries::new([(tc, y0), (tc, y1)], 10, 8, grey))
-                .reason()?
-                .label("sign change of w")
-                .legend(legend_dashed(grey));
+            let grey = Stroke {
+                colour: RGBColor(140, 140, 140),
+                width: 2,
+                pattern: Pattern::Dashed { dash: 10, gap: 8 },
+            };
+            grey.draw_line(&mut chart, vec![(tc, y0), (tc, y1)], "sign change of w")?;
         }
+        // Thinner on top of thicker, so coinciding commands stay visible.
         let widths = [5, 3, 2];
         for (i, ((name, _), trace)) in self.series.iter().zip(&traces).enumerate() {
-            trace.draw(&mut chart, colour(i), widths[i], name)?;
+            trace.draw(&mut chart, Stroke::solid(colour(i), widths[i]), name)?;
         }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)
+        draw_legend(&mut chart, legend.corner)
     }
 }
 

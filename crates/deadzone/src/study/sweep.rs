@@ -187,6 +187,62 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
     Ok(jobs)
 }
 
+/// The unit of a scenario field, where it is plain from the scenario: the deadzone widths
+/// and `design.d_nom` in the plant input's unit, `reference.a` and `reference.offset` in the
+/// output's, `horizon`, `reference.period` and `sim.ts` in s, `design.p` in 1/s, and the
+/// built-in arm's `plant.*` parameters in SI units (`examples/main.toml`). `None` for every
+/// other field (a user model's parameters, dimensionless gains): no unit is invented.
+pub fn field_unit(s: &Scenario, field: &str) -> Option<String> {
+    let signals = s.signals();
+    let arm = s.model.is_none();
+    match field {
+        "deadzone.d_plus" | "deadzone.d_minus" | "design.d_nom" => signals.input.unit,
+        "reference.a" | "reference.offset" => signals.output.unit,
+        "horizon" | "reference.period" | "sim.ts" => Some("s".into()),
+        "design.p" => Some("1/s".into()),
+        _ if arm => match field {
+            "plant.M" => Some("kg"),
+            "plant.g" => Some("m/s^2"),
+            "plant.L" => Some("m"),
+            "plant.I" | "plant.J" => Some("kg m^2"),
+            "plant.ke" => Some("N m/rad"),
+            "plant.b" => Some("N m s/rad"),
+            _ => None,
+        }
+        .map(Into::into),
+        _ => None,
+    }
+    .filter(|u| !u.is_empty())
+}
+
+/// An axis title for a swept field: `deadzone.d_plus [N m]`, or the field name alone when
+/// [`field_unit`] knows no unit.
+pub fn field_label(s: &Scenario, field: &str) -> String {
+    match field_unit(s, field) {
+        Some(u) => format!("{field} [{u}]"),
+        None => field.to_string(),
+    }
+}
+
+/// An axis title for a metric with its unit from the scenario's signals: the error metrics
+/// in the output's unit (times s, s² or squared for IAE, ITAE, ISE), the estimates and
+/// `min_abs_w` in the input's; the name alone where the signal has no unit.
+pub fn metric_label(s: &Scenario, metric: Metric) -> String {
+    let signals = s.signals();
+    let (y, u) = (signals.output.unit, signals.input.unit);
+    let unit = match metric {
+        Metric::Rms | Metric::RmsLast20 | Metric::MaxAbs | Metric::MaxAbsLast20 => y,
+        Metric::Iae => y.map(|y| format!("{y} s")),
+        Metric::Ise => y.map(|y| format!("({y})^2 s")),
+        Metric::Itae => y.map(|y| format!("{y} s^2")),
+        Metric::FinalDhatPlus | Metric::FinalDhatMinus | Metric::MinAbsW => u,
+    };
+    match unit.filter(|u| !u.is_empty()) {
+        Some(u) => format!("{} [{u}]", metric.name()),
+        None => metric.name().to_string(),
+    }
+}
+
 /// Writes `summary.csv` (one row per run) and the figures: for one axis a line plot of
 /// `metric` against the value per case and condition, for two a heat map per case and
 /// condition.
@@ -237,8 +293,8 @@ pub fn write(
             files.extend(plot::line_plot(
                 &dir.join(format!("sweep_{metric_name}")),
                 &format!("{metric_name} against {}", s.sweep[0].field),
-                &s.sweep[0].field,
-                metric_name,
+                &field_label(s, &s.sweep[0].field),
+                &metric_label(s, metric),
                 &series,
             )?);
         }
@@ -262,12 +318,12 @@ pub fn write(
                     files.extend(plot::heat_map(
                         &dir.join(format!("sweep_{metric_name}_{c}_{k}")),
                         &format!("{metric_name}, {c} {k}"),
-                        &s.sweep[0].field,
-                        &s.sweep[1].field,
+                        &field_label(s, &s.sweep[0].field),
+                        &field_label(s, &s.sweep[1].field),
                         &xs,
                         &ys,
                         &z,
-                        metric_name,
+                        &metric_label(s, metric),
                     )?);
                 }
             }
@@ -275,4 +331,42 @@ pub fn write(
         _ => {}
     }
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Units where the scenario makes them plain, the field name alone elsewhere.
+    #[test]
+    fn field_labels_carry_known_units_only() {
+        let arm = Scenario::main();
+        assert_eq!(
+            field_label(&arm, "deadzone.d_plus"),
+            "deadzone.d_plus [N m]"
+        );
+        assert_eq!(
+            field_label(&arm, "reference.period"),
+            "reference.period [s]"
+        );
+        assert_eq!(field_label(&arm, "plant.I"), "plant.I [kg m^2]");
+        assert_eq!(field_label(&arm, "reference.a"), "reference.a [rad]");
+        assert_eq!(field_label(&arm, "design.lambda"), "design.lambda");
+        assert_eq!(metric_label(&arm, Metric::RmsLast20), "rms_last20 [rad]");
+        assert_eq!(metric_label(&arm, Metric::Iae), "iae [rad s]");
+        // A user model: its parameters have no known unit, and its input none at all.
+        let mut user = arm.clone();
+        user.model = Some(
+            toml::from_str(
+                "states = [\"x\"]\nf = [\"-x\"]\ng = [\"1\"]\nh = \"x\"\n[params]\nk = 1.0",
+            )
+            .unwrap(),
+        );
+        assert_eq!(user.signals().input.unit, None);
+        assert_eq!(field_label(&user, "plant.I"), "plant.I");
+        assert_eq!(field_label(&user, "model.params.k"), "model.params.k");
+        assert_eq!(field_label(&user, "deadzone.d_plus"), "deadzone.d_plus");
+        assert_eq!(field_label(&user, "horizon"), "horizon [s]");
+        assert_eq!(metric_label(&user, Metric::Rms), "rms");
+    }
 }

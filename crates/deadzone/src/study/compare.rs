@@ -129,7 +129,11 @@ pub fn table(runs: &[CompareRun]) -> String {
 }
 
 /// Writes `compare.md`, `compare.csv` and, per case, the overlays `<case>_error` (tracking
-/// error against time) and `<case>_u` (plant input against time) under `dir`.
+/// error against time), `<case>_error_abs_log` (`|e|` on a log axis, see
+/// [`plot::log_line_plot`]: the 1e-5 of the ideal compensators against the 1e-2 of the
+/// uncompensated deadzone) and `<case>_u` (plant input against time) under `dir`. Every
+/// compensator has its own colour and dash pattern; one equal to an earlier one to a pixel
+/// says so in the legend.
 pub fn write(dir: &Path, runs: &[CompareRun]) -> Result<Vec<PathBuf>, OutputError> {
     let mut files = vec![write_atomic(
         &dir.join("compare.md"),
@@ -184,6 +188,17 @@ pub fn write(dir: &Path, runs: &[CompareRun]) -> Result<Vec<PathBuf>, OutputErro
             &format!("{case}: tracking error e = {} - zm1 by compensator", y.name),
             &signals.time.label(),
             &format!("e {}", y.unit_label()),
+            &series,
+        )?);
+        files.extend(plot::log_line_plot(
+            &dir.join(format!("{case}_error_abs_log")),
+            &format!("{case}: |e| = |{} - zm1| by compensator, log scale", y.name),
+            &signals.time.label(),
+            &format!(
+                "|e| {}, largest per pixel column (zeros at {:e} of the max)",
+                y.unit_label(),
+                plot::LOG_FLOOR
+            ),
             &series,
         )?);
         let series: Vec<(&str, &[f64], &[f64])> = these

@@ -44,7 +44,8 @@ pub struct MonteCarloSpec {
     /// A run has converged if both final estimates are within this fraction of the true widths.
     #[serde(default = "default_within")]
     pub converged_within: f64,
-    /// How many of the worst runs (largest RMS over the last 20 %) keep their trajectories.
+    /// How many of the worst runs (largest RMS over the last 20 %) of every case and condition
+    /// keep their trajectories and figures.
     #[serde(default = "default_worst")]
     pub keep_worst: usize,
     /// The drawn fields.
@@ -355,12 +356,17 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
                 })
                 .collect();
             if !err.is_empty() {
-                files.extend(plot::histogram(
+                let threshold = format!(
+                    "converged within {} % (montecarlo.converged_within)",
+                    crate::format::number(100.0 * mc.converged_within)
+                );
+                files.extend(plot::histogram_marked(
                     &dir.join(format!("hist_dhat_error_{c}")),
                     &format!("largest relative error of the final width estimates, {c}"),
-                    "max |dhat - d| / d",
+                    "max |dhat - d| / d (relative)",
                     &err,
                     30,
+                    Some((mc.converged_within, &threshold)),
                 )?);
             }
         }
@@ -394,15 +400,36 @@ pub struct Written {
     pub summary: String,
 }
 
-/// Re-runs the `count` worst compensated runs (by RMS over the last 20 %, failures first)
-/// and keeps their trajectories and figures under `worst/`.
-fn write_worst(
-    dir: &Path,
-    s: &Scenario,
-    records: &[RunRecord],
-    count: usize,
-) -> Result<Vec<PathBuf>, OutputError> {
-    let mut cand: Vec<&RunRecord> = records.iter().filter(|r| r.condition == "dzcomp").collect();
+/// The title of a worst-run figure: `worst run 17: flex, dzcomp — d+ = 0.31 N m,
+/// d- = 0.12 N m, plant.I = 1.52 kg m^2`, the drawn values as [`crate::format::number`]
+/// writes them, the widths named `d+`, `d-`, every value with its unit where
+/// [`super::sweep::field_unit`] knows one.
+pub(crate) fn worst_title(s: &Scenario, r: &RunRecord) -> String {
+    let values: Vec<String> = r
+        .values
+        .iter()
+        .map(|(field, v)| {
+            let name = match field.as_str() {
+                "deadzone.d_plus" => "d+",
+                "deadzone.d_minus" => "d-",
+                other => other,
+            };
+            let unit =
+                super::sweep::field_unit(s, field).map_or(String::new(), |u| format!(" {u}"));
+            format!("{name} = {}{unit}", crate::format::number(*v))
+        })
+        .collect();
+    let head = format!("worst run {}: {}, {}", r.index, r.case, r.condition);
+    if values.is_empty() {
+        head
+    } else {
+        format!("{head} \u{2014} {}", values.join(", "))
+    }
+}
+
+/// The `count` worst runs of every case and condition (by RMS over the last 20 %, failures
+/// first, then by index), grouped in the order the groups first appear.
+pub(crate) fn worst_runs(records: &[RunRecord], count: usize) -> Vec<&RunRecord> {
     let score = |r: &RunRecord| {
         if r.ok() {
             r.metrics.map_or(f64::INFINITY, |m| m.rms_last20)
@@ -410,8 +437,35 @@ fn write_worst(
             f64::INFINITY
         }
     };
-    cand.sort_by(|a, b| score(b).total_cmp(&score(a)).then(a.index.cmp(&b.index)));
-    cand.truncate(count);
+    let mut groups: Vec<(&str, &str)> = Vec::new();
+    for r in records {
+        let g = (r.case.as_str(), r.condition.as_str());
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    let mut out = Vec::new();
+    for (c, k) in groups {
+        let mut cand: Vec<&RunRecord> = records
+            .iter()
+            .filter(|r| r.case == c && r.condition == k)
+            .collect();
+        cand.sort_by(|a, b| score(b).total_cmp(&score(a)).then(a.index.cmp(&b.index)));
+        cand.truncate(count);
+        out.extend(cand);
+    }
+    out
+}
+
+/// Re-runs the `count` worst runs of every case and condition (see [`worst_runs`]) and keeps
+/// their trajectories and figures under `worst/`.
+fn write_worst(
+    dir: &Path,
+    s: &Scenario,
+    records: &[RunRecord],
+    count: usize,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let cand = worst_runs(records, count);
     let Ok(jobs) = plan(s) else {
         return Ok(Vec::new());
     };
@@ -441,13 +495,7 @@ fn write_worst(
         )?);
         files.extend(plot::case_figure(
             &stem,
-            &format!(
-                "worst run {}: {} {} with {:?}",
-                r.index,
-                spec.case,
-                spec.condition.name(),
-                r.values
-            ),
+            &worst_title(s, r),
             &spec.signals,
             &[(spec.condition.label(), &o.trajectory)],
             spec.d,
@@ -506,5 +554,71 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("montecarlo.vary[0].field"));
+    }
+
+    fn record(index: usize, case: &str, condition: &str, rms_last20: Option<f64>) -> RunRecord {
+        RunRecord {
+            index,
+            values: vec![
+                ("deadzone.d_plus".into(), 0.31),
+                ("deadzone.d_minus".into(), 0.12),
+                ("plant.I".into(), 1.52),
+                ("design.kappa".into(), 0.0125),
+            ],
+            case: case.into(),
+            condition: condition.into(),
+            d: [0.31, 0.12],
+            status: if rms_last20.is_some() { "ok" } else { "failed" }.into(),
+            failure: None,
+            metrics: rms_last20.map(|r| crate::metrics::Metrics {
+                rms: r,
+                rms_last20: r,
+                max_abs: r,
+                max_abs_last20: r,
+                iae: r,
+                ise: r,
+                itae: r,
+                final_dhat_plus: 0.3,
+                final_dhat_minus: 0.1,
+                min_abs_w: 0.0,
+                samples: 10,
+            }),
+        }
+    }
+
+    /// Readable titles: the drawn values as numbers with their units, no debug dump.
+    #[test]
+    fn worst_titles_read_as_words() {
+        let s = Scenario::main();
+        let title = worst_title(&s, &record(17, "flex", "dzcomp", Some(1e-3)));
+        assert_eq!(
+            title,
+            "worst run 17: flex, dzcomp \u{2014} d+ = 0.31 N m, d- = 0.12 N m, \
+             plant.I = 1.52 kg m^2, design.kappa = 0.0125"
+        );
+        assert!(!title.contains('(') && !title.contains('"'), "{title}");
+        let mut bare = record(3, "flexdamp", "dz", None);
+        bare.values.clear();
+        assert_eq!(worst_title(&s, &bare), "worst run 3: flexdamp, dz");
+    }
+
+    /// Every case and condition gets its own worst runs, worst (failures) first.
+    #[test]
+    fn worst_runs_of_every_case_and_condition() {
+        let records = vec![
+            record(0, "flex", "dzcomp", Some(1e-3)),
+            record(1, "flex", "dz", Some(1e-2)),
+            record(2, "flexdamp", "dzcomp", Some(1e-5)),
+            record(3, "flex", "dzcomp", Some(5e-3)),
+            record(4, "flex", "dz", Some(2e-2)),
+            record(5, "flexdamp", "dzcomp", None),
+            record(6, "flex", "dzcomp", Some(2e-3)),
+            record(7, "flexdamp", "dzcomp", Some(1e-4)),
+        ];
+        let worst: Vec<usize> = worst_runs(&records, 2).iter().map(|r| r.index).collect();
+        assert_eq!(worst, [3, 6, 4, 1, 5, 7]);
+        let one: Vec<usize> = worst_runs(&records, 1).iter().map(|r| r.index).collect();
+        assert_eq!(one, [3, 4, 5]);
+        assert!(worst_runs(&records, 0).is_empty());
     }
 }

@@ -11,7 +11,12 @@
 //!
 //! - [`case_figure`]: tracking comparison of several runs (paper Fig. 4/5).
 //! - [`zoom_figure`]: the commands `w`, `v`, `u` around a sign change of `w`.
-//! - [`line_plot`], [`heat_map`], [`histogram`]: generic figures for studies.
+//! - [`line_plot`], [`log_line_plot`], [`heat_map`], [`histogram`], [`histogram_marked`]:
+//!   generic figures for studies.
+//!
+//! Every legend sits in the corner of its chart where it covers no data (or, when every
+//! corner holds data, above the data on a raised y axis); overlaid series differ in colour
+//! and dash pattern, and a series equal to another to one pixel says so in the legend.
 
 mod generic;
 mod legend;

@@ -10,6 +10,7 @@ cp "$out/main/flex.png" docs/flex.png
 cp "$out/main/flexdamp_zoom.png" docs/flexdamp_zoom.png
 "$bin" compare examples/compare.toml --out "$out" > /dev/null
 cp "$out/compare/compare/flex_error.png" docs/compare_flex_error.png
+cp "$out/compare/compare/flex_error_abs_log.png" docs/compare_flex_error_abs_log.png
 "$bin" sweep examples/sweep_widths.toml --out "$out" > /dev/null
 cp "$out/sweep_widths/sweep/sweep_rms_last20_flex_dzcomp.png" docs/sweep_widths.png
 "$bin" montecarlo examples/montecarlo.toml --runs 1000 --seed 1 --out "$out" > /dev/null

@@ -207,7 +207,7 @@ impl Figure for LinePlot<'_> {
 /// marker per point. Series `i` has colour and dash pattern `i` (the first solid, the others
 /// dashed, so overlaid series show through each other); a series equal to an earlier one to
 /// one pixel of the y axis says so in its legend entry (`… (on <earlier> to 1 px)`). The
-/// legend goes where it covers no data (see [`super::legend`]). Series with an empty label
+/// legend goes where it covers no data (the rule of the private `plot::legend` module). Series with an empty label
 /// stay out of the legend; non-finite values are skipped.
 ///
 /// Fails with [`OutputError::Plot`] if no series holds a finite point.

@@ -318,7 +318,7 @@ fn real_main() -> Result<()> {
             }
             .with_context(|| format!("cannot analyse {plant}"))?;
             for (name, a) in reports {
-                println!("== {name}\n{a}\n");
+                to_stdout(&format!("== {name}\n{a}\n\n"));
             }
             Ok(())
         }
@@ -331,7 +331,7 @@ fn real_main() -> Result<()> {
             let dir = out.join(&scenario.name).join("compare");
             let files = compare::write(&dir, &runs)?;
             eprintln!("wrote {} files to {}", files.len(), dir.display());
-            print!("{}", compare::table(&runs));
+            to_stdout(&compare::table(&runs));
             Ok(())
         }
         Command::Sweep {
@@ -389,7 +389,7 @@ fn real_main() -> Result<()> {
                 report_study(folder.dir(), files, &records);
                 // The summary computed here, not read back from the folder.
                 if let Some(w) = written {
-                    print!("{}", w.summary);
+                    to_stdout(&w.summary);
                 }
                 check_failures(&records, study.max_failed_share)?;
             } else {
@@ -544,6 +544,16 @@ fn report_study(dir: &Path, files: usize, records: &[study::RunRecord]) {
     );
 }
 
+/// Writes a report to standard output; a reader that went away (`deadzone analyze … | head`)
+/// ends the output quietly instead of a panic of `print!`.
+fn to_stdout(text: &str) {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    let _ = stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush());
+}
+
 fn load(file: &Path) -> Result<Scenario> {
     let text = std::fs::read_to_string(file)
         .with_context(|| format!("cannot read scenario file {}", file.display()))?;
@@ -645,7 +655,7 @@ fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
         });
     }
     bar.finish_and_clear();
-    print!("{tables}");
+    to_stdout(&tables);
     if failed > 0 {
         return Err(RunsFailed {
             failed,

@@ -43,6 +43,12 @@ pub fn time(t: f64) -> String {
     significant(t, 9)
 }
 
+/// A state or other vector in a message: `[0, -0.000666667, 1.5]`.
+pub fn vector(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| number(*x)).collect();
+    format!("[{}]", parts.join(", "))
+}
+
 fn trim_zeros(s: &str) -> String {
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -70,5 +76,9 @@ mod tests {
         assert_eq!(number(f64::NEG_INFINITY), "-inf");
         assert_eq!(number(1.0), "1");
         assert_eq!(number(-0.00001234567), "-1.23457e-5");
+        assert_eq!(
+            vector(&[0.0005, -0.0006666666666666668, -0.0]),
+            "[0.0005, -0.000666667, 0]"
+        );
     }
 }

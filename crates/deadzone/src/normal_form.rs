@@ -68,8 +68,9 @@ impl<P: ControlAffine<N>, const N: usize, const R: usize> Linearization<N, R> fo
 pub enum RelativeDegreeError {
     /// `L_g L_f^k h` vanishes for every `k < min(n, MAX_RELATIVE_DEGREE)`.
     #[error(
-        "the relative degree is not defined at x = {x:?}: L_g L_f^k h = 0 for every k < {checked} \
+        "the relative degree is not defined at x = {}: L_g L_f^k h = 0 for every k < {checked} \
          (the input does not reach the output there, or only through order > {max})",
+        crate::format::vector(x),
         max = MAX_RELATIVE_DEGREE
     )]
     Undefined {
@@ -81,7 +82,8 @@ pub enum RelativeDegreeError {
     /// A lower term `L_g L_f^k h` (`k < ρ − 1`) vanishes at `x0` but not at a point nearby: the
     /// relative degree is `k + 1` arbitrarily close to `x0`, so it is not defined at `x0`.
     #[error(
-        "the relative degree is not defined at x0 = {x0:?}: L_g L_f^{k} h vanishes there but is {value:e} at x = {at:?} nearby, so the input reaches the output at order {order} arbitrarily close to x0 (the linearizing law is singular at x0)",
+        "the relative degree is not defined at x0 = {}: L_g L_f^{k} h vanishes there but is {} at x = {} nearby, so the input reaches the output at order {order} arbitrarily close to x0 (the linearizing law is singular at x0)",
+        crate::format::vector(x0), crate::format::number(*value), crate::format::vector(at),
         order = k + 1
     )]
     NotDefinedNear {

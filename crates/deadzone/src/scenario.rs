@@ -1362,7 +1362,7 @@ impl Scenario {
                     let n = &mut result.region.nonsmooth;
                     n.0 += 1;
                     if n.1.len() < 3 {
-                        n.1.push(format!("{field}: {ns} at x = {x:?}"));
+                        n.1.push(format!("{field}: {ns} at x = {}", crate::format::vector(x)));
                     }
                 }
             }

@@ -207,8 +207,8 @@ impl Figure for LinePlot<'_> {
 /// marker per point. Series `i` has colour and dash pattern `i` (the first solid, the others
 /// dashed, so overlaid series show through each other); a series equal to an earlier one to
 /// one pixel of the y axis says so in its legend entry (`… (on <earlier> to 1 px)`). The
-/// legend goes where it covers no data (the rule of the private `plot::legend` module). Series with an empty label
-/// stay out of the legend; non-finite values are skipped.
+/// legend goes where it covers no data (the rule of the private `plot::legend` module).
+/// Series with an empty label stay out of the legend; non-finite values are skipped.
 ///
 /// Fails with [`OutputError::Plot`] if no series holds a finite point.
 pub fn line_plot(
@@ -218,11 +218,7 @@ pub fn line_plot(
     y_label: &str,
     series: &[(&str, &[f64], &[f64])],
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let points = series.iter().flat_map(|&(_, x, y)| x.iter().zip(y));
-    let x_range = finite_range(points.filter(|(_, y)| y.is_finite()).map(|(&x, _)| x));
-    if x_range.is_none() {
-        return Err(invalid(stem, "line plot without finite points"));
-    }
+    let x_range = series_x_range(stem, series)?;
     let fig = LinePlot {
         title,
         x_label,
@@ -232,6 +228,20 @@ pub fn line_plot(
         log_floor: None,
     };
     render(stem, &fig)
+}
+
+/// The range of `x` over the points of `series` whose `y` is finite (the x axis of both line
+/// plots); an error if there is none.
+fn series_x_range(
+    stem: &Path,
+    series: &[(&str, &[f64], &[f64])],
+) -> Result<Option<(f64, f64)>, OutputError> {
+    let points = series.iter().flat_map(|&(_, x, y)| x.iter().zip(y));
+    let x_range = finite_range(points.filter(|(_, y)| y.is_finite()).map(|(&x, _)| x));
+    if x_range.is_none() {
+        return Err(invalid(stem, "line plot without finite points"));
+    }
+    Ok(x_range)
 }
 
 /// The floor of [`log_line_plot`], relative to the largest `|y|`.
@@ -254,11 +264,7 @@ pub fn log_line_plot(
     y_label: &str,
     series: &[(&str, &[f64], &[f64])],
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let points = series.iter().flat_map(|&(_, x, y)| x.iter().zip(y));
-    let x_range = finite_range(points.filter(|(_, y)| y.is_finite()).map(|(&x, _)| x));
-    if x_range.is_none() {
-        return Err(invalid(stem, "line plot without finite points"));
-    }
+    let x_range = series_x_range(stem, series)?;
     let top = series
         .iter()
         .flat_map(|&(_, _, y)| y.iter())

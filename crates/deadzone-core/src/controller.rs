@@ -84,6 +84,7 @@ pub struct Controller<T, const R: usize, M = Crisp> {
     compensator: FuzzyCompensator<M>,
     mode: Mode<T>,
     dhat: [T; 2],
+    dhat0: [T; 2],
     alpha_min: T,
 }
 
@@ -170,6 +171,7 @@ impl<T: Float, const R: usize, M> ControllerBuilder<T, R, M> {
             compensator: FuzzyCompensator::new(self.membership),
             mode: self.mode,
             dhat: self.dhat0,
+            dhat0: self.dhat0,
             alpha_min: self.alpha_min,
         })
     }
@@ -323,6 +325,13 @@ impl<T: Float, const R: usize, M: Membership<T>> Controller<T, R, M> {
         Ok(())
     }
 
+    /// Back to the state it was built in: `d̂ = d̂(0)` of the builder (the only state a
+    /// controller has; gains and mode are unchanged). For a restart from the beginning of a
+    /// run, as against [`set_dhat`](Self::set_dhat), which continues from stored values.
+    pub fn reset(&mut self) {
+        self.dhat = self.dhat0;
+    }
+
     /// The tracking gains `F`.
     pub fn gains(&self) -> &[T; R] {
         &self.f
@@ -376,6 +385,26 @@ mod tests {
         assert_eq!(c.dhat(), [0.3, 0.3]);
         assert!(c.step(&meas(1.0), 1e-3).is_ok());
         assert_ne!(c.dhat(), [0.3, 0.3]);
+    }
+
+    /// `reset` restores the builder's `d̂(0)` after steps and after `set_dhat`; nothing else
+    /// changes, so the controller equals a freshly built one.
+    #[test]
+    fn reset_restores_the_initial_estimates() {
+        let est = WidthEstimator::new([1.0, 1.0], 0.0).unwrap();
+        let build = || {
+            Controller::builder([1.0, 2.0], [1.0, 1.0])
+                .mode(Mode::Adaptive(est))
+                .dhat0([0.3, 0.2])
+                .build()
+                .unwrap()
+        };
+        let mut c = build();
+        c.step(&meas(1.0), 1e-3).unwrap();
+        c.set_dhat([1.0, 1.0]).unwrap();
+        c.step(&meas(1.0), 1e-3).unwrap();
+        c.reset();
+        assert_eq!(c, build());
     }
 
     #[test]

@@ -62,58 +62,48 @@ fn normal_forms(c: &mut Criterion) {
     g.finish();
 }
 
-/// `simulate` alone (no scenario resolution, no metrics), 2 000 control steps of the
+/// The simulator alone (no scenario resolution, no metrics), 2 000 control steps of the
 /// compensated arm with the deadzone: the cost of one closed-loop step (normal form,
 /// controller, deadzone, RK4 of plant and reference model, recording), hand-coded against
-/// the engine.
+/// the engine. The simulation is built once and run again in every iteration (each run
+/// resets the controller).
 fn sim_steps(c: &mut Criterion) {
-    use deadzone::core::{Controller, Deadzone, Mode, WidthEstimator};
+    use deadzone::core::{Controller, Deadzone, Mode, ReferenceModel, WidthEstimator};
     use deadzone::design::sigma_design;
     use deadzone::normal_form::Engine;
     use deadzone::plant::{ArmParams, FlexArm, Linearization};
-    use deadzone::sim::{simulate, ClosedLoop, LyapunovFunction, SimConfig, Sine};
+    use deadzone::sim::{SimConfig, Simulation, Sine};
 
-    fn bench<L: Linearization<4, R> + Clone, const R: usize>(
+    fn bench<L: Linearization<4, R>, const R: usize>(
         g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
         name: &str,
         arm: &FlexArm,
         lin: &L,
     ) {
         const STEPS: usize = 2_000;
-        let design = sigma_design(5.0, R).unwrap();
-        let controller = Controller::builder(
-            design.f.clone().try_into().unwrap(),
-            design.pb.clone().try_into().unwrap(),
-        )
-        .mode(Mode::Adaptive(WidthEstimator::new([1.0; 2], 0.1).unwrap()))
-        .build()
-        .unwrap();
-        let dz = Deadzone::new(0.2, 0.2).unwrap();
+        let design = sigma_design(5.0, R).unwrap().fixed::<R>().unwrap();
+        let controller = Controller::builder(design.f, design.pb)
+            .mode(Mode::Adaptive(WidthEstimator::new([1.0; 2], 0.1).unwrap()))
+            .build()
+            .unwrap();
         let reference = Sine {
             amp: design.f[0],
             omega: 2.0 * std::f64::consts::PI / 6.0,
             bias: 0.0,
         };
-        let lp = ClosedLoop {
-            plant: arm,
-            linearization: lin,
-            actuator: &dz,
-            reference: &reference,
-            controller,
-            lyapunov: LyapunovFunction::from_matrix(&design.p, [1.0; 2], [0.2; 2]),
-            x0: [0.0; 4],
-            zm0: [0.0; R],
-            config: SimConfig {
+        let model = ReferenceModel::new(design.f).unwrap();
+        let mut sim = Simulation::builder(arm, lin, controller, model, reference)
+            .actuator(Deadzone::new(0.2, 0.2).unwrap())
+            .config(SimConfig {
                 ts: 1e-3,
                 steps: STEPS - 1,
-                substeps: 1,
-                state_bound: 1e6,
                 ..SimConfig::default()
-            },
-        };
+            })
+            .build()
+            .unwrap();
         g.throughput(Throughput::Elements(STEPS as u64));
         g.bench_function(name, |b| {
-            b.iter(|| black_box(simulate(black_box(lp.clone()), &|_| {}).unwrap()))
+            b.iter(|| black_box(black_box(&mut sim).run().unwrap()))
         });
     }
 

@@ -4,11 +4,11 @@
 //!
 //! `cargo run --release -p deadzone --example custom_plant`
 
-use deadzone::core::{Controller, Deadzone, Mode, WidthEstimator};
+use deadzone::core::{Controller, Deadzone, Mode, ReferenceModel, WidthEstimator};
 use deadzone::design::{adaptation_gain, emod_gain, sigma_design};
 use deadzone::normal_form::{relative_degree, Engine};
 use deadzone::plant::{ControlAffine, Scalar};
-use deadzone::sim::{simulate, ClosedLoop, LyapunovFunction, SimConfig, Sine};
+use deadzone::sim::{SimConfig, Simulation, Sine};
 use deadzone::Metrics;
 
 /// A damped pendulum `θ̈ = −(g/l) sin θ − c θ̇ + u/(m l²)`, output `θ`.
@@ -43,8 +43,8 @@ fn main() {
     let alpha = degree.lg_lf[1];
     // 2. Linear design: poles at -p, sigma-design of P, gamma and k_e from the recipe.
     let p = 4.0;
-    let design = sigma_design(p, 2).unwrap();
-    let (f, pb) = ([design.f[0], design.f[1]], [design.pb[0], design.pb[1]]);
+    let design = sigma_design(p, 2).unwrap().fixed::<2>().unwrap();
+    let (f, pb) = (design.f, design.pb);
     let gamma = adaptation_gain(1.0, p, alpha);
     let k_e = emod_gain(0.01, alpha, f[0], p, 0.3);
     let engine = Engine::<_, 2, 2>::new(&plant);
@@ -69,18 +69,17 @@ fn main() {
         ),
     ] {
         let controller = Controller::builder(f, pb).mode(mode).build().unwrap();
-        let lp = ClosedLoop {
-            plant: &plant,
-            linearization: &engine,
-            actuator: &deadzone,
-            reference: &reference,
-            controller,
-            lyapunov: LyapunovFunction::from_matrix(&design.p, [gamma; 2], deadzone.widths()),
-            x0,
-            zm0: [0.0; 2],
-            config,
-        };
-        let traj = simulate(lp, &|_| {}).expect("runs");
+        let model = ReferenceModel::new(f).unwrap();
+        // z_m(0) = ξ(x0) and the linear actuator unless set: x0, the deadzone and the
+        // sampling are this example's.
+        let traj = Simulation::builder(&plant, &engine, controller, model, reference)
+            .actuator(deadzone)
+            .x0(x0)
+            .config(config)
+            .build()
+            .expect("valid settings")
+            .run()
+            .expect("runs");
         let m = Metrics::of(&traj);
         println!(
             "{label:>15}: RMS e {:.3e} rad (last 20 %: {:.3e}), final dhat = [{:.4}, {:.4}] (true [0.3, 0.2])",

@@ -10,20 +10,10 @@ use deadzone::scenario::{LinearizationKind, Scenario};
 
 fn checksum(t: &deadzone::Trajectory) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let cols = [
-        &t.t,
-        &t.zm1,
-        &t.w,
-        &t.v,
-        &t.u,
-        &t.dhat[0],
-        &t.dhat[1],
-        &t.sigma,
-        &t.lyapunov,
-    ]
-    .into_iter()
-    .chain(&t.x)
-    .chain(&t.ztilde);
+    let cols = [&t.t, &t.zm1, &t.w, &t.v, &t.u, &t.dhat[0], &t.dhat[1]]
+        .into_iter()
+        .chain(&t.x)
+        .chain(&t.ztilde);
     for c in cols {
         for v in c {
             h = (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);

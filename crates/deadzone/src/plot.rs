@@ -119,8 +119,6 @@ mod tests {
             for c in tr.ztilde.iter_mut() {
                 c.push(e);
             }
-            tr.sigma.push(e);
-            tr.lyapunov.push(e * e);
         }
         tr
     }

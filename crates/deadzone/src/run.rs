@@ -1,7 +1,9 @@
 //! Running resolved scenarios: one [`RunSpec`] to one [`RunOutcome`], and a whole scenario
 //! in parallel.
 
-use deadzone_core::{Controller, Crisp, Deadzone, Membership, Mode, Tanh, WidthEstimator};
+use deadzone_core::{
+    Controller, Crisp, Deadzone, Membership, Mode, ReferenceModel, Tanh, WidthEstimator,
+};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -11,7 +13,7 @@ use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant};
 use crate::scenario::{
     Case, CompensatorKind, LinearizationKind, MembershipKind, PlantSpec, RunSpec,
 };
-use crate::sim::{simulate_into, ClosedLoop, Linear, LyapunovFunction, SimConfig, SimError, Sine};
+use crate::sim::{BuildError, Progress, SimConfig, SimError, Simulation, Sine};
 use crate::trajectory::Trajectory;
 
 /// The result of one run: the trajectory (complete, or up to the failure) and its metrics.
@@ -74,6 +76,9 @@ pub enum RunError {
     /// A model plant was rejected.
     #[error(transparent)]
     Model(#[from] crate::plant::ModelError),
+    /// The simulator refused the run's settings.
+    #[error(transparent)]
+    Sim(#[from] BuildError),
     /// The nominal plant is not of the same kind as the true plant.
     #[error("the nominal plant must be of the same kind as the plant")]
     NominalMismatch,
@@ -92,7 +97,7 @@ pub fn execute(spec: &RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<RunOut
     execute_into(spec, progress, Trajectory::default())
 }
 
-/// As [`execute`], recording into `buffer` (see [`crate::sim::simulate_into`]): pass back the
+/// As [`execute`], recording into `buffer` (see [`Simulation::run_into`]): pass back the
 /// trajectory of an earlier outcome to run many runs without fresh memory.
 pub fn execute_into(
     spec: &RunSpec,
@@ -244,41 +249,28 @@ where
         .dhat0(spec.dhat0)
         .alpha_min(spec.alpha_min)
         .build()?;
-    let d = if spec.condition.has_deadzone() {
-        spec.d
-    } else {
-        [0.0; 2]
+    let model = ReferenceModel::new(*controller.gains())?;
+    let reference = Sine {
+        amp: spec.amp,
+        omega: spec.omega,
+        bias: spec.bias,
     };
-    let lp = ClosedLoop {
-        plant,
-        linearization: lin,
-        actuator: &Linear,
-        reference: &Sine {
-            amp: spec.amp,
-            omega: spec.omega,
-            bias: spec.bias,
-        },
-        controller,
-        lyapunov: LyapunovFunction {
-            p: core::array::from_fn(|i| array::<R>(&spec.p[i])),
-            gamma: [spec.gamma; 2],
-            d,
-        },
-        x0: array::<N>(&spec.x0),
-        zm0: array::<R>(&spec.zm0),
-        config: SimConfig {
+    let sim = Simulation::builder(plant, lin, controller, model, reference)
+        .x0(array::<N>(&spec.x0))
+        .zm0(array::<R>(&spec.zm0))
+        .config(SimConfig {
             ts: spec.ts,
             steps: spec.steps,
             substeps: spec.substeps,
             state_bound: spec.state_bound,
             alpha_ratio_min: spec.alpha_ratio_min,
-        },
-    };
+        })
+        .observer(Progress(progress));
     Ok(if spec.condition.has_deadzone() {
         let dz = Deadzone::new(spec.d[0], spec.d[1])?;
-        simulate_into(lp.with_actuator(&dz), buffer, progress)
+        sim.actuator(dz).build()?.run_into(buffer)
     } else {
-        simulate_into(lp, buffer, progress)
+        sim.build()?.run_into(buffer)
     })
 }
 

@@ -2,7 +2,8 @@
 
 /// Signals at the control instants `t_k = k T_s`. Row `k` holds `t_k`, `x_k`, the output
 /// `y_k = h(x_k)`, `z_m1,k` and the `w_k, v_k, u_k, d̂_k` used during `[t_k, t_{k+1})`, plus
-/// `z̃_k`, `σ_k` and `V(t_k)`.
+/// `z̃_k`. (What only one controller computes, such as the paper's `σ`, or a diagnostic such
+/// as `V(t)`, is recorded by an [`Observer`](crate::sim::Observer) of the run.)
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trajectory {
     /// Control period `T_s` \[s\].
@@ -25,10 +26,29 @@ pub struct Trajectory {
     pub dhat: [Vec<f64>; 2],
     /// Tracking error in normal-form coordinates `z̃ = ξ − z_m`, one column per component.
     pub ztilde: Vec<Vec<f64>>,
-    /// `σ = z̃ᵀPb`.
-    pub sigma: Vec<f64>,
-    /// `V = ½(z̃ᵀPz̃ + d̃ᵀΓ⁻¹d̃)`.
-    pub lyapunov: Vec<f64>,
+}
+
+/// One row of a [`Trajectory`]: the signals at a control instant `t_k`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row<'a> {
+    /// `t_k` \[s\].
+    pub t: f64,
+    /// `x_k`.
+    pub x: &'a [f64],
+    /// `y_k = h(x_k)`.
+    pub y: f64,
+    /// `z_m1,k`.
+    pub zm1: f64,
+    /// The command before compensation `w_k`.
+    pub w: f64,
+    /// The actuator command `v_k`.
+    pub v: f64,
+    /// The plant input `u_k`.
+    pub u: f64,
+    /// The width estimates `d̂_k` used.
+    pub dhat: [f64; 2],
+    /// `z̃_k = ξ_k − z_m,k`.
+    pub ztilde: &'a [f64],
 }
 
 impl Trajectory {
@@ -46,8 +66,6 @@ impl Trajectory {
             u: col(),
             dhat: [col(), col()],
             ztilde: (0..rho).map(|_| col()).collect(),
-            sigma: col(),
-            lyapunov: col(),
         }
     }
 
@@ -67,8 +85,6 @@ impl Trajectory {
             &mut self.u,
             d0,
             d1,
-            &mut self.sigma,
-            &mut self.lyapunov,
         ];
         for c in columns
             .into_iter()
@@ -81,36 +97,24 @@ impl Trajectory {
         self
     }
 
-    /// Appends row `k`.
+    /// Appends a row (a row's `x` and `z̃` fill the columns there are, as many as the
+    /// shorter of the two has).
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    pub fn push(
-        &mut self,
-        t: f64,
-        x: &[f64],
-        y: f64,
-        zm1: f64,
-        step: &deadzone_core::Step<f64>,
-        u: f64,
-        ztilde: &[f64],
-        lyapunov: f64,
-    ) {
-        self.t.push(t);
-        for (c, &xi) in self.x.iter_mut().zip(x) {
+    pub fn push(&mut self, row: &Row<'_>) {
+        self.t.push(row.t);
+        for (c, &xi) in self.x.iter_mut().zip(row.x) {
             c.push(xi);
         }
-        self.y.push(y);
-        self.zm1.push(zm1);
-        self.w.push(step.w);
-        self.v.push(step.v);
-        self.u.push(u);
-        self.dhat[0].push(step.dhat[0]);
-        self.dhat[1].push(step.dhat[1]);
-        for (c, &z) in self.ztilde.iter_mut().zip(ztilde) {
+        self.y.push(row.y);
+        self.zm1.push(row.zm1);
+        self.w.push(row.w);
+        self.v.push(row.v);
+        self.u.push(row.u);
+        self.dhat[0].push(row.dhat[0]);
+        self.dhat[1].push(row.dhat[1]);
+        for (c, &z) in self.ztilde.iter_mut().zip(row.ztilde) {
             c.push(z);
         }
-        self.sigma.push(step.sigma);
-        self.lyapunov.push(lyapunov);
     }
 
     /// Number of rows.

@@ -267,8 +267,6 @@ fn flat_trajectory(n: usize, value: f64) -> Trajectory {
         for c in tr.ztilde.iter_mut() {
             c.push(value);
         }
-        tr.sigma.push(value);
-        tr.lyapunov.push(value);
     }
     tr
 }

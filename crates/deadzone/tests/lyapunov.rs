@@ -4,10 +4,10 @@
 
 #![allow(clippy::needless_range_loop)]
 
-use deadzone::core::{Controller, Mode, Step, WidthEstimator};
+use deadzone::core::{Controller, Mode, ReferenceModel, Step, WidthEstimator};
 use deadzone::design::{sigma_design, LinearDesign};
 use deadzone::plant::{ArmParams, FlexArm, Linearization};
-use deadzone::sim::{simulate, Actuator, ClosedLoop, LyapunovFunction, SimConfig, Sine};
+use deadzone::sim::{Actuator, LyapunovFunction, LyapunovRecorder, SimConfig, Simulation, Sine};
 use deadzone::Trajectory;
 use proptest::prelude::*;
 
@@ -25,6 +25,8 @@ impl Actuator for IdealThroughput {
 
 struct Run {
     traj: Trajectory,
+    /// `V(t_k)`, recorded by the observer.
+    lyapunov: Vec<f64>,
     design: LinearDesign,
 }
 
@@ -44,50 +46,47 @@ where
     let design = sigma_design(p, R).unwrap();
     let alpha = Linearization::<4, R>::normal_form(&arm, &[0.0; 4]).alpha;
     let gamma = deadzone::design::adaptation_gain(1.0, p, alpha);
-    let f: [f64; R] = design.f.clone().try_into().unwrap();
+    let fixed = design.fixed::<R>().unwrap();
     // Negating Pb flips σ and so the gradient term: law_sign = −1 is the paper's printed (34).
-    let pb: [f64; R] = core::array::from_fn(|i| law_sign * design.pb[i]);
-    let controller = Controller::builder(f, pb)
+    let pb: [f64; R] = fixed.pb.map(|v| law_sign * v);
+    let controller = Controller::builder(fixed.f, pb)
         .mode(Mode::Adaptive(
             WidthEstimator::new([gamma; 2], 0.0).unwrap(),
         ))
         .dhat0(dhat0)
         .build()
         .unwrap();
-    let lyapunov = LyapunovFunction::from_matrix(&design.p, [gamma; 2], d);
+    let mut lyapunov = LyapunovRecorder::new(LyapunovFunction::of_design(&fixed, [gamma; 2], d));
     let reference = Sine {
-        amp: design.f[0],
+        amp: fixed.f[0],
         omega: 2.0 * std::f64::consts::PI / 6.0,
         bias: 0.0,
     };
-    let traj = simulate(
-        ClosedLoop {
-            plant: &arm,
-            linearization: &arm,
-            actuator: &IdealThroughput { d },
-            reference: &reference,
-            controller,
-            lyapunov,
-            x0: [0.0; 4],
-            zm0: [0.0; R],
-            config: SimConfig {
-                ts,
-                steps: (seconds / ts).round() as usize,
-                substeps: 1,
-                state_bound: 1e6,
-                ..SimConfig::default()
-            },
-        },
-        &|_| {},
-    )
-    .unwrap();
-    Run { traj, design }
+    let model = ReferenceModel::new(fixed.f).unwrap();
+    let traj = Simulation::builder(&arm, &arm, controller, model, reference)
+        .actuator(IdealThroughput { d })
+        .zm0([0.0; R])
+        .config(SimConfig {
+            ts,
+            steps: (seconds / ts).round() as usize,
+            ..SimConfig::default()
+        })
+        .observer(&mut lyapunov)
+        .build()
+        .unwrap()
+        .run()
+        .unwrap();
+    Run {
+        traj,
+        lyapunov: lyapunov.values().to_vec(),
+        design,
+    }
 }
 
 /// The largest rise of V between two samples, relative to V(0), and the error of the energy
 /// balance V(t) + ∫ z̃ᵀQz̃ = V(0), relative to V(0).
 fn lyapunov_checks(r: &Run) -> (f64, f64) {
-    let v = &r.traj.lyapunov;
+    let v = &r.lyapunov;
     let v0 = v[0];
     let rise = v.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max) / v0;
     let rho = r.design.rho();
@@ -134,7 +133,7 @@ proptest! {
         let (rise, balance) = lyapunov_checks(&r);
         prop_assert!(rise < RISE_PER_S * ts, "V rose by {rise:e} of V(0)");
         prop_assert!(balance < BALANCE_PER_S * ts, "energy balance off by {balance:e} of V(0)");
-        prop_assert!(*r.traj.lyapunov.last().unwrap() < r.traj.lyapunov[0]);
+        prop_assert!(*r.lyapunov.last().unwrap() < r.lyapunov[0]);
     }
 
     #[test]
@@ -177,7 +176,7 @@ fn residuals_are_first_order_in_the_step() {
 #[test]
 fn paper_sign_makes_v_grow() {
     let r = run::<4>(0.0, [0.2, 0.3], [0.0, 0.0], -1.0, 1e-3, 3.0);
-    let v = &r.traj.lyapunov;
+    let v = &r.lyapunov;
     assert!(
         v.last().unwrap() > &(10.0 * v[0]),
         "V(0) = {}, V(end) = {}",

@@ -1,16 +1,19 @@
 //! The simulation loop allocates nothing after start-up: a counting global allocator shows
 //! that a run of 10 control steps and runs of 10 000 and 40 000 steps (past two progress
 //! reports) make the same number of allocations, for the hand-coded normal form and for the
-//! engine, with the deadzone and the adaptive compensator in the loop.
+//! engine, with the deadzone and the adaptive compensator in the loop, assembled by the
+//! builder, and watched by a progress observer and the Lyapunov recorder.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use deadzone::core::{Controller, Deadzone, Mode, WidthEstimator};
+use deadzone::core::{Controller, Deadzone, Mode, ReferenceModel, WidthEstimator};
 use deadzone::design::sigma_design;
 use deadzone::normal_form::Engine;
 use deadzone::plant::{ArmParams, FlexArm, Linearization};
-use deadzone::sim::{simulate, ClosedLoop, LyapunovFunction, SimConfig, Sine, PROGRESS_EVERY};
+use deadzone::sim::{
+    LyapunovFunction, LyapunovRecorder, Progress, SimConfig, Simulation, Sine, PROGRESS_EVERY,
+};
 
 /// Counts every allocation and reallocation (a growing `Vec` reallocates) of the thread
 /// that makes it: the test harness's own threads (output capture, the other test binary's
@@ -53,17 +56,16 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// The allocations made by one call of `simulate` over `steps` control periods of the arm
-/// (`b = 0` with relative degree 4, `b = 0.07` with 3), everything built beforehand.
+/// The allocations made by one run over `steps` control periods of the arm (`b = 0` with
+/// relative degree 4, `b = 0.07` with 3), everything built beforehand (the builder's
+/// `build` included: the run is what is counted).
 fn allocations<L: Linearization<4, R>, const R: usize>(
     arm: &FlexArm,
     lin: &L,
     steps: usize,
 ) -> usize {
-    let design = sigma_design(5.0, R).unwrap();
-    let f: [f64; R] = design.f.clone().try_into().unwrap();
-    let pb: [f64; R] = design.pb.clone().try_into().unwrap();
-    let controller = Controller::builder(f, pb)
+    let design = sigma_design(5.0, R).unwrap().fixed::<R>().unwrap();
+    let controller = Controller::builder(design.f, design.pb)
         .mode(Mode::Adaptive(WidthEstimator::new([1.0; 2], 0.1).unwrap()))
         .build()
         .unwrap();
@@ -73,29 +75,36 @@ fn allocations<L: Linearization<4, R>, const R: usize>(
         omega: 2.0 * std::f64::consts::PI / 6.0,
         bias: 0.0,
     };
-    let lp = ClosedLoop {
-        plant: arm,
-        linearization: lin,
-        actuator: &dz,
-        reference: &reference,
+    let mut reports = 0u64;
+    let progress = Progress(|n: u64| reports += n);
+    let lyapunov = LyapunovRecorder::new(LyapunovFunction::of_design(&design, [1.0; 2], [0.2; 2]));
+    let mut sim = Simulation::builder(
+        arm,
+        lin,
         controller,
-        lyapunov: LyapunovFunction::from_matrix(&design.p, [1.0; 2], [0.2; 2]),
-        x0: [0.0; 4],
-        zm0: [0.0; R],
-        config: SimConfig {
-            ts: 1e-3,
-            steps,
-            substeps: 1,
-            state_bound: 1e6,
-            ..SimConfig::default()
-        },
-    };
-    let progress = |_: u64| {};
+        ReferenceModel::new(design.f).unwrap(),
+        reference,
+    )
+    .actuator(&dz)
+    .config(SimConfig {
+        ts: 1e-3,
+        steps,
+        ..SimConfig::default()
+    })
+    .observer((progress, lyapunov))
+    .build()
+    .unwrap();
     let before = allocations_so_far();
-    let traj = simulate(lp, &progress).expect("the run completes");
+    let traj = sim.run().expect("the run completes");
     let after = allocations_so_far();
     assert_eq!(traj.len(), steps + 1);
+    assert_eq!(sim.observer().1.values().len(), steps + 1);
     drop(traj);
+    drop(sim);
+    assert_eq!(
+        reports, steps as u64,
+        "the progress reports add up to the steps"
+    );
     after - before
 }
 

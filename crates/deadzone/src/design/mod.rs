@@ -31,6 +31,14 @@ pub enum DesignError {
         "Q = -(P Ac + Acᵀ P)/2 is not positive definite: the design gives no Lyapunov function"
     )]
     NotPositiveDefinite,
+    /// A design of one relative degree was asked for as another (see [`LinearDesign::fixed`]).
+    #[error("the design has relative degree {rho} (F has {rho} gains), asked for as one of relative degree {expected}")]
+    Dimension {
+        /// The relative degree asked for.
+        expected: usize,
+        /// The design's.
+        rho: usize,
+    },
 }
 
 /// The Brunovsky chain of relative degree `ρ`: `A` shifts (`(A z)ᵢ = zᵢ₊₁`), `b = e_ρ`.
@@ -88,6 +96,51 @@ impl LinearDesign {
     pub fn rho(&self) -> usize {
         self.f.len()
     }
+
+    /// The design as fixed-size arrays of relative degree `R` (what the controller and the
+    /// simulator take), or [`DesignError::Dimension`] when `R ≠ ρ`.
+    ///
+    /// ```
+    /// let d = deadzone::design::sigma_design(5.0, 3).unwrap();
+    /// let fixed = d.fixed::<3>().unwrap();
+    /// assert_eq!(fixed.f, [125.0, 75.0, 15.0]);
+    /// assert_eq!(fixed.pb, [25.0, 10.0, 1.0]);
+    /// assert!(d.fixed::<4>().is_err());
+    /// ```
+    pub fn fixed<const R: usize>(&self) -> Result<FixedDesign<R>, DesignError> {
+        let rho = self.rho();
+        // `from_p` and the routes keep F, Pb, P and Q of one size; a hand-made design may not.
+        if rho != R || self.pb.len() != R || self.p.shape() != (R, R) || self.q.shape() != (R, R) {
+            return Err(DesignError::Dimension { expected: R, rho });
+        }
+        let square =
+            |m: &DMatrix<f64>| core::array::from_fn(|i| core::array::from_fn(|j| m[(i, j)]));
+        Ok(FixedDesign {
+            f: core::array::from_fn(|i| self.f[i]),
+            pb: core::array::from_fn(|i| self.pb[i]),
+            p: square(&self.p),
+            q: square(&self.q),
+        })
+    }
+
+    /// The tracking gains `F` as an array of `R`, or [`DesignError::Dimension`] when `R ≠ ρ`.
+    pub fn gains<const R: usize>(&self) -> Result<[f64; R], DesignError> {
+        Ok(self.fixed::<R>()?.f)
+    }
+}
+
+/// A [`LinearDesign`] of relative degree `R`, in fixed-size arrays (from
+/// [`LinearDesign::fixed`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixedDesign<const R: usize> {
+    /// Tracking gains `F`.
+    pub f: [f64; R],
+    /// `Pb`, the last column of `P`.
+    pub pb: [f64; R],
+    /// `P` (row-major).
+    pub p: [[f64; R]; R],
+    /// `Q` (row-major).
+    pub q: [[f64; R]; R],
 }
 
 /// The σ-design of SCENARIO.md, for `F` from `(s + p)^ρ`:
@@ -206,5 +259,36 @@ mod tests {
         assert!(sigma_design(f64::NAN, 3).is_err());
         assert!(sigma_design(1.0, 0).is_err());
         assert!(lyapunov_design(vec![1.0, 2.0], &DMatrix::identity(3, 3)).is_err());
+    }
+
+    /// The arrays hold the design's values; another relative degree, or a hand-made design
+    /// whose parts disagree in size, is a dimension error rather than a panic.
+    #[test]
+    fn fixed_size_design() {
+        let d = sigma_design(5.0, 4).unwrap();
+        let fixed = d.fixed::<4>().unwrap();
+        assert_eq!(fixed.f.to_vec(), d.f);
+        assert_eq!(fixed.pb.to_vec(), d.pb);
+        assert_eq!(fixed.p[1][2], d.p[(1, 2)]);
+        assert_eq!(fixed.q[3][0], d.q[(3, 0)]);
+        assert_eq!(d.gains::<4>().unwrap(), fixed.f);
+        assert_eq!(
+            d.gains::<3>(),
+            Err(DesignError::Dimension {
+                expected: 3,
+                rho: 4
+            })
+        );
+        let mut odd = d.clone();
+        odd.pb.pop();
+        assert!(matches!(
+            odd.fixed::<4>(),
+            Err(DesignError::Dimension { .. })
+        ));
+        let msg = d.fixed::<2>().unwrap_err().to_string();
+        assert!(
+            msg.contains("relative degree 4") && msg.contains("relative degree 2"),
+            "{msg}"
+        );
     }
 }

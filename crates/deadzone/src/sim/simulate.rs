@@ -1,0 +1,253 @@
+//! The closed loop itself: [`Simulation`] and its [`run`](Simulation::run).
+
+use deadzone_core::{rk4::rk4_step, ReferenceModel};
+
+use super::reference::LastValue;
+use super::{
+    Actuator, Component, ControlLaw, Failure, Instant, Observer, Output, Reference, Sample,
+    SimConfig, SimError, PROGRESS_EVERY,
+};
+use crate::plant::{ControlAffine, Linearization};
+use crate::trajectory::{Row, Trajectory};
+
+/// A checked closed loop, ready to run: made by [`Simulation::builder`] and
+/// [`SimBuilder::build`](super::SimBuilder::build).
+#[derive(Debug, Clone)]
+pub struct Simulation<'a, P, L, C, Rf, A, Ob, const N: usize, const R: usize> {
+    pub(super) plant: &'a P,
+    pub(super) linearization: &'a L,
+    pub(super) controller: C,
+    pub(super) model: ReferenceModel<f64, R>,
+    pub(super) reference: Rf,
+    pub(super) actuator: A,
+    pub(super) observer: Ob,
+    pub(super) x0: [f64; N],
+    pub(super) zm0: [f64; R],
+    pub(super) config: SimConfig,
+}
+
+impl<P, L, C, Rf, A, Ob, const N: usize, const R: usize> Simulation<'_, P, L, C, Rf, A, Ob, N, R>
+where
+    P: ControlAffine<N>,
+    L: Linearization<N, R>,
+    C: ControlLaw<N, R>,
+    Rf: Reference,
+    A: Actuator<C::Output>,
+    Ob: Observer<C::Output, N, R>,
+{
+    /// Runs the closed loop over `config.steps` control periods from `x0`, `zm0` and the
+    /// controller's [`reset`](ControlLaw::reset) state, and records every control instant.
+    /// A run stops early, with what it recorded, when the controller fails, a state leaves
+    /// `±state_bound` or is not finite, or `α` changes sign or becomes small
+    /// ([`Failure`]).
+    pub fn run(&mut self) -> Result<Trajectory, SimError<C::Error>> {
+        self.run_into(Trajectory::default())
+    }
+
+    /// As [`run`](Self::run), recording into `buffer` (cleared first): a buffer kept from an
+    /// earlier run of the same length is reused without allocating or touching fresh memory,
+    /// which is what studies of many runs do.
+    pub fn run_into(&mut self, buffer: Trajectory) -> Result<Trajectory, SimError<C::Error>> {
+        let Self {
+            plant,
+            linearization,
+            controller,
+            model,
+            reference,
+            actuator,
+            observer,
+            x0,
+            zm0,
+            config,
+        } = self;
+        let (plant, linearization, model, config) = (*plant, *linearization, *model, *config);
+        controller.reset();
+        let ts = config.ts;
+        let substeps = config.substeps.max(1);
+        let h = ts / substeps as f64;
+        let rows = config.steps + 1;
+        let mut traj = buffer.reset(N, R, ts, rows);
+        observer.start(rows);
+        let mut x = *x0;
+        let mut zm = *zm0;
+        let mut since_report = 0usize;
+        // r_d is evaluated once per distinct time: the measurement at t_k is RK4's first stage,
+        // the two mid stages share t + h/2, and the last stage is usually bit-equal to t_{k+1}.
+        let r_d = LastValue::new(&*reference);
+        // α's sign and size at x_0: the guard against a singular linearizing law along the run.
+        // (An unusable α(x_0) disarms it; the controller then refuses the first step itself.)
+        let alpha0 = linearization.normal_form(&x).alpha;
+        let (alpha_sign, alpha_floor) = if alpha0.is_finite() && alpha0 != 0.0 {
+            (alpha0.signum(), config.alpha_ratio_min * alpha0.abs())
+        } else {
+            (1.0, f64::NEG_INFINITY)
+        };
+        for k in 0..=config.steps {
+            let t = k as f64 * ts;
+            let nf = linearization.normal_form(&x);
+            // One comparison covers both: a sign change makes the product negative. A NaN α
+            // fails it too and is left to the controller, which names it.
+            if nf.alpha * alpha_sign <= alpha_floor && nf.alpha.is_finite() {
+                let failure = alpha_failure(nf.alpha, alpha0, config.alpha_ratio_min);
+                observer.progress(since_report as u64);
+                return Err(fail(traj, k, t, &x, failure));
+            }
+            let sample = Sample {
+                k,
+                t,
+                ts,
+                x: &x,
+                xi: nf.xi,
+                zm,
+                alpha: nf.alpha,
+                beta: nf.beta,
+                r_d: r_d.at(t),
+            };
+            let out = match controller.step(&sample) {
+                Ok(out) => out,
+                Err(e) => {
+                    observer.progress(since_report as u64);
+                    return Err(fail(traj, k, t, &x, Failure::Controller(e)));
+                }
+            };
+            let v = out.v();
+            let u = actuator.apply(v, &out);
+            let ztilde: [f64; R] = core::array::from_fn(|i| nf.xi[i] - zm[i]);
+            traj.push(&Row {
+                t,
+                x: &x,
+                y: plant.h(&x),
+                zm1: zm[0],
+                w: out.w(),
+                v,
+                u,
+                dhat: out.dhat(),
+                ztilde: &ztilde,
+            });
+            observer.instant(&Instant {
+                k,
+                t,
+                x: &x,
+                xi: &nf.xi,
+                zm: &zm,
+                ztilde: &ztilde,
+                output: &out,
+                u,
+            });
+            if k == config.steps {
+                break;
+            }
+            // 8. hold u over [t_k, t_{k+1}]
+            for j in 0..substeps {
+                let tj = t + j as f64 * h;
+                x = rk4_step(|_, x| plant.dynamics(x, u), tj, &x, h);
+                zm = model.rk4_step(&zm, tj, h, |t| r_d.at(t));
+            }
+            if !(within(&x, config.state_bound) && within(&zm, config.state_bound)) {
+                if let Some(failure) = check(&x, Component::State, config.state_bound)
+                    .or_else(|| check(&zm, Component::Model, config.state_bound))
+                {
+                    let t1 = (k + 1) as f64 * ts;
+                    observer.progress(since_report as u64);
+                    return Err(fail(traj, k + 1, t1, &x, failure));
+                }
+            }
+            since_report += 1;
+            if since_report == PROGRESS_EVERY {
+                observer.progress(since_report as u64);
+                since_report = 0;
+            }
+        }
+        observer.progress(since_report as u64);
+        Ok(traj)
+    }
+}
+
+impl<P, L, C, Rf, A, Ob, const N: usize, const R: usize> Simulation<'_, P, L, C, Rf, A, Ob, N, R> {
+    /// The controller (after a run: in its state at the end of it).
+    pub fn controller(&self) -> &C {
+        &self.controller
+    }
+
+    /// The observer (after a run: what it saw).
+    pub fn observer(&self) -> &Ob {
+        &self.observer
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// `x(0)`.
+    pub fn x0(&self) -> &[f64; N] {
+        &self.x0
+    }
+
+    /// `z_m(0)` (as given, or `ξ(x(0))`).
+    pub fn zm0(&self) -> &[f64; R] {
+        &self.zm0
+    }
+}
+
+/// Whether every component is finite and within `±bound` (the fast path of [`check`]; a NaN
+/// fails the comparison).
+#[inline(always)]
+fn within<const K: usize>(s: &[f64; K], bound: f64) -> bool {
+    let mut ok = true;
+    for &v in s {
+        ok &= v.abs() <= bound && v.abs() < f64::INFINITY;
+    }
+    ok
+}
+
+#[cold]
+#[inline(never)]
+fn check<E, const K: usize>(
+    s: &[f64; K],
+    component: fn(usize) -> Component,
+    bound: f64,
+) -> Option<Failure<E>> {
+    for (i, &value) in s.iter().enumerate() {
+        if !value.is_finite() {
+            return Some(Failure::NonFinite {
+                component: component(i),
+                value,
+            });
+        }
+        if value.abs() > bound {
+            return Some(Failure::Diverged {
+                component: component(i),
+                value,
+                bound,
+            });
+        }
+    }
+    None
+}
+
+#[cold]
+#[inline(never)]
+fn alpha_failure<E>(alpha: f64, alpha0: f64, ratio_min: f64) -> Failure<E> {
+    if alpha * alpha0.signum() <= 0.0 {
+        Failure::AlphaSignChange { alpha, alpha0 }
+    } else {
+        Failure::AlphaSmall {
+            alpha,
+            alpha0,
+            ratio_min,
+        }
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn fail<E>(traj: Trajectory, step: usize, t: f64, x: &[f64], failure: Failure<E>) -> SimError<E> {
+    SimError {
+        step,
+        t,
+        x: x.to_vec(),
+        failure,
+        partial: Box::new(traj),
+    }
+}

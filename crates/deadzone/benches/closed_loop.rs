@@ -72,7 +72,7 @@ fn sim_steps(c: &mut Criterion) {
     use deadzone::design::sigma_design;
     use deadzone::normal_form::Engine;
     use deadzone::plant::{ArmParams, FlexArm, Linearization};
-    use deadzone::sim::{SimConfig, Simulation, Sine};
+    use deadzone::sim::{LyapunovFunction, LyapunovRecorder, SimConfig, Simulation, Sine};
 
     fn bench<L: Linearization<4, R>, const R: usize>(
         g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
@@ -92,18 +92,32 @@ fn sim_steps(c: &mut Criterion) {
             bias: 0.0,
         };
         let model = ReferenceModel::new(design.f).unwrap();
+        let dz = Deadzone::new(0.2, 0.2).unwrap();
+        let config = SimConfig {
+            ts: 1e-3,
+            steps: STEPS - 1,
+            ..SimConfig::default()
+        };
         let mut sim = Simulation::builder(arm, lin, controller, model, reference)
-            .actuator(Deadzone::new(0.2, 0.2).unwrap())
-            .config(SimConfig {
-                ts: 1e-3,
-                steps: STEPS - 1,
-                ..SimConfig::default()
-            })
+            .actuator(dz)
+            .config(config)
             .build()
             .unwrap();
         g.throughput(Throughput::Elements(STEPS as u64));
         g.bench_function(name, |b| {
             b.iter(|| black_box(black_box(&mut sim).run().unwrap()))
+        });
+        // With V(t) recorded by its observer: the work the loop did before the builder
+        // (it computed V at every step), to compare like with like.
+        let v = LyapunovFunction::of_design(&design, [1.0; 2], [0.2; 2]);
+        let mut with_v = Simulation::builder(arm, lin, controller, model, reference)
+            .actuator(dz)
+            .config(config)
+            .observer(LyapunovRecorder::new(v))
+            .build()
+            .unwrap();
+        g.bench_function(format!("{name}_with_v"), |b| {
+            b.iter(|| black_box(black_box(&mut with_v).run().unwrap()))
         });
     }
 

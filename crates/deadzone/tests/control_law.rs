@@ -74,6 +74,13 @@ fn linear_feedback_is_the_core_controller_without_compensation() {
     assert!(a.u.contains(&0.0), "the deadzone was crossed");
 }
 
+/// `r_d = 0`: the reference model rests where it starts.
+const REST: Sine = Sine {
+    amp: 0.0,
+    omega: 0.0,
+    bias: 0.0,
+};
+
 /// `ẋ₁ = x₂, ẋ₂ = u`, `y = x₁`.
 struct DoubleIntegrator;
 
@@ -113,17 +120,12 @@ impl ControlLaw<2, 2> for Pd {
 fn a_pd_on_the_state_regulates_a_double_integrator() {
     let plant = DoubleIntegrator;
     let engine = Engine::<_, 2, 2>::new(&plant);
-    let zero = Sine {
-        amp: 0.0,
-        omega: 0.0,
-        bias: 0.0,
-    };
     let traj = Simulation::builder(
         &plant,
         &engine,
         Pd { kp: 4.0, kd: 4.0 },
         ReferenceModel::new([4.0, 4.0]).unwrap(),
-        zero,
+        REST,
     )
     .x0([1.0, 0.0])
     .zm0([0.0, 0.0])
@@ -173,17 +175,12 @@ impl<const N: usize, const R: usize> ControlLaw<N, R> for FailsAt {
 fn a_controller_error_stops_the_run_typed() {
     let plant = DoubleIntegrator;
     let engine = Engine::<_, 2, 2>::new(&plant);
-    let zero = Sine {
-        amp: 0.0,
-        omega: 0.0,
-        bias: 0.0,
-    };
     let e = Simulation::builder(
         &plant,
         &engine,
         FailsAt(5),
         ReferenceModel::new([1.0, 1.0]).unwrap(),
-        zero,
+        REST,
     )
     .config(SimConfig {
         steps: 100,
@@ -277,11 +274,7 @@ fn the_builder_refuses_bad_settings_by_name() {
             &engine,
             Pd { kp: 1.0, kd: 1.0 },
             ReferenceModel::new([1.0, 1.0]).unwrap(),
-            Sine {
-                amp: 0.0,
-                omega: 0.0,
-                bias: 0.0,
-            },
+            REST,
         )
     };
     let config = |c: SimConfig| builder().config(c).build().map(|_| ()).unwrap_err();

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Side-by-side benchmark: deadzone (Rust) against Python peers on SCENARIO.md's `main`
+"""Side-by-side benchmark: deadzone (Rust) against Python peers on docs/scenario.md's `main`
 scenario, condition dzcomp, cases flex and flexdamp.
 
     python3 bench/run.py            # default horizons: (c), (d), (e) over 18 s (see --help)
@@ -30,7 +30,7 @@ VENV = ROOT / "target" / "bench-venv"
 OUT = ROOT / "target" / "bench"
 PACKAGES = ["numpy", "scipy", "control"]
 CASES = ["flex", "flexdamp"]
-# SCENARIO.md acceptance table (main, dzcomp): RMS e, final dhat_plus, final dhat_minus
+# docs/scenario.md acceptance table (main, dzcomp): RMS e, final dhat_plus, final dhat_minus
 ACCEPT = {
     "flex": ("1.161e-03", "0.1982", "0.1989"),
     "flexdamp": ("4.106e-05", "0.1985", "0.1988"),
@@ -120,7 +120,7 @@ def main():
     ap.add_argument("--python-repeats", type=int, default=3,
                     help="runs of each Python peer, best time kept (3)")
     ap.add_argument("--full", action="store_true",
-                    help="run peer (c) on the full 72 s and check SCENARIO.md's acceptance numbers")
+                    help="run peer (c) on the full 72 s and check docs/scenario.md's acceptance numbers")
     args = ap.parse_args()
     if args.repeats < 1 or args.python_repeats < 1:
         ap.error("--repeats and --python-repeats must be at least 1")
@@ -189,7 +189,7 @@ def main():
         "comparable across horizons.",
         "`cost/step vs (b)` = (time per control step) / (time per control step of (b), same case).",
         "`max abs dx1 vs (b)` = max |x1 - x1_(b)| over the common time span, at every 10th control "
-        "instant. (c) integrates exactly SCENARIO.md's discrete map (RK4, h = Ts) and should agree "
+        "instant. (c) integrates exactly docs/scenario.md's discrete map (RK4, h = Ts) and should agree "
         "to rounding; (d)/(e) integrate the continuous hold intervals adaptively, so their "
         "difference is RK4's own discretization error at h = 1 ms plus the solver tolerance.",
         versions + f"; {os.cpu_count()} CPUs (machine shared, absolute times noisy).",
@@ -205,7 +205,7 @@ def main():
         else:
             verdict = f"(not checked: horizon {res['horizon']:g} s, acceptance needs 72 s, use --full)"
         accept.append(f"- (c) {case}/dzcomp over {res['horizon']:g} s: RMS e {got[0]}, final "
-                      f"dhat_plus {got[1]}, dhat_minus {got[2]}; SCENARIO.md: {want[0]}, {want[1]}, "
+                      f"dhat_plus {got[1]}, dhat_minus {got[2]}; docs/scenario.md: {want[0]}, {want[1]}, "
                       f"{want[2]} -> {verdict}")
 
     text = "\n".join(["# deadzone vs Python peers (main, dzcomp)", "", *table, "",

@@ -1,8 +1,8 @@
-"""The `main` scenario of /work/shared/SCENARIO.md, condition `dzcomp`, written out by hand.
+"""The `main` scenario of docs/scenario.md, condition `dzcomp`, written out by hand.
 
 Pure Python (floats + math). Shared by all three Python peers: the plant and reference-model
-right-hand side, the normal form T(x), alpha, beta (ERRATA part B), the deadzone, and the
-controller steps 1-7 of SCENARIO.md (compensator + corrected adaptive law, forward Euler).
+right-hand side, the normal form T(x), alpha, beta (docs/errata.md part B), the deadzone, and the
+controller steps 1-7 of docs/scenario.md (compensator + corrected adaptive law, forward Euler).
 Only step 8 (integration over [t_k, t_k + Ts] with u_k held) differs between the peers.
 """
 
@@ -46,7 +46,7 @@ class Case:
     def r_d(self, t):
         return self.amp * math.sin(self.omega * t)
 
-    # ---- normal form, ERRATA part B --------------------------------------------------------
+    # ---- normal form, docs/errata.md part B --------------------------------------------------------
     def normal_form(self, x):
         """(xi, beta) at x; alpha is the constant self.alpha."""
         x1, x2, x3, x4 = x[0], x[1], x[2], x[3]
@@ -104,7 +104,7 @@ def deadzone(v):
 
 
 def control_step(case, k, s, dhat):
-    """Steps 1-7 of SCENARIO.md at t_k = k Ts: returns (u_k, dhat_{k+1}, e_k)."""
+    """Steps 1-7 of docs/scenario.md at t_k = k Ts: returns (u_k, dhat_{k+1}, e_k)."""
     t = k * TS
     rho = case.rho
     xi, beta = case.normal_form(s)

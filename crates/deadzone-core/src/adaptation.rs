@@ -1,11 +1,11 @@
 //! The adaptive estimator of the deadzone widths: the corrected tuning law (34) of
-//! ERRATA E6, discretized by forward Euler per control period.
+//! docs/errata.md E6, discretized by forward Euler per control period.
 
 use num_traits::Float;
 
 use crate::Error;
 
-/// The robust width-tuning law (ERRATA E6, SCENARIO.md):
+/// The robust width-tuning law (docs/errata.md E6, docs/scenario.md):
 ///
 /// ```text
 /// d̂̇ = −α(x) Γ X(w) σ − Γ k_e ‖z̃‖ d̂,      σ = z̃ᵀPb

@@ -73,7 +73,7 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        /// ERRATA E5: whenever v lies on the outer branch that matches the sign of w, the
+        /// docs/errata.md E5: whenever v lies on the outer branch that matches the sign of w, the
         /// throughput is u = w − d̃ᵀX(w) with d̃ = d − d̂ (the paper's (22) has +).
         #[test]
         fn throughput_on_matching_branch(
@@ -90,7 +90,7 @@ mod tests {
             prop_assert!((dz.apply(p.v) - expected).abs() < 1e-12);
         }
 
-        /// With d̂ ≥ d the branch always matches (ERRATA E5), so the compensated
+        /// With d̂ ≥ d the branch always matches (docs/errata.md E5), so the compensated
         /// deadzone is the identity when d̂ = d.
         #[test]
         fn exact_widths_invert(w in -3.0f64..3.0, dp in 0.0f64..1.0, dm in 0.0f64..1.0) {

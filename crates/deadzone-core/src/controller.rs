@@ -56,14 +56,14 @@ pub struct Step<T> {
 }
 
 /// The adaptive fuzzy deadzone compensator with feedback linearization, as one discrete
-/// step per control period `T_s` (SCENARIO.md steps 2–7):
+/// step per control period `T_s` (docs/scenario.md steps 2–7):
 ///
 /// ```text
 /// r_k = −F ξ_k + r_d(t_k)              (31)
 /// w_k = (r_k − β(x_k)) / α(x_k)        (27)
 /// v_k = w_k + d̂_kᵀ X(w_k)              (21)
 /// z̃_k = ξ_k − z_m,k,   σ_k = z̃_kᵀ Pb
-/// d̂_{k+1} = d̂_k + T_s(−α Γ X(w_k) σ_k − Γ k_e ‖z̃_k‖ d̂_k)   (34), ERRATA E6
+/// d̂_{k+1} = d̂_k + T_s(−α Γ X(w_k) σ_k − Γ k_e ‖z̃_k‖ d̂_k)   (34), docs/errata.md E6
 /// ```
 ///
 /// ```

@@ -1,4 +1,4 @@
-//! The actuator deadzone `u = N(v)`, eqs. (10)-(12) with ERRATA E4.
+//! The actuator deadzone `u = N(v)`, eqs. (10)-(12) with docs/errata.md E4.
 
 use num_traits::Float;
 
@@ -55,7 +55,7 @@ impl<T: Float> Deadzone<T> {
     }
 
     /// The non-symmetric saturation `sat_d(v)` of eq. (12), with its middle branch `v`
-    /// (ERRATA E4), so that `N(v) = v − sat_d(v)` (11).
+    /// (docs/errata.md E4), so that `N(v) = v − sat_d(v)` (11).
     #[inline]
     pub fn saturation(&self, v: T) -> T {
         if v < -self.d_minus {

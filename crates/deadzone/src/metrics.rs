@@ -1,4 +1,4 @@
-//! Tracking metrics of a run, over every control instant (SCENARIO.md, "Metrics").
+//! Tracking metrics of a run, over every control instant (docs/scenario.md, "Metrics").
 
 use crate::trajectory::Trajectory;
 

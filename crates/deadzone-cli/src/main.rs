@@ -25,7 +25,7 @@ Exit codes:
 
 /// Adaptive fuzzy-logic deadzone compensation of feedback-linearizable plants.
 #[derive(Debug, Parser)]
-#[command(version, about, long_about = None, after_help = EXIT_CODES)]
+#[command(name = "deadzone", version, about, long_about = None, after_help = EXIT_CODES)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -715,3 +715,13 @@ fn killed_and_resumed_equals_uninterrupted() {
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn version_names_the_program_not_the_crate() {
+    let o = deadzone(&["--version"]);
+    assert!(o.status.success());
+    assert_eq!(
+        text(&o.stdout),
+        format!("deadzone {}\n", env!("CARGO_PKG_VERSION"))
+    );
+}

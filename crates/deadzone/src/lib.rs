@@ -3,6 +3,7 @@
 //!
 //! The controller itself lives in [`deadzone_core`] (`no_std`), re-exported as [`core`].
 
+#![forbid(unsafe_code)]
 // Index loops mirror the equations (`Σ_i P_ij z_j`); iterator chains would hide them.
 #![allow(clippy::needless_range_loop)]
 

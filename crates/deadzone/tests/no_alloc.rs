@@ -3,6 +3,9 @@
 //! reports) make the same number of allocations, for the hand-coded normal form and for the
 //! engine, with the deadzone and the adaptive compensator in the loop.
 
+// A global allocator implements the unsafe trait `GlobalAlloc`; only this test needs it.
+#![allow(unsafe_code)]
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

@@ -2,6 +2,13 @@
 //! fuzzy-logic deadzone compensation of feedback-linearizable plants.
 //!
 //! The controller itself lives in [`deadzone_core`] (`no_std`), re-exported as [`core`].
+//!
+//! # Cargo features
+//!
+//! | feature | default | what |
+//! |---|---|---|
+//! | `figures` | on | the module `plot` (plotters and the bundled DejaVu Sans font): reports and studies draw their PNG/SVG figures. Off: they write their CSV, JSON and Markdown only, and the library builds for `wasm32-unknown-unknown`. |
+//! | `parallel` | on | the runs of a scenario or a study and the files of a report on rayon's thread pool ([`parallel`]). Off: one after another, with the same results bit for bit. |
 
 #![forbid(unsafe_code)]
 // Index loops mirror the equations (`Σ_i P_ij z_j`); iterator chains would hide them.
@@ -27,7 +34,12 @@ pub mod expr;
 pub mod lie;
 pub mod normal_form;
 pub mod output;
+pub mod parallel;
+#[cfg(feature = "figures")]
 pub mod plot;
+#[cfg(not(feature = "figures"))]
+#[path = "no_figures.rs"]
+mod plot;
 pub mod report;
 pub mod run;
 pub mod scenario;

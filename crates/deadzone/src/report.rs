@@ -11,7 +11,6 @@ use crate::output::{csv::save_csv, write_atomic, OutputError};
 use crate::plot;
 use crate::run::RunOutcome;
 use crate::scenario::{Case, PlantSpec, Scenario};
-use rayon::prelude::*;
 
 /// The Markdown table of the metrics of `outcomes` (4 significant digits).
 pub fn metrics_table(outcomes: &[RunOutcome]) -> String {
@@ -64,29 +63,26 @@ pub fn write_scenario(
     )?];
     // Files are independent: CSV/JSON per run and the figures per case are written in
     // parallel, so output keeps up with the simulation.
-    let per_run: Vec<Result<Vec<PathBuf>, OutputError>> = outcomes
-        .par_iter()
-        .map(|o| {
-            let stem = o.spec.stem();
-            let csv = save_csv(
-                &dir.join(format!("{stem}.csv")),
-                &o.trajectory,
-                &o.spec.signals,
-                o.spec.csv_every,
-            )?;
-            let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
-            let json = write_atomic(&dir.join(format!("{stem}.json")), json.as_bytes())?;
-            Ok(vec![csv, json])
-        })
-        .collect();
+    let per_run: Vec<Result<Vec<PathBuf>, OutputError>> = crate::parallel::map(outcomes, |o| {
+        let stem = o.spec.stem();
+        let csv = save_csv(
+            &dir.join(format!("{stem}.csv")),
+            &o.trajectory,
+            &o.spec.signals,
+            o.spec.csv_every,
+        )?;
+        let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
+        let json = write_atomic(&dir.join(format!("{stem}.json")), json.as_bytes())?;
+        Ok(vec![csv, json])
+    });
     let mut cases: Vec<&str> = Vec::new();
     for o in outcomes {
         if !cases.contains(&o.spec.case.as_str()) {
             cases.push(&o.spec.case);
         }
     }
-    let figures: Vec<Result<Vec<PathBuf>, OutputError>> = cases
-        .par_iter()
+    let jobs: Vec<FigureJob> = cases
+        .iter()
         .flat_map(|case| {
             let runs: Vec<&RunOutcome> = outcomes.iter().filter(|o| o.spec.case == *case).collect();
             [
@@ -94,8 +90,8 @@ pub fn write_scenario(
                 FigureJob::Zoom(case, runs.last().copied()),
             ]
         })
-        .map(|job| job.draw(&dir, &scenario.name))
         .collect();
+    let figures = crate::parallel::map(&jobs, |job| job.draw(&dir, &scenario.name));
     for r in per_run.into_iter().chain(figures) {
         files.extend(r?);
     }

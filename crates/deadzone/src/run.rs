@@ -2,7 +2,6 @@
 //! in parallel.
 
 use deadzone_core::{Controller, Crisp, Deadzone, Membership, Mode, Tanh, WidthEstimator};
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::metrics::Metrics;
@@ -136,12 +135,12 @@ pub fn execute_into(
     })
 }
 
-/// Runs every spec in parallel (results in the order of `specs`).
+/// Runs every spec, in parallel with the feature `parallel` (results in the order of `specs`).
 pub fn execute_all(
     specs: &[RunSpec],
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Vec<RunOutcome>, RunError> {
-    specs.par_iter().map(|s| execute(s, progress)).collect()
+    crate::parallel::try_map(specs, |s| execute(s, progress))
 }
 
 fn array<const K: usize>(v: &[f64]) -> [f64; K] {

@@ -23,6 +23,7 @@ use std::time::Duration;
 use deadzone::expr::{parse, ExprError};
 use deadzone::plant::{ModelPlant, ModelSpec};
 use deadzone::scenario::Scenario;
+#[cfg(feature = "figures")]
 use deadzone::Trajectory;
 use num_dual::{Dual, Dual64};
 
@@ -250,6 +251,7 @@ fn errors_quote_a_short_excerpt() {
 }
 
 /// A trajectory of `n` samples whose signals are all `value` (and `t` = k·1 ms).
+#[cfg(feature = "figures")]
 fn flat_trajectory(n: usize, value: f64) -> Trajectory {
     let mut tr = Trajectory::with_capacity(2, 2, 1e-3, n);
     for k in 0..n {
@@ -282,6 +284,7 @@ fn temp_dir(name: &str) -> PathBuf {
 }
 
 /// The extreme values a signal may take.
+#[cfg(feature = "figures")]
 const EXTREMES: [f64; 9] = [
     f64::MAX,
     -f64::MAX,
@@ -296,6 +299,7 @@ const EXTREMES: [f64; 9] = [
 
 /// Issue 9.2: every figure of a trajectory whose signals sit at (or reach) extreme values
 /// returns, within a time bound (it used to hang in plotters on an infinite axis).
+#[cfg(feature = "figures")]
 #[test]
 fn figures_of_extreme_signals_return() {
     let dir = temp_dir("extreme");

@@ -57,17 +57,25 @@ fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
 
 fn run_mc(dir: &Path, s: &Scenario, shard: Shard, threads: usize) {
     let jobs = montecarlo::plan(s).unwrap();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    let go = || {
         let folder = StudyFolder::open(dir, StudyKind::MonteCarlo, s, Start::Fresh).unwrap();
         let records = folder.run_jobs(&jobs, shard, &|_| {}).unwrap();
         if shard.count == 1 {
             montecarlo::write(dir, s, &records).unwrap();
         }
-    });
+    };
+    // Without the feature `parallel` every run is on this thread, whatever `threads` says.
+    #[cfg(feature = "parallel")]
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(go);
+    #[cfg(not(feature = "parallel"))]
+    {
+        let _ = threads;
+        go();
+    }
 }
 
 #[test]

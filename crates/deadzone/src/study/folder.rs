@@ -27,7 +27,6 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -259,20 +258,17 @@ impl StudyFolder {
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Vec<RunRecord>, StudyError> {
         let mine: Vec<&Job> = jobs.iter().filter(|j| shard.owns(j.index)).collect();
-        let records: Result<Vec<RunRecord>, StudyError> = mine
-            .par_iter()
-            .map(|job| {
-                if let Some(r) = self.existing.get(&job.index) {
-                    if let Ok(s) = &job.spec {
-                        progress(s.steps as u64 + 1);
-                    }
-                    return Ok(r.clone());
+        let records: Result<Vec<RunRecord>, StudyError> = crate::parallel::try_map(&mine, |job| {
+            if let Some(r) = self.existing.get(&job.index) {
+                if let Ok(s) = &job.spec {
+                    progress(s.steps as u64 + 1);
                 }
-                let r = record(job, progress);
-                self.write_record(&r)?;
-                Ok(r)
-            })
-            .collect();
+                return Ok(r.clone());
+            }
+            let r = record(job, progress);
+            self.write_record(&r)?;
+            Ok(r)
+        });
         let mut records = records?;
         records.sort_by_key(|r| r.index);
         Ok(records)

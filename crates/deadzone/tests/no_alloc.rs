@@ -4,6 +4,9 @@
 //! engine, with the deadzone and the adaptive compensator in the loop, assembled by the
 //! builder, and watched by a progress observer and the Lyapunov recorder.
 
+// A global allocator implements the unsafe trait `GlobalAlloc`; only this test needs it.
+#![allow(unsafe_code)]
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

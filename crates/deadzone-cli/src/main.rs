@@ -259,7 +259,11 @@ fn message(e: &anyhow::Error) -> String {
     let mut parts: Vec<String> = Vec::new();
     for cause in e.chain() {
         let text = cause.to_string();
-        if parts.last().is_some_and(|prev| prev.contains(&text)) {
+        // A wrapper may quote its source trimmed (the TOML parser's message ends in a newline).
+        if parts
+            .last()
+            .is_some_and(|prev| prev.contains(text.trim_end()))
+        {
             continue;
         }
         parts.push(text);
@@ -581,7 +585,11 @@ fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
                 .with_context(|| format!("scenario {:?} is not runnable", s.name))?,
         );
     }
-    let total: u64 = specs.iter().flatten().map(|r| r.steps as u64 + 1).sum();
+    let total: u64 = specs
+        .iter()
+        .flatten()
+        .map(|r| r.experiment.steps as u64 + 1)
+        .sum();
     let bar = progress_bar(total);
     // All runs of all scenarios in one parallel batch, so short and long runs share the cores.
     let all: Vec<_> = specs.iter().flatten().cloned().collect();
@@ -612,14 +620,14 @@ fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
         // to draw: its figures are skipped (CSV and JSON are written).
         let mut cases: Vec<&str> = Vec::new();
         for o in &these {
-            if !cases.contains(&o.spec.case.as_str()) {
-                cases.push(&o.spec.case);
+            if !cases.contains(&o.spec.case()) {
+                cases.push(o.spec.case());
             }
         }
         for case in cases {
             if these
                 .iter()
-                .filter(|o| o.spec.case == case)
+                .filter(|o| o.spec.case() == case)
                 .all(|o| o.trajectory.len() < 2)
             {
                 bar.suspend(|| {

@@ -21,9 +21,9 @@ fn main_runs(c: &mut Criterion) {
         for case in Case::ALL {
             let spec = specs
                 .iter()
-                .find(|s| s.case == case.name() && s.condition == Condition::Dzcomp)
+                .find(|s| s.case() == case.name() && s.condition == Condition::Dzcomp)
                 .unwrap();
-            g.throughput(Throughput::Elements(spec.steps as u64 + 1));
+            g.throughput(Throughput::Elements(spec.experiment.steps as u64 + 1));
             g.bench_function(format!("{}_dzcomp_{label}", case.name()), |b| {
                 b.iter(|| black_box(execute(black_box(spec), &|_| {}).unwrap()))
             });

@@ -14,7 +14,7 @@
 //!  "wall_s":...,"steps_per_s":...,"rms":...,"final_dhat_plus":...,"final_dhat_minus":...}
 //! ```
 //!
-//! `steps` counts control instants (`spec.steps + 1`). With `--out DIR` it also writes
+//! `steps` counts control instants (`spec.experiment.steps + 1`). With `--out DIR` it also writes
 //! `DIR/<case>_<lin>.csv` with columns `t,x1`, every 10th control instant, full precision.
 
 use std::fmt::Write as _;
@@ -82,14 +82,14 @@ fn main() {
                 eprintln!("{} {lin}: run failed: {f}", case.name());
                 std::process::exit(1);
             }
-            let steps = spec.steps + 1;
+            let steps = spec.experiment.steps + 1;
             let m = &outcome.metrics;
             println!(
                 "{{\"case\":\"{}\",\"linearization\":\"{lin}\",\"horizon\":{},\"steps\":{steps},\
                  \"repeats\":{repeats},\"wall_s\":{best:e},\"steps_per_s\":{:e},\"rms\":{:e},\
                  \"final_dhat_plus\":{:e},\"final_dhat_minus\":{:e}}}",
                 case.name(),
-                spec.steps as f64 * spec.ts,
+                spec.experiment.steps as f64 * spec.experiment.ts,
                 steps as f64 / best,
                 m.rms,
                 m.final_dhat_plus,

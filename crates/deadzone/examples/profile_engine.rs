@@ -62,6 +62,6 @@ fn main() {
         "{stem} {:?}: {:.3} ms per run, {:.2} M steps/s, checksum {sum:016x}",
         kind,
         per * 1e3,
-        (spec.steps + 1) as f64 / per / 1e6
+        (spec.experiment.steps + 1) as f64 / per / 1e6
     );
 }

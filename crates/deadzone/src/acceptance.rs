@@ -100,7 +100,7 @@ pub fn mismatches(outcomes: &[RunOutcome]) -> Vec<String> {
     for r in TABLE {
         let Some(o) = outcomes
             .iter()
-            .find(|o| o.spec.case == r.case.name() && o.spec.condition == r.condition)
+            .find(|o| o.spec.case() == r.case.name() && o.spec.condition == r.condition)
         else {
             continue;
         };

@@ -2,6 +2,26 @@
 //! fuzzy-logic deadzone compensation of feedback-linearizable plants.
 //!
 //! The controller itself lives in [`deadzone_core`] (`no_std`), re-exported as [`core`].
+//!
+//! # From a scenario file to a study: the layers
+//!
+//! Each layer imports only the layers above it (`python3 tools/module_cycles.py .` in the
+//! development tools lists any cycle among the top-level modules):
+//!
+//! | layer | module | what |
+//! |---|---|---|
+//! | schema | [`scenario::schema`], [`scenario::kinds`], [`scenario::studies`] | the serde types of a scenario file, the study tables (`[[sweep]]`, `[montecarlo]`) with them |
+//! | validation | `scenario::validate` | every field checked, errors naming the field ([`scenario::FieldPath`]) |
+//! | resolution | `scenario::resolve` ([`scenario::Scenario::runs`]) | the design of each case and condition, into a typed [`scenario::RunSpec`] |
+//! | run specification | [`scenario::spec`] | true plant, controller design, experiment; lengths checked once against `n` and `ρ` |
+//! | run | [`run`] | one spec to one [`run::RunOutcome`] through the simulator ([`sim`]) |
+//! | applicability | [`applicability`] | the analyses of a scenario that resolve or run it (`check_applicable`, `analyze_along_trajectory`) |
+//! | studies | [`study`] | compare, sweep, Monte Carlo: many runs, recorded run by run |
+//! | output | [`report`], [`output`], [`plot`] | files and figures of runs and studies |
+//!
+//! Below them: the plants ([`plant`]), their Lie derivatives and normal form ([`lie`],
+//! [`normal_form`]), the linear design ([`design`]), the analysis of a plant ([`analysis`])
+//! and the simulator ([`sim`]).
 
 // Index loops mirror the equations (`Σ_i P_ij z_j`); iterator chains would hide them.
 #![allow(clippy::needless_range_loop)]
@@ -22,6 +42,7 @@ pub mod trajectory;
 pub use metrics::Metrics;
 pub use trajectory::Trajectory;
 pub mod analysis;
+pub mod applicability;
 pub mod expr;
 pub mod lie;
 pub mod normal_form;

@@ -32,7 +32,7 @@ pub fn metrics_table(outcomes: &[RunOutcome]) -> String {
         s += &format!(
             "| {} | {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.4} | {:.4} | {:.2e} | {} |\n",
             o.spec.scenario,
-            o.spec.case,
+            o.spec.case(),
             o.spec.condition.name(),
             m.rms,
             m.rms_last20,
@@ -72,7 +72,7 @@ pub fn write_scenario(
                 &dir.join(format!("{stem}.csv")),
                 &o.trajectory,
                 &o.spec.signals,
-                o.spec.csv_every,
+                o.spec.experiment.csv_every,
             )?;
             let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
             let json = write_atomic(&dir.join(format!("{stem}.json")), json.as_bytes())?;
@@ -81,14 +81,15 @@ pub fn write_scenario(
         .collect();
     let mut cases: Vec<&str> = Vec::new();
     for o in outcomes {
-        if !cases.contains(&o.spec.case.as_str()) {
-            cases.push(&o.spec.case);
+        if !cases.contains(&o.spec.case()) {
+            cases.push(o.spec.case());
         }
     }
     let figures: Vec<Result<Vec<PathBuf>, OutputError>> = cases
         .par_iter()
         .flat_map(|case| {
-            let runs: Vec<&RunOutcome> = outcomes.iter().filter(|o| o.spec.case == *case).collect();
+            let runs: Vec<&RunOutcome> =
+                outcomes.iter().filter(|o| o.spec.case() == *case).collect();
             [
                 FigureJob::Case(case, runs.clone()),
                 FigureJob::Zoom(case, runs.last().copied()),
@@ -139,14 +140,15 @@ impl FigureJob<'_> {
                 };
                 let title = format!(
                     "{case} — {what} (ρ = {}, n = {}), scenario {scenario}",
-                    last.spec.rho, last.spec.n
+                    last.spec.rho(),
+                    last.spec.n()
                 );
                 plot::case_figure(
                     &dir.join(case),
                     &title,
                     &last.spec.signals,
                     &labelled,
-                    last.spec.d,
+                    last.spec.d(),
                 )
             }
             FigureJob::Zoom(case, Some(last)) if last.trajectory.len() >= 2 => {

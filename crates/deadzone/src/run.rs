@@ -3,7 +3,7 @@
 
 use deadzone_core::{Controller, Crisp, Deadzone, Membership, Mode, Tanh, WidthEstimator};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::metrics::Metrics;
 use crate::normal_form::Engine;
@@ -28,6 +28,41 @@ pub struct RunOutcome {
     pub failure: Option<SimError>,
 }
 
+/// Whether a run completed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Every control step was taken.
+    Ok,
+    /// The run stopped early, or could not start.
+    Failed,
+}
+
+impl Status {
+    /// `ok` or `failed`, as in reports and summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Failed => "failed",
+        }
+    }
+
+    /// [`Failed`](Self::Failed) if there is a failure, [`Ok`](Self::Ok) otherwise.
+    pub fn of<T>(failure: Option<&T>) -> Self {
+        if failure.is_some() {
+            Status::Failed
+        } else {
+            Status::Ok
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The JSON report of a run: the full resolved scenario, its metrics, and any failure.
 #[derive(Debug, Serialize)]
 pub struct RunReport<'a> {
@@ -36,7 +71,7 @@ pub struct RunReport<'a> {
     /// Metrics over the recorded control instants.
     pub metrics: &'a Metrics,
     /// `"ok"` or `"failed"`.
-    pub status: &'static str,
+    pub status: Status,
     /// The failure, in words.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub failure: Option<String>,
@@ -48,11 +83,7 @@ impl RunOutcome {
         RunReport {
             spec: &self.spec,
             metrics: &self.metrics,
-            status: if self.failure.is_some() {
-                "failed"
-            } else {
-                "ok"
-            },
+            status: Status::of(self.failure.as_ref()),
             failure: self
                 .failure
                 .as_ref()
@@ -100,7 +131,7 @@ pub fn execute_into(
     buffer: Trajectory,
 ) -> Result<RunOutcome, RunError> {
     // The controller is designed for `nominal_plant` when it differs from the true plant.
-    let nominal = spec.nominal_plant.as_ref().unwrap_or(&spec.plant);
+    let nominal = spec.nominal_plant();
     let result = match (&spec.plant, nominal) {
         (PlantSpec::Arm { case, params }, PlantSpec::Arm { params: nom, .. }) => {
             let (arm, nom) = (FlexArm::new(*params)?, FlexArm::new(*nom)?);
@@ -112,11 +143,11 @@ pub fn execute_into(
         (PlantSpec::Model(model), PlantSpec::Model(nom)) => {
             let (plant, nom) = (ModelPlant::new(model)?, ModelPlant::new(nom)?);
             dispatch_nr!(
-                spec.n,
-                spec.rho,
+                spec.n(),
+                spec.rho(),
                 Err(RunError::Dimensions {
-                    n: spec.n,
-                    rho: spec.rho
+                    n: spec.n(),
+                    rho: spec.rho()
                 }),
                 run_model(spec, &plant, &nom, buffer, progress)
             )
@@ -144,8 +175,11 @@ pub fn execute_all(
     specs.par_iter().map(|s| execute(s, progress)).collect()
 }
 
-fn array<const K: usize>(v: &[f64]) -> [f64; K] {
-    v.try_into().expect("lengths checked by the scenario")
+/// `v` as an array. The spec's lengths are checked against `n` and `ρ` when it is made, and
+/// the simulator is chosen by those, so this cannot fail for a spec: it is an error, not a
+/// panic, all the same.
+fn array<const K: usize>(v: &[f64], n: usize, rho: usize) -> Result<[f64; K], RunError> {
+    v.try_into().map_err(|_| RunError::Dimensions { n, rho })
 }
 
 /// The arm `arm` controlled through the normal form of `nominal` (the same arm unless a
@@ -160,7 +194,7 @@ fn run_arm<const R: usize>(
 where
     FlexArm: Linearization<4, R>,
 {
-    match spec.linearization {
+    match spec.design.linearization {
         LinearizationKind::Engine => run_plant::<_, _, 4, R>(
             spec,
             arm,
@@ -203,12 +237,12 @@ where
     P: ControlAffine<N>,
     L: Linearization<N, R>,
 {
-    match spec.compensator.membership {
+    match spec.design.compensator.membership {
         MembershipKind::Crisp => {
             run_with_membership::<P, L, _, N, R>(spec, plant, lin, Crisp, buffer, progress)
         }
         MembershipKind::Tanh => {
-            let m = Tanh::new(spec.compensator.epsilon)?;
+            let m = Tanh::new(spec.design.compensator.epsilon)?;
             run_with_membership::<P, L, _, N, R>(spec, plant, lin, m, buffer, progress)
         }
     }
@@ -227,10 +261,12 @@ where
     L: Linearization<N, R>,
     M: Membership<f64>,
 {
-    let mode = match spec.compensator.kind {
+    let (design, exp) = (&spec.design, &spec.experiment);
+    let arr = |v: &[f64]| array::<R>(v, spec.n(), spec.rho());
+    let mode = match design.compensator.kind {
         CompensatorKind::Adaptive => {
-            let mut est = WidthEstimator::new([spec.gamma; 2], spec.k_e)?;
-            if let Some(m) = spec.d_max {
+            let mut est = WidthEstimator::new([design.gamma; 2], design.k_e)?;
+            if let Some(m) = design.d_max {
                 est = est.with_bounds(m)?;
             }
             Mode::Adaptive(est)
@@ -238,14 +274,18 @@ where
         CompensatorKind::FixedTrue | CompensatorKind::FixedNominal => Mode::Fixed,
         CompensatorKind::None => Mode::Off,
     };
-    let controller = Controller::builder(array::<R>(&spec.f), array::<R>(&spec.pb))
+    let controller = Controller::builder(arr(&design.f)?, arr(&design.pb)?)
         .membership(membership)
         .mode(mode)
-        .dhat0(spec.dhat0)
-        .alpha_min(spec.alpha_min)
+        .dhat0(spec.dhat0())
+        .alpha_min(design.alpha_min)
         .build()?;
+    let mut p = [[0.0; R]; R];
+    for (row, given) in p.iter_mut().zip(&design.p) {
+        *row = arr(given)?;
+    }
     let d = if spec.condition.has_deadzone() {
-        spec.d
+        exp.d
     } else {
         [0.0; 2]
     };
@@ -254,28 +294,28 @@ where
         linearization: lin,
         actuator: &Linear,
         reference: &Sine {
-            amp: spec.amp,
-            omega: spec.omega,
-            bias: spec.bias,
+            amp: design.amp,
+            omega: exp.omega,
+            bias: design.bias,
         },
         controller,
         lyapunov: LyapunovFunction {
-            p: core::array::from_fn(|i| array::<R>(&spec.p[i])),
-            gamma: [spec.gamma; 2],
+            p,
+            gamma: [design.gamma; 2],
             d,
         },
-        x0: array::<N>(&spec.x0),
-        zm0: array::<R>(&spec.zm0),
+        x0: array::<N>(&exp.x0, spec.n(), spec.rho())?,
+        zm0: arr(&design.zm0)?,
         config: SimConfig {
-            ts: spec.ts,
-            steps: spec.steps,
-            substeps: spec.substeps,
-            state_bound: spec.state_bound,
-            alpha_ratio_min: spec.alpha_ratio_min,
+            ts: exp.ts,
+            steps: exp.steps,
+            substeps: exp.substeps,
+            state_bound: exp.state_bound,
+            alpha_ratio_min: exp.alpha_ratio_min,
         },
     };
     Ok(if spec.condition.has_deadzone() {
-        let dz = Deadzone::new(spec.d[0], spec.d[1])?;
+        let dz = Deadzone::new(exp.d[0], exp.d[1])?;
         simulate_into(lp.with_actuator(&dz), buffer, progress)
     } else {
         simulate_into(lp, buffer, progress)

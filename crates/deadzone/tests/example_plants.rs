@@ -145,7 +145,7 @@ c = 0.5
 #[test]
 fn a_good_model_runs() {
     let s = Scenario::from_toml(GOOD).unwrap();
-    assert_eq!(s.runs().unwrap()[0].rho, 2);
+    assert_eq!(s.runs().unwrap()[0].rho(), 2);
 }
 
 /// Non-differentiable points inside the analysed region are said, not silently differentiated.

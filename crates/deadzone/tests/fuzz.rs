@@ -224,7 +224,7 @@ fn huge_model_in_a_small_stack() {
     })
     .expect("the 100 000-term model resolves");
     assert_eq!(runs.len(), 1);
-    assert_eq!(runs[0].rho, 2);
+    assert_eq!(runs[0].rho(), 2);
 }
 
 /// Issue 9.7 (part): errors quote at most about 60 characters of a long expression.

@@ -255,7 +255,7 @@ fn fixed_true_inverse_matches_no_deadzone() {
         let get = |label: &str| {
             &runs
                 .iter()
-                .find(|r| r.outcome.spec.case == case && r.label == label)
+                .find(|r| r.outcome.spec.case() == case && r.label == label)
                 .unwrap()
                 .outcome
                 .metrics
@@ -287,7 +287,7 @@ fn smooth_compensator_converges_on_main() {
             (m.final_dhat_plus - 0.2).abs() < 0.01 && (m.final_dhat_minus - 0.2).abs() < 0.01,
             "{m:?}"
         );
-        let nodz = if o.spec.case == "flex" {
+        let nodz = if o.spec.case() == "flex" {
             4.749e-5
         } else {
             1.654e-6
@@ -295,7 +295,7 @@ fn smooth_compensator_converges_on_main() {
         assert!(
             m.rms_last20 < 2.0 * nodz,
             "{}: {:e}",
-            o.spec.case,
+            o.spec.case(),
             m.rms_last20
         );
     }

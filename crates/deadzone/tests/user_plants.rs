@@ -229,7 +229,7 @@ fn a_run_stops_when_alpha_changes_sign() {
     let mut s = Scenario::from_toml(BALL_AND_BEAM).unwrap();
     s.analysis.accept_not_applicable = true;
     let spec = &s.runs().unwrap()[0];
-    assert_eq!(spec.rho, 4);
+    assert_eq!(spec.rho(), 4);
     let o = execute(spec, &|_| {}).unwrap();
     let e = o.failure.expect("alpha changes sign");
     assert!(

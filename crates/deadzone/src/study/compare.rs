@@ -99,7 +99,11 @@ pub fn compare(
 
 /// Planned control steps of a comparison (for a progress bar).
 pub fn total_steps(scenario: &Scenario) -> Result<u64, StudyError> {
-    let per: u64 = scenario.runs()?.iter().map(|r| r.steps as u64 + 1).sum();
+    let per: u64 = scenario
+        .runs()?
+        .iter()
+        .map(|r| r.experiment.steps as u64 + 1)
+        .sum();
     Ok(per / scenario.condition.len().max(1) as u64 * variants(&scenario.compensator).len() as u64)
 }
 
@@ -112,7 +116,7 @@ pub fn table(runs: &[CompareRun]) -> String {
         let m = &r.outcome.metrics;
         s += &format!(
             "| {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.4} | {:.4} | {} |\n",
-            r.outcome.spec.case,
+            r.outcome.spec.case(),
             r.label,
             m.rms,
             m.rms_last20,
@@ -143,7 +147,7 @@ pub fn write(dir: &Path, runs: &[CompareRun]) -> Result<Vec<PathBuf>, OutputErro
     let mut buf = ryu::Buffer::new();
     for r in runs {
         let m = &r.outcome.metrics;
-        csv += &format!("{},\"{}\"", r.outcome.spec.case, r.label);
+        csv += &format!("{},\"{}\"", r.outcome.spec.case(), r.label);
         for metric in Metric::ALL {
             csv.push(',');
             csv += buf.format(metric.of(m));
@@ -157,14 +161,14 @@ pub fn write(dir: &Path, runs: &[CompareRun]) -> Result<Vec<PathBuf>, OutputErro
     files.push(write_atomic(&dir.join("compare.csv"), csv.as_bytes())?);
     let mut cases: Vec<&str> = Vec::new();
     for r in runs {
-        if !cases.contains(&r.outcome.spec.case.as_str()) {
-            cases.push(&r.outcome.spec.case);
+        if !cases.contains(&r.outcome.spec.case()) {
+            cases.push(r.outcome.spec.case());
         }
     }
     for case in cases {
         let these: Vec<&CompareRun> = runs
             .iter()
-            .filter(|r| r.outcome.spec.case == case)
+            .filter(|r| r.outcome.spec.case() == case)
             .collect();
         let errors: Vec<Vec<f64>> = these
             .iter()

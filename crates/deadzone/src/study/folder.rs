@@ -264,7 +264,7 @@ impl StudyFolder {
             .map(|job| {
                 if let Some(r) = self.existing.get(&job.index) {
                     if let Ok(s) = &job.spec {
-                        progress(s.steps as u64 + 1);
+                        progress(s.experiment.steps as u64 + 1);
                     }
                     return Ok(r.clone());
                 }

@@ -44,8 +44,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::output::OutputError;
-use crate::run::execute_into;
-use crate::scenario::{RunSpec, Scenario, ScenarioError};
+use crate::run::{execute_into, Status};
+use crate::scenario::{Condition, RunSpec, Scenario, ScenarioError};
 use crate::trajectory::Trajectory;
 
 pub use folder::{
@@ -182,33 +182,26 @@ pub struct Job {
     /// The run, or why it could not be set up.
     pub spec: Result<RunSpec, String>,
     /// `(case, condition)` of the run, also when it could not be set up.
-    pub labels: (String, String),
+    pub labels: (String, Condition),
 }
 
 /// Runs `job` and records it.
 pub fn record(job: &Job, progress: &(dyn Fn(u64) + Sync)) -> RunRecord {
-    let failed = |reason: String, case: String, condition: String, d: [f64; 2]| RunRecord {
+    let failed = |reason: String, case: String, condition: Condition, d: [f64; 2]| RunRecord {
         index: job.index,
         values: job.values.clone(),
         case,
         condition,
         d,
-        status: "failed".into(),
+        status: Status::Failed,
         failure: Some(reason),
         metrics: None,
     };
     let spec = match &job.spec {
         Ok(s) => s,
-        Err(e) => {
-            return failed(
-                e.clone(),
-                job.labels.0.clone(),
-                job.labels.1.clone(),
-                [f64::NAN; 2],
-            )
-        }
+        Err(e) => return failed(e.clone(), job.labels.0.clone(), job.labels.1, [f64::NAN; 2]),
     };
-    let (case, condition) = (spec.case.clone(), spec.condition.name().to_string());
+    let (case, condition) = (spec.case().to_string(), spec.condition);
     // A study keeps only the metrics of a run, so each thread records every run into the
     // same buffer: no allocation and no fresh memory after the first run.
     thread_local! {
@@ -216,15 +209,15 @@ pub fn record(job: &Job, progress: &(dyn Fn(u64) + Sync)) -> RunRecord {
     }
     let buffer = BUFFER.with(|b| std::mem::take(&mut *b.borrow_mut()));
     match execute_into(spec, progress, buffer) {
-        Err(e) => failed(e.to_string(), case, condition, spec.d),
+        Err(e) => failed(e.to_string(), case, condition, spec.d()),
         Ok(o) => {
             let record = RunRecord {
                 index: job.index,
                 values: job.values.clone(),
                 case,
                 condition,
-                d: spec.d,
-                status: if o.failure.is_some() { "failed" } else { "ok" }.into(),
+                d: spec.d(),
+                status: Status::of(o.failure.as_ref()),
                 failure: o.failure.as_ref().map(|f| f.to_string()),
                 metrics: (!o.trajectory.is_empty()).then_some(o.metrics),
             };
@@ -244,7 +237,7 @@ pub fn total_steps(jobs: &[Job], shard: Shard) -> u64 {
     jobs.iter()
         .filter(|j| shard.owns(j.index))
         .filter_map(|j| j.spec.as_ref().ok())
-        .map(|s| s.steps as u64 + 1)
+        .map(|s| s.experiment.steps as u64 + 1)
         .sum()
 }
 
@@ -252,7 +245,7 @@ pub fn total_steps(jobs: &[Job], shard: Shard) -> u64 {
 /// a scenario, through its TOML form so that every numeric field is reachable.
 pub fn set_field(s: &Scenario, path: &str, value: f64) -> Result<Scenario, ScenarioError> {
     let bad = |reason: String| ScenarioError::Invalid {
-        field: path.to_string(),
+        field: path.into(),
         reason,
     };
     let mut root = toml::Value::try_from(s).expect("a scenario serializes");

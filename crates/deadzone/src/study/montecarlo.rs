@@ -20,146 +20,17 @@
 
 use std::path::{Path, PathBuf};
 
-use rand_chacha::rand_core::{RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
-
 use crate::output::{csv::save_csv, write_atomic, OutputError};
 use crate::plot;
 use crate::run::execute;
-use crate::scenario::{CompensatorKind, RunSpec, Scenario, ScenarioError};
+use crate::scenario::{Condition, FieldPath, RunSpec, Scenario, ScenarioError, SpecError};
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The study table, defined with the scenario schema.
+pub use crate::scenario::studies::{Distribution, MonteCarloSpec, Normal, Vary};
 
 use super::{records_csv, runs_with, set_field, Job, Metric, RunRecord, Stats};
-
-/// The Monte Carlo study of a scenario.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MonteCarloSpec {
-    /// Number of draws (each runs every case and condition of the scenario).
-    #[serde(default = "default_runs")]
-    pub runs: usize,
-    /// Seed of the generator.
-    #[serde(default)]
-    pub seed: u64,
-    /// A run has converged if both final estimates are within this fraction of the true widths.
-    #[serde(default = "default_within")]
-    pub converged_within: f64,
-    /// How many of the worst runs (largest RMS over the last 20 %) of every case and condition
-    /// keep their trajectories and figures.
-    #[serde(default = "default_worst")]
-    pub keep_worst: usize,
-    /// The drawn fields.
-    #[serde(default)]
-    pub vary: Vec<Vary>,
-}
-
-fn default_runs() -> usize {
-    100
-}
-fn default_within() -> f64 {
-    0.05
-}
-fn default_worst() -> usize {
-    3
-}
-
-/// One drawn field and its distribution (exactly one of `uniform`, `normal`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Vary {
-    /// The field's path in the scenario file.
-    pub field: String,
-    /// Uniform on `[lo, hi]`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub uniform: Option<[f64; 2]>,
-    /// Normal, truncated to `[min, max]`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub normal: Option<Normal>,
-}
-
-/// A normal distribution truncated to `[min, max]` (by rejection).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Normal {
-    /// Mean.
-    pub mean: f64,
-    /// Standard deviation (> 0).
-    pub sd: f64,
-    /// Lower bound.
-    pub min: f64,
-    /// Upper bound.
-    pub max: f64,
-}
-
-/// Fields that describe the controller, not the unknown plant: they cannot be drawn.
-const DESIGN_TABLES: [&str; 6] = [
-    "design",
-    "compensator",
-    "tuning",
-    "flex",
-    "flexdamp",
-    "montecarlo",
-];
-
-impl MonteCarloSpec {
-    fn check(&self) -> Result<(), ScenarioError> {
-        let bad = |field: String, reason: String| ScenarioError::Invalid { field, reason };
-        if self.runs == 0 || self.runs > 10_000_000 {
-            return Err(bad(
-                "montecarlo.runs".into(),
-                format!("must be 1 to 10000000, got {}", self.runs),
-            ));
-        }
-        if !(self.converged_within.is_finite() && self.converged_within > 0.0) {
-            return Err(bad(
-                "montecarlo.converged_within".into(),
-                "must be > 0".into(),
-            ));
-        }
-        for (i, v) in self.vary.iter().enumerate() {
-            let f = |x: &str| format!("montecarlo.vary[{i}].{x}");
-            if DESIGN_TABLES
-                .iter()
-                .any(|t| v.field.split('.').next() == Some(t))
-            {
-                return Err(bad(
-                    f("field"),
-                    format!("{:?} belongs to the controller's design, which knows only nominal values: use a sweep", v.field),
-                ));
-            }
-            match (v.uniform, v.normal) {
-                (Some([lo, hi]), None) if lo.is_finite() && hi.is_finite() && lo <= hi => {}
-                (Some(_), None) => {
-                    return Err(bad(
-                        f("uniform"),
-                        "needs finite [lo, hi] with lo <= hi".into(),
-                    ))
-                }
-                (None, Some(n)) => {
-                    if !(n.sd > 0.0 && n.sd.is_finite() && n.mean.is_finite() && n.min < n.max) {
-                        return Err(bad(
-                            f("normal"),
-                            "needs finite mean, sd > 0 and min < max".into(),
-                        ));
-                    }
-                    if n.max < n.mean - 6.0 * n.sd || n.min > n.mean + 6.0 * n.sd {
-                        return Err(bad(
-                            f("normal"),
-                            "[min, max] lies beyond 6 sd of the mean".into(),
-                        ));
-                    }
-                }
-                _ => {
-                    return Err(bad(
-                        f("field"),
-                        "give exactly one of uniform = [lo, hi] or normal = {...}".into(),
-                    ))
-                }
-            }
-        }
-        Ok(())
-    }
-}
 
 /// A uniform `f64` in `[0, 1)` from 53 random bits.
 fn unit(rng: &mut ChaCha8Rng) -> f64 {
@@ -172,9 +43,9 @@ pub fn draw(spec: &MonteCarloSpec, k: usize) -> Vec<f64> {
     rng.set_stream(k as u64);
     spec.vary
         .iter()
-        .map(|v| match (v.uniform, v.normal) {
-            (Some([lo, hi]), _) => lo + (hi - lo) * unit(&mut rng),
-            (_, Some(n)) => loop {
+        .map(|v| match v.distribution {
+            Distribution::Uniform([lo, hi]) => lo + (hi - lo) * unit(&mut rng),
+            Distribution::Normal(n) => loop {
                 // Box–Muller; 1 − u ∈ (0, 1] keeps the logarithm finite.
                 let (u1, u2) = (1.0 - unit(&mut rng), unit(&mut rng));
                 let z = (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
@@ -183,7 +54,6 @@ pub fn draw(spec: &MonteCarloSpec, k: usize) -> Vec<f64> {
                     break x;
                 }
             },
-            _ => unreachable!("checked"),
         })
         .collect()
 }
@@ -195,7 +65,7 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
         .montecarlo
         .as_ref()
         .ok_or_else(|| ScenarioError::Invalid {
-            field: "montecarlo".into(),
+            field: FieldPath::new("montecarlo"),
             reason: "declare a [montecarlo] table with [[montecarlo.vary]] entries".into(),
         })?;
     mc.check()?;
@@ -204,7 +74,10 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
     let base = nominal.runs()?;
     for (i, v) in mc.vary.iter().enumerate() {
         set_field(&nominal, &v.field, 0.0).map_err(|e| ScenarioError::Invalid {
-            field: format!("montecarlo.vary[{i}].field"),
+            field: FieldPath::new("montecarlo")
+                .key("vary")
+                .index(i)
+                .key("field"),
             reason: e.to_string(),
         })?;
     }
@@ -217,39 +90,26 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
         for j in 0..per {
             let spec = specs
                 .as_ref()
-                .map(|v| with_nominal_design(&v[j], &base[j]))
-                .map_err(Clone::clone);
+                .map_err(Clone::clone)
+                .and_then(|v| with_nominal_design(&v[j], &base[j]).map_err(|e| e.to_string()));
             jobs.push(Job {
                 index: k * per + j,
                 values: values.clone(),
                 spec,
-                labels: (base[j].case.clone(), base[j].condition.name().to_string()),
+                labels: (base[j].case().to_string(), base[j].condition),
             });
         }
     }
     Ok(jobs)
 }
 
-/// The drawn run with the controller of the nominal run: gains, reference, initial model
-/// state and the nominal plant for the linearizing law.
-fn with_nominal_design(drawn: &RunSpec, nominal: &RunSpec) -> RunSpec {
-    let mut r = drawn.clone();
-    r.alpha = nominal.alpha;
-    r.f = nominal.f.clone();
-    r.p = nominal.p.clone();
-    r.pb = nominal.pb.clone();
-    r.gamma = nominal.gamma;
-    r.k_e = nominal.k_e;
-    r.amp = nominal.amp;
-    r.bias = nominal.bias;
-    r.zm0 = nominal.zm0.clone();
-    r.compensator = nominal.compensator;
-    r.linearization = nominal.linearization;
-    if r.compensator.kind != CompensatorKind::FixedTrue {
-        r.dhat0 = nominal.dhat0;
-    }
-    r.nominal_plant = Some(nominal.plant.clone());
-    r
+/// The drawn run with the controller of the nominal run: its whole design (gains, reference
+/// model, compensator, linearization) and the nominal plant for the linearizing law.
+fn with_nominal_design(drawn: &RunSpec, nominal: &RunSpec) -> Result<RunSpec, SpecError> {
+    let mut parts = drawn.clone().into_parts();
+    parts.design = nominal.design.clone();
+    parts.nominal = Some(nominal.plant.clone());
+    RunSpec::new(parts)
 }
 
 /// Whether both final estimates are within `tol` (relative) of the true widths.
@@ -273,9 +133,9 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
         &dir.join("summary.csv"),
         records_csv(records).as_bytes(),
     )?];
-    let mut groups: Vec<(String, String)> = Vec::new();
+    let mut groups: Vec<(String, Condition)> = Vec::new();
     for r in records {
-        let g = (r.case.clone(), r.condition.clone());
+        let g = (r.case.clone(), r.condition);
         if !groups.contains(&g) {
             groups.push(g);
         }
@@ -291,11 +151,11 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
     for (c, k) in &groups {
         let rs: Vec<&RunRecord> = records
             .iter()
-            .filter(|r| &r.case == c && &r.condition == k)
+            .filter(|r| &r.case == c && r.condition == *k)
             .collect();
         let ok: Vec<&RunRecord> = rs.iter().copied().filter(|r| r.ok()).collect();
         let failed = rs.len() - ok.len();
-        let conv = if k == "dzcomp" {
+        let conv = if *k == Condition::Dzcomp {
             format!(
                 "{:.1} %",
                 100.0
@@ -344,7 +204,7 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
                 30,
             )?);
         }
-        if k == "dzcomp" {
+        if *k == Condition::Dzcomp {
             let err: Vec<f64> = ok
                 .iter()
                 .filter_map(|r| {
@@ -437,9 +297,9 @@ pub(crate) fn worst_runs(records: &[RunRecord], count: usize) -> Vec<&RunRecord>
             f64::INFINITY
         }
     };
-    let mut groups: Vec<(&str, &str)> = Vec::new();
+    let mut groups: Vec<(&str, Condition)> = Vec::new();
     for r in records {
-        let g = (r.case.as_str(), r.condition.as_str());
+        let g = (r.case.as_str(), r.condition);
         if !groups.contains(&g) {
             groups.push(g);
         }
@@ -491,14 +351,14 @@ fn write_worst(
             &stem.with_extension("csv"),
             &o.trajectory,
             &spec.signals,
-            spec.csv_every,
+            spec.experiment.csv_every,
         )?);
         files.extend(plot::case_figure(
             &stem,
             &worst_title(s, r),
             &spec.signals,
             &[(spec.condition.label(), &o.trajectory)],
-            spec.d,
+            spec.d(),
         )?);
     }
     Ok(files)
@@ -507,6 +367,7 @@ fn write_worst(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::run::Status;
 
     fn spec() -> MonteCarloSpec {
         MonteCarloSpec {
@@ -517,13 +378,11 @@ mod tests {
             vary: vec![
                 Vary {
                     field: "deadzone.d_plus".into(),
-                    uniform: Some([0.1, 0.3]),
-                    normal: None,
+                    distribution: Distribution::Uniform([0.1, 0.3]),
                 },
                 Vary {
                     field: "plant.I".into(),
-                    uniform: None,
-                    normal: Some(Normal {
+                    distribution: Distribution::Normal(Normal {
                         mean: 1.5,
                         sd: 0.1,
                         min: 1.4,
@@ -557,6 +416,11 @@ mod tests {
     }
 
     fn record(index: usize, case: &str, condition: &str, rms_last20: Option<f64>) -> RunRecord {
+        let condition = match condition {
+            "dz" => Condition::Dz,
+            "nodz" => Condition::Nodz,
+            _ => Condition::Dzcomp,
+        };
         RunRecord {
             index,
             values: vec![
@@ -566,9 +430,9 @@ mod tests {
                 ("design.kappa".into(), 0.0125),
             ],
             case: case.into(),
-            condition: condition.into(),
+            condition,
             d: [0.31, 0.12],
-            status: if rms_last20.is_some() { "ok" } else { "failed" }.into(),
+            status: Status::of(rms_last20.is_none().then_some(&())),
             failure: None,
             metrics: rms_last20.map(|r| crate::metrics::Metrics {
                 rms: r,

@@ -10,6 +10,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::metrics::Metrics;
 use crate::output::Real;
+use crate::run::Status;
+use crate::scenario::Condition;
 
 use super::Identity;
 
@@ -23,11 +25,11 @@ pub struct RunRecord {
     /// Case.
     pub case: String,
     /// Condition.
-    pub condition: String,
+    pub condition: Condition,
     /// True widths `[d₊, d₋]` of the run (NaN if the run could not be set up).
     pub d: [f64; 2],
-    /// `"ok"` or `"failed"`.
-    pub status: String,
+    /// Whether it completed.
+    pub status: Status,
     /// The failure, in words.
     pub failure: Option<String>,
     /// Metrics of what was computed (absent if nothing was).
@@ -37,7 +39,7 @@ pub struct RunRecord {
 impl RunRecord {
     /// Whether the run completed.
     pub fn ok(&self) -> bool {
-        self.status == "ok"
+        self.status == Status::Ok
     }
 
     /// The record file's text: the record of study `study`, pretty-printed JSON.
@@ -51,9 +53,9 @@ impl RunRecord {
                 .map(|(n, v)| (n.clone(), Real(*v)))
                 .collect(),
             case: self.case.clone(),
-            condition: self.condition.clone(),
+            condition: self.condition,
             d: self.d.map(Real),
-            status: self.status.clone(),
+            status: self.status,
             failure: self.failure.clone(),
             metrics: self.metrics,
         };
@@ -85,9 +87,9 @@ struct RecordFile {
     index: usize,
     values: Vec<(String, Real)>,
     case: String,
-    condition: String,
+    condition: Condition,
     d: [Real; 2],
-    status: String,
+    status: Status,
     failure: Option<String>,
     metrics: Option<Metrics>,
 }
@@ -117,9 +119,9 @@ mod tests {
             index: 7,
             values: vec![("plant.I".into(), -0.25), ("x".into(), f64::NAN)],
             case: "flex".into(),
-            condition: "dzcomp".into(),
+            condition: Condition::Dzcomp,
             d: [f64::NAN; 2],
-            status: "failed".into(),
+            status: Status::Failed,
             failure: Some("plant.I: must be finite and > 0 (got -0.25)".into()),
             metrics: Some(m),
         };

@@ -17,88 +17,14 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
-
 use crate::output::{write_atomic, OutputError};
 use crate::plot;
-use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario::{Condition, FieldPath, Scenario, ScenarioError};
+
+/// The axes, defined with the scenario schema.
+pub use crate::scenario::studies::{AxisValues, Scale, SweepAxis};
 
 use super::{records_csv, runs_with, Job, Metric, RunRecord};
-
-/// Spacing of a `from`/`to`/`steps` axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Scale {
-    /// Equal steps.
-    #[default]
-    Linear,
-    /// Equal ratios (`from`, `to` > 0).
-    Log,
-}
-
-/// One swept field.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SweepAxis {
-    /// The field's path in the scenario file (`deadzone.d_plus`, `plant.I`, `model.params.k`).
-    pub field: String,
-    /// Explicit values (exclusive with `from`/`to`/`steps`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub values: Option<Vec<f64>>,
-    /// First value.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub from: Option<f64>,
-    /// Last value.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub to: Option<f64>,
-    /// Number of values (≥ 2).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub steps: Option<usize>,
-    /// Spacing.
-    #[serde(default)]
-    pub scale: Scale,
-}
-
-impl SweepAxis {
-    /// The values of the axis.
-    pub fn values(&self, i: usize) -> Result<Vec<f64>, ScenarioError> {
-        let field = |f: &str| format!("sweep[{i}].{f}");
-        let bad = |f: &str, r: String| ScenarioError::Invalid {
-            field: field(f),
-            reason: r,
-        };
-        let v = match (&self.values, self.from, self.to, self.steps) {
-            (Some(v), None, None, None) => v.clone(),
-            (None, Some(a), Some(b), Some(n)) => {
-                if !(2..=10_000_000).contains(&n) {
-                    return Err(bad("steps", format!("must be 2 to 10000000, got {n}")));
-                }
-                if self.scale == Scale::Log && !(a > 0.0 && b > 0.0) {
-                    return Err(bad("from", "a log axis needs from > 0 and to > 0".into()));
-                }
-                (0..n)
-                    .map(|k| {
-                        let s = k as f64 / (n - 1) as f64;
-                        match self.scale {
-                            Scale::Linear => a + (b - a) * s,
-                            Scale::Log => a * (b / a).powf(s),
-                        }
-                    })
-                    .collect()
-            }
-            _ => {
-                return Err(bad(
-                    "values",
-                    "give either values = [...] or from, to and steps".into(),
-                ))
-            }
-        };
-        if v.is_empty() || v.iter().any(|x| !x.is_finite()) {
-            return Err(bad("values", "needs at least one value, all finite".into()));
-        }
-        Ok(v)
-    }
-}
 
 /// The values of each axis, and the grid points (one value per axis).
 pub type Grid = (Vec<Vec<f64>>, Vec<Vec<f64>>);
@@ -108,7 +34,7 @@ pub type Grid = (Vec<Vec<f64>>, Vec<Vec<f64>>);
 pub fn grid(s: &Scenario) -> Result<Grid, ScenarioError> {
     if s.sweep.is_empty() {
         return Err(ScenarioError::Invalid {
-            field: "sweep".into(),
+            field: FieldPath::new("sweep"),
             reason: "declare at least one [[sweep]] axis (field and values)".into(),
         });
     }
@@ -121,7 +47,7 @@ pub fn grid(s: &Scenario) -> Result<Grid, ScenarioError> {
     let size: f64 = axes.iter().map(|a| a.len() as f64).product();
     if size > 1e7 {
         return Err(ScenarioError::Invalid {
-            field: "sweep".into(),
+            field: FieldPath::new("sweep"),
             reason: format!("the grid has {size:e} points; at most 1e7"),
         });
     }
@@ -149,19 +75,19 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
     let (_, points) = grid(s)?;
     let fields: Vec<String> = s.sweep.iter().map(|a| a.field.clone()).collect();
     // Check every field once on the base scenario, so a typo is an error, not failed runs.
-    for f in &fields {
+    for (i, f) in fields.iter().enumerate() {
         let current = toml::Value::try_from(s).expect("serializes");
         let mut node = &current;
         for part in f.split('.') {
             node = node.get(part).ok_or_else(|| ScenarioError::Invalid {
-                field: format!("sweep field {f:?}"),
-                reason: "no such field in the scenario (give it a value in the file first if it is optional)".into(),
+                field: FieldPath::new("sweep").index(i).key("field"),
+                reason: format!("{f:?}: no such field in the scenario (give it a value in the file first if it is optional)"),
             })?;
         }
         if !(node.is_float() || node.is_integer()) {
             return Err(ScenarioError::Invalid {
-                field: format!("sweep field {f:?}"),
-                reason: "is not a number".into(),
+                field: FieldPath::new("sweep").index(i).key("field"),
+                reason: format!("{f:?} is not a number"),
             });
         }
     }
@@ -180,7 +106,7 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
                     Ok(v) => Ok(v[j].clone()),
                     Err(e) => Err(e.clone()),
                 },
-                labels: (base[j].case.clone(), base[j].condition.name().to_string()),
+                labels: (base[j].case().to_string(), base[j].condition),
             });
         }
     }
@@ -260,9 +186,9 @@ pub fn write(
     let Ok((axes, _)) = grid(s) else {
         return Ok(files);
     };
-    let mut groups: Vec<(String, String)> = Vec::new();
+    let mut groups: Vec<(String, Condition)> = Vec::new();
     for r in records {
-        let g = (r.case.clone(), r.condition.clone());
+        let g = (r.case.clone(), r.condition);
         if !groups.contains(&g) {
             groups.push(g);
         }
@@ -275,7 +201,7 @@ pub fn write(
                 .map(|(c, k)| {
                     let mut pts: Vec<(f64, f64)> = records
                         .iter()
-                        .filter(|r| &r.case == c && &r.condition == k)
+                        .filter(|r| &r.case == c && r.condition == *k)
                         .map(|r| (r.values[0].1, value_of(r)))
                         .collect();
                     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -307,7 +233,7 @@ pub fn write(
             ys.dedup();
             for (c, k) in &groups {
                 let mut z = vec![f64::NAN; xs.len() * ys.len()];
-                for r in records.iter().filter(|r| &r.case == c && &r.condition == k) {
+                for r in records.iter().filter(|r| &r.case == c && r.condition == *k) {
                     let i = xs.iter().position(|x| *x == r.values[0].1);
                     let j = ys.iter().position(|y| *y == r.values[1].1);
                     if let (Some(i), Some(j)) = (i, j) {

@@ -1,0 +1,176 @@
+//! Why a scenario cannot be run, and the path of the field it names.
+
+use std::fmt;
+
+/// One step of a [`FieldPath`]: a table key or a list index.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Segment {
+    /// A key of a table (`plant`, `I`).
+    Key(String),
+    /// An index into a list (`[2]`).
+    Index(usize),
+}
+
+/// The path of a field in a scenario file, as written there: `plant.I`, `flex.F[2]`,
+/// `montecarlo.vary[0].uniform`. Built from its segments ([`key`](Self::key),
+/// [`index`](Self::index)) or parsed from that text ([`From<&str>`]).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
+pub struct FieldPath(Vec<Segment>);
+
+impl FieldPath {
+    /// The path `key`.
+    pub fn new(key: &str) -> Self {
+        Self(vec![Segment::Key(key.into())])
+    }
+
+    /// This path followed by the table key `key`.
+    pub fn key(mut self, key: &str) -> Self {
+        self.0.push(Segment::Key(key.into()));
+        self
+    }
+
+    /// This path followed by the list index `i`.
+    pub fn index(mut self, i: usize) -> Self {
+        self.0.push(Segment::Index(i));
+        self
+    }
+
+    /// The segments, outermost first.
+    pub fn segments(&self) -> &[Segment] {
+        &self.0
+    }
+
+    /// The first key (the table: `plant` of `plant.I`), if the path starts with one.
+    pub fn table(&self) -> Option<&str> {
+        match self.0.first() {
+            Some(Segment::Key(k)) => Some(k),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for FieldPath {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, s) in self.0.iter().enumerate() {
+            match s {
+                Segment::Key(k) if i == 0 => f.write_str(k)?,
+                Segment::Key(k) => write!(f, ".{k}")?,
+                Segment::Index(n) => write!(f, "[{n}]")?,
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Parses `a.b[2].c`: keys split at `.`, an index in brackets after a key. Text that is not
+/// of that form (a key with other brackets) is kept as one key, so every text has a path that
+/// prints as itself.
+impl From<&str> for FieldPath {
+    fn from(text: &str) -> Self {
+        let mut segments = Vec::new();
+        for part in text.split('.') {
+            match indexed(part) {
+                Some((key, indices)) => {
+                    segments.push(Segment::Key(key.into()));
+                    segments.extend(indices.into_iter().map(Segment::Index));
+                }
+                None => segments.push(Segment::Key(part.into())),
+            }
+        }
+        Self(segments)
+    }
+}
+
+/// `key[i][j]…` as the key and its indices; `None` for any other form.
+fn indexed(part: &str) -> Option<(&str, Vec<usize>)> {
+    let (key, mut tail) = part.split_at(part.find('[').unwrap_or(part.len()));
+    let mut indices = Vec::new();
+    while !tail.is_empty() {
+        let (n, after) = tail.strip_prefix('[')?.split_once(']')?;
+        if n.is_empty() || !n.bytes().all(|b| b.is_ascii_digit()) {
+            return None;
+        }
+        indices.push(n.parse().ok()?);
+        tail = after;
+    }
+    Some((key, indices))
+}
+
+impl From<String> for FieldPath {
+    fn from(text: String) -> Self {
+        Self::from(text.as_str())
+    }
+}
+
+/// A scenario that cannot be run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file is not valid TOML or has an unknown field or a value of the wrong type (the
+    /// message of the parser, with line and column).
+    #[error("{}", .0.to_string().trim_end())]
+    Parse(#[source] toml::de::Error),
+    /// The analysis says the method does not apply to the plant.
+    #[error(
+        "the method does not apply to {plant}: {reason} (deadzone analyze shows the analysis; \
+         set analysis.accept_not_applicable = true to run it anyway)"
+    )]
+    NotApplicable {
+        /// The plant (case or model name).
+        plant: String,
+        /// The verdict's reason.
+        reason: String,
+    },
+    /// A field has an impossible value.
+    #[error("{field}: {reason}")]
+    Invalid {
+        /// The field, as written in the file (`plant.I`, `flex.F`, …).
+        field: FieldPath,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// [`ScenarioError::Invalid`] for `field`.
+pub(crate) fn invalid(field: impl Into<FieldPath>, reason: impl Into<String>) -> ScenarioError {
+    ScenarioError::Invalid {
+        field: field.into(),
+        reason: reason.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_print_as_written() {
+        for text in [
+            "plant.I",
+            "flex.F[2]",
+            "montecarlo.vary[0].uniform",
+            "x0[3]",
+            "name",
+        ] {
+            assert_eq!(FieldPath::from(text).to_string(), text);
+        }
+        let built = FieldPath::new("montecarlo")
+            .key("vary")
+            .index(0)
+            .key("uniform");
+        assert_eq!(built, FieldPath::from("montecarlo.vary[0].uniform"));
+        assert_eq!(built.table(), Some("montecarlo"));
+        // Not of the form key[n]: one key, printed back as given.
+        assert_eq!(FieldPath::from("a[x]").segments().len(), 1);
+        assert_eq!(FieldPath::from("a[x]").to_string(), "a[x]");
+    }
+
+    /// The parser's error is kept as the source, not flattened to text.
+    #[test]
+    fn parse_error_keeps_its_source() {
+        let e = crate::scenario::Scenario::from_toml("[plant]\ninertia = 1.0").unwrap_err();
+        assert!(matches!(e, ScenarioError::Parse(_)));
+        let source = std::error::Error::source(&e).expect("a source");
+        assert!(source.is::<toml::de::Error>());
+        assert_eq!(e.to_string(), source.to_string().trim_end());
+    }
+}

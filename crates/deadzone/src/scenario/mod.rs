@@ -1,0 +1,103 @@
+//! Scenario files (TOML): every number of an experiment, with the `main` scenario of
+//! SCENARIO.md as the default of each field, and their validation into runnable [`RunSpec`]s.
+//!
+//! One concept a file, each importing only those above it:
+//!
+//! - [`kinds`]: the named choices (cases, conditions, design route, compensator, membership,
+//!   linearization);
+//! - [`schema`]: the serde types of the file, every table with its default, and
+//!   [`studies`]: the `[[sweep]]` and `[montecarlo]` tables;
+//! - [`builtin`]: the `main` and `paper` scenarios;
+//! - [`error`]: [`ScenarioError`] and the [`FieldPath`] it names;
+//! - `validate`: the checks of every field;
+//! - `resolve`: the design of each run, into the typed [`spec::RunSpec`].
+//!
+//! ```toml
+//! name = "main"
+//! case = ["flex", "flexdamp"]          # or one of them
+//! condition = ["nodz", "dz", "dzcomp"] # or a subset
+//! horizon = 72.0                       # [s], a whole number of control periods sim.ts
+//! x0 = [0.0, 0.0, 0.0, 0.0]
+//! dhat0 = [0.0, 0.0]
+//!
+//! [plant]      # (46); b is the damping of case flexdamp (flex is undamped)
+//! M = 1.0
+//! g = 9.8
+//! L = 1.0
+//! I = 1.5
+//! J = 0.2
+//! ke = 10.0
+//! b = 0.07
+//!
+//! [deadzone]
+//! d_plus = 0.2
+//! d_minus = 0.2
+//!
+//! [reference]  # r_d = amp sin(2π t/period), amp = F[0]·a, or amp given directly
+//! period = 18.0
+//! a = 1.0
+//!
+//! [sim]
+//! ts = 0.001
+//! substeps = 1
+//! state_bound = 1e6
+//! csv_every = 1
+//!
+//! [design]     # F = (s+p)^ρ, σ-design of P, γ = λp/α², k_e = κ α F₀/(p d_nom)
+//! p = 5.0
+//! lambda = 1.0
+//! kappa = 0.01
+//! d_nom = 0.2
+//! route = "sigma"   # or "lyapunov": P from P Ac + Acᵀ P = −2 q I
+//!
+//! [flexdamp]   # per-case overrides: F, Pb, gamma, k_e, zm0
+//! gamma = 50.0
+//! ```
+
+pub mod builtin;
+pub mod error;
+pub mod kinds;
+mod resolve;
+pub mod schema;
+pub mod spec;
+pub mod studies;
+#[cfg(test)]
+mod tests;
+pub(crate) mod validate;
+
+pub(crate) use error::invalid;
+pub use error::{FieldPath, ScenarioError, Segment};
+pub use kinds::{Case, CompensatorKind, Condition, LinearizationKind, MembershipKind, Route};
+pub use schema::{
+    Amplitude, AnalysisSpec, CaseOverrides, CompensatorSpec, DeadzoneSpec, DesignSpec,
+    ReferenceSpec, Scenario, SimSpec,
+};
+pub use spec::{
+    ControllerDesign, DesignParts, Experiment, PlantSpec, RunParts, RunSpec, RunSpecFile, SpecError,
+};
+pub use studies::{AxisValues, Distribution, MonteCarloSpec, Normal, Scale, SweepAxis, Vary};
+pub use validate::{MAX_STEPS, RELATIVE_DEGREE_TOL};
+
+use crate::signals::Signals;
+
+impl Scenario {
+    /// Parses a scenario file; unknown fields and wrong types are errors with line and column.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        // `a` defaults to 1 rad only when neither amplitude is given (`ReferenceSpec`).
+        toml::from_str(text).map_err(ScenarioError::Parse)
+    }
+
+    /// The names and units of the plant's signals: the arm's, or those the `[model]` declares
+    /// (`x1…xn`, `y`, `u` and no units where it declares none, or where it is invalid).
+    pub fn signals(&self) -> Signals {
+        match &self.model {
+            None => Signals::arm(),
+            Some(m) => m.signals().unwrap_or_else(|_| Signals::unnamed(m.f.len())),
+        }
+    }
+
+    /// The scenario as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scenario serializes")
+    }
+}

@@ -1,0 +1,396 @@
+//! The serde types of a scenario file: every table and its defaults (the `main` scenario).
+
+use serde::{Deserialize, Deserializer, Serialize};
+
+use super::kinds::*;
+use super::studies::{MonteCarloSpec, SweepAxis};
+use crate::plant::{ArmParams, ModelSpec};
+
+/// A scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Name of the scenario (output folder).
+    pub name: String,
+    /// The cases to run.
+    #[serde(deserialize_with = "cases")]
+    pub case: Vec<Case>,
+    /// The conditions to run for each case.
+    #[serde(deserialize_with = "conditions")]
+    pub condition: Vec<Condition>,
+    /// Horizon \[s\]: a whole number of control periods `sim.ts`.
+    pub horizon: f64,
+    /// Initial plant state `x(0)` (default: zero).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub x0: Option<Vec<f64>>,
+    /// Initial width estimates `d̂(0)` of the compensated condition \[N·m\].
+    pub dhat0: [f64; 2],
+    /// Physical parameters; `b` is the damping of case `flexdamp` (case `flex` has `b = 0`).
+    pub plant: ArmParams,
+    /// True deadzone widths.
+    pub deadzone: DeadzoneSpec,
+    /// Reference input.
+    pub reference: ReferenceSpec,
+    /// Sampling and integration.
+    pub sim: SimSpec,
+    /// Design recipe.
+    pub design: DesignSpec,
+    /// Overrides for case `flex`.
+    pub flex: CaseOverrides,
+    /// Overrides for case `flexdamp`.
+    pub flexdamp: CaseOverrides,
+    /// A plant written as text (instead of the built-in arm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelSpec>,
+    /// Overrides of the designed values for a `[model]` plant.
+    pub tuning: CaseOverrides,
+    /// The region `deadzone analyze` samples.
+    pub analysis: AnalysisSpec,
+    /// The compensator of condition `dzcomp`.
+    pub compensator: CompensatorSpec,
+    /// The axes of `deadzone sweep`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub sweep: Vec<SweepAxis>,
+    /// The study of `deadzone montecarlo`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub montecarlo: Option<MonteCarloSpec>,
+}
+
+/// The region and tolerances of `deadzone analyze`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AnalysisSpec {
+    /// Lower corner of the sampled box (default `x0 − 1`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lo: Option<Vec<f64>>,
+    /// Upper corner of the sampled box (default `x0 + 1`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hi: Option<Vec<f64>>,
+    /// Number of samples (Halton sequence).
+    pub samples: usize,
+    /// Relative tolerance of the zero tests.
+    pub rel_tol: f64,
+    /// `|α| < singular_ratio · |α(x0)|` is reported as near-singular.
+    pub singular_ratio: f64,
+    /// Equilibrium for the zero dynamics (default `x0`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub equilibrium: Option<Vec<f64>>,
+    /// Run even when the analysis says the method does not apply (unstable zero dynamics, a
+    /// relative degree that is not defined, `α` changing sign over the region): the user
+    /// accepts it explicitly. `run`, `compare`, `sweep` and `montecarlo` refuse such a plant
+    /// otherwise. With it, a relative degree that holds at `x0` only is taken at the point.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub accept_not_applicable: bool,
+}
+
+impl Default for AnalysisSpec {
+    fn default() -> Self {
+        Self {
+            lo: None,
+            hi: None,
+            samples: 2000,
+            rel_tol: 1e-9,
+            singular_ratio: 1e-3,
+            equilibrium: None,
+            accept_not_applicable: false,
+        }
+    }
+}
+
+/// True deadzone widths (10), both positive, in N·m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DeadzoneSpec {
+    /// Right width `d₊` (breakpoint `+d₊`).
+    pub d_plus: f64,
+    /// Left width `d₋` (breakpoint `−d₋`).
+    pub d_minus: f64,
+}
+
+/// The amplitude of the reference: `a = …` or `amp = …` in the file, one of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Amplitude {
+    /// `a`: the amplitude of `z_m1` (units of `y`), `amp = F[0]·a`.
+    OfOutput(f64),
+    /// `amp`: the amplitude of `r_d` itself.
+    OfInput(f64),
+}
+
+/// The reference input `r_d(t) = amp sin(2π t / period)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ReferenceFile", into = "ReferenceFile")]
+pub struct ReferenceSpec {
+    /// Period \[s\].
+    pub period: f64,
+    /// The amplitude (`a = 1` when the file gives neither `a` nor `amp`).
+    pub amplitude: Amplitude,
+    /// Operating point of `z_m1` (units of `y`): adds `F[0]·offset` to `r_d` and starts
+    /// `z_m` at `[offset, 0, …]` unless `zm0` is given.
+    pub offset: f64,
+}
+
+/// Sampling, integration and output density.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSpec {
+    /// Control period `T_s` \[s\].
+    pub ts: f64,
+    /// RK4 sub-steps per control period.
+    pub substeps: usize,
+    /// `|x_i|` or `|z_m,i|` beyond this stops a run as diverged.
+    pub state_bound: f64,
+    /// Write every `csv_every`-th control instant to the CSV (metrics use all of them).
+    pub csv_every: usize,
+}
+
+/// The compensator of condition `dzcomp`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CompensatorSpec {
+    /// Which compensator.
+    pub kind: CompensatorKind,
+    /// Its membership functions.
+    pub membership: MembershipKind,
+    /// Width `ε` of the tanh membership (units of `w`).
+    pub epsilon: f64,
+    /// Widths of the fixed nominal inverse (default `[d_nom, d_nom]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nominal: Option<[f64; 2]>,
+}
+
+impl Default for CompensatorSpec {
+    fn default() -> Self {
+        Self {
+            kind: CompensatorKind::Adaptive,
+            membership: MembershipKind::Crisp,
+            epsilon: 0.01,
+            nominal: None,
+        }
+    }
+}
+
+/// The design recipe of SCENARIO.md.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DesignSpec {
+    /// Closed-loop pole `−p` of multiplicity `ρ` \[1/s\].
+    pub p: f64,
+    /// Quasi-static adaptation rate `λ` [1/s]: `γ = λ p / α²`.
+    pub lambda: f64,
+    /// Relative leakage `κ`: `k_e = κ α F₀ / (p d_nom)`.
+    pub kappa: f64,
+    /// Nominal width `d_nom` \[N·m\] used for `k_e` (not the true width).
+    pub d_nom: f64,
+    /// How `P` is designed.
+    pub route: Route,
+    /// `Q = q I` for the Lyapunov route.
+    pub q: f64,
+    /// Optional projection of `d̂` onto `[0, d_max]` \[N·m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub d_max: Option<[f64; 2]>,
+    /// Smallest admissible `|α(x)|`.
+    pub alpha_min: f64,
+    /// A run stops when `α(x)` changes sign or `|α(x)| < alpha_ratio_min · |α(x₀)|`
+    /// (in `[0, 1)`; 0 keeps only the sign test).
+    pub alpha_ratio_min: f64,
+    /// Hand-coded normal form or the automatic engine.
+    pub linearization: LinearizationKind,
+}
+
+/// Per-case overrides of the designed values.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CaseOverrides {
+    /// Tracking gains `F` (length `ρ`, Hurwitz). With `design.route = "sigma"`, `P` and `Pb`
+    /// keep the recipe's values from `p`; with `"lyapunov"` they follow from this `F`.
+    #[serde(rename = "F", skip_serializing_if = "Option::is_none")]
+    pub f: Option<Vec<f64>>,
+    /// `Pb` (length `ρ`).
+    #[serde(rename = "Pb", skip_serializing_if = "Option::is_none")]
+    pub pb: Option<Vec<f64>>,
+    /// Adaptation gain `γ` (`Γ = γI`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f64>,
+    /// e-modification gain `k_e`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k_e: Option<f64>,
+    /// `z_m(0)` (length `ρ`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zm0: Option<Vec<f64>>,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self::main()
+    }
+}
+
+impl Default for DeadzoneSpec {
+    fn default() -> Self {
+        Self {
+            d_plus: 0.2,
+            d_minus: 0.2,
+        }
+    }
+}
+
+/// `[reference]` as written in the file: `a` and `amp` exclude each other.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct ReferenceFile {
+    period: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    a: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    amp: Option<f64>,
+    offset: f64,
+}
+
+/// The defaults of the fields the file leaves out: neither amplitude (so that giving one is
+/// never "both").
+impl Default for ReferenceFile {
+    fn default() -> Self {
+        Self {
+            period: ReferenceSpec::default().period,
+            a: None,
+            amp: None,
+            offset: 0.0,
+        }
+    }
+}
+
+impl TryFrom<ReferenceFile> for ReferenceSpec {
+    type Error = &'static str;
+
+    fn try_from(f: ReferenceFile) -> Result<Self, Self::Error> {
+        let amplitude = match (f.a, f.amp) {
+            (Some(_), Some(_)) => {
+                return Err(
+                    "reference.amp: give either reference.a (the z_m1 amplitude) or reference.amp, not both",
+                )
+            }
+            (Some(a), None) => Amplitude::OfOutput(a),
+            (None, Some(amp)) => Amplitude::OfInput(amp),
+            (None, None) => Amplitude::OfOutput(1.0),
+        };
+        Ok(Self {
+            period: f.period,
+            amplitude,
+            offset: f.offset,
+        })
+    }
+}
+
+impl From<ReferenceSpec> for ReferenceFile {
+    fn from(r: ReferenceSpec) -> Self {
+        let (a, amp) = match r.amplitude {
+            Amplitude::OfOutput(a) => (Some(a), None),
+            Amplitude::OfInput(amp) => (None, Some(amp)),
+        };
+        Self {
+            period: r.period,
+            a,
+            amp,
+            offset: r.offset,
+        }
+    }
+}
+
+impl Default for ReferenceSpec {
+    fn default() -> Self {
+        Self {
+            period: 18.0,
+            amplitude: Amplitude::OfOutput(1.0),
+            offset: 0.0,
+        }
+    }
+}
+
+impl Default for SimSpec {
+    fn default() -> Self {
+        Self {
+            ts: 1e-3,
+            substeps: 1,
+            state_bound: 1e6,
+            csv_every: 1,
+        }
+    }
+}
+
+impl Default for DesignSpec {
+    fn default() -> Self {
+        Self {
+            p: 5.0,
+            lambda: 1.0,
+            kappa: 0.01,
+            d_nom: 0.2,
+            route: Route::Sigma,
+            q: 1.0,
+            d_max: None,
+            alpha_min: 1e-12,
+            alpha_ratio_min: crate::sim::DEFAULT_ALPHA_RATIO_MIN,
+            linearization: LinearizationKind::Auto,
+        }
+    }
+}
+
+fn cases<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Case>, D::Error> {
+    one_or_many(d, "case", "a case name (flex, flexdamp) or a list of them")
+}
+
+fn conditions<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Condition>, D::Error> {
+    one_or_many(
+        d,
+        "condition",
+        "a condition (nodz, dz, dzcomp) or a list of them",
+    )
+}
+
+/// One value or a list of them, as a list. The inner value's own error (`unknown variant
+/// `stiff`, expected `flex` or `flexdamp``) is forwarded, prefixed with `field`; an untagged
+/// enum would replace it by "data did not match any variant".
+fn one_or_many<'de, D, T>(
+    d: D,
+    field: &'static str,
+    expected: &'static str,
+) -> Result<Vec<T>, D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    use serde::de::{self, value, Error as _};
+    struct Visitor<T> {
+        field: &'static str,
+        expected: &'static str,
+        item: std::marker::PhantomData<T>,
+    }
+    impl<'de, T: Deserialize<'de>> de::Visitor<'de> for Visitor<T> {
+        type Value = Vec<T>;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str(self.expected)
+        }
+        fn visit_str<E: de::Error>(self, v: &str) -> Result<Vec<T>, E> {
+            T::deserialize(value::StrDeserializer::<E>::new(v))
+                .map(|t| vec![t])
+                .map_err(|e| E::custom(format!("{}: {e}", self.field)))
+        }
+        fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<Vec<T>, A::Error> {
+            Vec::<T>::deserialize(value::SeqAccessDeserializer::new(seq))
+                .map_err(|e| A::Error::custom(format!("{}: {e}", self.field)))
+        }
+    }
+    d.deserialize_any(Visitor {
+        field,
+        expected,
+        item: std::marker::PhantomData,
+    })
+    .map_err(|e: D::Error| {
+        // A type error raised by the visitor itself ("invalid type: integer, expected …").
+        let text = e.to_string();
+        if text.starts_with(field) {
+            e
+        } else {
+            D::Error::custom(format!("{field}: {text}"))
+        }
+    })
+}

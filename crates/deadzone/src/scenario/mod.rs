@@ -10,7 +10,8 @@
 //! - [`builtin`]: the `main` and `paper` scenarios;
 //! - [`error`]: [`ScenarioError`] and the [`FieldPath`] it names;
 //! - `validate`: the checks of every field;
-//! - `resolve`: the design of each run, into the typed [`spec::RunSpec`].
+//! - `resolve`: the design of each run, into the typed [`spec::RunSpec`] (its JSON form is
+//!   [`spec_file`]).
 //!
 //! ```toml
 //! name = "main"
@@ -60,6 +61,7 @@ pub mod kinds;
 mod resolve;
 pub mod schema;
 pub mod spec;
+pub mod spec_file;
 pub mod studies;
 #[cfg(test)]
 mod tests;
@@ -73,8 +75,9 @@ pub use schema::{
     ReferenceSpec, Scenario, SimSpec,
 };
 pub use spec::{
-    ControllerDesign, DesignParts, Experiment, PlantSpec, RunParts, RunSpec, RunSpecFile, SpecError,
+    ControllerDesign, DesignParts, Experiment, PlantSpec, RunParts, RunSpec, SpecError,
 };
+pub use spec_file::RunSpecFile;
 pub use studies::{AxisValues, Distribution, MonteCarloSpec, Normal, Scale, SweepAxis, Vary};
 pub use validate::{MAX_STEPS, RELATIVE_DEGREE_TOL};
 

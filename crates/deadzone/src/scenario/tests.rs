@@ -71,7 +71,7 @@ fn errors_name_the_field() {
     assert!(err("horizon = 1e300\n[reference]\nperiod = 1e300").starts_with("horizon:"));
     assert!(err("[sim]\nsubsteps = 0").contains("sim.substeps"));
     assert!(err("condition = [\"dz\", \"dz\"]").contains("condition"));
-    assert!(err("[flex]\ngamma = 0.0").contains("flex.design.gamma"));
+    assert!(err("[flex]\ngamma = 0.0").contains("flex.gamma"));
     assert!(err("name = \"a/b\"").contains("name"));
 }
 

@@ -261,7 +261,7 @@ impl StudyFolder {
         let records: Result<Vec<RunRecord>, StudyError> = crate::parallel::try_map(&mine, |job| {
             if let Some(r) = self.existing.get(&job.index) {
                 if let Ok(s) = &job.spec {
-                    progress(s.steps as u64 + 1);
+                    progress(s.experiment.steps as u64 + 1);
                 }
                 return Ok(r.clone());
             }

@@ -29,6 +29,7 @@ pub mod output;
 pub mod plot;
 pub mod report;
 pub mod run;
+pub mod scalar;
 pub mod scenario;
 pub mod signals;
 pub mod study;

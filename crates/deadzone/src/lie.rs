@@ -13,7 +13,8 @@
 
 use num_dual::{Dual, Dual2, Dual3};
 
-use crate::plant::{ControlAffine, Scalar};
+use crate::plant::ControlAffine;
+use crate::scalar::Scalar;
 
 /// The highest order `K` of `L_f^K s` the chains reach.
 pub const MAX_ORDER: usize = 7;

@@ -6,7 +6,9 @@
 use nalgebra::{Complex, DMatrix};
 
 use crate::lie::{lie_f, lie_f_and_g, lie_f_jacobian, Output, ScalarField, MAX_ORDER};
-use crate::plant::{ControlAffine, Linearization, NormalForm, Scalar};
+pub use crate::plant::InternalCoordinates;
+use crate::plant::{ControlAffine, Linearization, ModelPlant, NormalForm};
+use crate::scalar::Scalar;
 
 /// The highest relative degree the engine linearizes.
 pub const MAX_RELATIVE_DEGREE: usize = 6;
@@ -226,14 +228,6 @@ fn radical_inverse(mut j: u64, base: u64) -> f64 {
     inv
 }
 
-/// Zero-dynamics coordinates `η(x) ∈ ℝ^{n−ρ}` chosen by the user for a plant with `ρ < n`.
-pub trait InternalCoordinates<const N: usize> {
-    /// `n − ρ`.
-    fn count(&self) -> usize;
-    /// `η_j(x)`.
-    fn eta<D: Scalar>(&self, x: &[D; N], j: usize) -> D;
-}
-
 struct Eta<'a, Z>(&'a Z, usize);
 
 impl<Z: InternalCoordinates<N>, const N: usize> ScalarField<N> for Eta<'_, Z> {
@@ -341,6 +335,42 @@ impl<const N: usize> InternalCoordinates<N> for NoInternal {
     }
     fn eta<D: Scalar>(&self, _x: &[D; N], _j: usize) -> D {
         unreachable!("no internal coordinates")
+    }
+}
+
+impl ModelPlant {
+    /// The relative degree at `x`, checked on the neighbourhood `x ± NEIGHBOURHOOD · scale`
+    /// (see [`relative_degree_near`]), or at the point alone with `None`.
+    ///
+    /// # Panics
+    /// If `x` or `scale` does not have `n` entries.
+    pub fn relative_degree_at(
+        &self,
+        x: &[f64],
+        scale: Option<&[f64]>,
+        rel_tol: f64,
+    ) -> Result<PointDegree, RelativeDegreeError> {
+        fn at<const N: usize>(
+            m: &ModelPlant,
+            x: &[f64],
+            scale: Option<&[f64]>,
+            tol: f64,
+        ) -> Result<PointDegree, RelativeDegreeError> {
+            let x: [f64; N] = x.try_into().expect("x has n entries");
+            match scale {
+                Some(scale) => {
+                    let scale: [f64; N] = scale.try_into().expect("scale has n entries");
+                    relative_degree_near(m, &x, &scale, tol)
+                }
+                None => relative_degree(m, &x, tol),
+            }
+        }
+        assert_eq!(x.len(), self.n(), "x must have n entries");
+        dispatch_n!(
+            self.n(),
+            unreachable!("n is checked"),
+            at(self, x, scale, rel_tol)
+        )
     }
 }
 

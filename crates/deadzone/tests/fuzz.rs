@@ -1,5 +1,5 @@
 //! No input makes the scenario parser, the resolution, the expression parser/compiler/
-//! evaluators or the figures panic, abort, overflow the stack or hang (issue 9).
+//! evaluator or the figures panic, abort, overflow the stack or hang (issue 9).
 //!
 //! Every call runs through [`guarded`]: in a thread with a 2 MiB stack (like a rayon worker),
 //! under `catch_unwind`, with a time bound. A stack overflow still aborts the whole test
@@ -20,7 +20,7 @@ use std::path::PathBuf;
 use std::sync::mpsc;
 use std::time::Duration;
 
-use deadzone::expr::{parse, ExprError};
+use deadzone::expr::{parse, ExprError, Program};
 use deadzone::plant::{ModelPlant, ModelSpec};
 use deadzone::scenario::Scenario;
 use deadzone::Trajectory;
@@ -72,37 +72,48 @@ fn clip(s: &str) -> String {
 const VARS: [&str; 3] = ["x1", "x2", "x3"];
 const PARAMS: [&str; 2] = ["M", "g"];
 
-/// Every expression target on `src`: parse, then (if it parsed) evaluate in `f64`, in
-/// first- and second-order dual numbers, `check_smooth`, `bind`, print and re-parse, at a
+/// Every expression target on `src`: parse, then (if it parsed) compile with the parameter
+/// values (alone, and twice together, which shares the second copy whole), evaluate in
+/// `f64`, in first- and second-order dual numbers, `check_smooth`, print and re-parse, at a
 /// few states. Returns the parse error's message, or the `f64` value at the first state.
 fn expression_targets(src: &str) -> Result<f64, String> {
     let e = parse(src, &VARS, &PARAMS).map_err(|e| e.to_string())?;
     let params = [1.5, 9.81];
+    let one = Program::new(&[&e], &params).expect("as many values as parameter names");
+    let two = Program::new(&[&e, &e], &params).expect("as many values as parameter names");
     let mut first = None;
     for x in [[0.3, -1.2, 2.0], [0.0; 3], [1e308, -1e-308, f64::NAN]] {
-        let v = e.eval(&x, &params);
+        let mut v = [f64::NAN];
+        one.eval(&x, &mut v);
+        let v = v[0];
         first.get_or_insert(v);
-        let d: Dual64 = e.eval(&x.map(|v| Dual64::new(v, 1.0)), &params);
-        let dd: Dual<Dual64> = e.eval(
+        let mut d = [Dual64::from(0.0)];
+        one.eval(&x.map(|v| Dual64::new(v, 1.0)), &mut d);
+        let mut dd = [Dual::<Dual64>::from(0.0)];
+        one.eval(
             &x.map(|v| Dual::new(Dual64::new(v, 1.0), Dual64::new(1.0, 0.0))),
-            &params,
+            &mut dd,
         );
         // Dual values are not compared with `v`: num-dual computes some functions (`tan`,
         // powers of negative bases) differently from `f64`, by an ulp or a zero's sign.
         let _ = (d, dd);
-        let _ = e.check_smooth(&x, &params);
-        let bound = e.bind(&params);
-        let b = bound.eval(&x, &[]);
-        assert!(
-            b.to_bits() == v.to_bits() || (b.is_nan() && v.is_nan()) || !v.is_finite(),
-            "{}: bound {b} vs {v}",
+        let mut both = [f64::NAN; 2];
+        two.eval(&x, &mut both);
+        for b in both {
+            assert!(
+                b.to_bits() == v.to_bits() || (b.is_nan() && v.is_nan()),
+                "{}: compiled twice {b} vs {v}",
+                clip(src)
+            );
+        }
+        let (c1, c2) = (one.check_smooth(&x), two.check_smooth(&x));
+        assert_eq!(
+            c1.as_ref().map_err(|(_, ns)| ns),
+            c2.as_ref().map_err(|(_, ns)| ns),
+            "{}: checked twice",
             clip(src)
         );
-        let _ = bound.check_smooth(&x, &[]);
     }
-    let _ = e.variables_used();
-    let _ = e.parameters_used();
-    let _ = (e.depends_on_var(0), e.is_state_independent());
     // Printing gives text that parses back to the same values (or is nested too deeply:
     // each sign prints its own parentheses, so the text can be up to twice as deep).
     let printed = e.to_string();
@@ -111,8 +122,12 @@ fn expression_targets(src: &str) -> Result<f64, String> {
         Err(ExprError::TooDeep { .. }) => return Ok(first.expect("one state")),
         Err(err) => panic!("{}: printed {} fails: {err}", clip(src), clip(&printed)),
     };
+    let again = Program::new(&[&again], &params).expect("as many values as parameter names");
     let x = [0.3, -1.2, 2.0];
-    let (a, b): (f64, f64) = (e.eval(&x, &params), again.eval(&x, &params));
+    let (mut a, mut b) = ([0.0f64], [0.0f64]);
+    one.eval(&x, &mut a);
+    again.eval(&x, &mut b);
+    let (a, b) = (a[0], b[0]);
     assert!(
         a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
         "{}: reparsed {b} vs {a}",

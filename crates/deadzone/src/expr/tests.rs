@@ -9,8 +9,25 @@ fn p(src: &str) -> Expr {
     parse(src, &VARS, &PARAMS).unwrap_or_else(|e| panic!("{src}: {e}"))
 }
 
+/// `e` compiled alone with `params` (the real path: parameters folded) and evaluated at `x`.
+fn eval<D: crate::scalar::Scalar>(e: &Expr, x: &[D], params: &[f64]) -> D {
+    let program = Program::new(&[e], params).unwrap_or_else(|err| panic!("{e}: {err}"));
+    let mut out = [D::from(f64::NAN)];
+    program.eval(x, &mut out);
+    out[0]
+}
+
+/// `e` compiled alone with `params` and checked at `x`.
+fn check(e: &Expr, x: &[f64], params: &[f64]) -> Result<(), Nonsmooth> {
+    let program = Program::new(&[e], params).unwrap_or_else(|err| panic!("{e}: {err}"));
+    program.check_smooth(x).map_err(|(k, ns)| {
+        assert_eq!(k, 0, "one expression");
+        ns
+    })
+}
+
 fn ev(src: &str, x: [f64; 3], params: [f64; 2]) -> f64 {
-    p(src).eval(&x, &params)
+    eval(&p(src), &x, &params)
 }
 
 fn c(src: &str) -> f64 {
@@ -73,9 +90,9 @@ fn parameters_and_constants() {
     );
     // Variables shadow parameters, parameters shadow constants.
     let e = parse("e + x", &["x"], &["e"]).unwrap();
-    assert_eq!(e.eval(&[1.0], &[10.0]), 11.0);
+    assert_eq!(eval(&e, &[1.0], &[10.0]), 11.0);
     let e = parse("x", &["x"], &["x"]).unwrap();
-    assert_eq!(e.eval(&[1.0], &[10.0]), 1.0);
+    assert_eq!(eval(&e, &[1.0], &[10.0]), 1.0);
 }
 
 type Unary = fn(f64) -> f64;
@@ -110,7 +127,8 @@ fn functions_match_std() {
             assert_eq!(on_var, want, "{name}({a})");
             assert_eq!(on_param, want, "{name}({a})");
             assert_eq!(on_lit, want, "{name}({a})");
-            let dual: Dual64 = p(&format!("{name}(x1)")).eval(
+            let dual: Dual64 = eval(
+                &p(&format!("{name}(x1)")),
                 &[Dual64::new(a, 1.0), Dual64::from(0.0), Dual64::from(0.0)],
                 &[0.0; 2],
             );
@@ -163,14 +181,21 @@ fn operand_classes() {
                     (got - want).abs() <= 1e-14 * want.abs(),
                     "{src}: {got} vs {want}"
                 );
-                let dual: Dual64 = p(&src).eval(&x.map(Dual64::from), &prm);
+                let dual: Dual64 = eval(&p(&src), &x.map(Dual64::from), &prm);
                 assert!(
                     (dual.re - want).abs() <= 1e-14 * want.abs(),
                     "{src}: {dual} vs {want}"
                 );
-                let bound = p(&src).bind(&prm);
-                assert_eq!(bound.eval(&x, &[]), got, "{src} bound");
-                assert!(bound.code.len() <= p(&src).code.len());
+                // Compiled twice together: the second is shared whole, and equal.
+                let e = p(&src);
+                let (one, two) = (
+                    Program::new(&[&e], &prm).unwrap(),
+                    Program::new(&[&e, &e], &prm).unwrap(),
+                );
+                let mut out = [f64::NAN; 2];
+                two.eval(&x, &mut out);
+                assert_eq!(out.map(f64::to_bits), [got.to_bits(); 2], "{src} twice");
+                assert_eq!(one.code.len(), two.code.len(), "{src} shared");
                 // Negated and applied to a function, through every stack.
                 let got = ev(&format!("-sin({src})"), x, prm);
                 assert!((got + want.sin()).abs() <= 1e-14, "-sin({src})");
@@ -200,61 +225,59 @@ fn display_round_trips() {
     );
     let again = p(&e.to_string());
     let (x, prm) = ([0.4, -1.2, 0.3], [1.5, 2.5]);
-    assert_eq!(e.eval(&x, &prm), again.eval(&x, &prm));
+    assert_eq!(eval(&e, &x, &prm), eval(&again, &x, &prm));
     assert_eq!(p("1e-20*x1").to_string(), "(1e-20 * x1)");
     assert_eq!(p("1e20").to_string(), "1e20");
     assert_eq!(p("2.5").to_string(), "2.5");
 }
 
 #[test]
-fn bind_folds_parameters() {
+fn compiling_folds_parameters_and_shares_subexpressions() {
     let e = arm_link();
     let prm = [1.0, 9.81, 0.5, 2.0, 3.0];
-    let b = e.bind(&prm);
-    assert!(!b.code.iter().any(|i| matches!(i, Instr::RParam(_))));
-    assert_eq!(b.code.len(), 8);
-    for x in [[0.1, 0.2, 0.3, 0.4], [-2.0, 1.0, 0.5, 0.0]] {
-        assert_eq!(b.eval(&x, &[]), e.eval(&x, &prm));
-        let seeded = seed2(&x, 0, 0);
-        let (d1, d2): (Dual2nd, Dual2nd) = (b.eval(&seeded, &[]), e.eval(&seeded, &prm));
-        assert!(close(d1.eps.eps, d2.eps.eps) && close(d1.re.eps, d2.re.eps));
+    let program = Program::new(&[&e], &prm).unwrap();
+    // sin, its product, the difference, its product, the difference: the parameter
+    // quotients are folded.
+    assert_eq!(program.code.len(), 5);
+    for x in [[0.1f64, 0.2, 0.3, 0.4], [-2.0, 1.0, 0.5, 0.0]] {
+        let want = (x[0].sin() * -(1.0 * 9.81 * 0.5 / 2.0)) - ((x[0] - x[2]) * (3.0 / 2.0));
+        assert_eq!(eval(&e, &x, &prm).to_bits(), want.to_bits());
+        let d: Dual2nd = eval(&e, &seed2(&x, 0, 0), &prm);
+        assert!(close(d.re.re, want));
     }
+    // The spring term of the link is the motor's too: compiled together it is computed once.
+    let motor = parse("(ke/I)*(x1 - x3)", &["x1", "x2", "x3", "x4"], &MGL).unwrap();
+    let both = Program::new(&[&e, &motor], &prm).unwrap();
+    assert_eq!(both.code.len(), 5);
+    let x = [0.3, 0.0, -0.4, 0.0];
+    let mut out = [0.0; 2];
+    both.eval(&x, &mut out);
+    assert_eq!(out[1], (x[0] - x[2]) * (3.0 / 2.0));
+    // A parameter exponent stays `powf` whatever its value; a literal integer is `powi`.
+    let (x, prm) = ([1.1, 0.0, 0.0], [3.0, 0.0]);
+    assert_eq!(ev("x1^M", x, prm).to_bits(), 1.1f64.powf(3.0).to_bits());
+    assert_eq!(ev("x1^3", x, prm).to_bits(), 1.1f64.powi(3).to_bits());
+    // Too few parameter values is an error, not a panic.
     assert_eq!(
-        e.bind(&prm).to_string(),
-        "(((-(1 * 9.81 * 0.5 / 2)) * sin(x1)) - ((3 / 2) * (x1 - x3)))"
+        Program::new(&[&p("M*x1")], &[1.0]),
+        Err(ExprError::ParameterValues { named: 2, given: 1 })
     );
-    // Negative values print parenthesized and re-parse to the same value.
-    let e = p("M^2 + g*x1");
-    let b = e.bind(&[-2.0, -0.5]);
-    assert_eq!(b.to_string(), "(((-2) ^ 2) + ((-0.5) * x1))");
-    assert_eq!(p(&b.to_string()).eval(&[3.0, 0.0, 0.0], &[]), 4.0 - 1.5);
-    assert_eq!(b.eval(&[3.0, 0.0, 0.0], &[]), 4.0 - 1.5);
-    // check_smooth on the bound expression ignores its params.
+    // Checks see the folded parameters.
     let e = p("sqrt(M - x1)");
     assert_eq!(
-        e.bind(&[1.0, 0.0])
-            .check_smooth(&[1.0, 0.0, 0.0], &[])
-            .unwrap_err()
-            .kind,
+        check(&e, &[1.0, 0.0, 0.0], &[1.0, 0.0]).unwrap_err().kind,
         NonsmoothKind::NotDifferentiable
     );
-}
-
-#[test]
-fn variables_and_dependence() {
-    let e = p("M*sin(x3) + x1*x3 - g");
-    assert_eq!(e.variables_used(), vec![0, 2]);
-    assert_eq!(e.parameters_used(), vec![0, 1]);
-    assert!(e.depends_on_var(0));
-    assert!(!e.depends_on_var(1));
-    assert!(e.depends_on_var(2));
-    assert!(!e.is_state_independent());
-    let k = p("M/g + pi");
-    assert!(k.variables_used().is_empty());
-    assert!(k.is_state_independent());
-    assert_eq!(k.eval(&[0.0; 3], &[2.0, 4.0]), 0.5 + std::f64::consts::PI);
+    // A folded constant that is not smooth is reported where it is evaluated.
+    let e = p("abs(x1) + ln(M - 2) + sqrt(x2)");
+    let ns = check(&e, &[0.5, 0.0, 0.0], &[1.0, 0.0]).unwrap_err();
+    assert_eq!((ns.column, ns.function.as_str()), (11, "ln"));
+    let ns = check(&e, &[0.0, 0.0, 0.0], &[1.0, 0.0]).unwrap_err();
+    assert_eq!((ns.column, ns.function.as_str()), (1, "abs"));
     // A state-independent expression evaluates to a constant dual number.
-    let d: Dual64 = k.eval(&[Dual64::new(1.0, 1.0); 3], &[2.0, 4.0]);
+    let k = p("M/g + pi");
+    assert_eq!(eval(&k, &[0.0; 3], &[2.0, 4.0]), 0.5 + std::f64::consts::PI);
+    let d: Dual64 = eval(&k, &[Dual64::new(1.0, 1.0); 3], &[2.0, 4.0]);
     assert_eq!(d.eps, 0.0);
 }
 
@@ -369,15 +392,14 @@ fn error_messages() {
     assert!(matches!(err(&deep), ExprError::TooDeep { .. }));
     let minus = format!("{}x1", "-".repeat(150));
     assert!(matches!(err(&minus), ExprError::TooDeep { .. }));
+    // A tower of powers needs one register, however high.
     let tower = vec!["x1"; 40].join("^");
-    assert!(matches!(err(&tower), ExprError::TooComplex { needed: 40 }));
-    let tower = vec!["x1"; 30].join("^");
-    assert_eq!(p(&tower).eval(&[1.0, 0.0, 0.0], &[0.0; 2]), 1.0);
+    assert_eq!(eval(&p(&tower), &[1.0, 0.0, 0.0], &[0.0; 2]), 1.0);
 }
 
 #[test]
 fn check_smooth_reports_first_nonsmooth_operation() {
-    let ok = |src: &str, x: [f64; 3]| p(src).check_smooth(&x, &[2.0, 3.0]);
+    let ok = |src: &str, x: [f64; 3]| check(&p(src), &x, &[2.0, 3.0]);
     let bad = |src: &str, x: [f64; 3]| ok(src, x).unwrap_err();
 
     assert_eq!(ok("abs(x1) + sqrt(x2) + ln(x3)", [0.1, 0.2, 0.3]), Ok(()));
@@ -483,23 +505,23 @@ proptest! {
         let [m, g, l, i, ke] = prm;
         let k = m * g * l / i;
         let value = -k * x[0].sin() - ke / i * (x[0] - x[2]);
-        prop_assert!(close(e.eval(&x, &prm), value));
+        prop_assert!(close(eval(&e, &x, &prm), value));
 
         let seeded = |j: usize| -> Vec<Dual64> {
             x.iter().enumerate().map(|(n, &v)| Dual64::new(v, if n == j { 1.0 } else { 0.0 })).collect()
         };
-        let d1: Dual64 = e.eval(&seeded(0), &prm);
+        let d1: Dual64 = eval(&e, &seeded(0), &prm);
         prop_assert!(close(d1.re, value));
         prop_assert!(close(d1.eps, -k * x[0].cos() - ke / i));
-        let d3: Dual64 = e.eval(&seeded(2), &prm);
+        let d3: Dual64 = eval(&e, &seeded(2), &prm);
         prop_assert!(close(d3.eps, ke / i));
-        let d2: Dual64 = e.eval(&seeded(1), &prm);
+        let d2: Dual64 = eval(&e, &seeded(1), &prm);
         prop_assert_eq!(d2.eps, 0.0);
 
-        let dd: Dual2nd = e.eval(&seed2(&x, 0, 0), &prm);
+        let dd: Dual2nd = eval(&e, &seed2(&x, 0, 0), &prm);
         prop_assert!(close(dd.re.re, value));
         prop_assert!(close(dd.eps.eps, k * x[0].sin()));
-        let dd: Dual2nd = e.eval(&seed2(&x, 0, 2), &prm);
+        let dd: Dual2nd = eval(&e, &seed2(&x, 0, 2), &prm);
         prop_assert_eq!(dd.eps.eps, 0.0);
     }
 
@@ -507,21 +529,21 @@ proptest! {
     fn sqrt_gauss_derivatives(a in 0.05..4.0f64, b in -2.0..2.0f64) {
         let e = parse("sqrt(x1)*exp(-x2^2)", &["x1", "x2"], &[]).unwrap();
         let (s, g) = (a.sqrt(), (-b * b).exp());
-        prop_assert!(close(e.eval(&[a, b], &[]), s * g));
+        prop_assert!(close(eval(&e, &[a, b], &[]), s * g));
 
-        let d: Dual64 = e.eval(&[Dual64::new(a, 1.0), Dual64::new(b, 0.0)], &[]);
+        let d: Dual64 = eval(&e, &[Dual64::new(a, 1.0), Dual64::new(b, 0.0)], &[]);
         prop_assert!(close(d.eps, 0.5 / s * g));
-        let d: Dual64 = e.eval(&[Dual64::new(a, 0.0), Dual64::new(b, 1.0)], &[]);
+        let d: Dual64 = eval(&e, &[Dual64::new(a, 0.0), Dual64::new(b, 1.0)], &[]);
         prop_assert!(close(d.eps, -2.0 * b * s * g));
 
         let x = [a, b];
-        let d11: Dual2nd = e.eval(&seed2(&x, 0, 0), &[]);
+        let d11: Dual2nd = eval(&e, &seed2(&x, 0, 0), &[]);
         prop_assert!(close(d11.eps.eps, -0.25 / (a * s) * g));
-        let d12: Dual2nd = e.eval(&seed2(&x, 0, 1), &[]);
+        let d12: Dual2nd = eval(&e, &seed2(&x, 0, 1), &[]);
         prop_assert!(close(d12.eps.eps, -b / s * g));
         prop_assert!(close(d12.re.eps, 0.5 / s * g));
         prop_assert!(close(d12.eps.re, -2.0 * b * s * g));
-        let d22: Dual2nd = e.eval(&seed2(&x, 1, 1), &[]);
+        let d22: Dual2nd = eval(&e, &seed2(&x, 1, 1), &[]);
         prop_assert!(close(d22.eps.eps, (4.0 * b * b - 2.0) * s * g));
     }
 
@@ -530,7 +552,7 @@ proptest! {
     fn display_reparse(x in prop::array::uniform4(-3.0..3.0f64), prm in prop::array::uniform5(0.1..5.0f64)) {
         let e = arm_link();
         let again = parse(&e.to_string(), &["x1", "x2", "x3", "x4"], &MGL).unwrap();
-        prop_assert_eq!(e.eval(&x, &prm), again.eval(&x, &prm));
+        prop_assert_eq!(eval(&e, &x, &prm), eval(&again, &x, &prm));
     }
 }
 
@@ -547,38 +569,23 @@ fn timing() {
     let mut acc = 0.0;
     for k in 0..n {
         x[0] = k as f64 * 1e-6;
-        acc += e.eval(std::hint::black_box(&x), &prm);
+        acc += eval(&e, std::hint::black_box(&x), &prm);
     }
     let f64_ns = t.elapsed().as_nanos() as f64 / n as f64;
     let t = std::time::Instant::now();
     let mut acc2 = 0.0;
     for k in 0..n {
         let xs = seed2(&[k as f64 * 1e-6, 0.2, 0.3, 0.4], 0, 0);
-        let d: Dual2nd = e.eval(std::hint::black_box(&xs), &prm);
+        let d: Dual2nd = eval(&e, std::hint::black_box(&xs), &prm);
         acc2 += d.eps.eps;
     }
     let dual_ns = t.elapsed().as_nanos() as f64 / n as f64;
-    let b = e.bind(&prm);
-    let t = std::time::Instant::now();
-    for k in 0..n {
-        x[0] = k as f64 * 1e-6;
-        acc += b.eval(std::hint::black_box(&x), &[]);
-    }
-    let bound_ns = t.elapsed().as_nanos() as f64 / n as f64;
-    let t = std::time::Instant::now();
-    for k in 0..n {
-        let xs = seed2(&[k as f64 * 1e-6, 0.2, 0.3, 0.4], 0, 0);
-        let d: Dual2nd = b.eval(std::hint::black_box(&xs), &[]);
-        acc2 += d.eps.eps;
-    }
-    let bound_dual_ns = t.elapsed().as_nanos() as f64 / n as f64;
-    println!("bound: f64 {bound_ns:.1} ns, Dual<Dual64> {bound_dual_ns:.1} ns");
     for src in ["x1", "x1 + x2", "x1*x2 + x3*x4 - x1", "sin(x1)"] {
         let e = parse(src, &["x1", "x2", "x3", "x4"], &[]).unwrap();
         let t = std::time::Instant::now();
         for k in 0..n {
             x[0] = k as f64 * 1e-6;
-            acc += e.eval(std::hint::black_box(&x), &[]);
+            acc += eval(&e, std::hint::black_box(&x), &[]);
         }
         println!("{src}: {:.1} ns", t.elapsed().as_nanos() as f64 / n as f64);
     }
@@ -600,9 +607,15 @@ fn timing() {
 fn long_chains_limits_and_excerpts() {
     let sum = vec!["x1"; MAX_TERMS].join("-");
     let e = p(&sum);
-    assert_eq!(e.eval(&[1.0, 0.0, 0.0], &[0.0; 2]), 2.0 - MAX_TERMS as f64);
-    // Same code as the left-deep tree: one `DBin(Sub)` per operator after the first var.
-    assert_eq!(e.code.len(), 2 * MAX_TERMS - 1);
+    assert_eq!(
+        eval(&e, &[1.0, 0.0, 0.0], &[0.0; 2]),
+        2.0 - MAX_TERMS as f64
+    );
+    // Same code as the left-deep tree: one subtraction per operator.
+    assert_eq!(
+        Program::new(&[&e], &[0.0; 2]).unwrap().code.len(),
+        MAX_TERMS - 1
+    );
     let over = format!("{sum}-1-M");
     let too_large = err(&over);
     assert_eq!(

@@ -237,7 +237,7 @@ impl ControlAffine<4> for FlexArm {
 }
 
 /// The zero-dynamics coordinate of case (b), `η = x₃` (none in case (a)).
-impl crate::normal_form::InternalCoordinates<4> for FlexArm {
+impl super::InternalCoordinates<4> for FlexArm {
     fn count(&self) -> usize {
         usize::from(self.p.b != 0.0)
     }

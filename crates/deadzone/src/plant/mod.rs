@@ -10,11 +10,7 @@ pub mod model;
 pub use flex_arm::{ArmParams, FlexArm};
 pub use model::{ModelError, ModelPlant, ModelSpec, UnitsSpec};
 
-use num_dual::DualNum;
-
-/// A scalar a plant can be evaluated in: `f64` or a (nested) dual number over `f64`.
-pub trait Scalar: DualNum<Primitive = f64> + Copy {}
-impl<D: DualNum<Primitive = f64> + Copy> Scalar for D {}
+pub use crate::scalar::Scalar;
 
 /// A single-input single-output control-affine plant with `N` states,
 /// `ẋ = f(x) + g(x) u`, `y = h(x)` (paper eq. (4)).
@@ -53,6 +49,14 @@ impl<P: ControlAffine<N>, const N: usize> ControlAffine<N> for &P {
     fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
         (**self).dynamics(x, u)
     }
+}
+
+/// Zero-dynamics coordinates `η(x) ∈ ℝ^{n−ρ}` chosen by the user for a plant with `ρ < n`.
+pub trait InternalCoordinates<const N: usize> {
+    /// `n − ρ`.
+    fn count(&self) -> usize;
+    /// `η_j(x)`.
+    fn eta<D: Scalar>(&self, x: &[D; N], j: usize) -> D;
 }
 
 /// The normal-form quantities at a state: `ξ = T(x)`, `α(x)`, `β(x)`.

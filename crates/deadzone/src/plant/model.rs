@@ -21,11 +21,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::{ControlAffine, Scalar};
-use crate::expr::{excerpt, parse, Expr, Nonsmooth};
-use crate::normal_form::{
-    relative_degree, relative_degree_near, InternalCoordinates, PointDegree, RelativeDegreeError,
-};
+use super::{ControlAffine, InternalCoordinates, Scalar};
+use crate::expr::{excerpt, parse, Expr, ExprError, Nonsmooth, Program};
 use crate::signals::{Signal, Signals};
 
 /// The largest number of states a model may have.
@@ -117,28 +114,48 @@ impl ModelSpec {
 pub struct ModelError {
     /// The field, e.g. `model.f[2]`.
     pub field: String,
-    /// Why.
+    /// Why (for an expression that does not parse: the parser's message and an excerpt).
     pub reason: String,
+    /// The parser's error, for an expression that does not parse.
+    #[source]
+    pub source: Option<Box<ExprError>>,
 }
 
 fn err(field: impl Into<String>, reason: impl Into<String>) -> ModelError {
     ModelError {
         field: field.into(),
         reason: reason.into(),
+        source: None,
     }
 }
 
-/// A parsed model plant.
+/// A parsed model plant, compiled: one graph of the operations of `f`, `g`, `h` and `η`
+/// with the parameters folded in, and a program for each of them from it (and one for
+/// `f` and `g` together, the state derivative), so shared subexpressions are computed
+/// once and evaluation does only the state-dependent work.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelPlant {
     name: String,
     states: Vec<String>,
-    f: Vec<Expr>,
-    g: Vec<Expr>,
-    h: Expr,
-    eta: Vec<Expr>,
-    params: Vec<f64>,
     signals: Signals,
+    /// Every expression in the order `f`, `g`, `h`, `η` (the one [`ModelPlant::check_smooth`] runs).
+    all: Program,
+    f: Program,
+    g: Program,
+    h: Program,
+    /// `f` then `g`.
+    fg: Program,
+    eta: Vec<Program>,
+}
+
+/// The field of expression `k` of [`ModelPlant`]'s `all` (`f`, `g`, `h`, `η` in order).
+fn field_of(k: usize, n: usize) -> String {
+    match k {
+        k if k < n => format!("model.f[{k}]"),
+        k if k < 2 * n => format!("model.g[{}]", k - n),
+        k if k == 2 * n => "model.h".to_string(),
+        k => format!("model.eta[{}]", k - 2 * n - 1),
+    }
 }
 
 impl ModelPlant {
@@ -204,8 +221,11 @@ impl ModelPlant {
         }
         let vars: Vec<&str> = states.iter().map(String::as_str).collect();
         let parse_field = |field: String, src: &str| {
-            parse(src, &vars, &param_names)
-                .map_err(|e| err(field, format!("{e} in {}", excerpt(src, e.column()))))
+            parse(src, &vars, &param_names).map_err(|e| ModelError {
+                field,
+                reason: format!("{e} in {}", excerpt(src, e.column())),
+                source: Some(Box::new(e)),
+            })
         };
         let f = spec
             .f
@@ -233,15 +253,28 @@ impl ModelPlant {
             ));
         }
         let signals = signals(spec, &states)?;
+        let params: Vec<f64> = spec.params.values().copied().collect();
+        let exprs: Vec<&Expr> = f.iter().chain(&g).chain([&h]).chain(&eta).collect();
+        let mut selections = vec![0..exprs.len(), 0..n, n..2 * n, 2 * n..2 * n + 1, 0..2 * n];
+        selections.extend((0..eta.len()).map(|j| 2 * n + 1 + j..2 * n + 2 + j));
+        let mut programs = crate::expr::compile_many(&exprs, &params, &selections)
+            .map_err(|e| ModelError {
+                field: "model.params".into(),
+                reason: e.to_string(),
+                source: Some(Box::new(e)),
+            })?
+            .into_iter();
+        let mut next = || programs.next().expect("one program per selection");
         Ok(Self {
             name: spec.name.clone(),
             signals,
             states,
-            f,
-            g,
-            h,
-            eta,
-            params: spec.params.values().copied().collect(),
+            all: next(),
+            f: next(),
+            g: next(),
+            h: next(),
+            fg: next(),
+            eta: (0..eta.len()).map(|_| next()).collect(),
         })
     }
 
@@ -252,7 +285,7 @@ impl ModelPlant {
 
     /// The number of states `n`.
     pub fn n(&self) -> usize {
-        self.f.len()
+        self.states.len()
     }
 
     /// The state names.
@@ -270,63 +303,21 @@ impl ModelPlant {
         self.eta.len()
     }
 
-    /// Checks that every expression is differentiable at `x`; names the first that is not.
+    /// Checks that every expression is differentiable at `x`; names the first that is not
+    /// (in the order `f`, `g`, `h`, `η`, each in evaluation order).
     pub fn check_smooth(&self, x: &[f64]) -> Result<(), (String, Nonsmooth)> {
-        let groups: [(&str, &[Expr]); 4] = [
-            ("f", &self.f),
-            ("g", &self.g),
-            ("h", std::slice::from_ref(&self.h)),
-            ("eta", &self.eta),
-        ];
-        for (name, exprs) in groups {
-            for (i, e) in exprs.iter().enumerate() {
-                if let Err(ns) = e.check_smooth(x, &self.params) {
-                    let field = if name == "h" {
-                        "model.h".to_string()
-                    } else {
-                        format!("model.{name}[{i}]")
-                    };
-                    return Err((field, ns));
-                }
-            }
-        }
-        Ok(())
+        self.all
+            .check_smooth(x)
+            .map_err(|(k, ns)| (field_of(k, self.n()), ns))
     }
-}
 
-impl ModelPlant {
-    /// The relative degree at `x`, checked on the neighbourhood `x ± NEIGHBOURHOOD · scale`
-    /// (see [`crate::normal_form::relative_degree_near`]), or at the point alone with `None`.
-    ///
-    /// # Panics
-    /// If `x` or `scale` does not have `n` entries.
-    pub fn relative_degree_at(
-        &self,
-        x: &[f64],
-        scale: Option<&[f64]>,
-        rel_tol: f64,
-    ) -> Result<PointDegree, RelativeDegreeError> {
-        fn at<const N: usize>(
-            m: &ModelPlant,
-            x: &[f64],
-            scale: Option<&[f64]>,
-            tol: f64,
-        ) -> Result<PointDegree, RelativeDegreeError> {
-            let x: [f64; N] = x.try_into().expect("x has n entries");
-            match scale {
-                Some(scale) => {
-                    let scale: [f64; N] = scale.try_into().expect("scale has n entries");
-                    relative_degree_near(m, &x, &scale, tol)
-                }
-                None => relative_degree(m, &x, tol),
-            }
+    /// The zero-dynamics coordinate `η_j(x)` (NaN for `j ≥` [`ModelPlant::eta_count`]).
+    pub fn eta<D: Scalar>(&self, x: &[D], j: usize) -> D {
+        let mut out = [D::from(f64::NAN)];
+        if let Some(p) = self.eta.get(j) {
+            p.eval(x, &mut out);
         }
-        assert_eq!(x.len(), self.n(), "x must have n entries");
-        dispatch_n!(
-            self.n(),
-            unreachable!("n is checked"),
-            at(self, x, scale, rel_tol)
-        )
+        out[0]
     }
 }
 
@@ -399,28 +390,50 @@ fn is_identifier(s: &str) -> bool {
 impl<const N: usize> ControlAffine<N> for ModelPlant {
     #[inline]
     fn f<D: Scalar>(&self, x: &[D; N]) -> [D; N] {
-        debug_assert_eq!(self.f.len(), N);
-        core::array::from_fn(|i| self.f[i].eval(x, &self.params))
+        let mut out = [D::from(0.0); N];
+        self.f.eval(x, &mut out);
+        out
     }
 
     #[inline]
     fn g<D: Scalar>(&self, x: &[D; N]) -> [D; N] {
-        core::array::from_fn(|i| self.g[i].eval(x, &self.params))
+        let mut out = [D::from(0.0); N];
+        self.g.eval(x, &mut out);
+        out
     }
 
     #[inline]
     fn h<D: Scalar>(&self, x: &[D; N]) -> D {
-        self.h.eval(x, &self.params)
+        let mut out = [D::from(0.0)];
+        self.h.eval(x, &mut out);
+        out[0]
+    }
+
+    /// `f(x) + g(x) u` from one program for `f` and `g` (the same values as `f` and `g`
+    /// evaluated apart).
+    #[inline]
+    fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
+        if N > MAX_STATES {
+            let (f, g) = (
+                ControlAffine::<N>::f(self, x),
+                ControlAffine::<N>::g(self, x),
+            );
+            return core::array::from_fn(|i| f[i] + g[i] * u);
+        }
+        let mut fg = [0.0; 2 * MAX_STATES];
+        self.fg.eval(x, &mut fg[..2 * N]);
+        core::array::from_fn(|i| fg[i] + fg[N + i] * u)
     }
 }
 
+/// The zero-dynamics coordinates `η` written in a model (`model.eta`).
 impl<const N: usize> InternalCoordinates<N> for ModelPlant {
     fn count(&self) -> usize {
-        self.eta.len()
+        self.eta_count()
     }
 
     fn eta<D: Scalar>(&self, x: &[D; N], j: usize) -> D {
-        self.eta[j].eval(x, &self.params)
+        ModelPlant::eta(self, x, j)
     }
 }
 

@@ -1,0 +1,303 @@
+//! The one evaluator: a [`Program`] (a flat tape of register instructions made by
+//! `compile`) run over any [`Scalar`], with a hook before and after every instruction that
+//! is empty for evaluation (and compiled away) and checks smoothness in `smooth`.
+
+use core::convert::Infallible;
+
+use crate::scalar::Scalar;
+
+/// A register (in a [`Program`]) or a value of the shared graph (while compiling).
+pub(crate) type Reg = u32;
+
+/// One operation. `…K` has a constant right operand, `K…` a constant left one; the
+/// arithmetic of each is exactly that of the evaluator this replaced (`k - b` is `-b + k`,
+/// `k / b` is `b.recip() * k`, `k ^ b` is `D::from(k).powd(b)`), so results are unchanged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Op {
+    Add(Reg, Reg),
+    Sub(Reg, Reg),
+    Mul(Reg, Reg),
+    Div(Reg, Reg),
+    /// `a ^ b`, `powd`.
+    Pow(Reg, Reg),
+    AddK(Reg, f64),
+    SubK(Reg, f64),
+    MulK(Reg, f64),
+    DivK(Reg, f64),
+    /// `a ^ k`, `powf`.
+    PowK(Reg, f64),
+    KAdd(f64, Reg),
+    KSub(f64, Reg),
+    KMul(f64, Reg),
+    KDiv(f64, Reg),
+    /// `k ^ b`, `powd`.
+    KPow(f64, Reg),
+    Neg(Reg),
+    Powi(Reg, i32),
+    Sin(Reg),
+    Cos(Reg),
+    Tan(Reg),
+    Exp(Reg),
+    Ln(Reg),
+    Sqrt(Reg),
+    Tanh(Reg),
+    Atan(Reg),
+    Abs(Reg),
+}
+
+impl Op {
+    /// The operands that are registers (or graph values).
+    pub(crate) fn operands(&self) -> (Reg, Option<Reg>) {
+        use Op::*;
+        match *self {
+            Add(a, b) | Sub(a, b) | Mul(a, b) | Div(a, b) | Pow(a, b) => (a, Some(b)),
+            AddK(a, _) | SubK(a, _) | MulK(a, _) | DivK(a, _) | PowK(a, _) => (a, None),
+            KAdd(_, b) | KSub(_, b) | KMul(_, b) | KDiv(_, b) | KPow(_, b) => (b, None),
+            Neg(a)
+            | Powi(a, _)
+            | Sin(a)
+            | Cos(a)
+            | Tan(a)
+            | Exp(a)
+            | Ln(a)
+            | Sqrt(a)
+            | Tanh(a)
+            | Atan(a)
+            | Abs(a) => (a, None),
+        }
+    }
+
+    /// The same operation on other operands.
+    pub(crate) fn map(self, m: impl Fn(Reg) -> Reg) -> Op {
+        use Op::*;
+        match self {
+            Add(a, b) => Add(m(a), m(b)),
+            Sub(a, b) => Sub(m(a), m(b)),
+            Mul(a, b) => Mul(m(a), m(b)),
+            Div(a, b) => Div(m(a), m(b)),
+            Pow(a, b) => Pow(m(a), m(b)),
+            AddK(a, k) => AddK(m(a), k),
+            SubK(a, k) => SubK(m(a), k),
+            MulK(a, k) => MulK(m(a), k),
+            DivK(a, k) => DivK(m(a), k),
+            PowK(a, k) => PowK(m(a), k),
+            KAdd(k, b) => KAdd(k, m(b)),
+            KSub(k, b) => KSub(k, m(b)),
+            KMul(k, b) => KMul(k, m(b)),
+            KDiv(k, b) => KDiv(k, m(b)),
+            KPow(k, b) => KPow(k, m(b)),
+            Neg(a) => Neg(m(a)),
+            Powi(a, n) => Powi(m(a), n),
+            Sin(a) => Sin(m(a)),
+            Cos(a) => Cos(m(a)),
+            Tan(a) => Tan(m(a)),
+            Exp(a) => Exp(m(a)),
+            Ln(a) => Ln(m(a)),
+            Sqrt(a) => Sqrt(m(a)),
+            Tanh(a) => Tanh(m(a)),
+            Atan(a) => Atan(m(a)),
+            Abs(a) => Abs(m(a)),
+        }
+    }
+
+    /// Identity for sharing: equal keys compute equal values.
+    pub(crate) fn key(&self) -> (u8, u64, u64) {
+        use Op::*;
+        let r = |a: Reg| u64::from(a);
+        match *self {
+            Add(a, b) => (0, r(a), r(b)),
+            Sub(a, b) => (1, r(a), r(b)),
+            Mul(a, b) => (2, r(a), r(b)),
+            Div(a, b) => (3, r(a), r(b)),
+            Pow(a, b) => (4, r(a), r(b)),
+            AddK(a, k) => (5, r(a), k.to_bits()),
+            SubK(a, k) => (6, r(a), k.to_bits()),
+            MulK(a, k) => (7, r(a), k.to_bits()),
+            DivK(a, k) => (8, r(a), k.to_bits()),
+            PowK(a, k) => (9, r(a), k.to_bits()),
+            KAdd(k, b) => (10, r(b), k.to_bits()),
+            KSub(k, b) => (11, r(b), k.to_bits()),
+            KMul(k, b) => (12, r(b), k.to_bits()),
+            KDiv(k, b) => (13, r(b), k.to_bits()),
+            KPow(k, b) => (14, r(b), k.to_bits()),
+            Neg(a) => (15, r(a), 0),
+            Powi(a, n) => (16, r(a), n as u32 as u64),
+            Sin(a) => (17, r(a), 0),
+            Cos(a) => (18, r(a), 0),
+            Tan(a) => (19, r(a), 0),
+            Exp(a) => (20, r(a), 0),
+            Ln(a) => (21, r(a), 0),
+            Sqrt(a) => (22, r(a), 0),
+            Tanh(a) => (23, r(a), 0),
+            Atan(a) => (24, r(a), 0),
+            Abs(a) => (25, r(a), 0),
+        }
+    }
+}
+
+/// An instruction: `regs[dst] = op(regs…)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Instr {
+    pub(crate) op: Op,
+    pub(crate) dst: Reg,
+}
+
+/// Where an output's value is: a register (a variable's or an instruction's) or a constant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Value {
+    Reg(Reg),
+    Const(f64),
+}
+
+/// Expressions compiled together with their parameter values: one flat program over
+/// registers, with constants folded and shared subexpressions computed once.
+///
+/// Created by [`Program::new`]; evaluated with [`Program::eval`] over `f64` or nested dual
+/// numbers; checked for non-differentiable points with [`Program::check_smooth`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Program {
+    pub(crate) code: Vec<Instr>,
+    pub(crate) outputs: Vec<Value>,
+    /// Registers `0..vars` hold the state `x`.
+    pub(crate) vars: usize,
+    /// Registers used, `vars` included.
+    pub(crate) registers: usize,
+    /// What [`Program::check_smooth`] needs (empty for a program of a selection of outputs).
+    pub(crate) checks: super::smooth::Checks,
+}
+
+/// Called around every instruction by the evaluator: nothing for evaluation, the checks of
+/// `smooth` for [`Program::check_smooth`].
+pub(crate) trait Hook<D> {
+    type Error;
+    /// Before instruction `pos`, with the registers it reads.
+    fn before(&mut self, pos: usize, ins: &Instr, regs: &[D]) -> Result<(), Self::Error>;
+    /// After instruction `pos` computed `v`.
+    fn after(&mut self, pos: usize, v: &D) -> Result<(), Self::Error>;
+    /// After the last instruction.
+    fn finish(&mut self, regs: &[D]) -> Result<(), Self::Error>;
+}
+
+/// The hook of plain evaluation.
+struct NoHook;
+
+impl<D> Hook<D> for NoHook {
+    type Error = Infallible;
+    #[inline(always)]
+    fn before(&mut self, _: usize, _: &Instr, _: &[D]) -> Result<(), Infallible> {
+        Ok(())
+    }
+    #[inline(always)]
+    fn after(&mut self, _: usize, _: &D) -> Result<(), Infallible> {
+        Ok(())
+    }
+    #[inline(always)]
+    fn finish(&mut self, _: &[D]) -> Result<(), Infallible> {
+        Ok(())
+    }
+}
+
+impl Program {
+    /// The number of outputs (expressions compiled).
+    pub fn outputs(&self) -> usize {
+        self.outputs.len()
+    }
+
+    /// The number of state variables the program reads (`x[0..n]`).
+    pub fn variables(&self) -> usize {
+        self.vars
+    }
+
+    /// Evaluates every output at the state `x` into `out` (output `k` into `out[k]`), over
+    /// any [`Scalar`] (`f64` or nested dual numbers). Does not allocate for a program of
+    /// up to 64 registers.
+    ///
+    /// A variable beyond `x.len()` reads as NaN; outputs beyond `out.len()` are not
+    /// written, and entries of `out` beyond the outputs are left as they are.
+    #[inline]
+    pub fn eval<D: Scalar>(&self, x: &[D], out: &mut [D]) {
+        match self.run(x, out, &mut NoHook) {
+            Ok(()) => {}
+            Err(never) => match never {},
+        }
+    }
+
+    /// Runs the program with `hook`, in a register file on the stack (or, beyond 64
+    /// registers, on the heap).
+    #[inline]
+    pub(crate) fn run<D: Scalar, H: Hook<D>>(
+        &self,
+        x: &[D],
+        out: &mut [D],
+        hook: &mut H,
+    ) -> Result<(), H::Error> {
+        match self.registers {
+            0..=8 => self.run_in(&mut [D::from(0.0); 8], x, out, hook),
+            9..=16 => self.run_in(&mut [D::from(0.0); 16], x, out, hook),
+            17..=32 => self.run_in(&mut [D::from(0.0); 32], x, out, hook),
+            33..=64 => self.run_in(&mut [D::from(0.0); 64], x, out, hook),
+            n => self.run_in(&mut vec![D::from(0.0); n], x, out, hook),
+        }
+    }
+
+    #[inline]
+    fn run_in<D: Scalar, H: Hook<D>>(
+        &self,
+        regs: &mut [D],
+        x: &[D],
+        out: &mut [D],
+        hook: &mut H,
+    ) -> Result<(), H::Error> {
+        for (i, r) in regs[..self.vars].iter_mut().enumerate() {
+            *r = x.get(i).copied().unwrap_or(D::from(f64::NAN));
+        }
+        for (pos, ins) in self.code.iter().enumerate() {
+            hook.before(pos, ins, regs)?;
+            let v = step(ins.op, regs);
+            hook.after(pos, &v)?;
+            regs[ins.dst as usize] = v;
+        }
+        hook.finish(regs)?;
+        for (o, v) in out.iter_mut().zip(&self.outputs) {
+            *o = match *v {
+                Value::Reg(r) => regs[r as usize],
+                Value::Const(c) => D::from(c),
+            };
+        }
+        Ok(())
+    }
+}
+
+/// One operation on the registers `r`.
+#[inline(always)]
+fn step<D: Scalar>(op: Op, r: &[D]) -> D {
+    let g = |a: Reg| r[a as usize];
+    match op {
+        Op::Add(a, b) => g(a) + g(b),
+        Op::Sub(a, b) => g(a) - g(b),
+        Op::Mul(a, b) => g(a) * g(b),
+        Op::Div(a, b) => g(a) / g(b),
+        Op::Pow(a, b) => g(a).powd(g(b)),
+        Op::AddK(a, k) => g(a) + k,
+        Op::SubK(a, k) => g(a) - k,
+        Op::MulK(a, k) => g(a) * k,
+        Op::DivK(a, k) => g(a) / k,
+        Op::PowK(a, k) => g(a).powf(k),
+        Op::KAdd(k, b) => g(b) + k,
+        Op::KSub(k, b) => -g(b) + k,
+        Op::KMul(k, b) => g(b) * k,
+        Op::KDiv(k, b) => g(b).recip() * k,
+        Op::KPow(k, b) => D::from(k).powd(g(b)),
+        Op::Neg(a) => -g(a),
+        Op::Powi(a, n) => g(a).powi(n),
+        Op::Sin(a) => g(a).sin(),
+        Op::Cos(a) => g(a).cos(),
+        Op::Tan(a) => g(a).tan(),
+        Op::Exp(a) => g(a).exp(),
+        Op::Ln(a) => g(a).ln(),
+        Op::Sqrt(a) => g(a).sqrt(),
+        Op::Tanh(a) => g(a).tanh(),
+        Op::Atan(a) => g(a).atan(),
+        Op::Abs(a) => g(a).abs(),
+    }
+}

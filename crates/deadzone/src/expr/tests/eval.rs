@@ -1,0 +1,266 @@
+//! Evaluation of compiled programs: values, folding and sharing, derivatives.
+
+use super::*;
+use num_dual::{Dual, Dual64};
+use proptest::prelude::*;
+
+type Unary = fn(f64) -> f64;
+type Binary = fn(f64, f64) -> f64;
+
+fn functions() -> [(&'static str, Unary); 9] {
+    [
+        ("sin", f64::sin),
+        ("cos", f64::cos),
+        ("tan", f64::tan),
+        ("exp", f64::exp),
+        ("ln", f64::ln),
+        ("sqrt", f64::sqrt),
+        ("tanh", f64::tanh),
+        ("atan", f64::atan),
+        ("abs", f64::abs),
+    ]
+}
+
+#[test]
+fn functions_match_std() {
+    for (name, f) in functions() {
+        for a in [0.3, 1.7, 2.9, -0.8] {
+            if matches!(name, "ln" | "sqrt") && a < 0.0 {
+                continue;
+            }
+            let want = f(a);
+            // State-dependent (D stack), parameter (f64 stack) and literal (folded).
+            let on_var = ev(&format!("{name}(x1)"), [a, 0.0, 0.0], [0.0; 2]);
+            let on_param = ev(&format!("{name}(M)"), [0.0; 3], [a, 0.0]);
+            let on_lit = c(&format!("{name}({a})"));
+            assert_eq!(on_var, want, "{name}({a})");
+            assert_eq!(on_param, want, "{name}({a})");
+            assert_eq!(on_lit, want, "{name}({a})");
+            let dual: Dual64 = eval(
+                &p(&format!("{name}(x1)")),
+                &[Dual64::new(a, 1.0), Dual64::from(0.0), Dual64::from(0.0)],
+                &[0.0; 2],
+            );
+            assert!((dual.re - want).abs() <= 1e-15 * want.abs(), "{name}({a})");
+            let slope = match name {
+                "sin" => a.cos(),
+                "cos" => -a.sin(),
+                "tan" => 1.0 / a.cos().powi(2),
+                "exp" => a.exp(),
+                "ln" => 1.0 / a,
+                "sqrt" => 0.5 / a.sqrt(),
+                "tanh" => 1.0 / a.cosh().powi(2),
+                "atan" => 1.0 / (1.0 + a * a),
+                _ => a.signum(),
+            };
+            assert!(
+                (dual.eps - slope).abs() <= 1e-12 * slope.abs(),
+                "{name}'({a})"
+            );
+        }
+    }
+}
+
+/// Every binary operator with every combination of operand classes (literal, parameter,
+/// parameter expression, variable, variable expression) against direct `f64` arithmetic.
+#[test]
+fn operand_classes() {
+    let (x, prm) = ([1.3, 0.7, 2.1], [1.9, 0.4]);
+    let operands: [(&str, f64); 5] = [
+        ("1.7", 1.7),
+        ("M", prm[0]),
+        ("(M+g)", prm[0] + prm[1]),
+        ("x1", x[0]),
+        ("(x2+x3)", x[1] + x[2]),
+    ];
+    let ops: [(&str, Binary); 5] = [
+        ("+", |a, b| a + b),
+        ("-", |a, b| a - b),
+        ("*", |a, b| a * b),
+        ("/", |a, b| a / b),
+        ("^", f64::powf),
+    ];
+    for (sa, a) in operands {
+        for (sb, b) in operands {
+            for (so, op) in ops {
+                let src = format!("{sa} {so} {sb}");
+                let want = op(a, b);
+                let got = ev(&src, x, prm);
+                assert!(
+                    (got - want).abs() <= 1e-14 * want.abs(),
+                    "{src}: {got} vs {want}"
+                );
+                let dual: Dual64 = eval(&p(&src), &x.map(Dual64::from), &prm);
+                assert!(
+                    (dual.re - want).abs() <= 1e-14 * want.abs(),
+                    "{src}: {dual} vs {want}"
+                );
+                // Compiled twice together: the second is shared whole, and equal.
+                let e = p(&src);
+                let (one, two) = (
+                    Program::new(&[&e], &prm).unwrap(),
+                    Program::new(&[&e, &e], &prm).unwrap(),
+                );
+                let mut out = [f64::NAN; 2];
+                two.eval(&x, &mut out);
+                assert_eq!(out.map(f64::to_bits), [got.to_bits(); 2], "{src} twice");
+                assert_eq!(one.code.len(), two.code.len(), "{src} shared");
+                // Negated and applied to a function, through every stack.
+                let got = ev(&format!("-sin({src})"), x, prm);
+                assert!((got + want.sin()).abs() <= 1e-14, "-sin({src})");
+            }
+        }
+    }
+    // Integer powers of every class, including negative exponents.
+    for (sa, a) in operands {
+        for n in [-2, -1, 0, 1, 2, 3, 5] {
+            let src = format!("{sa}^{n}");
+            let want = a.powi(n);
+            let got = ev(&src, x, prm);
+            assert!(
+                (got - want).abs() <= 1e-14 * want.abs(),
+                "{src}: {got} vs {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn compiling_folds_parameters_and_shares_subexpressions() {
+    let e = arm_link();
+    let prm = [1.0, 9.81, 0.5, 2.0, 3.0];
+    let program = Program::new(&[&e], &prm).unwrap();
+    // sin, its product, the difference, its product, the difference: the parameter
+    // quotients are folded.
+    assert_eq!(program.code.len(), 5);
+    for x in [[0.1f64, 0.2, 0.3, 0.4], [-2.0, 1.0, 0.5, 0.0]] {
+        let want = (x[0].sin() * -(1.0 * 9.81 * 0.5 / 2.0)) - ((x[0] - x[2]) * (3.0 / 2.0));
+        assert_eq!(eval(&e, &x, &prm).to_bits(), want.to_bits());
+        let d: Dual2nd = eval(&e, &seed2(&x, 0, 0), &prm);
+        assert!(close(d.re.re, want));
+    }
+    // The spring term of the link is the motor's too: compiled together it is computed once.
+    let motor = parse("(ke/I)*(x1 - x3)", &["x1", "x2", "x3", "x4"], &MGL).unwrap();
+    let both = Program::new(&[&e, &motor], &prm).unwrap();
+    assert_eq!(both.code.len(), 5);
+    let x = [0.3, 0.0, -0.4, 0.0];
+    let mut out = [0.0; 2];
+    both.eval(&x, &mut out);
+    assert_eq!(out[1], (x[0] - x[2]) * (3.0 / 2.0));
+    // A parameter exponent stays `powf` whatever its value; a literal integer is `powi`.
+    let (x, prm) = ([1.1, 0.0, 0.0], [3.0, 0.0]);
+    assert_eq!(ev("x1^M", x, prm).to_bits(), 1.1f64.powf(3.0).to_bits());
+    assert_eq!(ev("x1^3", x, prm).to_bits(), 1.1f64.powi(3).to_bits());
+    // Too few parameter values is an error, not a panic.
+    assert_eq!(
+        Program::new(&[&p("M*x1")], &[1.0]),
+        Err(ExprError::ParameterValues { named: 2, given: 1 })
+    );
+    // Checks see the folded parameters.
+    let e = p("sqrt(M - x1)");
+    assert_eq!(
+        check(&e, &[1.0, 0.0, 0.0], &[1.0, 0.0]).unwrap_err().kind,
+        NonsmoothKind::NotDifferentiable
+    );
+    // A folded constant that is not smooth is reported where it is evaluated.
+    let e = p("abs(x1) + ln(M - 2) + sqrt(x2)");
+    let ns = check(&e, &[0.5, 0.0, 0.0], &[1.0, 0.0]).unwrap_err();
+    assert_eq!((ns.column, ns.function.as_str()), (11, "ln"));
+    let ns = check(&e, &[0.0, 0.0, 0.0], &[1.0, 0.0]).unwrap_err();
+    assert_eq!((ns.column, ns.function.as_str()), (1, "abs"));
+    // A state-independent expression evaluates to a constant dual number.
+    let k = p("M/g + pi");
+    assert_eq!(eval(&k, &[0.0; 3], &[2.0, 4.0]), 0.5 + std::f64::consts::PI);
+    let d: Dual64 = eval(&k, &[Dual64::new(1.0, 1.0); 3], &[2.0, 4.0]);
+    assert_eq!(d.eps, 0.0);
+}
+
+const MGL: [&str; 5] = ["M", "g", "L", "I", "ke"];
+
+fn arm_link() -> Expr {
+    parse(
+        "-(M*g*L/I)*sin(x1) - (ke/I)*(x1 - x3)",
+        &["x1", "x2", "x3", "x4"],
+        &MGL,
+    )
+    .unwrap()
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+}
+
+type Dual2nd = Dual<Dual64>;
+
+/// `x` seeded for the second derivative along `i` and `j`.
+fn seed2(x: &[f64], i: usize, j: usize) -> Vec<Dual2nd> {
+    x.iter()
+        .enumerate()
+        .map(|(k, &v)| {
+            let di = if k == i { 1.0 } else { 0.0 };
+            let dj = if k == j { 1.0 } else { 0.0 };
+            Dual::new(Dual64::new(v, di), Dual64::new(dj, 0.0))
+        })
+        .collect()
+}
+
+proptest! {
+    #[test]
+    fn arm_link_derivatives(
+        x in prop::array::uniform4(-3.0..3.0f64),
+        prm in prop::array::uniform5(0.1..5.0f64),
+    ) {
+        let e = arm_link();
+        let [m, g, l, i, ke] = prm;
+        let k = m * g * l / i;
+        let value = -k * x[0].sin() - ke / i * (x[0] - x[2]);
+        prop_assert!(close(eval(&e, &x, &prm), value));
+
+        let seeded = |j: usize| -> Vec<Dual64> {
+            x.iter().enumerate().map(|(n, &v)| Dual64::new(v, if n == j { 1.0 } else { 0.0 })).collect()
+        };
+        let d1: Dual64 = eval(&e, &seeded(0), &prm);
+        prop_assert!(close(d1.re, value));
+        prop_assert!(close(d1.eps, -k * x[0].cos() - ke / i));
+        let d3: Dual64 = eval(&e, &seeded(2), &prm);
+        prop_assert!(close(d3.eps, ke / i));
+        let d2: Dual64 = eval(&e, &seeded(1), &prm);
+        prop_assert_eq!(d2.eps, 0.0);
+
+        let dd: Dual2nd = eval(&e, &seed2(&x, 0, 0), &prm);
+        prop_assert!(close(dd.re.re, value));
+        prop_assert!(close(dd.eps.eps, k * x[0].sin()));
+        let dd: Dual2nd = eval(&e, &seed2(&x, 0, 2), &prm);
+        prop_assert_eq!(dd.eps.eps, 0.0);
+    }
+
+    #[test]
+    fn sqrt_gauss_derivatives(a in 0.05..4.0f64, b in -2.0..2.0f64) {
+        let e = parse("sqrt(x1)*exp(-x2^2)", &["x1", "x2"], &[]).unwrap();
+        let (s, g) = (a.sqrt(), (-b * b).exp());
+        prop_assert!(close(eval(&e, &[a, b], &[]), s * g));
+
+        let d: Dual64 = eval(&e, &[Dual64::new(a, 1.0), Dual64::new(b, 0.0)], &[]);
+        prop_assert!(close(d.eps, 0.5 / s * g));
+        let d: Dual64 = eval(&e, &[Dual64::new(a, 0.0), Dual64::new(b, 1.0)], &[]);
+        prop_assert!(close(d.eps, -2.0 * b * s * g));
+
+        let x = [a, b];
+        let d11: Dual2nd = eval(&e, &seed2(&x, 0, 0), &[]);
+        prop_assert!(close(d11.eps.eps, -0.25 / (a * s) * g));
+        let d12: Dual2nd = eval(&e, &seed2(&x, 0, 1), &[]);
+        prop_assert!(close(d12.eps.eps, -b / s * g));
+        prop_assert!(close(d12.re.eps, 0.5 / s * g));
+        prop_assert!(close(d12.eps.re, -2.0 * b * s * g));
+        let d22: Dual2nd = eval(&e, &seed2(&x, 1, 1), &[]);
+        prop_assert!(close(d22.eps.eps, (4.0 * b * b - 2.0) * s * g));
+    }
+
+    /// Printing and re-parsing gives the same values.
+    #[test]
+    fn display_reparse(x in prop::array::uniform4(-3.0..3.0f64), prm in prop::array::uniform5(0.1..5.0f64)) {
+        let e = arm_link();
+        let again = parse(&e.to_string(), &["x1", "x2", "x3", "x4"], &MGL).unwrap();
+        prop_assert_eq!(eval(&e, &x, &prm), eval(&again, &x, &prm));
+    }
+}

@@ -107,9 +107,10 @@ fn expression_targets(src: &str) -> Result<f64, String> {
             );
         }
         let (c1, c2) = (one.check_smooth(&x), two.check_smooth(&x));
+        // Compared as text: a non-finite value (NaN) is not equal to itself.
         assert_eq!(
-            c1.as_ref().map_err(|(_, ns)| ns),
-            c2.as_ref().map_err(|(_, ns)| ns),
+            format!("{:?}", c1.map_err(|(_, ns)| ns)),
+            format!("{:?}", c2.map_err(|(_, ns)| ns)),
             "{}: checked twice",
             clip(src)
         );

@@ -1,4 +1,4 @@
-//! The syntax tree [`parse`](super::parse) builds: literals, names resolved to indices, and
+//! The syntax tree [`parse`](fn@super::parse) builds: literals, names resolved to indices, and
 //! operations with the column they were written at. [`Expr`] holds it with the names, and
 //! prints it back.
 
@@ -138,7 +138,7 @@ pub(crate) fn integer_exponent(op: BinOp, b: f64) -> Option<i32> {
 /// A parsed expression over state variables and parameters: the syntax tree, with every
 /// name resolved to the index of a variable or a parameter.
 ///
-/// Created by [`parse`](super::parse); compiled (with the parameter values) into a
+/// Created by [`parse`](fn@super::parse); compiled (with the parameter values) into a
 /// [`Program`](super::Program), which evaluates it. `Display` prints it back, fully
 /// parenthesized.
 #[derive(Debug, Clone, PartialEq)]

@@ -223,7 +223,7 @@ fn call(f: Func, a: Reg) -> Op {
 }
 
 /// `exprs` compiled together with the parameter values `params` (indexed as the names given
-/// to [`parse`](super::parse)), and a program for each of `selections` (ranges of `exprs`)
+/// to [`parse`](fn@super::parse)), and a program for each of `selections` (ranges of `exprs`)
 /// from the same shared graph: the first for all of them, which [`Program::check_smooth`]
 /// can check; the others evaluate only (their checks are empty).
 pub(crate) fn compile(
@@ -357,7 +357,7 @@ fn linearize(g: &Graph<'_>, outputs: &[Val], checks: Checks) -> Program {
 
 impl Program {
     /// Compiles `exprs` together, with the parameter values `params` (indexed in the order
-    /// of the parameter names given to [`parse`](super::parse)), into one program with an
+    /// of the parameter names given to [`parse`](fn@super::parse)), into one program with an
     /// output per expression, in order.
     ///
     /// Fails only if an expression names more parameters than `params` has values.

@@ -322,7 +322,7 @@ impl Parser<'_> {
 
 /// Parses `src` into an [`Expr`] over the state variables `vars` (evaluated from
 /// `x[i]` for `vars[i]`) and the parameters `params` (from `params[i]`), following the
-/// grammar in the [module documentation](self).
+/// grammar in the [module documentation](crate::expr).
 ///
 /// Names resolve to a variable first, then a parameter, then the constants `pi` and `e`.
 /// Errors carry the 1-based column and say what was expected and found, e.g.

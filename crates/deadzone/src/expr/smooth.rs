@@ -33,7 +33,7 @@ pub enum NonsmoothKind {
 
 /// An operation evaluated where it is not differentiable or not defined, found by
 /// [`Program::check_smooth`]. `Display` gives e.g. `column 5: 'abs' is not differentiable at 0`
-/// (without a field name, like [`ExprError`]).
+/// (without a field name, like [`ExprError`](super::ExprError)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Nonsmooth {
     /// 1-based column of the function name or operator in the source.

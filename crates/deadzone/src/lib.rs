@@ -63,6 +63,7 @@ pub mod plot;
 mod plot;
 pub mod report;
 pub mod run;
+pub mod scalar;
 pub mod scenario;
 pub mod signals;
 pub mod study;

@@ -1,0 +1,243 @@
+//! A small expression language for plant definitions in scenario files.
+//!
+//! A scenario may define a plant's `f`, `g` and `h` as text, e.g.
+//! `-(M*g*L/I)*sin(x1) - (ke/I)*(x1 - x3)`. [`parse`] turns such a string into an
+//! [`Expr`]; [`Program::new`] compiles expressions with their parameter values into one
+//! program, which [`Program::eval`] evaluates over any [`Scalar`](crate::scalar::Scalar):
+//! `f64` for simulation and (nested) dual numbers of `num-dual` for exact Lie derivatives.
+//! No existing crate
+//! evaluates parsed expressions generically over dual numbers, so the language is
+//! hand-written here and deliberately small.
+//!
+//! # Grammar
+//!
+//! ```text
+//! expr    := term (('+' | '-') term)*
+//! term    := unary (('*' | '/') unary)*
+//! unary   := ('-' | '+') unary | power
+//! power   := primary ('^' unary)?          (right-associative: 2^3^2 = 2^9)
+//! primary := number | name | name '(' expr ')' | '(' expr ')'
+//! number  := digits ['.' digits] [('e' | 'E') ['+' | '-'] digits]
+//!          | '.' digits [exponent]          (1, 2.5, 1e-3, .5)
+//! name    := (letter | '_') (letter | digit | '_')*
+//! ```
+//!
+//! `^` binds tighter than unary minus, so `-x^2 = -(x^2)`, and its right operand may carry
+//! a sign: `x^-1`. Whitespace is allowed anywhere between tokens. A `name` is, in this
+//! order of precedence, a state variable, a parameter (both given to [`parse`]), or one of
+//! the constants `pi` and `e`. The functions are `sin cos tan exp ln sqrt tanh atan abs`,
+//! each with exactly one argument. Names are resolved when parsing, so evaluation does no
+//! string look-ups.
+//!
+//! Limits, so that no text overflows a thread's stack or makes one evaluation unbounded:
+//! parentheses, signs, powers and calls nest at most 100 levels deep, and an expression has
+//! at most [`MAX_TERMS`] numbers and names. A chain `a + b - c + …` (or `a * b / c …`) is
+//! one flat node evaluated left to right exactly as `((a + b) - c) + …`, so its length
+//! never deepens the tree. Error messages quote long names and numbers, and callers quote
+//! long expressions ([`excerpt`]), by at most 60 characters.
+//!
+//! # Stages
+//!
+//! One module a stage, each feeding the next:
+//!
+//! - `parse`: text to a syntax tree ([`Expr`], in `ast`), names resolved.
+//! - `compile`: syntax trees (with the parameter values) to a [`Program`]: a flat tape
+//!   of instructions over registers, with every subexpression that does not depend on the
+//!   state folded to a constant and every repeated subexpression computed once, across all
+//!   the expressions compiled together (a plant's `f`, `g` and `h`). Folding and sharing
+//!   never change a result: a folded constant is computed with the same `f64` operations
+//!   evaluation would do, a shared subexpression is the same operations on the same
+//!   operands, and nothing is reassociated or simplified (`0*x` stays a product).
+//! - `eval`: the one evaluator of a [`Program`], over any [`Scalar`](crate::scalar::Scalar)
+//!   (`f64` for simulation, nested dual numbers of `num-dual` for exact Lie derivatives),
+//!   without allocation for programs of up to 64 registers (any plant of a few states).
+//! - `smooth`: the same evaluation in `f64` with a check before every instruction:
+//!   [`Program::check_smooth`] reports the first operation applied where it is not
+//!   differentiable or not defined.
+//!
+//! Integer literal exponents (`x^2`) use `powi`, other constant exponents `powf`, and
+//! state-dependent exponents `powd`. A parameter is folded as a constant but keeps the
+//! semantics it has as a parameter: `x^n` with a parameter `n = 2` is `powf`, as it would
+//! be for any other value of `n`.
+//!
+//! # Smoothness
+//!
+//! Dual numbers happily "differentiate" `abs` at 0 or `sqrt` at 0 and return a wrong or
+//! infinite derivative. [`Program::check_smooth`] evaluates in `f64` and reports the first
+//! operation applied where it is not differentiable or not defined, so callers can reject
+//! such states (e.g. the initial state) instead of silently using wrong derivatives.
+
+mod ast;
+mod compile;
+mod eval;
+mod parse;
+mod smooth;
+
+pub use ast::Expr;
+pub(crate) use compile::compile as compile_many;
+pub use eval::Program;
+pub use parse::parse;
+pub use smooth::{Nonsmooth, NonsmoothKind};
+
+/// Maximum nesting of parentheses, signs, powers and function calls accepted by the parser.
+/// Chains of `+ - * /` are flat nodes and do not nest, so the parsed tree is at most about
+/// three times this deep, whatever the length of the text: the recursive compiler then needs
+/// well under 100 kB of stack.
+pub(crate) const MAX_NESTING: usize = 100;
+/// The most terms (numbers and names) an expression may have: generous for any plant, it
+/// bounds the work of one evaluation.
+pub const MAX_TERMS: usize = 100_000;
+/// The most characters of an expression, a token or a name that an error message quotes.
+const QUOTE_CHARS: usize = 60;
+/// The function names, as listed in error messages.
+const FUNCTION_LIST: &str = "sin, cos, tan, exp, ln, sqrt, tanh, atan, abs";
+
+/// An error in an expression's text. Its `Display` starts with `column N: ` (1-based,
+/// in characters) and does not name the field the text came from; callers prefix it,
+/// e.g. `format!("plant.f[1]: {err}")`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExprError {
+    /// The text is empty or only whitespace.
+    #[error("column 1: empty expression")]
+    Empty,
+    /// An unexpected token (or character, or end of input).
+    #[error("column {column}: expected {expected}, found {found}")]
+    Syntax {
+        /// 1-based column of the offending token.
+        column: usize,
+        /// What would have been accepted there.
+        expected: String,
+        /// What was found: a quoted token or `end of input`.
+        found: String,
+    },
+    /// A complete expression is followed by more input.
+    #[error("column {column}: expected an operator or end of input, found {found}")]
+    Trailing {
+        /// 1-based column of the first token after the expression.
+        column: usize,
+        /// That token, quoted.
+        found: String,
+    },
+    /// A name that is neither a variable, a parameter nor a constant.
+    #[error(
+        "column {column}: unknown symbol '{}' (variables: {}; parameters: {})",
+        clip(.name),
+        list(.variables),
+        list(.parameters)
+    )]
+    UnknownSymbol {
+        /// 1-based column of the name.
+        column: usize,
+        /// The name.
+        name: String,
+        /// The known variable names.
+        variables: Vec<String>,
+        /// The known parameter names.
+        parameters: Vec<String>,
+    },
+    /// A call of a name that is not a function.
+    #[error("column {column}: unknown function '{}' (functions: {FUNCTION_LIST})", clip(.name))]
+    UnknownFunction {
+        /// 1-based column of the name.
+        column: usize,
+        /// The name.
+        name: String,
+    },
+    /// A function called with other than exactly one argument.
+    #[error("column {column}: '{name}' takes exactly 1 argument, found {found}")]
+    ArgumentCount {
+        /// 1-based column of the function name.
+        column: usize,
+        /// The function.
+        name: String,
+        /// The number of arguments given.
+        found: usize,
+    },
+    /// Parentheses, signs or powers nested more deeply than the parser accepts.
+    #[error("column {column}: expression nested more than {MAX_NESTING} levels deep")]
+    TooDeep {
+        /// 1-based column where the limit was exceeded.
+        column: usize,
+    },
+    /// More than [`MAX_TERMS`] numbers and names.
+    #[error("column {column}: expression has {terms} terms; at most {MAX_TERMS}")]
+    TooLarge {
+        /// 1-based column of the first term beyond the limit.
+        column: usize,
+        /// The number of terms.
+        terms: usize,
+    },
+    /// Expressions compiled with fewer parameter values than they name parameters.
+    #[error("column 1: the expressions name {named} parameters, but {given} values are given")]
+    ParameterValues {
+        /// The number of parameter names.
+        named: usize,
+        /// The number of values given to [`Program::new`].
+        given: usize,
+    },
+}
+
+impl ExprError {
+    /// The 1-based column (in characters) the error refers to.
+    pub fn column(&self) -> usize {
+        match self {
+            ExprError::Empty | ExprError::ParameterValues { .. } => 1,
+            ExprError::Syntax { column, .. }
+            | ExprError::Trailing { column, .. }
+            | ExprError::UnknownSymbol { column, .. }
+            | ExprError::UnknownFunction { column, .. }
+            | ExprError::ArgumentCount { column, .. }
+            | ExprError::TooDeep { column }
+            | ExprError::TooLarge { column, .. } => *column,
+        }
+    }
+}
+
+/// The names for an error message: `none`, or the first 20 (each clipped by [`clip`]) and
+/// how many more there are.
+fn list(names: &[String]) -> String {
+    const MOST: usize = 20;
+    if names.is_empty() {
+        return "none".to_owned();
+    }
+    let shown: Vec<String> = names.iter().take(MOST).map(|n| clip(n)).collect();
+    let mut s = shown.join(", ");
+    if names.len() > MOST {
+        s += &format!(" and {} more", names.len() - MOST);
+    }
+    s
+}
+
+/// `s` if it has at most [`QUOTE_CHARS`] characters, else its first [`QUOTE_CHARS`] and `…`.
+pub(crate) fn clip(s: &str) -> String {
+    match s.char_indices().nth(QUOTE_CHARS) {
+        None => s.to_owned(),
+        Some((end, _)) => format!("{}…", &s[..end]),
+    }
+}
+
+/// `src` quoted (escaped as by `{:?}`) for an error message: whole if it has at most 60
+/// characters, else the 60 around the 1-based `column` (in characters) with `…` where it
+/// is cut, e.g. `"…x1 + x1 + x1 $ x1 + …"`. Callers quote an expression with this, so a
+/// 200 kB expression does not end up whole in a message.
+pub fn excerpt(src: &str, column: usize) -> String {
+    let chars: Vec<char> = src.chars().collect();
+    if chars.len() <= QUOTE_CHARS {
+        return format!("{src:?}");
+    }
+    let at = column.saturating_sub(1).min(chars.len());
+    let start = at
+        .saturating_sub(QUOTE_CHARS / 2)
+        .min(chars.len() - QUOTE_CHARS);
+    let end = start + QUOTE_CHARS;
+    let window: String = chars[start..end].iter().collect();
+    format!(
+        "\"{}{}{}\"",
+        if start > 0 { "…" } else { "" },
+        window.escape_debug(),
+        if end < chars.len() { "…" } else { "" }
+    )
+}
+
+#[cfg(test)]
+mod tests;

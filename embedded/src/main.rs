@@ -1,106 +1,187 @@
-//! The controller core on a microcontroller: a 1 kHz loop of the flexible-joint arm's
-//! compensated controller in `f32`, with no allocation and no `std`.
+//! Firmware to copy: the flexible-joint arm's adaptive deadzone compensator on an STM32F4
+//! (Cortex-M4F, `f32`), run by the SysTick timer interrupt every `T_s` = 1 ms, with no
+//! allocation and no `std`.
 //!
-//! The plant measurement is stubbed (a real firmware reads encoders and computes
-//! `ξ = T(x)`, `α`, `β` from them); what this binary proves is that the whole controller
-//! core builds, links and fits for `thumbv7em-none-eabihf`, and how a control loop should
-//! keep time and handle a refused step.
+//! What you change for your machine is marked `BOARD:`:
+//! - [`measure`]: read your sensors and return `ξ = T(x)`, `α(x)`, `β(x)` of your plant
+//!   (docs/firmware.md says how to get the formulas);
+//! - [`command`]: write the actuator command (a PWM duty, a DAC, a drive's torque register);
+//! - [`CORE_HZ`]: the core clock SysTick counts (16 MHz is the STM32F4's HSI after reset;
+//!   168 MHz once your clock setup runs the PLL);
+//! - the gains in [`controller`] (from `deadzone analyze` / your design).
+//!
+//! Time is the integer tick count `k` (`t_k = k T_s`), never `t += T_s` in `f32` (70 s late
+//! after an hour, stopped at 9.1 h). A refused step (a NaN or infinite measurement, a
+//! singular `α`, an overflow) outputs zero torque, is counted, and after [`FAULT_AFTER`] in a
+//! row latches a fault that only a reset clears.
 #![no_std]
 #![no_main]
 
-use core::ptr::{read_volatile, write_volatile};
+use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
-use cortex_m_rt::entry;
+use cortex_m::peripheral::{syst::SystClkSource, SYST};
+use cortex_m_rt::{entry, exception};
+use deadzone_core::num_traits::Float;
 use deadzone_core::{
-    Controller, Crisp, Deadzone, Measurement, Mode, ReferenceModel, TickClock, WidthEstimator,
+    Controller, Crisp, Error, Measurement, Mode, ReferenceModel, TickClock, WidthEstimator,
 };
 use panic_halt as _;
 
-/// The control period `T_s` [s]: the loop runs at 1 kHz.
+/// BOARD: the core clock that SysTick counts \[Hz\].
+const CORE_HZ: u32 = 16_000_000;
+/// The control period `T_s` \[s\] (1 kHz) and the same in SysTick counts.
 const TS: f32 = 1e-3;
+const TICKS_PER_PERIOD: u32 = CORE_HZ / 1000;
 /// The reference `r_d(t) = 625 sin(2π t / 18 s)` repeats every 18 000 control periods.
 const PERIOD_TICKS: u64 = 18_000;
-/// After this many consecutive refused steps the loop latches a fault (50 ms at 1 kHz).
+/// After this many consecutive refused steps the fault latches (50 ms at 1 kHz).
 const FAULT_AFTER: u32 = 50;
 
-/// A memory-mapped stand-in for the sensor interface and the torque command register.
-static mut SENSOR: [f32; 4] = [0.0; 4];
-static mut TORQUE: f32 = 0.0;
-/// Steps the controller refused since reset, and whether the fault is latched: where a
-/// debugger, a status register or a fieldbus would read them.
-static mut ERRORS: u32 = 0;
-static mut FAULT: bool = false;
+/// Steps refused since reset, and the fault latch: what a debugger, a status register or a
+/// fieldbus reads.
+static ERRORS: AtomicU32 = AtomicU32::new(0);
+static FAULT: AtomicBool = AtomicBool::new(false);
 
-#[entry]
-fn main() -> ! {
-    let f = [625.0, 500.0, 150.0, 20.0];
-    let estimator = WidthEstimator::new([0.0045; 2], 208.33).unwrap();
-    let mut ctl = Controller::<f32, 4, _>::builder(f, [125.0, 75.0, 15.0, 1.0])
+/// What the plant's sensors give at one control instant.
+pub struct Sample {
+    /// `ξ = T(x) = [θ₁, θ̇₁, θ̈₁, θ⃛₁]` of the arm \[rad, rad/s, rad/s², rad/s³\].
+    pub xi: [f32; 4],
+    /// `α(x) = L_g L_f³ h` \[rad/s⁴ per N m\].
+    pub alpha: f32,
+    /// `β(x) = L_f⁴ h` \[rad/s⁴\].
+    pub beta: f32,
+}
+
+/// BOARD: read the encoders (and estimate the velocities), then compute `ξ`, `α`, `β`.
+/// This stub returns the arm at rest with the nominal `α = k/(I J)`.
+#[inline(never)]
+fn measure(_ticks: u64) -> Sample {
+    Sample {
+        xi: [0.0; 4],
+        alpha: 33.333,
+        beta: 0.0,
+    }
+}
+
+/// BOARD: write the torque command `v` \[N m\] to the drive. The deadzone is in the drive:
+/// the firmware outputs `v`, the drive makes `u = N(v)` of it.
+#[inline(never)]
+fn command(v: f32) {
+    // A register stand-in that the optimizer cannot remove.
+    static TORQUE: AtomicU32 = AtomicU32::new(0);
+    TORQUE.store(v.to_bits(), Ordering::Relaxed);
+}
+
+/// The controller of SCENARIO.md's `flex` case (`F` from `(s + 5)⁴`, `Pb`, `γ`, `k_e`).
+fn controller() -> Result<Controller<f32, 4, Crisp>, Error> {
+    let estimator = WidthEstimator::new([0.0045; 2], 208.33)?;
+    Controller::builder([625.0, 500.0, 150.0, 20.0], [125.0, 75.0, 15.0, 1.0])
         .membership(Crisp)
         .mode(Mode::Adaptive(estimator))
         .build()
-        .unwrap();
-    let model = ReferenceModel::new(f).unwrap();
-    let actuator_model = Deadzone::new(0.2f32, 0.2).unwrap();
-    let mut zm = [0.0f32; 4];
-    // Time is the integer tick count k (t_k = k T_s), never `t += TS` in f32, which is 70 s
-    // late after an hour and stops at 9.1 h. The reference is evaluated at its phase time
-    // (k mod 18 000) T_s ∈ [0, 18 s), exact at any k (deadzone_core::clock's test: 10 h).
-    let mut clock = TickClock::new(PERIOD_TICKS).unwrap();
-    let r_d = |t: f32| 625.0 * libm_sin(t * (2.0 * core::f32::consts::PI / 18.0));
-    let mut consecutive_errors = 0u32;
-    loop {
-        let t = clock.phase_time(TS);
-        let xi = unsafe { read_volatile(&raw const SENSOR) };
+}
+
+/// Everything the control interrupt keeps between periods.
+struct Loop {
+    ctl: Controller<f32, 4, Crisp>,
+    model: ReferenceModel<f32, 4>,
+    zm: [f32; 4],
+    clock: TickClock,
+    consecutive_errors: u32,
+}
+
+impl Loop {
+    fn new() -> Result<Self, Error> {
+        Ok(Self {
+            ctl: controller()?,
+            model: ReferenceModel::new([625.0, 500.0, 150.0, 20.0])?,
+            zm: [0.0; 4],
+            // (k mod 18 000) T_s ∈ [0, 18 s): the reference's phase time, exact at any k.
+            clock: TickClock::new(PERIOD_TICKS)?,
+            consecutive_errors: 0,
+        })
+    }
+
+    /// One control period: measure, step, command, advance the reference model and time.
+    fn period(&mut self) {
+        let t = self.clock.phase_time(TS);
+        let s = measure(self.clock.ticks());
         let m = Measurement {
-            xi,
-            zm,
-            alpha: 33.333,
-            beta: 0.0,
+            xi: s.xi,
+            zm: self.zm,
+            alpha: s.alpha,
+            beta: s.beta,
             r_d: r_d(t),
         };
-        let faulted = unsafe { read_volatile(&raw const FAULT) };
-        let torque = match ctl.step(&m, TS) {
-            Ok(step) if !faulted => {
-                consecutive_errors = 0;
-                // On hardware the deadzone is in the drive; the model is only for logging.
-                let _expected_u = actuator_model.apply(step.v);
+        let v = match self.ctl.step(&m, TS) {
+            Ok(step) if !FAULT.load(Ordering::Relaxed) => {
+                self.consecutive_errors = 0;
                 step.v
             }
             Ok(_) => 0.0,
             Err(_error) => {
-                // A refused step (a NaN or infinite measurement, a singular α, an overflow)
-                // leaves the controller exactly as it was, d̂ included, so the next good
-                // sample continues where it stopped. Meanwhile the only safe command is
-                // zero torque: holding the last one would drive the joint blind.
-                //
-                // A real firmware would also: log `_error` (it names the signal, e.g.
-                // `xi[2] is not finite`) with `clock.ticks()`; latch a fault after K
-                // consecutive errors (below), which opens the drive's enable, applies the
-                // brake and reports over the fieldbus; and clear it only on an operator
-                // reset after the sensor chain is checked, re-initialising z_m from the
-                // measured ξ so that the tracking error does not jump.
-                consecutive_errors = consecutive_errors.saturating_add(1);
-                let errors = unsafe { read_volatile(&raw const ERRORS) };
-                unsafe { write_volatile(&raw mut ERRORS, errors.saturating_add(1)) };
-                if consecutive_errors >= FAULT_AFTER {
-                    unsafe { write_volatile(&raw mut FAULT, true) };
+                // The controller is unchanged (d̂ included): the next good sample continues
+                // where it stopped. Meanwhile the only safe command is zero torque. A real
+                // firmware also logs `_error` (it names the signal, e.g. `xi[2] is not
+                // finite`) with the tick count, opens the drive's enable and applies the
+                // brake when the fault latches, and clears it only on an operator reset,
+                // re-initialising z_m from the measured ξ.
+                self.consecutive_errors = self.consecutive_errors.saturating_add(1);
+                ERRORS.fetch_add(1, Ordering::Relaxed);
+                if self.consecutive_errors >= FAULT_AFTER {
+                    FAULT.store(true, Ordering::Relaxed);
                 }
                 0.0
             }
         };
-        unsafe { write_volatile(&raw mut TORQUE, torque) };
-        // The reference model only sees the phase time and a finite r_d; if its step is
-        // ever refused (an overflow), it keeps its state like the controller.
-        if let Ok(next) = model.try_rk4_step(&zm, t, TS, r_d) {
-            zm = next;
+        command(v);
+        // The reference model sees the phase time and a finite r_d; a refused step (an
+        // overflow) keeps its state, like the controller.
+        if let Ok(next) = self.model.try_rk4_step(&self.zm, t, TS, r_d) {
+            self.zm = next;
         }
-        clock.advance();
+        self.clock.advance();
     }
 }
 
-/// `sin` without `std`, through `num-traits`' libm-backed `Float` (the core's own scalar trait).
-fn libm_sin(x: f32) -> f32 {
-    use deadzone_core::num_traits::Float;
-    x.sin()
+/// The reference input `r_d(t) = 625 sin(2π t / 18 s)` \[rad/s⁴\] (`z_m1` of 1 rad).
+fn r_d(t: f32) -> f32 {
+    625.0 * (t * (2.0 * core::f32::consts::PI / 18.0)).sin()
+}
+
+#[entry]
+fn main() -> ! {
+    let mut cp = cortex_m::Peripherals::take().unwrap();
+    // BOARD: clocks, GPIO, encoder timers, PWM come here.
+    let syst: &mut SYST = &mut cp.SYST;
+    syst.set_clock_source(SystClkSource::Core);
+    syst.set_reload(TICKS_PER_PERIOD - 1);
+    syst.clear_current();
+    syst.enable_interrupt();
+    syst.enable_counter();
+    loop {
+        // Everything happens in the interrupt; sleep until it.
+        cortex_m::asm::wfi();
+    }
+}
+
+/// The control interrupt, every `T_s`.
+#[exception]
+fn SysTick() {
+    // cortex-m-rt makes this `static mut` a `&mut` owned by the handler alone.
+    static mut LOOP: Option<Loop> = None;
+    if LOOP.is_none() {
+        match Loop::new() {
+            Ok(l) => *LOOP = Some(l),
+            Err(_) => {
+                // Parameters the core refuses: never run, command nothing, latch.
+                FAULT.store(true, Ordering::Relaxed);
+                command(0.0);
+                return;
+            }
+        }
+    }
+    if let Some(l) = LOOP {
+        l.period();
+    }
 }

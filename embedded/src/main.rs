@@ -3,8 +3,8 @@
 //! allocation and no `std`.
 //!
 //! What you change for your machine is marked `BOARD:`:
-//! - [`measure`]: read your sensors and return `ξ = T(x)`, `α(x)`, `β(x)` of your plant
-//!   (docs/firmware.md says how to get the formulas);
+//! - [`read_state`]: read your sensors; [`measure`]: compute `ξ = T(x)`, `α(x)`, `β(x)` of
+//!   your plant from them (docs/firmware.md says how to get the formulas);
 //! - [`command`]: write the actuator command (a PWM duty, a DAC, a drive's torque register);
 //! - [`CORE_HZ`]: the core clock SysTick counts (16 MHz is the STM32F4's HSI after reset;
 //!   168 MHz once your clock setup runs the PLL);
@@ -52,14 +52,45 @@ pub struct Sample {
     pub beta: f32,
 }
 
-/// BOARD: read the encoders (and estimate the velocities), then compute `ξ`, `α`, `β`.
-/// This stub returns the arm at rest with the nominal `α = k/(I J)`.
+/// BOARD: read the state `x = [q₁, q̇₁, q₂, q̇₂]` (link angle and velocity, motor angle
+/// and velocity \[rad, rad/s\]) from the encoders. This stub returns the arm at rest.
 #[inline(never)]
-fn measure(_ticks: u64) -> Sample {
+fn read_state(_ticks: u64) -> [f32; 4] {
+    [0.0; 4]
+}
+
+/// The arm's parameters (SCENARIO.md, case `flex`, `b = 0`): `MgL/I`, `k_e/I`, `k_e/J`
+/// \[1/s²\] and `α = k_e/(I J)` \[1/(kg m² s²)\].
+const MGL_I: f32 = 1.0 * 9.8 * 1.0 / 1.5;
+const KE_I: f32 = 10.0 / 1.5;
+const KE_J: f32 = 10.0 / 0.2;
+const KE_IJ: f32 = 10.0 / (1.5 * 0.2);
+
+/// `ξ = T(x)`, `α(x)`, `β(x)` of the flexible-joint arm without damping (relative degree
+/// 4), the closed forms of `deadzone::plant::FlexArm` (tested there against the automatic
+/// Lie derivatives of the engine):
+///
+/// ```text
+/// ξ = [x₁, x₂, −a sin x₁ − kᵢ(x₁ − x₃), −a x₂ cos x₁ − kᵢ(x₂ − x₄)],  a = MgL/I, kᵢ = k_e/I
+/// α = k_e/(I J)
+/// β = a sin x₁ (x₂² + a cos x₁ + kᵢ) + kᵢ (x₁ − x₃)(kᵢ + k_e/J + a cos x₁)
+/// ```
+///
+/// BOARD: for your plant, replace these with its forms (docs/firmware.md).
+#[inline(never)]
+fn measure(ticks: u64) -> Sample {
+    let x = read_state(ticks);
+    let (s, c) = (x[0].sin(), x[0].cos());
     Sample {
-        xi: [0.0; 4],
-        alpha: 33.333,
-        beta: 0.0,
+        xi: [
+            x[0],
+            x[1],
+            -MGL_I * s - KE_I * (x[0] - x[2]),
+            -MGL_I * x[1] * c - KE_I * (x[1] - x[3]),
+        ],
+        alpha: KE_IJ,
+        beta: MGL_I * s * (x[1] * x[1] + MGL_I * c + KE_I)
+            + KE_I * (x[0] - x[2]) * (KE_I + KE_J + MGL_I * c),
     }
 }
 

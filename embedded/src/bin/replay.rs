@@ -101,15 +101,13 @@ fn fail(out: &mut Out, why: &[u8]) -> ! {
     out.push(why);
     out.push(b"\n");
     out.flush();
-    debug::exit(debug::EXIT_FAILURE);
-    loop {}
+    exit(false)
 }
 
 #[entry]
 fn main() -> ! {
     let Ok(host) = hio::hstdout() else {
-        debug::exit(debug::EXIT_FAILURE);
-        loop {}
+        exit(false)
     };
     let mut out = Out {
         buf: [0; 4096],
@@ -204,8 +202,7 @@ fn main() -> ! {
     out.dec(steps as u64);
     out.push(b"\n");
     out.flush();
-    debug::exit(debug::EXIT_SUCCESS);
-    loop {}
+    exit(true)
 }
 
 /// 1000 `nop` instructions in a row.
@@ -213,4 +210,17 @@ fn main() -> ! {
 fn nops_1000() {
     // SAFETY: `nop` reads and writes nothing; only time passes.
     unsafe { core::arch::asm!(".rept 1000", "nop", ".endr", options(nomem, nostack)) };
+}
+
+/// Ends the QEMU run with the exit code 0 (`ok`) or 1.
+fn exit(ok: bool) -> ! {
+    debug::exit(if ok {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
+    // Only on hardware without a debugger does this return.
+    loop {
+        cortex_m::asm::wfi();
+    }
 }

@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# The target tests (issue 14), run by .ci/run from the repository root:
+#   1. the recorded input sequence of the host simulation (main, flex_dzcomp, 20 000 steps);
+#   2. the Rust replay image (embedded/src/bin/replay.rs) in qemu-system-arm -M netduinoplus2
+#      (an STM32F405, Cortex-M4F), its semihosting output judged by the host;
+#   3. the C test on the host: c/replay.c + libdeadzone_ffi.a built with `cc`, judged the same;
+#   4. the C firmware image: the same C against libdeadzone_ffi.a for thumbv7em-none-eabihf,
+#      linked by arm-none-eabi-gcc, in QEMU, judged the same;
+#   5. flash and RAM of the firmware example and of both images; instructions of one step.
+# Every judgement is bit for bit against the host's f32 controller and within the f32 bound
+# against the host's f64 simulation; any difference, or a missing tool, fails the script.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+root="$PWD"
+target="${CARGO_TARGET_DIR:-$root/target}"
+work="$target/target-tests"
+mkdir -p "$work"
+
+if ! tools=$(embedded/ci/install-tools.sh); then
+  echo "FAILED: qemu-system-arm or arm-none-eabi-gcc could not be installed (see above);"
+  echo "        the target tests did NOT run."
+  exit 1
+fi
+eval "$tools"
+qemu() {
+  LD_LIBRARY_PATH="${DEADZONE_QEMU_LD_LIBRARY_PATH:-}" timeout 300 "$DEADZONE_QEMU" \
+    -M netduinoplus2 -nographic -monitor none -serial none \
+    -semihosting-config enable=on,target=native "$@"
+}
+replay() { cargo run -q -p deadzone-ffi --example replay -- "$@"; }
+
+echo "== target tests: recorded sequence"
+replay record "$work/sequence.bin"
+
+echo "== target tests: Rust replay image in qemu-system-arm (netduinoplus2, Cortex-M4F)"
+# Its own target folder: the embedded project is not in the workspace.
+emb_target="$target/embedded"
+(cd embedded && DEADZONE_SEQUENCE="$work/sequence.bin" CARGO_TARGET_DIR="$emb_target" \
+  cargo build -q --release)
+elf_dir="$emb_target/thumbv7em-none-eabihf/release"
+qemu -icount shift=0 -kernel "$elf_dir/replay" > "$work/rust-target.out"
+replay check "Rust on QEMU Cortex-M4F" "$work/rust-target.out"
+# One step's instructions: SysTick ticks around each step over the ticks of 1000 nops.
+awk '/^CYCLES/ { printf "instructions per Controller::step (f32, rho = 4) on the Cortex-M4F: %.0f (mean of %d steps, -icount shift=0, SysTick calibrated by 1000 nops)\n", $5 / $7 * 1000 / $3, $7 }' "$work/rust-target.out"
+
+echo "== target tests: C test on the host (cc + libdeadzone_ffi.a)"
+cargo build -q -p deadzone-ffi --release
+ffi=crates/deadzone-ffi
+cc -std=c99 -O2 -Wall -Wextra -Werror -I "$ffi/include" "$ffi/c/host.c" "$ffi/c/replay.c" \
+  "$target/release/libdeadzone_ffi.a" -lm -lpthread -ldl -o "$work/replay-c"
+"$work/replay-c" "$work/sequence.bin" > "$work/c-host.out"
+replay check "C on the host" "$work/c-host.out"
+
+echo "== target tests: C firmware image (arm-none-eabi-gcc + libdeadzone_ffi.a) in QEMU"
+cargo build -q -p deadzone-ffi --release --target thumbv7em-none-eabihf
+arm-none-eabi-gcc -std=c99 -O2 -Wall -Wextra -Werror -mcpu=cortex-m4 -mthumb \
+  -mfloat-abi=hard -mfpu=fpv4-sp-d16 -ffreestanding -nostdlib -ffunction-sections \
+  -fdata-sections -Wl,--gc-sections -T "$ffi/c/firmware/link.ld" -I "$ffi/include" \
+  -DSEQUENCE="\"$work/sequence.bin\"" \
+  "$ffi/c/firmware/startup.c" "$ffi/c/firmware/main.c" "$ffi/c/firmware/sequence.S" \
+  "$ffi/c/replay.c" "$target/thumbv7em-none-eabihf/release/libdeadzone_ffi.a" -lgcc \
+  -o "$work/c-firmware.elf"
+qemu -kernel "$work/c-firmware.elf" > "$work/c-target.out"
+replay check "C firmware on QEMU Cortex-M4F" "$work/c-target.out"
+
+echo "== target tests: flash and RAM (text+data in flash, data+bss in RAM, stack not counted)"
+arm-none-eabi-size "$elf_dir/deadzone-embedded" "$elf_dir/replay" "$work/c-firmware.elf" \
+  | awk 'NR == 1 { print "   flash     RAM  file (flash = text + data, RAM = data + bss)"; next }
+         { printf "%8d %7d  %s\n", $1 + $2, $2 + $3, $6 }'
+echo "(replay and c-firmware.elf include the 880 kB recorded sequence in flash)"

@@ -125,21 +125,39 @@ impl core::fmt::Write for CBuf<'_> {
     }
 }
 
-/// `"ok"`, `"null pointer"`, …: a static, NUL-terminated description of a status.
+/// `"ok"`, `"null pointer"`, …: a static, NUL-terminated description of a status code
+/// (a `DzStatus`; an int, so that any value C passes is defined: unknown ones give
+/// `"unknown status"`).
 #[no_mangle]
-pub extern "C" fn dz_status_str(status: DzStatus) -> *const core::ffi::c_char {
-    let s: &'static core::ffi::CStr = match status {
-        DzStatus::Ok => c"ok",
-        DzStatus::NullPointer => c"null pointer",
-        DzStatus::Misaligned => c"misaligned pointer",
-        DzStatus::NotInitialized => c"controller handle not initialized by dz_*_init",
-        DzStatus::InvalidRho => c"rho must be in 1..=DZ_MAX_RHO",
-        DzStatus::InvalidMode => c"mode must be DZ_MODE_OFF, DZ_MODE_FIXED or DZ_MODE_ADAPTIVE",
-        DzStatus::InvalidParameter => c"invalid parameter",
-        DzStatus::SingularAlpha => c"alpha is singular (|alpha| < alpha_min)",
-        DzStatus::NonFinite => c"a measurement is not finite",
-        DzStatus::Overflow => c"overflow: the step is refused",
-        DzStatus::Truncated => c"message truncated",
+pub extern "C" fn dz_status_str(status: i32) -> *const core::ffi::c_char {
+    const ALL: [DzStatus; 11] = [
+        DzStatus::Ok,
+        DzStatus::NullPointer,
+        DzStatus::Misaligned,
+        DzStatus::NotInitialized,
+        DzStatus::InvalidRho,
+        DzStatus::InvalidMode,
+        DzStatus::InvalidParameter,
+        DzStatus::SingularAlpha,
+        DzStatus::NonFinite,
+        DzStatus::Overflow,
+        DzStatus::Truncated,
+    ];
+    let s: &'static core::ffi::CStr = match ALL.into_iter().find(|s| *s as i32 == status) {
+        Some(DzStatus::Ok) => c"ok",
+        Some(DzStatus::NullPointer) => c"null pointer",
+        Some(DzStatus::Misaligned) => c"misaligned pointer",
+        Some(DzStatus::NotInitialized) => c"controller handle not initialized by dz_*_init",
+        Some(DzStatus::InvalidRho) => c"rho must be in 1..=DZ_MAX_RHO",
+        Some(DzStatus::InvalidMode) => {
+            c"mode must be DZ_MODE_OFF, DZ_MODE_FIXED or DZ_MODE_ADAPTIVE"
+        }
+        Some(DzStatus::InvalidParameter) => c"invalid parameter",
+        Some(DzStatus::SingularAlpha) => c"alpha is singular (|alpha| < alpha_min)",
+        Some(DzStatus::NonFinite) => c"a measurement is not finite",
+        Some(DzStatus::Overflow) => c"overflow: the step is refused",
+        Some(DzStatus::Truncated) => c"message truncated",
+        None => c"unknown status",
     };
     s.as_ptr()
 }
@@ -163,478 +181,643 @@ fn first<T: Copy, const R: usize>(a: &[T; DZ_MAX_RHO]) -> [T; R] {
     core::array::from_fn(|i| a[i])
 }
 
-macro_rules! scalar_api {
-    (
-        $t:ty, $tag:expr,
-        $Handle:ident, $Config:ident, $Meas:ident, $Step:ident, $Inner:ident, $State:ident,
-        $init:ident, $step:ident, $dhat:ident, $set_dhat:ident, $last_error:ident,
-        $deadzone:ident, $default_config:ident
-    ) => {
-        /// A controller handle: opaque storage in the caller's memory, filled by the
-        /// `init` function of its scalar type. Declare it as a static, global or local
-        /// variable; copying the bytes copies the controller.
-        #[repr(C, align(8))]
-        pub struct $Handle {
-            /// Private: read and written by the library only.
-            pub opaque: [u8; DZ_CONTROLLER_SIZE],
+/// The scalars of the interface: `f32` (tag "DZCTL" 0x20) and `f64` (0x40).
+pub trait Scalar: deadzone_core::num_traits::Float + core::fmt::Debug + 'static {
+    /// The tag of an initialized handle of this scalar.
+    const TAG: u64;
+}
+impl Scalar for f32 {
+    const TAG: u64 = TAG_F32;
+}
+impl Scalar for f64 {
+    const TAG: u64 = TAG_F64;
+}
+
+/// The parameters of a controller (see `deadzone_core::ControllerBuilder`); in C
+/// `DzConfigF32` / `DzConfigF64`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DzConfig<T> {
+    /// The relative degree `ρ` (the length of `ξ`), `1..=DZ_MAX_RHO`.
+    pub rho: u32,
+    /// Tracking gains `F` (ascending coefficients of the closed-loop polynomial,
+    /// `r = −Fξ + r_d`, eq. (31)); the first `rho` entries are read.
+    pub f: [T; DZ_MAX_RHO],
+    /// `Pb`, the last column of the Lyapunov matrix `P` (`σ = z̃ᵀPb`).
+    pub pb: [T; DZ_MAX_RHO],
+    /// The compensation mode.
+    pub mode: DzMode,
+    /// Adaptation gains `Γ = diag(γ₊, γ₋)` of law (34)/E6 (adaptive mode).
+    pub gamma: [T; 2],
+    /// The e-modification leakage `k_e` (adaptive mode), `≥ 0`.
+    pub k_e: T,
+    /// Non-zero: project `d̂` onto `[0, d_max]` after each update (adaptive mode).
+    pub use_bounds: u32,
+    /// The upper bounds of `d̂` when `use_bounds` is non-zero.
+    pub d_max: [T; 2],
+    /// Initial width estimates `d̂(0) = [d̂₊, d̂₋]` (actuator command's unit).
+    pub dhat0: [T; 2],
+    /// The smallest admissible `|α|`; below it a step is `DZ_STATUS_SINGULAR_ALPHA`.
+    pub alpha_min: T,
+}
+
+/// What the controller reads at a control instant `t_k`; in C `DzMeasurementF32` / `…F64`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DzMeasurement<T> {
+    /// Normal-form coordinates `ξ = T(x) = [h, L_f h, …, L_f^{ρ−1} h]` (first `ρ`).
+    pub xi: [T; DZ_MAX_RHO],
+    /// The reference-model state `z_m` (first `ρ`).
+    pub zm: [T; DZ_MAX_RHO],
+    /// `α(x) = L_g L_f^{ρ−1} h(x)`.
+    pub alpha: T,
+    /// `β(x) = L_f^ρ h(x)`.
+    pub beta: T,
+    /// The reference input `r_d(t_k)`.
+    pub r_d: T,
+}
+
+/// What one step computed (`deadzone_core::Step`); in C `DzStepF32` / `DzStepF64`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DzStep<T> {
+    /// `r = −Fξ + r_d`, eq. (31).
+    pub r: T,
+    /// `w = (r − β)/α`, eq. (27).
+    pub w: T,
+    /// `X(w)`, eq. (19).
+    pub basis: [T; 2],
+    /// `w_F = d̂ᵀX(w)`.
+    pub w_f: T,
+    /// The actuator command `v = w + w_F`, eq. (21).
+    pub v: T,
+    /// `σ = z̃ᵀPb`.
+    pub sigma: T,
+    /// `‖z̃‖`.
+    pub ztilde_norm: T,
+    /// The `d̂` used in this step (before its update).
+    pub dhat: [T; 2],
+}
+
+/// `f32` parameters.
+pub type DzConfigF32 = DzConfig<f32>;
+/// `f64` parameters.
+pub type DzConfigF64 = DzConfig<f64>;
+/// An `f32` measurement.
+pub type DzMeasurementF32 = DzMeasurement<f32>;
+/// An `f64` measurement.
+pub type DzMeasurementF64 = DzMeasurement<f64>;
+/// An `f32` step.
+pub type DzStepF32 = DzStep<f32>;
+/// An `f64` step.
+pub type DzStepF64 = DzStep<f64>;
+
+/// An `f32` controller handle: opaque storage in the caller's memory, filled by
+/// `dz_f32_init`. Declare it as a static, global or local variable; copying the bytes
+/// copies the controller.
+#[repr(C, align(8))]
+pub struct DzControllerF32 {
+    /// Private: read and written by the library only.
+    pub opaque: [u8; DZ_CONTROLLER_SIZE],
+}
+
+/// An `f64` controller handle (see [`DzControllerF32`]), filled by `dz_f64_init`.
+#[repr(C, align(8))]
+pub struct DzControllerF64 {
+    /// Private: read and written by the library only.
+    pub opaque: [u8; DZ_CONTROLLER_SIZE],
+}
+
+impl DzControllerF32 {
+    /// An empty (not initialized) handle, for Rust callers and tests.
+    pub const fn new() -> Self {
+        Self {
+            opaque: [0; DZ_CONTROLLER_SIZE],
         }
+    }
+}
 
-        /// The parameters of a controller (see `deadzone_core::ControllerBuilder`).
-        #[repr(C)]
-        #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct $Config {
-            /// The relative degree `ρ` (the length of `ξ`), `1..=DZ_MAX_RHO`.
-            pub rho: u32,
-            /// Tracking gains `F` (ascending coefficients of the closed-loop polynomial,
-            /// `r = −Fξ + r_d`, eq. (31)); the first `rho` entries are read.
-            pub f: [$t; DZ_MAX_RHO],
-            /// `Pb`, the last column of the Lyapunov matrix `P` (`σ = z̃ᵀPb`).
-            pub pb: [$t; DZ_MAX_RHO],
-            /// The compensation mode.
-            pub mode: DzMode,
-            /// Adaptation gains `Γ = diag(γ₊, γ₋)` of law (34)/E6 (adaptive mode).
-            pub gamma: [$t; 2],
-            /// The e-modification leakage `k_e` (adaptive mode), `≥ 0`.
-            pub k_e: $t,
-            /// Non-zero: project `d̂` onto `[0, d_max]` after each update (adaptive mode).
-            pub use_bounds: u32,
-            /// The upper bounds of `d̂` when `use_bounds` is non-zero.
-            pub d_max: [$t; 2],
-            /// Initial width estimates `d̂(0) = [d̂₊, d̂₋]` (actuator command's unit).
-            pub dhat0: [$t; 2],
-            /// The smallest admissible `|α|`; below it a step is `DZ_STATUS_SINGULAR_ALPHA`.
-            pub alpha_min: $t,
+impl Default for DzControllerF32 {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl DzControllerF64 {
+    /// An empty (not initialized) handle, for Rust callers and tests.
+    pub const fn new() -> Self {
+        Self {
+            opaque: [0; DZ_CONTROLLER_SIZE],
         }
+    }
+}
 
-        /// What the controller reads at a control instant `t_k`.
-        #[repr(C)]
-        #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct $Meas {
-            /// Normal-form coordinates `ξ = T(x) = [h, L_f h, …, L_f^{ρ−1} h]` (first `ρ`).
-            pub xi: [$t; DZ_MAX_RHO],
-            /// The reference-model state `z_m` (first `ρ`).
-            pub zm: [$t; DZ_MAX_RHO],
-            /// `α(x) = L_g L_f^{ρ−1} h(x)`.
-            pub alpha: $t,
-            /// `β(x) = L_f^ρ h(x)`.
-            pub beta: $t,
-            /// The reference input `r_d(t_k)`.
-            pub r_d: $t,
-        }
+impl Default for DzControllerF64 {
+    fn default() -> Self {
+        Self::new()
+    }
+}
 
-        /// What one step computed (`deadzone_core::Step`).
-        #[repr(C)]
-        #[derive(Debug, Clone, Copy, PartialEq, Default)]
-        pub struct $Step {
-            /// `r = −Fξ + r_d`, eq. (31).
-            pub r: $t,
-            /// `w = (r − β)/α`, eq. (27).
-            pub w: $t,
-            /// `X(w)`, eq. (19).
-            pub basis: [$t; 2],
-            /// `w_F = d̂ᵀX(w)`.
-            pub w_f: $t,
-            /// The actuator command `v = w + w_F`, eq. (21).
-            pub v: $t,
-            /// `σ = z̃ᵀPb`.
-            pub sigma: $t,
-            /// `‖z̃‖`.
-            pub ztilde_norm: $t,
-            /// The `d̂` used in this step (before its update).
-            pub dhat: [$t; 2],
-        }
+/// The controller for each relative degree.
+#[derive(Clone, Copy)]
+enum Inner<T> {
+    R1(Ctl<T, 1>),
+    R2(Ctl<T, 2>),
+    R3(Ctl<T, 3>),
+    R4(Ctl<T, 4>),
+    R5(Ctl<T, 5>),
+    R6(Ctl<T, 6>),
+}
 
-        /// The controller for each relative degree.
-        #[derive(Clone, Copy)]
-        enum $Inner {
-            R1(Ctl<$t, 1>),
-            R2(Ctl<$t, 2>),
-            R3(Ctl<$t, 3>),
-            R4(Ctl<$t, 4>),
-            R5(Ctl<$t, 5>),
-            R6(Ctl<$t, 6>),
-        }
+/// What a handle holds: the tag, the controller, the last error.
+struct State<T> {
+    tag: u64,
+    inner: Inner<T>,
+    last_error: Option<Error>,
+}
 
-        /// What a handle holds: the tag, the controller, the last error.
-        struct $State {
-            tag: u64,
-            inner: $Inner,
-            last_error: Option<Error>,
-        }
+const _: () = assert!(size_of::<State<f64>>() <= DZ_CONTROLLER_SIZE);
+const _: () = assert!(size_of::<State<f32>>() <= DZ_CONTROLLER_SIZE);
+const _: () = assert!(align_of::<State<f64>>() <= align_of::<DzControllerF64>());
+const _: () = assert!(align_of::<State<f32>>() <= align_of::<DzControllerF32>());
 
-        const _: () = assert!(size_of::<$State>() <= DZ_CONTROLLER_SIZE);
-        const _: () = assert!(align_of::<$State>() <= align_of::<$Handle>());
+fn build_one<T: Scalar, const R: usize>(
+    c: &DzConfig<T>,
+    mode: Mode<T>,
+) -> Result<Ctl<T, R>, Error> {
+    Controller::builder(first::<T, R>(&c.f), first::<T, R>(&c.pb))
+        .membership(Crisp)
+        .mode(mode)
+        .dhat0(c.dhat0)
+        .alpha_min(c.alpha_min)
+        .build()
+}
 
-        impl $Inner {
-            fn build(c: &$Config) -> Result<Self, Error> {
-                fn one<const R: usize>(c: &$Config, mode: Mode<$t>) -> Result<Ctl<$t, R>, Error> {
-                    Controller::builder(first::<$t, R>(&c.f), first::<$t, R>(&c.pb))
-                        .membership(Crisp)
-                        .mode(mode)
-                        .dhat0(c.dhat0)
-                        .alpha_min(c.alpha_min)
-                        .build()
-                }
-                let mode = match c.mode {
-                    DzMode::Off => Mode::Off,
-                    DzMode::Fixed => Mode::Fixed,
-                    DzMode::Adaptive => {
-                        let est = WidthEstimator::new(c.gamma, c.k_e)?;
-                        Mode::Adaptive(if c.use_bounds != 0 {
-                            est.with_bounds(c.d_max)?
-                        } else {
-                            est
-                        })
-                    }
-                };
-                Ok(match c.rho {
-                    1 => $Inner::R1(one::<1>(c, mode)?),
-                    2 => $Inner::R2(one::<2>(c, mode)?),
-                    3 => $Inner::R3(one::<3>(c, mode)?),
-                    4 => $Inner::R4(one::<4>(c, mode)?),
-                    5 => $Inner::R5(one::<5>(c, mode)?),
-                    _ => $Inner::R6(one::<6>(c, mode)?),
-                })
-            }
+fn step_one<T: Scalar, const R: usize>(
+    c: &mut Ctl<T, R>,
+    m: &DzMeasurement<T>,
+    ts: T,
+) -> Result<DzStep<T>, Error> {
+    let meas = Measurement {
+        xi: first::<T, R>(&m.xi),
+        zm: first::<T, R>(&m.zm),
+        alpha: m.alpha,
+        beta: m.beta,
+        r_d: m.r_d,
+    };
+    let s = c.step(&meas, ts)?;
+    Ok(DzStep {
+        r: s.r,
+        w: s.w,
+        basis: s.basis,
+        w_f: s.w_f,
+        v: s.v,
+        sigma: s.sigma,
+        ztilde_norm: s.ztilde_norm,
+        dhat: s.dhat,
+    })
+}
 
-            fn step(&mut self, m: &$Meas, ts: $t) -> Result<$Step, Error> {
-                fn one<const R: usize>(c: &mut Ctl<$t, R>, m: &$Meas, ts: $t) -> Result<$Step, Error> {
-                    let meas = Measurement {
-                        xi: first::<$t, R>(&m.xi),
-                        zm: first::<$t, R>(&m.zm),
-                        alpha: m.alpha,
-                        beta: m.beta,
-                        r_d: m.r_d,
-                    };
-                    let s = c.step(&meas, ts)?;
-                    Ok($Step {
-                        r: s.r,
-                        w: s.w,
-                        basis: s.basis,
-                        w_f: s.w_f,
-                        v: s.v,
-                        sigma: s.sigma,
-                        ztilde_norm: s.ztilde_norm,
-                        dhat: s.dhat,
-                    })
-                }
-                match self {
-                    $Inner::R1(c) => one(c, m, ts),
-                    $Inner::R2(c) => one(c, m, ts),
-                    $Inner::R3(c) => one(c, m, ts),
-                    $Inner::R4(c) => one(c, m, ts),
-                    $Inner::R5(c) => one(c, m, ts),
-                    $Inner::R6(c) => one(c, m, ts),
-                }
-            }
-
-            fn dhat(&self) -> [$t; 2] {
-                match self {
-                    $Inner::R1(c) => c.dhat(),
-                    $Inner::R2(c) => c.dhat(),
-                    $Inner::R3(c) => c.dhat(),
-                    $Inner::R4(c) => c.dhat(),
-                    $Inner::R5(c) => c.dhat(),
-                    $Inner::R6(c) => c.dhat(),
-                }
-            }
-
-            fn set_dhat(&mut self, d: [$t; 2]) -> Result<(), Error> {
-                match self {
-                    $Inner::R1(c) => c.set_dhat(d),
-                    $Inner::R2(c) => c.set_dhat(d),
-                    $Inner::R3(c) => c.set_dhat(d),
-                    $Inner::R4(c) => c.set_dhat(d),
-                    $Inner::R5(c) => c.set_dhat(d),
-                    $Inner::R6(c) => c.set_dhat(d),
-                }
-            }
-        }
-
-        impl $State {
-        /// The state of an initialized handle, or why not.
-        ///
-        /// # Safety
-        /// `h` is null or points to a `$Handle` valid for reads and writes.
-        unsafe fn of<'a>(h: *mut $Handle) -> Result<&'a mut $State, DzStatus> {
-            check_ptr(h)?;
-            let p = h.cast::<$State>();
-            // SAFETY: `h` is non-null, aligned and valid (the caller's contract); the storage
-            // is at least as large and as aligned as `$State` (asserted above), and its first
-            // 8 bytes are plain bytes, so reading the tag as a `u64` is defined whatever the
-            // handle holds.
-            let tag = unsafe { core::ptr::addr_of!((*p).tag).read() };
-            if tag != $tag {
-                return Err(DzStatus::NotInitialized);
-            }
-            // SAFETY: only `init` writes this tag, and it writes a whole valid `$State`
-            // with it; the caller does not alias the handle during the call.
-            Ok(unsafe { &mut *p })
-        }
-        }
-
-        /// Fills `*handle` with a controller built from `*config`. On an error the handle is
-        /// left unusable (`DZ_STATUS_NOT_INITIALIZED` from then on) unless the error is a
-        /// null or misaligned `handle`, which is not touched.
-        ///
-        /// # Safety
-        /// `handle` and `config` are null or point to valid, aligned objects of their types.
-        #[no_mangle]
-        pub unsafe extern "C" fn $init(handle: *mut $Handle, config: *const $Config) -> DzStatus {
-            if let Err(s) = check_ptr(handle) {
-                return s;
-            }
-            let p = handle.cast::<$State>();
-            // SAFETY: `handle` is non-null, aligned and valid for writes (checked, and the
-            // caller's contract); writing the tag first makes a failed init unusable.
-            unsafe { core::ptr::addr_of_mut!((*p).tag).write(0) };
-            if let Err(s) = check_ptr(config) {
-                return s;
-            }
-            // SAFETY: `config` is non-null, aligned and valid (checked, and the contract).
-            // It is read field by field as plain integers first: a `mode` that is no
-            // `DzMode` must not be read as one.
-            let raw_mode = unsafe { core::ptr::addr_of!((*config).mode).cast::<u32>().read() };
-            if raw_mode > DzMode::Adaptive as u32 {
-                return DzStatus::InvalidMode;
-            }
-            // SAFETY: as above, and `mode` holds a valid discriminant (checked).
-            let c = unsafe { &*config };
-            if c.rho == 0 || c.rho as usize > DZ_MAX_RHO {
-                return DzStatus::InvalidRho;
-            }
-            match $Inner::build(c) {
-                Ok(inner) => {
-                    // SAFETY: `p` is valid for writes of a `$State` (size and alignment
-                    // asserted above).
-                    unsafe {
-                        p.write($State {
-                            tag: $tag,
-                            inner,
-                            last_error: None,
-                        })
-                    };
-                    DzStatus::Ok
-                }
-                Err(e) => DzStatus::from(e),
-            }
-        }
-
-        /// One control step with period `ts` seconds: writes `*out` (when `out` is not null)
-        /// and advances `d̂` (adaptive mode). On an error the controller is unchanged, `*out`
-        /// is not written, and `dz_*_last_error` says why; output a safe command (zero
-        /// torque) and go on with the next sample.
-        ///
-        /// # Safety
-        /// Each pointer is null or points to a valid, aligned object of its type.
-        #[no_mangle]
-        pub unsafe extern "C" fn $step(
-            handle: *mut $Handle,
-            m: *const $Meas,
-            ts: $t,
-            out: *mut $Step,
-        ) -> DzStatus {
-            // SAFETY: the caller's contract.
-            let st = match unsafe { $State::of(handle) } {
-                Ok(st) => st,
-                Err(s) => return s,
-            };
-            if let Err(s) = check_ptr(m) {
-                return s;
-            }
-            if !out.is_null() && !out.is_aligned() {
-                return DzStatus::Misaligned;
-            }
-            // SAFETY: `m` is non-null, aligned and valid (checked, and the contract).
-            let m = unsafe { &*m };
-            match st.inner.step(m, ts) {
-                Ok(s) => {
-                    if !out.is_null() {
-                        // SAFETY: `out` is non-null, aligned and valid for writes.
-                        unsafe { out.write(s) };
-                    }
-                    DzStatus::Ok
-                }
-                Err(e) => {
-                    st.last_error = Some(e);
-                    DzStatus::from(e)
-                }
-            }
-        }
-
-        /// Writes the current width estimates `d̂ = [d̂₊, d̂₋]` (those the next step uses)
-        /// to `out[0]`, `out[1]`.
-        ///
-        /// # Safety
-        /// `handle` is null or valid; `out` is null or points to two writable scalars.
-        #[no_mangle]
-        pub unsafe extern "C" fn $dhat(handle: *mut $Handle, out: *mut $t) -> DzStatus {
-            // SAFETY: the caller's contract.
-            let st = match unsafe { $State::of(handle) } {
-                Ok(st) => st,
-                Err(s) => return s,
-            };
-            if let Err(s) = check_ptr(out) {
-                return s;
-            }
-            let d = st.inner.dhat();
-            // SAFETY: `out` is non-null, aligned and points to two scalars (the contract).
-            unsafe {
-                out.write(d[0]);
-                out.add(1).write(d[1]);
-            }
-            DzStatus::Ok
-        }
-
-        /// Overwrites the width estimates (a restart from stored values); refused, keeping
-        /// the current ones, when either is not finite.
-        ///
-        /// # Safety
-        /// `handle` is null or points to a valid handle.
-        #[no_mangle]
-        pub unsafe extern "C" fn $set_dhat(handle: *mut $Handle, d_plus: $t, d_minus: $t) -> DzStatus {
-            // SAFETY: the caller's contract.
-            let st = match unsafe { $State::of(handle) } {
-                Ok(st) => st,
-                Err(s) => return s,
-            };
-            match st.inner.set_dhat([d_plus, d_minus]) {
-                Ok(()) => DzStatus::Ok,
-                Err(e) => {
-                    st.last_error = Some(e);
-                    DzStatus::from(e)
-                }
-            }
-        }
-
-        /// Writes the last error of this handle's `step`/`set_dhat` in words, NUL-terminated,
-        /// into `buf[0..len]` (e.g. `xi[2] is not finite (got NaN)`); an empty string when
-        /// there was none. `DZ_STATUS_TRUNCATED` when `len` was too small (the start is kept).
-        ///
-        /// # Safety
-        /// `handle` is null or valid; `buf` is null or points to `len` writable bytes.
-        #[no_mangle]
-        pub unsafe extern "C" fn $last_error(
-            handle: *mut $Handle,
-            buf: *mut core::ffi::c_char,
-            len: usize,
-        ) -> DzStatus {
-            // SAFETY: the caller's contract.
-            let st = match unsafe { $State::of(handle) } {
-                Ok(st) => st,
-                Err(s) => return s,
-            };
-            if buf.is_null() {
-                return DzStatus::NullPointer;
-            }
-            if len == 0 {
-                return DzStatus::Truncated;
-            }
-            // SAFETY: `buf` points to `len` writable bytes (the contract); `u8` and `c_char`
-            // have the same size and alignment.
-            let bytes = unsafe { core::slice::from_raw_parts_mut(buf.cast::<u8>(), len) };
-            let mut w = CBuf { buf: bytes, at: 0, truncated: false };
-            if let Some(e) = st.last_error {
-                let _ = write!(w, "{e}");
-            }
-            let (at, truncated) = (w.at, w.truncated);
-            bytes[at] = 0;
-            if truncated {
-                DzStatus::Truncated
-            } else {
-                DzStatus::Ok
-            }
-        }
-
-        /// `*u = N(v)`, the deadzone with breakpoints `+d_plus`, `−d_minus` (eq. (10)):
-        /// `v − d₊` above, `v + d₋` below, 0 between. For logging and simulation: on a
-        /// machine the deadzone is in the drive.
-        ///
-        /// # Safety
-        /// `u` is null or points to a writable scalar.
-        #[no_mangle]
-        pub unsafe extern "C" fn $deadzone(d_plus: $t, d_minus: $t, v: $t, u: *mut $t) -> DzStatus {
-            if let Err(s) = check_ptr(u) {
-                return s;
-            }
-            match Deadzone::new(d_plus, d_minus) {
-                Ok(dz) => {
-                    // SAFETY: `u` is non-null, aligned and writable (checked, and the contract).
-                    unsafe { u.write(dz.apply(v)) };
-                    DzStatus::Ok
-                }
-                Err(e) => DzStatus::from(e),
-            }
-        }
-
-        /// A configuration with the builder's defaults: `rho` = 1, zero gains (fill `f`,
-        /// `pb`), `DZ_MODE_OFF`, `d̂(0)` = 0, no bounds, `α_min` = the scalar's epsilon.
-        #[no_mangle]
-        pub extern "C" fn $default_config() -> $Config {
-            $Config {
-                rho: 1,
-                f: [0.0; DZ_MAX_RHO],
-                pb: [0.0; DZ_MAX_RHO],
-                mode: DzMode::Off,
-                gamma: [0.0; 2],
-                k_e: 0.0,
-                use_bounds: 0,
-                d_max: [0.0; 2],
-                dhat0: [0.0; 2],
-                alpha_min: <$t>::EPSILON,
-            }
-        }
-
-        impl $Handle {
-            /// An empty (not initialized) handle, for Rust callers and tests.
-            pub const fn new() -> Self {
-                Self { opaque: [0; DZ_CONTROLLER_SIZE] }
-            }
-        }
-
-        impl Default for $Handle {
-            fn default() -> Self {
-                Self::new()
-            }
+/// Runs `$e` with `$c` bound to the controller of whichever relative degree.
+macro_rules! each_rho {
+    ($inner:expr, $c:ident => $e:expr) => {
+        match $inner {
+            Inner::R1($c) => $e,
+            Inner::R2($c) => $e,
+            Inner::R3($c) => $e,
+            Inner::R4($c) => $e,
+            Inner::R5($c) => $e,
+            Inner::R6($c) => $e,
         }
     };
 }
 
-scalar_api!(
-    f32,
-    TAG_F32,
-    DzControllerF32,
-    DzConfigF32,
-    DzMeasurementF32,
-    DzStepF32,
-    InnerF32,
-    StateF32,
-    dz_f32_init,
-    dz_f32_step,
-    dz_f32_dhat,
-    dz_f32_set_dhat,
-    dz_f32_last_error,
-    dz_f32_deadzone,
-    dz_f32_default_config
-);
+impl<T: Scalar> Inner<T> {
+    fn build(c: &DzConfig<T>) -> Result<Self, Error> {
+        let mode = match c.mode {
+            DzMode::Off => Mode::Off,
+            DzMode::Fixed => Mode::Fixed,
+            DzMode::Adaptive => {
+                let est = WidthEstimator::new(c.gamma, c.k_e)?;
+                Mode::Adaptive(if c.use_bounds != 0 {
+                    est.with_bounds(c.d_max)?
+                } else {
+                    est
+                })
+            }
+        };
+        Ok(match c.rho {
+            1 => Inner::R1(build_one::<T, 1>(c, mode)?),
+            2 => Inner::R2(build_one::<T, 2>(c, mode)?),
+            3 => Inner::R3(build_one::<T, 3>(c, mode)?),
+            4 => Inner::R4(build_one::<T, 4>(c, mode)?),
+            5 => Inner::R5(build_one::<T, 5>(c, mode)?),
+            _ => Inner::R6(build_one::<T, 6>(c, mode)?),
+        })
+    }
 
-scalar_api!(
-    f64,
-    TAG_F64,
-    DzControllerF64,
-    DzConfigF64,
-    DzMeasurementF64,
-    DzStepF64,
-    InnerF64,
-    StateF64,
-    dz_f64_init,
-    dz_f64_step,
-    dz_f64_dhat,
-    dz_f64_set_dhat,
-    dz_f64_last_error,
-    dz_f64_deadzone,
-    dz_f64_default_config
-);
+    fn step(&mut self, m: &DzMeasurement<T>, ts: T) -> Result<DzStep<T>, Error> {
+        each_rho!(self, c => step_one(c, m, ts))
+    }
+
+    fn dhat(&self) -> [T; 2] {
+        each_rho!(self, c => c.dhat())
+    }
+
+    fn set_dhat(&mut self, d: [T; 2]) -> Result<(), Error> {
+        each_rho!(self, c => c.set_dhat(d))
+    }
+}
+
+impl<T: Scalar> State<T> {
+    /// The state of an initialized handle, or why not.
+    ///
+    /// # Safety
+    /// `h` is null or points to a handle of `T` (`DZ_CONTROLLER_SIZE` bytes, aligned to 8)
+    /// valid for reads and writes, not aliased during the call.
+    unsafe fn of<'a>(h: *mut u8) -> Result<&'a mut State<T>, DzStatus> {
+        check_ptr(h.cast::<u64>())?;
+        let p = h.cast::<State<T>>();
+        // SAFETY: `h` is non-null, aligned and valid (checked, and the caller's contract);
+        // the storage is at least as large and as aligned as `State<T>` (asserted above),
+        // and its first 8 bytes are plain bytes, so reading the tag is defined whatever the
+        // handle holds.
+        let tag = unsafe { core::ptr::addr_of!((*p).tag).read() };
+        if tag != T::TAG {
+            return Err(DzStatus::NotInitialized);
+        }
+        // SAFETY: only `init` writes this tag, and it writes a whole valid `State<T>` with it.
+        Ok(unsafe { &mut *p })
+    }
+}
+
+/// # Safety
+/// See `dz_f32_init`.
+unsafe fn init<T: Scalar>(handle: *mut u8, config: *const DzConfig<T>) -> DzStatus {
+    if let Err(s) = check_ptr(handle.cast::<u64>()) {
+        return s;
+    }
+    let p = handle.cast::<State<T>>();
+    // SAFETY: `handle` is non-null, aligned and valid for writes (checked, and the caller's
+    // contract); writing the tag first makes a failed init unusable.
+    unsafe { core::ptr::addr_of_mut!((*p).tag).write(0) };
+    if let Err(s) = check_ptr(config) {
+        return s;
+    }
+    // SAFETY: `config` is non-null, aligned and valid (checked, and the contract). `mode`
+    // is read as a plain integer first: a value that is no `DzMode` must not be read as one.
+    let raw_mode = unsafe { core::ptr::addr_of!((*config).mode).cast::<u32>().read() };
+    if raw_mode > DzMode::Adaptive as u32 {
+        return DzStatus::InvalidMode;
+    }
+    // SAFETY: as above, and `mode` holds a valid discriminant (checked).
+    let c = unsafe { &*config };
+    if c.rho == 0 || c.rho as usize > DZ_MAX_RHO {
+        return DzStatus::InvalidRho;
+    }
+    match Inner::build(c) {
+        Ok(inner) => {
+            // SAFETY: `p` is valid for writes of a `State<T>` (size and alignment asserted).
+            unsafe {
+                p.write(State {
+                    tag: T::TAG,
+                    inner,
+                    last_error: None,
+                })
+            };
+            DzStatus::Ok
+        }
+        Err(e) => DzStatus::from(e),
+    }
+}
+
+/// # Safety
+/// See `dz_f32_step`.
+unsafe fn step<T: Scalar>(
+    handle: *mut u8,
+    m: *const DzMeasurement<T>,
+    ts: T,
+    out: *mut DzStep<T>,
+) -> DzStatus {
+    // SAFETY: the caller's contract.
+    let st = match unsafe { State::<T>::of(handle) } {
+        Ok(st) => st,
+        Err(s) => return s,
+    };
+    if let Err(s) = check_ptr(m) {
+        return s;
+    }
+    if !out.is_null() && !out.is_aligned() {
+        return DzStatus::Misaligned;
+    }
+    // SAFETY: `m` is non-null, aligned and valid (checked, and the contract).
+    let m = unsafe { &*m };
+    match st.inner.step(m, ts) {
+        Ok(s) => {
+            if !out.is_null() {
+                // SAFETY: `out` is non-null, aligned and valid for writes.
+                unsafe { out.write(s) };
+            }
+            DzStatus::Ok
+        }
+        Err(e) => {
+            st.last_error = Some(e);
+            DzStatus::from(e)
+        }
+    }
+}
+
+/// # Safety
+/// See `dz_f32_dhat`.
+unsafe fn dhat<T: Scalar>(handle: *mut u8, out: *mut T) -> DzStatus {
+    // SAFETY: the caller's contract.
+    let st = match unsafe { State::<T>::of(handle) } {
+        Ok(st) => st,
+        Err(s) => return s,
+    };
+    if let Err(s) = check_ptr(out) {
+        return s;
+    }
+    let d = st.inner.dhat();
+    // SAFETY: `out` is non-null, aligned and points to two scalars (the contract).
+    unsafe {
+        out.write(d[0]);
+        out.add(1).write(d[1]);
+    }
+    DzStatus::Ok
+}
+
+/// # Safety
+/// See `dz_f32_set_dhat`.
+unsafe fn set_dhat<T: Scalar>(handle: *mut u8, d_plus: T, d_minus: T) -> DzStatus {
+    // SAFETY: the caller's contract.
+    let st = match unsafe { State::<T>::of(handle) } {
+        Ok(st) => st,
+        Err(s) => return s,
+    };
+    match st.inner.set_dhat([d_plus, d_minus]) {
+        Ok(()) => DzStatus::Ok,
+        Err(e) => {
+            st.last_error = Some(e);
+            DzStatus::from(e)
+        }
+    }
+}
+
+/// # Safety
+/// See `dz_f32_last_error`.
+unsafe fn last_error<T: Scalar>(
+    handle: *mut u8,
+    buf: *mut core::ffi::c_char,
+    len: usize,
+) -> DzStatus {
+    // SAFETY: the caller's contract.
+    let st = match unsafe { State::<T>::of(handle) } {
+        Ok(st) => st,
+        Err(s) => return s,
+    };
+    if buf.is_null() {
+        return DzStatus::NullPointer;
+    }
+    if len == 0 {
+        return DzStatus::Truncated;
+    }
+    // SAFETY: `buf` points to `len` writable bytes (the contract); `u8` and `c_char` have
+    // the same size and alignment.
+    let bytes = unsafe { core::slice::from_raw_parts_mut(buf.cast::<u8>(), len) };
+    let mut w = CBuf {
+        buf: bytes,
+        at: 0,
+        truncated: false,
+    };
+    if let Some(e) = st.last_error {
+        let _ = write!(w, "{e}");
+    }
+    let (at, truncated) = (w.at, w.truncated);
+    bytes[at] = 0;
+    if truncated {
+        DzStatus::Truncated
+    } else {
+        DzStatus::Ok
+    }
+}
+
+/// # Safety
+/// See `dz_f32_deadzone`.
+unsafe fn deadzone<T: Scalar>(d_plus: T, d_minus: T, v: T, u: *mut T) -> DzStatus {
+    if let Err(s) = check_ptr(u) {
+        return s;
+    }
+    match Deadzone::new(d_plus, d_minus) {
+        Ok(dz) => {
+            // SAFETY: `u` is non-null, aligned and writable (checked, and the contract).
+            unsafe { u.write(dz.apply(v)) };
+            DzStatus::Ok
+        }
+        Err(e) => DzStatus::from(e),
+    }
+}
+
+fn default_config<T: Scalar>() -> DzConfig<T> {
+    DzConfig {
+        rho: 1,
+        f: [T::zero(); DZ_MAX_RHO],
+        pb: [T::zero(); DZ_MAX_RHO],
+        mode: DzMode::Off,
+        gamma: [T::zero(); 2],
+        k_e: T::zero(),
+        use_bounds: 0,
+        d_max: [T::zero(); 2],
+        dhat0: [T::zero(); 2],
+        alpha_min: T::epsilon(),
+    }
+}
+
+/// Fills `*handle` with a controller built from `*config`. On an error the handle is left
+/// unusable (`DZ_STATUS_NOT_INITIALIZED` from then on), unless the error is a null or
+/// misaligned `handle`, which is not touched.
+///
+/// # Safety
+/// `handle` and `config` are null or point to valid, aligned objects of their types.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f32_init(
+    handle: *mut DzControllerF32,
+    config: *const DzConfigF32,
+) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { init::<f32>(handle.cast(), config) }
+}
+
+/// One control step with period `ts` seconds: writes `*out` (unless `out` is null) and
+/// advances `d̂` (adaptive mode). On an error the controller is unchanged, `*out` is not
+/// written, and `dz_f32_last_error` says why: output a safe command (zero torque) and go on
+/// with the next sample.
+///
+/// # Safety
+/// Each pointer is null or points to a valid, aligned object of its type.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f32_step(
+    handle: *mut DzControllerF32,
+    m: *const DzMeasurementF32,
+    ts: f32,
+    out: *mut DzStepF32,
+) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { step::<f32>(handle.cast(), m, ts, out) }
+}
+
+/// Writes the current width estimates `d̂ = [d̂₊, d̂₋]` (those the next step uses) to
+/// `out[0]`, `out[1]`.
+///
+/// # Safety
+/// `handle` is null or valid; `out` is null or points to two writable floats.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f32_dhat(handle: *mut DzControllerF32, out: *mut f32) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { dhat::<f32>(handle.cast(), out) }
+}
+
+/// Overwrites the width estimates (a restart from stored values); refused, keeping the
+/// current ones, when either is not finite.
+///
+/// # Safety
+/// `handle` is null or points to a valid handle.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f32_set_dhat(
+    handle: *mut DzControllerF32,
+    d_plus: f32,
+    d_minus: f32,
+) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { set_dhat::<f32>(handle.cast(), d_plus, d_minus) }
+}
+
+/// Writes the last error of this handle's `step`/`set_dhat` in words, NUL-terminated, into
+/// `buf[0..len]` (e.g. `xi[2] is not finite (got NaN)`); an empty string when there was
+/// none. `DZ_STATUS_TRUNCATED` when `len` was too small (the start is kept).
+///
+/// # Safety
+/// `handle` is null or valid; `buf` is null or points to `len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f32_last_error(
+    handle: *mut DzControllerF32,
+    buf: *mut core::ffi::c_char,
+    len: usize,
+) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { last_error::<f32>(handle.cast(), buf, len) }
+}
+
+/// `*u = N(v)`, the deadzone with breakpoints `+d_plus`, `−d_minus` (eq. (10)): `v − d₊`
+/// above, `v + d₋` below, 0 between. For logging and simulation: on a machine the deadzone
+/// is in the drive.
+///
+/// # Safety
+/// `u` is null or points to a writable float.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f32_deadzone(
+    d_plus: f32,
+    d_minus: f32,
+    v: f32,
+    u: *mut f32,
+) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { deadzone::<f32>(d_plus, d_minus, v, u) }
+}
+
+/// A configuration with the builder's defaults: `rho` = 1, zero gains (fill `f`, `pb`),
+/// `DZ_MODE_OFF`, `d̂(0)` = 0, no bounds, `α_min` = `FLT_EPSILON`.
+#[no_mangle]
+pub extern "C" fn dz_f32_default_config() -> DzConfigF32 {
+    default_config::<f32>()
+}
+
+/// As `dz_f32_init`, in `double`.
+///
+/// # Safety
+/// As `dz_f32_init`.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f64_init(
+    handle: *mut DzControllerF64,
+    config: *const DzConfigF64,
+) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { init::<f64>(handle.cast(), config) }
+}
+
+/// As `dz_f32_step`, in `double`.
+///
+/// # Safety
+/// As `dz_f32_step`.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f64_step(
+    handle: *mut DzControllerF64,
+    m: *const DzMeasurementF64,
+    ts: f64,
+    out: *mut DzStepF64,
+) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { step::<f64>(handle.cast(), m, ts, out) }
+}
+
+/// As `dz_f32_dhat`, in `double`.
+///
+/// # Safety
+/// As `dz_f32_dhat`.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f64_dhat(handle: *mut DzControllerF64, out: *mut f64) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { dhat::<f64>(handle.cast(), out) }
+}
+
+/// As `dz_f32_set_dhat`, in `double`.
+///
+/// # Safety
+/// As `dz_f32_set_dhat`.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f64_set_dhat(
+    handle: *mut DzControllerF64,
+    d_plus: f64,
+    d_minus: f64,
+) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { set_dhat::<f64>(handle.cast(), d_plus, d_minus) }
+}
+
+/// As `dz_f32_last_error`, for a `double` handle.
+///
+/// # Safety
+/// As `dz_f32_last_error`.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f64_last_error(
+    handle: *mut DzControllerF64,
+    buf: *mut core::ffi::c_char,
+    len: usize,
+) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { last_error::<f64>(handle.cast(), buf, len) }
+}
+
+/// As `dz_f32_deadzone`, in `double`.
+///
+/// # Safety
+/// As `dz_f32_deadzone`.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f64_deadzone(
+    d_plus: f64,
+    d_minus: f64,
+    v: f64,
+    u: *mut f64,
+) -> DzStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { deadzone::<f64>(d_plus, d_minus, v, u) }
+}
+
+/// As `dz_f32_default_config`, in `double` (`α_min` = `DBL_EPSILON`).
+#[no_mangle]
+pub extern "C" fn dz_f64_default_config() -> DzConfigF64 {
+    default_config::<f64>()
+}
 
 /// The halt loop a bare-metal staticlib needs (feature `panic-handler`). Never reached:
 /// nothing in this crate panics on any input.

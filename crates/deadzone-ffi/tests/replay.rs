@@ -93,7 +93,7 @@ fn the_c_interface_reproduces_the_host_f32_controller_bit_for_bit() {
     assert_eq!(text, sequence::expected_text(&rec, n));
     let verdict = sequence::judge(&rec, &sequence::parse(&text).unwrap());
     assert!(verdict.passed(), "{verdict:?}");
-    // f32 against f64: measured 3e-6 or less relative (the bound is 1e-4).
+    // f32 against f64: measured 9.9e-6 at most (u, step 18 814); the bound is 1e-4.
     assert!(
         verdict.worst_f64.iter().all(|(d, _)| *d < 1e-5),
         "{:?}",

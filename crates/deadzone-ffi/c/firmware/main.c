@@ -16,23 +16,33 @@ static int semihost(int op, const void *arg) {
     return r0;
 }
 
-#define SYS_WRITE0 0x04
+#define SYS_OPEN 0x01
+#define SYS_WRITE 0x05
 #define SYS_EXIT 0x18
 #define EXIT_OK 0x20026    /* ADP_Stopped_ApplicationExit: qemu exits 0 */
 #define EXIT_ERROR 0x20023 /* ADP_Stopped_RunTimeErrorUnknown: qemu exits 1 */
 
 static char buf[4096];
 static size_t used;
+static int host_stdout = -1;
+
+/* The host's stdout: the special file ":tt" opened for writing (mode 4, "w"). */
+static void open_stdout(void) {
+    static const char tt[] = ":tt";
+    const uintptr_t args[3] = {(uintptr_t)tt, 4, sizeof tt - 1};
+    host_stdout = semihost(SYS_OPEN, args);
+}
 
 static void flush(void) {
-    buf[used] = 0;
-    semihost(SYS_WRITE0, buf);
+    if (host_stdout < 0) open_stdout();
+    const uintptr_t args[3] = {(uintptr_t)host_stdout, (uintptr_t)buf, used};
+    semihost(SYS_WRITE, args);
     used = 0;
 }
 
 static void emit(const char *text) {
     while (*text) {
-        if (used + 1 >= sizeof buf) flush();
+        if (used == sizeof buf) flush();
         buf[used++] = *text++;
     }
 }

@@ -6,3 +6,4 @@
 dz_sequence:
     .incbin SEQUENCE
 dz_sequence_end:
+    .section .note.GNU-stack, "", %progbits

@@ -55,7 +55,7 @@ echo "== target tests: C firmware image (arm-none-eabi-gcc + libdeadzone_ffi.a) 
 cargo build -q -p deadzone-ffi --release --target thumbv7em-none-eabihf
 arm-none-eabi-gcc -std=c99 -O2 -Wall -Wextra -Werror -mcpu=cortex-m4 -mthumb \
   -mfloat-abi=hard -mfpu=fpv4-sp-d16 -ffreestanding -nostdlib -ffunction-sections \
-  -fdata-sections -Wl,--gc-sections -T "$ffi/c/firmware/link.ld" -I "$ffi/include" \
+  -fdata-sections -Wl,--gc-sections -Wl,-z,noexecstack -T "$ffi/c/firmware/link.ld" -I "$ffi/include" \
   -DSEQUENCE="\"$work/sequence.bin\"" \
   "$ffi/c/firmware/startup.c" "$ffi/c/firmware/main.c" "$ffi/c/firmware/sequence.S" \
   "$ffi/c/replay.c" "$target/thumbv7em-none-eabihf/release/libdeadzone_ffi.a" -lgcc \

@@ -340,7 +340,7 @@ pub fn judge(rec: &Recording, lines: &[Line]) -> Verdict {
             ];
             for (i, (a, b)) in pairs.into_iter().enumerate() {
                 let d = (a - b as f64).abs() / (1.0 + a.abs());
-                if !(d <= v.worst_f64[i].0) {
+                if d.is_nan() || d > v.worst_f64[i].0 {
                     v.worst_f64[i] = (d, k);
                 }
             }

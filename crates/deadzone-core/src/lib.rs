@@ -18,6 +18,9 @@
 //! | [`controller`] | one step per control period | Fig. 2 |
 //! | [`rk4`] | classical Runge–Kutta step on fixed arrays | — |
 //! | [`clock`] | time as an integer count of control periods (firmware) | — |
+//! | [`observer`] | extended-state observer on `y` and its derivatives, exact ZOH | robust.md (R1)-(R3) |
+//! | [`regression`] | width identification from the input equation (RLS, projection) | robust.md (R4), (R5) |
+//! | [`robust`] | the robust mode: observer + tracking + compensator + identification | robust.md (R6) |
 //!
 //! ```
 //! use deadzone_core::{Controller, Measurement, Mode, WidthEstimator, Crisp};
@@ -50,7 +53,10 @@ pub mod controller;
 pub mod deadzone;
 mod error;
 pub mod membership;
+pub mod observer;
+pub mod regression;
 pub mod rk4;
+pub mod robust;
 pub mod tracking;
 
 pub use adaptation::WidthEstimator;
@@ -60,6 +66,9 @@ pub use controller::{Controller, ControllerBuilder, Measurement, Mode, Step};
 pub use deadzone::Deadzone;
 pub use error::Error;
 pub use membership::{Crisp, Membership, Tanh};
+pub use observer::Eso;
+pub use regression::InputRegression;
+pub use robust::{RobustBuilder, RobustController, RobustMeasurement, RobustStep};
 pub use tracking::{linearizing_input, tracking_input, ReferenceModel};
 
 /// Euclidean dot product `aᵀb` of two fixed-size vectors, summed in ascending index order.

@@ -284,6 +284,9 @@ fn robust(truth: &Arm, nominal: &Arm, dz: &Deadzone<f64>, damp: bool, cfg: Robus
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
     let n = v.len();
+    if n == 0 {
+        return f64::NAN;
+    }
     if n % 2 == 1 {
         v[n / 2]
     } else {
@@ -293,6 +296,9 @@ fn median(v: &mut [f64]) -> f64 {
 
 fn pct(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
+    if v.is_empty() {
+        return f64::NAN;
+    }
     v[((v.len() - 1) as f64 * p).round() as usize]
 }
 
@@ -303,7 +309,12 @@ fn main() {
     let err: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0.05);
     let seed: u64 = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(1);
     let k_i: f64 = args.get(5).and_then(|s| s.parse().ok()).unwrap_or(0.0);
-    println!("runs {runs}, omega_o {omega_o} rad/s, model error ±{err}, seed {seed}, k_I {k_i}");
+    // A sixth argument fixes both true widths (e.g. 0.2, the canonical scenario).
+    let fixed_d: Option<f64> = args.get(6).and_then(|s| s.parse().ok());
+    println!(
+        "runs {runs}, omega_o {omega_o} rad/s, model error ±{err}, seed {seed}, k_I {k_i}, widths {}",
+        fixed_d.map_or("uniform [0.05, 0.4]".to_string(), |d| format!("{d}/{d}"))
+    );
     println!(
         "| case | method | median last-20% RMS e | 5 % | 95 % | widths within 10 % | failed |"
     );
@@ -322,6 +333,7 @@ fn main() {
                 b: s(nominal.b),
             };
             let d = [rng.uniform(0.05, 0.4), rng.uniform(0.05, 0.4)];
+            let d = fixed_d.map_or(d, |v| [v, v]);
             draws.push((truth, d));
         }
         let methods: [(&str, Option<RobustCfg>); 3] = [

@@ -287,6 +287,46 @@ mod tests {
         );
     }
 
+    /// The least-squares Lyapunov function `V_k = θ̃_kᵀ S_k⁻¹ θ̃_k` (with `θ̃ = θ − θ̂`)
+    /// does not grow on exact data: `V_{k+1} = V_k − (ψ_kᵀθ̃_k)²/(1 + ψ_kᵀS_kψ_k)` for
+    /// `λ = 1` (with the sign of `ε` flipped, the estimate walks away and `V` grows).
+    #[test]
+    fn lyapunov_function_does_not_grow() {
+        let lyap = |id: &InputRegression<f64, 1>| {
+            let theta = [0.8, 0.35, 0.07];
+            let est = [id.c[0], id.d[0], id.d[1]];
+            let e: [f64; 3] = core::array::from_fn(|i| theta[i] - est[i]);
+            let s = [
+                [id.s_cc[0][0], id.s_cd[0][0], id.s_cd[0][1]],
+                [id.s_cd[0][0], id.s_dd[0][0], id.s_dd[0][1]],
+                [id.s_cd[0][1], id.s_dd[1][0], id.s_dd[1][1]],
+            ];
+            // S⁻¹ e by solving S z = e.
+            let z = crate::observer::solve(s, e).unwrap();
+            crate::dot(&e, &z)
+        };
+        let mut id = InputRegression::<f64, 1>::new([0.0], [0.0; 2], [0.5, 0.5])
+            .unwrap()
+            .covariance([10.0], [1.0, 1.0])
+            .unwrap();
+        let v0 = lyap(&id);
+        let mut v_prev = v0;
+        for k in 0..300 {
+            let phi = 3.0 * (k as f64 * 0.05).sin();
+            let u = 0.8 * phi;
+            let v = if u >= 0.0 { u + 0.35 } else { u - 0.07 };
+            id.update(v, [phi]).unwrap();
+            let now = lyap(&id);
+            assert!(
+                now <= v_prev * (1.0 + 1e-9) + 1e-15,
+                "k = {k}: {v_prev} -> {now}"
+            );
+            v_prev = now;
+        }
+        // With exact data θ̃_k = S_k S₀⁻¹ θ̃₀, so V decays like 1/k.
+        assert!(v_prev < 0.05 * v0, "{v0} -> {v_prev}");
+    }
+
     /// The projection keeps `d̂` in `[0, d_max]` whatever the data say.
     #[test]
     fn projection_bounds() {

@@ -383,6 +383,40 @@ mod tests {
         assert!(e.is_nan() || e >= 1.0, "{e}");
     }
 
+    /// Integral action: `q` integrates `y − z_m1` and enters `r` with a minus sign
+    /// (`r = −Fξ̂ − k_I q + r_d`). The first step has `q = 0`, so both controllers agree up
+    /// to the second, whose `r` differs by exactly `−k_I T_s (y − z_m1)`.
+    #[test]
+    fn integral_sign() {
+        let id = InputRegression::<f64, 1>::new([1.0], [0.0; 2], [0.5; 2]).unwrap();
+        let build = |k_i| {
+            RobustController::<f64, 2, 3, 1>::builder([4.0, 4.0], 50.0, 1e-3, id)
+                .integral(k_i)
+                .build()
+                .unwrap()
+        };
+        let (mut a, mut b) = (build(0.0), build(10.0));
+        let m = RobustMeasurement {
+            y: 1.0,
+            alpha: 2.0,
+            beta: 0.5,
+            zm: [0.25, 0.0],
+            r_d: 0.1,
+            phi_prev: [0.0],
+        };
+        let (a1, b1) = (a.step(&m).unwrap(), b.step(&m).unwrap());
+        assert_eq!(a1, b1);
+        assert_eq!(b.integral_state(), 1e-3 * 0.75);
+        let (a2, b2) = (a.step(&m).unwrap(), b.step(&m).unwrap());
+        assert!(
+            (b2.r - a2.r - -10.0 * 1e-3 * 0.75).abs() < 1e-12,
+            "{} {}",
+            a2.r,
+            b2.r
+        );
+        assert!(b2.w < a2.w);
+    }
+
     #[test]
     fn rejects_bad_build_and_inputs() {
         let id = InputRegression::<f64, 1>::new([1.0], [0.0; 2], [0.5; 2]).unwrap();

@@ -59,7 +59,7 @@ fn read_state(_ticks: u64) -> [f32; 4] {
     [0.0; 4]
 }
 
-/// The arm's parameters (SCENARIO.md, case `flex`, `b = 0`): `MgL/I`, `k_e/I`, `k_e/J`
+/// The arm's parameters (docs/scenario.md, case `flex`, `b = 0`): `MgL/I`, `k_e/I`, `k_e/J`
 /// \[1/s²\] and `α = k_e/(I J)` \[1/(kg m² s²)\].
 const MGL_I: f32 = 1.0 * 9.8 * 1.0 / 1.5;
 const KE_I: f32 = 10.0 / 1.5;
@@ -103,7 +103,7 @@ fn command(v: f32) {
     TORQUE.store(v.to_bits(), Ordering::Relaxed);
 }
 
-/// The controller of SCENARIO.md's `flex` case (`F` from `(s + 5)⁴`, `Pb`, `γ`, `k_e`).
+/// The controller of docs/scenario.md's `flex` case (`F` from `(s + 5)⁴`, `Pb`, `γ`, `k_e`).
 fn controller() -> Result<Controller<f32, 4, Crisp>, Error> {
     let estimator = WidthEstimator::new([0.0045; 2], 208.33)?;
     Controller::builder([625.0, 500.0, 150.0, 20.0], [125.0, 75.0, 15.0, 1.0])

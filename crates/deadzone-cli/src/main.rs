@@ -37,14 +37,14 @@ enum Command {
     /// without deadzone, with deadzone, and with the adaptive fuzzy compensator): CSV and
     /// JSON per run, figures like the paper's Fig. 4 and 5, and a metrics table.
     Paper {
-        /// Which built-in scenario of SCENARIO.md: `main` (18 s period, 72 s), `paper`
+        /// Which built-in scenario of docs/scenario.md: `main` (18 s period, 72 s), `paper`
         /// (the paper's literal 1800 s sine, 1.8 M steps a run) or `all`.
         #[arg(long, value_enum, default_value_t = Which::Main)]
         scenario: Which,
         /// Output folder; each scenario writes into `<OUT>/<scenario>/`.
         #[arg(long, default_value = "results")]
         out: PathBuf,
-        /// How T(x), alpha and beta are computed: the hand-coded forms of ERRATA part B
+        /// How T(x), alpha and beta are computed: the hand-coded forms of docs/errata.md part B
         /// (`hand`, the default through `auto`) or automatic Lie derivatives (`engine`).
         #[arg(long, value_enum, default_value_t = Lin::Auto)]
         linearization: Lin,
@@ -639,17 +639,17 @@ fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
             }
         }
         tables += &metrics_table(&these);
-        // The main scenario, however it is linearized, is checked against SCENARIO.md.
+        // The main scenario, however it is linearized, is checked against docs/scenario.md.
         let mut plain = s.clone();
         plain.design.linearization = LinearizationKind::Auto;
         if plain == Scenario::main() {
             let bad = deadzone::acceptance::mismatches(&these);
             tables += &if bad.is_empty() {
-                "\nmain: every row matches SCENARIO.md's acceptance table to the digits it gives.\n"
+                "\nmain: every row matches docs/scenario.md's acceptance table to the digits it gives.\n"
                     .to_string()
             } else {
                 format!(
-                    "\nmain: differs from SCENARIO.md's acceptance table:\n  {}\n",
+                    "\nmain: differs from docs/scenario.md's acceptance table:\n  {}\n",
                     bad.join("\n  ")
                 )
             };

@@ -1,5 +1,5 @@
 //! Prototype measurement of the robust mode (issue 11, `docs/robust.md`) on the paper's
-//! flexible-joint arm, scenario `main` of SCENARIO.md (72 s, T_s = 1 ms, RK4, r_d = F₀ sin),
+//! flexible-joint arm, scenario `main` of docs/scenario.md (72 s, T_s = 1 ms, RK4, r_d = F₀ sin),
 //! self-contained: the arm, its nominal normal form and the Monte Carlo draws are written
 //! here, the controllers are those of `deadzone-core`.
 //!
@@ -57,7 +57,7 @@ impl Arm {
         ]
     }
 
-    /// ERRATA B: ξ = T(x), α, β for ρ = 4 (b = 0) or ρ = 3 (b > 0).
+    /// docs/errata.md part B: ξ = T(x), α, β for ρ = 4 (b = 0) or ρ = 3 (b > 0).
     fn normal_form4(&self, x: &[f64; 4]) -> ([f64; 4], f64, f64) {
         let (i, j, ke) = (self.i, self.j, self.ke);
         let mgl = self.m * G * L;

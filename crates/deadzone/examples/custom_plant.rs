@@ -1,5 +1,5 @@
 //! Your own plant in Rust: a pendulum driven through a deadzone, linearized by the engine
-//! (no derivative written by hand), designed by the recipe of SCENARIO.md, and simulated
+//! (no derivative written by hand), designed by the recipe of docs/scenario.md, and simulated
 //! with and without the adaptive fuzzy compensator.
 //!
 //! `cargo run --release -p deadzone --example custom_plant`

@@ -1,4 +1,4 @@
-//! SCENARIO.md's acceptance table for the `main` scenario, and the check of a run against
+//! docs/scenario.md's acceptance table for the `main` scenario, and the check of a run against
 //! it to the significant digits the table gives.
 
 use crate::run::RunOutcome;
@@ -38,7 +38,7 @@ const fn row(case: Case, condition: Condition, e: [f64; 3], dhat: [f64; 2], digi
     }
 }
 
-/// The acceptance table of SCENARIO.md (`main`).
+/// The acceptance table of docs/scenario.md (`main`).
 pub const TABLE: [Row; 6] = [
     row(
         Case::Flex,
@@ -114,7 +114,7 @@ pub fn mismatches(outcomes: &[RunOutcome]) -> Vec<String> {
         ] {
             if o.failure.is_some() || !agrees(v, e, d) {
                 out.push(format!(
-                    "{}: {name} = {v:.6e}, SCENARIO.md gives {e:e}",
+                    "{}: {name} = {v:.6e}, docs/scenario.md gives {e:e}",
                     o.spec.stem()
                 ));
             }

@@ -273,7 +273,7 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(100))]
 
-        /// The chain of h for the undamped arm equals the hand-derived T, β and α (ERRATA B).
+        /// The chain of h for the undamped arm equals the hand-derived T, β and α (docs/errata.md part B).
         #[test]
         fn undamped_arm(x in prop::array::uniform4(-3.0f64..3.0)) {
             let arm = FlexArm::new(ArmParams::paper(0.0)).unwrap();

@@ -405,7 +405,7 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(100))]
 
-        /// The engine's T, α, β equal the hand-coded forms of ERRATA B to 1e-12 (relative).
+        /// The engine's T, α, β equal the hand-coded forms of docs/errata.md part B to 1e-12 (relative).
         #[test]
         fn engine_equals_hand_coded(x in prop::array::uniform4(-3.0f64..3.0)) {
             let a = FlexArm::new(ArmParams::paper(0.0)).unwrap();
@@ -447,7 +447,7 @@ mod tests {
         assert!(rel(w_paper_50(&a)(&x, r), w) > 1e-2);
     }
 
-    /// The engine reproduces ERRATA B's determinants and the zero dynamics' pole −k_e/b.
+    /// The engine reproduces docs/errata.md part B's determinants and the zero dynamics' pole −k_e/b.
     #[test]
     fn arm_coordinates() {
         let x = [0.4, -0.3, 0.2, 0.1];

@@ -1,4 +1,4 @@
-//! SCENARIO.md's acceptance table for the `main` scenario, to the digits it gives.
+//! docs/scenario.md's acceptance table for the `main` scenario, to the digits it gives.
 
 use deadzone::acceptance::{mismatches, TABLE};
 use deadzone::run::execute_all;

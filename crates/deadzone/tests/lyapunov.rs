@@ -1,4 +1,4 @@
-//! Theorem 1 with the corrected tuning law (ERRATA E5, E6): with the ideal throughput
+//! Theorem 1 with the corrected tuning law (docs/errata.md E5, E6): with the ideal throughput
 //! `u = w − d̃ᵀX(w)` and no leakage (`k_e = 0`), `V = ½(z̃ᵀPz̃ + d̃ᵀΓ⁻¹d̃)` never rises beyond
 //! integration error, and `V(t) + ∫ z̃ᵀQz̃ dt = V(0)`.
 
@@ -172,7 +172,7 @@ fn residuals_are_first_order_in_the_step() {
     }
 }
 
-/// The paper's sign of the gradient term (ERRATA E6) makes V grow: this test setup would catch it.
+/// The paper's sign of the gradient term (docs/errata.md E6) makes V grow: this test setup would catch it.
 #[test]
 fn paper_sign_makes_v_grow() {
     let r = run::<4>(0.0, [0.2, 0.3], [0.0, 0.0], -1.0, 1e-3, 3.0);

@@ -1,4 +1,4 @@
-//! The adaptation gains of the canonical scenario (SCENARIO.md, "Design recipe").
+//! The adaptation gains of the canonical scenario (docs/scenario.md, "Design recipe").
 
 /// `γ = λ p / α²` [1/(N·m)² per s · …]: with `Γ = γI`, the quasi-static rate of the
 /// parameter loop is `λ` \[1/s\] for poles at `−p` and input gain `α`.
@@ -26,7 +26,7 @@ pub fn emod_gain(kappa: f64, alpha: f64, f0: f64, p: f64, d_nom: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// SCENARIO.md's printed values, to the last digit.
+    /// docs/scenario.md's printed values, to the last digit.
     #[test]
     fn scenario_values() {
         let alpha_flex = 10.0 / (1.5 * 0.2);

@@ -1,5 +1,5 @@
 //! Linear design of the tracking loop for a chain of `ρ` integrators: pole placement of `F`,
-//! the Lyapunov matrix `P` (by the σ-design of SCENARIO.md or from a chosen `Q`), and the
+//! the Lyapunov matrix `P` (by the σ-design of docs/scenario.md or from a chosen `Q`), and the
 //! adaptation gains `Γ`, `k_e`.
 
 pub mod gains;
@@ -143,7 +143,7 @@ pub struct FixedDesign<const R: usize> {
     pub q: [[f64; R]; R],
 }
 
-/// The σ-design of SCENARIO.md, for `F` from `(s + p)^ρ`:
+/// The σ-design of docs/scenario.md, for `F` from `(s + p)^ρ`:
 ///
 /// ```text
 /// C = ascending coefficients of (s + p)^(ρ−1)

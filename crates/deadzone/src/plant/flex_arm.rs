@@ -1,5 +1,5 @@
 //! The single-link flexible-joint arm of the paper, eq. (46), with the corrected normal
-//! forms of ERRATA part B.
+//! forms of docs/errata.md part B.
 //!
 //! State `x = [q₁, q̇₁, q₂, q̇₂]` (link angle rad, link rate rad/s, motor angle rad, motor
 //! rate rad/s), input `u` (motor torque, N·m), output `y = q₁`:
@@ -48,7 +48,7 @@ impl Default for ArmParams {
 }
 
 impl ArmParams {
-    /// The paper's values (Section 5, ERRATA E9) with damping `b`.
+    /// The paper's values (Section 5, docs/errata.md E9) with damping `b`.
     pub const fn paper(b: f64) -> Self {
         Self {
             m: 1.0,
@@ -247,7 +247,7 @@ impl super::InternalCoordinates<4> for FlexArm {
     }
 }
 
-/// Case (a), `b = 0`, relative degree 4 (ERRATA B, the corrected (47)-(48)):
+/// Case (a), `b = 0`, relative degree 4 (docs/errata.md part B, the corrected (47)-(48)):
 ///
 /// ```text
 /// T(x) = [x₁, x₂, −(MgL/I) sin x₁ − (k_e/I)(x₁ − x₃), −(MgL/I) x₂ cos x₁ − (k_e/I)(x₂ − x₄)]
@@ -278,7 +278,7 @@ impl Linearization<4, 4> for FlexArm {
     }
 }
 
-/// Case (b), `b > 0`, relative degree 3 (ERRATA B, the corrected (49)-(50)):
+/// Case (b), `b > 0`, relative degree 3 (docs/errata.md part B, the corrected (49)-(50)):
 ///
 /// ```text
 /// ξ = [x₁, x₂, −(MgL/I) sin x₁ − (k_e/I)(x₁ − x₃) − (b/I)(x₂ − x₄)]
@@ -307,12 +307,12 @@ impl Linearization<4, 3> for FlexArm {
 }
 
 /// The controllers as the paper prints them, (48) and (50), kept to show that the tests
-/// catch their errors (ERRATA E1, E2). Never use them for control.
+/// catch their errors (docs/errata.md E1, E2). Never use them for control.
 #[cfg(test)]
 pub(crate) mod printed {
     use super::FlexArm;
 
-    /// The paper's printed (48): the last term with + (ERRATA E1).
+    /// The paper's printed (48): the last term with + (docs/errata.md E1).
     pub(crate) fn w_paper_48(a: &FlexArm) -> impl Fn(&[f64; 4], f64) -> f64 + '_ {
         move |x, r| {
             let p = a.params();
@@ -324,7 +324,7 @@ pub(crate) mod printed {
     }
 
     /// The paper's printed (50): the (x₂ − x₄) term outside the factor IJ/b, and the
-    /// −(b/I)(MgL/I) sin x₁ term missing (ERRATA E2).
+    /// −(b/I)(MgL/I) sin x₁ term missing (docs/errata.md E2).
     pub(crate) fn w_paper_50(a: &FlexArm) -> impl Fn(&[f64; 4], f64) -> f64 + '_ {
         move |x, r| {
             let p = a.params();

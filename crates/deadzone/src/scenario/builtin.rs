@@ -1,10 +1,10 @@
-//! The built-in scenarios `main` and `paper` of SCENARIO.md.
+//! The built-in scenarios `main` and `paper` of docs/scenario.md.
 
 use super::*;
 use crate::plant::ArmParams;
 
 impl Scenario {
-    /// The `main` scenario of SCENARIO.md.
+    /// The `main` scenario of docs/scenario.md.
     pub fn main() -> Self {
         Self {
             name: "main".into(),
@@ -33,7 +33,7 @@ impl Scenario {
         }
     }
 
-    /// The `paper` scenario of SCENARIO.md: `r_d = sin(2πt/1800)` over 1800 s (1.8 M steps a
+    /// The `paper` scenario of docs/scenario.md: `r_d = sin(2πt/1800)` over 1800 s (1.8 M steps a
     /// run); its CSV keeps every 100th control instant.
     pub fn paper() -> Self {
         let mut s = Self::main();

@@ -90,7 +90,7 @@ impl std::fmt::Display for Case {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Route {
-    /// The σ-design of SCENARIO.md (`Pb` = coefficients of `(s + p)^(ρ−1)`).
+    /// The σ-design of docs/scenario.md (`Pb` = coefficients of `(s + p)^(ρ−1)`).
     Sigma,
     /// The paper's route: `P A_c + A_cᵀ P = −2Q` with `Q = q I`.
     Lyapunov,
@@ -129,7 +129,7 @@ pub enum LinearizationKind {
     /// Hand-coded where the plant has it (the built-in arm), the engine otherwise.
     #[default]
     Auto,
-    /// The hand-coded forms of ERRATA part B (built-in arm only).
+    /// The hand-coded forms of docs/errata.md part B (built-in arm only).
     Hand,
     /// The engine: Lie derivatives of the plant by automatic differentiation.
     Engine,

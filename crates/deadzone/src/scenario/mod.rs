@@ -1,5 +1,5 @@
 //! Scenario files (TOML): every number of an experiment, with the `main` scenario of
-//! SCENARIO.md as the default of each field, and their validation into runnable [`RunSpec`]s.
+//! docs/scenario.md as the default of each field, and their validation into runnable [`RunSpec`]s.
 //!
 //! One concept a file, each importing only those above it:
 //!

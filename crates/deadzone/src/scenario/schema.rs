@@ -169,7 +169,7 @@ impl Default for CompensatorSpec {
     }
 }
 
-/// The design recipe of SCENARIO.md.
+/// The design recipe of docs/scenario.md.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DesignSpec {

@@ -40,7 +40,7 @@ impl Scenario {
         positive("horizon", self.horizon)?;
         positive("reference.period", self.reference.period)?;
         // N = horizon / Ts control periods must be whole; the reference's period is free
-        // (SCENARIO.md's runs happen to span whole periods of the sine, but nothing needs it).
+        // (docs/scenario.md's runs happen to span whole periods of the sine, but nothing needs it).
         whole_multiple("horizon", self.horizon, "sim.ts", self.sim.ts)?;
         let steps = self.horizon / self.sim.ts;
         if steps > MAX_STEPS as f64 {

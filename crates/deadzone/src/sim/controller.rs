@@ -135,7 +135,7 @@ impl<C: ControlLaw<N, R> + ?Sized, const N: usize, const R: usize> ControlLaw<N,
     }
 }
 
-/// The adaptive fuzzy compensator with feedback linearization (SCENARIO.md steps 2–7): the
+/// The adaptive fuzzy compensator with feedback linearization (docs/scenario.md steps 2–7): the
 /// sample's `ξ`, `z_m`, `α`, `β`, `r_d` become the core's [`Measurement`], `T_s` its period;
 /// the plant state `x` and `t` are not used. [`reset`](ControlLaw::reset) restores `d̂(0)`.
 impl<M: Membership<f64>, const N: usize, const R: usize> ControlLaw<N, R>

@@ -1,6 +1,6 @@
 //! The sampled-data closed-loop simulator: zero-order hold at the control period `T_s`,
 //! classical RK4 (with optional sub-steps) for the plant and the reference model between
-//! control instants, in the exact order of SCENARIO.md:
+//! control instants, in the exact order of docs/scenario.md:
 //!
 //! ```text
 //! at t_k = k T_s, k = 0..N:

@@ -1,0 +1,253 @@
+//! `deadzone.Controller`: the core's discrete controller (`deadzone_core::Controller`, `f64`)
+//! stepped from Python, for a user's own simulation loop or a lab rig.
+//!
+//! The core is const-generic over the relative degree `ρ` and the membership; Python gives both
+//! at run time, so [`Inner`] holds one monomorphized controller for each `ρ = 1..=6` and
+//! membership (the same bound as the library's simulator).
+
+use deadzone_core::{Controller, Crisp, Measurement, Mode, Step, Tanh, WidthEstimator};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+/// The largest relative degree a Python controller supports (as the library's simulator).
+const MAX_RHO: usize = 6;
+
+macro_rules! inner {
+    ($($crisp:ident, $tanh:ident, $r:literal;)*) => {
+        #[derive(Clone)]
+        enum Inner {
+            $($crisp(Controller<f64, $r, Crisp>), $tanh(Controller<f64, $r, Tanh<f64>>),)*
+        }
+
+        impl Inner {
+            fn build(f: &[f64], pb: &[f64], membership: Option<Tanh<f64>>, mode: Mode<f64>,
+                     dhat0: [f64; 2], alpha_min: f64) -> Result<Self, String> {
+                match f.len() {
+                    $($r => {
+                        let (f, pb) = (arr::<$r>(f, "f")?, arr::<$r>(pb, "pb")?);
+                        let b = Controller::builder(f, pb).mode(mode).dhat0(dhat0).alpha_min(alpha_min);
+                        Ok(match membership {
+                            None => Self::$crisp(b.build().map_err(|e| e.to_string())?),
+                            Some(m) => Self::$tanh(b.membership(m).build().map_err(|e| e.to_string())?),
+                        })
+                    })*
+                    r => Err(format!("f: {r} gains; a relative degree of 1 to {MAX_RHO} is supported")),
+                }
+            }
+
+            fn rho(&self) -> usize {
+                match self { $(Self::$crisp(_) | Self::$tanh(_) => $r,)* }
+            }
+
+            fn step(&mut self, xi: &[f64], zm: &[f64], alpha: f64, beta: f64, r_d: f64, ts: f64)
+                -> Result<Step<f64>, String> {
+                match self {
+                    $(Self::$crisp(c) => c.step(&measurement::<$r>(xi, zm, alpha, beta, r_d)?, ts),
+                      Self::$tanh(c) => c.step(&measurement::<$r>(xi, zm, alpha, beta, r_d)?, ts),)*
+                }
+                .map_err(|e| e.to_string())
+            }
+
+            fn dhat(&self) -> [f64; 2] {
+                match self { $(Self::$crisp(c) => c.dhat(), Self::$tanh(c) => c.dhat(),)* }
+            }
+
+            fn set_dhat(&mut self, d: [f64; 2]) -> Result<(), String> {
+                match self {
+                    $(Self::$crisp(c) => c.set_dhat(d), Self::$tanh(c) => c.set_dhat(d),)*
+                }
+                .map_err(|e| e.to_string())
+            }
+        }
+    };
+}
+
+inner! {
+    C1, T1, 1; C2, T2, 2; C3, T3, 3; C4, T4, 4; C5, T5, 5; C6, T6, 6;
+}
+
+fn arr<const R: usize>(v: &[f64], field: &str) -> Result<[f64; R], String> {
+    v.try_into().map_err(|_| {
+        format!(
+            "{field}: {} values where the relative degree is {R}",
+            v.len()
+        )
+    })
+}
+
+fn measurement<const R: usize>(
+    xi: &[f64],
+    zm: &[f64],
+    alpha: f64,
+    beta: f64,
+    r_d: f64,
+) -> Result<Measurement<f64, R>, String> {
+    Ok(Measurement {
+        xi: arr(xi, "xi")?,
+        zm: arr(zm, "zm")?,
+        alpha,
+        beta,
+        r_d,
+    })
+}
+
+/// One control step's signals (the core's `Step`): `r = −Fξ + r_d` (31), `w = (r − β)/α`
+/// (27), `v = w + d̂ᵀX(w)` (21), `σ = z̃ᵀPb`, and the `d̂` used in the step.
+#[pyclass(frozen, name = "Step", module = "deadzone", get_all)]
+pub struct StepResult {
+    /// The linear command `r` (31).
+    pub r: f64,
+    /// The linearizing command `w` (27), in the plant input's unit.
+    pub w: f64,
+    /// The fuzzy rule base's output `d̂ᵀX(w)`.
+    pub w_f: f64,
+    /// The actuator command `v` (21), in the plant input's unit.
+    pub v: f64,
+    /// The filtered tracking error `σ = z̃ᵀPb`.
+    pub sigma: f64,
+    /// `[d̂₊, d̂₋]` used in this step (before the update).
+    pub dhat: (f64, f64),
+}
+
+#[pymethods]
+impl StepResult {
+    fn __repr__(&self) -> String {
+        format!(
+            "StepResult(r={}, w={}, w_f={}, v={}, sigma={}, dhat={:?})",
+            self.r, self.w, self.w_f, self.v, self.sigma, self.dhat
+        )
+    }
+}
+
+/// The adaptive fuzzy deadzone compensator with feedback linearization, one step per control
+/// period (the core's `Controller<f64>`).
+#[pyclass(name = "Controller", module = "deadzone")]
+pub struct PyController {
+    inner: Inner,
+}
+
+#[pymethods]
+impl PyController {
+    #[new]
+    #[pyo3(signature = (f, pb, *, mode = "adaptive", gamma = (1.0, 1.0), k_e = 0.0,
+                        d_max = None, membership = "crisp", epsilon = None,
+                        dhat0 = (0.0, 0.0), alpha_min = f64::EPSILON))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        f: Vec<f64>,
+        pb: Vec<f64>,
+        mode: &str,
+        gamma: (f64, f64),
+        k_e: f64,
+        d_max: Option<(f64, f64)>,
+        membership: &str,
+        epsilon: Option<f64>,
+        dhat0: (f64, f64),
+        alpha_min: f64,
+    ) -> PyResult<Self> {
+        let err = |e: String| PyValueError::new_err(e);
+        if pb.len() != f.len() {
+            return Err(err(format!(
+                "pb: {} values where f has {}",
+                pb.len(),
+                f.len()
+            )));
+        }
+        let mode = match mode {
+            "off" => Mode::Off,
+            "fixed" => Mode::Fixed,
+            "adaptive" => {
+                let mut est = WidthEstimator::new([gamma.0, gamma.1], k_e)
+                    .map_err(|e| err(format!("gamma/k_e: {e}")))?;
+                if let Some((p, m)) = d_max {
+                    est = est
+                        .with_bounds([p, m])
+                        .map_err(|e| err(format!("d_max: {e}")))?;
+                }
+                Mode::Adaptive(est)
+            }
+            other => {
+                return Err(err(format!(
+                    "mode: {other:?} is not one of \"adaptive\", \"fixed\", \"off\""
+                )))
+            }
+        };
+        let membership = match (membership, epsilon) {
+            ("crisp", None) => None,
+            ("crisp", Some(_)) => {
+                return Err(err(
+                    "epsilon: only the tanh membership has a width (membership = \"tanh\")".into(),
+                ))
+            }
+            ("tanh", Some(e)) => Some(Tanh::new(e).map_err(|e| err(format!("epsilon: {e}")))?),
+            ("tanh", None) => {
+                return Err(err(
+                    "epsilon: the tanh membership needs its width epsilon > 0".into(),
+                ))
+            }
+            (other, _) => {
+                return Err(err(format!(
+                    "membership: {other:?} is not one of \"crisp\", \"tanh\""
+                )))
+            }
+        };
+        let inner =
+            Inner::build(&f, &pb, membership, mode, [dhat0.0, dhat0.1], alpha_min).map_err(err)?;
+        Ok(Self { inner })
+    }
+
+    /// One control step at `t_k`: reads `ξ = T(x)`, `z_m`, `α(x)`, `β(x)`, `r_d(t_k)`, and
+    /// returns the step's signals; with the adaptive mode, `d̂` is updated for the next step
+    /// (34, ERRATA E6). A refused input raises `ValueError` and leaves the state unchanged.
+    #[pyo3(signature = (xi, zm, alpha, beta, r_d, ts))]
+    fn step(
+        &mut self,
+        xi: Vec<f64>,
+        zm: Vec<f64>,
+        alpha: f64,
+        beta: f64,
+        r_d: f64,
+        ts: f64,
+    ) -> PyResult<StepResult> {
+        let s = self
+            .inner
+            .step(&xi, &zm, alpha, beta, r_d, ts)
+            .map_err(PyValueError::new_err)?;
+        Ok(StepResult {
+            r: s.r,
+            w: s.w,
+            w_f: s.w_f,
+            v: s.v,
+            sigma: s.sigma,
+            dhat: (s.dhat[0], s.dhat[1]),
+        })
+    }
+
+    /// The relative degree `ρ` (the number of gains).
+    #[getter]
+    fn rho(&self) -> usize {
+        self.inner.rho()
+    }
+
+    /// The width estimates `(d̂₊, d̂₋)` for the next step.
+    #[getter]
+    fn dhat(&self) -> (f64, f64) {
+        let d = self.inner.dhat();
+        (d[0], d[1])
+    }
+
+    #[setter]
+    fn set_dhat(&mut self, d: (f64, f64)) -> PyResult<()> {
+        self.inner
+            .set_dhat([d.0, d.1])
+            .map_err(|e| PyValueError::new_err(format!("dhat: {e}")))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Controller(rho={}, dhat={:?})",
+            self.inner.rho(),
+            self.dhat()
+        )
+    }
+}

@@ -1,0 +1,20 @@
+//! The Python module `deadzone._native`, wrapped by the package `deadzone` (`python/`):
+//! scenarios run from Python with numpy arrays out, plants analysed, and the core controller
+//! stepped one sample at a time. Errors become `ValueError` with the library's message, which
+//! names the field.
+
+mod controller;
+mod run;
+
+use pyo3::prelude::*;
+
+/// The native part of the `deadzone` package.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<controller::PyController>()?;
+    m.add_class::<controller::StepResult>()?;
+    m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(run::builtin_scenario, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,116 @@
+//! `deadzone.run`: a scenario (TOML text) to its runs, each as its JSON report and its
+//! signals as numpy arrays. The Python layer (`python/deadzone/__init__.py`) accepts a path or
+//! a dict as well and wraps the result in `deadzone.Run`.
+
+use deadzone::run::RunOutcome;
+use deadzone::scenario::Scenario;
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Parses a scenario from TOML text, or from the JSON text of a Python dict (converted to the
+/// same TOML, so that both are checked by one parser with the same field names).
+pub fn scenario(text: &str, json: bool) -> PyResult<Scenario> {
+    let toml_text = if json {
+        let table: toml::Table = serde_json::from_str(text)
+            .map_err(|e| PyValueError::new_err(format!("scenario: {e}")))?;
+        toml::to_string(&table).map_err(|e| PyValueError::new_err(format!("scenario: {e}")))?
+    } else {
+        text.to_owned()
+    };
+    Scenario::from_toml(&toml_text).map_err(|e| PyValueError::new_err(error_chain(&e)))
+}
+
+/// An error and its sources, `outer: inner: …`, as the CLI prints them.
+pub fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        let s_text = s.to_string();
+        if !text.contains(&s_text) {
+            text.push_str(": ");
+            text.push_str(&s_text);
+        }
+        source = s.source();
+    }
+    text
+}
+
+/// Runs every run of the scenario (in parallel, without the GIL), returning for each run
+/// `(report_json, signals)`: the JSON the CLI writes beside the CSV and a dict of arrays.
+#[pyfunction]
+#[pyo3(signature = (text, json = false))]
+pub fn run_scenario<'py>(
+    py: Python<'py>,
+    text: &str,
+    json: bool,
+) -> PyResult<Vec<(String, Bound<'py, PyDict>)>> {
+    let s = scenario(text, json)?;
+    s.check_applicable()
+        .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+    let specs = s
+        .runs()
+        .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+    let outcomes = py
+        .detach(|| deadzone::run::execute_all(&specs, &|_| {}))
+        .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+    outcomes.into_iter().map(|o| outcome(py, o)).collect()
+}
+
+/// One outcome as `(report_json, signals)`: `signals` holds `t`, `y`, `zm1`, `w`, `v`, `u`,
+/// `dhat_plus`, `dhat_minus`, `sigma`, `lyapunov` (one value a control instant), `x` and
+/// `ztilde` (a row a control instant), and `states`, a dict of the state columns by name.
+fn outcome<'py>(py: Python<'py>, o: RunOutcome) -> PyResult<(String, Bound<'py, PyDict>)> {
+    let report = serde_json::to_string(&o.report())
+        .map_err(|e| PyValueError::new_err(format!("report: {e}")))?;
+    let tr = o.trajectory;
+    let d = PyDict::new(py);
+    d.set_item("x", rows(py, &tr.x, tr.t.len())?)?;
+    d.set_item("ztilde", rows(py, &tr.ztilde, tr.t.len())?)?;
+    let states = PyDict::new(py);
+    for (col, name) in tr.x.into_iter().zip(o.spec.signals.state_columns()) {
+        states.set_item(name, PyArray1::from_vec(py, col))?;
+    }
+    d.set_item("states", states)?;
+    let [dhat_plus, dhat_minus] = tr.dhat;
+    for (name, col) in [
+        ("t", tr.t),
+        ("y", tr.y),
+        ("zm1", tr.zm1),
+        ("w", tr.w),
+        ("v", tr.v),
+        ("u", tr.u),
+        ("dhat_plus", dhat_plus),
+        ("dhat_minus", dhat_minus),
+        ("sigma", tr.sigma),
+        ("lyapunov", tr.lyapunov),
+    ] {
+        d.set_item(name, PyArray1::from_vec(py, col))?;
+    }
+    Ok((report, d))
+}
+
+/// The TOML text of a built-in scenario (`"main"` or `"paper"`).
+#[pyfunction]
+pub fn builtin_scenario(name: &str) -> PyResult<String> {
+    Scenario::builtin(name).map(|s| s.to_toml()).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "scenario: {name:?} is not a built-in scenario (main, paper)"
+        ))
+    })
+}
+
+/// Columns (one `Vec` a signal, as the trajectory stores them) as a C-contiguous
+/// `(samples, columns)` array, a row a control instant.
+fn rows<'py>(
+    py: Python<'py>,
+    columns: &[Vec<f64>],
+    samples: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let mut flat = Vec::with_capacity(samples * columns.len());
+    for k in 0..samples {
+        flat.extend(columns.iter().map(|c| c[k]));
+    }
+    PyArray1::from_vec(py, flat).reshape([samples, columns.len()])
+}

@@ -1,0 +1,170 @@
+"""Adaptive fuzzy deadzone compensation of feedback-linearizable plants, from Python.
+
+The library behind the ``deadzone`` command, with numpy arrays in and out:
+
+* :func:`run` runs a scenario (TOML text, a path, or a dict with the TOML file's structure)
+  and returns its runs with named signals, metrics, the resolved scenario and a status;
+* :class:`Controller` is the core's discrete controller, stepped one control period at a time
+  for a user's own simulation loop or a lab rig;
+* :mod:`deadzone.control` (optional, needs python-control) wraps the compensated controller
+  as a discrete ``NonlinearIOSystem``.
+
+Errors in the input raise :class:`ValueError` with the library's message, which names the
+field and the reason. Long runs release the GIL.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _native
+from ._native import Controller, Step
+
+__all__ = ["Controller", "Step", "Run", "Runs", "run", "__version__"]
+__version__: str = _native.__version__
+
+ScenarioLike = Union[str, "os.PathLike[str]", Mapping[str, Any]]
+
+
+def _scenario_text(scenario: ScenarioLike) -> "tuple[str, bool]":
+    """The scenario as (text, is_json): a dict becomes JSON, a path is read, text is kept."""
+    if isinstance(scenario, Mapping):
+        return json.dumps(scenario), True
+    if isinstance(scenario, os.PathLike):
+        with open(scenario, encoding="utf-8") as f:
+            return f.read(), False
+    if isinstance(scenario, str):
+        # TOML text has a newline, a '=' or a '['; a bare name ending in .toml is a path.
+        if "\n" not in scenario and scenario.endswith(".toml"):
+            with open(scenario, encoding="utf-8") as f:
+                return f.read(), False
+        return scenario, False
+    raise TypeError(
+        f"scenario: expected TOML text, a path or a dict, not {type(scenario).__name__}"
+    )
+
+
+@dataclass(frozen=True)
+class Run:
+    """One run of a scenario: a case under a condition.
+
+    ``signals`` holds one array per signal, one value a control instant ``t_k = k T_s``:
+    ``t`` [s], ``y`` (the output ``h(x)``), ``zm1`` (the reference model's output), ``w``,
+    ``v``, ``u`` (the plant input), ``dhat_plus``, ``dhat_minus``, ``sigma``, ``lyapunov``.
+    ``x`` and ``ztilde`` are 2-D (a row an instant), ``states`` maps each state's name to its
+    column. ``run["x1"]`` looks a name up in ``signals`` and then in ``states``.
+    """
+
+    name: str
+    case: str
+    condition: str
+    status: str
+    failure: Optional[str]
+    metrics: Dict[str, Any]
+    spec: Dict[str, Any]
+    signals: Dict[str, np.ndarray]
+    x: np.ndarray
+    ztilde: np.ndarray
+    states: Dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        """True when the run reached its horizon."""
+        return self.status == "ok"
+
+    @property
+    def error(self) -> np.ndarray:
+        """The output's tracking error ``e = y - zm1``."""
+        return self.signals["y"] - self.signals["zm1"]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name in self.signals:
+            return self.signals[name]
+        if name in self.states:
+            return self.states[name]
+        raise KeyError(
+            f"{name!r}: not a signal of this run "
+            f"(signals: {', '.join(self.signals)}; states: {', '.join(self.states)})"
+        )
+
+    def __repr__(self) -> str:
+        rows = len(self.signals["t"])
+        return f"Run({self.name!r}, status={self.status!r}, {rows} samples)"
+
+
+class Runs(Sequence[Run]):
+    """The runs of a scenario, in its order (case by case, condition by condition); also
+    indexed by name, ``runs["flex_dzcomp"]``."""
+
+    def __init__(self, runs: List[Run]):
+        self._runs = runs
+
+    def __len__(self) -> int:
+        return len(self._runs)
+
+    def __getitem__(self, key):  # type: ignore[override]
+        if isinstance(key, str):
+            for r in self._runs:
+                if r.name == key:
+                    return r
+            names = ", ".join(r.name for r in self._runs)
+            raise KeyError(f"{key!r}: no run of that name (runs: {names})")
+        return self._runs[key]
+
+    def __iter__(self) -> Iterator[Run]:
+        return iter(self._runs)
+
+    def __repr__(self) -> str:
+        return "Runs([" + ", ".join(r.name for r in self._runs) + "])"
+
+    @property
+    def metrics(self) -> List[Dict[str, Any]]:
+        """One row a run: its name, case, condition, status and metrics (a table for
+        ``pandas.DataFrame``)."""
+        return [
+            {"name": r.name, "case": r.case, "condition": r.condition, "status": r.status, **r.metrics}
+            for r in self._runs
+        ]
+
+
+def _run_from(report_json: str, arrays: Dict[str, Any]) -> Run:
+    report = json.loads(report_json)
+    spec = report["spec"]
+    states = dict(arrays.pop("states"))
+    x = arrays.pop("x")
+    ztilde = arrays.pop("ztilde")
+    case, condition = str(spec["case"]), str(spec["condition"])
+    return Run(
+        name=f"{case}_{condition}",
+        case=case,
+        condition=condition,
+        status=report["status"],
+        failure=report.get("failure"),
+        metrics=report["metrics"],
+        spec=spec,
+        signals=arrays,
+        x=x,
+        ztilde=ztilde,
+        states=states,
+    )
+
+
+def run(scenario: ScenarioLike) -> Runs:
+    """Runs every case and condition of ``scenario`` (in parallel, without the GIL).
+
+    ``scenario`` is TOML text, a path to a ``.toml`` file, or a dict with the file's
+    structure (``{"case": "flex", "condition": ["dz", "dzcomp"], "horizon": 10.0}``);
+    ``"main"`` and ``"paper"`` are the built-in scenarios. A run that stops early (divergence,
+    a singular ``α``) is returned with ``status == "failed"``, its ``failure`` in words and
+    the samples it reached. Bad input raises ``ValueError`` naming the field.
+    """
+    if isinstance(scenario, str) and scenario in ("main", "paper"):
+        text, is_json = _native.builtin_scenario(scenario), False
+    else:
+        text, is_json = _scenario_text(scenario)
+    return Runs([_run_from(r, a) for r, a in _native.run_scenario(text, json=is_json)])

@@ -1,0 +1,68 @@
+"""deadzone.control: the compensated controller as a python-control system, closed around
+python-control's own model of the arm (written here from docs/scenario.md, eq. (46)), matches
+deadzone.run."""
+
+import numpy as np
+import pytest
+
+control = pytest.importorskip("control")
+
+import deadzone
+import deadzone.control
+
+MGL, I, J, KE = 1.0 * 9.8 * 1.0, 1.5, 0.2, 10.0
+
+
+def arm(b, ts, d_plus, d_minus):
+    """The arm (46) behind the deadzone (10), as a discrete python-control system: input v,
+    u = N(v) held over the period, one RK4 step of T_s; output the whole state."""
+
+    def deadzone_(v):
+        return v - d_plus if v > d_plus else (v + d_minus if v < -d_minus else 0.0)
+
+    def f(x, u):
+        x1, x2, x3, x4 = x
+        return np.array([
+            x2,
+            -(MGL / I) * np.sin(x1) - (KE / I) * (x1 - x3) - (b / I) * (x2 - x4),
+            x4,
+            (KE / J) * (x1 - x3) + (b / J) * (x2 - x4) + u / J,
+        ])
+
+    def update(t, x, v, params):
+        u = deadzone_(float(v[0]))
+        k1 = f(x, u)
+        k2 = f(x + ts / 2 * k1, u)
+        k3 = f(x + ts / 2 * k2, u)
+        k4 = f(x + ts * k3, u)
+        return x + ts / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    return control.NonlinearIOSystem(
+        update, lambda t, x, v, p: x, inputs=["v"], outputs=["x1", "x2", "x3", "x4"],
+        states=["x1", "x2", "x3", "x4"], dt=ts, name="arm",
+    )
+
+
+@pytest.mark.parametrize("case, b", [("flex", 0.0), ("flexdamp", 0.07)])
+def test_interconnect_matches_deadzone_run(case, b):
+    scenario = {"case": case, "condition": "dzcomp", "horizon": 4.0}
+    reference = deadzone.run(scenario)[0]
+    ctl = deadzone.control.controller(scenario)
+    ts = ctl.dt
+    plant = arm(b, ts, 0.2, 0.2)
+    loop = control.interconnect(
+        [plant, ctl],
+        connections=[["arm.v", "deadzone.v"]] + [[f"deadzone.x{i}", f"arm.x{i}"] for i in range(1, 5)],
+        inplist=[], outlist=["arm.x1", "deadzone.v"], outputs=["y", "v"],
+    )
+    t = reference["t"]
+    x0 = np.concatenate([np.zeros(4), ctl.x0])
+    resp = control.input_output_response(loop, t, 0, x0, return_x=True)
+    y = resp.outputs[0]
+    # Rounding differences of two implementations of the same map, no more.
+    np.testing.assert_allclose(y, reference["y"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(resp.outputs[1], reference["v"], rtol=0, atol=1e-7)
+    # The controller's state holds the width estimates: they follow the library's too.
+    dhat_plus = resp.states[4 + ctl.law.rho]
+    np.testing.assert_allclose(dhat_plus, reference["dhat_plus"], rtol=0, atol=1e-9)
+    assert reference["dhat_plus"][-1] > 0.05  # the widths were being learned

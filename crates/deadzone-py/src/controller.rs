@@ -15,12 +15,12 @@ const MAX_RHO: usize = 6;
 macro_rules! inner {
     ($($crisp:ident, $tanh:ident, $r:literal;)*) => {
         #[derive(Clone)]
-        enum Inner {
+        pub(crate) enum Inner {
             $($crisp(Controller<f64, $r, Crisp>), $tanh(Controller<f64, $r, Tanh<f64>>),)*
         }
 
         impl Inner {
-            fn build(f: &[f64], pb: &[f64], membership: Option<Tanh<f64>>, mode: Mode<f64>,
+            pub(crate) fn build(f: &[f64], pb: &[f64], membership: Option<Tanh<f64>>, mode: Mode<f64>,
                      dhat0: [f64; 2], alpha_min: f64) -> Result<Self, String> {
                 match f.len() {
                     $($r => {
@@ -35,11 +35,11 @@ macro_rules! inner {
                 }
             }
 
-            fn rho(&self) -> usize {
+            pub(crate) fn rho(&self) -> usize {
                 match self { $(Self::$crisp(_) | Self::$tanh(_) => $r,)* }
             }
 
-            fn step(&mut self, xi: &[f64], zm: &[f64], alpha: f64, beta: f64, r_d: f64, ts: f64)
+            pub(crate) fn step(&mut self, xi: &[f64], zm: &[f64], alpha: f64, beta: f64, r_d: f64, ts: f64)
                 -> Result<Step<f64>, String> {
                 match self {
                     $(Self::$crisp(c) => c.step(&measurement::<$r>(xi, zm, alpha, beta, r_d)?, ts),
@@ -48,11 +48,11 @@ macro_rules! inner {
                 .map_err(|e| e.to_string())
             }
 
-            fn dhat(&self) -> [f64; 2] {
+            pub(crate) fn dhat(&self) -> [f64; 2] {
                 match self { $(Self::$crisp(c) => c.dhat(), Self::$tanh(c) => c.dhat(),)* }
             }
 
-            fn set_dhat(&mut self, d: [f64; 2]) -> Result<(), String> {
+            pub(crate) fn set_dhat(&mut self, d: [f64; 2]) -> Result<(), String> {
                 match self {
                     $(Self::$crisp(c) => c.set_dhat(d), Self::$tanh(c) => c.set_dhat(d),)*
                 }

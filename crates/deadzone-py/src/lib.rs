@@ -3,6 +3,7 @@
 //! stepped one sample at a time. Errors become `ValueError` with the library's message, which
 //! names the field.
 
+mod control_law;
 mod controller;
 mod run;
 
@@ -13,6 +14,7 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyController>()?;
     m.add_class::<controller::StepResult>()?;
+    m.add_class::<control_law::ControlLaw>()?;
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::builtin_scenario, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -1,0 +1,279 @@
+//! `deadzone._native.ControlLaw`: one run's controller as a pure discrete map, for
+//! `deadzone.control` (python-control's `NonlinearIOSystem` wants `x_{k+1} = f(t, x_k, u_k)`
+//! and `y_k = g(t, x_k, u_k)`).
+//!
+//! The controller's state is `[z_m, d̂₊, d̂₋]`; its input is the plant state `x`. One update is
+//! steps 1–7 and the reference model's part of step 8 of the discrete map (docs/scenario.md):
+//! `ξ, α, β` of the nominal plant at `x`, the core controller's step, and the RK4 steps of
+//! `ż_m = A_m z_m + b r_d` over `[t_k, t_{k+1}]`, in the simulator's arithmetic.
+
+use deadzone::normal_form::Engine;
+use deadzone::plant::{FlexArm, Linearization, ModelPlant};
+use deadzone::scenario::{Case, CompensatorKind, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
+use deadzone::sim::{Reference, Sine};
+use deadzone_core::{Mode, ReferenceModel, Tanh, WidthEstimator};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::controller::Inner;
+use crate::run::{error_chain, scenario};
+
+/// The nominal plant's normal form, as the simulator computes it for this run.
+enum NormalFormOf {
+    /// The arm with its hand-coded forms (docs/errata.md part B).
+    ArmHand(FlexArm, Case),
+    /// The arm through the engine (automatic differentiation).
+    ArmEngine(FlexArm, Case),
+    /// A text plant through the engine.
+    Model(ModelPlant),
+}
+
+/// `(ξ, α, β)` of a text plant at `x` through the engine, for `N` states and relative
+/// degree `R`.
+fn model_nf<const N: usize, const R: usize>(
+    p: &ModelPlant,
+    x: &[f64],
+) -> Result<(Vec<f64>, f64, f64), String> {
+    let x: [f64; N] = x
+        .try_into()
+        .map_err(|_| format!("x: {} values where the plant has {N} states", x.len()))?;
+    let nf = Engine::<_, N, R>::new(p).normal_form(&x);
+    Ok((nf.xi.to_vec(), nf.alpha, nf.beta))
+}
+
+fn arm_nf<L: Linearization<4, R>, const R: usize>(
+    lin: &L,
+    x: &[f64],
+) -> Result<(Vec<f64>, f64, f64), String> {
+    let x: [f64; 4] = x
+        .try_into()
+        .map_err(|_| format!("x: {} values where the arm has 4 states", x.len()))?;
+    let nf = lin.normal_form(&x);
+    Ok((nf.xi.to_vec(), nf.alpha, nf.beta))
+}
+
+impl NormalFormOf {
+    fn of(spec: &RunSpec) -> Result<Self, String> {
+        Ok(match spec.nominal_plant() {
+            PlantSpec::Arm { case, params } => {
+                let arm = FlexArm::new(*params).map_err(|e| e.to_string())?;
+                match spec.design.linearization {
+                    LinearizationKind::Engine => Self::ArmEngine(arm, *case),
+                    LinearizationKind::Hand | LinearizationKind::Auto => Self::ArmHand(arm, *case),
+                }
+            }
+            PlantSpec::Model(m) => Self::Model(ModelPlant::new(m).map_err(|e| error_chain(&e))?),
+        })
+    }
+
+    fn at(&self, x: &[f64], n: usize, rho: usize) -> Result<(Vec<f64>, f64, f64), String> {
+        match self {
+            Self::ArmHand(arm, Case::Flex) => arm_nf::<_, 4>(arm, x),
+            Self::ArmHand(arm, Case::Flexdamp) => arm_nf::<_, 3>(arm, x),
+            Self::ArmEngine(arm, Case::Flex) => arm_nf(&Engine::<_, 4, 4>::new(*arm), x),
+            Self::ArmEngine(arm, Case::Flexdamp) => arm_nf(&Engine::<_, 4, 3>::new(*arm), x),
+            Self::Model(p) => deadzone::dispatch_nr!(
+                n,
+                rho,
+                Err(format!("n = {n}, rho = {rho} is not supported")),
+                model_nf(p, x)
+            ),
+        }
+    }
+}
+
+/// `z_m` after the `substeps` RK4 steps of one control period from `t`, as the simulator.
+fn zm_step<const R: usize>(
+    f: &[f64],
+    zm: &[f64],
+    t: f64,
+    ts: f64,
+    substeps: usize,
+    reference: &Sine,
+) -> Result<Vec<f64>, String> {
+    let f: [f64; R] = f.try_into().map_err(|_| "F: wrong length".to_string())?;
+    let mut z: [f64; R] = zm
+        .try_into()
+        .map_err(|_| format!("zm: {} values where the relative degree is {R}", zm.len()))?;
+    let model = ReferenceModel::new(f).map_err(|e| e.to_string())?;
+    let substeps = substeps.max(1);
+    let h = ts / substeps as f64;
+    for j in 0..substeps {
+        let tj = t + j as f64 * h;
+        z = model.rk4_step(&z, tj, h, |t| reference.r_d(t));
+    }
+    Ok(z.to_vec())
+}
+
+/// One run's controller as a discrete map (see the module's doc).
+#[pyclass(name = "ControlLaw", module = "deadzone")]
+pub struct ControlLaw {
+    spec: RunSpec,
+    normal_form: NormalFormOf,
+    controller: Inner,
+    reference: Sine,
+}
+
+impl ControlLaw {
+    /// `(v, [z_m; d̂] of the next instant)` for the controller state `xc` and plant state `x`
+    /// at `t` (rounded to the control instant `k T_s`).
+    fn advance(&self, t: f64, xc: &[f64], x: &[f64]) -> Result<(f64, Vec<f64>), String> {
+        let (n, rho, ts) = (self.spec.n(), self.spec.rho(), self.spec.experiment.ts);
+        if xc.len() != rho + 2 {
+            return Err(format!(
+                "controller state: {} values where [zm (rho = {rho}), dhat+, dhat-] has {}",
+                xc.len(),
+                rho + 2
+            ));
+        }
+        let k = (t / ts).round();
+        let t = k * ts;
+        let (xi, alpha, beta) = self.normal_form.at(x, n, rho)?;
+        let zm = &xc[..rho];
+        let mut c = self.controller.clone();
+        c.set_dhat([xc[rho], xc[rho + 1]])?;
+        let s = c.step(&xi, zm, alpha, beta, self.reference.r_d(t), ts)?;
+        let mut next = zm_dispatch(rho, &self.spec.design.f, zm, t, ts, self.spec.experiment.substeps, &self.reference)?;
+        let d = c.dhat();
+        next.extend_from_slice(&d);
+        Ok((s.v, next))
+    }
+}
+
+fn zm_dispatch(
+    rho: usize,
+    f: &[f64],
+    zm: &[f64],
+    t: f64,
+    ts: f64,
+    substeps: usize,
+    reference: &Sine,
+) -> Result<Vec<f64>, String> {
+    match rho {
+        1 => zm_step::<1>(f, zm, t, ts, substeps, reference),
+        2 => zm_step::<2>(f, zm, t, ts, substeps, reference),
+        3 => zm_step::<3>(f, zm, t, ts, substeps, reference),
+        4 => zm_step::<4>(f, zm, t, ts, substeps, reference),
+        5 => zm_step::<5>(f, zm, t, ts, substeps, reference),
+        6 => zm_step::<6>(f, zm, t, ts, substeps, reference),
+        r => Err(format!("rho = {r} is not supported (1 to 6)")),
+    }
+}
+
+#[pymethods]
+impl ControlLaw {
+    /// The controller of the run named `run` (`"flex_dzcomp"`; default: the first run) of a
+    /// scenario given as TOML text (or the JSON of a dict).
+    #[new]
+    #[pyo3(signature = (text, json = false, run = None))]
+    fn new(text: &str, json: bool, run: Option<&str>) -> PyResult<Self> {
+        let err = |e: String| PyValueError::new_err(e);
+        let s = scenario(text, json)?;
+        let specs = s.runs().map_err(|e| err(error_chain(&e)))?;
+        let names: Vec<String> = specs.iter().map(|s| s.stem()).collect();
+        let spec = match run {
+            None => specs.into_iter().next(),
+            Some(name) => specs.into_iter().find(|s| s.stem() == name),
+        }
+        .ok_or_else(|| err(format!("run: {run:?} is not a run of this scenario (runs: {})", names.join(", "))))?;
+        let design = &spec.design;
+        let mode = match design.compensator.kind {
+            CompensatorKind::Adaptive => {
+                let mut est = WidthEstimator::new([design.gamma; 2], design.k_e)
+                    .map_err(|e| err(e.to_string()))?;
+                if let Some(m) = design.d_max {
+                    est = est.with_bounds(m).map_err(|e| err(e.to_string()))?;
+                }
+                Mode::Adaptive(est)
+            }
+            CompensatorKind::FixedTrue | CompensatorKind::FixedNominal => Mode::Fixed,
+            CompensatorKind::None => Mode::Off,
+        };
+        let membership = match design.compensator.membership {
+            MembershipKind::Crisp => None,
+            MembershipKind::Tanh => {
+                Some(Tanh::new(design.compensator.epsilon).map_err(|e| err(e.to_string()))?)
+            }
+        };
+        let controller = Inner::build(&design.f, &design.pb, membership, mode, spec.dhat0(), design.alpha_min)
+            .map_err(err)?;
+        let reference = Sine {
+            amp: design.amp,
+            omega: spec.experiment.omega,
+            bias: design.bias,
+        };
+        let normal_form = NormalFormOf::of(&spec).map_err(err)?;
+        Ok(Self {
+            spec,
+            normal_form,
+            controller,
+            reference,
+        })
+    }
+
+    /// The controller state of the next control instant.
+    fn update(&self, t: f64, xc: Vec<f64>, x: Vec<f64>) -> PyResult<Vec<f64>> {
+        self.advance(t, &xc, &x)
+            .map(|(_, next)| next)
+            .map_err(PyValueError::new_err)
+    }
+
+    /// The command `v` at `t` (to the deadzone).
+    fn output(&self, t: f64, xc: Vec<f64>, x: Vec<f64>) -> PyResult<f64> {
+        self.advance(t, &xc, &x)
+            .map(|(v, _)| v)
+            .map_err(PyValueError::new_err)
+    }
+
+    /// `(ξ, α, β)` of the nominal plant at `x`: `ξ = T(x)`, `α = L_g L_f^{ρ−1} h`,
+    /// `β = L_f^ρ h`, as the controller sees them.
+    fn normal_form(&self, x: Vec<f64>) -> PyResult<(Vec<f64>, f64, f64)> {
+        self.normal_form
+            .at(&x, self.spec.n(), self.spec.rho())
+            .map_err(PyValueError::new_err)
+    }
+
+    /// The control period `T_s` \[s\].
+    #[getter]
+    fn ts(&self) -> f64 {
+        self.spec.experiment.ts
+    }
+
+    /// The relative degree `ρ`.
+    #[getter]
+    fn rho(&self) -> usize {
+        self.spec.rho()
+    }
+
+    /// The number of plant states `n`.
+    #[getter]
+    fn n(&self) -> usize {
+        self.spec.n()
+    }
+
+    /// The plant state's names, in order.
+    #[getter]
+    fn state_names(&self) -> Vec<String> {
+        self.spec.signals.states.iter().map(|s| s.name.clone()).collect()
+    }
+
+    /// `x(0)` of the run.
+    #[getter]
+    fn x0(&self) -> Vec<f64> {
+        self.spec.experiment.x0.clone()
+    }
+
+    /// `[z_m(0); d̂(0)]`.
+    #[getter]
+    fn initial_state(&self) -> Vec<f64> {
+        let mut s = self.spec.design.zm0.clone();
+        s.extend_from_slice(&self.spec.dhat0());
+        s
+    }
+
+    /// The run's name, `<case>_<condition>`.
+    #[getter]
+    fn name(&self) -> String {
+        self.spec.stem()
+    }
+}

@@ -35,10 +35,11 @@ use crate::Error;
 ///
 /// ```
 /// use deadzone_core::InputRegression;
-/// // u = 2·φ (one plant coefficient, c = 2), widths 0.3 / 0.1, bounds 0.5.
+/// // u = 2·φ (one plant coefficient, c = 2), widths 0.3 / 0.1, bounds 0.5; a wide initial
+/// // covariance, so that the prior c = 1, d = 0 biases the estimates by about 1e-8 only.
 /// let mut id = InputRegression::<f64, 1>::new([1.0], [0.0, 0.0], [0.5, 0.5])
 ///     .unwrap()
-///     .covariance([10.0], [1.0, 1.0])
+///     .covariance([1e6], [1e6, 1e6])
 ///     .unwrap();
 /// for k in 0..200 {
 ///     let phi = (k as f64 * 0.1).sin();

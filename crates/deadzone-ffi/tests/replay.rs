@@ -14,20 +14,20 @@ use deadzone_ffi::*;
 fn the_sequence_is_what_the_simulation_fed_its_controller() {
     let rec = sequence::record();
     let s = &rec.spec;
-    let est = WidthEstimator::new([s.gamma; 2], s.k_e).unwrap();
+    let est = WidthEstimator::new([s.design.gamma; 2], s.design.k_e).unwrap();
     let mut ctl = Controller::<f64, 4>::builder(
-        s.f.clone().try_into().unwrap(),
-        s.pb.clone().try_into().unwrap(),
+        s.design.f.clone().try_into().unwrap(),
+        s.design.pb.clone().try_into().unwrap(),
     )
     .mode(Mode::Adaptive(est))
-    .dhat0(s.dhat0)
-    .alpha_min(s.alpha_min)
+    .dhat0(s.dhat0())
+    .alpha_min(s.design.alpha_min)
     .build()
     .unwrap();
     let t = &rec.trajectory;
     assert_eq!(rec.measurements.len(), 72_001);
     for (k, m) in rec.measurements.iter().enumerate() {
-        let step = ctl.step(m, s.ts).unwrap();
+        let step = ctl.step(m, s.experiment.ts).unwrap();
         assert_eq!(step.v.to_bits(), t.v[k].to_bits(), "v at step {k}");
         assert_eq!(
             step.dhat.map(f64::to_bits),

@@ -9,7 +9,9 @@
 
 use deadzone::normal_form::Engine;
 use deadzone::plant::{FlexArm, Linearization, ModelPlant};
-use deadzone::scenario::{Case, CompensatorKind, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
+use deadzone::scenario::{
+    Case, CompensatorKind, LinearizationKind, MembershipKind, PlantSpec, RunSpec,
+};
 use deadzone::sim::{Reference, Sine};
 use deadzone_core::{Mode, ReferenceModel, Tanh, WidthEstimator};
 use pyo3::exceptions::PyValueError;
@@ -25,7 +27,7 @@ enum NormalFormOf {
     /// The arm through the engine (automatic differentiation).
     ArmEngine(FlexArm, Case),
     /// A text plant through the engine.
-    Model(ModelPlant),
+    Model(Box<ModelPlant>),
 }
 
 /// `(ξ, α, β)` of a text plant at `x` through the engine, for `N` states and relative
@@ -62,7 +64,9 @@ impl NormalFormOf {
                     LinearizationKind::Hand | LinearizationKind::Auto => Self::ArmHand(arm, *case),
                 }
             }
-            PlantSpec::Model(m) => Self::Model(ModelPlant::new(m).map_err(|e| error_chain(&e))?),
+            PlantSpec::Model(m) => {
+                Self::Model(Box::new(ModelPlant::new(m).map_err(|e| error_chain(&e))?))
+            }
         })
     }
 
@@ -133,7 +137,15 @@ impl ControlLaw {
         let mut c = self.controller.clone();
         c.set_dhat([xc[rho], xc[rho + 1]])?;
         let s = c.step(&xi, zm, alpha, beta, self.reference.r_d(t), ts)?;
-        let mut next = zm_dispatch(rho, &self.spec.design.f, zm, t, ts, self.spec.experiment.substeps, &self.reference)?;
+        let mut next = zm_dispatch(
+            rho,
+            &self.spec.design.f,
+            zm,
+            t,
+            ts,
+            self.spec.experiment.substeps,
+            &self.reference,
+        )?;
         let d = c.dhat();
         next.extend_from_slice(&d);
         Ok((s.v, next))
@@ -175,7 +187,12 @@ impl ControlLaw {
             None => specs.into_iter().next(),
             Some(name) => specs.into_iter().find(|s| s.stem() == name),
         }
-        .ok_or_else(|| err(format!("run: {run:?} is not a run of this scenario (runs: {})", names.join(", "))))?;
+        .ok_or_else(|| {
+            err(format!(
+                "run: {run:?} is not a run of this scenario (runs: {})",
+                names.join(", ")
+            ))
+        })?;
         let design = &spec.design;
         let mode = match design.compensator.kind {
             CompensatorKind::Adaptive => {
@@ -195,8 +212,15 @@ impl ControlLaw {
                 Some(Tanh::new(design.compensator.epsilon).map_err(|e| err(e.to_string()))?)
             }
         };
-        let controller = Inner::build(&design.f, &design.pb, membership, mode, spec.dhat0(), design.alpha_min)
-            .map_err(err)?;
+        let controller = Inner::build(
+            &design.f,
+            &design.pb,
+            membership,
+            mode,
+            spec.dhat0(),
+            design.alpha_min,
+        )
+        .map_err(err)?;
         let reference = Sine {
             amp: design.amp,
             omega: spec.experiment.omega,
@@ -254,7 +278,12 @@ impl ControlLaw {
     /// The plant state's names, in order.
     #[getter]
     fn state_names(&self) -> Vec<String> {
-        self.spec.signals.states.iter().map(|s| s.name.clone()).collect()
+        self.spec
+            .signals
+            .states
+            .iter()
+            .map(|s| s.name.clone())
+            .collect()
     }
 
     /// `x(0)` of the run.

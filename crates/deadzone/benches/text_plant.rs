@@ -44,7 +44,7 @@ fn closed_loop(c: &mut Criterion) {
     let mut g = c.benchmark_group("text_plant_closed_loop");
     g.sample_size(20);
     for (name, spec) in [("rust_arm", &rust), ("text_arm", &text)] {
-        g.throughput(Throughput::Elements(spec.steps as u64 + 1));
+        g.throughput(Throughput::Elements(spec.experiment.steps as u64 + 1));
         g.bench_function(name, |b| {
             b.iter(|| black_box(execute(black_box(spec), &|_| {}).unwrap()))
         });

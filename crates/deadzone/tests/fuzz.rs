@@ -896,3 +896,34 @@ proptest! {
         }
     }
 }
+
+/// A name that is not a name is quoted by an excerpt: a state, parameter, output or input
+/// named by 3000 characters (the shrunk case of `mutated_examples`) used to be quoted whole.
+#[test]
+fn long_names_are_quoted_by_an_excerpt() {
+    let long = "1".repeat(3000);
+    let cases = [
+        format!("states = [\"{long}\", \"omega\"]"),
+        format!("states = [\"theta\", \"omega\"]\noutput = \"{long}\""),
+        format!("states = [\"theta\", \"omega\"]\ninput = \"{long}\""),
+    ];
+    for states in cases {
+        let text = format!(
+            "[model]\n{states}\nf = [\"omega\", \"-theta\"]\ng = [\"0\", \"1\"]\nh = \"theta\"\n"
+        );
+        let e = Scenario::from_toml(&text)
+            .and_then(|s| s.runs().map(|_| ()))
+            .expect_err("a number is not a name");
+        let msg = e.to_string();
+        assert!(msg.contains("is not a name"), "{msg:.200}");
+        assert!(short_message(&msg), "{} characters: {msg:.200}", msg.len());
+    }
+    let text = format!(
+        "[model]\nf = [\"x2\", \"-x1\"]\ng = [\"0\", \"1\"]\nh = \"x1\"\n[model.params]\n\"{long}\" = 1.0\n"
+    );
+    let msg = Scenario::from_toml(&text)
+        .and_then(|s| s.runs().map(|_| ()))
+        .expect_err("a number is not a parameter name")
+        .to_string();
+    assert!(short_message(&msg), "{} characters: {msg:.200}", msg.len());
+}

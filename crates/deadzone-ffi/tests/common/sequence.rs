@@ -61,9 +61,9 @@ pub fn record() -> Recording {
         .expect("the main scenario resolves")
         .into_iter()
         .find(|s| {
-            s.case == "flex"
+            s.case() == "flex"
                 && s.condition == Condition::Dzcomp
-                && s.compensator.kind == CompensatorKind::Adaptive
+                && s.design.compensator.kind == CompensatorKind::Adaptive
         })
         .expect("main has flex_dzcomp");
     let outcome = execute(&spec, &|_| {}).expect("flex_dzcomp runs");
@@ -75,22 +75,22 @@ pub fn record() -> Recording {
         } => FlexArm::new(*params).expect("valid arm"),
         _ => unreachable!("flex is the arm"),
     };
-    assert!(spec.nominal_plant.is_none() && spec.substeps >= 1);
+    assert!(spec.nominal.is_none() && spec.experiment.substeps >= 1);
     let traj = outcome.trajectory;
-    let f: [f64; RHO] = spec.f.clone().try_into().unwrap();
+    let f: [f64; RHO] = spec.design.f.clone().try_into().unwrap();
     let model = ReferenceModel::new(f).unwrap();
     let sine = Sine {
-        amp: spec.amp,
-        omega: spec.omega,
-        bias: spec.bias,
+        amp: spec.design.amp,
+        omega: spec.experiment.omega,
+        bias: spec.design.bias,
     };
-    let h = spec.ts / spec.substeps as f64;
-    let mut zm: [f64; RHO] = spec.zm0.clone().try_into().unwrap();
+    let h = spec.experiment.ts / spec.experiment.substeps as f64;
+    let mut zm: [f64; RHO] = spec.design.zm0.clone().try_into().unwrap();
     let mut measurements = Vec::with_capacity(traj.len());
     for k in 0..traj.len() {
         let x: [f64; 4] = core::array::from_fn(|i| traj.x[i][k]);
         let nf = Linearization::<4, RHO>::normal_form(&arm, &x);
-        let t = k as f64 * spec.ts;
+        let t = k as f64 * spec.experiment.ts;
         measurements.push(Measurement {
             xi: nf.xi,
             zm,
@@ -98,7 +98,7 @@ pub fn record() -> Recording {
             beta: nf.beta,
             r_d: sine.r_d(t),
         });
-        for j in 0..spec.substeps {
+        for j in 0..spec.experiment.substeps {
             zm = model.rk4_step(&zm, t + j as f64 * h, h, |t| sine.r_d(t));
         }
     }
@@ -125,16 +125,16 @@ pub struct Params {
 impl Recording {
     pub fn params(&self) -> Params {
         let s = &self.spec;
-        assert!(s.d_max.is_none(), "main has no bounds on d̂");
+        assert!(s.design.d_max.is_none(), "main has no bounds on d̂");
         Params {
-            ts: s.ts as f32,
-            alpha_min: s.alpha_min as f32,
-            gamma: [s.gamma as f32; 2],
-            k_e: s.k_e as f32,
-            dhat0: s.dhat0.map(|v| v as f32),
-            d: s.d.map(|v| v as f32),
-            f: core::array::from_fn(|i| s.f[i] as f32),
-            pb: core::array::from_fn(|i| s.pb[i] as f32),
+            ts: s.experiment.ts as f32,
+            alpha_min: s.design.alpha_min as f32,
+            gamma: [s.design.gamma as f32; 2],
+            k_e: s.design.k_e as f32,
+            dhat0: s.dhat0().map(|v| v as f32),
+            d: s.d().map(|v| v as f32),
+            f: core::array::from_fn(|i| s.design.f[i] as f32),
+            pb: core::array::from_fn(|i| s.design.pb[i] as f32),
         }
     }
 

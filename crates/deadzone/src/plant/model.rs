@@ -192,13 +192,13 @@ impl ModelPlant {
             if !is_identifier(s) {
                 return Err(err(
                     format!("model.states[{i}]"),
-                    format!("{s:?} is not a name"),
+                    format!("{} is not a name", excerpt(s, 1)),
                 ));
             }
             if states[..i].contains(s) {
                 return Err(err(
                     format!("model.states[{i}]"),
-                    format!("{s:?} is named twice"),
+                    format!("{} is named twice", excerpt(s, 1)),
                 ));
             }
             if spec.params.contains_key(s) {
@@ -210,7 +210,10 @@ impl ModelPlant {
         }
         for (name, v) in &spec.params {
             if !is_identifier(name) {
-                return Err(err(format!("model.params.{name}"), "is not a name"));
+                return Err(err(
+                    "model.params",
+                    format!("{} is not a name", excerpt(name, 1)),
+                ));
             }
             if !v.is_finite() {
                 return Err(err(
@@ -333,7 +336,7 @@ fn signals(spec: &ModelSpec, states: &[String]) -> Result<Signals, ModelError> {
     }
     let name = |field: &str, given: &Option<String>, default: &str| match given {
         None => Ok(default.to_string()),
-        Some(s) if !is_identifier(s) => Err(err(field, format!("{s:?} is not a name"))),
+        Some(s) if !is_identifier(s) => Err(err(field, format!("{} is not a name", excerpt(s, 1)))),
         Some(s) if states.contains(s) => Err(err(
             field,
             format!("{s:?} is the name of a state; the output and input need names of their own"),

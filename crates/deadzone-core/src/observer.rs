@@ -30,7 +30,7 @@
 //! Its error `e_k = s_k − ŝ_k` obeys `e_k = (I − M C) Φ e_{k−1} + (I − M C) δ_k`, `C = e₀ᵀ`,
 //! with `δ_k` the change of `f` over the period. `M = Φ⁻¹ L` where `L` places every
 //! eigenvalue of `Φ − L C` (the same as those of `(I − M C) Φ`) at `λ = e^(−ω_o T_s)`: the
-//! discrete image of the continuous observer polynomial `(s + ω_o)^N`. `ω_o` [rad/s] is the
+//! discrete image of the continuous observer polynomial `(s + ω_o)^N`. `ω_o` \[rad/s\] is the
 //! observer bandwidth (tuning rule in `docs/robust.md`: a few times the tracking poles).
 
 use num_traits::Float;
@@ -67,7 +67,7 @@ pub struct Eso<T, const N: usize> {
 }
 
 impl<T: Float, const N: usize> Eso<T, N> {
-    /// An observer of bandwidth `omega_o` [rad/s] (finite, `> 0`) for the period `ts` [s]
+    /// An observer of bandwidth `omega_o` \[rad/s\] (finite, `> 0`) for the period `ts` \[s\]
     /// (finite, `> 0`), starting from the estimate `s0 = [y, …, y^(ρ−1), f]` (finite).
     ///
     /// Errors: [`Error::InvalidParameter`] naming `N` (must be `≥ 2`), `omega_o`, `ts` or
@@ -200,12 +200,12 @@ impl<T: Float, const N: usize> Eso<T, N> {
         self.g
     }
 
-    /// The bandwidth `ω_o` [rad/s].
+    /// The bandwidth `ω_o` \[rad/s\].
     pub fn bandwidth(&self) -> T {
         self.omega
     }
 
-    /// The period `T_s` [s] the observer was discretized for.
+    /// The period `T_s` \[s\] the observer was discretized for.
     pub fn period(&self) -> T {
         self.ts
     }

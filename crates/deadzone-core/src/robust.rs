@@ -94,7 +94,7 @@ pub struct RobustBuilder<T, const R: usize, const N: usize, const P: usize, M> {
 impl<T: Float, const R: usize, const N: usize, const P: usize> RobustController<T, R, N, P, Crisp> {
     /// Starts a robust controller with tracking gains `F` (ascending coefficients of the
     /// closed-loop polynomial, as for [`crate::Controller`]), observer bandwidth `omega_o`
-    /// [rad/s], control period `ts` [s] and the width identifier `id` (its bounds are the
+    /// \[rad/s\], control period `ts` \[s\] and the width identifier `id` (its bounds are the
     /// projection of `d̂`). Defaults: no integral action, identification on, crisp
     /// memberships, observer started at 0, `α_min = ε`.
     pub fn builder(

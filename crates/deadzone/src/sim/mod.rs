@@ -54,7 +54,7 @@
 //! |---|---|
 //! | [`controller`] | [`ControlLaw`]: what a controller receives each control instant ([`Sample`]) and returns ([`Output`], [`Command`]); its implementation for the paper's controller |
 //! | [`actuator`] | the actuator `u = A(v)`: [`Linear`], the deadzone |
-//! | [`reference`] | the reference input `r_d(t)`: [`Reference`], [`Sine`] |
+//! | [`reference`](mod@reference) | the reference input `r_d(t)`: [`Reference`], [`Sine`] |
 //! | [`config`] | sampling, horizon and limits: [`SimConfig`] |
 //! | [`observer`] | what watches a run without changing it: [`Observer`], [`Progress`] |
 //! | [`lyapunov`] | `V = ½(z̃ᵀPz̃ + d̃ᵀΓ⁻¹d̃)` (36) and its observer [`LyapunovRecorder`] |

@@ -1,0 +1,115 @@
+//! `deadzone run`: the runs of a scenario file, with their tables and figures.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use deadzone::report::{metrics_table, write_scenario};
+use deadzone::run::execute_all;
+use deadzone::scenario::{LinearizationKind, Scenario};
+
+use super::{load_applicable, progress_bar, to_stdout};
+use crate::exit::RunsFailed;
+
+pub(crate) fn run(file: PathBuf, out: PathBuf) -> Result<()> {
+    let scenario = load_applicable(&file)?;
+    run_scenarios(&[scenario], &out).with_context(|| format!("scenario file {}", file.display()))
+}
+
+pub(crate) fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
+    let mut specs = Vec::new();
+    for s in scenarios {
+        specs.push(
+            s.runs()
+                .with_context(|| format!("scenario {:?} is not runnable", s.name))?,
+        );
+    }
+    let total: u64 = specs
+        .iter()
+        .flatten()
+        .map(|r| r.experiment.steps as u64 + 1)
+        .sum();
+    let bar = progress_bar(total);
+    // All runs of all scenarios in one parallel batch, so short and long runs share the cores.
+    let all: Vec<_> = specs.iter().flatten().cloned().collect();
+    let mut outcomes = execute_all(&all, &|n| bar.inc(n)).context("running the scenarios")?;
+    let mut failed = 0;
+    let mut tables = String::new();
+    for (s, runs) in scenarios.iter().zip(&specs) {
+        let rest = outcomes.split_off(runs.len());
+        let these = std::mem::replace(&mut outcomes, rest);
+        bar.set_message(format!("writing {}", s.name));
+        let files = write_scenario(out, s, &these)
+            .with_context(|| format!("writing the outputs of scenario {:?}", s.name))?;
+        failed += these.iter().filter(|o| o.failure.is_some()).count();
+        for o in these
+            .iter()
+            .filter_map(|o| o.failure.as_ref().map(|f| (o, f)))
+        {
+            bar.suspend(|| {
+                eprintln!(
+                    "warning: {} {}: {}",
+                    s.name,
+                    o.0.spec.stem(),
+                    o.1.describe(&o.0.spec.signals)
+                )
+            });
+        }
+        // A case whose runs all stopped before their second control instant has no time span
+        // to draw: its figures are skipped (CSV and JSON are written).
+        let mut cases: Vec<&str> = Vec::new();
+        for o in &these {
+            if !cases.contains(&o.spec.case()) {
+                cases.push(o.spec.case());
+            }
+        }
+        for case in cases {
+            if these
+                .iter()
+                .filter(|o| o.spec.case() == case)
+                .all(|o| o.trajectory.len() < 2)
+            {
+                bar.suspend(|| {
+                    eprintln!(
+                        "note: {} {case}: no figures, every run stopped before its second control instant",
+                        s.name
+                    )
+                });
+            }
+        }
+        tables += &metrics_table(&these);
+        // The main scenario, however it is linearized, is checked against docs/scenario.md.
+        let mut plain = s.clone();
+        plain.design.linearization = LinearizationKind::Auto;
+        if plain == Scenario::main() {
+            let bad = deadzone::acceptance::mismatches(&these);
+            tables += &if bad.is_empty() {
+                "\nmain: every row matches docs/scenario.md's acceptance table to the digits it gives.\n"
+                    .to_string()
+            } else {
+                format!(
+                    "\nmain: differs from docs/scenario.md's acceptance table:\n  {}\n",
+                    bad.join("\n  ")
+                )
+            };
+        }
+        bar.suspend(|| {
+            eprintln!(
+                "wrote {} files to {}",
+                files.len(),
+                out.join(&s.name).display()
+            )
+        });
+    }
+    bar.finish_and_clear();
+    to_stdout(&tables);
+    if failed > 0 {
+        return Err(RunsFailed {
+            failed,
+            total: all.len(),
+            what: "stopped early; their partial trajectories were written".into(),
+            first: String::new(),
+        }
+        .into());
+    }
+    Ok(())
+}

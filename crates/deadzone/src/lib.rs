@@ -29,6 +29,7 @@
 //! |---|---|---|
 //! | `figures` | on | the module `plot` (plotters and the bundled DejaVu Sans font): reports and studies draw their PNG/SVG figures. Off: they write their CSV, JSON and Markdown only, and the library builds for `wasm32-unknown-unknown`. |
 //! | `parallel` | on | the runs of a scenario or a study and the files of a report on rayon's thread pool ([`parallel`]). Off: one after another, with the same results bit for bit. |
+//! | `scenario-files` | on | scenario files in TOML ([`scenario::Scenario::from_toml`], `to_toml`) and the studies defined in them ([`study`]). Off: scenarios are built in Rust; a report writes `scenario.json` instead of `scenario.toml`. |
 
 #![forbid(unsafe_code)]
 // Index loops mirror the equations (`Σ_i P_ij z_j`); iterator chains would hide them.
@@ -66,4 +67,5 @@ pub mod run;
 pub mod scalar;
 pub mod scenario;
 pub mod signals;
+#[cfg(feature = "scenario-files")]
 pub mod study;

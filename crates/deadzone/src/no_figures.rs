@@ -6,6 +6,9 @@
 //! module is private; the public `plot` exists only with `figures`. A change of a signature
 //! in `plot` must be made here too (CI builds without default features, so a mismatch fails).
 
+// Without `scenario-files` there are no studies, the main callers of these functions.
+#![cfg_attr(not(feature = "scenario-files"), allow(dead_code))]
+
 use std::path::{Path, PathBuf};
 
 use crate::output::OutputError;

@@ -49,6 +49,19 @@ pub fn metrics_table(outcomes: &[RunOutcome]) -> String {
     s
 }
 
+/// The scenario as run: `scenario.toml`, or `scenario.json` without the feature
+/// `scenario-files`.
+fn write_scenario_file(dir: &Path, scenario: &Scenario) -> Result<PathBuf, OutputError> {
+    #[cfg(feature = "scenario-files")]
+    let (name, text) = ("scenario.toml", scenario.to_toml());
+    #[cfg(not(feature = "scenario-files"))]
+    let (name, text) = (
+        "scenario.json",
+        serde_json::to_string_pretty(scenario).expect("a scenario serializes"),
+    );
+    write_atomic(&dir.join(name), text.as_bytes())
+}
+
 /// Writes every output of one scenario's `outcomes` under `dir/<scenario name>/` and returns
 /// the files written. Every file is written atomically.
 pub fn write_scenario(
@@ -57,10 +70,7 @@ pub fn write_scenario(
     outcomes: &[RunOutcome],
 ) -> Result<Vec<PathBuf>, OutputError> {
     let dir = dir.join(&scenario.name);
-    let mut files = vec![write_atomic(
-        &dir.join("scenario.toml"),
-        scenario.to_toml().as_bytes(),
-    )?];
+    let mut files = vec![write_scenario_file(&dir, scenario)?];
     // Files are independent: CSV/JSON per run and the figures per case are written in
     // parallel, so output keeps up with the simulation.
     let per_run: Vec<Result<Vec<PathBuf>, OutputError>> = crate::parallel::map(outcomes, |o| {

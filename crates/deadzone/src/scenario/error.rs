@@ -107,6 +107,7 @@ impl From<String> for FieldPath {
 pub enum ScenarioError {
     /// The file is not valid TOML or has an unknown field or a value of the wrong type (the
     /// message of the parser, with line and column).
+    #[cfg(feature = "scenario-files")]
     #[error("{}", .0.to_string().trim_end())]
     Parse(#[source] toml::de::Error),
     /// The analysis says the method does not apply to the plant.
@@ -165,6 +166,7 @@ mod tests {
     }
 
     /// The parser's error is kept as the source, not flattened to text.
+    #[cfg(feature = "scenario-files")]
     #[test]
     fn parse_error_keeps_its_source() {
         let e = crate::scenario::Scenario::from_toml("[plant]\ninertia = 1.0").unwrap_err();

@@ -63,7 +63,7 @@ pub mod schema;
 pub mod spec;
 pub mod spec_file;
 pub mod studies;
-#[cfg(test)]
+#[cfg(all(test, feature = "scenario-files"))]
 mod tests;
 pub(crate) mod validate;
 
@@ -85,6 +85,7 @@ use crate::signals::Signals;
 
 impl Scenario {
     /// Parses a scenario file; unknown fields and wrong types are errors with line and column.
+    #[cfg(feature = "scenario-files")]
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
         // `a` defaults to 1 rad only when neither amplitude is given (`ReferenceSpec`).
         toml::from_str(text).map_err(ScenarioError::Parse)
@@ -100,6 +101,7 @@ impl Scenario {
     }
 
     /// The scenario as TOML.
+    #[cfg(feature = "scenario-files")]
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a scenario serializes")
     }

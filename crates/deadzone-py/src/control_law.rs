@@ -9,11 +9,9 @@
 
 use deadzone::normal_form::Engine;
 use deadzone::plant::{FlexArm, Linearization, ModelPlant};
-use deadzone::scenario::{
-    Case, CompensatorKind, LinearizationKind, MembershipKind, PlantSpec, RunSpec,
-};
+use deadzone::scenario::{Case, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
 use deadzone::sim::{Reference, Sine};
-use deadzone_core::{Mode, ReferenceModel, Tanh, WidthEstimator};
+use deadzone_core::{ReferenceModel, Tanh};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -194,18 +192,7 @@ impl ControlLaw {
             ))
         })?;
         let design = &spec.design;
-        let mode = match design.compensator.kind {
-            CompensatorKind::Adaptive => {
-                let mut est = WidthEstimator::new([design.gamma; 2], design.k_e)
-                    .map_err(|e| err(e.to_string()))?;
-                if let Some(m) = design.d_max {
-                    est = est.with_bounds(m).map_err(|e| err(e.to_string()))?;
-                }
-                Mode::Adaptive(est)
-            }
-            CompensatorKind::FixedTrue | CompensatorKind::FixedNominal => Mode::Fixed,
-            CompensatorKind::None => Mode::Off,
-        };
+        let mode = spec.mode().map_err(|e| err(e.to_string()))?;
         let membership = match design.compensator.membership {
             MembershipKind::Crisp => None,
             MembershipKind::Tanh => {
@@ -221,11 +208,7 @@ impl ControlLaw {
             design.alpha_min,
         )
         .map_err(err)?;
-        let reference = Sine {
-            amp: design.amp,
-            omega: spec.experiment.omega,
-            bias: design.bias,
-        };
+        let reference = spec.reference();
         let normal_form = NormalFormOf::of(&spec).map_err(err)?;
         Ok(Self {
             spec,

@@ -1,18 +1,14 @@
 //! Running resolved scenarios: one [`RunSpec`] to one [`RunOutcome`], and a whole scenario
 //! in parallel.
 
-use deadzone_core::{
-    Controller, Crisp, Deadzone, Membership, Mode, ReferenceModel, Tanh, WidthEstimator,
-};
+use deadzone_core::{Controller, Crisp, Deadzone, Membership, ReferenceModel, Tanh};
 use serde::{Deserialize, Serialize};
 
 use crate::metrics::Metrics;
 use crate::normal_form::Engine;
 use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant};
-use crate::scenario::{
-    Case, CompensatorKind, LinearizationKind, MembershipKind, PlantSpec, RunSpec,
-};
-use crate::sim::{BuildError, Progress, SimConfig, SimError, Simulation, Sine};
+use crate::scenario::{Case, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
+use crate::sim::{BuildError, Progress, SimConfig, SimError, Simulation};
 use crate::trajectory::Trajectory;
 
 /// The result of one run: the trajectory (complete, or up to the failure) and its metrics.
@@ -267,30 +263,14 @@ where
 {
     let (design, exp) = (&spec.design, &spec.experiment);
     let arr = |v: &[f64]| array::<R>(v, spec.n(), spec.rho());
-    let mode = match design.compensator.kind {
-        CompensatorKind::Adaptive => {
-            let mut est = WidthEstimator::new([design.gamma; 2], design.k_e)?;
-            if let Some(m) = design.d_max {
-                est = est.with_bounds(m)?;
-            }
-            Mode::Adaptive(est)
-        }
-        CompensatorKind::FixedTrue | CompensatorKind::FixedNominal => Mode::Fixed,
-        CompensatorKind::None => Mode::Off,
-    };
     let controller = Controller::builder(arr(&design.f)?, arr(&design.pb)?)
         .membership(membership)
-        .mode(mode)
+        .mode(spec.mode()?)
         .dhat0(spec.dhat0())
         .alpha_min(design.alpha_min)
         .build()?;
     let model = ReferenceModel::new(*controller.gains())?;
-    let reference = Sine {
-        amp: design.amp,
-        omega: exp.omega,
-        bias: design.bias,
-    };
-    let sim = Simulation::builder(plant, lin, controller, model, reference)
+    let sim = Simulation::builder(plant, lin, controller, model, spec.reference())
         .x0(array::<N>(&exp.x0, spec.n(), spec.rho())?)
         .zm0(arr(&design.zm0)?)
         .config(SimConfig {
@@ -312,6 +292,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+    use deadzone_core::WidthEstimator;
 
     /// Issue 9.7: a wrapped error is said once. With `#[error("{0}")]` and `#[from]` the core's
     /// message was both this error's text and its source, so `{e:#}` printed it twice.

@@ -26,7 +26,7 @@
 use deadzone::plant::{FlexArm, Linearization};
 use deadzone::run::execute;
 use deadzone::scenario::{Case, CompensatorKind, Condition, PlantSpec, RunSpec, Scenario};
-use deadzone::sim::{Reference, Sine};
+use deadzone::sim::Reference;
 use deadzone::trajectory::Trajectory;
 use deadzone_core::{Controller, Deadzone, Measurement, Mode, ReferenceModel, WidthEstimator};
 
@@ -79,11 +79,7 @@ pub fn record() -> Recording {
     let traj = outcome.trajectory;
     let f: [f64; RHO] = spec.design.f.clone().try_into().unwrap();
     let model = ReferenceModel::new(f).unwrap();
-    let sine = Sine {
-        amp: spec.design.amp,
-        omega: spec.experiment.omega,
-        bias: spec.design.bias,
-    };
+    let sine = spec.reference();
     let h = spec.experiment.ts / spec.experiment.substeps as f64;
     let mut zm: [f64; RHO] = spec.design.zm0.clone().try_into().unwrap();
     let mut measurements = Vec::with_capacity(traj.len());

@@ -14,10 +14,13 @@ use std::ops::Deref;
 
 use serde::{Deserialize, Serialize};
 
+use deadzone_core::{Mode, WidthEstimator};
+
 use super::kinds::{Case, CompensatorKind, Condition, LinearizationKind};
 use super::schema::CompensatorSpec;
 use crate::plant::{ArmParams, ModelSpec};
 use crate::signals::Signals;
+use crate::sim::Sine;
 
 /// The plant of a run.
 // A spec is built once per run and never in a loop: the size of the text variant is no cost.
@@ -326,6 +329,33 @@ impl RunSpec {
         match self.0.design.compensator.kind {
             CompensatorKind::FixedTrue => self.0.experiment.d,
             _ => self.0.design.dhat0,
+        }
+    }
+
+    /// How the controller compensates: the width estimator (34) with `Γ = γ I`, `k_e` and the
+    /// optional bounds `d_max` for the adaptive compensator, a fixed inverse at
+    /// [`dhat0`](Self::dhat0), or none.
+    pub fn mode(&self) -> Result<Mode<f64>, deadzone_core::Error> {
+        let design = &self.0.design;
+        Ok(match design.compensator.kind {
+            CompensatorKind::Adaptive => {
+                let est = WidthEstimator::new([design.gamma; 2], design.k_e)?;
+                Mode::Adaptive(match design.d_max {
+                    Some(m) => est.with_bounds(m)?,
+                    None => est,
+                })
+            }
+            CompensatorKind::FixedTrue | CompensatorKind::FixedNominal => Mode::Fixed,
+            CompensatorKind::None => Mode::Off,
+        })
+    }
+
+    /// The reference input `r_d(t) = amp·sin(ω t) + bias` of the reference model (32).
+    pub fn reference(&self) -> Sine {
+        Sine {
+            amp: self.0.design.amp,
+            omega: self.0.experiment.omega,
+            bias: self.0.design.bias,
         }
     }
 

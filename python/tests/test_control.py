@@ -66,3 +66,37 @@ def test_interconnect_matches_deadzone_run(case, b):
     dhat_plus = resp.states[4 + ctl.law.rho]
     np.testing.assert_allclose(dhat_plus, reference["dhat_plus"], rtol=0, atol=1e-9)
     assert reference["dhat_plus"][-1] > 0.05  # the widths were being learned
+
+
+def test_control_law_replays_a_text_plant_whose_output_is_not_its_first_state():
+    """The control law of deadzone.control, fed the states of a run of the two-tank plant
+    (a text plant, output y = h2, the second state), gives the run's v bit for bit: the
+    same normal form by the engine, the same controller step, the same reference model."""
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "examples" / "two_tank.toml"
+    runs = deadzone.run(path)
+    r = runs["two_tank_dzcomp"]
+    np.testing.assert_array_equal(r["y"], r["h2"])
+    ctl = deadzone.control.controller(path, run="two_tank_dzcomp")
+    law = ctl.law
+    assert (law.n, law.rho, list(ctl.input_labels)) == (2, 2, ["h1", "h2"])
+    xc = list(law.initial_state)
+    steps = 5000
+    v = np.empty(steps)
+    for k in range(steps):
+        x = list(r.x[k])
+        v[k] = law.output(r["t"][k], xc, x)
+        xc = law.update(r["t"][k], xc, x)
+        assert xc[law.rho] == r["dhat_plus"][k + 1] and xc[law.rho + 1] == r["dhat_minus"][k + 1]
+    np.testing.assert_array_equal(v, r["v"][:steps])
+
+
+def test_control_law_refuses_bad_input_naming_it():
+    with pytest.raises(ValueError, match="flex_dzcomp"):
+        deadzone.control.controller("main", run="flex_dzcompp")
+    law = deadzone.control.controller("main", run="flex_dzcomp").law
+    with pytest.raises(ValueError, match="x: 3 values"):
+        law.output(0.0, law.initial_state, [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="controller state"):
+        law.update(0.0, [0.0], [0.0] * 4)

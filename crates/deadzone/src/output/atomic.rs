@@ -164,9 +164,11 @@ impl AtomicFile {
     /// file is removed.
     pub fn commit(mut self) -> Result<PathBuf, OutputError> {
         let w = self.writer.take().expect("not committed");
-        let file = w.into_inner().map_err(|e| self.io(e.into_error()))?;
-        file.sync_all().map_err(|e| self.io(e))?;
-        drop(file);
+        // The file is closed at the end of this statement, before the rename.
+        w.into_inner()
+            .map_err(|e| self.io(e.into_error()))?
+            .sync_all()
+            .map_err(|e| self.io(e))?;
         self.rename()
     }
 

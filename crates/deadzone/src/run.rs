@@ -1,5 +1,11 @@
 //! Running resolved scenarios: one [`RunSpec`] to one [`RunOutcome`], and a whole scenario
-//! in parallel.
+//! in parallel. The `_cancellable` entry points take a flag that another thread may set to
+//! stop the runs (Ctrl-C in the Python package): a run under way stops within
+//! [`PROGRESS_EVERY`](crate::sim::PROGRESS_EVERY) control steps with
+//! [`Failure::Cancelled`](crate::sim::Failure::Cancelled) and keeps its rows; one not yet
+//! started is not started ([`RunError::Cancelled`]).
+
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use deadzone_core::{Controller, Crisp, Deadzone, Membership, ReferenceModel, Tanh};
 use serde::{Deserialize, Serialize};
@@ -8,7 +14,7 @@ use crate::metrics::Metrics;
 use crate::normal_form::Engine;
 use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant};
 use crate::scenario::{Case, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
-use crate::sim::{BuildError, Progress, SimConfig, SimError, Simulation};
+use crate::sim::{BuildError, Cancel, Progress, SimConfig, SimError, Simulation};
 use crate::trajectory::Trajectory;
 
 /// The result of one run: the trajectory (complete, or up to the failure) and its metrics.
@@ -108,6 +114,9 @@ pub enum RunError {
     /// The nominal plant is not of the same kind as the true plant.
     #[error("the nominal plant must be of the same kind as the plant")]
     NominalMismatch,
+    /// The caller cancelled the run before it started (see the module's doc).
+    #[error("cancelled by the caller before the run started")]
+    Cancelled,
     /// No monomorphized simulator exists for these dimensions.
     #[error("n = {n} states with relative degree {rho} is not supported (n <= 8, rho <= 6)")]
     Dimensions {
@@ -130,6 +139,26 @@ pub fn execute_into(
     progress: &(dyn Fn(u64) + Sync),
     buffer: Trajectory,
 ) -> Result<RunOutcome, RunError> {
+    execute_cancellable(spec, progress, &NEVER, buffer)
+}
+
+/// A flag nobody sets: the runs of the entry points without one.
+static NEVER: AtomicBool = AtomicBool::new(false);
+
+/// As [`execute_into`], stopped when `cancel` is set (see the module's doc): before the run
+/// starts, with [`RunError::Cancelled`]; during it, with an outcome whose failure is
+/// [`Failure::Cancelled`](crate::sim::Failure::Cancelled) and whose trajectory holds the
+/// rows computed until then.
+pub fn execute_cancellable(
+    spec: &RunSpec,
+    progress: &(dyn Fn(u64) + Sync),
+    cancel: &AtomicBool,
+    buffer: Trajectory,
+) -> Result<RunOutcome, RunError> {
+    if cancel.load(Ordering::Relaxed) {
+        return Err(RunError::Cancelled);
+    }
+    let progress = Watch { progress, cancel };
     // The controller is designed for `nominal_plant` when it differs from the true plant.
     let nominal = spec.nominal_plant();
     let result = match (&spec.plant, nominal) {
@@ -172,7 +201,31 @@ pub fn execute_all(
     specs: &[RunSpec],
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Vec<RunOutcome>, RunError> {
-    crate::parallel::try_map(specs, |s| execute(s, progress))
+    execute_all_cancellable(specs, progress, &NEVER)
+}
+
+/// As [`execute_all`], stopped when `cancel` is set: the runs under way stop within
+/// [`PROGRESS_EVERY`](crate::sim::PROGRESS_EVERY) steps, those not started are skipped, and
+/// the result is [`RunError::Cancelled`].
+pub fn execute_all_cancellable(
+    specs: &[RunSpec],
+    progress: &(dyn Fn(u64) + Sync),
+    cancel: &AtomicBool,
+) -> Result<Vec<RunOutcome>, RunError> {
+    let outcomes = crate::parallel::try_map(specs, |s| {
+        execute_cancellable(s, progress, cancel, Trajectory::default())
+    })?;
+    if cancel.load(Ordering::Relaxed) {
+        return Err(RunError::Cancelled);
+    }
+    Ok(outcomes)
+}
+
+/// What a run reports to: the caller's progress callback and cancellation flag.
+#[derive(Clone, Copy)]
+struct Watch<'a> {
+    progress: &'a (dyn Fn(u64) + Sync),
+    cancel: &'a AtomicBool,
 }
 
 /// `v` as an array. The spec's lengths are checked against `n` and `ρ` when it is made, and
@@ -189,7 +242,7 @@ fn run_arm<const R: usize>(
     arm: &FlexArm,
     nominal: &FlexArm,
     buffer: Trajectory,
-    progress: &dyn Fn(u64),
+    progress: Watch<'_>,
 ) -> Result<Result<Trajectory, SimError>, RunError>
 where
     FlexArm: Linearization<4, R>,
@@ -213,7 +266,7 @@ fn run_model<const N: usize, const R: usize>(
     plant: &ModelPlant,
     nominal: &ModelPlant,
     buffer: Trajectory,
-    progress: &dyn Fn(u64),
+    progress: Watch<'_>,
 ) -> Result<Result<Trajectory, SimError>, RunError> {
     run_plant::<_, _, N, R>(
         spec,
@@ -231,7 +284,7 @@ fn run_plant<P, L, const N: usize, const R: usize>(
     plant: &P,
     lin: &L,
     buffer: Trajectory,
-    progress: &dyn Fn(u64),
+    progress: Watch<'_>,
 ) -> Result<Result<Trajectory, SimError>, RunError>
 where
     P: ControlAffine<N>,
@@ -254,7 +307,7 @@ fn run_with_membership<P, L, M, const N: usize, const R: usize>(
     lin: &L,
     membership: M,
     buffer: Trajectory,
-    progress: &dyn Fn(u64),
+    progress: Watch<'_>,
 ) -> Result<Result<Trajectory, SimError>, RunError>
 where
     P: ControlAffine<N>,
@@ -280,7 +333,7 @@ where
             state_bound: exp.state_bound,
             alpha_ratio_min: exp.alpha_ratio_min,
         })
-        .observer(Progress(progress));
+        .observer((Progress(progress.progress), Cancel(progress.cancel)));
     Ok(if spec.condition.has_deadzone() {
         let dz = Deadzone::new(exp.d[0], exp.d[1])?;
         sim.actuator(dz).build()?.run_into(buffer)

@@ -82,6 +82,11 @@ pub enum Failure<E = deadzone_core::Error> {
         /// The ratio that was crossed.
         ratio_min: f64,
     },
+    /// The caller cancelled the run ([`Observer::cancelled`](super::Observer::cancelled),
+    /// checked every [`PROGRESS_EVERY`](super::PROGRESS_EVERY) control steps): the rows
+    /// recorded until then are kept.
+    #[error("cancelled by the caller")]
+    Cancelled,
 }
 
 impl<E: core::fmt::Display> Failure<E> {

@@ -82,6 +82,6 @@ pub use config::{SimConfig, DEFAULT_ALPHA_RATIO_MIN, PROGRESS_EVERY};
 pub use controller::{Command, ControlLaw, Output, Sample};
 pub use failure::{Component, Failure, SimError};
 pub use lyapunov::{LyapunovFunction, LyapunovRecorder};
-pub use observer::{Instant, Observer, Progress};
+pub use observer::{Cancel, Instant, Observer, Progress};
 pub use reference::{Reference, Sine};
 pub use simulate::Simulation;

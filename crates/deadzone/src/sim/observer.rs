@@ -1,5 +1,8 @@
 //! What watches a run without changing it: [`Observer`] (the Lyapunov function of the
-//! stability test, a progress bar), and [`Progress`] for a progress callback.
+//! stability test, a progress bar), [`Progress`] for a progress callback, and [`Cancel`],
+//! a flag that stops a run from another thread (Ctrl-C in the Python package).
+
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What an [`Observer`] sees at the control instant `t_k`, after the controller's step and
 /// the actuator, before the plant is integrated over `[t_k, t_{k+1}]`.
@@ -50,6 +53,15 @@ pub trait Observer<O, const N: usize, const R: usize> {
     fn progress(&mut self, steps: u64) {
         let _ = steps;
     }
+
+    /// Whether the run is to stop now, asked right after each
+    /// [`progress`](Self::progress) report of [`PROGRESS_EVERY`](super::PROGRESS_EVERY)
+    /// steps. A run told so stops with [`Failure::Cancelled`](super::Failure::Cancelled),
+    /// keeping the rows recorded until then. Never, by default.
+    #[inline(always)]
+    fn cancelled(&self) -> bool {
+        false
+    }
 }
 
 impl<O, const N: usize, const R: usize> Observer<O, N, R> for () {}
@@ -68,6 +80,10 @@ impl<O, Ob: Observer<O, N, R> + ?Sized, const N: usize, const R: usize> Observer
     #[inline(always)]
     fn progress(&mut self, steps: u64) {
         (**self).progress(steps)
+    }
+    #[inline(always)]
+    fn cancelled(&self) -> bool {
+        (**self).cancelled()
     }
 }
 
@@ -91,6 +107,10 @@ where
         self.0.progress(steps);
         self.1.progress(steps);
     }
+    #[inline(always)]
+    fn cancelled(&self) -> bool {
+        self.0.cancelled() || self.1.cancelled()
+    }
 }
 
 /// An observer of progress only: calls `F` with the control steps done, as
@@ -102,5 +122,27 @@ impl<O, F: FnMut(u64), const N: usize, const R: usize> Observer<O, N, R> for Pro
     #[inline(always)]
     fn progress(&mut self, steps: u64) {
         (self.0)(steps)
+    }
+}
+
+/// An observer that stops the run once its flag is set (from any thread): the
+/// [`Observer::cancelled`] hook. Pair it with another observer, `(Progress(f), Cancel(&flag))`.
+///
+/// ```
+/// use std::sync::atomic::AtomicBool;
+/// use deadzone::sim::{Cancel, Observer};
+/// let flag = AtomicBool::new(false);
+/// let watch = Cancel(&flag);
+/// assert!(!<Cancel<'_> as Observer<(), 1, 1>>::cancelled(&watch));
+/// flag.store(true, std::sync::atomic::Ordering::Relaxed);
+/// assert!(<Cancel<'_> as Observer<(), 1, 1>>::cancelled(&watch));
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct Cancel<'a>(pub &'a AtomicBool);
+
+impl<O, const N: usize, const R: usize> Observer<O, N, R> for Cancel<'_> {
+    #[inline(always)]
+    fn cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
     }
 }

@@ -156,6 +156,10 @@ where
             if since_report == PROGRESS_EVERY {
                 observer.progress(since_report as u64);
                 since_report = 0;
+                if observer.cancelled() {
+                    let t1 = (k + 1) as f64 * ts;
+                    return Err(fail(traj, k + 1, t1, &x, Failure::Cancelled));
+                }
             }
         }
         observer.progress(since_report as u64);

@@ -4,10 +4,11 @@
 //! widths, and the adaptive compensator with crisp and with smooth (tanh) memberships.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
 use crate::output::{write_atomic, OutputError};
 use crate::plot;
-use crate::run::{execute_all, RunOutcome};
+use crate::run::{execute_all_cancellable, RunError, RunOutcome};
 use crate::scenario::{CompensatorKind, CompensatorSpec, Condition, MembershipKind, Scenario};
 
 use super::{Metric, StudyError};
@@ -78,6 +79,17 @@ pub fn compare(
     scenario: &Scenario,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Vec<CompareRun>, StudyError> {
+    static NEVER: AtomicBool = AtomicBool::new(false);
+    compare_cancellable(scenario, progress, &NEVER)
+}
+
+/// As [`compare`], stopped when `cancel` is set (from another thread), with
+/// [`StudyError::Cancelled`] ([`execute_all_cancellable`]).
+pub fn compare_cancellable(
+    scenario: &Scenario,
+    progress: &(dyn Fn(u64) + Sync),
+    cancel: &AtomicBool,
+) -> Result<Vec<CompareRun>, StudyError> {
     let mut labels = Vec::new();
     let mut specs = Vec::new();
     for v in variants(&scenario.compensator) {
@@ -89,7 +101,10 @@ pub fn compare(
             specs.push(spec);
         }
     }
-    let outcomes = execute_all(&specs, progress).map_err(|e| StudyError::Invalid(e.to_string()))?;
+    let outcomes = execute_all_cancellable(&specs, progress, cancel).map_err(|e| match e {
+        RunError::Cancelled => StudyError::Cancelled,
+        e => StudyError::Invalid(e.to_string()),
+    })?;
     Ok(labels
         .into_iter()
         .zip(outcomes)

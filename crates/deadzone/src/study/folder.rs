@@ -26,6 +26,7 @@
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -33,7 +34,7 @@ use sha2::{Digest, Sha256};
 use crate::output::{atomic::temp_path, remove_foreign_temps, write_atomic};
 use crate::scenario::Scenario;
 
-use super::{record, record_path, Job, RunRecord, Shard, StudyError};
+use super::{record_cancellable, record_path, Job, RunRecord, Shard, StudyError};
 
 /// What kind of study a folder holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -257,6 +258,20 @@ impl StudyFolder {
         shard: Shard,
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Vec<RunRecord>, StudyError> {
+        static NEVER: AtomicBool = AtomicBool::new(false);
+        self.run_jobs_cancellable(jobs, shard, progress, &NEVER)
+    }
+
+    /// As [`run_jobs`](Self::run_jobs), stopped when `cancel` is set: the jobs under way
+    /// stop and write no record, those not started are skipped, and the result is
+    /// [`StudyError::Cancelled`]; the records written before stay (resume from them).
+    pub fn run_jobs_cancellable(
+        &self,
+        jobs: &[Job],
+        shard: Shard,
+        progress: &(dyn Fn(u64) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<Vec<RunRecord>, StudyError> {
         let mine: Vec<&Job> = jobs.iter().filter(|j| shard.owns(j.index)).collect();
         let records: Result<Vec<RunRecord>, StudyError> = crate::parallel::try_map(&mine, |job| {
             if let Some(r) = self.existing.get(&job.index) {
@@ -265,7 +280,7 @@ impl StudyFolder {
                 }
                 return Ok(r.clone());
             }
-            let r = record(job, progress);
+            let r = record_cancellable(job, progress, cancel)?;
             self.write_record(&r)?;
             Ok(r)
         });

@@ -40,12 +40,14 @@ pub mod record;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
 use serde::{Deserialize, Serialize};
 
 use crate::output::OutputError;
-use crate::run::{execute_into, Status};
+use crate::run::{execute_cancellable, RunError, Status};
 use crate::scenario::{Condition, RunSpec, Scenario, ScenarioError};
+use crate::sim::Failure;
 use crate::trajectory::Trajectory;
 
 pub use folder::{
@@ -126,6 +128,10 @@ pub enum StudyError {
         /// The process holding `.lock`.
         pid: u32,
     },
+    /// The caller cancelled the study (see [`record_cancellable`]): the records written
+    /// until then stay, and `--resume` (or [`Start::Resume`]) continues from them.
+    #[error("cancelled by the caller")]
+    Cancelled,
     /// A lock file without a pid.
     #[error("{path} holds no process id ({content:?}); if no deadzone process is writing to {dir}, remove it")]
     BadLock {
@@ -187,6 +193,18 @@ pub struct Job {
 
 /// Runs `job` and records it.
 pub fn record(job: &Job, progress: &(dyn Fn(u64) + Sync)) -> RunRecord {
+    static NEVER: AtomicBool = AtomicBool::new(false);
+    record_cancellable(job, progress, &NEVER).expect("never cancelled")
+}
+
+/// As [`record`], stopped when `cancel` is set (from another thread): a job cancelled before
+/// or during its run gives [`StudyError::Cancelled`] and no record, so that a cancelled run is
+/// never taken for a finished one.
+pub fn record_cancellable(
+    job: &Job,
+    progress: &(dyn Fn(u64) + Sync),
+    cancel: &AtomicBool,
+) -> Result<RunRecord, StudyError> {
     let failed = |reason: String, case: String, condition: Condition, d: [f64; 2]| RunRecord {
         index: job.index,
         values: job.values.clone(),
@@ -199,7 +217,14 @@ pub fn record(job: &Job, progress: &(dyn Fn(u64) + Sync)) -> RunRecord {
     };
     let spec = match &job.spec {
         Ok(s) => s,
-        Err(e) => return failed(e.clone(), job.labels.0.clone(), job.labels.1, [f64::NAN; 2]),
+        Err(e) => {
+            return Ok(failed(
+                e.clone(),
+                job.labels.0.clone(),
+                job.labels.1,
+                [f64::NAN; 2],
+            ))
+        }
     };
     let (case, condition) = (spec.case().to_string(), spec.condition);
     // A study keeps only the metrics of a run, so each thread records every run into the
@@ -208,8 +233,17 @@ pub fn record(job: &Job, progress: &(dyn Fn(u64) + Sync)) -> RunRecord {
         static BUFFER: std::cell::RefCell<Trajectory> = std::cell::RefCell::default();
     }
     let buffer = BUFFER.with(|b| std::mem::take(&mut *b.borrow_mut()));
-    match execute_into(spec, progress, buffer) {
-        Err(e) => failed(e.to_string(), case, condition, spec.d()),
+    match execute_cancellable(spec, progress, cancel, buffer) {
+        Err(RunError::Cancelled) => Err(StudyError::Cancelled),
+        Err(e) => Ok(failed(e.to_string(), case, condition, spec.d())),
+        Ok(o)
+            if o.failure
+                .as_ref()
+                .is_some_and(|f| matches!(f.failure, Failure::Cancelled)) =>
+        {
+            BUFFER.with(|b| *b.borrow_mut() = o.trajectory);
+            Err(StudyError::Cancelled)
+        }
         Ok(o) => {
             let record = RunRecord {
                 index: job.index,
@@ -222,7 +256,7 @@ pub fn record(job: &Job, progress: &(dyn Fn(u64) + Sync)) -> RunRecord {
                 metrics: (!o.trajectory.is_empty()).then_some(o.metrics),
             };
             BUFFER.with(|b| *b.borrow_mut() = o.trajectory);
-            record
+            Ok(record)
         }
     }
 }

@@ -4,13 +4,19 @@ The library behind the ``deadzone`` command, with numpy arrays in and out:
 
 * :func:`run` runs a scenario (TOML text, a path, or a dict with the TOML file's structure)
   and returns its runs with named signals, metrics, the resolved scenario and a status;
+* :func:`analyze` gives the analysis ``deadzone analyze`` prints: relative degree, ``α``,
+  ``β``, zero dynamics and the verdict, and ``T(x)``, ``α(x)``, ``β(x)`` at given points;
+* :func:`compare`, :func:`sweep` and :func:`montecarlo` run the studies of the CLI and
+  return :class:`Table` s (rows as dicts, ``to_numpy()``, ``to_pandas()``), in memory or
+  written to the study folder as the CLI writes it;
 * :class:`Controller` is the core's discrete controller, stepped one control period at a time
   for a user's own simulation loop or a lab rig;
 * :mod:`deadzone.control` (optional, needs python-control) wraps the compensated controller
   as a discrete ``NonlinearIOSystem``.
 
 Errors in the input raise :class:`ValueError` with the library's message, which names the
-field and the reason. Long runs release the GIL.
+field and the reason. Runs and studies release the GIL, and Ctrl-C stops them (within a few
+thousand control steps) with :class:`KeyboardInterrupt`.
 """
 
 from __future__ import annotations
@@ -18,20 +24,36 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass, field
-from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 
 from . import _native
 from ._native import Controller, Step
 
-__all__ = ["Controller", "Step", "Run", "Runs", "run", "__version__"]
+__all__ = [
+    "Analyses",
+    "Analysis",
+    "Comparison",
+    "Controller",
+    "Run",
+    "Runs",
+    "Step",
+    "Study",
+    "Table",
+    "__version__",
+    "analyze",
+    "compare",
+    "montecarlo",
+    "run",
+    "sweep",
+]
 __version__: str = _native.__version__
 
 ScenarioLike = Union[str, "os.PathLike[str]", Mapping[str, Any]]
 
 
-def _scenario_text(scenario: ScenarioLike) -> "tuple[str, bool]":
+def _scenario_text(scenario: ScenarioLike) -> Tuple[str, bool]:
     """The scenario as (text, is_json): a dict becomes JSON, a path is read, text is kept."""
     if isinstance(scenario, Mapping):
         return json.dumps(scenario), True
@@ -80,7 +102,8 @@ class Run:
     @property
     def error(self) -> np.ndarray:
         """The output's tracking error ``e = y - zm1``."""
-        return self.signals["y"] - self.signals["zm1"]
+        e: np.ndarray = self.signals["y"] - self.signals["zm1"]
+        return e
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name in self.signals:
@@ -107,7 +130,12 @@ class Runs(Sequence[Run]):
     def __len__(self) -> int:
         return len(self._runs)
 
-    def __getitem__(self, key):  # type: ignore[override]
+    @overload
+    def __getitem__(self, key: Union[int, str]) -> Run: ...
+    @overload
+    def __getitem__(self, key: slice) -> Sequence[Run]: ...
+
+    def __getitem__(self, key: Union[int, str, slice]) -> Union[Run, Sequence[Run]]:
         if isinstance(key, str):
             for r in self._runs:
                 if r.name == key:
@@ -132,7 +160,7 @@ class Runs(Sequence[Run]):
         ]
 
 
-def _run_from(report_json: str, arrays: Dict[str, Any]) -> Run:
+def _run_from(report_json: str, arrays: Dict[str, Any], name: Optional[str] = None) -> Run:
     report = json.loads(report_json)
     spec = report["spec"]
     states = dict(arrays.pop("states"))
@@ -140,7 +168,7 @@ def _run_from(report_json: str, arrays: Dict[str, Any]) -> Run:
     ztilde = arrays.pop("ztilde")
     case, condition = str(spec["case"]), str(spec["condition"])
     return Run(
-        name=f"{case}_{condition}",
+        name=name if name is not None else f"{case}_{condition}",
         case=case,
         condition=condition,
         status=report["status"],
@@ -154,6 +182,13 @@ def _run_from(report_json: str, arrays: Dict[str, Any]) -> Run:
     )
 
 
+def _resolve(scenario: ScenarioLike) -> Tuple[str, bool]:
+    """(text, is_json) of a scenario, the built-in names ``main`` and ``paper`` included."""
+    if isinstance(scenario, str) and scenario in ("main", "paper"):
+        return _native.builtin_scenario(scenario), False
+    return _scenario_text(scenario)
+
+
 def run(scenario: ScenarioLike) -> Runs:
     """Runs every case and condition of ``scenario`` (in parallel, without the GIL).
 
@@ -163,8 +198,11 @@ def run(scenario: ScenarioLike) -> Runs:
     a singular ``α``) is returned with ``status == "failed"``, its ``failure`` in words and
     the samples it reached. Bad input raises ``ValueError`` naming the field.
     """
-    if isinstance(scenario, str) and scenario in ("main", "paper"):
-        text, is_json = _native.builtin_scenario(scenario), False
-    else:
-        text, is_json = _scenario_text(scenario)
+    text, is_json = _resolve(scenario)
     return Runs([_run_from(r, a) for r, a in _native.run_scenario(text, json=is_json)])
+
+
+# The rest of the API, built on the above (imported last: they use run's helpers).
+from ._analysis import Analyses, Analysis, analyze  # noqa: E402
+from ._studies import Comparison, Study, compare, montecarlo, sweep  # noqa: E402
+from ._table import Table  # noqa: E402

@@ -1,6 +1,10 @@
 """Type stubs of the native module (crates/deadzone-py)."""
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from os import PathLike
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
 
 __version__: str
 
@@ -56,5 +60,55 @@ class Controller:
     @dhat.setter
     def dhat(self, value: Tuple[float, float]) -> None: ...
 
+class ControlLaw:
+    """One run's controller as a discrete map (deadzone.control): state ``[z_m, d̂₊, d̂₋]``,
+    input the plant state ``x``, output ``v``."""
+
+    def __init__(self, text: str, json: bool = False, run: Optional[str] = None) -> None: ...
+    def update(self, t: float, xc: Sequence[float], x: Sequence[float]) -> List[float]: ...
+    def output(self, t: float, xc: Sequence[float], x: Sequence[float]) -> float: ...
+    def normal_form(self, x: Sequence[float]) -> Tuple[List[float], float, float]: ...
+    @property
+    def ts(self) -> float: ...
+    @property
+    def rho(self) -> int: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def state_names(self) -> List[str]: ...
+    @property
+    def x0(self) -> List[float]: ...
+    @property
+    def initial_state(self) -> List[float]: ...
+    @property
+    def name(self) -> str: ...
+
+_Path = Union[str, "PathLike[str]"]
+_Row = Dict[str, Any]
+
 def run_scenario(text: str, json: bool = False) -> List[Tuple[str, Dict[str, Any]]]: ...
 def builtin_scenario(name: str) -> str: ...
+def analyze_scenario(
+    text: str,
+    json: bool = False,
+    points: Optional[npt.NDArray[np.float64]] = None,
+    along_trajectory: bool = False,
+) -> Tuple[List[Dict[str, Any]], bool, List[str], Optional[str]]: ...
+def compare_scenario(
+    text: str, json: bool = False, out: Optional[_Path] = None
+) -> Tuple[
+    List[_Row], List[Tuple[str, str, Dict[str, Any]]], Optional["PathLike[str]"], List["PathLike[str]"]
+]: ...
+def study_scenario(
+    kind: str,
+    text: str,
+    json: bool = False,
+    out: Optional[_Path] = None,
+    runs: Optional[int] = None,
+    seed: Optional[int] = None,
+    shard: Optional[str] = None,
+    start: str = "fresh",
+    metric: str = "rms_last20",
+) -> Tuple[
+    List[_Row], List[_Row], List[_Row], Optional["PathLike[str]"], List["PathLike[str]"], Optional[str]
+]: ...

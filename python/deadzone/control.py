@@ -18,7 +18,7 @@ import numpy as np
 from . import _native, _scenario_text, ScenarioLike
 
 try:
-    import control as _ct
+    import control as _ct  # type: ignore[import-untyped,unused-ignore]
 except ImportError as e:  # pragma: no cover - the extra is optional
     raise ImportError(
         "deadzone.control needs python-control: pip install 'deadzone[control]'"
@@ -41,10 +41,10 @@ def controller(scenario: ScenarioLike, run: Optional[str] = None, name: str = "d
         text, is_json = _scenario_text(scenario)
     law = _native.ControlLaw(text, json=is_json, run=run)
 
-    def update(t, xc, x, params):
+    def update(t: float, xc: np.ndarray, x: np.ndarray, params: Any) -> np.ndarray:
         return np.asarray(law.update(float(t), list(xc), list(x)))
 
-    def output(t, xc, x, params):
+    def output(t: float, xc: np.ndarray, x: np.ndarray, params: Any) -> np.ndarray:
         return np.asarray([law.output(float(t), list(xc), list(x))])
 
     states = [f"zm{i + 1}" for i in range(law.rho)] + ["dhat_plus", "dhat_minus"]

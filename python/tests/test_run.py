@@ -103,6 +103,14 @@ def test_bad_input_raises_value_error_naming_the_field(scenario, words):
         assert words in str(info.value)
 
 
+def test_a_parse_error_is_said_once():
+    """The TOML parser's message (which ends in a newline) was repeated as its own cause."""
+    with pytest.raises(ValueError) as info:
+        deadzone.run("[sim]\nts = \n")
+    message = str(info.value)
+    assert message.count("TOML parse error") == 1, message
+
+
 def test_a_run_that_diverges_is_returned_failed_with_what_it_reached():
     # An unstable design: poles in the right half plane.
     s = {"case": "flexdamp", "condition": "nodz", "design": {"poles": [2.0, 3.0, 4.0]}}

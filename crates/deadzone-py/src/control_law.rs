@@ -19,7 +19,7 @@ use crate::controller::Inner;
 use crate::run::{error_chain, scenario};
 
 /// The nominal plant's normal form, as the simulator computes it for this run.
-enum NormalFormOf {
+pub(crate) enum NormalFormOf {
     /// The arm with its hand-coded forms (docs/errata.md part B).
     ArmHand(FlexArm, Case),
     /// The arm through the engine (automatic differentiation).
@@ -53,7 +53,7 @@ fn arm_nf<L: Linearization<4, R>, const R: usize>(
 }
 
 impl NormalFormOf {
-    fn of(spec: &RunSpec) -> Result<Self, String> {
+    pub(crate) fn of(spec: &RunSpec) -> Result<Self, String> {
         Ok(match spec.nominal_plant() {
             PlantSpec::Arm { case, params } => {
                 let arm = FlexArm::new(*params).map_err(|e| e.to_string())?;
@@ -68,7 +68,12 @@ impl NormalFormOf {
         })
     }
 
-    fn at(&self, x: &[f64], n: usize, rho: usize) -> Result<(Vec<f64>, f64, f64), String> {
+    pub(crate) fn at(
+        &self,
+        x: &[f64],
+        n: usize,
+        rho: usize,
+    ) -> Result<(Vec<f64>, f64, f64), String> {
         match self {
             Self::ArmHand(arm, Case::Flex) => arm_nf::<_, 4>(arm, x),
             Self::ArmHand(arm, Case::Flexdamp) => arm_nf::<_, 3>(arm, x),

@@ -3,9 +3,12 @@
 //! stepped one sample at a time. Errors become `ValueError` with the library's message, which
 //! names the field.
 
+mod analyze;
 mod control_law;
 mod controller;
+mod interrupt;
 mod run;
+mod study;
 
 use pyo3::prelude::*;
 
@@ -17,6 +20,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control_law::ControlLaw>()?;
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::builtin_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(analyze::analyze_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(study::compare_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_scenario, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

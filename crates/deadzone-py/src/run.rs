@@ -9,6 +9,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::interrupt::interruptible;
+
 /// Parses a scenario from TOML text, or from the JSON text of a Python dict (converted to the
 /// same TOML, so that both are checked by one parser with the same field names).
 pub fn scenario(text: &str, json: bool) -> PyResult<Scenario> {
@@ -24,10 +26,12 @@ pub fn scenario(text: &str, json: bool) -> PyResult<Scenario> {
 
 /// An error and its sources, `outer: inner: …`, as the CLI prints them.
 pub fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut text = e.to_string();
+    let mut text = e.to_string().trim_end().to_owned();
     let mut source = e.source();
     while let Some(s) = source {
-        let s_text = s.to_string();
+        // A cause already in the text (the TOML parser's, whose message ends in a newline
+        // that the scenario's error trims) is not said twice.
+        let s_text = s.to_string().trim_end().to_owned();
         if !text.contains(&s_text) {
             text.push_str(": ");
             text.push_str(&s_text);
@@ -37,7 +41,15 @@ pub fn error_chain(e: &dyn std::error::Error) -> String {
     text
 }
 
-/// Runs every run of the scenario (in parallel, without the GIL), returning for each run
+/// Checks that the method applies to the scenario's plant, as the CLI does before a run or a
+/// study (the analysis verdict binds; `ValueError` with the reason otherwise).
+pub fn applicable(s: &Scenario) -> PyResult<Vec<String>> {
+    s.check_applicable()
+        .map_err(|e| PyValueError::new_err(error_chain(&e)))
+}
+
+/// Runs every run of the scenario (in parallel, without the GIL; Ctrl-C stops them,
+/// [`interruptible`]), returning for each run
 /// `(report_json, signals)`: the JSON the CLI writes beside the CSV and a dict of arrays.
 #[pyfunction]
 #[pyo3(signature = (text, json = false))]
@@ -47,21 +59,21 @@ pub fn run_scenario<'py>(
     json: bool,
 ) -> PyResult<Vec<(String, Bound<'py, PyDict>)>> {
     let s = scenario(text, json)?;
-    s.check_applicable()
-        .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+    applicable(&s)?;
     let specs = s
         .runs()
         .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
-    let outcomes = py
-        .detach(|| deadzone::run::execute_all(&specs, &|_| {}))
-        .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+    let outcomes = interruptible(py, |cancel| {
+        deadzone::run::execute_all_cancellable(&specs, &|_| {}, cancel)
+    })?
+    .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
     outcomes.into_iter().map(|o| outcome(py, o)).collect()
 }
 
 /// One outcome as `(report_json, signals)`: `signals` holds `t`, `y`, `zm1`, `w`, `v`, `u`,
 /// `dhat_plus`, `dhat_minus` (one value a control instant), `x` and
 /// `ztilde` (a row a control instant), and `states`, a dict of the state columns by name.
-fn outcome<'py>(py: Python<'py>, o: RunOutcome) -> PyResult<(String, Bound<'py, PyDict>)> {
+pub fn outcome<'py>(py: Python<'py>, o: RunOutcome) -> PyResult<(String, Bound<'py, PyDict>)> {
     let report = serde_json::to_string(&o.report())
         .map_err(|e| PyValueError::new_err(format!("report: {e}")))?;
     let tr = o.trajectory;

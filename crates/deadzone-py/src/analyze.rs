@@ -1,0 +1,160 @@
+//! `deadzone.analyze`: the analysis `deadzone analyze` prints (the library's
+//! `Scenario::analyze`), as Python values, the binding verdict of `Scenario::check_applicable`,
+//! and the normal form `ξ = T(x)`, `α(x)`, `β(x)` at points the caller gives.
+
+use deadzone::analysis::{Analysis, Verdict};
+use deadzone::scenario::Scenario;
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::control_law::NormalFormOf;
+use crate::run::{error_chain, scenario};
+
+/// The analysis of each plant of a scenario (each arm case, or the model), as dicts; with
+/// `points` (an `(m, n)` array of states), also `xi` `(m, ρ)`, `alpha_at` and `beta_at`
+/// `(m,)` there, as the controller of the plant's first run computes them. Returns the
+/// analyses and the scenario's binding verdict `(applicable, warnings, refusal)`.
+#[pyfunction]
+#[pyo3(signature = (text, json = false, points = None, along_trajectory = false))]
+#[allow(clippy::type_complexity)]
+pub fn analyze_scenario<'py>(
+    py: Python<'py>,
+    text: &str,
+    json: bool,
+    points: Option<PyReadonlyArray2<'py, f64>>,
+    along_trajectory: bool,
+) -> PyResult<(Vec<Bound<'py, PyDict>>, bool, Vec<String>, Option<String>)> {
+    let err = |e: &dyn std::error::Error| PyValueError::new_err(error_chain(e));
+    let s = scenario(text, json)?;
+    let reports = if along_trajectory {
+        // The closed-loop run of condition `nodz` is a run: it releases the GIL.
+        py.detach(|| s.analyze_along_trajectory())
+    } else {
+        s.analyze()
+    }
+    .map_err(|e| err(&e))?;
+    let (applicable, warnings, refusal) = match s.check_applicable() {
+        Ok(w) => (true, w, None),
+        Err(e) => (false, Vec::new(), Some(error_chain(&e))),
+    };
+    let points: Option<(Vec<f64>, usize, usize)> = points.map(|p| {
+        let shape = p.shape();
+        let (m, n) = (shape[0], shape[1]);
+        (p.as_array().iter().copied().collect(), m, n)
+    });
+    let mut out = Vec::new();
+    for (plant, a) in reports {
+        let d = analysis_dict(py, &plant, &a)?;
+        if let Some((flat, m, n)) = &points {
+            at_points(py, &d, &s, &plant, &a, flat, *m, *n)?;
+        }
+        out.push(d);
+    }
+    Ok((out, applicable, warnings, refusal))
+}
+
+/// `ξ`, `α`, `β` at the `m` points (rows of `flat`) of the plant `plant`, into `d`.
+#[allow(clippy::too_many_arguments)]
+fn at_points<'py>(
+    py: Python<'py>,
+    d: &Bound<'py, PyDict>,
+    s: &Scenario,
+    plant: &str,
+    a: &Analysis,
+    flat: &[f64],
+    m: usize,
+    n: usize,
+) -> PyResult<()> {
+    if n != a.n {
+        return Err(PyValueError::new_err(format!(
+            "points: {n} values a point where {plant} has {} states",
+            a.n
+        )));
+    }
+    let specs = s
+        .runs()
+        .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+    let spec = specs.iter().find(|r| r.case() == plant).ok_or_else(|| {
+        PyValueError::new_err(format!("points: {plant} has no run to take T(x) from"))
+    })?;
+    let nf = NormalFormOf::of(spec).map_err(PyValueError::new_err)?;
+    let rho = spec.rho();
+    let (mut xi, mut alpha, mut beta) = (Vec::with_capacity(m * rho), vec![0.0; m], vec![0.0; m]);
+    for k in 0..m {
+        let x = &flat[k * n..(k + 1) * n];
+        let (x_xi, x_alpha, x_beta) = nf.at(x, n, rho).map_err(PyValueError::new_err)?;
+        xi.extend_from_slice(&x_xi);
+        alpha[k] = x_alpha;
+        beta[k] = x_beta;
+    }
+    d.set_item("xi", PyArray1::from_vec(py, xi).reshape([m, rho])?)?;
+    d.set_item("alpha_at", PyArray1::from_vec(py, alpha))?;
+    d.set_item("beta_at", PyArray1::from_vec(py, beta))?;
+    Ok(())
+}
+
+/// The verdict as `(kind, reason)`: `"full"`, `"partial_stable"`, `"not_applicable"`,
+/// `"undetermined"`, and the reason (empty where the method applies).
+fn verdict(v: &Verdict) -> (&'static str, String) {
+    match v {
+        Verdict::Full => ("full", String::new()),
+        Verdict::PartialStable => ("partial_stable", String::new()),
+        Verdict::NotApplicable(why) => ("not_applicable", why.clone()),
+        Verdict::Undetermined(why) => ("undetermined", why.clone()),
+    }
+}
+
+fn analysis_dict<'py>(py: Python<'py>, plant: &str, a: &Analysis) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("plant", plant)?;
+    d.set_item("n", a.n)?;
+    d.set_item("x0", PyArray1::from_slice(py, &a.x0))?;
+    d.set_item("rho", a.rho)?;
+    d.set_item("lg_lf", PyArray1::from_slice(py, &a.lg_lf))?;
+    d.set_item("alpha", a.alpha)?;
+    d.set_item("beta", a.beta)?;
+    d.set_item("det", a.det)?;
+    d.set_item("condition", a.condition)?;
+    d.set_item("lg_eta", a.lg_eta)?;
+    let zd: Vec<(f64, f64)> = a.zero_dynamics.iter().map(|z| (z.re, z.im)).collect();
+    d.set_item("zero_dynamics", zd)?;
+    d.set_item("equilibrium_residual", a.equilibrium_residual)?;
+    let r = &a.region;
+    let region = PyDict::new(py);
+    region.set_item("samples", r.samples)?;
+    let counts = PyDict::new(py);
+    for (rho, c) in &r.rho_counts {
+        counts.set_item(rho, c)?;
+    }
+    region.set_item("rho_counts", counts)?;
+    region.set_item("undefined", rows(py, &r.undefined, a.n)?)?;
+    let near = PyList::empty(py);
+    for (x, al) in &r.near_singular {
+        near.append((PyArray1::from_slice(py, x), al))?;
+    }
+    region.set_item("near_singular", near)?;
+    let alpha_range =
+        (r.samples > 0 && r.alpha_range.0 <= r.alpha_range.1).then_some(r.alpha_range);
+    region.set_item("alpha_range", alpha_range)?;
+    region.set_item("nonsmooth_count", r.nonsmooth.0)?;
+    region.set_item("nonsmooth", r.nonsmooth.1.clone())?;
+    d.set_item("region", region)?;
+    let (kind, reason) = verdict(&a.verdict);
+    d.set_item("verdict", kind)?;
+    d.set_item("reason", reason)?;
+    d.set_item("verdict_text", a.verdict.to_string())?;
+    d.set_item("text", a.to_string())?;
+    Ok(d)
+}
+
+/// States as an `(m, n)` array.
+fn rows<'py>(
+    py: Python<'py>,
+    states: &[Vec<f64>],
+    n: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = states.iter().flatten().copied().collect();
+    PyArray1::from_vec(py, flat).reshape([states.len(), n])
+}

@@ -1,0 +1,94 @@
+"""deadzone.analyze: the analysis deadzone analyze prints, the binding verdict, T(x) at points."""
+
+import pathlib
+
+import numpy as np
+import pytest
+
+import deadzone
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples"
+MGL, I, J, KE, B = 1.0 * 9.8 * 1.0, 1.5, 0.2, 10.0, 0.07
+
+
+def test_the_arm_cases_as_the_cli_names_them():
+    both = deadzone.analyze("arm")
+    assert [a.plant for a in both] == ["flex", "flexdamp"]
+    assert both.applicable and both.refusal is None
+    flex, damp = both["flex"], both["flexdamp"]
+    # Full linearization of the undamped arm: rho = n = 4, alpha = ke/(I J) (docs/errata.md B).
+    assert (flex.n, flex.rho, flex.verdict, flex.reason) == (4, 4, "full", "")
+    assert flex.alpha == pytest.approx(KE / (I * J), rel=1e-12)
+    assert flex.applies and flex.rho_region == {4: flex.region["samples"]}
+    # With damping the output sees the input one derivative earlier: rho = 3 < n, and the
+    # zero dynamics (one real pole, -ke/b = -142.9) are stable.
+    assert (damp.rho, damp.verdict) == (3, "partial_stable")
+    assert damp.alpha == pytest.approx(B / (I * J), rel=1e-12)
+    assert damp.zero_dynamics.shape == (1,)
+    assert damp.zero_dynamics[0].real == pytest.approx(-KE / B, rel=1e-9)
+    assert damp.zero_dynamics[0].real < 0  # a sign error would make them unstable
+    # The text is what `deadzone analyze flexdamp` prints.
+    assert damp.text.startswith("states n                 4\n")
+    assert damp.text.endswith(
+        "verdict: the method applies: partial feedback linearization with exponentially stable zero dynamics"
+    )
+    assert str(deadzone.analyze("flex")[0]) == flex.text
+
+
+def test_t_of_x_alpha_and_beta_at_points_follow_the_arm_equations():
+    """At random states of the undamped arm (46), xi = [x1, x2, dx2/dt, d2x2/dt2] with u = 0,
+    alpha = ke/(I J) and beta = L_f^4 h, written out here."""
+    rng = np.random.default_rng(1)
+    x = rng.uniform(-1.0, 1.0, size=(7, 4))
+    a = deadzone.analyze("flex", points=x)[0]
+    x1, x2, x3, x4 = x.T
+    dx2 = -(MGL / I) * np.sin(x1) - (KE / I) * (x1 - x3)
+    dx4 = (KE / J) * (x1 - x3)
+    xi4 = -(MGL / I) * np.cos(x1) * x2 - (KE / I) * (x2 - x4)
+    beta = (MGL / I) * np.sin(x1) * x2**2 - (MGL / I) * np.cos(x1) * dx2 - (KE / I) * (dx2 - dx4)
+    assert a.xi.shape == (7, 4) and a.alpha_at.shape == (7,) and a.beta_at.shape == (7,)
+    np.testing.assert_array_equal(a.points, x)
+    np.testing.assert_allclose(a.xi, np.column_stack([x1, x2, dx2, xi4]), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(a.alpha_at, KE / (I * J), rtol=1e-12)
+    np.testing.assert_allclose(a.beta_at, beta, rtol=1e-10, atol=1e-10)
+    # One point in, one point out.
+    one = deadzone.analyze("flex", points=x[2])[0]
+    assert one.xi.shape == (4,) and isinstance(one.alpha_at, float)
+    np.testing.assert_array_equal(one.xi, a.xi[2])
+
+
+def test_a_text_plant_and_its_verdict_with_reasons():
+    cart = deadzone.analyze(EXAMPLES / "cartpole.toml")[0]
+    assert (cart.n, cart.rho, cart.verdict) == (4, 2, "not_applicable")
+    assert "zero dynamics are unstable" in cart.reason
+    # The file accepts it: runs go ahead, with the reason as a warning.
+    a = deadzone.analyze(EXAMPLES / "cartpole.toml")
+    assert a.applicable and any("does not apply" in w for w in a.warnings)
+    # Without that, the run is refused, and the refusal names the plant and the reason.
+    text = (EXAMPLES / "cartpole.toml").read_text().replace(
+        "accept_not_applicable = true", "accept_not_applicable = false"
+    )
+    refused = deadzone.analyze(text)
+    assert not refused.applicable
+    assert "the method does not apply to" in refused.refusal and "zero dynamics" in refused.refusal
+    with pytest.raises(ValueError, match="does not apply"):
+        deadzone.run(text)
+    tank = deadzone.analyze(EXAMPLES / "two_tank.toml", points=[[0.2, 0.2], [0.3, 0.1]])[0]
+    assert (tank.rho, tank.verdict) == (2, "full")
+    # y = h2: the first coordinate of T(x) is the second state.
+    np.testing.assert_array_equal(tank.xi[:, 0], [0.2, 0.1])
+
+
+@pytest.mark.parametrize(
+    "scenario, points, words",
+    [
+        ("flex", [[0.0, 0.0, 0.0]], "points: 3 values"),
+        ("flex", np.zeros((2, 2, 4)), "points"),
+        ({"analysis": {"rel_tol": -1.0}}, None, "analysis.rel_tol"),
+        ({"analysis": {"lo": [0.0]}}, None, "analysis.lo"),
+        ({"plant": {"I": -1.5}}, None, "plant.I"),
+    ],
+)
+def test_bad_input_raises_value_error_naming_it(scenario, points, words):
+    with pytest.raises(ValueError, match=words.replace(".", r"\.")):
+        deadzone.analyze(scenario, points=points)

@@ -1,0 +1,46 @@
+"""A typed use of the public API, checked by `mypy --strict` (tests/test_typing.py): every
+name a user reaches has types, and wrong uses are errors."""
+
+from __future__ import annotations
+
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+import deadzone
+import deadzone.control
+
+
+def use() -> None:
+    runs: deadzone.Runs = deadzone.run({"case": "flex", "horizon": 1.0})
+    r: deadzone.Run = runs["flex_dzcomp"]
+    y: np.ndarray = r["y"]
+    ok: bool = r.ok
+    failure: Optional[str] = r.failure
+    metrics: Dict[str, Any] = r.metrics
+    rows: List[Dict[str, Any]] = runs.metrics
+
+    c = deadzone.Controller([4.0, 4.0], [2.0, 1.0], mode="fixed", dhat0=(0.1, 0.2))
+    s: deadzone.Step = c.step([0.0, 0.0], [0.0, 0.0], alpha=2.0, beta=-1.0, r_d=1.0, ts=1e-3)
+    v: float = s.v
+    rho: int = c.rho
+
+    a: deadzone.Analyses = deadzone.analyze("flex", points=np.zeros((3, 4)))
+    first: deadzone.Analysis = a["flex"]
+    verdict: str = first.verdict
+    applies: bool = first.applies and a.applicable
+    xi: Optional[np.ndarray] = first.xi
+
+    cmp: deadzone.Comparison = deadzone.compare({"horizon": 1.0})
+    table: deadzone.Table = cmp
+    arr: np.ndarray = table.to_numpy()
+    col: np.ndarray = table["rms"]
+    row: Dict[str, Any] = table[0]
+    sw: deadzone.Study = deadzone.sweep("sweep.toml", out="results", shard=(0, 2), metric="rms")
+    mc: deadzone.Study = deadzone.montecarlo("mc.toml", runs=10, seed=1, resume=True)
+    stats: deadzone.Table = mc.stats
+    files: List[str] = mc.files
+    summary: Optional[str] = mc.summary
+
+    ctl = deadzone.control.controller("main", run="flex_dzcomp")
+    print(y, ok, failure, metrics, rows, v, rho, verdict, applies, xi, arr, col, row, sw, stats, files, summary, ctl)

@@ -20,6 +20,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control_law::ControlLaw>()?;
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::builtin_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(run::bench_execute, m)?)?;
     m.add_function(wrap_pyfunction!(analyze::analyze_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(study::compare_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(study::study_scenario, m)?)?;

@@ -101,6 +101,28 @@ pub fn outcome<'py>(py: Python<'py>, o: RunOutcome) -> PyResult<(String, Bound<'
     Ok((report, d))
 }
 
+/// For `python/bench/bench.py`: the best of `repeats` wall times \[s\] of the library's
+/// `execute_all` over the scenario's runs, in process and in this build, without the binding
+/// (no parsing, no applicability check, no conversion to Python).
+#[pyfunction]
+#[pyo3(signature = (text, json = false, repeats = 10))]
+pub fn bench_execute(py: Python<'_>, text: &str, json: bool, repeats: usize) -> PyResult<f64> {
+    let specs = scenario(text, json)?
+        .runs()
+        .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+    py.detach(|| {
+        let mut best = f64::INFINITY;
+        for _ in 0..repeats.max(1) {
+            let t0 = std::time::Instant::now();
+            let outcomes = deadzone::run::execute_all(&specs, &|_| {})
+                .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+            best = best.min(t0.elapsed().as_secs_f64());
+            drop(outcomes);
+        }
+        Ok(best)
+    })
+}
+
 /// The TOML text of a built-in scenario (`"main"` or `"paper"`).
 #[pyfunction]
 pub fn builtin_scenario(name: &str) -> PyResult<String> {

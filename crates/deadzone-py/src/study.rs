@@ -195,6 +195,9 @@ fn in_memory(
     Ok(records)
 }
 
+/// A study's records, the files written and the text of `summary.md`.
+type Written = (Vec<RunRecord>, Vec<PathBuf>, Option<String>);
+
 /// The study in its folder, as the CLI runs it: records as they finish, and the summary
 /// when the study is complete (figures that cannot be drawn because every run failed are
 /// left out, as the CLI does).
@@ -208,7 +211,7 @@ fn in_folder(
     start: Start,
     metric: Metric,
     cancel: &AtomicBool,
-) -> Result<(Vec<RunRecord>, Vec<PathBuf>, Option<String>), StudyError> {
+) -> Result<Written, StudyError> {
     let folder = StudyFolder::open(dir, kind, s, start)?;
     let records = folder.run_jobs_cancellable(jobs, shard, &|_| {}, cancel)?;
     if shard.count > 1 {

@@ -666,6 +666,9 @@ fn killed_and_resumed_equals_uninterrupted() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     let reference = tree(&whole.join("k/montecarlo"));
     assert!(reference.len() > runs, "{:?}", reference.keys());
+    // The percentile bands of the error over time are part of what must come out the same.
+    let bands = String::from_utf8(reference[std::path::Path::new("bands.csv")].clone()).unwrap();
+    assert!(bands.lines().count() > 100, "{bands}");
 
     // Kill after 0 records, after some, after all (while the summary is written).
     for (i, at) in [0, 1, runs / 3, 2 * runs / 3, runs].into_iter().enumerate() {

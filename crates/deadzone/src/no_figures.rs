@@ -41,6 +41,19 @@ pub fn log_line_plot(
 }
 
 /// No figure: no files.
+pub fn bands_plot(
+    _stem: &Path,
+    _title: &str,
+    _x_label: &str,
+    _y_label: &str,
+    _t: &[f64],
+    _q: &[[f64; 5]],
+    _labels: [&str; 3],
+) -> Result<Vec<PathBuf>, OutputError> {
+    Ok(Vec::new())
+}
+
+/// No figure: no files.
 #[allow(clippy::too_many_arguments)]
 pub fn heat_map(
     _stem: &Path,

@@ -11,8 +11,8 @@
 //!
 //! - [`case_figure`]: tracking comparison of several runs (paper Fig. 4/5).
 //! - [`zoom_figure`]: the commands `w`, `v`, `u` around a sign change of `w`.
-//! - [`line_plot`], [`log_line_plot`], [`heat_map`], [`histogram`], [`histogram_marked`]:
-//!   generic figures for studies.
+//! - [`line_plot`], [`log_line_plot`], [`heat_map`], [`histogram`], [`histogram_marked`],
+//!   [`bands_plot`]: generic figures for studies.
 //!
 //! Every legend sits in the corner of its chart where it covers no data (or, when every
 //! corner holds data, above the data on a raised y axis); overlaid series differ in colour
@@ -23,7 +23,9 @@ mod legend;
 mod render;
 mod runs;
 
-pub use generic::{heat_map, histogram, histogram_marked, line_plot, log_line_plot, LOG_FLOOR};
+pub use generic::{
+    bands_plot, heat_map, histogram, histogram_marked, line_plot, log_line_plot, LOG_FLOOR,
+};
 pub use render::WIDTH;
 pub use runs::{case_figure, zoom_figure};
 

@@ -5,10 +5,12 @@ use plotters::prelude::*;
 
 use super::render::{Frame, X_LABEL_AREA};
 
+mod bands;
 mod heat;
 mod histogram;
 mod lines;
 
+pub use bands::bands_plot;
 pub use heat::heat_map;
 pub use histogram::{histogram, histogram_marked};
 pub use lines::{line_plot, log_line_plot, LOG_FLOOR};

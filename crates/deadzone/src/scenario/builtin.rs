@@ -28,6 +28,7 @@ impl Scenario {
             tuning: CaseOverrides::default(),
             analysis: AnalysisSpec::default(),
             compensator: CompensatorSpec::default(),
+            truth: None,
             sweep: Vec::new(),
             montecarlo: None,
         }

@@ -7,6 +7,7 @@
 //!   linearization);
 //! - [`schema`]: the serde types of the file, every table with its default, and
 //!   [`studies`]: the `[[sweep]]` and `[montecarlo]` tables;
+//! - [`truth`]: `[truth]`, the true plant as offsets from the nominal one (model error);
 //! - [`builtin`]: the `main` and `paper` scenarios;
 //! - [`error`]: [`ScenarioError`] and the [`FieldPath`] it names;
 //! - `validate`: the checks of every field;
@@ -65,6 +66,7 @@ pub mod spec_file;
 pub mod studies;
 #[cfg(all(test, feature = "scenario-files"))]
 mod tests;
+pub mod truth;
 pub(crate) mod validate;
 
 pub(crate) use error::invalid;
@@ -79,6 +81,7 @@ pub use spec::{
 };
 pub use spec_file::RunSpecFile;
 pub use studies::{AxisValues, Distribution, MonteCarloSpec, Normal, Scale, SweepAxis, Vary};
+pub use truth::TruthSpec;
 pub use validate::{MAX_STEPS, RELATIVE_DEGREE_TOL};
 
 use crate::signals::Signals;

@@ -27,16 +27,42 @@ impl Scenario {
         if let Some(model) = &self.model {
             let plant = self.model_plant(model)?;
             for &condition in &self.condition {
-                out.push(self.resolve_model(model, &plant, condition)?);
+                out.push(self.with_truth(self.resolve_model(model, &plant, condition)?)?);
             }
         } else {
             for &case in &self.case {
                 for &condition in &self.condition {
-                    out.push(self.resolve_arm(case, condition)?);
+                    out.push(self.with_truth(self.resolve_arm(case, condition)?)?);
                 }
             }
         }
         Ok(out)
+    }
+
+    /// `spec`, designed for the nominal plant, run on the true plant of `[truth]`: the plant
+    /// becomes the truth and the designed-for plant its `nominal`. Unchanged (bit for bit)
+    /// without `[truth]` or when the truth equals the nominal plant (`truth.scale = 0`).
+    fn with_truth(&self, spec: RunSpec) -> Result<RunSpec, ScenarioError> {
+        let Some(truth) = &self.truth else {
+            return Ok(spec);
+        };
+        let true_plant = match &spec.plant {
+            PlantSpec::Arm { case, params } => PlantSpec::Arm {
+                case: *case,
+                params: truth.arm(params)?,
+            },
+            PlantSpec::Model(m) => {
+                let mut t = m.clone();
+                t.params = truth.params(&m.params)?;
+                PlantSpec::Model(t)
+            }
+        };
+        if true_plant == spec.plant {
+            return Ok(spec);
+        }
+        let mut parts = spec.into_parts();
+        parts.nominal = Some(std::mem::replace(&mut parts.plant, true_plant));
+        RunSpec::new(parts).map_err(|e| invalid("truth", e.to_string()))
     }
 
     fn resolve_arm(&self, case: Case, condition: Condition) -> Result<RunSpec, ScenarioError> {

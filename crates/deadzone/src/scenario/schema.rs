@@ -4,6 +4,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use super::kinds::*;
 use super::studies::{MonteCarloSpec, SweepAxis};
+use super::truth::TruthSpec;
 use crate::plant::{ArmParams, ModelSpec};
 
 /// A scenario file.
@@ -48,6 +49,10 @@ pub struct Scenario {
     pub analysis: AnalysisSpec,
     /// The compensator of condition `dzcomp`.
     pub compensator: CompensatorSpec,
+    /// The true plant where it differs from the nominal plant the controller is designed
+    /// for (model error, `[truth]`); absent: the plant is known exactly.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub truth: Option<TruthSpec>,
     /// The axes of `deadzone sweep`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub sweep: Vec<SweepAxis>,

@@ -36,6 +36,7 @@ pub mod compare;
 pub mod folder;
 pub mod metric;
 pub mod montecarlo;
+pub mod profile;
 pub mod record;
 pub mod sweep;
 
@@ -52,6 +53,7 @@ pub use folder::{
     lock_holder, read_manifest, read_records, Identity, Manifest, Start, StudyFolder, StudyKind,
 };
 pub use metric::{Metric, UnknownMetric};
+pub use profile::{Bands, ErrorProfile};
 pub use record::RunRecord;
 
 /// Errors of a study.
@@ -196,6 +198,7 @@ pub fn record(job: &Job, progress: &(dyn Fn(u64) + Sync)) -> RunRecord {
         status: Status::Failed,
         failure: Some(reason),
         metrics: None,
+        profile: None,
     };
     let spec = match &job.spec {
         Ok(s) => s,
@@ -220,6 +223,13 @@ pub fn record(job: &Job, progress: &(dyn Fn(u64) + Sync)) -> RunRecord {
                 status: Status::of(o.failure.as_ref()),
                 failure: o.failure.as_ref().map(|f| f.to_string()),
                 metrics: (!o.trajectory.is_empty()).then_some(o.metrics),
+                profile: (!o.trajectory.is_empty()).then(|| {
+                    ErrorProfile::of(
+                        o.trajectory.error(),
+                        spec.experiment.steps,
+                        spec.experiment.ts,
+                    )
+                }),
             };
             BUFFER.with(|b| *b.borrow_mut() = o.trajectory);
             record
@@ -251,10 +261,21 @@ pub fn set_field(s: &Scenario, path: &str, value: f64) -> Result<Scenario, Scena
     let mut root = toml::Value::try_from(s).expect("a scenario serializes");
     let mut node = &mut root;
     let parts: Vec<&str> = path.split('.').collect();
+    // The offsets of `[truth]` are optional entries of maps: setting one adds it.
+    let adds = parts.len() == 3 && parts[0] == "truth" && ["rel", "abs"].contains(&parts[1])
+        || parts == ["truth", "scale"];
     for (i, part) in parts.iter().enumerate() {
         let table = node
             .as_table_mut()
             .ok_or_else(|| bad(format!("{} is not a table", parts[..i].join("."))))?;
+        if adds && !table.contains_key(*part) {
+            let fresh = if i + 1 == parts.len() {
+                toml::Value::Float(0.0)
+            } else {
+                toml::Value::Table(Default::default())
+            };
+            table.insert(part.to_string(), fresh);
+        }
         node = table
             .get_mut(*part)
             .ok_or_else(|| bad("no such field in the scenario (give it a value in the file first if it is optional)".into()))?;
@@ -281,6 +302,18 @@ pub fn runs_with(s: &Scenario, values: &[(String, f64)]) -> Result<Vec<RunSpec>,
     sc.runs().map_err(|e| e.to_string())
 }
 
+/// The `p`-quantile (`p` in `[0, 1]`) of the sorted values `v` by linear interpolation
+/// between order statistics: `v[⌊pos⌋] + (v[⌈pos⌉] − v[⌊pos⌋]) (pos − ⌊pos⌋)`, `pos = p (n − 1)`;
+/// NaN when `v` is empty.
+pub(crate) fn quantile(v: &[f64], p: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let pos = p * (v.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    v[lo] + (v[hi] - v[lo]) * (pos - lo as f64)
+}
+
 /// Mean, median, 5 % and 95 % quantiles (linear interpolation) of the finite values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Stats {
@@ -301,14 +334,7 @@ impl Stats {
     pub fn of(values: impl IntoIterator<Item = f64>) -> Self {
         let mut v: Vec<f64> = values.into_iter().filter(|x| x.is_finite()).collect();
         v.sort_by(f64::total_cmp);
-        let q = |p: f64| {
-            if v.is_empty() {
-                return f64::NAN;
-            }
-            let pos = p * (v.len() - 1) as f64;
-            let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
-            v[lo] + (v[hi] - v[lo]) * (pos - lo as f64)
-        };
+        let q = |p: f64| quantile(&v, p);
         Self {
             n: v.len(),
             mean: if v.is_empty() {
@@ -479,5 +505,14 @@ mod tests {
             .to_string()
             .contains("deadzone.width"));
         assert!(set_field(&s, "name", 1.0).is_err());
+        // An offset of the truth is added where the file has none (the table too).
+        let t = set_field(&s, "truth.rel.I", 0.05).unwrap();
+        let truth = t.truth.as_ref().unwrap();
+        assert_eq!((truth.scale, truth.rel["I"]), (1.0, 0.05));
+        let t = set_field(&t, "truth.scale", 2.0).unwrap();
+        assert_eq!(t.truth.as_ref().unwrap().scale, 2.0);
+        let t = set_field(&t, "truth.abs.b", 0.01).unwrap();
+        assert_eq!(t.truth.as_ref().unwrap().abs["b"], 0.01);
+        assert!(set_field(&s, "truth.other.I", 1.0).is_err());
     }
 }

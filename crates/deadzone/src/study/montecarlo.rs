@@ -30,7 +30,7 @@ use rand_chacha::ChaCha8Rng;
 /// The study table, defined with the scenario schema.
 pub use crate::scenario::studies::{Distribution, MonteCarloSpec, Normal, Vary};
 
-use super::{records_csv, runs_with, set_field, Job, Metric, RunRecord, Stats};
+use super::{profile, records_csv, runs_with, set_field, Job, Metric, RunRecord, Stats};
 
 /// A uniform `f64` in `[0, 1)` from 53 random bits.
 fn unit(rng: &mut ChaCha8Rng) -> f64 {
@@ -73,13 +73,16 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
     nominal.montecarlo = None;
     let base = nominal.runs()?;
     for (i, v) in mc.vary.iter().enumerate() {
-        set_field(&nominal, &v.field, 0.0).map_err(|e| ScenarioError::Invalid {
-            field: FieldPath::new("montecarlo")
-                .key("vary")
-                .index(i)
-                .key("field"),
-            reason: e.to_string(),
-        })?;
+        // The field exists (an offset of `[truth]` is added), and names a parameter.
+        set_field(&nominal, &v.field, 0.0)
+            .and_then(|t| t.check_truth())
+            .map_err(|e| ScenarioError::Invalid {
+                field: FieldPath::new("montecarlo")
+                    .key("vary")
+                    .index(i)
+                    .key("field"),
+                reason: e.to_string(),
+            })?;
     }
     let per = base.len();
     let mut jobs = Vec::with_capacity(mc.runs * per);
@@ -104,11 +107,12 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
 }
 
 /// The drawn run with the controller of the nominal run: its whole design (gains, reference
-/// model, compensator, linearization) and the nominal plant for the linearizing law.
+/// model, compensator, linearization) and the plant it is designed for (the scenario's
+/// plant; with `[truth]` the nominal plant, not the truth) for the linearizing law.
 fn with_nominal_design(drawn: &RunSpec, nominal: &RunSpec) -> Result<RunSpec, SpecError> {
     let mut parts = drawn.clone().into_parts();
     parts.design = nominal.design.clone();
-    parts.nominal = Some(nominal.plant.clone());
+    parts.nominal = Some(nominal.nominal_plant().clone());
     RunSpec::new(parts)
 }
 
@@ -122,7 +126,9 @@ pub fn converged(r: &RunRecord, tol: f64) -> bool {
 
 /// Writes `summary.csv` (one row per run), `stats.csv` and `summary.md` (mean, median,
 /// 5/95 % of every metric per case and condition, convergence rate, failures),
-/// histograms, and the worst runs' trajectories and figures under `worst/`.
+/// histograms, the percentile bands of the error over time (`bands.csv`, one row per case,
+/// condition and time bin, and the figures `bands_<case>_<condition>`, see
+/// [`profile`]), and the worst runs' trajectories and figures under `worst/`.
 ///
 /// Returns the files and the text of `summary.md`, as computed here (to print it, never
 /// read it back: the folder is another process's once this one has released it).
@@ -147,6 +153,7 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
         100.0 * mc.converged_within
     );
     let mut stats_csv = String::from("case,condition,metric,n,mean,median,p5,p95\n");
+    let mut bands_csv = profile::bands_csv_header("case,condition");
     let mut buf = ryu::Buffer::new();
     for (c, k) in &groups {
         let rs: Vec<&RunRecord> = records
@@ -204,6 +211,18 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
                 30,
             )?);
         }
+        if let Some(b) = profile::bands(ok.iter().filter_map(|r| r.profile.as_ref())) {
+            bands_csv += &profile::bands_csv(&format!("{c},{k}"), &b);
+            files.extend(profile::bands_figure(
+                &dir.join(format!("bands_{c}_{k}")),
+                &format!(
+                    "percentiles of |e| over time across runs, {c} {k} ({} runs)",
+                    b.runs
+                ),
+                &output,
+                &b,
+            )?);
+        }
         if *k == Condition::Dzcomp {
             let err: Vec<f64> = ok
                 .iter()
@@ -246,6 +265,7 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
         }
     }
     files.push(write_atomic(&dir.join("stats.csv"), stats_csv.as_bytes())?);
+    files.push(write_atomic(&dir.join("bands.csv"), bands_csv.as_bytes())?);
     files.push(write_atomic(&dir.join("summary.md"), md.as_bytes())?);
     files.extend(write_worst(dir, s, records, mc.keep_worst)?);
     Ok(Written { files, summary: md })
@@ -447,6 +467,7 @@ mod tests {
                 min_abs_w: 0.0,
                 samples: 10,
             }),
+            profile: None,
         }
     }
 

@@ -13,6 +13,7 @@ use crate::output::Real;
 use crate::run::Status;
 use crate::scenario::Condition;
 
+use super::profile::ErrorProfile;
 use super::Identity;
 
 /// What is kept of one run.
@@ -34,6 +35,9 @@ pub struct RunRecord {
     pub failure: Option<String>,
     /// Metrics of what was computed (absent if nothing was).
     pub metrics: Option<Metrics>,
+    /// The RMS of the error over equal time bins (absent if nothing was computed, and in
+    /// records written before it existed).
+    pub profile: Option<ErrorProfile>,
 }
 
 impl RunRecord {
@@ -58,6 +62,7 @@ impl RunRecord {
             status: self.status,
             failure: self.failure.clone(),
             metrics: self.metrics,
+            profile: self.profile.clone(),
         };
         serde_json::to_string_pretty(&file).expect("a record serializes")
     }
@@ -74,6 +79,7 @@ impl RunRecord {
             status: f.status,
             failure: f.failure,
             metrics: f.metrics,
+            profile: f.profile,
         };
         Ok((Identity::from_hex(f.study), record))
     }
@@ -92,6 +98,8 @@ struct RecordFile {
     status: Status,
     failure: Option<String>,
     metrics: Option<Metrics>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    profile: Option<ErrorProfile>,
 }
 
 #[cfg(test)]
@@ -124,6 +132,10 @@ mod tests {
             status: Status::Failed,
             failure: Some("plant.I: must be finite and > 0 (got -0.25)".into()),
             metrics: Some(m),
+            profile: Some(ErrorProfile {
+                horizon: 72.0,
+                rms: vec![1e-3, f64::NAN],
+            }),
         };
         let id = Identity::from_hex("ab".repeat(32));
         let json = r.to_json(&id);
@@ -144,5 +156,13 @@ mod tests {
             (7, &r.failure, 1)
         );
         assert_eq!(back.to_json(&id), json);
+        assert_eq!(back.profile.as_ref().unwrap().rms[0], 1e-3);
+        assert!(back.profile.as_ref().unwrap().rms[1].is_nan());
+        // A record without a profile (written before it existed) reads back without one.
+        let mut old = r.clone();
+        old.profile = None;
+        let json = old.to_json(&id);
+        assert!(!json.contains("profile"));
+        assert_eq!(RunRecord::from_json(&json).unwrap().1.profile, None);
     }
 }

@@ -24,7 +24,7 @@ use crate::scenario::{Condition, FieldPath, Scenario, ScenarioError};
 /// The axes, defined with the scenario schema.
 pub use crate::scenario::studies::{AxisValues, Scale, SweepAxis};
 
-use super::{records_csv, runs_with, Job, Metric, RunRecord};
+use super::{profile, records_csv, runs_with, set_field, Job, Metric, RunRecord};
 
 /// The values of each axis, and the grid points (one value per axis).
 pub type Grid = (Vec<Vec<f64>>, Vec<Vec<f64>>);
@@ -76,6 +76,16 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
     let fields: Vec<String> = s.sweep.iter().map(|a| a.field.clone()).collect();
     // Check every field once on the base scenario, so a typo is an error, not failed runs.
     for (i, f) in fields.iter().enumerate() {
+        if f.starts_with("truth.") {
+            // An offset of `[truth]` is added where the file has none; its name is checked.
+            set_field(s, f, 0.0)
+                .and_then(|t| t.check_truth())
+                .map_err(|e| ScenarioError::Invalid {
+                    field: FieldPath::new("sweep").index(i).key("field"),
+                    reason: e.to_string(),
+                })?;
+            continue;
+        }
         let current = toml::Value::try_from(s).expect("serializes");
         let mut node = &current;
         for part in f.split('.') {
@@ -171,7 +181,8 @@ pub fn metric_label(s: &Scenario, metric: Metric) -> String {
 
 /// Writes `summary.csv` (one row per run) and the figures: for one axis a line plot of
 /// `metric` against the value per case and condition, for two a heat map per case and
-/// condition.
+/// condition; and the error over time per value of the first axis (`bands.csv`,
+/// `profile_<case>_<condition>`, see `write_profiles`).
 pub fn write(
     dir: &Path,
     s: &Scenario,
@@ -256,6 +267,71 @@ pub fn write(
         }
         _ => {}
     }
+    files.extend(write_profiles(dir, s, records, &groups)?);
+    Ok(files)
+}
+
+/// The error over time per value of the first axis: `bands.csv` (the percentiles of each
+/// time bin's RMS error across the runs of a case, condition and first-axis value, that is
+/// across the other axes' points; one run each for a single axis, where the five columns are
+/// its profile) and per case and condition the figure `profile_<case>_<condition>`, the
+/// median over time of each first-axis value, `|e|` on a log axis.
+fn write_profiles(
+    dir: &Path,
+    s: &Scenario,
+    records: &[RunRecord],
+    groups: &[(String, Condition)],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let field = &s.sweep[0].field;
+    let output = s.signals().output;
+    let mut csv = profile::bands_csv_header(&format!("case,condition,{field}"));
+    let mut files = Vec::new();
+    let mut buf = ryu::Buffer::new();
+    for (c, k) in groups {
+        let rs: Vec<&RunRecord> = records
+            .iter()
+            .filter(|r| &r.case == c && r.condition == *k && r.ok())
+            .collect();
+        let mut values: Vec<f64> = rs.iter().map(|r| r.values[0].1).collect();
+        values.sort_by(f64::total_cmp);
+        values.dedup();
+        let mut lines: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+        let mut width = f64::NAN;
+        for v in values {
+            let at = rs
+                .iter()
+                .filter(|r| r.values[0].1 == v)
+                .filter_map(|r| r.profile.as_ref());
+            if let Some(b) = profile::bands(at) {
+                csv += &profile::bands_csv(&format!("{c},{k},{}", buf.format(v)), &b);
+                width = b.horizon / b.q.len().max(1) as f64;
+                let label = match field_unit(s, field) {
+                    Some(u) => format!("{field} = {} {u}", crate::format::number(v)),
+                    None => format!("{field} = {}", crate::format::number(v)),
+                };
+                lines.push((label, b.centres(), b.series(2)));
+            }
+        }
+        if !lines.is_empty() {
+            let series: Vec<(&str, &[f64], &[f64])> = lines
+                .iter()
+                .map(|(l, x, y)| (l.as_str(), x.as_slice(), y.as_slice()))
+                .collect();
+            let what = if s.sweep.len() > 1 {
+                "median over the other axes"
+            } else {
+                "one run each"
+            };
+            files.extend(plot::log_line_plot(
+                &dir.join(format!("profile_{c}_{k}")),
+                &format!("|e| over time by {field}, {c} {k} ({what})"),
+                "t [s] (bin centre)",
+                &profile::bands_label(width, &output),
+                &series,
+            )?);
+        }
+    }
+    files.push(write_atomic(&dir.join("bands.csv"), csv.as_bytes())?);
     Ok(files)
 }
 

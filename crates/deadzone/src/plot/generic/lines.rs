@@ -32,7 +32,7 @@ fn log_of(v: f64, floor: f64) -> f64 {
 
 /// Tick labels of a log10 axis: the power of ten the tick stands for, `1e-5`, or two
 /// significant digits between decades (`3.2e-3`).
-fn decade_label(v: &f64) -> String {
+pub(super) fn decade_label(v: &f64) -> String {
     let p = 10f64.powf(*v);
     if (v - v.round()).abs() < 1e-9 {
         format!("1e{}", v.round() as i64)

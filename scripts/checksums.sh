@@ -31,6 +31,8 @@ step paper --scenario all --out paper
 for f in examples/*.toml; do
   case $(basename "$f") in
     paper.toml) continue ;;  # the 1800 s reference: the same runs as `paper --scenario paper`
+    # Study files of model error (issue 11), run by the acceptance, not pinned here.
+    *model_error*.toml) continue ;;
   esac
   step run "$f" --out run
 done

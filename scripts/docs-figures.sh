@@ -15,6 +15,10 @@ cp "$out/compare/compare/flex_error_abs_log.png" docs/compare_flex_error_abs_log
 cp "$out/sweep_widths/sweep/sweep_rms_last20_flex_dzcomp.png" docs/sweep_widths.png
 "$bin" montecarlo examples/montecarlo.toml --runs 1000 --seed 1 --out "$out" > /dev/null
 cp "$out/montecarlo/montecarlo/hist_dhat_error_flex.png" docs/montecarlo_dhat_error_flex.png
+"$bin" montecarlo examples/model_error.toml --out "$out" > /dev/null
+cp "$out/model_error/montecarlo/bands_flex_dzcomp.png" docs/model_error_bands_flex_dzcomp.png
+"$bin" sweep examples/sweep_model_error.toml --out "$out" > /dev/null
+cp "$out/sweep_model_error/sweep/profile_flexdamp_dzcomp.png" docs/sweep_model_error_flexdamp.png
 "$bin" run examples/two_tank.toml --out "$out" > /dev/null
 cp "$out/two_tank/two_tank.png" docs/two_tank.png
 echo "updated docs/*.png"

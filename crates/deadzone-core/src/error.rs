@@ -51,6 +51,14 @@ pub enum Error {
         /// Its value (converted to `f64`).
         value: f64,
     },
+    /// The width identifier's input equation cannot be formed: the nominal input field
+    /// `g(x)` is zero over a hold interval, so `ḡᵀ(Δx/T_s − f̄)/‖ḡ‖²` is undefined
+    /// (docs/robust.md, (R7)).
+    #[error("the nominal input field g(x) is zero over the hold interval ending at control step {step}: the input equation gives no information on u")]
+    ZeroInputField {
+        /// The control step at the end of the interval.
+        step: usize,
+    },
 }
 
 /// `xi[2]` or `alpha`: a signal's name with its component, for messages.

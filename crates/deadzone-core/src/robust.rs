@@ -417,6 +417,95 @@ mod tests {
         assert!(b2.w < a2.w);
     }
 
+    /// (R6): the disturbance estimate is cancelled, `w = (r − β̂ − f̂)/α̂`: an observer
+    /// started with `f̂ = 1` instead of 0 (the same output, so the correction does not
+    /// move `f̂`'s difference) gives `w` lower by exactly `1/α̂`. A `+f̂` fails it.
+    #[test]
+    fn disturbance_estimate_is_cancelled_with_a_minus_sign() {
+        let id = InputRegression::<f64, 1>::new([1.0], [0.0; 2], [0.5; 2]).unwrap();
+        let build = |f0: f64| {
+            RobustController::<f64, 2, 3, 1>::builder([4.0, 4.0], 50.0, 1e-3, id)
+                .identify(false)
+                .observer_start([0.0, 0.0, f0])
+                .build()
+                .unwrap()
+        };
+        let m = RobustMeasurement {
+            y: 0.0,
+            alpha: 2.0,
+            beta: 0.5,
+            zm: [0.0; 2],
+            r_d: 0.1,
+            phi_prev: [0.0],
+        };
+        let (a, b) = (build(0.0).step(&m).unwrap(), build(1.0).step(&m).unwrap());
+        assert_eq!(b.f_hat - a.f_hat, 1.0);
+        assert!((b.w - a.w - -0.5).abs() < 1e-12, "{} {}", a.w, b.w);
+        // ADRC: no inverse, v = w and û = w with d̂ = 0.
+        assert_eq!((a.v, a.u_hat, a.dhat), (a.w, a.w, [0.0; 2]));
+    }
+
+    /// The same loop in `f32` and `f64`: both track and identify, and agree to the `f32`
+    /// rounding amplified by the observer (`M_ρ ≈ 390` here).
+    #[test]
+    fn f32_agrees_with_f64() {
+        fn go<T: Float>() -> (f64, [f64; 2]) {
+            let c = |v: f64| T::from(v).unwrap();
+            let ts = c(1e-3);
+            let f = [c(25.0), c(10.0)];
+            let id = InputRegression::new([c(1.0), c(0.0)], [c(0.0); 2], [c(0.5); 2])
+                .unwrap()
+                .covariance([c(1e4); 2], [c(1e4); 2])
+                .unwrap();
+            let mut ctl = RobustController::<T, 2, 3, 2>::builder(f, c(60.0), ts, id)
+                .build()
+                .unwrap();
+            let dz = Deadzone::new(c(0.3), c(0.1)).unwrap();
+            let (mut y, mut yd) = (c(0.0), c(0.0));
+            let mut zm = [c(0.0); 2];
+            let mut phi_prev = [c(0.0); 2];
+            let mut worst = 0.0f64;
+            for k in 0..20_000 {
+                let t = c(k as f64 * 1e-3);
+                let r_d = c(12.5) * (c(2.0) * t).sin();
+                let m = RobustMeasurement {
+                    y,
+                    alpha: c(1.0),
+                    beta: c(0.0),
+                    zm,
+                    r_d,
+                    phi_prev,
+                };
+                let s = ctl.step(&m).unwrap();
+                if k > 15_000 {
+                    worst = worst.max((y - zm[0]).abs().to_f64().unwrap());
+                }
+                let u = dz.apply(s.v);
+                let acc = c(1.1) * u + c(0.5) * yd;
+                phi_prev = [acc, -yd];
+                y = y + ts * yd + c(0.5) * ts * ts * acc;
+                yd = yd + ts * acc;
+                for _ in 0..10 {
+                    let h = ts / c(10.0);
+                    let a = -f[0] * zm[0] - f[1] * zm[1] + r_d;
+                    zm = [zm[0] + h * zm[1] + c(0.5) * h * h * a, zm[1] + h * a];
+                }
+            }
+            let d = ctl.dhat();
+            (worst, [d[0].to_f64().unwrap(), d[1].to_f64().unwrap()])
+        }
+        let (e64, d64) = go::<f64>();
+        let (e32, d32) = go::<f32>();
+        assert!(
+            e64 < 2e-3 && e32 < 2e-3,
+            "late errors {e64} (f64), {e32} (f32)"
+        );
+        for i in 0..2 {
+            assert!((d32[i] - d64[i]).abs() < 1e-3, "{d32:?} against {d64:?}");
+        }
+        assert!((d64[0] - 0.3).abs() < 1e-3 && (d64[1] - 0.1).abs() < 1e-3);
+    }
+
     #[test]
     fn rejects_bad_build_and_inputs() {
         let id = InputRegression::<f64, 1>::new([1.0], [0.0; 2], [0.5; 2]).unwrap();

@@ -63,6 +63,7 @@ pub mod plot;
 #[path = "no_figures.rs"]
 mod plot;
 pub mod report;
+pub mod robust;
 pub mod run;
 pub mod scalar;
 pub mod scenario;

@@ -7,7 +7,10 @@ use serde::{Deserialize, Serialize};
 use crate::metrics::Metrics;
 use crate::normal_form::Engine;
 use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant};
-use crate::scenario::{Case, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
+use crate::robust::{
+    Degree, InputRegressor, ObserverOrder, ParamModel, PidLaw, RobustConfig, RobustLaw, REGRESSORS,
+};
+use crate::scenario::{Case, Condition, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
 use crate::sim::{BuildError, Progress, SimConfig, SimError, Simulation};
 use crate::trajectory::Trajectory;
 
@@ -108,6 +111,10 @@ pub enum RunError {
     /// The nominal plant is not of the same kind as the true plant.
     #[error("the nominal plant must be of the same kind as the plant")]
     NominalMismatch,
+    /// A run of condition `robust`, `adrc` or `pid` whose spec has no resolved `[robust]`
+    /// design (a spec made by hand without it).
+    #[error("condition {0} needs the resolved robust design (RunSpec design.robust); resolve the scenario to get it")]
+    MissingRobust(Condition),
     /// No monomorphized simulator exists for these dimensions.
     #[error("n = {n} states with relative degree {rho} is not supported (n <= 8, rho <= 6)")]
     Dimensions {
@@ -193,17 +200,19 @@ fn run_arm<const R: usize>(
 ) -> Result<Result<Trajectory, SimError>, RunError>
 where
     FlexArm: Linearization<4, R>,
+    Degree<R>: ObserverOrder<R>,
 {
     match spec.design.linearization {
-        LinearizationKind::Engine => run_plant::<_, _, 4, R>(
+        LinearizationKind::Engine => run_plant::<_, _, _, 4, R>(
             spec,
             arm,
+            nominal,
             &Engine::<_, 4, R>::new(*nominal),
             buffer,
             progress,
         ),
         LinearizationKind::Hand | LinearizationKind::Auto => {
-            run_plant::<_, _, 4, R>(spec, arm, nominal, buffer, progress)
+            run_plant::<_, _, _, 4, R>(spec, arm, nominal, nominal, buffer, progress)
         }
     }
 }
@@ -214,10 +223,14 @@ fn run_model<const N: usize, const R: usize>(
     nominal: &ModelPlant,
     buffer: Trajectory,
     progress: &dyn Fn(u64),
-) -> Result<Result<Trajectory, SimError>, RunError> {
-    run_plant::<_, _, N, R>(
+) -> Result<Result<Trajectory, SimError>, RunError>
+where
+    Degree<R>: ObserverOrder<R>,
+{
+    run_plant::<_, _, _, N, R>(
         spec,
         plant,
+        nominal,
         &Engine::<_, N, R>::new(nominal),
         buffer,
         progress,
@@ -225,32 +238,37 @@ fn run_model<const N: usize, const R: usize>(
 }
 
 /// Builds the controller, actuator, reference and Lyapunov function of `spec` and runs the
-/// closed loop of `plant` linearized by `lin`.
-fn run_plant<P, L, const N: usize, const R: usize>(
+/// closed loop of `plant` linearized by `lin` (the normal form of `nominal`, the plant the
+/// controller is designed for).
+fn run_plant<P, Q, L, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &P,
+    nominal: &Q,
     lin: &L,
     buffer: Trajectory,
     progress: &dyn Fn(u64),
 ) -> Result<Result<Trajectory, SimError>, RunError>
 where
     P: ControlAffine<N>,
+    Q: ControlAffine<N>,
     L: Linearization<N, R>,
+    Degree<R>: ObserverOrder<R>,
 {
     match spec.design.compensator.membership {
-        MembershipKind::Crisp => {
-            run_with_membership::<P, L, _, N, R>(spec, plant, lin, Crisp, buffer, progress)
-        }
+        MembershipKind::Crisp => run_with_membership::<P, Q, L, _, N, R>(
+            spec, plant, nominal, lin, Crisp, buffer, progress,
+        ),
         MembershipKind::Tanh => {
             let m = Tanh::new(spec.design.compensator.epsilon)?;
-            run_with_membership::<P, L, _, N, R>(spec, plant, lin, m, buffer, progress)
+            run_with_membership::<P, Q, L, _, N, R>(spec, plant, nominal, lin, m, buffer, progress)
         }
     }
 }
 
-fn run_with_membership<P, L, M, const N: usize, const R: usize>(
+fn run_with_membership<P, Q, L, M, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &P,
+    nominal: &Q,
     lin: &L,
     membership: M,
     buffer: Trajectory,
@@ -258,9 +276,16 @@ fn run_with_membership<P, L, M, const N: usize, const R: usize>(
 ) -> Result<Result<Trajectory, SimError>, RunError>
 where
     P: ControlAffine<N>,
+    Q: ControlAffine<N>,
     L: Linearization<N, R>,
-    M: Membership<f64>,
+    M: Membership<f64> + Clone,
+    Degree<R>: ObserverOrder<R>,
 {
+    if spec.condition.is_robust_family() {
+        return run_robust_family::<P, Q, L, M, N, R>(
+            spec, plant, nominal, lin, membership, buffer, progress,
+        );
+    }
     let (design, exp) = (&spec.design, &spec.experiment);
     let arr = |v: &[f64]| array::<R>(v, spec.n(), spec.rho());
     let controller = Controller::builder(arr(&design.f)?, arr(&design.pb)?)
@@ -287,6 +312,96 @@ where
     } else {
         sim.build()?.run_into(buffer)
     })
+}
+
+/// The conditions `robust`, `adrc` (the core's robust controller with or without width
+/// identification, its observer of order `ρ + 1`) and `pid` (computed torque with PID gains
+/// and a fixed inverse), always behind the deadzone.
+fn run_robust_family<P, Q, L, M, const N: usize, const R: usize>(
+    spec: &RunSpec,
+    plant: &P,
+    nominal: &Q,
+    lin: &L,
+    membership: M,
+    buffer: Trajectory,
+    progress: &dyn Fn(u64),
+) -> Result<Result<Trajectory, SimError>, RunError>
+where
+    P: ControlAffine<N>,
+    Q: ControlAffine<N>,
+    L: Linearization<N, R>,
+    M: Membership<f64> + Clone,
+    Degree<R>: ObserverOrder<R>,
+{
+    let (design, exp) = (&spec.design, &spec.experiment);
+    let rd = design
+        .robust
+        .as_ref()
+        .ok_or(RunError::MissingRobust(spec.condition))?;
+    let arr = |v: &[f64]| array::<R>(v, spec.n(), spec.rho());
+    let f = arr(&design.f)?;
+    let x0 = array::<N>(&exp.x0, spec.n(), spec.rho())?;
+    let model = ReferenceModel::new(f)?;
+    let dz = Deadzone::new(exp.d[0], exp.d[1])?;
+    let config = SimConfig {
+        ts: exp.ts,
+        steps: exp.steps,
+        substeps: exp.substeps,
+        state_bound: exp.state_bound,
+        alpha_ratio_min: exp.alpha_ratio_min,
+    };
+    if spec.condition == Condition::Pid {
+        let law = PidLaw::new(rd.pid_p, f, spec.dhat0(), membership, design.alpha_min)?;
+        return Ok(
+            Simulation::builder(plant, lin, law, model, spec.reference())
+                .x0(x0)
+                .zm0(arr(&design.zm0)?)
+                .config(config)
+                .observer(Progress(progress))
+                .actuator(dz)
+                .build()?
+                .run_into(buffer),
+        );
+    }
+    let params = match spec.nominal_plant() {
+        PlantSpec::Arm { params, .. } => crate::robust::arm_model(params),
+        PlantSpec::Model(m) => m.clone(),
+    };
+    let sens = ParamModel::new(&params, rd.params.as_deref())?;
+    // Prior variances: c₀ = γ̄/γ around 1, c_j = −c₀(θ_j − θ̄_j) around 0, both with the
+    // relative standard deviation `prior` (absolute where θ̄_j = 0).
+    let mut prior_c = [rd.prior * rd.prior; REGRESSORS];
+    for (j, v) in sens.chosen_values().enumerate() {
+        let scale = if v == 0.0 { 1.0 } else { v.abs() };
+        prior_c[1 + j] = (rd.prior * scale).powi(2);
+    }
+    let cfg = RobustConfig {
+        f,
+        omega_o: rd.omega_o,
+        ts: exp.ts,
+        k_i: rd.k_i,
+        identify: rd.identify,
+        d0: spec.dhat0(),
+        d_max: rd.d_max,
+        margin: rd.margin,
+        prior_c,
+        prior_d: [rd.prior_d; 2],
+        alpha_min: design.alpha_min,
+        xi0: lin.normal_form(&x0).xi,
+    };
+    let core = <Degree<R> as ObserverOrder<R>>::build(&cfg, membership)?;
+    let regressor = rd.identify.then(|| InputRegressor::new(sens));
+    let law = RobustLaw::new(nominal, core, regressor);
+    Ok(
+        Simulation::builder(plant, lin, law, model, spec.reference())
+            .x0(x0)
+            .zm0(arr(&design.zm0)?)
+            .config(config)
+            .observer(Progress(progress))
+            .actuator(dz)
+            .build()?
+            .run_into(buffer),
+    )
 }
 
 #[cfg(test)]

@@ -28,6 +28,8 @@ impl Scenario {
             tuning: CaseOverrides::default(),
             analysis: AnalysisSpec::default(),
             compensator: CompensatorSpec::default(),
+            robust: None,
+            pid: None,
             sweep: Vec::new(),
             montecarlo: None,
         }

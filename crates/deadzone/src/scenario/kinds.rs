@@ -44,11 +44,28 @@ pub enum Condition {
     Dz,
     /// Deadzone and the adaptive fuzzy compensator: `u = N(w + d̂ᵀX(w))`.
     Dzcomp,
+    /// Deadzone and the robust mode (docs/robust.md): extended-state observer, widths
+    /// identified from the input equation, fuzzy compensator with `d̂ ∈ [0, d_max]`.
+    Robust,
+    /// Deadzone and ADRC: the robust mode's observer and linear feedback, no inverse.
+    Adrc,
+    /// Deadzone and PID-type computed torque with a fixed inverse at the nominal widths.
+    Pid,
 }
 
 impl Condition {
-    /// All conditions, in report order.
+    /// The paper's conditions, in report order (the default of a scenario).
     pub const ALL: [Condition; 3] = [Condition::Nodz, Condition::Dz, Condition::Dzcomp];
+
+    /// Every condition: the paper's and the robust mode with its baselines (opt-in).
+    pub const EVERY: [Condition; 6] = [
+        Condition::Nodz,
+        Condition::Dz,
+        Condition::Dzcomp,
+        Condition::Robust,
+        Condition::Adrc,
+        Condition::Pid,
+    ];
 
     /// The name used in files and tables.
     pub fn name(self) -> &'static str {
@@ -56,6 +73,9 @@ impl Condition {
             Condition::Nodz => "nodz",
             Condition::Dz => "dz",
             Condition::Dzcomp => "dzcomp",
+            Condition::Robust => "robust",
+            Condition::Adrc => "adrc",
+            Condition::Pid => "pid",
         }
     }
 
@@ -65,12 +85,21 @@ impl Condition {
             Condition::Nodz => "no deadzone",
             Condition::Dz => "deadzone",
             Condition::Dzcomp => "deadzone + adaptive fuzzy compensator",
+            Condition::Robust => "deadzone + robust mode (observer, identified widths)",
+            Condition::Adrc => "deadzone + ADRC (observer, no inverse)",
+            Condition::Pid => "deadzone + PID, fixed inverse at nominal widths",
         }
     }
 
     /// Whether the actuator has the deadzone.
     pub fn has_deadzone(self) -> bool {
         self != Condition::Nodz
+    }
+
+    /// Whether the condition is one of the robust mode and its baselines (`robust`, `adrc`,
+    /// `pid`), which read the `[robust]` and `[pid]` tables.
+    pub fn is_robust_family(self) -> bool {
+        matches!(self, Condition::Robust | Condition::Adrc | Condition::Pid)
     }
 }
 

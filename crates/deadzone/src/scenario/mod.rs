@@ -71,11 +71,12 @@ pub(crate) use error::invalid;
 pub use error::{FieldPath, ScenarioError, Segment};
 pub use kinds::{Case, CompensatorKind, Condition, LinearizationKind, MembershipKind, Route};
 pub use schema::{
-    Amplitude, AnalysisSpec, CaseOverrides, CompensatorSpec, DeadzoneSpec, DesignSpec,
-    ReferenceSpec, Scenario, SimSpec,
+    Amplitude, AnalysisSpec, CaseOverrides, CompensatorSpec, DeadzoneSpec, DesignSpec, PidSpec,
+    ReferenceSpec, RobustSpec, Scenario, SimSpec,
 };
 pub use spec::{
-    ControllerDesign, DesignParts, Experiment, PlantSpec, RunParts, RunSpec, SpecError,
+    ControllerDesign, DesignParts, Experiment, PlantSpec, RobustDesign, RunParts, RunSpec,
+    SpecError,
 };
 pub use spec_file::RunSpecFile;
 pub use studies::{AxisValues, Distribution, MonteCarloSpec, Normal, Scale, SweepAxis, Vary};

@@ -48,6 +48,12 @@ pub struct Scenario {
     pub analysis: AnalysisSpec,
     /// The compensator of condition `dzcomp`.
     pub compensator: CompensatorSpec,
+    /// The robust mode and ADRC (conditions `robust`, `adrc`; docs/robust.md).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustSpec>,
+    /// The PID baseline (condition `pid`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pid: Option<PidSpec>,
     /// The axes of `deadzone sweep`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub sweep: Vec<SweepAxis>,
@@ -167,6 +173,63 @@ impl Default for CompensatorSpec {
             nominal: None,
         }
     }
+}
+
+/// `[robust]`: the robust mode (condition `robust`) and ADRC (condition `adrc`, which uses
+/// `omega_o` and `k_i` only), docs/robust.md.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobustSpec {
+    /// Observer bandwidth `ω_o` \[rad/s\]: all `ρ + 1` observer poles at `−ω_o` (default
+    /// `50 design.p`; `ω_o sim.ts` must be at most 0.5).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub omega_o: Option<f64>,
+    /// Integral gain `k_I ≥ 0` on `y − z_m1` (0: off; `s^{ρ+1} + F s… + k_I` must be Hurwitz).
+    pub k_i: f64,
+    /// Projection bounds `[d_max₊, d_max₋]` of the identified widths, `> 0` \[units of `u`\]
+    /// (default `design.d_max`, else `2.5 design.d_nom` each).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub d_max: Option<[f64; 2]>,
+    /// Identify the widths (default); off: a fixed inverse at `dhat0` with the observer.
+    pub identify: bool,
+    /// Samples with `|v| < margin` are not used by the identifier (default `max(d_max)`;
+    /// at least the largest true width for the input equation to be exact).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
+    /// Prior standard deviation of the input-equation coefficients, relative to the
+    /// nominal parameter (absolute where it is 0; default 1).
+    pub prior: f64,
+    /// Prior variance of the widths \[units of `u`²\] (default 1).
+    pub prior_d: f64,
+    /// The plant parameters identified with the widths (default: every parameter, at most
+    /// 15).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub params: Option<Vec<String>>,
+}
+
+impl Default for RobustSpec {
+    fn default() -> Self {
+        Self {
+            omega_o: None,
+            k_i: 0.0,
+            d_max: None,
+            identify: true,
+            margin: None,
+            prior: 1.0,
+            prior_d: 1.0,
+            params: None,
+        }
+    }
+}
+
+/// `[pid]`: the PID baseline (condition `pid`): computed torque on the nominal model, gains
+/// from `(s + p)^(ρ+1)`, fixed inverse at `compensator.nominal`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PidSpec {
+    /// The pole `−p` of multiplicity `ρ + 1` \[1/s\] (default `design.p`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p: Option<f64>,
 }
 
 /// The design recipe of docs/scenario.md.
@@ -342,7 +405,7 @@ fn conditions<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Condition>, D::Erro
     one_or_many(
         d,
         "condition",
-        "a condition (nodz, dz, dzcomp) or a list of them",
+        "a condition (nodz, dz, dzcomp, robust, adrc, pid) or a list of them",
     )
 }
 

@@ -152,6 +152,34 @@ pub struct DesignParts {
     pub bias: f64,
     /// `z_m(0)` (length `ρ`).
     pub zm0: Vec<f64>,
+    /// The robust mode, ADRC or PID baseline (conditions `robust`, `adrc`, `pid`); `None`
+    /// for the paper's conditions.
+    pub robust: Option<RobustDesign>,
+}
+
+/// The resolved `[robust]` and `[pid]` tables of a run of condition `robust`, `adrc` or
+/// `pid` (docs/robust.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustDesign {
+    /// Observer bandwidth `ω_o` \[rad/s\].
+    pub omega_o: f64,
+    /// Integral gain `k_I`.
+    pub k_i: f64,
+    /// Whether the widths are identified (`robust`; `adrc` and `pid`: no).
+    pub identify: bool,
+    /// Projection bounds of the identified widths.
+    pub d_max: [f64; 2],
+    /// The identifier's margin on `|v|`.
+    pub margin: f64,
+    /// Prior standard deviation of the coefficients (relative).
+    pub prior: f64,
+    /// Prior variance of the widths.
+    pub prior_d: f64,
+    /// The identified parameters (`None`: all).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub params: Option<Vec<String>>,
+    /// The PID pole `p`.
+    pub pid_p: f64,
 }
 
 /// The controller's design, made for the nominal plant: gains, Lyapunov matrix, adaptation,

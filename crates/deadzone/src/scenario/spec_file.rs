@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 use super::kinds::{Condition, LinearizationKind};
 use super::schema::CompensatorSpec;
 use super::spec::{
-    length, ControllerDesign, DesignParts, Experiment, PlantSpec, RunParts, RunSpec, SpecError,
+    length, ControllerDesign, DesignParts, Experiment, PlantSpec, RobustDesign, RunParts, RunSpec,
+    SpecError,
 };
 use crate::signals::Signals;
 
@@ -81,6 +82,9 @@ pub struct RunSpecFile {
     /// The nominal plant, where it differs from the true plant.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub nominal_plant: Option<PlantSpec>,
+    /// The robust mode or baseline (conditions `robust`, `adrc`, `pid`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustDesign>,
 }
 
 impl From<RunSpec> for RunSpecFile {
@@ -129,6 +133,7 @@ impl From<RunSpec> for RunSpecFile {
             dhat0,
             compensator: d.compensator,
             nominal_plant: nominal,
+            robust: d.robust,
         }
     }
 }
@@ -161,6 +166,7 @@ impl TryFrom<RunSpecFile> for RunSpec {
             amp: f.amp,
             bias: f.bias,
             zm0: f.zm0,
+            robust: f.robust,
         })?;
         RunSpec::new(RunParts {
             scenario: f.scenario,

@@ -64,6 +64,27 @@ pub fn variants(base: &CompensatorSpec) -> Vec<Variant> {
     ]
 }
 
+/// The variants of a comparison of `scenario`: [`variants`], then the robust mode and its
+/// baselines for each of `pid`, `adrc`, `robust` that the scenario's `condition` lists
+/// (opt-in: a scenario without them compares exactly the six variants above).
+pub fn variants_for(scenario: &Scenario) -> Vec<Variant> {
+    let mut out = variants(&scenario.compensator);
+    for (condition, label) in [
+        (Condition::Pid, "PID, fixed inverse, nominal widths"),
+        (Condition::Adrc, "ADRC, no inverse"),
+        (Condition::Robust, "robust (observer, identified widths)"),
+    ] {
+        if scenario.condition.contains(&condition) {
+            out.push(Variant {
+                label: label.into(),
+                condition,
+                compensator: scenario.compensator,
+            });
+        }
+    }
+    out
+}
+
 /// One run of a comparison.
 #[derive(Debug, Clone)]
 pub struct CompareRun {
@@ -80,7 +101,7 @@ pub fn compare(
 ) -> Result<Vec<CompareRun>, StudyError> {
     let mut labels = Vec::new();
     let mut specs = Vec::new();
-    for v in variants(&scenario.compensator) {
+    for v in variants_for(scenario) {
         let mut s = scenario.clone();
         s.condition = vec![v.condition];
         s.compensator = v.compensator;
@@ -104,7 +125,7 @@ pub fn total_steps(scenario: &Scenario) -> Result<u64, StudyError> {
         .iter()
         .map(|r| r.experiment.steps as u64 + 1)
         .sum();
-    Ok(per / scenario.condition.len().max(1) as u64 * variants(&scenario.compensator).len() as u64)
+    Ok(per / scenario.condition.len().max(1) as u64 * variants_for(scenario).len() as u64)
 }
 
 /// The comparison table (Markdown).

@@ -96,6 +96,12 @@ impl Condition {
         self != Condition::Nodz
     }
 
+    /// Whether the controller estimates the widths (`dzcomp`, `robust`): Monte Carlo counts
+    /// how often its final estimates are within `montecarlo.converged_within` of the truth.
+    pub fn estimates_widths(self) -> bool {
+        matches!(self, Condition::Dzcomp | Condition::Robust)
+    }
+
     /// Whether the condition is one of the robust mode and its baselines (`robust`, `adrc`,
     /// `pid`), which read the `[robust]` and `[pid]` tables.
     pub fn is_robust_family(self) -> bool {

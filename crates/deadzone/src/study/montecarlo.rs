@@ -155,7 +155,7 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
             .collect();
         let ok: Vec<&RunRecord> = rs.iter().copied().filter(|r| r.ok()).collect();
         let failed = rs.len() - ok.len();
-        let conv = if *k == Condition::Dzcomp {
+        let conv = if k.estimates_widths() {
             format!(
                 "{:.1} %",
                 100.0
@@ -204,7 +204,7 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
                 30,
             )?);
         }
-        if *k == Condition::Dzcomp {
+        if k.estimates_widths() {
             let err: Vec<f64> = ok
                 .iter()
                 .filter_map(|r| {
@@ -220,9 +220,15 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
                     "converged within {} % (montecarlo.converged_within)",
                     crate::format::number(100.0 * mc.converged_within)
                 );
+                // The paper's method keeps its file name; the robust mode's names its condition.
+                let (stem, title) = if *k == Condition::Dzcomp {
+                    (format!("hist_dhat_error_{c}"), c.to_string())
+                } else {
+                    (format!("hist_dhat_error_{c}_{k}"), format!("{c} {k}"))
+                };
                 files.extend(plot::histogram_marked(
-                    &dir.join(format!("hist_dhat_error_{c}")),
-                    &format!("largest relative error of the final width estimates, {c}"),
+                    &dir.join(stem),
+                    &format!("largest relative error of the final width estimates, {title}"),
                     "max |dhat - d| / d (relative)",
                     &err,
                     30,

@@ -140,3 +140,67 @@ fn the_loop_allocates_nothing_after_start_up() {
     same_for_every_length::<_, 3>("flexdamp, hand-coded", &damp, &damp);
     same_for_every_length::<_, 3>("flexdamp, engine", &damp, &Engine::<_, 4, 3>::new(damp));
 }
+
+/// The robust mode's loop (issue 11): the regressor over dual numbers (its evaluation point
+/// allocated once), the observer and the identifier allocate nothing per step either.
+#[test]
+fn the_robust_loop_allocates_nothing_after_start_up() {
+    use deadzone::core::Crisp;
+    use deadzone::robust::{
+        arm_model, Degree, InputRegressor, ObserverOrder, ParamModel, RobustConfig, RobustLaw,
+        REGRESSORS,
+    };
+    let arm = FlexArm::new(ArmParams::paper(0.07)).unwrap();
+    let design = sigma_design(5.0, 3).unwrap().fixed::<3>().unwrap();
+    let run = |steps: usize| {
+        let cfg = RobustConfig {
+            f: design.f,
+            omega_o: 250.0,
+            ts: 1e-3,
+            k_i: 0.0,
+            identify: true,
+            d0: [0.0; 2],
+            d_max: [0.5; 2],
+            margin: 0.5,
+            prior_c: [1.0; REGRESSORS],
+            prior_d: [1.0; 2],
+            alpha_min: 1e-9,
+            xi0: [0.0; 3],
+        };
+        let core = <Degree<3> as ObserverOrder<3>>::build(&cfg, Crisp).unwrap();
+        let sens = ParamModel::new(&arm_model(&ArmParams::paper(0.07)), None).unwrap();
+        let law = RobustLaw::new(&arm, core, Some(InputRegressor::new(sens)));
+        let dz = Deadzone::new(0.2, 0.2).unwrap();
+        let reference = Sine {
+            amp: design.f[0],
+            omega: 2.0 * std::f64::consts::PI / 6.0,
+            bias: 0.0,
+        };
+        let mut sim = Simulation::builder(
+            &arm,
+            &arm,
+            law,
+            ReferenceModel::new(design.f).unwrap(),
+            reference,
+        )
+        .actuator(&dz)
+        .config(SimConfig {
+            ts: 1e-3,
+            steps,
+            ..SimConfig::default()
+        })
+        .build()
+        .unwrap();
+        let before = allocations_so_far();
+        let traj = sim.run().expect("the run completes");
+        let after = allocations_so_far();
+        assert_eq!(traj.len(), steps + 1);
+        after - before
+    };
+    let short = run(10);
+    let long = run(10_000);
+    assert_eq!(
+        long, short,
+        "10 000 steps allocate {long} times, 10 steps {short} times"
+    );
+}

@@ -97,7 +97,7 @@ fn regressor<const N: usize>(
 ) -> Option<[f64; REGRESSORS]> {
     let g: [f64; N] = core::array::from_fn(|i| 0.5 * (a.g[i] + b.g[i]));
     let g2: f64 = g.iter().map(|v| v * v).sum();
-    if !(g2 > 0.0) {
+    if g2.is_nan() || g2 <= 0.0 {
         return None;
     }
     let mut phi = [0.0; REGRESSORS];

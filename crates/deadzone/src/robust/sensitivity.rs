@@ -205,7 +205,7 @@ mod tests {
     fn derivatives_are_exact() {
         let p = ArmParams::paper(0.07);
         let mut m = ParamModel::new(&arm_model(&p), None).unwrap();
-        let names: Vec<&str> = m.chosen().collect();
+        let names: Vec<String> = m.chosen().map(String::from).collect();
         assert_eq!(names, ["I", "J", "L", "M", "b", "g", "ke"]);
         let x = [0.4, -0.3, 0.2, 0.9];
         let mut d = [[0.0; 4]; MAX_PARAMS];

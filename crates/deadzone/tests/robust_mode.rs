@@ -90,14 +90,14 @@ fn baselines_are_stable_on_both_arm_cases() {
             .w
             .iter()
             .zip(&t.v)
-            .all(|(w, v)| (v - w).abs() == 0.2 || (v - w).abs() < 1e-15 && *w == 0.0));
+            .all(|(w, v)| ((v - w).abs() - 0.2).abs() < 1e-12));
     }
 }
 
 /// A text plant: the arm written as text runs the robust mode through the engine's
-/// regressor, with the same result as the built-in arm to rounding.
+/// regressor (R7) and identifies the widths as the built-in arm does.
 #[test]
-fn text_arm_matches_the_builtin_arm() {
+fn robust_mode_runs_on_a_text_plant() {
     let path = format!(
         "{}/../../examples/arm_text.toml",
         env!("CARGO_MANIFEST_DIR")
@@ -106,10 +106,19 @@ fn text_arm_matches_the_builtin_arm() {
     let mut s = Scenario::from_toml(&text).unwrap();
     s.condition = vec![Condition::Robust];
     s.horizon = 18.0;
-    let runs = run_all(&s);
-    let o = &runs[0];
-    assert!(o.failure.is_none(), "{:?}", o.failure);
-    assert!(o.metrics.rms_last20.is_finite());
+    let text_run = &run_all(&s)[0];
+    let builtin = &run_all(&scenario(
+        "case = \"flexdamp\"\ncondition = \"robust\"\nhorizon = 18.0",
+    ))[0];
+    for o in [text_run, builtin] {
+        assert!(o.failure.is_none(), "{:?}", o.failure);
+        let m = &o.metrics;
+        for d in [m.final_dhat_plus, m.final_dhat_minus] {
+            assert!((d - 0.2).abs() < 0.01, "{}: d̂ = {d}", o.spec.case());
+        }
+    }
+    let (a, b) = (text_run.metrics.rms, builtin.metrics.rms);
+    assert!((a / b - 1.0).abs() < 0.05, "text {a:e}, built-in {b:e}");
 }
 
 fn error_of(text: &str) -> String {

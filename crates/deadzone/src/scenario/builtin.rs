@@ -29,6 +29,8 @@ impl Scenario {
             analysis: AnalysisSpec::default(),
             compensator: CompensatorSpec::default(),
             truth: None,
+            robust: None,
+            pid: None,
             sweep: Vec::new(),
             montecarlo: None,
         }

@@ -105,6 +105,22 @@ where
     }
 }
 
+/// `[e(0), …, e(N − 1)]`, built by a plain loop over an initialised array: the same values as
+/// `core::array::from_fn(e)`, which in the per-step chain of [`lie_f_and_g`] (over wide jet
+/// scalars, where the closure is not fully inlined) costs its drop-guard bookkeeping for
+/// every element.
+#[inline(always)]
+fn array<T: Copy, const N: usize>(e: impl Fn(usize) -> T) -> [T; N] {
+    let mut a = match N {
+        0 => return core::array::from_fn(e),
+        _ => [e(0); N],
+    };
+    for (i, v) in a.iter_mut().enumerate().skip(1) {
+        *v = e(i);
+    }
+    a
+}
+
 /// `L_f^k s(x)` for `k = 0..=order` (entries past `order` are unspecified).
 ///
 /// # Panics
@@ -172,8 +188,7 @@ where
     assert!(order >= 1, "lie_f_and_g needs order >= 1");
     let f = plant.f(x);
     let g = plant.g(x);
-    let y: [Dual<Dual<f64>>; N] =
-        core::array::from_fn(|i| Dual::new(Dual::new(x[i], g[i]), Dual::new(f[i], 0.0)));
+    let y: [Dual<Dual<f64>>; N] = array(|i| Dual::new(Dual::new(x[i], g[i]), Dual::new(f[i], 0.0)));
     let mut out = ([0.0; CHAIN_LEN], [0.0; CHAIN_LEN], [0.0; CHAIN_LEN]);
     let mut put = |k: usize, d: Dual<Dual<f64>>| {
         out.0[k] = d.re.re;
@@ -184,29 +199,23 @@ where
         1 => put(0, s.eval(&y)),
         2 => {
             let x1 = plant.f(&y);
-            let p = s.eval(&core::array::from_fn(|i| Dual::new(y[i], x1[i])));
+            let p = s.eval(&array(|i| Dual::new(y[i], x1[i])));
             put(0, p.re);
             put(1, p.eps);
         }
         3 => {
             let x1 = plant.f(&y);
-            let x2 = plant.f(&core::array::from_fn(|i| Dual::new(y[i], x1[i])));
-            let p = s.eval(&core::array::from_fn(|i| {
-                Dual2::new(y[i], x1[i], x2[i].eps)
-            }));
+            let x2 = plant.f(&array(|i| Dual::new(y[i], x1[i])));
+            let p = s.eval(&array(|i| Dual2::new(y[i], x1[i], x2[i].eps)));
             put(0, p.re);
             put(1, p.v1);
             put(2, p.v2);
         }
         4 => {
             let x1 = plant.f(&y);
-            let x2 = plant.f(&core::array::from_fn(|i| Dual::new(y[i], x1[i])));
-            let x3 = plant.f(&core::array::from_fn(|i| {
-                Dual2::new(y[i], x1[i], x2[i].eps)
-            }));
-            let p = s.eval(&core::array::from_fn(|i| {
-                Dual3::new(y[i], x1[i], x2[i].eps, x3[i].v2)
-            }));
+            let x2 = plant.f(&array(|i| Dual::new(y[i], x1[i])));
+            let x3 = plant.f(&array(|i| Dual2::new(y[i], x1[i], x2[i].eps)));
+            let p = s.eval(&array(|i| Dual3::new(y[i], x1[i], x2[i].eps, x3[i].v2)));
             put(0, p.re);
             put(1, p.v1);
             put(2, p.v2);

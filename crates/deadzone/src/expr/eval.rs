@@ -240,7 +240,11 @@ impl Program {
         }
     }
 
-    #[inline]
+    /// The tape over the register file `regs`. Every register index is taken modulo
+    /// `regs.len()` (it is always smaller: the compiler allocated `registers ≤ regs.len()`),
+    /// which, inlined at the fixed-size files of [`Program::run`], is a mask and lets the
+    /// compiler drop the bounds check of every operand and result.
+    #[inline(always)]
     fn run_in<D: Scalar, H: Hook<D>>(
         &self,
         regs: &mut [D],
@@ -248,19 +252,25 @@ impl Program {
         out: &mut [D],
         hook: &mut H,
     ) -> Result<(), H::Error> {
-        for (i, r) in regs[..self.vars].iter_mut().enumerate() {
-            *r = x.get(i).copied().unwrap_or(D::from(f64::NAN));
+        let len = regs.len();
+        debug_assert!(self.registers <= len);
+        if x.len() >= self.vars {
+            regs[..self.vars].copy_from_slice(&x[..self.vars]);
+        } else {
+            for (i, r) in regs[..self.vars].iter_mut().enumerate() {
+                *r = x.get(i).copied().unwrap_or(D::from(f64::NAN));
+            }
         }
         for (pos, ins) in self.code.iter().enumerate() {
             hook.before(pos, ins, regs)?;
             let v = step(ins.op, regs);
             hook.after(pos, &v)?;
-            regs[ins.dst as usize] = v;
+            regs[ins.dst as usize % len] = v;
         }
         hook.finish(regs)?;
         for (o, v) in out.iter_mut().zip(&self.outputs) {
             *o = match *v {
-                Value::Reg(r) => regs[r as usize],
+                Value::Reg(r) => regs[r as usize % len],
                 Value::Const(c) => D::from(c),
             };
         }
@@ -271,7 +281,7 @@ impl Program {
 /// One operation on the registers `r`.
 #[inline(always)]
 fn step<D: Scalar>(op: Op, r: &[D]) -> D {
-    let g = |a: Reg| r[a as usize];
+    let g = |a: Reg| r[a as usize % r.len()];
     match op {
         Op::Add(a, b) => g(a) + g(b),
         Op::Sub(a, b) => g(a) - g(b),

@@ -264,3 +264,27 @@ proptest! {
         prop_assert_eq!(eval(&e, &x, &prm), eval(&again, &x, &prm));
     }
 }
+
+/// The register file's edge cases: a state shorter than the variables reads the missing one
+/// as NaN, a longer one is cut to them, and a program of more than 64 registers (on the
+/// heap) gives the same bits as the sum evaluated directly.
+#[test]
+fn short_long_states_and_many_registers() {
+    let e = p("x1 + 2*x3");
+    assert!(eval(&e, &[1.0, 2.0], &[0.0; 2]).is_nan());
+    assert_eq!(eval(&e, &[1.0, 2.0, 3.0, 9.0], &[0.0; 2]), 7.0);
+    // s1 + (s2 + (… + s80)): the 80 products sk = sin(k x1) x2 are all alive before the
+    // innermost sum, more than 64 registers.
+    let mut src = "sin(80*x1)*x2".to_string();
+    for k in (1..80).rev() {
+        src = format!("sin({k}*x1)*x2 + ({src})");
+    }
+    let program = Program::new(&[&p(&src)], &[0.0; 2]).unwrap();
+    assert!(program.registers > 64, "{} registers", program.registers);
+    let x = [0.7, -1.3, 0.2];
+    let s = |k: i32| (f64::from(k) * x[0]).sin() * x[1];
+    let want = (1..80).rev().fold(s(80), |acc, k| s(k) + acc);
+    let mut out = [f64::NAN];
+    program.eval(&x, &mut out);
+    assert_eq!(out[0].to_bits(), want.to_bits());
+}

@@ -1,7 +1,10 @@
 //! Profiling driver: the `main` scenario's compensated run with the engine (or the
 //! hand-coded normal form), repeated.
 //!
-//! `cargo run --release -p deadzone --example profile_engine -- [repeats] [engine|hand] [flex|flexdamp]`
+//! `cargo run --release -p deadzone --example profile_engine -- [repeats] [engine|hand] [flex|flexdamp] [FILE]`
+//!
+//! With a scenario file `FILE` (e.g. `examples/arm_text.toml`), the run is its case of that
+//! name (`arm` for the text arm) instead of the `main` scenario's.
 //!
 //! Prints the time per run, the control steps per second, and a checksum of every recorded
 //! value (bits), so two builds can be compared for identical results.
@@ -32,7 +35,10 @@ fn main() {
         _ => LinearizationKind::Engine,
     };
     let case = std::env::args().nth(3).unwrap_or_else(|| "flex".into());
-    let mut s = Scenario::main();
+    let mut s = match std::env::args().nth(4) {
+        Some(file) => Scenario::from_toml(&std::fs::read_to_string(&file).unwrap()).unwrap(),
+        None => Scenario::main(),
+    };
     s.design.linearization = kind;
     let stem = format!("{case}_dzcomp");
     let spec = s

@@ -271,8 +271,8 @@ proptest! {
 #[test]
 fn short_long_states_and_many_registers() {
     let e = p("x1 + 2*x3");
-    assert!(eval(&e, &[1.0, 2.0], &[0.0; 2]).is_nan());
-    assert_eq!(eval(&e, &[1.0, 2.0, 3.0, 9.0], &[0.0; 2]), 7.0);
+    assert!(eval(&e, &[1.0f64, 2.0], &[0.0; 2]).is_nan());
+    assert_eq!(eval(&e, &[1.0f64, 2.0, 3.0, 9.0], &[0.0; 2]), 7.0);
     // s1 + (s2 + (… + s80)): the 80 products sk = sin(k x1) x2 are all alive before the
     // innermost sum, more than 64 registers.
     let mut src = "sin(80*x1)*x2".to_string();

@@ -100,3 +100,12 @@ def test_control_law_refuses_bad_input_naming_it():
         law.output(0.0, law.initial_state, [0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="controller state"):
         law.update(0.0, [0.0], [0.0] * 4)
+
+
+@pytest.mark.parametrize("condition", ["robust", "adrc", "pid"])
+def test_control_law_refuses_the_robust_family(condition):
+    # These controllers have states (observer, identifier, integrator) the paper's discrete
+    # map has not: run as a control law they would silently be the uncompensated controller.
+    text = f'name = "r"\ncase = "flexdamp"\ncondition = "{condition}"\n'
+    with pytest.raises(ValueError, match=f"condition {condition} is not available"):
+        deadzone.control.controller(text)

@@ -196,6 +196,17 @@ impl ControlLaw {
                 names.join(", ")
             ))
         })?;
+        if spec.condition.is_robust_family() {
+            // The robust mode and its baselines carry an observer, a width identifier or an
+            // integrator that this discrete map does not have: refused rather than run as
+            // the paper's controller without compensation.
+            return Err(err(format!(
+                "run {:?}: condition {} is not available as a control law here (nodz, dz and \
+                 dzcomp are); run it with deadzone.run",
+                spec.stem(),
+                spec.condition
+            )));
+        }
         let design = &spec.design;
         let mode = spec.mode().map_err(|e| err(e.to_string()))?;
         let membership = match design.compensator.membership {

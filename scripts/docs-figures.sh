@@ -19,6 +19,7 @@ cp "$out/montecarlo/montecarlo/hist_dhat_error_flex.png" docs/montecarlo_dhat_er
 cp "$out/model_error/montecarlo/bands_flex_dzcomp.png" docs/model_error_bands_flex_dzcomp.png
 "$bin" sweep examples/sweep_model_error.toml --out "$out" > /dev/null
 cp "$out/sweep_model_error/sweep/profile_flexdamp_dzcomp.png" docs/sweep_model_error_flexdamp.png
+cp "$out/sweep_model_error/sweep/sweep_rms_last20_flex_log.png" docs/modes_flex.png
 "$bin" run examples/two_tank.toml --out "$out" > /dev/null
 cp "$out/two_tank/two_tank.png" docs/two_tank.png
 echo "updated docs/*.png"

@@ -52,9 +52,11 @@ def rate_during(work):
     "work",
     [
         lambda: deadzone.montecarlo(dict(LONG_MC, montecarlo=dict(LONG_MC["montecarlo"], runs=8))),
-        lambda: deadzone.compare({"case": "flex", "horizon": 30.0}),
+        # Long enough (a million control steps and more) to be told apart from the thread's
+        # own rate on a fast build too.
+        lambda: deadzone.compare({"case": "flex", "horizon": 240.0}),
         lambda: deadzone.sweep(
-            {"case": "flex", "condition": "dzcomp", "horizon": 30.0,
+            {"case": "flex", "condition": "dzcomp", "horizon": 240.0,
              "sweep": [{"field": "deadzone.d_plus", "values": [0.1, 0.2, 0.3, 0.4]}]}
         ),
     ],

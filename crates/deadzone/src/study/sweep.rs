@@ -234,6 +234,29 @@ pub fn write(
                 &metric_label(s, metric),
                 &series,
             )?);
+            // Per case, the conditions on a log scale: errors of different methods differ by
+            // decades, and on the linear figure the small ones lie on the axis.
+            let mut cases: Vec<&str> = Vec::new();
+            for (c, _) in &groups {
+                if !cases.contains(&c.as_str()) {
+                    cases.push(c);
+                }
+            }
+            for case in cases {
+                let of_case: Vec<(&str, &[f64], &[f64])> = groups
+                    .iter()
+                    .zip(&data)
+                    .filter(|((c, _), _)| c == case)
+                    .map(|((_, k), (_, x, y))| (k.label(), x.as_slice(), y.as_slice()))
+                    .collect();
+                files.extend(plot::log_line_plot(
+                    &dir.join(format!("sweep_{metric_name}_{case}_log")),
+                    &format!("{metric_name} against {}, {case}", s.sweep[0].field),
+                    &field_label(s, &s.sweep[0].field),
+                    &metric_label(s, metric),
+                    &of_case,
+                )?);
+            }
         }
         2 => {
             let mut xs = axes[0].clone();

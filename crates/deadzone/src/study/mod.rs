@@ -199,7 +199,7 @@ pub fn record(job: &Job, progress: &(dyn Fn(u64) + Sync)) -> RunRecord {
     record_cancellable(job, progress, &NEVER).expect("never cancelled")
 }
 
-/// As [`record`], stopped when `cancel` is set (from another thread): a job cancelled before
+/// As [`record()`], stopped when `cancel` is set (from another thread): a job cancelled before
 /// or during its run gives [`StudyError::Cancelled`] and no record, so that a cancelled run is
 /// never taken for a finished one.
 pub fn record_cancellable(

@@ -72,8 +72,12 @@ def interrupted(code, tmp_path, wait=0.7):
     and returns (seconds from the signal to the exit, stdout, stderr)."""
     script = tmp_path / "long.py"
     script.write_text(textwrap.dedent(code))
+    # A process started in the background by a non-interactive shell (CI) inherits SIGINT
+    # ignored, and Python then installs no KeyboardInterrupt handler: give the child the
+    # default disposition, as an interactive session has.
     p = subprocess.Popen(
         [sys.executable, str(script)],
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -17,7 +17,7 @@ use crate::robust::{
     Degree, InputRegressor, ObserverOrder, ParamModel, PidLaw, RobustConfig, RobustLaw, REGRESSORS,
 };
 use crate::scenario::{Case, Condition, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
-use crate::sim::{BuildError, Cancel, Progress, SimConfig, SimError, Simulation};
+use crate::sim::{BuildError, Cancel, Progress, SimError, Simulation};
 use crate::trajectory::Trajectory;
 
 /// The result of one run: the trajectory (complete, or up to the failure) and its metrics.
@@ -351,13 +351,7 @@ where
     let sim = Simulation::builder(plant, lin, controller, model, spec.reference())
         .x0(array::<N>(&exp.x0, spec.n(), spec.rho())?)
         .zm0(arr(&design.zm0)?)
-        .config(SimConfig {
-            ts: exp.ts,
-            steps: exp.steps,
-            substeps: exp.substeps,
-            state_bound: exp.state_bound,
-            alpha_ratio_min: exp.alpha_ratio_min,
-        })
+        .config(spec.sim_config())
         .observer((Progress(progress.progress), Cancel(progress.cancel)));
     Ok(if spec.condition.has_deadzone() {
         let dz = Deadzone::new(exp.d[0], exp.d[1])?;
@@ -396,13 +390,7 @@ where
     let x0 = array::<N>(&exp.x0, spec.n(), spec.rho())?;
     let model = ReferenceModel::new(f)?;
     let dz = Deadzone::new(exp.d[0], exp.d[1])?;
-    let config = SimConfig {
-        ts: exp.ts,
-        steps: exp.steps,
-        substeps: exp.substeps,
-        state_bound: exp.state_bound,
-        alpha_ratio_min: exp.alpha_ratio_min,
-    };
+    let config = spec.sim_config();
     if spec.condition == Condition::Pid {
         let law = PidLaw::new(rd.pid_p, f, spec.dhat0(), membership, design.alpha_min)?;
         return Ok(

@@ -20,7 +20,7 @@ use super::kinds::{Case, CompensatorKind, Condition, LinearizationKind};
 use super::schema::CompensatorSpec;
 use crate::plant::{ArmParams, ModelSpec};
 use crate::signals::Signals;
-use crate::sim::Sine;
+use crate::sim::{SimConfig, Sine};
 
 /// The plant of a run.
 // A spec is built once per run and never in a loop: the size of the text variant is no cost.
@@ -376,6 +376,18 @@ impl RunSpec {
             CompensatorKind::FixedTrue | CompensatorKind::FixedNominal => Mode::Fixed,
             CompensatorKind::None => Mode::Off,
         })
+    }
+
+    /// The simulator's sampling, horizon and stop tests, from the experiment.
+    pub fn sim_config(&self) -> SimConfig {
+        let exp = &self.0.experiment;
+        SimConfig {
+            ts: exp.ts,
+            steps: exp.steps,
+            substeps: exp.substeps,
+            state_bound: exp.state_bound,
+            alpha_ratio_min: exp.alpha_ratio_min,
+        }
     }
 
     /// The reference input `r_d(t) = amp·sin(ω t) + bias` of the reference model (32).

@@ -14,7 +14,10 @@
 use num_dual::{Dual, Dual2, Dual3};
 
 use crate::plant::ControlAffine;
+
+mod two_dir;
 use crate::scalar::Scalar;
+pub use two_dir::TwoDir;
 
 /// The highest order `K` of `L_f^K s` the chains reach.
 pub const MAX_ORDER: usize = 7;
@@ -158,8 +161,9 @@ where
 
 /// The chain `L_f^k s(x)`, `k = 0..=order − 1`, with both of its derivatives `L_f L_f^k s` and
 /// `L_g L_f^k s` from a single evaluation: the base scalar carries two independent
-/// directions (`Dual<Dual<f64>>`, the outer `ε` along `f`, the inner along `g`; the cross
-/// term is unused). Returns `(L_f^k s, L_f^{k+1} s, L_g L_f^k s)` for `k < order`.
+/// directions ([`TwoDir`]: `Dual<Dual<f64>>`, the outer `ε` along `f`, the inner along `g`,
+/// without the cross term, which is unused; the results are those of `Dual<Dual<f64>>` bit for
+/// bit). Returns `(L_f^k s, L_f^{k+1} s, L_g L_f^k s)` for `k < order`.
 ///
 /// This is what the linearizing law needs per control step (`ξ`, `β = L_f^ρ h`,
 /// `α = L_g L_f^{ρ−1} h`) with `order = ρ`.
@@ -188,12 +192,12 @@ where
     assert!(order >= 1, "lie_f_and_g needs order >= 1");
     let f = plant.f(x);
     let g = plant.g(x);
-    let y: [Dual<Dual<f64>>; N] = array(|i| Dual::new(Dual::new(x[i], g[i]), Dual::new(f[i], 0.0)));
+    let y: [TwoDir; N] = array(|i| TwoDir::new(x[i], g[i], f[i]));
     let mut out = ([0.0; CHAIN_LEN], [0.0; CHAIN_LEN], [0.0; CHAIN_LEN]);
-    let mut put = |k: usize, d: Dual<Dual<f64>>| {
-        out.0[k] = d.re.re;
-        out.1[k] = d.eps.re;
-        out.2[k] = d.re.eps;
+    let mut put = |k: usize, d: TwoDir| {
+        out.0[k] = d.value();
+        out.1[k] = d.f;
+        out.2[k] = d.along_g();
     };
     match order {
         1 => put(0, s.eval(&y)),
@@ -337,6 +341,133 @@ mod tests {
                     let fd = (p[k] - m[k]) / (2.0 * h);
                     prop_assert!((fd - rows[k][i]).abs() < 1e-5 * (1.0 + fd.abs()), "k {k} i {i}");
                 }
+            }
+        }
+    }
+
+    /// `lie_f_and_g` as it was over the full nested dual `Dual<Dual<f64>>` (cross term
+    /// included): the reference the chain over [`TwoDir`] must equal bit for bit.
+    fn lie_f_and_g_full<P, S, const N: usize>(
+        plant: &P,
+        s: &S,
+        x: &[f64; N],
+        order: usize,
+    ) -> [[u64; CHAIN_LEN]; 3]
+    where
+        P: ControlAffine<N>,
+        S: ScalarField<N>,
+    {
+        let f = plant.f(x);
+        let g = plant.g(x);
+        let y: [Dual<Dual<f64>>; N] =
+            array(|i| Dual::new(Dual::new(x[i], g[i]), Dual::new(f[i], 0.0)));
+        let mut out = [[0u64; CHAIN_LEN]; 3];
+        let mut put = |k: usize, d: Dual<Dual<f64>>| {
+            out[0][k] = d.re.re.to_bits();
+            out[1][k] = d.eps.re.to_bits();
+            out[2][k] = d.re.eps.to_bits();
+        };
+        match order {
+            1 => put(0, s.eval(&y)),
+            2 => {
+                let x1 = plant.f(&y);
+                let p = s.eval(&array(|i| Dual::new(y[i], x1[i])));
+                put(0, p.re);
+                put(1, p.eps);
+            }
+            3 => {
+                let x1 = plant.f(&y);
+                let x2 = plant.f(&array(|i| Dual::new(y[i], x1[i])));
+                let p = s.eval(&array(|i| Dual2::new(y[i], x1[i], x2[i].eps)));
+                put(0, p.re);
+                put(1, p.v1);
+                put(2, p.v2);
+            }
+            4 => {
+                let x1 = plant.f(&y);
+                let x2 = plant.f(&array(|i| Dual::new(y[i], x1[i])));
+                let x3 = plant.f(&array(|i| Dual2::new(y[i], x1[i], x2[i].eps)));
+                let p = s.eval(&array(|i| Dual3::new(y[i], x1[i], x2[i].eps, x3[i].v2)));
+                put(0, p.re);
+                put(1, p.v1);
+                put(2, p.v2);
+                put(3, p.v3);
+            }
+            _ => {
+                let c = chain_any(plant, s, &y, order - 1);
+                for (k, d) in c.into_iter().enumerate().take(order) {
+                    put(k, d);
+                }
+            }
+        }
+        out
+    }
+
+    /// The chain of [`lie_f_and_g`] as bits.
+    fn bits<P: ControlAffine<N>, const N: usize>(
+        plant: &P,
+        x: &[f64; N],
+        order: usize,
+    ) -> [[u64; CHAIN_LEN]; 3] {
+        let (a, b, c) = lie_f_and_g(plant, &Output(plant), x, order);
+        let mut out = [[0u64; CHAIN_LEN]; 3];
+        for k in 0..order {
+            out[0][k] = a[k].to_bits();
+            out[1][k] = b[k].to_bits();
+            out[2][k] = c[k].to_bits();
+        }
+        out
+    }
+
+    /// A text plant of three states that applies every operation of the expression language
+    /// (every function, `/` both ways, the three powers, constants on either side), with a
+    /// state-dependent `g` and a nonlinear `h`.
+    fn every_function_plant() -> crate::plant::ModelPlant {
+        let spec = crate::plant::ModelSpec {
+            name: "every".into(),
+            states: None,
+            f: vec![
+                "sin(x2)*cos(x3) + tan(x1/4) - exp(-x1) + ln(x2) + 2/x3".into(),
+                "sqrt(x1)*tanh(x3) - atan(x2) + abs(x1 - x3)/x2 + x1^3 - x2^2.5".into(),
+                "x1^x2 + 2^x3 - x3^-2 + k*x1 - (x2 - k)/k + x3^n".into(),
+            ],
+            g: vec!["0".into(), "1 + x1^2".into(), "cos(x2)/(2 + x1)".into()],
+            h: "x1 + exp(x2)/10".into(),
+            eta: vec![],
+            params: [("k".to_string(), 1.5), ("n".to_string(), 2.0)]
+                .into_iter()
+                .collect(),
+            output: None,
+            input: None,
+            units: crate::plant::UnitsSpec::default(),
+        };
+        crate::plant::ModelPlant::new(&spec).unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The chain over [`TwoDir`] equals the chain over the full nested dual bit for bit:
+        /// the arm (Rust) at every order the jets and the nested chain serve, and a text plant
+        /// that applies every function of the expression language.
+        #[test]
+        fn two_directions_equal_the_full_nested_dual(
+            x in prop::array::uniform4(-2.0f64..2.0),
+            y in prop::array::uniform3(0.3f64..2.0),
+        ) {
+            for b in [0.0, 0.07] {
+                let arm = FlexArm::new(ArmParams::paper(b)).unwrap();
+                for order in 1..=4 {
+                    prop_assert_eq!(bits(&arm, &x, order), lie_f_and_g_full(&arm, &Output(&arm), &x, order));
+                }
+            }
+            let m = every_function_plant();
+            for order in 1..=6 {
+                prop_assert_eq!(
+                    bits::<_, 3>(&m, &y, order),
+                    lie_f_and_g_full::<_, _, 3>(&m, &Output(&m), &y, order),
+                    "order {}", order
+                );
             }
         }
     }

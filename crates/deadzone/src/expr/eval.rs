@@ -214,8 +214,21 @@ impl Program {
     ///
     /// A variable beyond `x.len()` reads as NaN; outputs beyond `out.len()` are not
     /// written, and entries of `out` beyond the outputs are left as they are.
+    ///
+    /// A program without instructions (every output a state variable or a constant, as a
+    /// plant's `h = x1` or a constant `g`) reads its outputs straight from `x`, without a
+    /// register file: the same values.
     #[inline]
     pub fn eval<D: Scalar>(&self, x: &[D], out: &mut [D]) {
+        if self.code.is_empty() {
+            for (o, v) in out.iter_mut().zip(&self.outputs) {
+                *o = match *v {
+                    Value::Reg(r) => x.get(r as usize).copied().unwrap_or(D::from(f64::NAN)),
+                    Value::Const(c) => D::from(c),
+                };
+            }
+            return;
+        }
         match self.run(x, out, &mut NoHook) {
             Ok(()) => {}
             Err(never) => match never {},

@@ -288,3 +288,39 @@ fn short_long_states_and_many_registers() {
     program.eval(&x, &mut out);
     assert_eq!(out[0].to_bits(), want.to_bits());
 }
+
+/// A program without instructions (outputs that are state variables or constants) reads
+/// them from the state directly: the values of the register file's path, a missing
+/// variable as NaN, over `f64` and the engine's jets.
+#[test]
+fn programs_without_instructions() {
+    use crate::lie::TwoDir;
+    use num_dual::Dual2;
+    let (h, k) = (p("x2"), p("2.5"));
+    let program = Program::new(&[&h, &k, &p("x1")], &[0.0; 2]).unwrap();
+    assert!(program.code.is_empty());
+    let mut out = [0.0f64; 3];
+    program.eval(&[1.0, -2.0, 7.0], &mut out);
+    assert_eq!(out, [-2.0, 2.5, 1.0]);
+    program.eval(&[1.0], &mut out);
+    assert!(out[0].is_nan() && out[1] == 2.5 && out[2] == 1.0);
+    let j = |x: f64| {
+        Dual2::new(
+            TwoDir::new(x, 0.5, 0.25),
+            TwoDir::new(1.0, 2.0, 3.0),
+            TwoDir::from(x),
+        )
+    };
+    let mut jets = [Dual2::from_re(TwoDir::from(0.0)); 3];
+    program.eval(&[j(1.0), j(-2.0)], &mut jets);
+    assert_eq!(jets[0].re.value(), -2.0);
+    assert_eq!(jets[0].v1.f, 3.0);
+    assert_eq!(jets[1].re.value(), 2.5);
+    assert_eq!(jets[1].v1.value(), 0.0);
+    assert_eq!(jets[2].v2.value(), 1.0);
+    // With an instruction, the register file's path: the same values.
+    let with_code = Program::new(&[&h, &k, &p("x1"), &p("x1*x2")], &[0.0; 2]).unwrap();
+    let mut out4 = [0.0f64; 4];
+    with_code.eval(&[1.0, -2.0], &mut out4);
+    assert_eq!(out4, [-2.0, 2.5, 1.0, -2.0]);
+}

@@ -26,7 +26,9 @@ use num_dual::{Dual, Dual64, DualNum, DualStruct, Mappable};
 type Full = Dual<Dual64>;
 
 /// `x + ε_g g + ε_f f` to first order in each direction, without the cross term `ε_g ε_f`:
-/// a `Dual<Dual<f64>>` whose `eps.eps` is never computed (see the [module documentation](self)).
+/// a `Dual<Dual<f64>>` whose `eps.eps` is never computed. No other component of a result
+/// depends on an operand's cross term, so every operation (the nested dual's own, applied to
+/// the operands with a cross term of 0) gives the nested dual's values bit for bit.
 #[derive(Clone, Copy, Debug)]
 pub struct TwoDir {
     /// The value and its derivative along `g`: the nested dual's real part, `re`.

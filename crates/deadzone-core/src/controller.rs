@@ -208,7 +208,7 @@ impl<T: Float, const R: usize, M: Membership<T>> Controller<T, R, M> {
     /// for the culprit, in the order above. `tests/step_validation.rs` feeds NaN and `±∞`
     /// to every input in every mode, and random mixtures of finite, huge and non-finite
     /// values, to hold this argument to account.
-    #[inline]
+    #[inline(always)]
     pub fn step(&mut self, m: &Measurement<T, R>, ts: T) -> Result<Step<T>, Error> {
         let s = self.outputs(m);
         let ranges = (ts > T::zero()) & (m.alpha.abs() >= self.alpha_min);

@@ -6,9 +6,11 @@
 //! With a scenario file `FILE` (e.g. `examples/arm_text.toml`), the run is its case of that
 //! name (`arm` for the text arm) instead of the `main` scenario's.
 //!
+//! With `PROFILE_REUSE=1` each run records into the trajectory of the run before.
+//!
 //! Prints the time per run, the control steps per second, and a checksum of every recorded
 //! value (bits), so two builds can be compared for identical results.
-use deadzone::run::execute;
+use deadzone::run::execute_into;
 use deadzone::scenario::{LinearizationKind, Scenario};
 
 fn checksum(t: &deadzone::Trajectory) -> u64 {
@@ -47,10 +49,19 @@ fn main() {
         .into_iter()
         .find(|r| r.stem() == stem)
         .unwrap();
-    let mut last = None;
+    let mut last: Option<deadzone::run::RunOutcome> = None;
     let t = std::time::Instant::now();
+    // PROFILE_REUSE=1: every run records into the trajectory of the one before (no fresh
+    // memory after the first run: the cost of the loop without page faults).
+    let reuse = std::env::var_os("PROFILE_REUSE").is_some_and(|v| v == "1");
     for _ in 0..repeats {
-        last = Some(std::hint::black_box(execute(&spec, &|_| {}).unwrap()));
+        let buffer = match (reuse, last.take()) {
+            (true, Some(out)) => out.trajectory,
+            _ => Default::default(),
+        };
+        last = Some(std::hint::black_box(
+            execute_into(&spec, &|_| {}, buffer).unwrap(),
+        ));
     }
     let per = t.elapsed().as_secs_f64() / repeats as f64;
     let sum = last.map_or(0, |out| checksum(&out.trajectory));

@@ -16,6 +16,43 @@
 
 use super::{ControlAffine, Linearization, NormalForm, PlantError, Scalar};
 
+/// `sin x₁` computed once a control step instead of twice: the normal form at `x_k` and the
+/// first RK4 stage of the dynamics at the same `x_k` both need it.
+///
+/// [`sin_cos`] keeps this thread's last argument (its bits) and its sine; [`sin`] returns the
+/// kept sine when asked for the same bits and computes `x.sin()` otherwise. The sine of an
+/// argument is a function of its bits, so the values are those of computing it every time
+/// (`tests::kept_sine_is_the_sine`: `f64::sin_cos` gives the bits of `f64::sin`). The arm
+/// itself stays a plain `Copy + Sync` value; what is kept is one argument a thread.
+mod kept_sine {
+    use std::cell::Cell;
+
+    thread_local! {
+        /// The bits of the last argument of [`sin_cos`] on this thread, and its sine (a NaN
+        /// with the bits of `f64::NAN` at first: `f64::NAN.sin()` is NaN too).
+        static LAST: Cell<(u64, f64)> = const { Cell::new((f64::NAN.to_bits(), f64::NAN)) };
+    }
+
+    /// `(sin x, cos x)`, keeping `x` and `sin x` for [`sin`].
+    #[inline(always)]
+    pub(super) fn sin_cos(x: f64) -> (f64, f64) {
+        let (s, c) = x.sin_cos();
+        LAST.set((x.to_bits(), s));
+        (s, c)
+    }
+
+    /// `sin x`: the kept value if `x` has the bits of the last argument of [`sin_cos`].
+    #[inline(always)]
+    pub(super) fn sin(x: f64) -> f64 {
+        let (bits, s) = LAST.get();
+        if bits == x.to_bits() {
+            s
+        } else {
+            x.sin()
+        }
+    }
+}
+
 /// Physical parameters of the arm (SI units).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -222,6 +259,8 @@ impl ControlAffine<4> for FlexArm {
         x[0]
     }
 
+    /// `f(x) + g(x) u` as [`f`](ControlAffine::f) and [`g`](ControlAffine::g) write it; the
+    /// sine of `x₁` is the one the normal form at the same `x` computed, if it did (`kept_sine`).
     #[inline]
     fn dynamics(&self, x: &[f64; 4], u: f64) -> [f64; 4] {
         let c = &self.c;
@@ -229,7 +268,7 @@ impl ControlAffine<4> for FlexArm {
         let dv = x[1] - x[3];
         [
             x[1],
-            -x[0].sin() * c.mgl_i - dq * c.ke_i - dv * c.b_i,
+            -kept_sine::sin(x[0]) * c.mgl_i - dq * c.ke_i - dv * c.b_i,
             x[3],
             dq * c.ke_j + dv * c.b_j + u / self.p.j,
         ]
@@ -263,7 +302,7 @@ impl Linearization<4, 4> for FlexArm {
         debug_assert!(p.b == 0.0, "the relative-degree-4 form needs b = 0");
         let a = self.c.mgl_i;
         let ki = self.c.ke_i;
-        let (s, c) = x[0].sin_cos();
+        let (s, c) = kept_sine::sin_cos(x[0]);
         NormalForm {
             xi: [
                 x[0],
@@ -292,7 +331,7 @@ impl Linearization<4, 3> for FlexArm {
         let p = &self.p;
         debug_assert!(p.b > 0.0, "the relative-degree-3 form needs b > 0");
         let (a, ki, bi) = (self.c.mgl_i, self.c.ke_i, self.c.b_i);
-        let (s, c) = x[0].sin_cos();
+        let (s, c) = kept_sine::sin_cos(x[0]);
         let dq = x[0] - x[2];
         let dv = x[1] - x[3];
         NormalForm {
@@ -463,6 +502,37 @@ mod tests {
         let a = arm(0.07);
         assert!(chain_error::<3>(&a, &x, 3.0, w_engine::<3>(&a)) < 1e-7);
         assert!(chain_error::<3>(&a, &x, 3.0, w_paper_50(&a)) > 1e-2);
+    }
+
+    /// What `kept_sine` relies on: `f64::sin_cos` (libm's `sincos`, once LLVM fuses the two
+    /// calls) gives the bits of `f64::sin`, over the arm's range, tiny arguments (the runs
+    /// start at `x₁ = 0`), both zeros and large ones; and the kept sine is returned only for
+    /// the same bits.
+    #[test]
+    fn kept_sine_is_the_sine() {
+        use std::hint::black_box;
+        let mut args = vec![0.0, -0.0, 1e-300, -5e-324, 3.0, -1e6, 1e22, f64::MAX];
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..200_000 {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            // uniform in [-4, 4], and log-uniform magnitudes from 2^-60 to 2^4
+            let unit = (seed >> 11) as f64 / (1u64 << 53) as f64;
+            args.push(8.0 * unit - 4.0);
+            let mag = (2f64).powf(-60.0 + 64.0 * unit);
+            args.push(if seed & 1 == 0 { mag } else { -mag });
+        }
+        for x in args {
+            let (s, _) = kept_sine::sin_cos(black_box(x));
+            assert_eq!(s.to_bits(), black_box(x).sin().to_bits(), "sin {x:e}");
+            assert_eq!(kept_sine::sin(black_box(x)).to_bits(), s.to_bits());
+        }
+        // Another argument is computed, not taken from the memory: also -0 after +0.
+        kept_sine::sin_cos(0.0);
+        assert_eq!(kept_sine::sin(-0.0).to_bits(), (-0.0f64).to_bits());
+        kept_sine::sin_cos(0.5);
+        assert_eq!(kept_sine::sin(0.25), 0.25f64.sin());
     }
 
     #[test]

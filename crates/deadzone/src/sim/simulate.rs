@@ -77,6 +77,7 @@ where
         // α's sign and size at x_0: the guard against a singular linearizing law along the run.
         // (An unusable α(x_0) disarms it; the controller then refuses the first step itself.)
         let alpha0 = linearization.normal_form(&x).alpha;
+        let limit = state_limit(config.state_bound);
         let (alpha_sign, alpha_floor) = if alpha0.is_finite() && alpha0 != 0.0 {
             (alpha0.signum(), config.alpha_ratio_min * alpha0.abs())
         } else {
@@ -143,7 +144,7 @@ where
                 x = rk4_step(|_, x| plant.dynamics(x, u), tj, &x, h);
                 zm = model.rk4_step(&zm, tj, h, |t| r_d.at(t));
             }
-            if !(within(&x, config.state_bound) && within(&zm, config.state_bound)) {
+            if !(within(&x, limit) & within(&zm, limit)) {
                 if let Some(failure) = check(&x, Component::State, config.state_bound)
                     .or_else(|| check(&zm, Component::Model, config.state_bound))
                 {
@@ -194,13 +195,25 @@ impl<P, L, C, Rf, A, Ob, const N: usize, const R: usize> Simulation<'_, P, L, C,
     }
 }
 
-/// Whether every component is finite and within `±bound` (the fast path of [`check`]; a NaN
-/// fails the comparison).
+/// The limit of [`within`] for the bound `±bound`: `min(bound, f64::MAX)`, and `f64::MAX` for
+/// a NaN bound (which [`check`] never reports), so that one comparison `|v| ≤ limit` also
+/// rejects `±∞` and NaN.
+fn state_limit(bound: f64) -> f64 {
+    if bound < f64::MAX {
+        bound
+    } else {
+        f64::MAX
+    }
+}
+
+/// Whether every component is finite and within the [`state_limit`] `limit` (the fast path
+/// of [`check`]: it is `false` whenever [`check`] finds a failure; a NaN or `±∞` fails the
+/// comparison). Branch-free: one comparison a component.
 #[inline(always)]
-fn within<const K: usize>(s: &[f64; K], bound: f64) -> bool {
+fn within<const K: usize>(s: &[f64; K], limit: f64) -> bool {
     let mut ok = true;
     for &v in s {
-        ok &= v.abs() <= bound && v.abs() < f64::INFINITY;
+        ok &= v.abs() <= limit;
     }
     ok
 }
@@ -253,5 +266,27 @@ fn fail<E>(traj: Trajectory, step: usize, t: f64, x: &[f64], failure: Failure<E>
         x: x.to_vec(),
         failure,
         partial: Box::new(traj),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast test says "within" exactly when the slow one finds no failure.
+    #[test]
+    fn within_agrees_with_check() {
+        let values = [0.0, -0.0, 1.0, -2.0, 2.0, 2.5, f64::MAX, f64::INFINITY, f64::NAN];
+        for bound in [2.0, 1e6, f64::MAX, f64::INFINITY] {
+            let limit = state_limit(bound);
+            for a in values {
+                for b in values {
+                    let s = [a, b];
+                    let failure = check::<(), 2>(&s, Component::State, bound);
+                    assert_eq!(within(&s, limit), failure.is_none(), "{s:?} bound {bound}");
+                }
+            }
+        }
+        assert_eq!(state_limit(f64::NAN), f64::MAX);
     }
 }

@@ -276,7 +276,17 @@ mod tests {
     /// The fast test says "within" exactly when the slow one finds no failure.
     #[test]
     fn within_agrees_with_check() {
-        let values = [0.0, -0.0, 1.0, -2.0, 2.0, 2.5, f64::MAX, f64::INFINITY, f64::NAN];
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -2.0,
+            2.0,
+            2.5,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
         for bound in [2.0, 1e6, f64::MAX, f64::INFINITY] {
             let limit = state_limit(bound);
             for a in values {

@@ -55,9 +55,11 @@ fn main() {
     // memory after the first run: the cost of the loop without page faults).
     let reuse = std::env::var_os("PROFILE_REUSE").is_some_and(|v| v == "1");
     for _ in 0..repeats {
-        let buffer = match (reuse, last.take()) {
-            (true, Some(out)) => out.trajectory,
-            _ => Default::default(),
+        // Without it, the outcome before is dropped after the run, as `execute` in a loop does.
+        let buffer = if reuse {
+            last.take().map(|out| out.trajectory).unwrap_or_default()
+        } else {
+            Default::default()
         };
         last = Some(std::hint::black_box(
             execute_into(&spec, &|_| {}, buffer).unwrap(),

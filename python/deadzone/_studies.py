@@ -109,9 +109,11 @@ def sweep(
 ) -> Study:
     """``deadzone sweep``: the grid of the scenario's ``[[sweep]]`` axes, every case and
     condition at every point. ``shard`` (``"i/N"`` or ``(i, N)``) runs the runs ``k ≡ i
-    (mod N)``. With ``out`` the study folder ``<out>/<name>/sweep`` is written as the CLI
-    writes it (records as they finish; ``summary.csv`` and the figure of ``metric`` when the
-    study is complete); ``resume`` continues from its records, ``overwrite`` deletes them.
+    (mod N)``; ``"auto"`` (or ``"auto/N"``) is the shard of the batch system's job array task,
+    as ``--shard auto``. With ``out`` the study folder ``<out>/<name>/sweep`` is written as the
+    CLI writes it (records as they finish, a line each in ``runs/records.jsonl``;
+    ``summary.csv`` and the figure of ``metric`` when the study is complete); ``resume``
+    continues from its records, ``overwrite`` deletes them.
 
     Bad input raises ``ValueError`` naming the field, a folder that cannot be written
     ``OSError``; Ctrl-C raises ``KeyboardInterrupt`` (with ``out``, the records written so

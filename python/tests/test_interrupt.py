@@ -2,6 +2,7 @@
 within a second, not after the work: the library's runs check a cancellation flag every few
 thousand control steps while the calling thread runs Python's signal handlers."""
 
+import json
 import os
 import signal
 import subprocess
@@ -137,6 +138,10 @@ def test_ctrl_c_stops_a_study_and_keeps_its_records(tmp_path):
     folder = tmp_path / "out" / "long" / "montecarlo"
     # The folder is released (no lock), holds whole records only, and resumes.
     assert not (folder / ".lock").exists()
-    done = sorted(p.name for p in (folder / "runs").iterdir()) if (folder / "runs").exists() else []
-    assert all(name.endswith(".json") for name in done), done
+    files = sorted(p.name for p in (folder / "runs").iterdir()) if (folder / "runs").exists() else []
+    assert files in ([], ["records.jsonl"]), files
+    text = (folder / "runs" / "records.jsonl").read_text() if files else ""
+    assert text == "" or text.endswith("\n"), "a torn line"
+    done = [json.loads(line) for line in text.splitlines()]
+    assert len({r["study"] for r in done}) <= 1 and len({r["index"] for r in done}) == len(done)
     assert len(done) < 400, "stopped before the end"

@@ -1,6 +1,7 @@
 """deadzone.compare / sweep / montecarlo: tables in memory and the CLI's study folders."""
 
 import csv
+import json
 import math
 
 import numpy as np
@@ -88,8 +89,11 @@ def test_sweep_shards_and_resume(tmp_path):
     assert first.files == []  # a shard writes records, not the summary
     second = deadzone.sweep(SWEEP, out=tmp_path, shard="1/2", resume=True)
     np.testing.assert_array_equal(second["index"], [1])
+    records = tmp_path / "sw" / "sweep" / "runs" / "records.jsonl"
+    assert [json.loads(line)["index"] for line in records.read_text().splitlines()] == [0, 1, 2]
     whole = deadzone.sweep(SWEEP, out=tmp_path, resume=True)
     assert len(whole) == 3 and (tmp_path / "sw" / "sweep" / "summary.csv").exists()
+    assert sorted(p.name for p in records.parent.iterdir()) == ["records.jsonl"]
     mem = deadzone.sweep(SWEEP)
     assert all(same(a["rms"], b["rms"]) for a, b in zip(whole, mem))
     # The folder holds this study: another one there is refused unless asked to overwrite.
@@ -122,12 +126,36 @@ def test_montecarlo_runs_seed_and_statistics(tmp_path):
     disk = deadzone.montecarlo(MC, out=tmp_path)
     assert all(same(a[k], b[k]) for a, b in zip(mc, disk) for k in METRICS)
     assert disk.summary.startswith("# Monte Carlo: 6 draws, seed 3")
+    # One line a run in the record file, by index, with the table's numbers.
+    lines = (tmp_path / "mc" / "montecarlo" / "runs" / "records.jsonl").read_text().splitlines()
+    records = [json.loads(line) for line in lines]
+    assert [r["index"] for r in records] == list(range(12))
+    assert all(same(float(r["metrics"][k]), row[k]) for r, row in zip(records, mc) for k in METRICS)
     stats = read_csv(tmp_path / "mc" / "montecarlo" / "stats.csv")
     assert [float(r["mean"]) for r in stats] == pytest.approx([r["mean"] for r in mc.stats], rel=0, nan_ok=True)
     # A shard of the draws, in memory.
     shard = deadzone.montecarlo(MC, shard=(1, 3))
     np.testing.assert_array_equal(shard["index"], [1, 4, 7, 10])
     assert len(shard.stats) == 0  # no summary of a part
+
+
+ARRAY_VARS = ["SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_MAX",
+              "SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_STEP", "SGE_TASK_ID", "LSB_JOBINDEX",
+              "PBS_ARRAY_INDEX", "PBS_ARRAYID"]
+
+
+def test_shard_auto_is_the_job_array_task(monkeypatch):
+    for v in ARRAY_VARS:
+        monkeypatch.delenv(v, raising=False)
+    with pytest.raises(ValueError, match="no job array index in the environment"):
+        deadzone.montecarlo(MC, shard="auto")
+    monkeypatch.setenv("SLURM_ARRAY_TASK_ID", "2")
+    monkeypatch.setenv("SLURM_ARRAY_TASK_MIN", "1")
+    monkeypatch.setenv("SLURM_ARRAY_TASK_MAX", "3")
+    auto = deadzone.montecarlo(MC, shard="auto")
+    np.testing.assert_array_equal(auto["index"], deadzone.montecarlo(MC, shard=(1, 3))["index"])
+    with pytest.raises(ValueError, match="the job array has 3 tasks"):
+        deadzone.montecarlo(MC, shard="auto/4")
 
 
 def test_tables_convert_to_numpy_and_pandas():

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use deadzone::study::Metric;
+use deadzone::study::{Metric, Shard};
 
 use crate::exit::EXIT_CODES;
 
@@ -120,15 +120,22 @@ pub(crate) struct StudyArgs {
     /// is refused.
     #[arg(long)]
     pub(crate) overwrite: bool,
-    /// Run only the slice i/N of the study (indices k with k mod N = i); join the slices
-    /// with `deadzone merge`.
-    #[arg(long, value_name = "i/N")]
-    pub(crate) shard: Option<String>,
+    /// Run only the slice i/N of the study (indices k with k mod N = i, 0 <= i < N); join
+    /// the slices with `deadzone merge`. `auto` takes i and N from the job array of the
+    /// batch system (Slurm SLURM_ARRAY_TASK_*, SGE SGE_TASK_*, LSF LSB_JOBINDEX*, PBS
+    /// PBS_ARRAY_INDEX or PBS_ARRAYID), `auto/N` gives N where the environment does not.
+    #[arg(long, value_name = "i/N|auto|auto/N", value_parser = shard_parser)]
+    pub(crate) shard: Option<Shard>,
     /// Exit with code 4 when more than this share of the runs failed (0 to 1). Every run
     /// failing always exits 4; the default 1 accepts any other number of failures, which a
     /// Monte Carlo study over wide ranges expects.
     #[arg(long, default_value_t = 1.0, value_parser = share_parser)]
     pub(crate) max_failed_share: f64,
+}
+
+/// `--shard`: `i/N`, or the job array's task in this process's environment.
+fn shard_parser(s: &str) -> Result<Shard, String> {
+    Shard::parse(s).map_err(|e| e.to_string())
 }
 
 /// `--max-failed-share`: a number in [0, 1].

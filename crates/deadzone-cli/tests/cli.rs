@@ -475,13 +475,10 @@ fn tree(dir: &std::path::Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
     out
 }
 
+/// The whole lines of the record file of the study folder `dir`.
 fn records_in(dir: &std::path::Path) -> usize {
-    std::fs::read_dir(dir.join("runs"))
-        .map(|d| {
-            d.flatten()
-                .filter(|e| e.path().extension().is_some_and(|x| x == "json"))
-                .count()
-        })
+    std::fs::read(dir.join("runs/records.jsonl"))
+        .map(|b| b.iter().filter(|&&c| c == b'\n').count())
         .unwrap_or(0)
 }
 
@@ -702,7 +699,7 @@ fn killed_and_resumed_equals_uninterrupted() {
         );
         // A leftover of another killed process, too.
         std::fs::create_dir_all(study.join("runs")).unwrap();
-        std::fs::write(study.join("runs/000001.json.tmp-999999"), b"{ half").unwrap();
+        std::fs::write(study.join("runs/records.jsonl.tmp-999999-0"), b"{ half").unwrap();
         let o = deadzone(&["montecarlo", f, "--out", out.to_str().unwrap(), "--resume"]);
         assert!(o.status.success(), "kill {i}: {}", text(&o.stderr));
         let got = tree(&study);
@@ -716,6 +713,82 @@ fn killed_and_resumed_equals_uninterrupted() {
             assert!(got[k] == *v, "kill {i} at {at}: {} differs", k.display());
         }
     }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// The index variables of the batch systems `--shard auto` reads.
+const ARRAY_VARS: [&str; 12] = [
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_MAX",
+    "SLURM_ARRAY_TASK_COUNT",
+    "SLURM_ARRAY_TASK_STEP",
+    "SGE_TASK_ID",
+    "SGE_TASK_FIRST",
+    "SGE_TASK_LAST",
+    "LSB_JOBINDEX",
+    "LSB_JOBINDEX_END",
+    "PBS_ARRAY_INDEX",
+    "PBS_ARRAYID",
+];
+
+/// `deadzone` with the job array variables `vars` (and no other).
+fn in_array(args: &[&str], vars: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_deadzone"));
+    for v in ARRAY_VARS {
+        c.env_remove(v);
+    }
+    c.args(args).envs(vars.iter().copied()).output().expect("runs")
+}
+
+/// Issue 12: `--shard auto` is the shard of the job array task (Slurm `--array=1-2` here),
+/// the same as `--shard i/N`; outside an array, or with a bad variable, it is an error
+/// before anything runs.
+#[test]
+fn shard_auto_reads_the_job_array() {
+    let dir = tmp("auto");
+    let f = study_file(&dir, 5, 4);
+    let f = f.to_str().unwrap();
+    for (task, i) in [("1", "0"), ("2", "1")] {
+        let auto = dir.join(format!("auto{task}"));
+        let slurm = [
+            ("SLURM_ARRAY_TASK_ID", task),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_MAX", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+        ];
+        let args = ["montecarlo", f, "--shard", "auto", "--out", auto.to_str().unwrap()];
+        let o = in_array(&args, &slurm);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        assert!(text(&o.stderr).contains(&format!("shard {i}/2: ")), "{}", text(&o.stderr));
+        let explicit = dir.join(format!("explicit{i}"));
+        let shard = format!("{i}/2");
+        let args = ["montecarlo", f, "--shard", &shard, "--out", explicit.to_str().unwrap()];
+        let o = in_array(&args, &[]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        assert_eq!(tree(&auto.join("k/montecarlo")), tree(&explicit.join("k/montecarlo")));
+    }
+    // PBS gives the index only: auto/N.
+    let pbs = dir.join("pbs");
+    let args = ["montecarlo", f, "--shard", "auto/2", "--out", pbs.to_str().unwrap()];
+    let o = in_array(&args, &[("PBS_ARRAY_INDEX", "1")]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(tree(&pbs.join("k/montecarlo")), tree(&dir.join("explicit1/k/montecarlo")));
+    let none = dir.join("none");
+    for (shard, vars, says) in [
+        ("auto", &[][..], "no job array index in the environment (none of SLURM_ARRAY_TASK_ID"),
+        ("auto", &[("SGE_TASK_ID", "x")][..], "SGE_TASK_ID=\"x\" is not a whole number"),
+        ("auto", &[("PBS_ARRAYID", "1")][..], "give it as auto/N"),
+        ("auto/2", &[("PBS_ARRAYID", "2")][..], "PBS_ARRAYID=2 is not task 0..2"),
+        ("2/2", &[][..], "expected i/N with 0 <= i < N, auto or auto/N, got \"2/2\""),
+    ] {
+        let args = ["montecarlo", f, "--shard", shard, "--out", none.to_str().unwrap()];
+        let o = in_array(&args, vars);
+        assert_eq!(o.status.code(), Some(2), "{shard} {vars:?}");
+        let e = text(&o.stderr);
+        assert!(e.contains(says), "{shard} {vars:?}: {e}");
+    }
+    assert!(!none.exists(), "ran with a bad --shard");
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -144,7 +144,7 @@ pub fn study_scenario<'py>(
     let shard = match shard {
         None => Shard::ALL,
         Some(text) => Shard::parse(text)
-            .map_err(|_| verr(format!("shard: expected i/N with 0 <= i < N, got {text:?}")))?,
+            .map_err(|e| verr(format!("shard: {e}")))?,
     };
     let mut s = scenario(text, json)?;
     applicable(&s)?;

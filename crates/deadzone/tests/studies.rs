@@ -105,6 +105,25 @@ fn monte_carlo_is_identical_across_threads_and_shards() {
     }
 }
 
+/// Replaces the line of `r.index` in the record file of `dir` by `r`.
+fn replace_line(dir: &Path, id: &study::Identity, r: &study::RunRecord) {
+    let path = study::record_path(dir);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let lines: Vec<String> = text
+        .lines()
+        .map(|l| {
+            let (_, old) = study::RunRecord::from_json(l).unwrap();
+            if old.index == r.index {
+                r.to_json(id)
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert!(lines.iter().any(|l| l.contains("marked")));
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+}
+
 fn open(dir: &Path, kind: StudyKind, s: &Scenario, start: Start) -> StudyFolder {
     StudyFolder::open(dir, kind, s, start).unwrap()
 }
@@ -121,13 +140,13 @@ fn resume_skips_recorded_runs_and_ignores_half_written_files() {
     open(&part, StudyKind::MonteCarlo, &s, Start::Fresh)
         .run_jobs(&jobs, Shard::parse("0/3").unwrap(), &|_| {})
         .unwrap();
-    let leftover = study::record_path(&part, 1).with_extension("json.tmp-1");
+    let leftover = study::record_path(&part).with_extension("jsonl.tmp-1");
     std::fs::write(&leftover, b"{ half").unwrap();
     // Mark a recorded run, so that we can see it is not run again.
-    let p0 = study::record_path(&part, 0);
-    let (id, mut r0) = study::RunRecord::from_json(&std::fs::read_to_string(&p0).unwrap()).unwrap();
+    let id = study::Identity::of(StudyKind::MonteCarlo, &s.to_toml());
+    let mut r0 = study::read_records(&part, &id).unwrap()[0].clone();
     r0.values[0].0 = "marked".into();
-    std::fs::write(&p0, r0.to_json(&id)).unwrap();
+    replace_line(&part, &id, &r0);
     let folder = open(&part, StudyKind::MonteCarlo, &s, Start::Resume);
     assert!(!leftover.exists(), "the leftover of another process stays");
     let resumed = folder.run_jobs(&jobs, Shard::ALL, &|_| {}).unwrap();
@@ -159,10 +178,9 @@ fn failed_jobs_round_trip_through_resume_and_merge() {
     assert_eq!(back[0], records[0]);
     assert!(back[1].d.iter().all(|x| x.is_nan()) && back[1].failure == records[1].failure);
     // Resume does not run the failed job again.
-    let p1 = study::record_path(&dir, 1);
-    let (_, mut r1) = study::RunRecord::from_json(&std::fs::read_to_string(&p1).unwrap()).unwrap();
+    let mut r1 = back[1].clone();
     r1.failure = Some("marked".into());
-    std::fs::write(&p1, r1.to_json(&id)).unwrap();
+    replace_line(&dir, &id, &r1);
     let resumed = open(&dir, StudyKind::Sweep, &s, Start::Resume)
         .run_jobs(&jobs, Shard::ALL, &|_| {})
         .unwrap();
@@ -212,7 +230,11 @@ fn records_of_another_study_are_refused() {
     drop(open(&b_dir, StudyKind::MonteCarlo, &b, Start::Fresh));
     std::fs::copy(b_dir.join("manifest.json"), dir.join("manifest.json")).unwrap();
     let e = StudyFolder::open(&dir, StudyKind::MonteCarlo, &b, Start::Resume).unwrap_err();
-    assert!(e.to_string().contains("/runs/0000"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("the record on line 1 of ") && e.to_string().contains("runs/records.jsonl"),
+        "{e}"
+    );
     let e = study::merge(&tmp("mixed-m"), &[b_dir.clone(), dir.clone()]).unwrap_err();
     assert!(
         e.to_string().contains("is not the study of manifest.json"),
@@ -306,5 +328,184 @@ fn smooth_compensator_converges_on_main() {
             o.spec.case(),
             m.rms_last20
         );
+    }
+}
+
+/// A short Monte Carlo study of `runs` draws.
+fn short_mc(runs: usize) -> Scenario {
+    let mut s = Scenario::from_toml(MC).unwrap();
+    s.horizon = 2.0;
+    s.montecarlo.as_mut().unwrap().runs = runs;
+    s
+}
+
+/// Issue 12: a record file chopped in the middle of a line (a kill while a record was being
+/// written) resumes into the folder of an uninterrupted run, byte for byte; the torn line is
+/// cut away before anything is appended.
+#[test]
+fn a_torn_last_line_is_cut_away_and_resumed() {
+    let s = short_mc(8);
+    let (full, part) = (tmp("torn-full"), tmp("torn-part"));
+    run_mc(&full, &s, Shard::ALL, 2);
+    let reference = files(&full);
+    let lines: Vec<String> = std::fs::read_to_string(study::record_path(&full))
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    assert_eq!(lines.len(), 8, "one line a run");
+    // Five runs finished out of order, the sixth half written.
+    drop(open(&part, StudyKind::MonteCarlo, &s, Start::Fresh));
+    let order = [6, 1, 4, 0, 3];
+    let mut text: String = order.iter().map(|&k| format!("{}\n", lines[k])).collect();
+    let whole = text.len() as u64;
+    text += &lines[5][..lines[5].len() / 2];
+    std::fs::create_dir_all(part.join("runs")).unwrap();
+    std::fs::write(study::record_path(&part), &text).unwrap();
+    let id = study::Identity::of(StudyKind::MonteCarlo, &s.to_toml());
+    let read = study::read_records(&part, &id).unwrap();
+    assert_eq!(
+        read.iter().map(|r| r.index).collect::<Vec<_>>(),
+        [0, 1, 3, 4, 6]
+    );
+    let folder = open(&part, StudyKind::MonteCarlo, &s, Start::Resume);
+    let len = std::fs::metadata(study::record_path(&part)).unwrap().len();
+    assert_eq!(len, whole, "the torn line is not cut away");
+    let jobs = montecarlo::plan(&s).unwrap();
+    let records = folder.run_jobs(&jobs, Shard::ALL, &|_| {}).unwrap();
+    assert_eq!(records.len(), 8);
+    montecarlo::write(&part, &s, &records).unwrap();
+    drop(folder);
+    assert_eq!(files(&part), reference);
+    for d in [full, part] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+/// A malformed line that is not the last, and a line of another study, are errors that name
+/// the file and the line.
+#[test]
+fn a_bad_line_is_an_error_naming_file_and_line() {
+    let s = short_mc(4);
+    let dir = tmp("bad-line");
+    run_mc(&dir, &s, Shard::ALL, 1);
+    let path = study::record_path(&dir);
+    let good = std::fs::read_to_string(&path).unwrap();
+    let lines: Vec<&str> = good.lines().collect();
+    let id = study::Identity::of(StudyKind::MonteCarlo, &s.to_toml());
+    // Line 2 cut short (with its newline): not a torn last line.
+    let chopped = format!("{}\n{}\n{}\n", lines[0], &lines[1][..40], lines[2]);
+    std::fs::write(&path, chopped).unwrap();
+    for start in [Start::Fresh, Start::Resume] {
+        let e = StudyFolder::open(&dir, StudyKind::MonteCarlo, &s, start).unwrap_err();
+        assert!(matches!(e, StudyError::NotARecordLine { line: 2, .. }), "{e}");
+        let text = e.to_string();
+        assert!(
+            text.starts_with(&format!("{}, line 2: not a run record", path.display())),
+            "{text}"
+        );
+    }
+    assert!(study::read_records(&dir, &id).is_err());
+    // Line 3 of another study (another seed).
+    let other = study::Identity::of(StudyKind::MonteCarlo, "another");
+    let foreign = lines[2].replace(id.as_str(), other.as_str());
+    std::fs::write(&path, format!("{}\n{}\n{foreign}\n", lines[0], lines[1])).unwrap();
+    let e = StudyFolder::open(&dir, StudyKind::MonteCarlo, &s, Start::Resume).unwrap_err();
+    let text = e.to_string();
+    assert!(matches!(e, StudyError::Foreign { .. }), "{e}");
+    assert!(
+        text.contains(&format!("the record on line 3 of {}", path.display()))
+            && text.contains(other.as_str()),
+        "{text}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// The pretty-printed `runs/<index>.json` of deadzone before record files: resumed, the
+/// folder becomes that of an uninterrupted run (the old files removed); merged, the same.
+#[test]
+fn folders_of_one_file_a_run_are_resumed_and_merged() {
+    let s = short_mc(6);
+    let (full, old, merged) = (tmp("old-full"), tmp("old-part"), tmp("old-merged"));
+    run_mc(&full, &s, Shard::ALL, 1);
+    let reference = files(&full);
+    let id = study::Identity::of(StudyKind::MonteCarlo, &s.to_toml());
+    let all = study::read_records(&full, &id).unwrap();
+    // An old folder: the manifest, study.toml and a file a run for runs 0, 2, 3, 5.
+    let pretty = |r: &study::RunRecord| {
+        let v: serde_json::Value = serde_json::from_str(&r.to_json(&id)).unwrap();
+        serde_json::to_string_pretty(&v).unwrap()
+    };
+    let make_old = |dir: &Path, which: &[usize]| {
+        drop(open(dir, StudyKind::MonteCarlo, &s, Start::Fresh));
+        std::fs::create_dir_all(dir.join("runs")).unwrap();
+        for &k in which {
+            let p = dir.join("runs").join(format!("{k:06}.json"));
+            std::fs::write(p, pretty(&all[k])).unwrap();
+        }
+    };
+    make_old(&old, &[0, 2, 3, 5]);
+    assert_eq!(study::read_records(&old, &id).unwrap().len(), 4);
+    let jobs = montecarlo::plan(&s).unwrap();
+    let folder = open(&old, StudyKind::MonteCarlo, &s, Start::Resume);
+    let records = folder.run_jobs(&jobs, Shard::ALL, &|_| {}).unwrap();
+    assert_eq!(records, all);
+    montecarlo::write(&old, &s, &records).unwrap();
+    drop(folder);
+    assert_eq!(files(&old), reference, "resumed old folder");
+    // A complete old folder merges into the same folder as one machine's run.
+    let whole_old = tmp("old-whole");
+    make_old(&whole_old, &[0, 1, 2, 3, 4, 5]);
+    let m = study::merge(&merged, std::slice::from_ref(&whole_old)).unwrap();
+    montecarlo::write(&merged, &m.scenario, &m.records).unwrap();
+    drop(m);
+    assert_eq!(files(&merged), reference, "merged old folder");
+    // A misnamed old file is still an error.
+    std::fs::rename(
+        whole_old.join("runs/000001.json"),
+        whole_old.join("runs/000009.json"),
+    )
+    .unwrap();
+    let e = study::read_records(&whole_old, &id).unwrap_err();
+    assert!(matches!(e, StudyError::MisplacedRecord { index: 1, .. }), "{e}");
+    for d in [full, old, merged, whole_old] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+/// Issue 12: 64 short runs as 16 shards: 16 record files, merged byte-identical to one
+/// machine's run of the whole study (records in index order, summary, CSV, figures).
+#[test]
+fn sixteen_shards_merge_into_one_machines_folder() {
+    let s = short_mc(64);
+    let one = tmp("64-one");
+    run_mc(&one, &s, Shard::ALL, 2);
+    let reference = files(&one);
+    let shards: Vec<PathBuf> = (0..16).map(|i| tmp(&format!("64-s{i}"))).collect();
+    for (i, d) in shards.iter().enumerate() {
+        run_mc(d, &s, Shard { index: i, count: 16 }, 2);
+        let runs: Vec<_> = std::fs::read_dir(d.join("runs")).unwrap().flatten().collect();
+        assert_eq!(runs.len(), 1, "one record file a shard");
+        let text = std::fs::read_to_string(study::record_path(d)).unwrap();
+        assert_eq!(text.lines().count(), 4);
+    }
+    let merged = tmp("64-merged");
+    let m = study::merge(&merged, &shards).unwrap();
+    assert_eq!(m.records.len(), 64);
+    montecarlo::write(&merged, &m.scenario, &m.records).unwrap();
+    drop(m);
+    let got = files(&merged);
+    assert_eq!(got.keys().collect::<Vec<_>>(), reference.keys().collect::<Vec<_>>());
+    for (k, v) in &reference {
+        assert!(got[k] == *v, "{} differs", k.display());
+    }
+    let text = String::from_utf8(reference[Path::new("runs/records.jsonl")].clone()).unwrap();
+    let indices: Vec<usize> = text
+        .lines()
+        .map(|l| study::RunRecord::from_json(l).unwrap().1.index)
+        .collect();
+    assert_eq!(indices, (0..64).collect::<Vec<_>>());
+    for d in shards.into_iter().chain([one, merged]) {
+        std::fs::remove_dir_all(d).unwrap();
     }
 }

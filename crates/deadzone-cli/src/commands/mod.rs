@@ -38,10 +38,7 @@ pub(crate) fn run_study(
     jobs: &[study::Job],
     args: &StudyArgs,
 ) -> Result<(StudyFolder, Vec<study::RunRecord>, bool)> {
-    let shard = match &args.shard {
-        Some(s) => study::Shard::parse(s)?,
-        None => study::Shard::ALL,
-    };
+    let shard = args.shard.unwrap_or(study::Shard::ALL);
     let start = if args.resume {
         study::Start::Resume
     } else if args.overwrite {
@@ -65,7 +62,7 @@ pub(crate) fn run_study(
             shard.index,
             shard.count,
             records.len(),
-            dir.join("runs").display()
+            study::record_path(dir).display()
         );
         return Ok((folder, records, false));
     }
@@ -131,7 +128,7 @@ pub(crate) fn report_study(dir: &Path, files: usize, records: &[study::RunRecord
         eprintln!(
             "{} runs ({failed} failed); the records are in {}",
             records.len(),
-            dir.join("runs").display()
+            study::record_path(dir).display()
         );
         return;
     }

@@ -5,9 +5,20 @@
 //!   .lock                    pid of the process writing here (only while it runs)
 //!   manifest.json            {"format": 1, "kind": ..., "study": <identity>}
 //!   study.toml               the resolved study definition (the scenario as run)
-//!   runs/<index>.json        one record per run, each with "study": <identity>
+//!   runs/records.jsonl       one record a line, each with "study": <identity>
 //!   summary.csv, ...         the summary, written when the whole study is here
 //! ```
+//!
+//! - **Records**: one file a folder, so one a shard (each shard has its own folder, and the
+//!   lock lets one process write there): [`jsonl`](super::jsonl) has the format, the torn
+//!   last line a kill leaves, and the order. When the jobs of a shard are all done, the file
+//!   is rewritten as one line a run by index (unless it already is), so a finished folder is
+//!   byte-identical whatever the threads, kills and resumes, and the merge of shards is that
+//!   of one machine.
+//! - **Folders of deadzone before record files** (one pretty-printed `runs/<index>.json` a
+//!   run) are still read, by `--resume`, a fresh run and [`merge`](super::merge): their
+//!   records count as lines of the record file written before it (a line of the same index
+//!   replaces one), and the files are removed when the record file is next rewritten.
 //!
 //! - **Identity**: the SHA-256 of the study kind and the resolved `study.toml` (the scenario
 //!   with its `[[sweep]]` axes or `[montecarlo]` table, after `--runs`/`--seed`), in hex. It
@@ -26,7 +37,8 @@
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -34,6 +46,7 @@ use sha2::{Digest, Sha256};
 use crate::output::{atomic::temp_path, remove_foreign_temps, write_atomic};
 use crate::scenario::Scenario;
 
+use super::jsonl::{self, Appender};
 use super::{record_cancellable, record_path, Job, RunRecord, Shard, StudyError};
 
 /// What kind of study a folder holds.
@@ -132,8 +145,8 @@ pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StudyError> {
 /// How a study starts in a folder that may hold records already.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Start {
-    /// Run every job (of the shard); records of this study already there are replaced,
-    /// records of another study are an error.
+    /// Run every job (of the shard); records of this study already there are replaced
+    /// (those of other shards stay), records of another study are an error.
     Fresh,
     /// Keep the records of this study that are there and run the others; records of
     /// another study are an error.
@@ -148,8 +161,15 @@ pub struct StudyFolder {
     dir: PathBuf,
     kind: StudyKind,
     identity: Identity,
-    /// This study's records found in the folder, by index (with [`Start::Resume`] only).
-    existing: BTreeMap<usize, RunRecord>,
+    /// Whether jobs with a record are skipped ([`Start::Resume`]).
+    resume: bool,
+    /// The records in the folder by index: those found on opening, then those written.
+    records: Mutex<BTreeMap<usize, RunRecord>>,
+    /// Record files of the layout before record files, removed at the next rewrite.
+    legacy: Mutex<Vec<PathBuf>>,
+    /// Whether the record file is not one line a run by index (see [`rewrite`](Self::rewrite)).
+    unsorted: AtomicBool,
+    appender: Appender,
     lock: Lock,
 }
 
@@ -200,7 +220,10 @@ impl StudyFolder {
                 });
             }
         }
-        let records = read_records_checked(dir, &identity, hint)?;
+        let found = read_on_disk(dir, &identity, hint)?;
+        if found.torn {
+            jsonl::truncate(&jsonl::path(dir), found.whole)?;
+        }
         write_atomic(&dir.join(DEFINITION), toml.as_bytes())?;
         let manifest = Manifest {
             format: 1,
@@ -209,16 +232,15 @@ impl StudyFolder {
         };
         let json = serde_json::to_string_pretty(&manifest).expect("a manifest serializes");
         write_atomic(&dir.join(MANIFEST), json.as_bytes())?;
-        let existing = if start == Start::Resume {
-            records.into_iter().map(|r| (r.index, r)).collect()
-        } else {
-            BTreeMap::new()
-        };
         Ok(Self {
             dir: dir.to_path_buf(),
             kind,
             identity,
-            existing,
+            resume: start == Start::Resume,
+            unsorted: AtomicBool::new(!found.sorted),
+            records: Mutex::new(found.records),
+            legacy: Mutex::new(found.legacy),
+            appender: Appender::new(jsonl::path(dir)),
             lock,
         })
     }
@@ -243,15 +265,50 @@ impl StudyFolder {
         self.lock.took_over
     }
 
-    /// Writes the record file of `r` atomically.
+    /// Appends `r` to the record file (from any thread), and returns the file.
     pub fn write_record(&self, r: &RunRecord) -> Result<PathBuf, StudyError> {
-        let path = record_path(&self.dir, r.index);
-        Ok(write_atomic(&path, r.to_json(&self.identity).as_bytes())?)
+        self.appender.append(r, &self.identity)?;
+        self.unsorted.store(true, Ordering::Relaxed);
+        self.lock_records().insert(r.index, r.clone());
+        Ok(record_path(&self.dir))
+    }
+
+    /// Replaces every record in the folder by `records` (merge), rewriting the record file.
+    pub(crate) fn replace_records(&self, records: &[RunRecord]) -> Result<(), StudyError> {
+        *self.lock_records() = records.iter().map(|r| (r.index, r.clone())).collect();
+        self.unsorted.store(true, Ordering::Relaxed);
+        self.rewrite()
+    }
+
+    /// Rewrites the record file as one line a run by index, atomically, and removes the
+    /// record files of the layout before it; nothing to do when it is that already.
+    pub fn rewrite(&self) -> Result<(), StudyError> {
+        let records = self.lock_records();
+        let mut legacy = self.legacy.lock().unwrap_or_else(|e| e.into_inner());
+        if !self.unsorted.load(Ordering::Relaxed) && legacy.is_empty() {
+            return Ok(());
+        }
+        jsonl::rewrite(&record_path(&self.dir), records.values(), &self.identity)?;
+        self.appender.reset();
+        self.unsorted.store(false, Ordering::Relaxed);
+        for p in legacy.drain(..) {
+            match std::fs::remove_file(&p) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(StudyError::Io { path: p, source: e })
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    fn lock_records(&self) -> std::sync::MutexGuard<'_, BTreeMap<usize, RunRecord>> {
+        self.records.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// Runs the jobs of `shard` in parallel (skipping those whose records were found on a
-    /// [`Start::Resume`]), writing each record as it completes; returns this shard's
-    /// records by index.
+    /// [`Start::Resume`]), appending each record as it completes, and when all are done
+    /// [`rewrite`](Self::rewrite)s the record file; returns this shard's records by index.
     pub fn run_jobs(
         &self,
         jobs: &[Job],
@@ -264,7 +321,8 @@ impl StudyFolder {
 
     /// As [`run_jobs`](Self::run_jobs), stopped when `cancel` is set: the jobs under way
     /// stop and write no record, those not started are skipped, and the result is
-    /// [`StudyError::Cancelled`]; the records written before stay (resume from them).
+    /// [`StudyError::Cancelled`]; the records written before stay (resume from them), in
+    /// the order they finished.
     pub fn run_jobs_cancellable(
         &self,
         jobs: &[Job],
@@ -274,11 +332,15 @@ impl StudyFolder {
     ) -> Result<Vec<RunRecord>, StudyError> {
         let mine: Vec<&Job> = jobs.iter().filter(|j| shard.owns(j.index)).collect();
         let records: Result<Vec<RunRecord>, StudyError> = crate::parallel::try_map(&mine, |job| {
-            if let Some(r) = self.existing.get(&job.index) {
+            let found = self
+                .resume
+                .then(|| self.lock_records().get(&job.index).cloned())
+                .flatten();
+            if let Some(r) = found {
                 if let Ok(s) = &job.spec {
                     progress(s.experiment.steps as u64 + 1);
                 }
-                return Ok(r.clone());
+                return Ok(r);
             }
             let r = record_cancellable(job, progress, cancel)?;
             self.write_record(&r)?;
@@ -286,6 +348,7 @@ impl StudyFolder {
         });
         let mut records = records?;
         records.sort_by_key(|r| r.index);
+        self.rewrite()?;
         Ok(records)
     }
 }
@@ -313,18 +376,60 @@ fn clear(dir: &Path) -> Result<(), StudyError> {
     Ok(())
 }
 
-/// Reads every record under `dir/runs` (sorted by index), all of which must belong to the
-/// study `identity`. Temporary files are ignored; a record file that does not parse is an
-/// error that names it.
+/// Reads every record of `dir` (sorted by index; of a record file's torn last line, none),
+/// all of which must belong to the study `identity`. A line or a file of the layout before
+/// record files that does not parse is an error that names it.
 pub fn read_records(dir: &Path, identity: &Identity) -> Result<Vec<RunRecord>, StudyError> {
-    read_records_checked(dir, identity, "merge joins the shards of one study")
+    let found = read_on_disk(dir, identity, "merge joins the shards of one study")?;
+    Ok(found.records.into_values().collect())
 }
 
-fn read_records_checked(
+/// The records of a folder as read.
+struct OnDisk {
+    /// By index: the files of the old layout, replaced by the lines of the record file in
+    /// their order.
+    records: BTreeMap<usize, RunRecord>,
+    /// The files of the old layout.
+    legacy: Vec<PathBuf>,
+    /// Whether the record file is one line a run by index, and there are no old files.
+    sorted: bool,
+    /// Whether the record file's last line is torn, and the length of its whole lines.
+    torn: bool,
+    whole: u64,
+}
+
+fn read_on_disk(dir: &Path, identity: &Identity, hint: &'static str) -> Result<OnDisk, StudyError> {
+    let legacy = read_legacy(dir, identity, hint)?;
+    let path = record_path(dir);
+    let lines = jsonl::read(&path, dir, identity, hint)?;
+    let sorted = legacy.is_empty()
+        && !lines.torn
+        && lines.records.windows(2).all(|w| w[0].index < w[1].index);
+    let mut records = BTreeMap::new();
+    let mut files = Vec::with_capacity(legacy.len());
+    for (p, r) in legacy {
+        files.push(p);
+        records.insert(r.index, r);
+    }
+    for r in lines.records {
+        records.insert(r.index, r);
+    }
+    Ok(OnDisk {
+        records,
+        legacy: files,
+        sorted,
+        torn: lines.torn,
+        whole: lines.whole,
+    })
+}
+
+/// The record files `runs/<index>.json` of the layout before record files, with their
+/// records. Temporary files are ignored.
+fn read_legacy(
     dir: &Path,
     identity: &Identity,
     hint: &'static str,
-) -> Result<Vec<RunRecord>, StudyError> {
+) -> Result<Vec<(PathBuf, RunRecord)>, StudyError> {
     let runs = dir.join("runs");
     let entries = match std::fs::read_dir(&runs) {
         Ok(e) => e,
@@ -359,16 +464,21 @@ fn read_records_checked(
                 hint,
             });
         }
-        if record_path(dir, r.index) != p {
+        if legacy_path(dir, r.index) != p {
             return Err(StudyError::MisplacedRecord {
                 path: p,
                 index: r.index,
             });
         }
-        out.push(r);
+        out.push((p, r));
     }
-    out.sort_by_key(|r| r.index);
+    out.sort_by_key(|(_, r)| r.index);
     Ok(out)
+}
+
+/// The file of run `index` in the layout before record files, `runs/<index:06>.json`.
+fn legacy_path(dir: &Path, index: usize) -> PathBuf {
+    dir.join("runs").join(format!("{index:06}.json"))
 }
 
 /// Whether process `pid` is alive (not a zombie). Read from `/proc` on Linux; elsewhere

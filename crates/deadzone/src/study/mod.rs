@@ -5,16 +5,18 @@
 //! - [`montecarlo`]: true widths and plant parameters drawn from distributions, unknown to
 //!   the compensator, which keeps its nominal design.
 //!
-//! Every run of a sweep or Monte Carlo study is a [`RunRecord`] written atomically to
-//! `runs/<index>.json` as soon as it is done, so an interrupted study leaves only whole
-//! files, and `--resume` skips the runs it already has. `--shard i/N` runs the indices
-//! `k ≡ i (mod N)`; [`merge`] joins shard folders, and the summary is computed from the
-//! records sorted by index, so the merged result equals a single-machine run bit for bit.
+//! Every run of a sweep or Monte Carlo study is a [`RunRecord`] appended as one line to the
+//! folder's record file `runs/records.jsonl` as soon as it is done ([`jsonl`]), so an
+//! interrupted study loses at most the runs under way, and `--resume` skips the runs it
+//! already has. `--shard i/N` runs the indices `k ≡ i (mod N)` ([`Shard`]; `auto` reads the
+//! batch system's job array); [`merge`] joins shard folders, and the record file and the
+//! summary are written from the records sorted by index, so the merged result equals a
+//! single-machine run bit for bit.
 //!
 //! A study folder cannot be mixed, raced or left dirty ([`folder`] has the details):
 //!
 //! ```text
-//! <out>/<name>/<kind>/  .lock  manifest.json  study.toml  runs/<index>.json  summary...
+//! <out>/<name>/<kind>/  .lock  manifest.json  study.toml  runs/records.jsonl  summary...
 //! ```
 //!
 //! - every record and the manifest carry the study's [`Identity`], the SHA-256 of its kind
@@ -24,7 +26,8 @@
 //! - `.lock` holds the pid of the one process writing there; a second one is refused, a
 //!   lock left by a killed process is taken over;
 //! - temporary files are removed on every error path, and those of killed processes when
-//!   the next study starts in the folder; reading records ignores them;
+//!   the next study starts in the folder; reading records ignores them, and the torn last
+//!   line a killed process may leave in the record file;
 //! - non-finite numbers (the NaN widths of a job that could not be set up, an infinite
 //!   `min_abs_w`) are stored as `"NaN"`, `"inf"`, `"-inf"` and read back
 //!   ([`output::Real`](crate::output::Real)).
@@ -34,10 +37,12 @@
 
 pub mod compare;
 pub mod folder;
+pub mod jsonl;
 pub mod metric;
 pub mod montecarlo;
 pub mod profile;
 pub mod record;
+pub mod shard;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};
@@ -57,6 +62,7 @@ pub use folder::{
 pub use metric::{Metric, UnknownMetric};
 pub use profile::{Bands, ErrorProfile};
 pub use record::RunRecord;
+pub use shard::{Shard, ShardError};
 
 /// Errors of a study.
 #[derive(Debug, thiserror::Error)]
@@ -71,6 +77,9 @@ pub enum StudyError {
     /// A shard argument or folder is invalid.
     #[error("{0}")]
     Invalid(String),
+    /// A `--shard` argument gives no shard.
+    #[error(transparent)]
+    Shard(#[from] ShardError),
     /// A file or folder could not be read or created.
     #[error("cannot read or create {path}: {source}")]
     Io {
@@ -80,7 +89,19 @@ pub enum StudyError {
         #[source]
         source: std::io::Error,
     },
-    /// A file under `runs/` is not a record of this version of deadzone.
+    /// A line of the record file that is not a record of this version of deadzone (a torn
+    /// last line is not one: see [`jsonl`]).
+    #[error("{path}, line {line}: not a run record (delete the line to run that job again): {source}")]
+    NotARecordLine {
+        /// The record file.
+        path: PathBuf,
+        /// The line, from 1.
+        line: usize,
+        /// Why it does not parse.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A file `runs/<index>.json` (of deadzone before record files) is not a record.
     #[error("{path} is not a run record (remove it to run that job again): {source}")]
     NotARecord {
         /// The file.
@@ -144,40 +165,6 @@ pub enum StudyError {
         /// What it holds.
         content: String,
     },
-}
-
-/// A slice of a study: the runs with index `k ≡ index (mod count)`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Shard {
-    /// `i`, from 0.
-    pub index: usize,
-    /// `N`.
-    pub count: usize,
-}
-
-impl Shard {
-    /// The whole study.
-    pub const ALL: Shard = Shard { index: 0, count: 1 };
-
-    /// Parses `i/N` (`0 ≤ i < N`).
-    pub fn parse(s: &str) -> Result<Self, StudyError> {
-        let bad =
-            || StudyError::Invalid(format!("--shard: expected i/N with 0 <= i < N, got {s:?}"));
-        let (i, n) = s.split_once('/').ok_or_else(bad)?;
-        let (index, count): (usize, usize) = (
-            i.trim().parse().map_err(|_| bad())?,
-            n.trim().parse().map_err(|_| bad())?,
-        );
-        if count == 0 || index >= count {
-            return Err(bad());
-        }
-        Ok(Self { index, count })
-    }
-
-    /// Whether run `k` belongs to this shard.
-    pub fn owns(&self, k: usize) -> bool {
-        k % self.count == self.index
-    }
 }
 
 /// One planned run of a study.
@@ -271,9 +258,9 @@ pub fn record_cancellable(
     }
 }
 
-/// The record file of run `index`.
-pub fn record_path(dir: &Path, index: usize) -> PathBuf {
-    dir.join("runs").join(format!("{index:06}.json"))
+/// The record file of the study folder `dir`, `runs/records.jsonl` (see [`jsonl`]).
+pub fn record_path(dir: &Path) -> PathBuf {
+    jsonl::path(dir)
 }
 
 /// Total control steps of the jobs of `shard` (for a progress bar).
@@ -496,9 +483,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged, StudyError> {
         )));
     }
     let folder = StudyFolder::open_defined(out, manifest.kind, &text, Start::Fresh)?;
-    for r in &all {
-        folder.write_record(r)?;
-    }
+    folder.replace_records(&all)?;
     Ok(Merged {
         folder,
         scenario,
@@ -509,13 +494,6 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Merged, StudyError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn shards_partition() {
-        let s = Shard::parse("1/3").unwrap();
-        assert!(s.owns(4) && !s.owns(3));
-        assert!(Shard::parse("3/3").is_err() && Shard::parse("x").is_err());
-    }
 
     #[test]
     fn stats_known() {

@@ -1,10 +1,12 @@
-//! What is kept of one run of a study, and its file `runs/<index>.json`.
+//! What is kept of one run of a study, and its JSON form: a line of the folder's record file
+//! `runs/records.jsonl` (see [`jsonl`](super::jsonl)).
 //!
-//! A record file holds the identity of its study (`"study"`, see
-//! [`Identity`]) beside the record, and every `f64` as a
-//! [`Real`]: finite numbers as JSON numbers that read back to the same bits, NaN and ±∞ (the
-//! widths of a job that could not be set up, `min_abs_w` of a run without steps) as
-//! `"NaN"`, `"inf"`, `"-inf"`.
+//! A record holds the identity of its study (`"study"`, see [`Identity`]) beside the record,
+//! and every `f64` as a [`Real`]: finite numbers as JSON numbers that read back to the same
+//! bits, NaN and ±∞ (the widths of a job that could not be set up, `min_abs_w` of a run
+//! without steps) as `"NaN"`, `"inf"`, `"-inf"`. The JSON is compact, on one line (a newline
+//! in a failure's text is escaped, `\n`); [`RunRecord::from_json`] also reads the
+//! pretty-printed files `runs/<index>.json` of deadzone before record files.
 
 use serde::{Deserialize, Serialize};
 
@@ -46,7 +48,7 @@ impl RunRecord {
         self.status == Status::Ok
     }
 
-    /// The record file's text: the record of study `study`, pretty-printed JSON.
+    /// The record of study `study` as one line of compact JSON (without the newline).
     pub fn to_json(&self, study: &Identity) -> String {
         let file = RecordFile {
             study: study.as_str().to_string(),
@@ -64,10 +66,11 @@ impl RunRecord {
             metrics: self.metrics,
             profile: self.profile.clone(),
         };
-        serde_json::to_string_pretty(&file).expect("a record serializes")
+        serde_json::to_string(&file).expect("a record serializes")
     }
 
-    /// Reads a record file: the identity of its study and the record.
+    /// Reads a record (a line of a record file, or a pretty-printed record file of the
+    /// layout before record files): the identity of its study and the record.
     pub fn from_json(text: &str) -> Result<(Identity, RunRecord), serde_json::Error> {
         let f: RecordFile = serde_json::from_str(text)?;
         let record = RunRecord {
@@ -130,7 +133,7 @@ mod tests {
             condition: Condition::Dzcomp,
             d: [f64::NAN; 2],
             status: Status::Failed,
-            failure: Some("plant.I: must be finite and > 0 (got -0.25)".into()),
+            failure: Some("plant.I: must be finite and > 0 (got -0.25)\nsecond line".into()),
             metrics: Some(m),
             profile: Some(ErrorProfile {
                 horizon: 72.0,
@@ -140,6 +143,7 @@ mod tests {
         let id = Identity::from_hex("ab".repeat(32));
         let json = r.to_json(&id);
         assert!(json.contains("\"NaN\"") && json.contains("\"inf\"") && json.contains("\"-inf\""));
+        assert!(!json.contains('\n'), "not one line: {json}");
         let (back_id, back) = RunRecord::from_json(&json).unwrap();
         assert_eq!(back_id, id);
         // Bit patterns, since NaN != NaN (both are the canonical `f64::NAN` here).
@@ -156,6 +160,11 @@ mod tests {
             (7, &r.failure, 1)
         );
         assert_eq!(back.to_json(&id), json);
+        // The pretty-printed form of the files before record files reads back the same.
+        let value: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let pretty = serde_json::to_string_pretty(&value).unwrap();
+        assert!(pretty.lines().count() > 10);
+        assert_eq!(RunRecord::from_json(&pretty).unwrap().1.to_json(&id), json);
         assert_eq!(back.profile.as_ref().unwrap().rms[0], 1e-3);
         assert!(back.profile.as_ref().unwrap().rms[1].is_nan());
         // A record without a profile (written before it existed) reads back without one.

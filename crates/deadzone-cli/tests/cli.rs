@@ -662,7 +662,8 @@ fn killed_and_resumed_equals_uninterrupted() {
     let o = deadzone(&["montecarlo", f, "--out", whole.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let reference = tree(&whole.join("k/montecarlo"));
-    assert!(reference.len() > runs, "{:?}", reference.keys());
+    assert_eq!(records_in(&whole.join("k/montecarlo")), runs, "one line a run");
+    assert!(reference.len() > 10, "{:?}", reference.keys());
     // The percentile bands of the error over time are part of what must come out the same.
     let bands = String::from_utf8(reference[std::path::Path::new("bands.csv")].clone()).unwrap();
     assert!(bands.lines().count() > 100, "{bands}");

@@ -662,7 +662,11 @@ fn killed_and_resumed_equals_uninterrupted() {
     let o = deadzone(&["montecarlo", f, "--out", whole.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let reference = tree(&whole.join("k/montecarlo"));
-    assert_eq!(records_in(&whole.join("k/montecarlo")), runs, "one line a run");
+    assert_eq!(
+        records_in(&whole.join("k/montecarlo")),
+        runs,
+        "one line a run"
+    );
     assert!(reference.len() > 10, "{:?}", reference.keys());
     // The percentile bands of the error over time are part of what must come out the same.
     let bands = String::from_utf8(reference[std::path::Path::new("bands.csv")].clone()).unwrap();
@@ -739,7 +743,10 @@ fn in_array(args: &[&str], vars: &[(&str, &str)]) -> Output {
     for v in ARRAY_VARS {
         c.env_remove(v);
     }
-    c.args(args).envs(vars.iter().copied()).output().expect("runs")
+    c.args(args)
+        .envs(vars.iter().copied())
+        .output()
+        .expect("runs")
 }
 
 /// Issue 12: `--shard auto` is the shard of the job array task (Slurm `--array=1-2` here),
@@ -758,32 +765,86 @@ fn shard_auto_reads_the_job_array() {
             ("SLURM_ARRAY_TASK_MAX", "2"),
             ("SLURM_ARRAY_TASK_COUNT", "2"),
         ];
-        let args = ["montecarlo", f, "--shard", "auto", "--out", auto.to_str().unwrap()];
+        let args = [
+            "montecarlo",
+            f,
+            "--shard",
+            "auto",
+            "--out",
+            auto.to_str().unwrap(),
+        ];
         let o = in_array(&args, &slurm);
         assert!(o.status.success(), "{}", text(&o.stderr));
-        assert!(text(&o.stderr).contains(&format!("shard {i}/2: ")), "{}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains(&format!("shard {i}/2: ")),
+            "{}",
+            text(&o.stderr)
+        );
         let explicit = dir.join(format!("explicit{i}"));
         let shard = format!("{i}/2");
-        let args = ["montecarlo", f, "--shard", &shard, "--out", explicit.to_str().unwrap()];
+        let args = [
+            "montecarlo",
+            f,
+            "--shard",
+            &shard,
+            "--out",
+            explicit.to_str().unwrap(),
+        ];
         let o = in_array(&args, &[]);
         assert!(o.status.success(), "{}", text(&o.stderr));
-        assert_eq!(tree(&auto.join("k/montecarlo")), tree(&explicit.join("k/montecarlo")));
+        assert_eq!(
+            tree(&auto.join("k/montecarlo")),
+            tree(&explicit.join("k/montecarlo"))
+        );
     }
     // PBS gives the index only: auto/N.
     let pbs = dir.join("pbs");
-    let args = ["montecarlo", f, "--shard", "auto/2", "--out", pbs.to_str().unwrap()];
+    let args = [
+        "montecarlo",
+        f,
+        "--shard",
+        "auto/2",
+        "--out",
+        pbs.to_str().unwrap(),
+    ];
     let o = in_array(&args, &[("PBS_ARRAY_INDEX", "1")]);
     assert!(o.status.success(), "{}", text(&o.stderr));
-    assert_eq!(tree(&pbs.join("k/montecarlo")), tree(&dir.join("explicit1/k/montecarlo")));
+    assert_eq!(
+        tree(&pbs.join("k/montecarlo")),
+        tree(&dir.join("explicit1/k/montecarlo"))
+    );
     let none = dir.join("none");
     for (shard, vars, says) in [
-        ("auto", &[][..], "no job array index in the environment (none of SLURM_ARRAY_TASK_ID"),
-        ("auto", &[("SGE_TASK_ID", "x")][..], "SGE_TASK_ID=\"x\" is not a whole number"),
+        (
+            "auto",
+            &[][..],
+            "no job array index in the environment (none of SLURM_ARRAY_TASK_ID",
+        ),
+        (
+            "auto",
+            &[("SGE_TASK_ID", "x")][..],
+            "SGE_TASK_ID=\"x\" is not a whole number",
+        ),
         ("auto", &[("PBS_ARRAYID", "1")][..], "give it as auto/N"),
-        ("auto/2", &[("PBS_ARRAYID", "2")][..], "PBS_ARRAYID=2 is not task 0..2"),
-        ("2/2", &[][..], "expected i/N with 0 <= i < N, auto or auto/N, got \"2/2\""),
+        (
+            "auto/2",
+            &[("PBS_ARRAYID", "2")][..],
+            "PBS_ARRAYID=2 is not task 0..2",
+        ),
+        (
+            "2/2",
+            &[][..],
+            "expected i/N with 0 <= i < N, auto or auto/N, got \"2/2\"",
+        ),
     ] {
-        let args = ["montecarlo", f, "--shard", shard, "--out", none.to_str().unwrap()];
+        let args = [
+            "montecarlo",
+            f,
+            "--shard",
+            shard,
+            "--out",
+            none.to_str().unwrap(),
+        ];
         let o = in_array(&args, vars);
         assert_eq!(o.status.code(), Some(2), "{shard} {vars:?}");
         let e = text(&o.stderr);

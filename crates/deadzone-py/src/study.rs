@@ -143,8 +143,7 @@ pub fn study_scenario<'py>(
     };
     let shard = match shard {
         None => Shard::ALL,
-        Some(text) => Shard::parse(text)
-            .map_err(|e| verr(format!("shard: {e}")))?,
+        Some(text) => Shard::parse(text).map_err(|e| verr(format!("shard: {e}")))?,
     };
     let mut s = scenario(text, json)?;
     applicable(&s)?;

@@ -231,8 +231,8 @@ fn records_of_another_study_are_refused() {
     std::fs::copy(b_dir.join("manifest.json"), dir.join("manifest.json")).unwrap();
     let e = StudyFolder::open(&dir, StudyKind::MonteCarlo, &b, Start::Resume).unwrap_err();
     assert!(
-        e.to_string()
-            .contains("the record on line 1 of ") && e.to_string().contains("runs/records.jsonl"),
+        e.to_string().contains("the record on line 1 of ")
+            && e.to_string().contains("runs/records.jsonl"),
         "{e}"
     );
     let e = study::merge(&tmp("mixed-m"), &[b_dir.clone(), dir.clone()]).unwrap_err();
@@ -398,7 +398,10 @@ fn a_bad_line_is_an_error_naming_file_and_line() {
     std::fs::write(&path, chopped).unwrap();
     for start in [Start::Fresh, Start::Resume] {
         let e = StudyFolder::open(&dir, StudyKind::MonteCarlo, &s, start).unwrap_err();
-        assert!(matches!(e, StudyError::NotARecordLine { line: 2, .. }), "{e}");
+        assert!(
+            matches!(e, StudyError::NotARecordLine { line: 2, .. }),
+            "{e}"
+        );
         let text = e.to_string();
         assert!(
             text.starts_with(&format!("{}, line 2: not a run record", path.display())),
@@ -467,7 +470,10 @@ fn folders_of_one_file_a_run_are_resumed_and_merged() {
     )
     .unwrap();
     let e = study::read_records(&whole_old, &id).unwrap_err();
-    assert!(matches!(e, StudyError::MisplacedRecord { index: 1, .. }), "{e}");
+    assert!(
+        matches!(e, StudyError::MisplacedRecord { index: 1, .. }),
+        "{e}"
+    );
     for d in [full, old, merged, whole_old] {
         std::fs::remove_dir_all(d).unwrap();
     }
@@ -483,8 +489,19 @@ fn sixteen_shards_merge_into_one_machines_folder() {
     let reference = files(&one);
     let shards: Vec<PathBuf> = (0..16).map(|i| tmp(&format!("64-s{i}"))).collect();
     for (i, d) in shards.iter().enumerate() {
-        run_mc(d, &s, Shard { index: i, count: 16 }, 2);
-        let runs: Vec<_> = std::fs::read_dir(d.join("runs")).unwrap().flatten().collect();
+        run_mc(
+            d,
+            &s,
+            Shard {
+                index: i,
+                count: 16,
+            },
+            2,
+        );
+        let runs: Vec<_> = std::fs::read_dir(d.join("runs"))
+            .unwrap()
+            .flatten()
+            .collect();
         assert_eq!(runs.len(), 1, "one record file a shard");
         let text = std::fs::read_to_string(study::record_path(d)).unwrap();
         assert_eq!(text.lines().count(), 4);
@@ -495,7 +512,10 @@ fn sixteen_shards_merge_into_one_machines_folder() {
     montecarlo::write(&merged, &m.scenario, &m.records).unwrap();
     drop(m);
     let got = files(&merged);
-    assert_eq!(got.keys().collect::<Vec<_>>(), reference.keys().collect::<Vec<_>>());
+    assert_eq!(
+        got.keys().collect::<Vec<_>>(),
+        reference.keys().collect::<Vec<_>>()
+    );
     for (k, v) in &reference {
         assert!(got[k] == *v, "{} differs", k.display());
     }

@@ -71,7 +71,9 @@ pub fn read(
     let mut buf = Vec::new();
     for line in 1.. {
         buf.clear();
-        let n = reader.read_until(b'\n', &mut buf).map_err(|e| io(path, e))?;
+        let n = reader
+            .read_until(b'\n', &mut buf)
+            .map_err(|e| io(path, e))?;
         if n == 0 {
             break;
         }

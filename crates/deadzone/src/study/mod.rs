@@ -91,7 +91,9 @@ pub enum StudyError {
     },
     /// A line of the record file that is not a record of this version of deadzone (a torn
     /// last line is not one: see [`jsonl`]).
-    #[error("{path}, line {line}: not a run record (delete the line to run that job again): {source}")]
+    #[error(
+        "{path}, line {line}: not a run record (delete the line to run that job again): {source}"
+    )]
     NotARecordLine {
         /// The record file.
         path: PathBuf,

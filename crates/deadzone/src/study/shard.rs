@@ -50,7 +50,9 @@ pub enum ShardError {
         value: String,
     },
     /// The array's size is not in the environment and `auto/N` does not give it.
-    #[error("auto: {var}={id} gives this task's index but not the number of tasks; give it as auto/N")]
+    #[error(
+        "auto: {var}={id} gives this task's index but not the number of tasks; give it as auto/N"
+    )]
     NoCount {
         /// The index variable.
         var: &'static str,
@@ -183,7 +185,10 @@ impl Shard {
         if i == "auto" {
             return Self::from_array(count, env);
         }
-        let (index, count) = (i.parse::<usize>().map_err(|_| bad())?, count.ok_or_else(bad)?);
+        let (index, count) = (
+            i.parse::<usize>().map_err(|_| bad())?,
+            count.ok_or_else(bad)?,
+        );
         if index >= count {
             return Err(bad());
         }
@@ -219,7 +224,9 @@ impl Shard {
         let first = optional(sys.first.0)?.unwrap_or(sys.first.1);
         let step = optional(sys.step)?.unwrap_or(1).max(1);
         let last = optional(sys.last)?;
-        let from_last = last.and_then(|l| l.checked_sub(first)).map(|d| d / step + 1);
+        let from_last = last
+            .and_then(|l| l.checked_sub(first))
+            .map(|d| d / step + 1);
         let listed = optional(sys.count)?;
         // A list (`--array=1,5,9`) has a count that is not the size of its range.
         let irregular = matches!((listed, from_last), (Some(c), Some(r)) if c != r);
@@ -326,7 +333,13 @@ mod tests {
         let bare = [("SLURM_ARRAY_TASK_ID", "3")];
         assert_eq!(with("auto/4", &bare), shard(3, 4));
         let e = with("auto", &bare).unwrap_err();
-        assert_eq!(e, ShardError::NoCount { var: "SLURM_ARRAY_TASK_ID", id: 3 });
+        assert_eq!(
+            e,
+            ShardError::NoCount {
+                var: "SLURM_ARRAY_TASK_ID",
+                id: 3
+            }
+        );
         assert!(e.to_string().contains("give it as auto/N"), "{e}");
     }
 
@@ -376,7 +389,17 @@ mod tests {
             ],
         )
         .unwrap_err();
-        assert!(matches!(e, ShardError::OutOfRange { id: 5, count: 3, .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                ShardError::OutOfRange {
+                    id: 5,
+                    count: 3,
+                    ..
+                }
+            ),
+            "{e}"
+        );
         assert!(e.to_string().contains("--array=0-15"), "{e}");
         // Below the first index.
         let e = with(
@@ -388,7 +411,17 @@ mod tests {
             ],
         )
         .unwrap_err();
-        assert!(matches!(e, ShardError::OutOfRange { id: 0, count: 4, .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                ShardError::OutOfRange {
+                    id: 0,
+                    count: 4,
+                    ..
+                }
+            ),
+            "{e}"
+        );
     }
 
     #[test]
@@ -422,7 +455,12 @@ mod tests {
         for (var, value) in [("SGE_TASK_ID", "undefined"), ("LSB_JOBINDEX", "0")] {
             let e = with("auto/4", &[(var, value)]).unwrap_err();
             assert_eq!(e, ShardError::NoArray);
-            assert!(e.to_string().contains("SLURM_ARRAY_TASK_ID, SGE_TASK_ID, LSB_JOBINDEX, PBS_ARRAY_INDEX, PBS_ARRAYID"), "{e}");
+            assert!(
+                e.to_string().contains(
+                    "SLURM_ARRAY_TASK_ID, SGE_TASK_ID, LSB_JOBINDEX, PBS_ARRAY_INDEX, PBS_ARRAYID"
+                ),
+                "{e}"
+            );
         }
         // LSF `-J "s[1-8]"`, numbered from 1.
         let lsf = [("LSB_JOBINDEX", "8"), ("LSB_JOBINDEX_END", "8")];
@@ -434,7 +472,13 @@ mod tests {
         let e = with("auto/16", &[("PBS_ARRAY_INDEX", "16")]).unwrap_err();
         assert!(e.to_string().contains("#PBS -J 0-<N-1>"), "{e}");
         let e = with("auto", &[("PBS_ARRAYID", "3")]).unwrap_err();
-        assert_eq!(e, ShardError::NoCount { var: "PBS_ARRAYID", id: 3 });
+        assert_eq!(
+            e,
+            ShardError::NoCount {
+                var: "PBS_ARRAYID",
+                id: 3
+            }
+        );
         // Slurm first when several are set.
         let both = [("PBS_ARRAYID", "1"), ("SLURM_ARRAY_TASK_ID", "0")];
         assert_eq!(with("auto/2", &both), shard(0, 2));

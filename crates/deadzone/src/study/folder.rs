@@ -10,7 +10,7 @@
 //! ```
 //!
 //! - **Records**: one file a folder, so one a shard (each shard has its own folder, and the
-//!   lock lets one process write there): [`jsonl`](super::jsonl) has the format, the torn
+//!   lock lets one process write there): [`jsonl`] has the format, the torn
 //!   last line a kill leaves, and the order. When the jobs of a shard are all done, the file
 //!   is rewritten as one line a run by index (unless it already is), so a finished folder is
 //!   byte-identical whatever the threads, kills and resumes, and the merge of shards is that

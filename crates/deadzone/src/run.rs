@@ -149,6 +149,10 @@ pub fn execute_into(
     execute_cancellable(spec, progress, &NEVER, buffer)
 }
 
+/// What the runs of this module record into (one type, so that the simulator is
+/// monomorphized once per plant and controller, not once per recorder as well).
+type Kept = Trajectory;
+
 /// A flag nobody sets: the runs of the entry points without one.
 static NEVER: AtomicBool = AtomicBool::new(false);
 
@@ -193,7 +197,10 @@ pub fn execute_cancellable(
     let (trajectory, failure) = match result {
         Ok(t) => (t, None),
         // The partial trajectory moves to the outcome; the error keeps when, where and why.
-        Err(mut e) => (std::mem::take(&mut *e.partial), Some(e)),
+        Err(e) => {
+            let (t, e) = e.split(Trajectory::default());
+            (t, Some(e))
+        }
     };
     Ok(RunOutcome {
         spec: spec.clone(),
@@ -248,9 +255,9 @@ fn run_arm<const R: usize>(
     spec: &RunSpec,
     arm: &FlexArm,
     nominal: &FlexArm,
-    buffer: Trajectory,
+    buffer: Kept,
     progress: Watch<'_>,
-) -> Result<Result<Trajectory, SimError>, RunError>
+) -> Result<Result<Kept, SimError<deadzone_core::Error, Kept>>, RunError>
 where
     FlexArm: Linearization<4, R>,
     Degree<R>: ObserverOrder<R>,
@@ -274,9 +281,9 @@ fn run_model<const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &ModelPlant,
     nominal: &ModelPlant,
-    buffer: Trajectory,
+    buffer: Kept,
     progress: Watch<'_>,
-) -> Result<Result<Trajectory, SimError>, RunError>
+) -> Result<Result<Kept, SimError<deadzone_core::Error, Kept>>, RunError>
 where
     Degree<R>: ObserverOrder<R>,
 {
@@ -298,9 +305,9 @@ fn run_plant<P, Q, L, const N: usize, const R: usize>(
     plant: &P,
     nominal: &Q,
     lin: &L,
-    buffer: Trajectory,
+    buffer: Kept,
     progress: Watch<'_>,
-) -> Result<Result<Trajectory, SimError>, RunError>
+) -> Result<Result<Kept, SimError<deadzone_core::Error, Kept>>, RunError>
 where
     P: ControlAffine<N>,
     Q: ControlAffine<N>,
@@ -324,9 +331,9 @@ fn run_with_membership<P, Q, L, M, const N: usize, const R: usize>(
     nominal: &Q,
     lin: &L,
     membership: M,
-    buffer: Trajectory,
+    buffer: Kept,
     progress: Watch<'_>,
-) -> Result<Result<Trajectory, SimError>, RunError>
+) -> Result<Result<Kept, SimError<deadzone_core::Error, Kept>>, RunError>
 where
     P: ControlAffine<N>,
     Q: ControlAffine<N>,
@@ -370,9 +377,9 @@ fn run_robust_family<P, Q, L, M, const N: usize, const R: usize>(
     nominal: &Q,
     lin: &L,
     membership: M,
-    buffer: Trajectory,
+    buffer: Kept,
     progress: Watch<'_>,
-) -> Result<Result<Trajectory, SimError>, RunError>
+) -> Result<Result<Kept, SimError<deadzone_core::Error, Kept>>, RunError>
 where
     P: ControlAffine<N>,
     Q: ControlAffine<N>,

@@ -113,10 +113,11 @@ impl<E: core::fmt::Display> Failure<E> {
 }
 
 /// A run that stopped early: when, where, why, and all it computed before. `E` is the
-/// controller's error type, as in [`Failure`].
+/// controller's error type, as in [`Failure`]; `P` the run's [`Recorder`](super::Recorder)
+/// (by default the [`Trajectory`] of every row).
 #[derive(Debug, Clone, thiserror::Error)]
 #[error("simulation stopped at t = {} s (control step {step}): {failure}; x = {x:?}", crate::format::time(*t))]
-pub struct SimError<E = deadzone_core::Error> {
+pub struct SimError<E = deadzone_core::Error, P = Trajectory> {
     /// The control step `k` at which it stopped.
     pub step: usize,
     /// `t_k` \[s\].
@@ -125,11 +126,35 @@ pub struct SimError<E = deadzone_core::Error> {
     pub x: Vec<f64>,
     /// Why (in the message already, so not repeated as the error's source).
     pub failure: Failure<E>,
-    /// The rows `0..k` recorded before the failure.
-    pub partial: Box<Trajectory>,
+    /// The recorder, holding what it kept of the rows `0..k` before the failure.
+    pub partial: Box<P>,
 }
 
-impl<E: core::fmt::Display> SimError<E> {
+impl<E, P> SimError<E, P> {
+    /// The recorder out, and the error with `Q` in its place (a [`Trajectory`] moved into
+    /// an outcome, an empty one left behind, …).
+    pub fn split<Q>(self, rest: Q) -> (P, SimError<E, Q>) {
+        let SimError {
+            step,
+            t,
+            x,
+            failure,
+            partial,
+        } = self;
+        (
+            *partial,
+            SimError {
+                step,
+                t,
+                x,
+                failure,
+                partial: Box::new(rest),
+            },
+        )
+    }
+}
+
+impl<E: core::fmt::Display, P> SimError<E, P> {
     /// When, why and where, with the states named and in the units of `signals`.
     pub fn describe(&self, signals: &crate::signals::Signals) -> String {
         format!(

@@ -57,6 +57,7 @@
 //! | [`reference`](mod@reference) | the reference input `r_d(t)`: [`Reference`], [`Sine`] |
 //! | [`config`] | sampling, horizon and limits: [`SimConfig`] |
 //! | [`observer`] | what watches a run without changing it: [`Observer`], [`Progress`] |
+//! | [`record`] | what a run keeps of its control instants: [`Recorder`] (a [`Trajectory`](crate::trajectory::Trajectory), metrics only, a bounded recording) |
 //! | [`lyapunov`] | `V = ½(z̃ᵀPz̃ + d̃ᵀΓ⁻¹d̃)` (36) and its observer [`LyapunovRecorder`] |
 //! | [`failure`] | why a run stopped: [`Failure`], [`SimError`], [`Component`] |
 //! | [`builder`] | [`SimBuilder`] with its defaults, checked once by [`SimBuilder::build`] ([`BuildError`]) |
@@ -73,6 +74,7 @@ pub mod controller;
 pub mod failure;
 pub mod lyapunov;
 pub mod observer;
+pub mod record;
 pub mod reference;
 pub mod simulate;
 
@@ -83,5 +85,6 @@ pub use controller::{Command, ControlLaw, Output, Sample};
 pub use failure::{Component, Failure, SimError};
 pub use lyapunov::{LyapunovFunction, LyapunovRecorder};
 pub use observer::{Cancel, Instant, Observer, Progress};
+pub use record::Recorder;
 pub use reference::{Reference, Sine};
 pub use simulate::Simulation;

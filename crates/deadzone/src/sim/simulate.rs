@@ -4,8 +4,8 @@ use deadzone_core::{rk4::rk4_step, ReferenceModel};
 
 use super::reference::LastValue;
 use super::{
-    Actuator, Component, ControlLaw, Failure, Instant, Observer, Output, Reference, Sample,
-    SimConfig, SimError, PROGRESS_EVERY,
+    Actuator, Component, ControlLaw, Failure, Instant, Observer, Output, Recorder, Reference,
+    Sample, SimConfig, SimError, PROGRESS_EVERY,
 };
 use crate::plant::{ControlAffine, Linearization};
 use crate::trajectory::{Row, Trajectory};
@@ -44,10 +44,17 @@ where
         self.run_into(Trajectory::default())
     }
 
-    /// As [`run`](Self::run), recording into `buffer` (cleared first): a buffer kept from an
-    /// earlier run of the same length is reused without allocating or touching fresh memory,
-    /// which is what studies of many runs do.
-    pub fn run_into(&mut self, buffer: Trajectory) -> Result<Trajectory, SimError<C::Error>> {
+    /// As [`run`](Self::run), recording into `recorder` ([`Recorder::start`] resets it
+    /// first): a [`Trajectory`] keeps every row, [`OnlineMetrics`](crate::metrics::OnlineMetrics)
+    /// only the metrics, a [`Recording`](crate::recording::Recording) a bounded record (see
+    /// [`super::record`]). A recorder kept from an earlier run of the same length is reused
+    /// without allocating or touching fresh memory, which is what studies of many runs do.
+    /// A run that stops early returns the recorder, with the rows before the stop and
+    /// [`finish`](Recorder::finish)ed, in [`SimError::partial`].
+    pub fn run_into<Rec: Recorder>(
+        &mut self,
+        mut recorder: Rec,
+    ) -> Result<Rec, SimError<C::Error, Rec>> {
         let Self {
             plant,
             linearization,
@@ -66,7 +73,8 @@ where
         let substeps = config.substeps.max(1);
         let h = ts / substeps as f64;
         let rows = config.steps + 1;
-        let mut traj = buffer.reset(N, R, ts, rows);
+        recorder.start(N, R, ts, rows);
+        let mut traj = recorder;
         observer.start(rows);
         let mut x = *x0;
         let mut zm = *zm0;
@@ -113,7 +121,9 @@ where
             let v = out.v();
             let u = actuator.apply(v, &out);
             let ztilde: [f64; R] = core::array::from_fn(|i| nf.xi[i] - zm[i]);
-            traj.push(&Row {
+            traj.record(
+                k,
+                &Row {
                 t,
                 x: &x,
                 y: plant.h(&x),
@@ -122,8 +132,9 @@ where
                 v,
                 u,
                 dhat: out.dhat(),
-                ztilde: &ztilde,
-            });
+                    ztilde: &ztilde,
+                },
+            );
             observer.instant(&Instant {
                 k,
                 t,
@@ -163,6 +174,7 @@ where
             }
         }
         observer.progress(since_report as u64);
+        traj.finish();
         Ok(traj)
     }
 }
@@ -246,7 +258,14 @@ fn alpha_failure<E>(alpha: f64, alpha0: f64, ratio_min: f64) -> Failure<E> {
 
 #[cold]
 #[inline(never)]
-fn fail<E>(traj: Trajectory, step: usize, t: f64, x: &[f64], failure: Failure<E>) -> SimError<E> {
+fn fail<E, Rec: Recorder>(
+    mut traj: Rec,
+    step: usize,
+    t: f64,
+    x: &[f64],
+    failure: Failure<E>,
+) -> SimError<E, Rec> {
+    traj.finish();
     SimError {
         step,
         t,

@@ -45,6 +45,7 @@ pub mod design;
 pub mod format;
 pub mod metrics;
 pub mod plant;
+pub mod recording;
 pub mod sim;
 pub mod trajectory;
 

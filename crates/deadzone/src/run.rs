@@ -17,21 +17,30 @@ use crate::robust::{
     Degree, InputRegressor, ObserverOrder, ParamModel, PidLaw, RobustConfig, RobustLaw, REGRESSORS,
 };
 use crate::scenario::{Case, Condition, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
-use crate::sim::{BuildError, Cancel, Progress, SimError, Simulation};
+use crate::recording::Recording;
+use crate::sim::{BuildError, Cancel, Progress, Recorder, SimError, Simulation};
 use crate::trajectory::Trajectory;
 
-/// The result of one run: the trajectory (complete, or up to the failure) and its metrics.
+/// The result of one run: what was kept of its trajectory (complete, or up to the failure)
+/// and the metrics of every control instant.
 #[derive(Debug, Clone)]
 pub struct RunOutcome {
     /// What was run.
     pub spec: RunSpec,
-    /// What was recorded (all rows, or those before the failure).
+    /// The rows kept: every control instant ([`execute`], [`execute_all`]: `every = 1`), or
+    /// those of a bounded [`Recording`] ([`execute_recording`]): instants
+    /// `0, every, 2·every, …` and the last one recorded.
     pub trajectory: Trajectory,
-    /// Metrics of what was recorded.
+    /// The stride of [`trajectory`](Self::trajectory) (1: every instant).
+    pub every: usize,
+    /// Metrics of every instant recorded (not only those kept).
     pub metrics: Metrics,
     /// Why the run stopped early, if it did (its `partial` trajectory is moved to
     /// [`trajectory`](Self::trajectory)).
     pub failure: Option<SimError>,
+    /// The full-rate `.npy` files streamed by the run (none unless its [`Recording`] had
+    /// them).
+    pub npy: Vec<std::path::PathBuf>,
 }
 
 /// Whether a run completed.
@@ -124,6 +133,14 @@ pub enum RunError {
     /// design (a spec made by hand without it).
     #[error("condition {0} needs the resolved robust design (RunSpec design.robust); resolve the scenario to get it")]
     MissingRobust(Condition),
+    /// The run's full-rate `.npy` files could not be written.
+    #[error("cannot write {path}: {reason}")]
+    Output {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        reason: String,
+    },
     /// No monomorphized simulator exists for these dimensions.
     #[error("n = {n} states with relative degree {rho} is not supported (n <= 8, rho <= 6)")]
     Dimensions {
@@ -134,7 +151,8 @@ pub enum RunError {
     },
 }
 
-/// Runs one resolved scenario run. `progress` receives control steps as they are done.
+/// Runs one resolved scenario run, keeping every control instant. `progress` receives
+/// control steps as they are done.
 pub fn execute(spec: &RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<RunOutcome, RunError> {
     execute_into(spec, progress, Trajectory::default())
 }
@@ -149,9 +167,13 @@ pub fn execute_into(
     execute_cancellable(spec, progress, &NEVER, buffer)
 }
 
-/// What the runs of this module record into (one type, so that the simulator is
-/// monomorphized once per plant and controller, not once per recorder as well).
-type Kept = Trajectory;
+/// What the runs of this module record into: one type for the runs people look at (a
+/// [`Recording`], bounded or full) and the recorder of a study, so that the simulator is
+/// monomorphized for these two only.
+pub trait RunRecorder: Recorder {}
+impl RunRecorder for Recording {}
+#[cfg(feature = "scenario-files")]
+impl RunRecorder for crate::study::JobRecorder {}
 
 /// A flag nobody sets: the runs of the entry points without one.
 static NEVER: AtomicBool = AtomicBool::new(false);
@@ -166,9 +188,49 @@ pub fn execute_cancellable(
     cancel: &AtomicBool,
     buffer: Trajectory,
 ) -> Result<RunOutcome, RunError> {
+    execute_recording(spec, progress, cancel, Recording::full(buffer))
+}
+
+/// As [`execute_cancellable`], recording into `recording`: a bounded one keeps at most
+/// [`Recording::LIMIT`] rows in memory (and may stream every instant to `.npy` files), while
+/// the metrics are those of every instant.
+pub fn execute_recording(
+    spec: &RunSpec,
+    progress: &(dyn Fn(u64) + Sync),
+    cancel: &AtomicBool,
+    recording: Recording,
+) -> Result<RunOutcome, RunError> {
+    let (mut rec, failure) = execute_with(spec, progress, cancel, recording)?;
+    let npy = rec.take_npy().map_err(|e| match e {
+        crate::output::OutputError::Io { path, source } => RunError::Output {
+            path,
+            reason: source.to_string(),
+        },
+        crate::output::OutputError::Plot { path, reason } => RunError::Output { path, reason },
+    })?;
+    Ok(RunOutcome {
+        spec: spec.clone(),
+        metrics: rec.metrics(),
+        every: rec.every(),
+        trajectory: rec.take_trajectory(),
+        failure,
+        npy,
+    })
+}
+
+/// Runs `spec` into `recorder` and returns it with the failure, if the run stopped early
+/// (its `partial` is then an empty trajectory: what was recorded is in the recorder).
+/// Stopped when `cancel` is set, as [`execute_cancellable`].
+pub fn execute_with<Rec: RunRecorder>(
+    spec: &RunSpec,
+    progress: &(dyn Fn(u64) + Sync),
+    cancel: &AtomicBool,
+    recorder: Rec,
+) -> Result<(Rec, Option<SimError>), RunError> {
     if cancel.load(Ordering::Relaxed) {
         return Err(RunError::Cancelled);
     }
+    let buffer = recorder;
     let progress = Watch { progress, cancel };
     // The controller is designed for `nominal_plant` when it differs from the true plant.
     let nominal = spec.nominal_plant();
@@ -176,8 +238,8 @@ pub fn execute_cancellable(
         (PlantSpec::Arm { case, params }, PlantSpec::Arm { params: nom, .. }) => {
             let (arm, nom) = (FlexArm::new(*params)?, FlexArm::new(*nom)?);
             match case {
-                Case::Flex => run_arm::<4>(spec, &arm, &nom, buffer, progress),
-                Case::Flexdamp => run_arm::<3>(spec, &arm, &nom, buffer, progress),
+                Case::Flex => run_arm::<Rec, 4>(spec, &arm, &nom, buffer, progress),
+                Case::Flexdamp => run_arm::<Rec, 3>(spec, &arm, &nom, buffer, progress),
             }
         }
         (PlantSpec::Model(model), PlantSpec::Model(nom)) => {
@@ -189,24 +251,18 @@ pub fn execute_cancellable(
                     n: spec.n(),
                     rho: spec.rho()
                 }),
-                run_model(spec, &plant, &nom, buffer, progress)
+                run_model[Rec](spec, &plant, &nom, buffer, progress)
             )
         }
         _ => Err(RunError::NominalMismatch),
     }?;
-    let (trajectory, failure) = match result {
-        Ok(t) => (t, None),
-        // The partial trajectory moves to the outcome; the error keeps when, where and why.
+    Ok(match result {
+        Ok(rec) => (rec, None),
+        // The recorder moves out; the error keeps when, where and why.
         Err(e) => {
-            let (t, e) = e.split(Trajectory::default());
-            (t, Some(e))
+            let (rec, e) = e.split(Trajectory::default());
+            (rec, Some(e))
         }
-    };
-    Ok(RunOutcome {
-        spec: spec.clone(),
-        metrics: Metrics::of(&trajectory),
-        trajectory,
-        failure,
     })
 }
 
@@ -235,6 +291,18 @@ pub fn execute_all_cancellable(
     Ok(outcomes)
 }
 
+/// As [`execute_all`], each run recorded into the [`Recording`] that `recording` makes for
+/// it (bounded, with or without `.npy` files): what the command line's `run` and `paper` do.
+pub fn execute_all_recording(
+    specs: &[RunSpec],
+    progress: &(dyn Fn(u64) + Sync),
+    recording: &(dyn Fn(&RunSpec) -> Result<Recording, RunError> + Sync),
+) -> Result<Vec<RunOutcome>, RunError> {
+    crate::parallel::try_map(specs, |s| {
+        execute_recording(s, progress, &NEVER, recording(s)?)
+    })
+}
+
 /// What a run reports to: the caller's progress callback and cancellation flag.
 #[derive(Clone, Copy)]
 struct Watch<'a> {
@@ -251,19 +319,19 @@ fn array<const K: usize>(v: &[f64], n: usize, rho: usize) -> Result<[f64; K], Ru
 
 /// The arm `arm` controlled through the normal form of `nominal` (the same arm unless a
 /// study perturbs the true plant).
-fn run_arm<const R: usize>(
+fn run_arm<Rec: RunRecorder, const R: usize>(
     spec: &RunSpec,
     arm: &FlexArm,
     nominal: &FlexArm,
-    buffer: Kept,
+    buffer: Rec,
     progress: Watch<'_>,
-) -> Result<Result<Kept, SimError<deadzone_core::Error, Kept>>, RunError>
+) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     FlexArm: Linearization<4, R>,
     Degree<R>: ObserverOrder<R>,
 {
     match spec.design.linearization {
-        LinearizationKind::Engine => run_plant::<_, _, _, 4, R>(
+        LinearizationKind::Engine => run_plant::<Rec, _, _, _, 4, R>(
             spec,
             arm,
             nominal,
@@ -272,22 +340,22 @@ where
             progress,
         ),
         LinearizationKind::Hand | LinearizationKind::Auto => {
-            run_plant::<_, _, _, 4, R>(spec, arm, nominal, nominal, buffer, progress)
+            run_plant::<Rec, _, _, _, 4, R>(spec, arm, nominal, nominal, buffer, progress)
         }
     }
 }
 
-fn run_model<const N: usize, const R: usize>(
+fn run_model<Rec: RunRecorder, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &ModelPlant,
     nominal: &ModelPlant,
-    buffer: Kept,
+    buffer: Rec,
     progress: Watch<'_>,
-) -> Result<Result<Kept, SimError<deadzone_core::Error, Kept>>, RunError>
+) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     Degree<R>: ObserverOrder<R>,
 {
-    run_plant::<_, _, _, N, R>(
+    run_plant::<Rec, _, _, _, N, R>(
         spec,
         plant,
         nominal,
@@ -300,14 +368,14 @@ where
 /// Builds the controller, actuator, reference and Lyapunov function of `spec` and runs the
 /// closed loop of `plant` linearized by `lin` (the normal form of `nominal`, the plant the
 /// controller is designed for).
-fn run_plant<P, Q, L, const N: usize, const R: usize>(
+fn run_plant<Rec: RunRecorder, P, Q, L, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &P,
     nominal: &Q,
     lin: &L,
-    buffer: Kept,
+    buffer: Rec,
     progress: Watch<'_>,
-) -> Result<Result<Kept, SimError<deadzone_core::Error, Kept>>, RunError>
+) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     P: ControlAffine<N>,
     Q: ControlAffine<N>,
@@ -315,25 +383,25 @@ where
     Degree<R>: ObserverOrder<R>,
 {
     match spec.design.compensator.membership {
-        MembershipKind::Crisp => run_with_membership::<P, Q, L, _, N, R>(
+        MembershipKind::Crisp => run_with_membership::<Rec, P, Q, L, _, N, R>(
             spec, plant, nominal, lin, Crisp, buffer, progress,
         ),
         MembershipKind::Tanh => {
             let m = Tanh::new(spec.design.compensator.epsilon)?;
-            run_with_membership::<P, Q, L, _, N, R>(spec, plant, nominal, lin, m, buffer, progress)
+            run_with_membership::<Rec, P, Q, L, _, N, R>(spec, plant, nominal, lin, m, buffer, progress)
         }
     }
 }
 
-fn run_with_membership<P, Q, L, M, const N: usize, const R: usize>(
+fn run_with_membership<Rec: RunRecorder, P, Q, L, M, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &P,
     nominal: &Q,
     lin: &L,
     membership: M,
-    buffer: Kept,
+    buffer: Rec,
     progress: Watch<'_>,
-) -> Result<Result<Kept, SimError<deadzone_core::Error, Kept>>, RunError>
+) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     P: ControlAffine<N>,
     Q: ControlAffine<N>,
@@ -342,7 +410,7 @@ where
     Degree<R>: ObserverOrder<R>,
 {
     if spec.condition.is_robust_family() {
-        return run_robust_family::<P, Q, L, M, N, R>(
+        return run_robust_family::<Rec, P, Q, L, M, N, R>(
             spec, plant, nominal, lin, membership, buffer, progress,
         );
     }
@@ -371,15 +439,15 @@ where
 /// The conditions `robust`, `adrc` (the core's robust controller with or without width
 /// identification, its observer of order `ρ + 1`) and `pid` (computed torque with PID gains
 /// and a fixed inverse), always behind the deadzone.
-fn run_robust_family<P, Q, L, M, const N: usize, const R: usize>(
+fn run_robust_family<Rec: RunRecorder, P, Q, L, M, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &P,
     nominal: &Q,
     lin: &L,
     membership: M,
-    buffer: Kept,
+    buffer: Rec,
     progress: Watch<'_>,
-) -> Result<Result<Kept, SimError<deadzone_core::Error, Kept>>, RunError>
+) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     P: ControlAffine<N>,
     Q: ControlAffine<N>,

@@ -1,8 +1,9 @@
-//! Output files: CSV trajectories, JSON reports (with [`Real`] for non-finite numbers),
+//! Output files: CSV trajectories, full-rate `.npy` columns ([`npy`]), JSON reports (with [`Real`] for non-finite numbers),
 //! Markdown tables, and atomic writes.
 
 pub mod atomic;
 pub mod csv;
+pub mod npy;
 pub mod real;
 
 pub use atomic::{remove_foreign_temps, write_atomic, AtomicFile};

@@ -46,10 +46,10 @@ use std::sync::atomic::AtomicBool;
 use serde::{Deserialize, Serialize};
 
 use crate::output::OutputError;
-use crate::run::{execute_cancellable, RunError, Status};
+use crate::metrics::OnlineMetrics;
+use crate::run::{execute_with, RunError, Status};
 use crate::scenario::{Condition, RunSpec, Scenario, ScenarioError};
 use crate::sim::Failure;
-use crate::trajectory::Trajectory;
 
 pub use folder::{
     lock_holder, read_manifest, read_records, Identity, Manifest, Start, StudyFolder, StudyKind,
@@ -230,46 +230,44 @@ pub fn record_cancellable(
         }
     };
     let (case, condition) = (spec.case().to_string(), spec.condition);
-    // A study keeps only the metrics of a run, so each thread records every run into the
-    // same buffer: no allocation and no fresh memory after the first run.
+    // A study keeps only the metrics and the error profile of a run, computed online: no
+    // trajectory. Each thread reuses its recorder (the tail of the errors the metrics keep),
+    // so there is no allocation and no fresh memory after the first run.
     thread_local! {
-        static BUFFER: std::cell::RefCell<Trajectory> = std::cell::RefCell::default();
+        static RECORDER: std::cell::RefCell<JobRecorder> = std::cell::RefCell::default();
     }
-    let buffer = BUFFER.with(|b| std::mem::take(&mut *b.borrow_mut()));
-    match execute_cancellable(spec, progress, cancel, buffer) {
-        Err(RunError::Cancelled) => Err(StudyError::Cancelled),
-        Err(e) => Ok(failed(e.to_string(), case, condition, spec.d())),
-        Ok(o)
-            if o.failure
-                .as_ref()
-                .is_some_and(|f| matches!(f.failure, Failure::Cancelled)) =>
-        {
-            BUFFER.with(|b| *b.borrow_mut() = o.trajectory);
-            Err(StudyError::Cancelled)
-        }
-        Ok(o) => {
-            let record = RunRecord {
-                index: job.index,
-                values: job.values.clone(),
-                case,
-                condition,
-                d: spec.d(),
-                status: Status::of(o.failure.as_ref()),
-                failure: o.failure.as_ref().map(|f| f.to_string()),
-                metrics: (!o.trajectory.is_empty()).then_some(o.metrics),
-                profile: (!o.trajectory.is_empty()).then(|| {
-                    ErrorProfile::of(
-                        o.trajectory.error(),
-                        spec.experiment.steps,
-                        spec.experiment.ts,
-                    )
-                }),
-            };
-            BUFFER.with(|b| *b.borrow_mut() = o.trajectory);
-            Ok(record)
-        }
+    let recorder = RECORDER.with(|b| std::mem::take(&mut *b.borrow_mut()));
+    let (recorder, failure) = match execute_with(spec, progress, cancel, recorder) {
+        Err(RunError::Cancelled) => return Err(StudyError::Cancelled),
+        Err(e) => return Ok(failed(e.to_string(), case, condition, spec.d())),
+        Ok(r) => r,
+    };
+    let (metrics, profile) = (&recorder.0, &recorder.1);
+    let record = RunRecord {
+        index: job.index,
+        values: job.values.clone(),
+        case,
+        condition,
+        d: spec.d(),
+        status: Status::of(failure.as_ref()),
+        failure: failure.as_ref().map(|f| f.to_string()),
+        metrics: (!metrics.is_empty()).then(|| metrics.metrics()),
+        profile: (!metrics.is_empty()).then(|| profile.profile()),
+    };
+    let cancelled = failure
+        .as_ref()
+        .is_some_and(|f| matches!(f.failure, Failure::Cancelled));
+    RECORDER.with(|b| *b.borrow_mut() = recorder);
+    if cancelled {
+        return Err(StudyError::Cancelled);
     }
+    Ok(record)
 }
+
+/// What a study keeps of a run: its metrics and its error profile, both computed as the run
+/// goes ([`OnlineMetrics`], [`profile::OnlineProfile`]), bit-identical to those of the
+/// whole trajectory.
+pub type JobRecorder = (OnlineMetrics, profile::OnlineProfile);
 
 /// The record file of run `index`.
 pub fn record_path(dir: &Path, index: usize) -> PathBuf {

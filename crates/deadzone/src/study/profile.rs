@@ -91,6 +91,94 @@ impl ErrorProfile {
     }
 }
 
+/// The [`ErrorProfile`] of a run computed as it goes: a
+/// [`Recorder`](crate::sim::Recorder) whose [`profile`](Self::profile) equals
+/// [`ErrorProfile::of`] the errors of the same rows bit for bit (the sums of each bin run in
+/// the order of `k`). Fixed memory: [`BINS`] sums and counts; the bin of the next row is
+/// found by comparing `k` with the first row of the next bin, computed once a bin.
+#[derive(Debug, Clone)]
+pub struct OnlineProfile {
+    steps: usize,
+    ts: f64,
+    bins: usize,
+    sum: [f64; BINS],
+    count: [usize; BINS],
+    bin: usize,
+    /// The first `k` of bin `bin + 1` (`usize::MAX` in the last bin).
+    next_start: usize,
+}
+
+impl Default for OnlineProfile {
+    fn default() -> Self {
+        Self {
+            steps: 0,
+            ts: 0.0,
+            bins: 1,
+            sum: [0.0; BINS],
+            count: [0; BINS],
+            bin: 0,
+            next_start: usize::MAX,
+        }
+    }
+}
+
+/// The first `k` with [`bin_of`]`(k) ≥ b` for `1 ≤ b < bins` (`⌈b N / B⌉`), or `usize::MAX`
+/// from the last bin on.
+fn bin_start(b: usize, steps: usize, bins: usize) -> usize {
+    if b >= bins || steps == 0 {
+        return usize::MAX;
+    }
+    (b as u128 * steps as u128).div_ceil(bins as u128) as usize
+}
+
+impl OnlineProfile {
+    /// The profile of the rows recorded so far.
+    pub fn profile(&self) -> ErrorProfile {
+        ErrorProfile {
+            horizon: self.steps as f64 * self.ts,
+            rms: self.sum[..self.bins]
+                .iter()
+                .zip(&self.count[..self.bins])
+                .map(|(s, &c)| {
+                    if c == 0 {
+                        f64::NAN
+                    } else {
+                        (s / c as f64).sqrt()
+                    }
+                })
+                .collect(),
+        }
+    }
+}
+
+impl crate::sim::Recorder for OnlineProfile {
+    fn start(&mut self, _n: usize, _rho: usize, ts: f64, rows: usize) {
+        let steps = rows.saturating_sub(1);
+        let bins = BINS.min(steps.max(1));
+        *self = Self {
+            steps,
+            ts,
+            bins,
+            next_start: bin_start(1, steps, bins),
+            ..Self::default()
+        };
+    }
+
+    #[inline(always)]
+    fn record(&mut self, k: usize, row: &crate::trajectory::Row<'_>) {
+        if k == self.next_start {
+            self.bin += 1;
+            self.next_start = bin_start(self.bin + 1, self.steps, self.bins);
+        }
+        if k > self.steps {
+            return;
+        }
+        let e = row.y - row.zm1;
+        self.sum[self.bin] += e * e;
+        self.count[self.bin] += 1;
+    }
+}
+
 /// The form of a profile in a record file: every number a [`Real`] (NaN as `"NaN"`).
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -332,5 +420,41 @@ mod tests {
         let back: ErrorProfile = serde_json::from_str(&json).unwrap();
         assert_eq!(back.rms[0].to_bits(), p.rms[0].to_bits());
         assert!(back.rms[1].is_nan() && back.rms[2] == 5e-324);
+    }
+
+    /// The online profile equals `ErrorProfile::of` bit for bit, for complete runs and for
+    /// every early stop, with fewer steps than bins and with bins of unequal counts.
+    #[test]
+    fn online_profile_is_bit_identical_complete_or_stopped() {
+        use crate::sim::Recorder;
+        let mut online = OnlineProfile::default();
+        for steps in [0usize, 1, 2, 7, 99, 100, 101, 250, 1001, 12_345] {
+            let e: Vec<f64> = (0..=steps)
+                .map(|k| ((k as f64) * 0.7).sin() * (1.0 + (k % 13) as f64) * 1e-3)
+                .collect();
+            let stops = [0, 1, steps / 3, steps / 2 + 1, steps, steps + 1];
+            for len in stops.into_iter().filter(|&l| l <= steps + 1) {
+                online.start(1, 1, 1e-3, steps + 1);
+                for (k, &ek) in e.iter().enumerate().take(len) {
+                    let row = crate::trajectory::Row {
+                        t: k as f64 * 1e-3,
+                        x: &[],
+                        y: ek + 0.25,
+                        zm1: 0.25,
+                        w: 0.0,
+                        v: 0.0,
+                        u: 0.0,
+                        dhat: [0.0; 2],
+                        ztilde: &[],
+                    };
+                    online.record(k, &row);
+                }
+                let want = ErrorProfile::of(e.iter().take(len).map(|e| (e + 0.25) - 0.25), steps, 1e-3);
+                let got = online.profile();
+                assert_eq!(got.horizon.to_bits(), want.horizon.to_bits());
+                let b = |p: &ErrorProfile| p.rms.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(b(&got), b(&want), "N = {steps}, stopped after {len} rows");
+            }
+        }
     }
 }

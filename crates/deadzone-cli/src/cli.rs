@@ -32,6 +32,11 @@ pub(crate) enum Command {
         /// (`hand`, the default through `auto`) or automatic Lie derivatives (`engine`).
         #[arg(long, value_enum, default_value_t = Lin::Auto)]
         linearization: Lin,
+        /// Also write every control instant of every run as NumPy files,
+        /// `<OUT>/<scenario>/<case>_<condition>/<column>.npy` (as `[output] npy = true`); the
+        /// CSV keeps about `[output] csv_rows` rows (10 000) for people. See docs/outputs.md.
+        #[arg(long)]
+        npy: bool,
     },
     /// Can the method be applied to a plant? Relative degree, α and β at the initial state,
     /// det ∂T/∂x and its condition number, singular points over the sampled region
@@ -102,6 +107,11 @@ pub(crate) enum Command {
         /// Output folder; the scenario writes into `<OUT>/<name>/`.
         #[arg(long, default_value = "results")]
         out: PathBuf,
+        /// Also write every control instant of every run as NumPy files,
+        /// `<OUT>/<scenario>/<case>_<condition>/<column>.npy` (as `[output] npy = true`); the
+        /// CSV keeps about `[output] csv_rows` rows (10 000) for people. See docs/outputs.md.
+        #[arg(long)]
+        npy: bool,
     },
 }
 

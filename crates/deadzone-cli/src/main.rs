@@ -29,7 +29,8 @@ fn real_main() -> Result<()> {
             scenario,
             out,
             linearization,
-        } => commands::paper::paper(scenario, out, linearization),
+            npy,
+        } => commands::paper::paper(scenario, out, linearization, npy),
         Command::Analyze {
             plant,
             along_trajectory,
@@ -51,6 +52,6 @@ fn real_main() -> Result<()> {
             shards,
             metric,
         } => commands::merge::merge(out, shards, metric),
-        Command::Run { file, out } => commands::run::run(file, out),
+        Command::Run { file, out, npy } => commands::run::run(file, out, npy),
     }
 }

@@ -256,8 +256,17 @@ mod tests {
     /// Every field's bits (NaN compares by its bits).
     fn bits(m: &Metrics) -> [u64; 11] {
         [
-            m.rms, m.rms_last20, m.max_abs, m.max_abs_last20, m.iae, m.ise, m.itae,
-            m.final_dhat_plus, m.final_dhat_minus, m.min_abs_w, m.samples as f64,
+            m.rms,
+            m.rms_last20,
+            m.max_abs,
+            m.max_abs_last20,
+            m.iae,
+            m.ise,
+            m.itae,
+            m.final_dhat_plus,
+            m.final_dhat_minus,
+            m.min_abs_w,
+            m.samples as f64,
         ]
         .map(f64::to_bits)
     }
@@ -268,7 +277,9 @@ mod tests {
         let mut t = Trajectory::with_capacity(2, 1, 1e-3, len);
         let mut s = seed;
         let mut next = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let u = (s >> 11) as f64 / (1u64 << 53) as f64;
             (u - 0.5) * 10f64.powi((s % 7) as i32 - 3)
         };

@@ -1,5 +1,7 @@
-//! The outputs of a scenario: per run a CSV trajectory and a JSON report, per case a figure
-//! like the paper's Fig. 4/5 and a zoom on a sign change of `w`, and a Markdown metrics table.
+//! The outputs of a scenario: per run a CSV trajectory (about `[output] csv_rows` rows, see
+//! [`csv_stride`]) and a JSON report, per case a figure like the paper's Fig. 4/5 and a zoom
+//! on a sign change of `w`, and a Markdown metrics table (docs/outputs.md). The full-rate
+//! `.npy` files of a run are streamed while it runs ([`crate::recording`]).
 //!
 //! Layout: `DIR/<scenario>/<case>_<condition>.{csv,json}`, `DIR/<scenario>/<case>.{png,svg}`,
 //! `DIR/<scenario>/<case>_zoom.{png,svg}`, `DIR/<scenario>/metrics.md`,
@@ -7,7 +9,10 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::output::{csv::save_csv, write_atomic, OutputError};
+use crate::output::{
+    csv::{save_csv, stride as csv_stride},
+    write_atomic, OutputError,
+};
 use crate::plot;
 use crate::run::RunOutcome;
 use crate::scenario::{Case, PlantSpec, Scenario};
@@ -75,11 +80,19 @@ pub fn write_scenario(
     // parallel, so output keeps up with the simulation.
     let per_run: Vec<Result<Vec<PathBuf>, OutputError>> = crate::parallel::map(outcomes, |o| {
         let stem = o.spec.stem();
+        let every = csv_stride(
+            o.spec.experiment.steps,
+            o.spec.experiment.csv_every,
+            scenario.output.csv_rows,
+            o.every,
+        );
+        // The CSV's stride is a multiple of the recording's: every `every / o.every`-th row
+        // of what was kept.
         let csv = save_csv(
             &dir.join(format!("{stem}.csv")),
             &o.trajectory,
             &o.spec.signals,
-            o.spec.experiment.csv_every,
+            every / o.every.max(1),
         )?;
         let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
         let json = write_atomic(&dir.join(format!("{stem}.json")), json.as_bytes())?;

@@ -13,11 +13,11 @@ use serde::{Deserialize, Serialize};
 use crate::metrics::Metrics;
 use crate::normal_form::Engine;
 use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant};
+use crate::recording::Recording;
 use crate::robust::{
     Degree, InputRegressor, ObserverOrder, ParamModel, PidLaw, RobustConfig, RobustLaw, REGRESSORS,
 };
 use crate::scenario::{Case, Condition, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
-use crate::recording::Recording;
 use crate::sim::{BuildError, Cancel, Progress, Recorder, SimError, Simulation};
 use crate::trajectory::Trajectory;
 
@@ -291,16 +291,22 @@ pub fn execute_all_cancellable(
     Ok(outcomes)
 }
 
-/// As [`execute_all`], each run recorded into the [`Recording`] that `recording` makes for
-/// it (bounded, with or without `.npy` files): what the command line's `run` and `paper` do.
+/// As [`execute_all_cancellable`], each run recorded into the [`Recording`] that `recording`
+/// makes for it (bounded, with or without `.npy` files): what the command line's `run` and
+/// `paper` do, and `compare`.
 pub fn execute_all_recording(
     specs: &[RunSpec],
     progress: &(dyn Fn(u64) + Sync),
+    cancel: &AtomicBool,
     recording: &(dyn Fn(&RunSpec) -> Result<Recording, RunError> + Sync),
 ) -> Result<Vec<RunOutcome>, RunError> {
-    crate::parallel::try_map(specs, |s| {
-        execute_recording(s, progress, &NEVER, recording(s)?)
-    })
+    let outcomes = crate::parallel::try_map(specs, |s| {
+        execute_recording(s, progress, cancel, recording(s)?)
+    })?;
+    if cancel.load(Ordering::Relaxed) {
+        return Err(RunError::Cancelled);
+    }
+    Ok(outcomes)
 }
 
 /// What a run reports to: the caller's progress callback and cancellation flag.
@@ -388,7 +394,9 @@ where
         ),
         MembershipKind::Tanh => {
             let m = Tanh::new(spec.design.compensator.epsilon)?;
-            run_with_membership::<Rec, P, Q, L, _, N, R>(spec, plant, nominal, lin, m, buffer, progress)
+            run_with_membership::<Rec, P, Q, L, _, N, R>(
+                spec, plant, nominal, lin, m, buffer, progress,
+            )
         }
     }
 }

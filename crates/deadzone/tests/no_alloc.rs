@@ -204,3 +204,72 @@ fn the_robust_loop_allocates_nothing_after_start_up() {
         "10 000 steps allocate {long} times, 10 steps {short} times"
     );
 }
+
+/// The allocations of one run over `steps` of the arm (flex, hand-coded) into a fresh
+/// `recorder()`, everything built beforehand.
+fn allocations_into<Rec: deadzone::sim::Recorder + std::fmt::Debug>(
+    steps: usize,
+    recorder: impl Fn() -> Rec,
+) -> (usize, Rec) {
+    let arm = FlexArm::new(ArmParams::paper(0.0)).unwrap();
+    let design = sigma_design(5.0, 4).unwrap().fixed::<4>().unwrap();
+    let controller = Controller::builder(design.f, design.pb)
+        .mode(Mode::Adaptive(WidthEstimator::new([1.0; 2], 0.1).unwrap()))
+        .build()
+        .unwrap();
+    let dz = Deadzone::new(0.2, 0.2).unwrap();
+    let reference = Sine {
+        amp: design.f[0],
+        omega: 2.0 * std::f64::consts::PI / 6.0,
+        bias: 0.0,
+    };
+    let mut sim = Simulation::builder(
+        &arm,
+        &arm,
+        controller,
+        ReferenceModel::new(design.f).unwrap(),
+        reference,
+    )
+    .actuator(&dz)
+    .config(SimConfig {
+        ts: 1e-3,
+        steps,
+        ..SimConfig::default()
+    })
+    .build()
+    .unwrap();
+    let rec = recorder();
+    let before = allocations_so_far();
+    let rec = sim.run_into(rec).expect("the run completes");
+    (allocations_so_far() - before, rec)
+}
+
+/// The metrics-only recorder of the studies and the bounded recording (decimated: a limit
+/// of 1 000 rows) allocate at start-up only, whatever the length of the run.
+#[test]
+fn the_recorders_allocate_nothing_after_start_up() {
+    use deadzone::metrics::OnlineMetrics;
+    use deadzone::recording::Recording;
+    use deadzone::study::profile::OnlineProfile;
+    let metrics_only = || (OnlineMetrics::default(), OnlineProfile::default());
+    let (short, _) = allocations_into(10, metrics_only);
+    for steps in [10_000, 2 * PROGRESS_EVERY + 7_000] {
+        let (long, rec) = allocations_into(steps, metrics_only);
+        assert_eq!(
+            long, short,
+            "metrics only: {steps} steps allocate {long} times, 10 steps {short}"
+        );
+        assert_eq!(rec.0.metrics().samples, steps + 1);
+    }
+    let bounded = || Recording::with_limit(1_000);
+    let (short, _) = allocations_into(10, bounded);
+    for steps in [10_000, 2 * PROGRESS_EVERY + 7_000] {
+        let (long, rec) = allocations_into(steps, bounded);
+        assert_eq!(
+            long, short,
+            "bounded: {steps} steps allocate {long} times, 10 steps {short}"
+        );
+        assert!(rec.every() > 1 && rec.trajectory().len() <= 1_000);
+        assert_eq!(rec.metrics().samples, steps + 1);
+    }
+}

@@ -8,7 +8,7 @@ use deadzone::scenario::{LinearizationKind, Scenario};
 use super::run::run_scenarios;
 use crate::cli::{Lin, Which};
 
-pub(crate) fn paper(scenario: Which, out: PathBuf, linearization: Lin) -> Result<()> {
+pub(crate) fn paper(scenario: Which, out: PathBuf, linearization: Lin, npy: bool) -> Result<()> {
     let mut scenarios = match scenario {
         Which::Main => vec![Scenario::main()],
         Which::Paper => vec![Scenario::paper()],
@@ -20,6 +20,7 @@ pub(crate) fn paper(scenario: Which, out: PathBuf, linearization: Lin) -> Result
             Lin::Hand => LinearizationKind::Hand,
             Lin::Engine => LinearizationKind::Engine,
         };
+        s.output.npy |= npy;
     }
     run_scenarios(&scenarios, &out)
 }

@@ -3,15 +3,19 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+use deadzone::output::OutputError;
+use deadzone::recording::{NpyStreams, Recording};
 use deadzone::report::{metrics_table, write_scenario};
-use deadzone::run::execute_all;
+use deadzone::run::{execute_all_recording, RunError};
+use deadzone::scenario::RunSpec;
 use deadzone::scenario::{LinearizationKind, Scenario};
 
 use super::{load_applicable, progress_bar, to_stdout};
 use crate::exit::RunsFailed;
 
-pub(crate) fn run(file: PathBuf, out: PathBuf) -> Result<()> {
-    let scenario = load_applicable(&file)?;
+pub(crate) fn run(file: PathBuf, out: PathBuf, npy: bool) -> Result<()> {
+    let mut scenario = load_applicable(&file)?;
+    scenario.output.npy |= npy;
     run_scenarios(&[scenario], &out).with_context(|| format!("scenario file {}", file.display()))
 }
 
@@ -31,7 +35,30 @@ pub(crate) fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
     let bar = progress_bar(total);
     // All runs of all scenarios in one parallel batch, so short and long runs share the cores.
     let all: Vec<_> = specs.iter().flatten().cloned().collect();
-    let mut outcomes = execute_all(&all, &|n| bar.inc(n)).context("running the scenarios")?;
+    // Each run keeps a bounded recording (the figures and the CSV come from it) and, when
+    // asked, streams every instant to .npy files as it goes.
+    let recording = |spec: &RunSpec| -> Result<Recording, RunError> {
+        let rec = Recording::bounded();
+        let npy = scenarios
+            .iter()
+            .find(|s| s.name == spec.scenario)
+            .is_some_and(|s| s.output.npy);
+        if !npy {
+            return Ok(rec);
+        }
+        let dir = out.join(&spec.scenario).join(spec.stem());
+        let streams = NpyStreams::create(&dir, &spec.signals).map_err(|e| match e {
+            OutputError::Io { path, source } => RunError::Output {
+                path,
+                reason: source.to_string(),
+            },
+            OutputError::Plot { path, reason } => RunError::Output { path, reason },
+        })?;
+        Ok(rec.with_npy(streams))
+    };
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let mut outcomes = execute_all_recording(&all, &|n| bar.inc(n), &never, &recording)
+        .context("running the scenarios")?;
     let mut failed = 0;
     let mut tables = String::new();
     for (s, runs) in scenarios.iter().zip(&specs) {
@@ -92,10 +119,11 @@ pub(crate) fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
                 )
             };
         }
+        let npy_files: usize = these.iter().map(|o| o.npy.len()).sum();
         bar.suspend(|| {
             eprintln!(
                 "wrote {} files to {}",
-                files.len(),
+                files.len() + npy_files,
                 out.join(&s.name).display()
             )
         });

@@ -25,6 +25,29 @@ pub fn header(signals: &Signals) -> String {
     h
 }
 
+/// The stride of a run's CSV, in control instants, for a run of `steps = N` control periods
+/// whose recording kept every `recorded`-th instant: `c = csv_every · j` with the smallest
+/// whole `j ≥ 1` such that `⌊N / c⌋ ≤ csv_rows` (no limit for `csv_rows = 0`), rounded up
+/// to a multiple of `recorded` (and still of `csv_every`: of their least common multiple). The CSV then holds the instants `0, c, 2c, …` and the last
+/// one: at most `csv_rows + 2` rows.
+pub fn stride(steps: usize, csv_every: usize, csv_rows: usize, recorded: usize) -> usize {
+    let every = csv_every.max(1);
+    let j = if csv_rows == 0 {
+        1
+    } else {
+        steps.div_ceil(every.saturating_mul(csv_rows)).max(1)
+    };
+    let m = recorded.max(1);
+    let gcd = |mut a: usize, mut b: usize| {
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    };
+    let lcm = (every / gcd(every, m)).saturating_mul(m);
+    every.saturating_mul(j).div_ceil(lcm).saturating_mul(lcm)
+}
+
 /// Writes every `every`-th row (rows `0, every, 2·every, …`, and always the last) to `w`.
 /// Fails with [`std::io::ErrorKind::InvalidInput`] if `signals` does not name as many states
 /// as the trajectory has.
@@ -102,6 +125,32 @@ pub fn save_csv(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// About `csv_rows` rows, a multiple of `csv_every` and of the recording's stride;
+    /// `csv_rows = 0` leaves `csv_every` alone.
+    #[test]
+    fn stride_sizes_the_csv_for_people() {
+        assert_eq!(stride(72_000, 1, 10_000, 1), 8); // 9 001 rows
+        assert_eq!(stride(72_000, 1, 0, 1), 1);
+        assert_eq!(stride(72_000, 7, 0, 1), 7);
+        assert_eq!(stride(1_800_000, 100, 10_000, 1), 200);
+        assert_eq!(stride(5_000, 1, 10_000, 1), 1);
+        assert_eq!(stride(0, 1, 10_000, 1), 1);
+        // 1e8 steps recorded every 48th instant: 10 000 → 10 032, a multiple of 48.
+        let c = stride(100_000_000, 1, 10_000, 48);
+        assert_eq!((c, c % 48), (10_032, 0));
+        for (n, e, r, m) in [
+            (100_000_000, 3, 9_999, 47),
+            (12_345, 10, 7, 1),
+            (99, 1, 2, 1),
+        ] {
+            let c = stride(n, e, r, m);
+            assert!(
+                c % e == 0 && c % m == 0 && n / c <= r,
+                "{n} {e} {r} {m}: {c}"
+            );
+        }
+    }
 
     #[test]
     fn round_trips_and_decimates() {

@@ -189,7 +189,10 @@ mod tests {
         assert_eq!(d.trajectory().len(), 3);
         for (rows, limit) in [(1_000_001, 1 << 10), (2_097_153, 1 << 21), (7, 2)] {
             let m = stride(rows, limit);
-            assert!((rows - 1) / m + 2 <= limit, "{rows} rows, limit {limit}: m = {m}");
+            assert!(
+                (rows - 1) / m + 2 <= limit,
+                "{rows} rows, limit {limit}: m = {m}"
+            );
         }
         assert_eq!(stride(2_097_152, 1 << 21), 1);
     }

@@ -63,7 +63,15 @@ impl NpyStreams {
         for &x in row.x {
             put(x)?;
         }
-        for v in [row.y, row.zm1, row.w, row.v, row.u, row.dhat[0], row.dhat[1]] {
+        for v in [
+            row.y,
+            row.zm1,
+            row.w,
+            row.v,
+            row.u,
+            row.dhat[0],
+            row.dhat[1],
+        ] {
             put(v)?;
         }
         Ok(())

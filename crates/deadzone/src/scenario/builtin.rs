@@ -33,6 +33,7 @@ impl Scenario {
             pid: None,
             sweep: Vec::new(),
             montecarlo: None,
+            output: OutputSpec::default(),
         }
     }
 

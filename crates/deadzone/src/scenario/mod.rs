@@ -73,8 +73,8 @@ pub(crate) use error::invalid;
 pub use error::{FieldPath, ScenarioError, Segment};
 pub use kinds::{Case, CompensatorKind, Condition, LinearizationKind, MembershipKind, Route};
 pub use schema::{
-    Amplitude, AnalysisSpec, CaseOverrides, CompensatorSpec, DeadzoneSpec, DesignSpec, PidSpec,
-    ReferenceSpec, RobustSpec, Scenario, SimSpec,
+    Amplitude, AnalysisSpec, CaseOverrides, CompensatorSpec, DeadzoneSpec, DesignSpec, OutputSpec,
+    PidSpec, ReferenceSpec, RobustSpec, Scenario, SimSpec, DEFAULT_CSV_ROWS,
 };
 pub use spec::{
     ControllerDesign, DesignParts, Experiment, PlantSpec, RobustDesign, RunParts, RunSpec,

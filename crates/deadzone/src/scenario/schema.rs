@@ -65,6 +65,44 @@ pub struct Scenario {
     /// The study of `deadzone montecarlo`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub montecarlo: Option<MonteCarloSpec>,
+    /// What `deadzone run` and `paper` write of each run (not written when it is the
+    /// default, so the definition, and a study's identity, of a file without it is as
+    /// before).
+    #[serde(skip_serializing_if = "OutputSpec::is_default")]
+    pub output: OutputSpec,
+}
+
+/// `[output]`: the files of a run for its readers (docs/outputs.md). The metrics always use
+/// every control instant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSpec {
+    /// The CSV keeps about this many rows: its stride is `sim.csv_every` times the smallest
+    /// whole `j` with `N / (j · csv_every) ≤ csv_rows` (and a multiple of the in-memory
+    /// recording's stride). 0: no limit (with `sim.csv_every = 1`, every instant).
+    pub csv_rows: usize,
+    /// Also write every control instant as `.npy` files, `<out>/<scenario>/<case>_<condition>/<column>.npy`
+    /// (as `--npy`).
+    pub npy: bool,
+}
+
+/// The default of [`OutputSpec::csv_rows`].
+pub const DEFAULT_CSV_ROWS: usize = 10_000;
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            csv_rows: DEFAULT_CSV_ROWS,
+            npy: false,
+        }
+    }
+}
+
+impl OutputSpec {
+    /// Whether it is the default (then not written out).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 /// The region and tolerances of `deadzone analyze`.

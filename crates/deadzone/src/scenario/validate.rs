@@ -47,7 +47,7 @@ impl Scenario {
             return Err(invalid(
                 "horizon",
                 format!(
-                    "horizon / sim.ts = {} control steps; at most {} are recorded (use a larger sim.ts or a shorter horizon)",
+                    "horizon / sim.ts = {} control steps; at most {} (2^53, where the step index stops being exact as a float; use a larger sim.ts or a shorter horizon)",
                     significant(steps, 4),
                     number(MAX_STEPS as f64)
                 ),
@@ -67,6 +67,12 @@ impl Scenario {
         }
         if self.sim.csv_every == 0 {
             return Err(invalid("sim.csv_every", "must be at least 1"));
+        }
+        if self.output.csv_rows == 1 {
+            return Err(invalid(
+                "output.csv_rows",
+                "must be 0 (no limit) or at least 2 (the first and the last control instant)",
+            ));
         }
         positive("sim.state_bound", self.sim.state_bound)?;
         non_negative("deadzone.d_plus", self.deadzone.d_plus)?;
@@ -221,8 +227,12 @@ impl Scenario {
     }
 }
 
-/// The most control steps a run may have (its trajectory is kept in memory).
-pub const MAX_STEPS: usize = 100_000_000;
+/// The most control steps a run may have: `2⁵³`, up to which every step index `k` (and so
+/// `t_k = k T_s`) is exact as an `f64`. Memory is no longer the limit: the runs of a
+/// scenario keep a bounded recording, and the metrics keep the last 20 % of the errors
+/// (about 1.6 bytes a step); only a full-rate in-memory trajectory (the Python API's arrays)
+/// costs `8 (n + ρ + 8)` bytes a step.
+pub const MAX_STEPS: usize = 1 << 53;
 
 /// Relative tolerance of the relative-degree test of a model at `x0`.
 pub const RELATIVE_DEGREE_TOL: f64 = 1e-9;

@@ -124,14 +124,14 @@ where
             traj.record(
                 k,
                 &Row {
-                t,
-                x: &x,
-                y: plant.h(&x),
-                zm1: zm[0],
-                w: out.w(),
-                v,
-                u,
-                dhat: out.dhat(),
+                    t,
+                    x: &x,
+                    y: plant.h(&x),
+                    zm1: zm[0],
+                    w: out.w(),
+                    v,
+                    u,
+                    dhat: out.dhat(),
                     ztilde: &ztilde,
                 },
             );

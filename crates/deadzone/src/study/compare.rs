@@ -8,7 +8,8 @@ use std::sync::atomic::AtomicBool;
 
 use crate::output::{write_atomic, OutputError};
 use crate::plot;
-use crate::run::{execute_all_cancellable, RunError, RunOutcome};
+use crate::recording::Recording;
+use crate::run::{execute_all_recording, RunError, RunOutcome};
 use crate::scenario::{CompensatorKind, CompensatorSpec, Condition, MembershipKind, Scenario};
 
 use super::{Metric, StudyError};
@@ -105,7 +106,7 @@ pub fn compare(
 }
 
 /// As [`compare`], stopped when `cancel` is set (from another thread), with
-/// [`StudyError::Cancelled`] ([`execute_all_cancellable`]).
+/// [`StudyError::Cancelled`] ([`execute_all_recording`]).
 pub fn compare_cancellable(
     scenario: &Scenario,
     progress: &(dyn Fn(u64) + Sync),
@@ -122,10 +123,14 @@ pub fn compare_cancellable(
             specs.push(spec);
         }
     }
-    let outcomes = execute_all_cancellable(&specs, progress, cancel).map_err(|e| match e {
-        RunError::Cancelled => StudyError::Cancelled,
-        e => StudyError::Invalid(e.to_string()),
-    })?;
+    // A bounded recording per run: its figures need the error over time, never more than
+    // `Recording::LIMIT` rows of it.
+    let bounded = |_: &crate::scenario::RunSpec| Ok(Recording::bounded());
+    let outcomes =
+        execute_all_recording(&specs, progress, cancel, &bounded).map_err(|e| match e {
+            RunError::Cancelled => StudyError::Cancelled,
+            e => StudyError::Invalid(e.to_string()),
+        })?;
     Ok(labels
         .into_iter()
         .zip(outcomes)

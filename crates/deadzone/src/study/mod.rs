@@ -45,8 +45,8 @@ use std::sync::atomic::AtomicBool;
 
 use serde::{Deserialize, Serialize};
 
-use crate::output::OutputError;
 use crate::metrics::OnlineMetrics;
+use crate::output::OutputError;
 use crate::run::{execute_with, RunError, Status};
 use crate::scenario::{Condition, RunSpec, Scenario, ScenarioError};
 use crate::sim::Failure;

@@ -449,7 +449,8 @@ mod tests {
                     };
                     online.record(k, &row);
                 }
-                let want = ErrorProfile::of(e.iter().take(len).map(|e| (e + 0.25) - 0.25), steps, 1e-3);
+                let want =
+                    ErrorProfile::of(e.iter().take(len).map(|e| (e + 0.25) - 0.25), steps, 1e-3);
                 let got = online.profile();
                 assert_eq!(got.horizon.to_bits(), want.horizon.to_bits());
                 let b = |p: &ErrorProfile| p.rms.iter().map(|v| v.to_bits()).collect::<Vec<_>>();

@@ -76,9 +76,16 @@ fn paper_writes_csv_json_figures_and_metrics() {
     assert!(csv.starts_with("t,x1,x2,x3,x4,y,zm1,w,v,u,dhat_plus,dhat_minus\n"));
     // Decimated for people: every 8th of the 72 001 instants (the last, 72 000, is one).
     assert_eq!(csv.lines().count(), 9_002);
-    let t: Vec<f64> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
+    let t: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
     assert_eq!((t[1], t[9_000]), (0.008, 72.0));
-    assert!(!dir.join("flex_dzcomp").exists(), "no .npy files unless asked");
+    assert!(
+        !dir.join("flex_dzcomp").exists(),
+        "no .npy files unless asked"
+    );
     std::fs::remove_dir_all(out).unwrap();
 }
 
@@ -91,25 +98,58 @@ fn npy_has_every_instant_and_csv_rows_sizes_the_csv() {
     std::fs::create_dir_all(&dir).unwrap();
     let base = "name = \"s\"\ncase = \"flex\"\ncondition = \"dzcomp\"\nhorizon = 3.0\n";
     std::fs::write(&f, format!("{base}[output]\ncsv_rows = 0\n")).unwrap();
-    let o = deadzone(&["run", f.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--npy"]);
+    let o = deadzone(&[
+        "run",
+        f.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--npy",
+    ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let csv = std::fs::read_to_string(dir.join("s/flex_dzcomp.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3_002);
-    for col in ["t", "x1", "x4", "y", "zm1", "w", "v", "u", "dhat_plus", "dhat_minus"] {
+    for col in [
+        "t",
+        "x1",
+        "x4",
+        "y",
+        "zm1",
+        "w",
+        "v",
+        "u",
+        "dhat_plus",
+        "dhat_minus",
+    ] {
         let bytes = std::fs::read(dir.join(format!("s/flex_dzcomp/{col}.npy"))).unwrap();
-        assert_eq!(deadzone::output::npy::read_header(&bytes), Some(3_001), "{col}");
+        assert_eq!(
+            deadzone::output::npy::read_header(&bytes),
+            Some(3_001),
+            "{col}"
+        );
         assert_eq!(bytes.len(), 128 + 8 * 3_001);
         // The last value of t.npy, and of every column, is the CSV's last row.
         let last = f64::from_le_bytes(bytes[bytes.len() - 8..].try_into().unwrap());
         let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
         let i = header.iter().position(|h| *h == col).unwrap();
-        let want: f64 = csv.lines().last().unwrap().split(',').nth(i).unwrap().parse().unwrap();
+        let want: f64 = csv
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .nth(i)
+            .unwrap()
+            .parse()
+            .unwrap();
         assert_eq!(last.to_bits(), want.to_bits(), "{col}");
     }
     std::fs::write(&f, format!("{base}[output]\ncsv_rows = 1\n")).unwrap();
     let o = deadzone(&["run", f.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o.stderr).contains("output.csv_rows"), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("output.csv_rows"),
+        "{}",
+        text(&o.stderr)
+    );
     std::fs::remove_dir_all(dir).unwrap();
 }
 

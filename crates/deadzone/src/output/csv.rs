@@ -146,7 +146,7 @@ mod tests {
         ] {
             let c = stride(n, e, r, m);
             assert!(
-                c % e == 0 && c % m == 0 && n / c <= r,
+                c.is_multiple_of(e) && c.is_multiple_of(m) && n / c <= r,
                 "{n} {e} {r} {m}: {c}"
             );
         }

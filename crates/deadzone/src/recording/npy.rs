@@ -10,7 +10,8 @@ use crate::sim::Recorder;
 use crate::trajectory::Row;
 
 /// The columns of one run being written; a write error stops the writing and is reported by
-/// [`commit`](Self::commit) (the loop itself never fails on output).
+/// [`take_result`](Self::take_result) once the run has finished (the loop itself never fails on
+/// output).
 pub struct NpyStreams {
     paths: Vec<PathBuf>,
     columns: Vec<NpyColumn>,

@@ -162,7 +162,7 @@ pub fn study_scenario<'py>(
             "runs, seed: only a Monte Carlo study draws runs".into(),
         ));
     }
-    let jobs = kind.plan(&s).map_err(|e| study_err(&e))?;
+    let jobs = kind.plan_shard(&s, shard).map_err(|e| study_err(&e))?;
     let dir = out.map(|o| o.join(&s.name).join(kind.name()));
     let complete = shard.count == 1;
     let (records, files, summary) = interruptible(py, |cancel| match &dir {

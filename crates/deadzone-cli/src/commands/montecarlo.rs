@@ -28,7 +28,9 @@ pub(crate) fn montecarlo(
     if let Some(s) = seed {
         mc.seed = s;
     }
-    let jobs = montecarlo::plan(&scenario)
+    // Only this shard's draws are set up: a shard of a 100 000-run study plans ~1/N of them.
+    let shard = study.shard.unwrap_or(deadzone::study::Shard::ALL);
+    let jobs = montecarlo::plan_shard(&scenario, shard)
         .with_context(|| format!("Monte Carlo study of {}", file.display()))?;
     let dir = study.out.join(&scenario.name).join("montecarlo");
     let (folder, records, complete) =

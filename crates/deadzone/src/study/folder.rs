@@ -75,6 +75,20 @@ impl StudyKind {
             StudyKind::MonteCarlo => super::montecarlo::plan(scenario)?,
         })
     }
+
+    /// The jobs of `shard` only, the same as [`plan`](Self::plan)'s of that shard: a Monte
+    /// Carlo shard sets up only its own draws ([`plan_shard`](super::montecarlo::plan_shard)),
+    /// a sweep's grid is planned whole and filtered.
+    pub fn plan_shard(self, scenario: &Scenario, shard: Shard) -> Result<Vec<Job>, StudyError> {
+        Ok(match self {
+            StudyKind::Sweep => {
+                let mut jobs = super::sweep::plan(scenario)?;
+                jobs.retain(|j| shard.owns(j.index));
+                jobs
+            }
+            StudyKind::MonteCarlo => super::montecarlo::plan_shard(scenario, shard)?,
+        })
+    }
 }
 
 /// The identity of a study: SHA-256 (hex) of `"deadzone study\n" + kind + "\n" + study.toml`.

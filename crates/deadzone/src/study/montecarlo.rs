@@ -30,7 +30,7 @@ use rand_chacha::ChaCha8Rng;
 /// The study table, defined with the scenario schema.
 pub use crate::scenario::studies::{Distribution, MonteCarloSpec, Normal, Vary};
 
-use super::{profile, records_csv, runs_with, set_field, Job, Metric, RunRecord, Stats};
+use super::{profile, records_csv, runs_with, set_field, Job, Metric, RunRecord, Shard, Stats};
 
 /// A uniform `f64` in `[0, 1)` from 53 random bits.
 fn unit(rng: &mut ChaCha8Rng) -> f64 {
@@ -61,6 +61,15 @@ pub fn draw(spec: &MonteCarloSpec, k: usize) -> Vec<f64> {
 /// The runs of a Monte Carlo study: draw `k` runs every case and condition, with the true
 /// plant and widths drawn and the controller designed for the nominal scenario.
 pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
+    plan_shard(s, Shard::ALL)
+}
+
+/// The jobs of `shard` only, as [`plan`] plans them (the same indices, values and specs):
+/// a draw is resolved into its runs only when one of them belongs to the shard, so each of
+/// the shards of a large study (`--shard i/N`) sets up about `1/N` of the runs instead of
+/// every one. The checks of the whole study (the `[montecarlo]` table, every `vary` field)
+/// are made in every shard.
+pub fn plan_shard(s: &Scenario, shard: Shard) -> Result<Vec<Job>, ScenarioError> {
     let mc = s
         .montecarlo
         .as_ref()
@@ -85,12 +94,15 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
             })?;
     }
     let per = base.len();
-    let mut jobs = Vec::with_capacity(mc.runs * per);
+    let mut jobs = Vec::with_capacity((mc.runs * per).div_ceil(shard.count));
     for k in 0..mc.runs {
+        if !(0..per).any(|j| shard.owns(k * per + j)) {
+            continue;
+        }
         let x = draw(mc, k);
         let values: Vec<(String, f64)> = mc.vary.iter().map(|v| v.field.clone()).zip(x).collect();
         let specs = runs_with(&nominal, &values);
-        for j in 0..per {
+        for j in (0..per).filter(|j| shard.owns(k * per + j)) {
             let spec = specs
                 .as_ref()
                 .map_err(Clone::clone)
@@ -439,6 +451,45 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("montecarlo.vary[0].field"));
+    }
+
+    /// A shard's plan is the whole plan's jobs of that shard, index, values, labels and spec
+    /// alike, for shard counts that do and do not divide the number of jobs (2 cases × 2
+    /// conditions × 5 draws); a bad study is refused by every shard.
+    #[test]
+    fn a_shard_plans_exactly_its_jobs_of_the_whole_plan() {
+        let mut s = Scenario::main();
+        s.condition = vec![Condition::Dz, Condition::Dzcomp];
+        s.montecarlo = Some(MonteCarloSpec { runs: 5, ..spec() });
+        let whole = plan(&s).unwrap();
+        assert_eq!(whole.len(), 20);
+        for count in [1, 3, 4, 7, 16, 40] {
+            let mut seen = 0;
+            for index in 0..count {
+                let shard = Shard { index, count };
+                let mine = plan_shard(&s, shard).unwrap();
+                let expected: Vec<&Job> = whole.iter().filter(|j| shard.owns(j.index)).collect();
+                assert_eq!(mine.len(), expected.len(), "shard {index}/{count}");
+                for (a, b) in mine.iter().zip(expected) {
+                    assert_eq!(a.index, b.index);
+                    assert_eq!(a.values, b.values);
+                    assert_eq!(a.labels, b.labels);
+                    assert_eq!(a.spec, b.spec, "job {}", a.index);
+                }
+                seen += mine.len();
+            }
+            assert_eq!(
+                seen,
+                whole.len(),
+                "every job in exactly one of {count} shards"
+            );
+        }
+        s.montecarlo.as_mut().unwrap().vary[0].field = "plant.nonsense".into();
+        let shard = Shard {
+            index: 5,
+            count: 16,
+        };
+        assert!(plan_shard(&s, shard).is_err());
     }
 
     fn record(index: usize, case: &str, condition: &str, rms_last20: Option<f64>) -> RunRecord {

@@ -231,8 +231,15 @@ impl Scenario {
 /// `t_k = k T_s`) is exact as an `f64`. Memory is no longer the limit: the runs of a
 /// scenario keep a bounded recording, and the metrics keep the last 20 % of the errors
 /// (about 1.6 bytes a step); only a full-rate in-memory trajectory (the Python API's arrays)
-/// costs `8 (n + ρ + 8)` bytes a step.
-pub const MAX_STEPS: usize = 1 << 53;
+/// costs `8 (n + ρ + 8)` bytes a step. (On a 32-bit target such as wasm32, `usize::MAX`.)
+pub const MAX_STEPS: usize = {
+    let exact: u64 = 1 << 53;
+    if exact > usize::MAX as u64 {
+        usize::MAX
+    } else {
+        exact as usize
+    }
+};
 
 /// Relative tolerance of the relative-degree test of a model at `x0`.
 pub const RELATIVE_DEGREE_TOL: f64 = 1e-9;

@@ -155,3 +155,24 @@ fn study_records_equal_the_full_trajectory() {
         assert_eq!(r.failure.is_some(), full.failure.is_some());
     }
 }
+
+/// A run killed while it streamed its `.npy` files leaves their temporary files behind
+/// (`x1.npy.tmp-<pid>-<n>`, as large as what it had written); the next run into the same
+/// folder removes them, and keeps files that are not temporaries.
+#[test]
+fn a_killed_runs_npy_temporaries_are_removed_by_the_next_run() {
+    let dir = tmp("stale-npy");
+    let spec = Scenario::main().runs().unwrap().remove(0);
+    let run_dir = dir.join(spec.stem());
+    std::fs::create_dir_all(&run_dir).unwrap();
+    // A process id above Linux's pid_max, so never a live process.
+    let stale = run_dir.join("x1.npy.tmp-4194305-1");
+    std::fs::write(&stale, b"half a column").unwrap();
+    let kept = run_dir.join("notes.txt");
+    std::fs::write(&kept, b"mine").unwrap();
+    let npy = NpyStreams::create(&run_dir, &spec.signals).unwrap();
+    assert!(!stale.exists(), "the stale temporary is still there");
+    assert!(kept.exists());
+    drop(npy);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -55,6 +55,26 @@ pub struct Metrics {
 }
 
 impl Metrics {
+    /// Every field's bits, in declaration order (`samples` as the integer it is): what
+    /// "the same metrics bit for bit" compares, NaN by its bits.
+    pub fn to_bits(&self) -> [u64; 11] {
+        let m = self;
+        let b = f64::to_bits;
+        [
+            b(m.rms),
+            b(m.rms_last20),
+            b(m.max_abs),
+            b(m.max_abs_last20),
+            b(m.iae),
+            b(m.ise),
+            b(m.itae),
+            b(m.final_dhat_plus),
+            b(m.final_dhat_minus),
+            b(m.min_abs_w),
+            m.samples as u64,
+        ]
+    }
+
     /// The metrics of a (non-empty) trajectory.
     pub fn of(traj: &Trajectory) -> Self {
         let len = traj.len();
@@ -253,24 +273,6 @@ mod tests {
         assert_eq!((back.min_abs_w, back.rms), (m.min_abs_w, m.rms));
     }
 
-    /// Every field's bits (NaN compares by its bits).
-    fn bits(m: &Metrics) -> [u64; 11] {
-        [
-            m.rms,
-            m.rms_last20,
-            m.max_abs,
-            m.max_abs_last20,
-            m.iae,
-            m.ise,
-            m.itae,
-            m.final_dhat_plus,
-            m.final_dhat_minus,
-            m.min_abs_w,
-            m.samples as f64,
-        ]
-        .map(f64::to_bits)
-    }
-
     /// A trajectory of `len` rows of awkward values (a deterministic sequence with signs,
     /// magnitudes over many decades, an occasional NaN in `w`).
     fn rows(len: usize, seed: u64) -> Trajectory {
@@ -319,8 +321,8 @@ mod tests {
                 online.finish();
                 assert_eq!(online.len(), len);
                 assert_eq!(
-                    bits(&online.metrics()),
-                    bits(&Metrics::of(&prefix)),
+                    online.metrics().to_bits(),
+                    Metrics::of(&prefix).to_bits(),
                     "N = {planned_steps}, stopped after {len} rows"
                 );
             }

@@ -168,12 +168,10 @@ pub fn execute_into(
 }
 
 /// What the runs of this module record into: one type for the runs people look at (a
-/// [`Recording`], bounded or full) and the recorder of a study, so that the simulator is
-/// monomorphized for these two only.
+/// [`Recording`], bounded or full) and the recorder of a study (implemented beside it, in
+/// `study`), so that the simulator is monomorphized for these two only.
 pub trait RunRecorder: Recorder {}
 impl RunRecorder for Recording {}
-#[cfg(feature = "scenario-files")]
-impl RunRecorder for crate::study::JobRecorder {}
 
 /// A flag nobody sets: the runs of the entry points without one.
 static NEVER: AtomicBool = AtomicBool::new(false);

@@ -28,25 +28,6 @@ fn specs(bound: Option<f64>) -> Vec<RunSpec> {
     s.runs().unwrap()
 }
 
-fn bits(m: &Metrics) -> Vec<u64> {
-    [
-        m.rms,
-        m.rms_last20,
-        m.max_abs,
-        m.max_abs_last20,
-        m.iae,
-        m.ise,
-        m.itae,
-        m.final_dhat_plus,
-        m.final_dhat_minus,
-        m.min_abs_w,
-    ]
-    .iter()
-    .map(|v| v.to_bits())
-    .chain([m.samples as u64])
-    .collect()
-}
-
 /// The columns of the CSV, in its order, of row `k` of `t`.
 fn columns(t: &Trajectory) -> Vec<&Vec<f64>> {
     let mut c = vec![&t.t];
@@ -75,8 +56,16 @@ fn check_against_full(spec: &RunSpec, dir: &std::path::Path, stops: bool) {
     let rec = Recording::with_limit(limit).with_npy(npy);
     let never = AtomicBool::new(false);
     let got = execute_recording(spec, &|_| {}, &never, rec).unwrap();
-    assert_eq!(bits(&got.metrics), bits(&full.metrics), "{}", spec.stem());
-    assert_eq!(bits(&got.metrics), bits(&Metrics::of(&full.trajectory)));
+    assert_eq!(
+        got.metrics.to_bits(),
+        full.metrics.to_bits(),
+        "{}",
+        spec.stem()
+    );
+    assert_eq!(
+        got.metrics.to_bits(),
+        Metrics::of(&full.trajectory).to_bits()
+    );
     let n = full.trajectory.len();
     let m = stride(spec.experiment.steps + 1, limit);
     assert_eq!(got.every, m);
@@ -140,8 +129,8 @@ fn study_records_equal_the_full_trajectory() {
         };
         let r = study::record(&job, &|_| {});
         assert_eq!(
-            bits(&r.metrics.unwrap()),
-            bits(&Metrics::of(&full.trajectory))
+            r.metrics.unwrap().to_bits(),
+            Metrics::of(&full.trajectory).to_bits()
         );
         let want = ErrorProfile::of(
             full.trajectory.error(),

@@ -294,8 +294,9 @@ fn short_long_states_and_many_registers() {
 /// variable as NaN, over `f64` and the engine's jets.
 #[test]
 fn programs_without_instructions() {
-    use crate::lie::TwoDir;
-    use num_dual::Dual2;
+    // A jet of the engine's shape (second order over a first-order dual, as the engine's
+    // nested duals): this module does not depend on the engine's own scalar types.
+    use num_dual::{Dual2, Dual64};
     let (h, k) = (p("x2"), p("2.5"));
     let program = Program::new(&[&h, &k, &p("x1")], &[0.0; 2]).unwrap();
     assert!(program.code.is_empty());
@@ -304,20 +305,14 @@ fn programs_without_instructions() {
     assert_eq!(out, [-2.0, 2.5, 1.0]);
     program.eval(&[1.0], &mut out);
     assert!(out[0].is_nan() && out[1] == 2.5 && out[2] == 1.0);
-    let j = |x: f64| {
-        Dual2::new(
-            TwoDir::new(x, 0.5, 0.25),
-            TwoDir::new(1.0, 2.0, 3.0),
-            TwoDir::from(x),
-        )
-    };
-    let mut jets = [Dual2::from_re(TwoDir::from(0.0)); 3];
+    let j = |x: f64| Dual2::new(Dual64::new(x, 0.5), Dual64::new(1.0, 3.0), Dual64::from(x));
+    let mut jets = [Dual2::from_re(Dual64::from(0.0)); 3];
     program.eval(&[j(1.0), j(-2.0)], &mut jets);
-    assert_eq!(jets[0].re.value(), -2.0);
-    assert_eq!(jets[0].v1.f, 3.0);
-    assert_eq!(jets[1].re.value(), 2.5);
-    assert_eq!(jets[1].v1.value(), 0.0);
-    assert_eq!(jets[2].v2.value(), 1.0);
+    assert_eq!(jets[0].re.re, -2.0);
+    assert_eq!(jets[0].v1.eps, 3.0);
+    assert_eq!(jets[1].re.re, 2.5);
+    assert_eq!(jets[1].v1.re, 0.0);
+    assert_eq!(jets[2].v2.re, 1.0);
     // With an instruction, the register file's path: the same values.
     let with_code = Program::new(&[&h, &k, &p("x1"), &p("x1*x2")], &[0.0; 2]).unwrap();
     let mut out4 = [0.0f64; 4];

@@ -220,10 +220,24 @@ impl Program {
     /// register file: the same values.
     #[inline]
     pub fn eval<D: Scalar>(&self, x: &[D], out: &mut [D]) {
+        self.eval_vars(x, out);
+    }
+
+    /// [`Program::eval`] at a state of a length known at compile time (a plant's `[D; N]`):
+    /// the same values. The state is loaded into the register file by an unrolled copy of
+    /// `N` entries instead of a call to `memcpy` of a run-time length, which for the few
+    /// instructions of a plant's `f` in `f64` is a large part of an evaluation.
+    #[inline]
+    pub fn eval_array<D: Scalar, const N: usize>(&self, x: &[D; N], out: &mut [D]) {
+        self.eval_vars(x, out);
+    }
+
+    #[inline(always)]
+    fn eval_vars<D: Scalar, X: Vars<D> + ?Sized>(&self, x: &X, out: &mut [D]) {
         if self.code.is_empty() {
             for (o, v) in out.iter_mut().zip(&self.outputs) {
                 *o = match *v {
-                    Value::Reg(r) => x.get(r as usize).copied().unwrap_or(D::from(f64::NAN)),
+                    Value::Reg(r) => x.get(r as usize),
                     Value::Const(c) => D::from(c),
                 };
             }
@@ -238,9 +252,9 @@ impl Program {
     /// Runs the program with `hook`, in a register file on the stack (or, beyond 64
     /// registers, on the heap).
     #[inline]
-    pub(crate) fn run<D: Scalar, H: Hook<D>>(
+    pub(crate) fn run<D: Scalar, H: Hook<D>, X: Vars<D> + ?Sized>(
         &self,
-        x: &[D],
+        x: &X,
         out: &mut [D],
         hook: &mut H,
     ) -> Result<(), H::Error> {
@@ -258,22 +272,16 @@ impl Program {
     /// which, inlined at the fixed-size files of [`Program::run`], is a mask and lets the
     /// compiler drop the bounds check of every operand and result.
     #[inline(always)]
-    fn run_in<D: Scalar, H: Hook<D>>(
+    fn run_in<D: Scalar, H: Hook<D>, X: Vars<D> + ?Sized>(
         &self,
         regs: &mut [D],
-        x: &[D],
+        x: &X,
         out: &mut [D],
         hook: &mut H,
     ) -> Result<(), H::Error> {
         let len = regs.len();
         debug_assert!(self.registers <= len);
-        if x.len() >= self.vars {
-            regs[..self.vars].copy_from_slice(&x[..self.vars]);
-        } else {
-            for (i, r) in regs[..self.vars].iter_mut().enumerate() {
-                *r = x.get(i).copied().unwrap_or(D::from(f64::NAN));
-            }
-        }
+        x.load(&mut regs[..self.vars]);
         for (pos, ins) in self.code.iter().enumerate() {
             hook.before(pos, ins, regs)?;
             let v = step(ins.op, regs);
@@ -288,6 +296,54 @@ impl Program {
             };
         }
         Ok(())
+    }
+}
+
+/// A state the program reads its variables from: a slice, or an array of a length known at
+/// compile time.
+pub(crate) trait Vars<D: Scalar> {
+    /// Variable `i`, NaN beyond the state.
+    fn get(&self, i: usize) -> D;
+    /// The variables into `regs` (one each, NaN beyond the state).
+    fn load(&self, regs: &mut [D]);
+}
+
+impl<D: Scalar> Vars<D> for [D] {
+    #[inline(always)]
+    fn get(&self, i: usize) -> D {
+        <[D]>::get(self, i).copied().unwrap_or(D::from(f64::NAN))
+    }
+
+    #[inline(always)]
+    fn load(&self, regs: &mut [D]) {
+        if self.len() >= regs.len() {
+            regs.copy_from_slice(&self[..regs.len()]);
+        } else {
+            for (i, r) in regs.iter_mut().enumerate() {
+                *r = Vars::get(self, i);
+            }
+        }
+    }
+}
+
+impl<D: Scalar, const N: usize> Vars<D> for [D; N] {
+    #[inline(always)]
+    fn get(&self, i: usize) -> D {
+        Vars::get(&self[..], i)
+    }
+
+    /// `N` conditional copies, unrolled: no call to `memcpy`.
+    #[inline(always)]
+    fn load(&self, regs: &mut [D]) {
+        let vars = regs.len();
+        for (i, v) in self.iter().enumerate() {
+            if i < vars {
+                regs[i] = *v;
+            }
+        }
+        for r in regs.iter_mut().skip(N) {
+            *r = D::from(f64::NAN);
+        }
     }
 }
 

@@ -394,21 +394,21 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
     #[inline]
     fn f<D: Scalar>(&self, x: &[D; N]) -> [D; N] {
         let mut out = [D::from(0.0); N];
-        self.f.eval(x, &mut out);
+        self.f.eval_array(x, &mut out);
         out
     }
 
     #[inline]
     fn g<D: Scalar>(&self, x: &[D; N]) -> [D; N] {
         let mut out = [D::from(0.0); N];
-        self.g.eval(x, &mut out);
+        self.g.eval_array(x, &mut out);
         out
     }
 
     #[inline]
     fn h<D: Scalar>(&self, x: &[D; N]) -> D {
         let mut out = [D::from(0.0)];
-        self.h.eval(x, &mut out);
+        self.h.eval_array(x, &mut out);
         out[0]
     }
 
@@ -424,7 +424,7 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
             return core::array::from_fn(|i| f[i] + g[i] * u);
         }
         let mut fg = [0.0; 2 * MAX_STATES];
-        self.fg.eval(x, &mut fg[..2 * N]);
+        self.fg.eval_array(x, &mut fg[..2 * N]);
         core::array::from_fn(|i| fg[i] + fg[N + i] * u)
     }
 }

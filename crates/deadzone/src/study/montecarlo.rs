@@ -492,6 +492,36 @@ mod tests {
         assert!(plan_shard(&s, shard).is_err());
     }
 
+    /// A worst run's CSV is sized for people as every run's is (about `[output] csv_rows`
+    /// rows, [`save_csv`]'s stride), not written at the full control rate.
+    #[test]
+    fn worst_run_csv_keeps_about_csv_rows_rows() {
+        let mut s = Scenario::main();
+        s.case = vec![crate::scenario::Case::Flexdamp];
+        s.condition = vec![Condition::Dzcomp];
+        s.output.csv_rows = 100;
+        s.montecarlo = Some(MonteCarloSpec {
+            runs: 1,
+            keep_worst: 1,
+            ..spec()
+        });
+        let job = plan(&s).unwrap().remove(0);
+        let steps = job.spec.as_ref().unwrap().experiment.steps;
+        assert!(steps > 10_000, "a run of {steps} steps");
+        let r = record(job.index, "flexdamp", "dzcomp", Some(1e-3));
+        let dir = std::env::temp_dir().join(format!("dz-worst-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let files = write_worst(&dir, &s, &[r], 1).unwrap();
+        let csv: Vec<&PathBuf> = files
+            .iter()
+            .filter(|f| f.extension().is_some_and(|e| e == "csv"))
+            .collect();
+        assert_eq!(csv.len(), 1, "{files:?}");
+        let rows = std::fs::read_to_string(csv[0]).unwrap().lines().count() - 1;
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!((50..=102).contains(&rows), "{rows} rows for csv_rows = 100");
+    }
+
     fn record(index: usize, case: &str, condition: &str, rms_last20: Option<f64>) -> RunRecord {
         let condition = match condition {
             "dz" => Condition::Dz,

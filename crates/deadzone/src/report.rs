@@ -80,19 +80,10 @@ pub fn write_scenario(
     // parallel, so output keeps up with the simulation.
     let per_run: Vec<Result<Vec<PathBuf>, OutputError>> = crate::parallel::map(outcomes, |o| {
         let stem = o.spec.stem();
-        let every = csv_stride(
-            o.spec.experiment.steps,
-            o.spec.experiment.csv_every,
-            scenario.output.csv_rows,
-            o.every,
-        );
-        // The CSV's stride is a multiple of the recording's: every `every / o.every`-th row
-        // of what was kept.
-        let csv = save_csv(
+        let csv = save_run_csv(
             &dir.join(format!("{stem}.csv")),
-            &o.trajectory,
-            &o.spec.signals,
-            every / o.every.max(1),
+            o,
+            scenario.output.csv_rows,
         )?;
         let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
         let json = write_atomic(&dir.join(format!("{stem}.json")), json.as_bytes())?;
@@ -124,6 +115,24 @@ pub fn write_scenario(
         metrics_table(outcomes).as_bytes(),
     )?);
     Ok(files)
+}
+
+/// Writes the CSV of one run's outcome `o` at `path`: about `csv_rows` rows (the stride of
+/// [`csv_stride`]), the rows of `o.trajectory` it kept at that stride.
+pub(crate) fn save_run_csv(
+    path: &Path,
+    o: &RunOutcome,
+    csv_rows: usize,
+) -> Result<PathBuf, OutputError> {
+    let every = csv_stride(
+        o.spec.experiment.steps,
+        o.spec.experiment.csv_every,
+        csv_rows,
+        o.every,
+    );
+    // The CSV's stride is a multiple of the recording's: every `every / o.every`-th row of
+    // what was kept.
+    save_csv(path, &o.trajectory, &o.spec.signals, every / o.every.max(1))
 }
 
 /// One figure of a scenario's outputs.

@@ -19,10 +19,13 @@
 //! is reproducible on its own, whatever the thread count, order or shard.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
-use crate::output::{csv::save_csv, write_atomic, OutputError};
+use crate::output::{write_atomic, OutputError};
 use crate::plot;
-use crate::run::execute;
+use crate::recording::Recording;
+use crate::report::save_run_csv;
+use crate::run::execute_recording;
 use crate::scenario::{Condition, FieldPath, RunSpec, Scenario, ScenarioError, SpecError};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -367,6 +370,7 @@ fn write_worst(
     let Ok(jobs) = plan(s) else {
         return Ok(Vec::new());
     };
+    let never = AtomicBool::new(false);
     let mut files = Vec::new();
     for r in cand {
         let Some(Ok(spec)) = jobs
@@ -376,7 +380,9 @@ fn write_worst(
         else {
             continue;
         };
-        let Ok(o) = execute(spec, &|_| {}) else {
+        // Recorded as a run of `run` is (at most `Recording::LIMIT` rows in memory) and
+        // written as one: about `[output] csv_rows` rows.
+        let Ok(o) = execute_recording(spec, &|_| {}, &never, Recording::bounded()) else {
             continue;
         };
         if o.trajectory.is_empty() {
@@ -385,11 +391,10 @@ fn write_worst(
         let stem = dir
             .join("worst")
             .join(format!("{:06}_{}", r.index, spec.stem()));
-        files.push(save_csv(
+        files.push(save_run_csv(
             &stem.with_extension("csv"),
-            &o.trajectory,
-            &spec.signals,
-            spec.experiment.csv_every,
+            &o,
+            s.output.csv_rows,
         )?);
         files.extend(plot::case_figure(
             &stem,

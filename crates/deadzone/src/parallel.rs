@@ -41,6 +41,22 @@ pub fn try_map<T: Sync, R: Send, E: Send>(
     each(items).map(f).collect()
 }
 
+/// `a()` and `b()`, side by side on rayon's pool (or one after the other): both results.
+///
+/// ```
+/// let (a, b) = deadzone::parallel::join(|| 1 + 1, || "two");
+/// assert_eq!((a, b), (2, "two"));
+/// ```
+pub fn join<RA: Send, RB: Send>(
+    a: impl FnOnce() -> RA + Send,
+    b: impl FnOnce() -> RB + Send,
+) -> (RA, RB) {
+    #[cfg(feature = "parallel")]
+    return rayon::join(a, b);
+    #[cfg(not(feature = "parallel"))]
+    return (a(), b());
+}
+
 /// The items, on rayon's pool.
 #[cfg(feature = "parallel")]
 fn each<T: Sync>(items: &[T]) -> rayon::slice::Iter<'_, T> {

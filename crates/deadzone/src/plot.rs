@@ -41,26 +41,32 @@ pub fn envelope(t: &[f64], y: &[f64], t0: f64, t1: f64, columns: usize) -> Vec<(
     if columns == 0 {
         return Vec::new();
     }
-    let inside = |k: usize| t[k] >= t0 && t[k] <= t1 && y[k].is_finite();
     let n = t.len().min(y.len());
-    let count = (0..n).filter(|&k| inside(k)).count();
-    if count < columns {
-        return (0..n)
-            .filter(|&k| inside(k))
-            .map(|k| (t[k], y[k], y[k]))
-            .collect();
-    }
+    let (t, y) = (&t[..n], &y[..n]);
+    let inside = |&(&t, &y): &(&f64, &f64)| t >= t0 && t <= t1 && y.is_finite();
+    // One pass bins the samples and counts them; the raw samples are gathered in a second
+    // pass only when too few lie in the window.
     let span = t1 - t0;
     let mut lo = vec![f64::INFINITY; columns];
     let mut hi = vec![f64::NEG_INFINITY; columns];
-    for k in (0..n).filter(|&k| inside(k)) {
+    let mut count = 0;
+    for (&t, &y) in t.iter().zip(y).filter(inside) {
+        count += 1;
         let b = if span > 0.0 {
-            (((t[k] - t0) / span * columns as f64) as usize).min(columns - 1)
+            (((t - t0) / span * columns as f64) as usize).min(columns - 1)
         } else {
             0
         };
-        lo[b] = lo[b].min(y[k]);
-        hi[b] = hi[b].max(y[k]);
+        lo[b] = lo[b].min(y);
+        hi[b] = hi[b].max(y);
+    }
+    if count < columns {
+        return t
+            .iter()
+            .zip(y)
+            .filter(inside)
+            .map(|(&t, &y)| (t, y, y))
+            .collect();
     }
     let width = span.max(0.0) / columns as f64;
     (0..columns)

@@ -76,38 +76,33 @@ pub fn write_scenario(
 ) -> Result<Vec<PathBuf>, OutputError> {
     let dir = dir.join(&scenario.name);
     let mut files = vec![write_scenario_file(&dir, scenario)?];
-    // Files are independent: CSV/JSON per run and the figures per case are written in
-    // parallel, so output keeps up with the simulation.
-    let per_run: Vec<Result<Vec<PathBuf>, OutputError>> = crate::parallel::map(outcomes, |o| {
-        let stem = o.spec.stem();
-        let csv = save_run_csv(
-            &dir.join(format!("{stem}.csv")),
-            o,
-            scenario.output.csv_rows,
-        )?;
-        let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
-        let json = write_atomic(&dir.join(format!("{stem}.json")), json.as_bytes())?;
-        Ok(vec![csv, json])
-    });
     let mut cases: Vec<&str> = Vec::new();
     for o in outcomes {
         if !cases.contains(&o.spec.case()) {
             cases.push(o.spec.case());
         }
     }
-    let jobs: Vec<FigureJob> = cases
+    // Files are independent: the figures per case and the CSV/JSON per run are written in
+    // one parallel batch, the larger figures first, so that both cores stay busy to the end.
+    let mut jobs: Vec<WriteJob> = cases
         .iter()
         .flat_map(|case| {
             let runs: Vec<&RunOutcome> =
                 outcomes.iter().filter(|o| o.spec.case() == *case).collect();
             [
-                FigureJob::Case(case, runs.clone()),
-                FigureJob::Zoom(case, runs.last().copied()),
+                WriteJob::Figure(FigureJob::Case(case, runs.clone())),
+                WriteJob::Figure(FigureJob::Zoom(case, runs.last().copied())),
             ]
         })
         .collect();
-    let figures = crate::parallel::map(&jobs, |job| job.draw(&dir, &scenario.name));
-    for r in per_run.into_iter().chain(figures) {
+    jobs.extend(outcomes.iter().map(WriteJob::Run));
+    let mut figures = crate::parallel::map(&jobs, |job| match job {
+        WriteJob::Figure(figure) => figure.draw(&dir, &scenario.name),
+        WriteJob::Run(o) => write_run(&dir, o, scenario.output.csv_rows),
+    });
+    // The files of the runs, then those of the figures.
+    let runs = figures.split_off(2 * cases.len());
+    for r in runs.into_iter().chain(figures) {
         files.extend(r?);
     }
     files.push(write_atomic(
@@ -115,6 +110,22 @@ pub fn write_scenario(
         metrics_table(outcomes).as_bytes(),
     )?);
     Ok(files)
+}
+
+/// One job of [`write_scenario`]: a figure, or the CSV and JSON of a run.
+enum WriteJob<'a> {
+    Figure(FigureJob<'a>),
+    Run(&'a RunOutcome),
+}
+
+/// Writes `<stem>.csv` (about `csv_rows` rows, [`save_run_csv`]) and `<stem>.json` (the
+/// run's report) of the outcome `o` under `dir`.
+fn write_run(dir: &Path, o: &RunOutcome, csv_rows: usize) -> Result<Vec<PathBuf>, OutputError> {
+    let stem = o.spec.stem();
+    let csv = save_run_csv(&dir.join(format!("{stem}.csv")), o, csv_rows)?;
+    let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
+    let json = write_atomic(&dir.join(format!("{stem}.json")), json.as_bytes())?;
+    Ok(vec![csv, json])
 }
 
 /// Writes the CSV of one run's outcome `o` at `path`: about `csv_rows` rows (the stride of

@@ -26,29 +26,20 @@ pub struct AtomicFile {
     armed: bool,
 }
 
-/// The temporary path beside `path` for this process: `<name>.tmp-<pid>-<n>`, or with
-/// `keep_extension` `<stem>.tmp-<pid>-<n>.<ext>`.
-pub fn temp_path(path: &Path, keep_extension: bool) -> PathBuf {
-    let tag = format!(
+/// The temporary path beside `path` for this process: `<name>.tmp-<pid>-<n>`.
+pub fn temp_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(format!(
         ".tmp-{}-{}",
         std::process::id(),
         COUNTER.fetch_add(1, Ordering::Relaxed)
-    );
-    let ext = path.extension().filter(|_| keep_extension);
-    let mut name = match ext {
-        Some(_) => path.file_stem().unwrap_or_default().to_os_string(),
-        None => path.file_name().unwrap_or_default().to_os_string(),
-    };
-    name.push(tag);
-    if let Some(ext) = ext {
-        name.push(".");
-        name.push(ext);
-    }
+    ));
     path.with_file_name(name)
 }
 
 /// The process id in a temporary file name made by [`temp_path`] (`….tmp-<pid>`,
-/// `….tmp-<pid>-<n>`, optionally followed by `.<ext>`), or `None` for any other name.
+/// `….tmp-<pid>-<n>`, or followed by `.<ext>` as earlier versions named a figure's), or
+/// `None` for any other name.
 pub fn temp_owner(file_name: &str) -> Option<u32> {
     let at = file_name.rfind(".tmp-")?;
     let rest = &file_name[at + ".tmp-".len()..];
@@ -112,18 +103,10 @@ pub fn remove_foreign_temps(dir: &Path) -> Result<usize, OutputError> {
 impl AtomicFile {
     /// Opens `<name>.tmp-<pid>-<n>` beside `path` for writing (creating parent folders).
     pub fn create(path: &Path) -> Result<Self, OutputError> {
-        Self::open(path, false)
+        Self::open(path)
     }
 
-    /// Like [`create`](Self::create), but the temporary name keeps the extension of `path`
-    /// (`<stem>.tmp-<pid>-<n>.<ext>`), for encoders that pick the format from it; write
-    /// through [`tmp_path`](Self::tmp_path) and finish with
-    /// [`commit_written`](Self::commit_written).
-    pub fn create_keeping_extension(path: &Path) -> Result<Self, OutputError> {
-        Self::open(path, true)
-    }
-
-    fn open(path: &Path, keep_extension: bool) -> Result<Self, OutputError> {
+    fn open(path: &Path) -> Result<Self, OutputError> {
         let io = |source| OutputError::Io {
             path: path.to_path_buf(),
             source,
@@ -133,7 +116,7 @@ impl AtomicFile {
                 std::fs::create_dir_all(dir).map_err(io)?;
             }
         }
-        let tmp = temp_path(path, keep_extension);
+        let tmp = temp_path(path);
         let file = File::create(&tmp).map_err(io)?;
         Ok(Self {
             target: path.to_path_buf(),
@@ -141,11 +124,6 @@ impl AtomicFile {
             writer: Some(BufWriter::with_capacity(1 << 20, file)),
             armed: true,
         })
-    }
-
-    /// The temporary path being written (for writers that need a path, such as image encoders).
-    pub fn tmp_path(&self) -> &Path {
-        &self.tmp
     }
 
     /// The buffered writer.
@@ -168,16 +146,6 @@ impl AtomicFile {
         w.into_inner()
             .map_err(|e| self.io(e.into_error()))?
             .sync_all()
-            .map_err(|e| self.io(e))?;
-        self.rename()
-    }
-
-    /// Syncs and renames a temporary file written by someone else through
-    /// [`tmp_path`](Self::tmp_path). On any error the temporary file is removed.
-    pub fn commit_written(mut self) -> Result<PathBuf, OutputError> {
-        self.writer.take();
-        File::open(&self.tmp)
-            .and_then(|f| f.sync_all())
             .map_err(|e| self.io(e))?;
         self.rename()
     }
@@ -244,9 +212,6 @@ mod tests {
         std::fs::create_dir_all(path.join("occupied")).unwrap();
         let e = write_atomic(&path, b"whole").unwrap_err();
         assert!(e.to_string().contains("a.json"), "{e}");
-        let f = AtomicFile::create_keeping_extension(&path).unwrap();
-        std::fs::write(f.tmp_path(), b"drawn").unwrap();
-        assert!(f.commit_written().is_err());
         let names: Vec<_> = std::fs::read_dir(&dir)
             .unwrap()
             .map(|e| e.unwrap().file_name())
@@ -257,14 +222,13 @@ mod tests {
 
     #[test]
     fn temporary_names_and_their_owners() {
-        let p = temp_path(Path::new("d/flex.png"), true);
+        let p = temp_path(Path::new("d/flex.png"));
         let name = p.file_name().unwrap().to_str().unwrap();
-        assert!(
-            name.starts_with("flex.tmp-") && name.ends_with(".png"),
-            "{name}"
-        );
+        assert!(name.starts_with("flex.png.tmp-"), "{name}");
         assert_eq!(temp_owner(name), Some(std::process::id()));
-        let p = temp_path(Path::new("000001.json"), false);
+        // A figure's temporary name of earlier versions, which kept the extension.
+        assert_eq!(temp_owner("flex.tmp-42-3.png"), Some(42));
+        let p = temp_path(Path::new("000001.json"));
         assert_eq!(
             temp_owner(p.to_str().unwrap()),
             Some(std::process::id()),
@@ -291,7 +255,7 @@ mod tests {
         for n in ["r.json.tmp-999999", "h.tmp-1-3.png", "keep.json"] {
             std::fs::write(dir.join(n), b"x").unwrap();
         }
-        let own = temp_path(&dir.join("mine.json"), false);
+        let own = temp_path(&dir.join("mine.json"));
         std::fs::write(&own, b"x").unwrap();
         assert_eq!(remove_foreign_temps(&dir).unwrap(), 2);
         assert!(dir.join("keep.json").exists() && own.exists());

@@ -2,13 +2,14 @@
 //! output, the colour palette, tick-label formatting, axis ranges and envelope drawing.
 
 use std::fmt::Display;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::output::{write_atomic, AtomicFile, OutputError};
+use crate::output::{write_atomic, OutputError};
 
 mod axes;
 mod chrome;
@@ -48,8 +49,15 @@ pub(crate) const MARGIN_R: u32 = 40;
 
 /// Pixel columns of the plotting area of a chart built on `area` with the usual margins.
 pub(crate) fn columns<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> usize {
-    let w = area.dim_in_pixel().0;
-    w.saturating_sub(MARGIN_L + MARGIN_R + Y_LABEL_AREA).max(1) as usize
+    columns_of(area.dim_in_pixel().0)
+}
+
+/// Pixel columns of the plotting area of a chart `width` px wide with the usual margins
+/// (for a chart as wide as the figure: `columns_of(WIDTH)`).
+pub(crate) fn columns_of(width: u32) -> usize {
+    width
+        .saturating_sub(MARGIN_L + MARGIN_R + Y_LABEL_AREA)
+        .max(1) as usize
 }
 
 /// Colour-blind-safe palette (Okabe–Ito), in drawing order.
@@ -123,13 +131,13 @@ pub(crate) fn invalid(stem: &Path, reason: impl Into<String>) -> OutputError {
     }
 }
 
-/// Draws `fig` into `<stem>.png` and `<stem>.svg`, each appearing only when complete.
+/// Draws `fig` into `<stem>.png` and `<stem>.svg`, each appearing only when complete, and
+/// neither if either cannot be drawn.
 ///
-/// The SVG is rendered into memory and written with [`write_atomic`]. The PNG encoder of
-/// plotters picks the format from the file extension, so it draws into the temporary
-/// `<stem>.tmp-<pid>-<n>.png` of an [`AtomicFile`], which is synced and renamed into place
-/// (and removed on every error).
-pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, OutputError> {
+/// The two renderings are drawn side by side ([`crate::parallel::join`]) into memory (the
+/// SVG as text, the PNG as pixels encoded by [`encode_png`]), then written with
+/// [`write_atomic`].
+pub(crate) fn render(stem: &Path, fig: &(impl Figure + Sync)) -> Result<Vec<PathBuf>, OutputError> {
     let png = with_ext(stem, "png");
     let svg = with_ext(stem, "svg");
     let plot_err = |path: &Path, reason: String| OutputError::Plot {
@@ -142,29 +150,61 @@ pub(crate) fn render(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, Out
             "the bundled font DejaVuSans.ttf is invalid".into(),
         ));
     }
-    let size = (WIDTH, fig.height());
-
-    let mut svg_text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg_text, size).into_drawing_area();
-        root.fill(&WHITE)
-            .reason()
-            .and_then(|()| fig.draw(&root))
-            .and_then(|()| root.present().reason())
-            .map_err(|r| plot_err(&svg, r))?;
-    }
-
-    let file = AtomicFile::create_keeping_extension(&png)?;
-    {
-        let root = BitMapBackend::new(file.tmp_path(), size).into_drawing_area();
-        root.fill(&WHITE)
-            .reason()
-            .and_then(|()| fig.draw(&root))
-            .and_then(|()| root.present().reason())
-            .map_err(|r| plot_err(&png, r))?;
-    }
-    let png = file.commit_written()?;
-
+    let (svg_text, png_bytes) = crate::parallel::join(
+        || draw_svg(fig).map_err(|r| plot_err(&svg, r)),
+        || draw_png(fig).map_err(|r| plot_err(&png, r)),
+    );
+    let (svg_text, png_bytes) = (svg_text?, png_bytes?);
+    let png = write_atomic(&png, &png_bytes)?;
     let svg = write_atomic(&svg, svg_text.as_bytes())?;
     Ok(vec![png, svg])
+}
+
+/// `fig` as SVG text.
+fn draw_svg(fig: &impl Figure) -> Result<String, String> {
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (WIDTH, fig.height())).into_drawing_area();
+        root.fill(&WHITE).reason()?;
+        fig.draw(&root)?;
+        root.present().reason()?;
+    }
+    Ok(text)
+}
+
+/// `fig` as the bytes of a PNG file.
+fn draw_png(fig: &impl Figure) -> Result<Vec<u8>, String> {
+    let size = (WIDTH, fig.height());
+    let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        root.fill(&WHITE).reason()?;
+        fig.draw(&root)?;
+        root.present().reason()?;
+    }
+    let mut bytes = Vec::new();
+    encode_png(&mut bytes, size, &rgb).reason()?;
+    Ok(bytes)
+}
+
+/// Encodes the 8-bit RGB pixels `rgb` of an image of `size = (width, height)` px as PNG into
+/// `out`: fast deflate with the Paeth filter on every row.
+///
+/// A figure is mostly flat colour with thin lines, where Paeth alone compresses as well as
+/// the encoder's adaptive choice of filter per row (within 3 % in size, measured on the
+/// paper's figures) in about half the time; the pixels are the same either way.
+pub(crate) fn encode_png<W: Write>(
+    out: W,
+    size: (u32, u32),
+    rgb: &[u8],
+) -> Result<(), png::EncodingError> {
+    let mut encoder = png::Encoder::new(out, size.0, size.1);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::FilterType::Paeth);
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::NonAdaptive);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()
 }

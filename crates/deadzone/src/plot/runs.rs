@@ -1,6 +1,7 @@
 //! Figures of closed-loop runs: the tracking comparison (paper Fig. 4/5) and a zoom on the
 //! commands around a sign change of `w`.
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
@@ -9,9 +10,9 @@ use plotters::prelude::*;
 use super::envelope;
 use super::legend::{legend_size, line_samples, place, Axes};
 use super::render::{
-    colour, columns, draw_envelope, draw_legend, draw_title, finite_range, font, house_style,
-    invalid, padded, pattern, render, step_path, tick_formatter, Figure, Frame, Pattern, Reason,
-    Stroke, Trace, CAPTION_SIZE, TITLE_H, X_LABEL_AREA,
+    colour, columns, columns_of, draw_envelope, draw_legend, draw_title, finite_range, font,
+    house_style, invalid, padded, pattern, render, step_path, tick_formatter, Figure, Frame,
+    Pattern, Reason, Stroke, Trace, CAPTION_SIZE, TITLE_H, WIDTH, X_LABEL_AREA,
 };
 use crate::output::OutputError;
 use crate::signals::Signals;
@@ -51,13 +52,47 @@ fn env_range<'a>(envs: impl IntoIterator<Item = &'a [(f64, f64, f64)]>) -> Optio
     )
 }
 
-/// One run of the case figure, ready to draw.
+/// A series `(t[k], y[k])` with its [`envelope`] over the time window `window` for `cols`
+/// pixel columns. Both renderings of a figure (SVG and PNG) have the same size, so the
+/// envelope is computed once for both, when the figure is prepared.
+struct Series<'a> {
+    t: &'a [f64],
+    y: Cow<'a, [f64]>,
+    window: (f64, f64),
+    cols: usize,
+    env: Vec<(f64, f64, f64)>,
+}
+
+impl<'a> Series<'a> {
+    fn new(t: &'a [f64], y: Cow<'a, [f64]>, window: (f64, f64), cols: usize) -> Self {
+        let env = envelope(t, &y, window.0, window.1, cols);
+        Self {
+            t,
+            y,
+            window,
+            cols,
+            env,
+        }
+    }
+
+    /// The envelope for `cols` pixel columns: the one computed, or for another width a new one.
+    fn envelope(&self, cols: usize) -> Cow<'_, [(f64, f64, f64)]> {
+        if cols == self.cols {
+            Cow::Borrowed(&self.env)
+        } else {
+            let (t0, t1) = self.window;
+            Cow::Owned(envelope(self.t, &self.y, t0, t1, cols))
+        }
+    }
+}
+
+/// One run of the case figure, ready to draw: the output `y`, the reference `zm1` and the
+/// error `e = y − zm1`.
 struct Run<'a> {
     label: &'a str,
-    t: &'a [f64],
-    y: &'a [f64],
-    zm1: &'a [f64],
-    e: Vec<f64>,
+    y: Series<'a>,
+    zm1: Series<'a>,
+    e: Series<'a>,
 }
 
 /// Paper-style tracking comparison (see [`case_figure`]).
@@ -65,8 +100,8 @@ struct CaseFigure<'a> {
     title: &'a str,
     signals: &'a Signals,
     runs: Vec<Run<'a>>,
-    /// `t`, `d̂₊`, `d̂₋` of the last run.
-    dhat: (&'a [f64], &'a [f64], &'a [f64]),
+    /// `d̂₊`, `d̂₋` of the last run.
+    dhat: (Series<'a>, Series<'a>),
     d_true: [f64; 2],
     t_range: (f64, f64),
 }
@@ -86,8 +121,8 @@ impl CaseFigure<'_> {
         // thicker output so that both show where they coincide.
         let cols = columns(area);
         let output = &self.signals.output;
-        let ex = envelope(run.t, run.y, t0, t1, cols);
-        let ez = envelope(run.t, run.zm1, t0, t1, cols);
+        let ex = run.y.envelope(cols);
+        let ez = run.zm1.envelope(cols);
         let frame = Frame {
             top: 8,
             bottom: 0,
@@ -99,7 +134,7 @@ impl CaseFigure<'_> {
         let px = frame.plot_px(&top);
         let (y0, y1) = padded(env_range([&ex[..], &ez[..]]));
         let one_px = (y1 - y0) / px.1 as f64;
-        let same = Trace::Envelope(ex.clone()).coincides(&Trace::Envelope(ez.clone()), one_px);
+        let same = Trace::Envelope(ex.to_vec()).coincides(&Trace::Envelope(ez.to_vec()), one_px);
         let labels = [
             format!("{} (plant output)", output.name),
             if same {
@@ -111,7 +146,7 @@ impl CaseFigure<'_> {
                 "zm1 (reference model, dashed)".to_string()
             },
         ];
-        let data: Vec<_> = ex.iter().chain(&ez).copied().collect();
+        let data: Vec<_> = ex.iter().chain(ez.iter()).copied().collect();
         let x = (t0, t1);
         let legend = place(&data, &Axes { x, y: (y0, y1), px }, legend_size(&labels));
         let (y0, y1) = legend.y;
@@ -136,7 +171,7 @@ impl CaseFigure<'_> {
         draw_legend(&mut chart, legend.corner)?;
 
         // Tracking error, on its own axis right under it.
-        let ee = envelope(run.t, &run.e, t0, t1, cols);
+        let ee = run.e.envelope(cols);
         let (e0, e1) = padded(env_range([&ee[..]]));
         let frame = Frame {
             top: 14,
@@ -167,15 +202,14 @@ impl CaseFigure<'_> {
 
     fn draw_widths<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (t0, t1) = self.t_range;
-        let (t, dp, dm) = self.dhat;
         let letter = (b'a' + (self.runs.len() % 26) as u8) as char;
         let caption = format!(
             "({letter}) width estimates, {}",
             self.runs.last().map_or("", |r| r.label)
         );
         let cols = columns(area);
-        let ep = envelope(t, dp, t0, t1, cols);
-        let em = envelope(t, dm, t0, t1, cols);
+        let ep = self.dhat.0.envelope(cols);
+        let em = self.dhat.1.envelope(cols);
         let truth = self.d_true;
         let range = env_range([&ep[..], &em[..]]);
         let range = finite_range(
@@ -197,7 +231,7 @@ impl CaseFigure<'_> {
         if !finite_truth.is_empty() {
             labels.push("true widths".into());
         }
-        let mut data: Vec<_> = ep.iter().chain(&em).copied().collect();
+        let mut data: Vec<_> = ep.iter().chain(em.iter()).copied().collect();
         for &d in &finite_truth {
             data.extend(line_samples(&[(t0, d), (t1, d)]));
         }
@@ -286,32 +320,48 @@ pub fn case_figure(
     let Some(&(last_label, last)) = runs.last() else {
         return Err(invalid(stem, "case figure without runs"));
     };
-    let mut prepared = Vec::with_capacity(runs.len());
+    let mut lengths = Vec::with_capacity(runs.len());
     for &(label, traj) in runs {
-        let n = rows(stem, label, traj, &[&traj.y, &traj.zm1])?;
-        let (t, y, zm1) = (&traj.t[..n], &traj.y[..n], &traj.zm1[..n]);
-        let e = y.iter().zip(zm1).map(|(y, z)| y - z).collect();
-        prepared.push(Run {
-            label,
-            t,
-            y,
-            zm1,
-            e,
-        });
+        lengths.push(rows(stem, label, traj, &[&traj.y, &traj.zm1])?);
     }
     let n = rows(stem, last_label, last, &[&last.dhat[0], &last.dhat[1]])?;
-    let t_range = finite_range(prepared.iter().flat_map(|r| r.t.iter().copied()));
+    let t_range = finite_range(
+        runs.iter()
+            .zip(&lengths)
+            .flat_map(|((_, traj), &n)| traj.t[..n].iter().copied()),
+    );
     let Some(t_range) = t_range.filter(|(a, b)| b > a) else {
         return Err(invalid(
             stem,
             "case figure needs a time span of positive length",
         ));
     };
+    // Every panel is as wide as the figure.
+    let cols = columns_of(WIDTH);
+    let series = |t, y| Series::new(t, y, t_range, cols);
+    let prepared = runs
+        .iter()
+        .zip(&lengths)
+        .map(|(&(label, traj), &n)| {
+            let (t, y, zm1) = (&traj.t[..n], &traj.y[..n], &traj.zm1[..n]);
+            let e = y.iter().zip(zm1).map(|(y, z)| y - z).collect();
+            Run {
+                label,
+                y: series(t, Cow::Borrowed(y)),
+                zm1: series(t, Cow::Borrowed(zm1)),
+                e: series(t, Cow::Owned(e)),
+            }
+        })
+        .collect();
+    let t = &last.t[..n];
     let fig = CaseFigure {
         title,
         signals,
         runs: prepared,
-        dhat: (&last.t[..n], &last.dhat[0][..n], &last.dhat[1][..n]),
+        dhat: (
+            series(t, Cow::Borrowed(&last.dhat[0][..n])),
+            series(t, Cow::Borrowed(&last.dhat[1][..n])),
+        ),
         d_true,
         t_range,
     };

@@ -582,7 +582,7 @@ impl Lock {
             // A stale lock: move it aside (atomically, so only one process takes it), and
             // check that what was moved is the stale lock, not a fresh one of a process
             // that took it over in between (then put that back).
-            let aside = temp_path(&path, false);
+            let aside = temp_path(&path);
             match std::fs::rename(&path, &aside) {
                 Ok(()) => {}
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
@@ -603,7 +603,7 @@ impl Lock {
 /// appears complete: it is a hard link of a written temporary file (or, where hard links
 /// are not supported, created with `create_new` and then written).
 fn create_with(path: &Path, content: &str) -> std::io::Result<()> {
-    let tmp = temp_path(path, false);
+    let tmp = temp_path(path);
     std::fs::write(&tmp, content)?;
     let linked = std::fs::hard_link(&tmp, path);
     let _ = std::fs::remove_file(&tmp);

@@ -69,7 +69,7 @@ pub fn write_csv(
     }
     let every = every.max(1);
     writeln!(w, "{}", header(signals))?;
-    let mut buf = ryu::Buffer::new();
+    let mut buf = crate::output::Shortest::new();
     let mut line = Vec::with_capacity(512);
     let len = traj.len();
     let mut k = 0;

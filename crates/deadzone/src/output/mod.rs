@@ -5,9 +5,11 @@ pub mod atomic;
 pub mod csv;
 pub mod npy;
 pub mod real;
+pub mod shortest;
 
 pub use atomic::{remove_foreign_temps, write_atomic, AtomicFile};
 pub use real::Real;
+pub use shortest::Shortest;
 
 /// Errors while writing output.
 #[derive(Debug, thiserror::Error)]

@@ -185,7 +185,7 @@ pub fn write(dir: &Path, runs: &[CompareRun]) -> Result<Vec<PathBuf>, OutputErro
         table(runs).as_bytes(),
     )?];
     let mut csv = format!("case,compensator,{},status\n", Metric::NAMES.join(","));
-    let mut buf = ryu::Buffer::new();
+    let mut buf = crate::output::Shortest::new();
     for r in runs {
         let m = &r.outcome.metrics;
         csv += &format!("{},\"{}\"", r.outcome.spec.case(), r.label);

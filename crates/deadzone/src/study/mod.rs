@@ -387,7 +387,7 @@ pub fn records_csv(records: &[RunRecord]) -> String {
         s += &format!(",{m}");
     }
     s += ",failure\n";
-    let mut buf = ryu::Buffer::new();
+    let mut buf = crate::output::Shortest::new();
     for r in records {
         s += &r.index.to_string();
         for (_, v) in &r.values {

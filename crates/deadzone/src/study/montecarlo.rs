@@ -169,7 +169,7 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
     );
     let mut stats_csv = String::from("case,condition,metric,n,mean,median,p5,p95\n");
     let mut bands_csv = profile::bands_csv_header("case,condition");
-    let mut buf = ryu::Buffer::new();
+    let mut buf = crate::output::Shortest::new();
     for (c, k) in &groups {
         let rs: Vec<&RunRecord> = records
             .iter()

@@ -271,7 +271,7 @@ pub fn bands_csv_header(lead: &str) -> String {
 /// where there is none).
 pub fn bands_csv(lead: &str, b: &Bands) -> String {
     let mut s = String::new();
-    let mut buf = ryu::Buffer::new();
+    let mut buf = crate::output::Shortest::new();
     let w = b.horizon / b.q.len().max(1) as f64;
     for (i, (q, n)) in b.q.iter().zip(&b.n).enumerate() {
         s += &format!("{lead},{i},");

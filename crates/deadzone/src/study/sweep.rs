@@ -309,7 +309,7 @@ fn write_profiles(
     let output = s.signals().output;
     let mut csv = profile::bands_csv_header(&format!("case,condition,{field}"));
     let mut files = Vec::new();
-    let mut buf = ryu::Buffer::new();
+    let mut buf = crate::output::Shortest::new();
     for (c, k) in groups {
         let rs: Vec<&RunRecord> = records
             .iter()

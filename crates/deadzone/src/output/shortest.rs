@@ -25,8 +25,12 @@ impl Shortest {
     #[inline]
     pub fn format(&mut self, v: f64) -> &str {
         let s = self.digits.format(v);
-        // A `+` is only ever the sign of an exponent; a byte search (not a search for the
-        // substring "e+", which costs more than the formatting) finds it.
+        // Both write a number in exponent notation when its decimal point would fall past
+        // the 16th digit, so a positive exponent (and the `+`) needs |v| ≥ 1e16: smaller
+        // numbers skip the search, which would cost half as much as the formatting.
+        if !(v.abs() >= 1e15) {
+            return s;
+        }
         match s.bytes().position(|b| b == b'+') {
             None => s,
             Some(i) => {
@@ -65,7 +69,9 @@ mod tests {
             1e-5,
             123456.0,
             1e15,
+            9999999999999998.0,
             1e16,
+            -1e16,
             1.2345e16,
             -3.439070283483335e35,
             f64::MAX,

@@ -206,3 +206,37 @@ impl FigureJob<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Condition;
+
+    /// A run killed while it wrote leaves `<file>.tmp-<pid>-<n>`; the next run into the same
+    /// folder removes it, and leaves alone the temporary files of a process still alive
+    /// (here pid 1, which always is).
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_killed_runs_temporary_files_are_removed_by_the_next_run() {
+        let out = std::env::temp_dir().join(format!("dz-report-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let mut s = Scenario::main();
+        s.horizon = 0.05;
+        s.case = vec![Case::Flexdamp];
+        s.condition = vec![Condition::Dz];
+        let outcomes = crate::run::execute_all(&s.runs().unwrap(), &|_| {}).unwrap();
+        let dir = out.join(&s.name);
+        std::fs::create_dir_all(&dir).unwrap();
+        // No process has this id (Linux's largest is 2^22).
+        let stale = dir.join(format!("flexdamp_dz.csv.tmp-{}-1", u32::MAX));
+        let live = dir.join("flexdamp_dz.json.tmp-1-1");
+        for f in [&stale, &live] {
+            std::fs::write(f, b"partial").unwrap();
+        }
+        write_scenario(&out, &s, &outcomes).unwrap();
+        let (stale_left, live_left) = (stale.exists(), live.exists());
+        std::fs::remove_dir_all(&out).unwrap();
+        assert!(!stale_left, "the killed run's temporary file is left");
+        assert!(live_left, "a live process's temporary file was removed");
+    }
+}

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use crate::output::{
     csv::{save_csv, stride as csv_stride},
-    write_atomic, OutputError,
+    remove_stale_temps, write_atomic, OutputError,
 };
 use crate::plot;
 use crate::run::RunOutcome;
@@ -75,6 +75,8 @@ pub fn write_scenario(
     outcomes: &[RunOutcome],
 ) -> Result<Vec<PathBuf>, OutputError> {
     let dir = dir.join(&scenario.name);
+    // What a run killed while it wrote into this folder left (never a live process's).
+    remove_stale_temps(&dir)?;
     let mut files = vec![write_scenario_file(&dir, scenario)?];
     let mut cases: Vec<&str> = Vec::new();
     for o in outcomes {

@@ -67,6 +67,27 @@ pub fn temp_owner(file_name: &str) -> Option<u32> {
 /// Only call it while no other process may write into `dir` (the studies hold the folder's
 /// lock): a temporary file of another process is then the leftover of a killed one.
 pub fn remove_foreign_temps(dir: &Path) -> Result<usize, OutputError> {
+    let own = std::process::id();
+    remove_temps(dir, |pid| pid != own)
+}
+
+/// Removes the temporary files directly in `dir` (not in sub-folders) of processes that
+/// have exited, and returns how many it removed: for a folder written without a lock
+/// (`run`, `paper`), where another live process may be writing too. Whether a process is
+/// alive is read from `/proc` on Linux; where there is no `/proc`, nothing is removed.
+pub fn remove_stale_temps(dir: &Path) -> Result<usize, OutputError> {
+    let proc = Path::new("/proc");
+    if !proc.join("self").exists() {
+        return Ok(0);
+    }
+    let own = std::process::id();
+    remove_temps(dir, |pid| {
+        pid != own && !proc.join(pid.to_string()).exists()
+    })
+}
+
+/// Removes the temporary files directly in `dir` whose owner's process id passes `remove`.
+fn remove_temps(dir: &Path, remove: impl Fn(u32) -> bool) -> Result<usize, OutputError> {
     let io = |source| OutputError::Io {
         path: dir.to_path_buf(),
         source,
@@ -76,7 +97,6 @@ pub fn remove_foreign_temps(dir: &Path) -> Result<usize, OutputError> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
         Err(e) => return Err(io(e)),
     };
-    let own = std::process::id();
     let mut removed = 0;
     for entry in entries {
         let entry = entry.map_err(io)?;
@@ -84,7 +104,7 @@ pub fn remove_foreign_temps(dir: &Path) -> Result<usize, OutputError> {
         let Some(pid) = name.to_str().and_then(temp_owner) else {
             continue;
         };
-        if pid != own && entry.file_type().map_err(io)?.is_file() {
+        if remove(pid) && entry.file_type().map_err(io)?.is_file() {
             match std::fs::remove_file(entry.path()) {
                 Ok(()) => removed += 1,
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}

@@ -7,7 +7,7 @@ pub mod npy;
 pub mod real;
 pub mod shortest;
 
-pub use atomic::{remove_foreign_temps, write_atomic, AtomicFile};
+pub use atomic::{remove_foreign_temps, remove_stale_temps, write_atomic, AtomicFile};
 pub use real::Real;
 pub use shortest::Shortest;
 

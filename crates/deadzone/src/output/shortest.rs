@@ -28,7 +28,7 @@ impl Shortest {
         // Both write a number in exponent notation when its decimal point would fall past
         // the 16th digit, so a positive exponent (and the `+`) needs |v| ≥ 1e16: smaller
         // numbers skip the search, which would cost half as much as the formatting.
-        if !(v.abs() >= 1e15) {
+        if v.is_nan() || v.abs() < 1e15 {
             return s;
         }
         match s.bytes().position(|b| b == b'+') {

@@ -68,15 +68,16 @@ fn write_scenario_file(dir: &Path, scenario: &Scenario) -> Result<PathBuf, Outpu
 }
 
 /// Writes every output of one scenario's `outcomes` under `dir/<scenario name>/` and returns
-/// the files written. Every file is written atomically.
+/// the files written. Every file is written atomically; first, the temporary files a killed
+/// process left in that folder are removed ([`remove_stale_temps`]).
 pub fn write_scenario(
     dir: &Path,
     scenario: &Scenario,
     outcomes: &[RunOutcome],
 ) -> Result<Vec<PathBuf>, OutputError> {
     let dir = dir.join(&scenario.name);
-    // What a run killed while it wrote into this folder left (never a live process's).
-    remove_stale_temps(&dir)?;
+    // What a run killed while it wrote into this folder left (see `remove_stale_temps`).
+    remove_stale_temps(&dir);
     let mut files = vec![write_scenario_file(&dir, scenario)?];
     let mut cases: Vec<&str> = Vec::new();
     for o in outcomes {
@@ -85,7 +86,7 @@ pub fn write_scenario(
         }
     }
     // Files are independent: the figures per case and the CSV/JSON per run are written in
-    // one parallel batch, the larger figures first, so that both cores stay busy to the end.
+    // one parallel batch, so that the threads steal the small jobs while the figures last.
     let mut jobs: Vec<WriteJob> = cases
         .iter()
         .flat_map(|case| {
@@ -97,13 +98,14 @@ pub fn write_scenario(
             ]
         })
         .collect();
+    let figure_jobs = jobs.len();
     jobs.extend(outcomes.iter().map(WriteJob::Run));
     let mut figures = crate::parallel::map(&jobs, |job| match job {
         WriteJob::Figure(figure) => figure.draw(&dir, &scenario.name),
         WriteJob::Run(o) => write_run(&dir, o, scenario.output.csv_rows),
     });
     // The files of the runs, then those of the figures.
-    let runs = figures.split_off(2 * cases.len());
+    let runs = figures.split_off(figure_jobs);
     for r in runs.into_iter().chain(figures) {
         files.extend(r?);
     }
@@ -215,9 +217,8 @@ mod tests {
     use crate::scenario::Condition;
 
     /// A run killed while it wrote leaves `<file>.tmp-<pid>-<n>`; the next run into the same
-    /// folder removes it, and leaves alone the temporary files of a process still alive
-    /// (here pid 1, which always is).
-    #[cfg(target_os = "linux")]
+    /// folder removes it. It leaves alone a temporary file a live writer holds locked, one
+    /// written less than `STALE_AFTER` ago, and files of other names.
     #[test]
     fn a_killed_runs_temporary_files_are_removed_by_the_next_run() {
         let out = std::env::temp_dir().join(format!("dz-report-{}", std::process::id()));
@@ -229,16 +230,28 @@ mod tests {
         let outcomes = crate::run::execute_all(&s.runs().unwrap(), &|_| {}).unwrap();
         let dir = out.join(&s.name);
         std::fs::create_dir_all(&dir).unwrap();
-        // No process has this id (Linux's largest is 2^22).
-        let stale = dir.join(format!("flexdamp_dz.csv.tmp-{}-1", u32::MAX));
-        let live = dir.join("flexdamp_dz.json.tmp-1-1");
-        for f in [&stale, &live] {
-            std::fs::write(f, b"partial").unwrap();
-        }
+        let old = std::time::SystemTime::now() - std::time::Duration::from_secs(3600);
+        let file = |name: &str, modified| {
+            let path = dir.join(name);
+            let f = std::fs::File::create(&path).unwrap();
+            f.set_modified(modified).unwrap();
+            (path, f)
+        };
+        let (stale, _) = file("flexdamp_dz.csv.tmp-17-1", old);
+        let (locked, writer) = file("flexdamp_dz.json.tmp-18-1", old);
+        let lock = writer.try_lock().is_ok();
+        let (fresh, _) = file("flexdamp.svg.tmp-19-2", std::time::SystemTime::now());
+        let (other, _) = file("notes.tmp-2024.txt", old);
         write_scenario(&out, &s, &outcomes).unwrap();
-        let (stale_left, live_left) = (stale.exists(), live.exists());
+        let left = [&stale, &locked, &fresh, &other].map(|p| p.exists());
+        drop(writer);
         std::fs::remove_dir_all(&out).unwrap();
-        assert!(!stale_left, "the killed run's temporary file is left");
-        assert!(live_left, "a live process's temporary file was removed");
+        assert!(!left[0], "the killed run's temporary file is left");
+        assert!(
+            left[1] || !lock,
+            "a locked (live) temporary file was removed"
+        );
+        assert!(left[2], "a temporary file written just now was removed");
+        assert!(left[3], "a file of another name was removed");
     }
 }

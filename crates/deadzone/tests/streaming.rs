@@ -157,6 +157,14 @@ fn a_killed_runs_npy_temporaries_are_removed_by_the_next_run() {
     // A process id above Linux's pid_max, so never a live process.
     let stale = run_dir.join("x1.npy.tmp-4194305-1");
     std::fs::write(&stale, b"half a column").unwrap();
+    // Killed an hour ago (a temporary file written in the last seconds may be a live
+    // writer's that has not locked it yet, and is left).
+    std::fs::File::options()
+        .write(true)
+        .open(&stale)
+        .unwrap()
+        .set_modified(std::time::SystemTime::now() - std::time::Duration::from_secs(3600))
+        .unwrap();
     let kept = run_dir.join("notes.txt");
     std::fs::write(&kept, b"mine").unwrap();
     let npy = NpyStreams::create(&run_dir, &spec.signals).unwrap();

@@ -1,11 +1,14 @@
 //! Atomic file output: write to a temporary file beside the target, then rename, so an
 //! interrupted run never leaves a half-written file under the final name.
 //!
-//! Temporary names are `<name>.tmp-<pid>-<n>` (or `<stem>.tmp-<pid>-<n>.<ext>` for encoders
-//! that choose their format by extension): `pid` is the writing process, `n` a counter of the
-//! process. The temporary file is removed on every error path (creation, write, flush, sync,
-//! rename) and when an [`AtomicFile`] is dropped uncommitted; only a killed process leaves one
-//! behind, and [`remove_foreign_temps`] cleans those up (the studies call it on start).
+//! Temporary names are `<name>.tmp-<pid>-<n>`: `pid` is the writing process, `n` a counter
+//! of the process. The writer holds an exclusive advisory lock on its temporary file
+//! ([`File::try_lock`]) until it is renamed. The temporary file is removed on every error
+//! path (creation, write, flush, sync, rename) and when an [`AtomicFile`] is dropped
+//! uncommitted; only a killed process leaves one behind. [`remove_foreign_temps`] cleans
+//! those up in a folder the caller holds the lock of (the studies, on start), and
+//! [`remove_stale_temps`] in any folder (`run`, `paper`): it removes only files that no
+//! process holds locked and that nobody has written for [`STALE_AFTER`].
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -37,8 +40,8 @@ pub fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
-/// The process id in a temporary file name made by [`temp_path`] (`….tmp-<pid>`,
-/// `….tmp-<pid>-<n>`, or followed by `.<ext>` as earlier versions named a figure's), or
+/// The process id in a temporary file name made by [`temp_path`] (`….tmp-<pid>-<n>`), or
+/// by earlier versions (`….tmp-<pid>`, and `….tmp-<pid>-<n>.<ext>` for a figure), or
 /// `None` for any other name.
 pub fn temp_owner(file_name: &str) -> Option<u32> {
     let at = file_name.rfind(".tmp-")?;
@@ -67,27 +70,6 @@ pub fn temp_owner(file_name: &str) -> Option<u32> {
 /// Only call it while no other process may write into `dir` (the studies hold the folder's
 /// lock): a temporary file of another process is then the leftover of a killed one.
 pub fn remove_foreign_temps(dir: &Path) -> Result<usize, OutputError> {
-    let own = std::process::id();
-    remove_temps(dir, |pid| pid != own)
-}
-
-/// Removes the temporary files directly in `dir` (not in sub-folders) of processes that
-/// have exited, and returns how many it removed: for a folder written without a lock
-/// (`run`, `paper`), where another live process may be writing too. Whether a process is
-/// alive is read from `/proc` on Linux; where there is no `/proc`, nothing is removed.
-pub fn remove_stale_temps(dir: &Path) -> Result<usize, OutputError> {
-    let proc = Path::new("/proc");
-    if !proc.join("self").exists() {
-        return Ok(0);
-    }
-    let own = std::process::id();
-    remove_temps(dir, |pid| {
-        pid != own && !proc.join(pid.to_string()).exists()
-    })
-}
-
-/// Removes the temporary files directly in `dir` whose owner's process id passes `remove`.
-fn remove_temps(dir: &Path, remove: impl Fn(u32) -> bool) -> Result<usize, OutputError> {
     let io = |source| OutputError::Io {
         path: dir.to_path_buf(),
         source,
@@ -97,6 +79,7 @@ fn remove_temps(dir: &Path, remove: impl Fn(u32) -> bool) -> Result<usize, Outpu
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
         Err(e) => return Err(io(e)),
     };
+    let own = std::process::id();
     let mut removed = 0;
     for entry in entries {
         let entry = entry.map_err(io)?;
@@ -104,7 +87,7 @@ fn remove_temps(dir: &Path, remove: impl Fn(u32) -> bool) -> Result<usize, Outpu
         let Some(pid) = name.to_str().and_then(temp_owner) else {
             continue;
         };
-        if remove(pid) && entry.file_type().map_err(io)?.is_file() {
+        if pid != own && entry.file_type().map_err(io)?.is_file() {
             match std::fs::remove_file(entry.path()) {
                 Ok(()) => removed += 1,
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -120,13 +103,67 @@ fn remove_temps(dir: &Path, remove: impl Fn(u32) -> bool) -> Result<usize, Outpu
     Ok(removed)
 }
 
+/// How long a temporary file must have gone unwritten before [`remove_stale_temps`] may
+/// remove it: much longer than a writer takes between creating and locking its file.
+pub const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(2);
+
+/// Removes, best effort, the temporary files directly in `dir` (not in sub-folders) that a
+/// killed process left, and returns how many it removed: for folders written without a
+/// lock (`run`, `paper`, a run's `.npy` folder), where another live process may be writing.
+///
+/// A file is removed only when its name is exactly `<name>.tmp-<pid>-<n>` (or the
+/// `<stem>.tmp-<pid>-<n>.png` of a figure of earlier versions), it was last written more
+/// than [`STALE_AFTER`] ago, and its lock can be taken: a live writer (of any process, on
+/// any machine sharing the folder, whatever its process id) holds it. Where the file
+/// system does not support locks nothing is removed, and a file that cannot be read or
+/// removed is left.
+pub fn remove_stale_temps(dir: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for entry in entries.flatten() {
+        let path = entry.path();
+        let name = entry.file_name();
+        if name.to_str().is_some_and(is_strict_temp_name) && is_stale(&path) {
+            // Removed while this process holds the lock; the lock goes with the file.
+            if let Ok(file) = File::open(&path) {
+                if file.try_lock().is_ok() && std::fs::remove_file(&path).is_ok() {
+                    removed += 1;
+                }
+            }
+        }
+    }
+    removed
+}
+
+/// Whether `name` is exactly a temporary name of [`temp_path`] (`….tmp-<pid>-<n>`), or of a
+/// figure of earlier versions (`….tmp-<pid>-<n>.png`).
+fn is_strict_temp_name(name: &str) -> bool {
+    let name = name.strip_suffix(".png").unwrap_or(name);
+    let Some(at) = name.rfind(".tmp-") else {
+        return false;
+    };
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    at > 0
+        && name[at + ".tmp-".len()..]
+            .split_once('-')
+            .is_some_and(|(pid, n)| digits(pid) && digits(n))
+}
+
+/// Whether the regular file `path` was last written more than [`STALE_AFTER`] ago.
+fn is_stale(path: &Path) -> bool {
+    std::fs::symlink_metadata(path)
+        .ok()
+        .filter(|m| m.is_file())
+        .and_then(|m| m.modified().ok())
+        .and_then(|t| t.elapsed().ok())
+        .is_some_and(|age| age > STALE_AFTER)
+}
+
 impl AtomicFile {
     /// Opens `<name>.tmp-<pid>-<n>` beside `path` for writing (creating parent folders).
     pub fn create(path: &Path) -> Result<Self, OutputError> {
-        Self::open(path)
-    }
-
-    fn open(path: &Path) -> Result<Self, OutputError> {
         let io = |source| OutputError::Io {
             path: path.to_path_buf(),
             source,
@@ -138,6 +175,9 @@ impl AtomicFile {
         }
         let tmp = temp_path(path);
         let file = File::create(&tmp).map_err(io)?;
+        // Held until the file is renamed, so that `remove_stale_temps` of another process
+        // leaves it alone. Where the file system has no locks, cleaning removes nothing.
+        let _ = file.try_lock();
         Ok(Self {
             target: path.to_path_buf(),
             tmp,
@@ -162,12 +202,16 @@ impl AtomicFile {
     /// file is removed.
     pub fn commit(mut self) -> Result<PathBuf, OutputError> {
         let w = self.writer.take().expect("not committed");
-        // The file is closed at the end of this statement, before the rename.
-        w.into_inner()
-            .map_err(|e| self.io(e.into_error()))?
-            .sync_all()
-            .map_err(|e| self.io(e))?;
-        self.rename()
+        let file = w.into_inner().map_err(|e| self.io(e.into_error()))?;
+        file.sync_all().map_err(|e| self.io(e))?;
+        // On Unix the file stays open, and locked, until it has its final name; elsewhere
+        // an open file may not be renamable, so it is closed first.
+        #[cfg(not(unix))]
+        drop(file);
+        let done = self.rename();
+        #[cfg(unix)]
+        drop(file);
+        done
     }
 
     fn rename(&mut self) -> Result<PathBuf, OutputError> {
@@ -266,6 +310,33 @@ mod tests {
         ] {
             assert_eq!(temp_owner(other), None, "{other}");
         }
+    }
+
+    /// A file being written holds its lock: however old it looks, it is not stale, and it
+    /// still commits.
+    #[test]
+    fn a_file_being_written_is_never_stale() {
+        let dir = tmp_dir("live");
+        let mut f = AtomicFile::create(&dir.join("a.csv")).unwrap();
+        f.writer().write_all(b"x").unwrap();
+        let tmp = std::fs::read_dir(&dir)
+            .unwrap()
+            .next()
+            .unwrap()
+            .unwrap()
+            .path();
+        File::options()
+            .write(true)
+            .open(&tmp)
+            .unwrap()
+            .set_modified(std::time::SystemTime::now() - std::time::Duration::from_secs(3600))
+            .unwrap();
+        assert_eq!(remove_stale_temps(&dir), 0);
+        assert!(tmp.exists());
+        f.commit().unwrap();
+        assert!(dir.join("a.csv").exists());
+        assert_eq!(remove_stale_temps(&dir.join("none")), 0);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

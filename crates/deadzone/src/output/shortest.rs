@@ -26,8 +26,9 @@ impl Shortest {
     pub fn format(&mut self, v: f64) -> &str {
         let s = self.digits.format(v);
         // Both write a number in exponent notation when its decimal point would fall past
-        // the 16th digit, so a positive exponent (and the `+`) needs |v| ≥ 1e16: smaller
-        // numbers skip the search, which would cost half as much as the formatting.
+        // the 16th digit, so a positive exponent (and the `+`) needs |v| ≥ 1e16; smaller
+        // numbers (below 1e15, a decade of margin) skip the search, which would cost half as
+        // much as the formatting.
         if v.is_nan() || v.abs() < 1e15 {
             return s;
         }
@@ -77,6 +78,8 @@ mod tests {
             f64::MAX,
             f64::MIN_POSITIVE,
             5e-324,
+            -2.2250738585072004e-308,
+            1.234e-320,
             f64::EPSILON,
             f64::NAN,
             -f64::NAN,

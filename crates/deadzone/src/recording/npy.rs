@@ -30,11 +30,12 @@ impl std::fmt::Debug for NpyStreams {
 
 impl NpyStreams {
     /// Opens `<dir>/<column>.npy` for every column of the CSV of `signals` (under temporary
-    /// names until the run finishes), first removing the temporary files another process
-    /// left in `dir` (a run killed while it streamed: files as large as what it had written).
-    /// `dir` is one run's own folder, so those are never another live run's.
+    /// names until the run finishes), first removing the temporary files a killed run left
+    /// in `dir` (files as large as what it had streamed; see
+    /// [`remove_stale_temps`](crate::output::remove_stale_temps), which leaves a live
+    /// writer's alone).
     pub fn create(dir: &Path, signals: &Signals) -> Result<Self, OutputError> {
-        crate::output::remove_foreign_temps(dir)?;
+        crate::output::remove_stale_temps(dir);
         let header = crate::output::csv::header(signals);
         let paths: Vec<PathBuf> = header
             .split(',')

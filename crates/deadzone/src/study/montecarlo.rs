@@ -498,7 +498,7 @@ mod tests {
     }
 
     /// A worst run's CSV is sized for people as every run's is (about `[output] csv_rows`
-    /// rows, [`save_csv`]'s stride), not written at the full control rate.
+    /// rows, the stride of `report::save_run_csv`), not written at the full control rate.
     #[test]
     fn worst_run_csv_keeps_about_csv_rows_rows() {
         let mut s = Scenario::main();

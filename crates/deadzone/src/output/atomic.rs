@@ -204,14 +204,14 @@ impl AtomicFile {
         let w = self.writer.take().expect("not committed");
         let file = w.into_inner().map_err(|e| self.io(e.into_error()))?;
         file.sync_all().map_err(|e| self.io(e))?;
-        // On Unix the file stays open, and locked, until it has its final name; elsewhere
-        // an open file may not be renamable, so it is closed first.
-        #[cfg(not(unix))]
-        drop(file);
-        let done = self.rename();
+        // On Unix the file stays open, and locked, until it has its final name (the end of
+        // this function); elsewhere an open file may not be renamable, so it is closed first.
         #[cfg(unix)]
+        let _open_until_renamed = file;
+        #[cfg(not(unix))]
+        #[allow(clippy::drop_non_drop)] // `File` has no `Drop` on wasm32
         drop(file);
-        done
+        self.rename()
     }
 
     fn rename(&mut self) -> Result<PathBuf, OutputError> {

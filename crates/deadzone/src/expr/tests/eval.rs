@@ -319,3 +319,32 @@ fn programs_without_instructions() {
     with_code.eval(&[1.0, -2.0], &mut out4);
     assert_eq!(out4, [-2.0, 2.5, 1.0, -2.0]);
 }
+
+/// `eval_array` (a state of a length known at compile time, loaded without `memcpy`) gives
+/// the bits of `eval` over the same state: for states longer than, as long as and shorter
+/// than the program's variables (missing ones NaN), with and without instructions.
+#[test]
+fn eval_array_equals_eval() {
+    let programs = [
+        Program::new(&[&p("x1*sin(x3) - x2/x1"), &p("x3^2 + 0.5")], &[0.0; 2]).unwrap(),
+        Program::new(&[&p("x2"), &p("x3"), &p("1.5")], &[0.0; 2]).unwrap(),
+    ];
+    let bits = |o: &[f64]| o.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    for program in &programs {
+        let mut a = vec![0.0f64; 3];
+        let mut b = vec![0.0f64; 3];
+        let x6 = [0.3, -1.2, 0.8, 2.5, 9.0, -7.0];
+        program.eval(&x6, &mut a);
+        program.eval_array(&x6, &mut b);
+        assert_eq!(bits(&a), bits(&b), "a state longer than the variables");
+        let x3 = [0.3, -1.2, 0.8];
+        program.eval(&x3, &mut a);
+        program.eval_array(&x3, &mut b);
+        assert_eq!(bits(&a), bits(&b), "as long");
+        let x2 = [0.3, -1.2];
+        program.eval(&x2, &mut a);
+        program.eval_array(&x2, &mut b);
+        assert_eq!(bits(&a), bits(&b), "shorter: NaN beyond the state");
+        assert!(b[1].is_nan());
+    }
+}

@@ -100,13 +100,13 @@ pub fn write_scenario(
         .collect();
     let figure_jobs = jobs.len();
     jobs.extend(outcomes.iter().map(WriteJob::Run));
-    let mut figures = crate::parallel::map(&jobs, |job| match job {
+    let mut written = crate::parallel::map(&jobs, |job| match job {
         WriteJob::Figure(figure) => figure.draw(&dir, &scenario.name),
         WriteJob::Run(o) => write_run(&dir, o, scenario.output.csv_rows),
     });
     // The files of the runs, then those of the figures.
-    let runs = figures.split_off(figure_jobs);
-    for r in runs.into_iter().chain(figures) {
+    let runs = written.split_off(figure_jobs);
+    for r in runs.into_iter().chain(written) {
         files.extend(r?);
     }
     files.push(write_atomic(

@@ -174,7 +174,7 @@ pub trait RunRecorder: Recorder {}
 impl RunRecorder for Recording {}
 
 /// A flag nobody sets: the runs of the entry points without one.
-static NEVER: AtomicBool = AtomicBool::new(false);
+pub(crate) static NEVER: AtomicBool = AtomicBool::new(false);
 
 /// As [`execute_into`], stopped when `cancel` is set (see the module's doc): before the run
 /// starts, with [`RunError::Cancelled`]; during it, with an outcome whose failure is

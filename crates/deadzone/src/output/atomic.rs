@@ -44,24 +44,49 @@ pub fn temp_path(path: &Path) -> PathBuf {
 /// by earlier versions (`….tmp-<pid>`, and `….tmp-<pid>-<n>.<ext>` for a figure), or
 /// `None` for any other name.
 pub fn temp_owner(file_name: &str) -> Option<u32> {
-    let at = file_name.rfind(".tmp-")?;
-    let rest = &file_name[at + ".tmp-".len()..];
-    let (tag, ext) = match rest.split_once('.') {
-        Some((tag, ext)) => (tag, Some(ext)),
-        None => (rest, None),
-    };
-    if ext.is_some_and(|e| e.is_empty() || !e.chars().all(|c| c.is_ascii_alphanumeric())) {
-        return None;
+    TempName::parse(file_name).map(|t| t.pid)
+}
+
+/// The parts of a temporary file name (see [`temp_owner`]).
+struct TempName<'a> {
+    pid: u32,
+    counter: Option<&'a str>,
+    extension: Option<&'a str>,
+}
+
+impl<'a> TempName<'a> {
+    fn parse(file_name: &'a str) -> Option<Self> {
+        let at = file_name.rfind(".tmp-")?;
+        let rest = &file_name[at + ".tmp-".len()..];
+        let (tag, extension) = match rest.split_once('.') {
+            Some((tag, ext)) => (tag, Some(ext)),
+            None => (rest, None),
+        };
+        if extension.is_some_and(|e| e.is_empty() || !e.chars().all(|c| c.is_ascii_alphanumeric()))
+        {
+            return None;
+        }
+        let (pid, counter) = match tag.split_once('-') {
+            Some((pid, n)) => (pid, Some(n)),
+            None => (tag, None),
+        };
+        let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+        if !digits(pid) || counter.is_some_and(|n| !digits(n)) {
+            return None;
+        }
+        Some(Self {
+            pid: pid.parse().ok()?,
+            counter,
+            extension,
+        })
     }
-    let (pid, n) = match tag.split_once('-') {
-        Some((pid, n)) => (pid, Some(n)),
-        None => (tag, None),
-    };
-    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
-    if !digits(pid) || n.is_some_and(|n| !digits(n)) {
-        return None;
+
+    /// Whether the name is exactly one of [`temp_path`] (`….tmp-<pid>-<n>`), or of a figure
+    /// of earlier versions (`….tmp-<pid>-<n>.png`): the names [`remove_stale_temps`] removes
+    /// from folders that also hold people's files.
+    fn is_strict(&self) -> bool {
+        self.counter.is_some() && self.extension.is_none_or(|e| e == "png")
     }
-    pid.parse().ok()
 }
 
 /// Removes the temporary files of other processes directly in `dir` (not in sub-folders),
@@ -125,7 +150,11 @@ pub fn remove_stale_temps(dir: &Path) -> usize {
     for entry in entries.flatten() {
         let path = entry.path();
         let name = entry.file_name();
-        if name.to_str().is_some_and(is_strict_temp_name) && is_stale(&path) {
+        let strict = name
+            .to_str()
+            .and_then(TempName::parse)
+            .is_some_and(|t| t.is_strict());
+        if strict && is_stale(&path) {
             // Removed while this process holds the lock; the lock goes with the file.
             if let Ok(file) = File::open(&path) {
                 if file.try_lock().is_ok() && std::fs::remove_file(&path).is_ok() {
@@ -135,20 +164,6 @@ pub fn remove_stale_temps(dir: &Path) -> usize {
         }
     }
     removed
-}
-
-/// Whether `name` is exactly a temporary name of [`temp_path`] (`….tmp-<pid>-<n>`), or of a
-/// figure of earlier versions (`….tmp-<pid>-<n>.png`).
-fn is_strict_temp_name(name: &str) -> bool {
-    let name = name.strip_suffix(".png").unwrap_or(name);
-    let Some(at) = name.rfind(".tmp-") else {
-        return false;
-    };
-    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
-    at > 0
-        && name[at + ".tmp-".len()..]
-            .split_once('-')
-            .is_some_and(|(pid, n)| digits(pid) && digits(n))
 }
 
 /// Whether the regular file `path` was last written more than [`STALE_AFTER`] ago.

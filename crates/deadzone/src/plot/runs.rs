@@ -1,7 +1,6 @@
 //! Figures of closed-loop runs: the tracking comparison (paper Fig. 4/5) and a zoom on the
 //! commands around a sign change of `w`.
 
-use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
@@ -52,47 +51,18 @@ fn env_range<'a>(envs: impl IntoIterator<Item = &'a [(f64, f64, f64)]>) -> Optio
     )
 }
 
-/// A series `(t[k], y[k])` with its [`envelope`] over the time window `window` for `cols`
-/// pixel columns. Both renderings of a figure (SVG and PNG) have the same size, so the
-/// envelope is computed once for both, when the figure is prepared.
-struct Series<'a> {
-    t: &'a [f64],
-    y: Cow<'a, [f64]>,
-    window: (f64, f64),
-    cols: usize,
-    env: Vec<(f64, f64, f64)>,
-}
+/// A series' [`envelope`] over the figure's time window, for the pixel columns of a panel as
+/// wide as the figure. Both renderings (SVG and PNG) have the same size, so it is computed
+/// once, when the figure is prepared.
+type Envelope = Vec<(f64, f64, f64)>;
 
-impl<'a> Series<'a> {
-    fn new(t: &'a [f64], y: Cow<'a, [f64]>, window: (f64, f64), cols: usize) -> Self {
-        let env = envelope(t, &y, window.0, window.1, cols);
-        Self {
-            t,
-            y,
-            window,
-            cols,
-            env,
-        }
-    }
-
-    /// The envelope for `cols` pixel columns: the one computed, or for another width a new one.
-    fn envelope(&self, cols: usize) -> Cow<'_, [(f64, f64, f64)]> {
-        if cols == self.cols {
-            Cow::Borrowed(&self.env)
-        } else {
-            let (t0, t1) = self.window;
-            Cow::Owned(envelope(self.t, &self.y, t0, t1, cols))
-        }
-    }
-}
-
-/// One run of the case figure, ready to draw: the output `y`, the reference `zm1` and the
-/// error `e = y − zm1`.
+/// One run of the case figure, ready to draw: the envelopes of the output `y`, the reference
+/// `zm1` and the error `e = y − zm1`.
 struct Run<'a> {
     label: &'a str,
-    y: Series<'a>,
-    zm1: Series<'a>,
-    e: Series<'a>,
+    y: Envelope,
+    zm1: Envelope,
+    e: Envelope,
 }
 
 /// Paper-style tracking comparison (see [`case_figure`]).
@@ -100,8 +70,8 @@ struct CaseFigure<'a> {
     title: &'a str,
     signals: &'a Signals,
     runs: Vec<Run<'a>>,
-    /// `d̂₊`, `d̂₋` of the last run.
-    dhat: (Series<'a>, Series<'a>),
+    /// The envelopes of `d̂₊`, `d̂₋` of the last run.
+    dhat: (Envelope, Envelope),
     d_true: [f64; 2],
     t_range: (f64, f64),
 }
@@ -119,10 +89,13 @@ impl CaseFigure<'_> {
 
         // Tracking: the output y = h(x) against zm1, the reference dashed on top of the
         // thicker output so that both show where they coincide.
-        let cols = columns(area);
+        debug_assert_eq!(
+            columns(area),
+            columns_of(WIDTH),
+            "a panel as wide as the figure"
+        );
         let output = &self.signals.output;
-        let ex = run.y.envelope(cols);
-        let ez = run.zm1.envelope(cols);
+        let (ex, ez) = (&run.y, &run.zm1);
         let frame = Frame {
             top: 8,
             bottom: 0,
@@ -134,7 +107,7 @@ impl CaseFigure<'_> {
         let px = frame.plot_px(&top);
         let (y0, y1) = padded(env_range([&ex[..], &ez[..]]));
         let one_px = (y1 - y0) / px.1 as f64;
-        let same = Trace::Envelope(ex.to_vec()).coincides(&Trace::Envelope(ez.to_vec()), one_px);
+        let same = Trace::Envelope(ex.clone()).coincides(&Trace::Envelope(ez.clone()), one_px);
         let labels = [
             format!("{} (plant output)", output.name),
             if same {
@@ -146,7 +119,7 @@ impl CaseFigure<'_> {
                 "zm1 (reference model, dashed)".to_string()
             },
         ];
-        let data: Vec<_> = ex.iter().chain(ez.iter()).copied().collect();
+        let data: Vec<_> = ex.iter().chain(ez).copied().collect();
         let x = (t0, t1);
         let legend = place(&data, &Axes { x, y: (y0, y1), px }, legend_size(&labels));
         let (y0, y1) = legend.y;
@@ -165,13 +138,13 @@ impl CaseFigure<'_> {
         )
         .draw()
         .reason()?;
-        draw_envelope(&mut chart, &ex, Stroke::solid(colour(0), 5), &labels[0])?;
+        draw_envelope(&mut chart, ex, Stroke::solid(colour(0), 5), &labels[0])?;
         let dashed = Stroke::solid(colour(1), 2).with(Pattern::Dashed { dash: 12, gap: 8 });
-        draw_envelope(&mut chart, &ez, dashed, &labels[1])?;
+        draw_envelope(&mut chart, ez, dashed, &labels[1])?;
         draw_legend(&mut chart, legend.corner)?;
 
         // Tracking error, on its own axis right under it.
-        let ee = run.e.envelope(cols);
+        let ee = &run.e;
         let (e0, e1) = padded(env_range([&ee[..]]));
         let frame = Frame {
             top: 14,
@@ -196,7 +169,7 @@ impl CaseFigure<'_> {
         )
         .draw()
         .reason()?;
-        draw_envelope(&mut chart, &ee, Stroke::solid(colour(2), 2), "")?;
+        draw_envelope(&mut chart, ee, Stroke::solid(colour(2), 2), "")?;
         Ok(())
     }
 
@@ -207,9 +180,12 @@ impl CaseFigure<'_> {
             "({letter}) width estimates, {}",
             self.runs.last().map_or("", |r| r.label)
         );
-        let cols = columns(area);
-        let ep = self.dhat.0.envelope(cols);
-        let em = self.dhat.1.envelope(cols);
+        debug_assert_eq!(
+            columns(area),
+            columns_of(WIDTH),
+            "a panel as wide as the figure"
+        );
+        let (ep, em) = (&self.dhat.0, &self.dhat.1);
         let truth = self.d_true;
         let range = env_range([&ep[..], &em[..]]);
         let range = finite_range(
@@ -231,7 +207,7 @@ impl CaseFigure<'_> {
         if !finite_truth.is_empty() {
             labels.push("true widths".into());
         }
-        let mut data: Vec<_> = ep.iter().chain(em.iter()).copied().collect();
+        let mut data: Vec<_> = ep.iter().chain(em).copied().collect();
         for &d in &finite_truth {
             data.extend(line_samples(&[(t0, d), (t1, d)]));
         }
@@ -264,7 +240,7 @@ impl CaseFigure<'_> {
         .draw()
         .reason()?;
         // d+ solid, d- dashed: the two estimates converge to nearly the same value.
-        for (i, env) in [&ep, &em].into_iter().enumerate() {
+        for (i, env) in [ep, em].into_iter().enumerate() {
             let stroke = Stroke::solid(colour(i), 3).with(pattern(i));
             draw_envelope(&mut chart, env, stroke, &labels[i])?;
         }
@@ -338,18 +314,18 @@ pub fn case_figure(
     };
     // Every panel is as wide as the figure.
     let cols = columns_of(WIDTH);
-    let series = |t, y| Series::new(t, y, t_range, cols);
+    let env = |t: &[f64], y: &[f64]| envelope(t, y, t_range.0, t_range.1, cols);
     let prepared = runs
         .iter()
         .zip(&lengths)
         .map(|(&(label, traj), &n)| {
             let (t, y, zm1) = (&traj.t[..n], &traj.y[..n], &traj.zm1[..n]);
-            let e = y.iter().zip(zm1).map(|(y, z)| y - z).collect();
+            let e: Vec<f64> = y.iter().zip(zm1).map(|(y, z)| y - z).collect();
             Run {
                 label,
-                y: series(t, Cow::Borrowed(y)),
-                zm1: series(t, Cow::Borrowed(zm1)),
-                e: series(t, Cow::Owned(e)),
+                y: env(t, y),
+                zm1: env(t, zm1),
+                e: env(t, &e),
             }
         })
         .collect();
@@ -358,10 +334,7 @@ pub fn case_figure(
         title,
         signals,
         runs: prepared,
-        dhat: (
-            series(t, Cow::Borrowed(&last.dhat[0][..n])),
-            series(t, Cow::Borrowed(&last.dhat[1][..n])),
-        ),
+        dhat: (env(t, &last.dhat[0][..n]), env(t, &last.dhat[1][..n])),
         d_true,
         t_range,
     };

@@ -19,13 +19,12 @@
 //! is reproducible on its own, whatever the thread count, order or shard.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 
 use crate::output::{write_atomic, OutputError};
 use crate::plot;
 use crate::recording::Recording;
 use crate::report::save_run_csv;
-use crate::run::execute_recording;
+use crate::run::{execute_recording, NEVER};
 use crate::scenario::{Condition, FieldPath, RunSpec, Scenario, ScenarioError, SpecError};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -370,7 +369,6 @@ fn write_worst(
     let Ok(jobs) = plan(s) else {
         return Ok(Vec::new());
     };
-    let never = AtomicBool::new(false);
     let mut files = Vec::new();
     for r in cand {
         let Some(Ok(spec)) = jobs
@@ -382,7 +380,7 @@ fn write_worst(
         };
         // Recorded as a run of `run` is (at most `Recording::LIMIT` rows in memory) and
         // written as one: about `[output] csv_rows` rows.
-        let Ok(o) = execute_recording(spec, &|_| {}, &never, Recording::bounded()) else {
+        let Ok(o) = execute_recording(spec, &|_| {}, &NEVER, Recording::bounded()) else {
             continue;
         };
         if o.trajectory.is_empty() {

@@ -386,15 +386,38 @@ where
     L: Linearization<N, R>,
     Degree<R>: ObserverOrder<R>,
 {
-    match spec.design.compensator.membership {
-        MembershipKind::Crisp => run_with_membership::<Rec, P, Q, L, _, N, R>(
-            spec, plant, nominal, lin, Crisp, buffer, progress,
-        ),
-        MembershipKind::Tanh => {
-            let m = Tanh::new(spec.design.compensator.epsilon)?;
-            run_with_membership::<Rec, P, Q, L, _, N, R>(
-                spec, plant, nominal, lin, m, buffer, progress,
-            )
+    let membership = match spec.design.compensator.membership {
+        MembershipKind::Crisp => RunMembership::Crisp(Crisp),
+        MembershipKind::Tanh => RunMembership::Tanh(Tanh::new(spec.design.compensator.epsilon)?),
+    };
+    run_with_membership::<Rec, P, Q, L, _, N, R>(
+        spec, plant, nominal, lin, membership, buffer, progress,
+    )
+}
+
+/// The membership of a run, chosen at run time: one type for both, so the simulator is
+/// compiled once per plant dimension, recorder and controller instead of once per membership
+/// as well (which doubled the library's build). The same values as the membership itself.
+#[derive(Debug, Clone, Copy)]
+enum RunMembership {
+    Crisp(Crisp),
+    Tanh(Tanh<f64>),
+}
+
+impl Membership<f64> for RunMembership {
+    #[inline(always)]
+    fn positive(&self, w: f64) -> f64 {
+        match self {
+            RunMembership::Crisp(m) => m.positive(w),
+            RunMembership::Tanh(m) => m.positive(w),
+        }
+    }
+
+    #[inline(always)]
+    fn basis(&self, w: f64) -> [f64; 2] {
+        match self {
+            RunMembership::Crisp(m) => m.basis(w),
+            RunMembership::Tanh(m) => m.basis(w),
         }
     }
 }
@@ -434,12 +457,13 @@ where
         .zm0(arr(&design.zm0)?)
         .config(spec.sim_config())
         .observer((Progress(progress.progress), Cancel(progress.cancel)));
-    Ok(if spec.condition.has_deadzone() {
-        let dz = Deadzone::new(exp.d[0], exp.d[1])?;
-        sim.actuator(dz).build()?.run_into(buffer)
+    // `None`: no deadzone (one actuator type for both, so the loop is compiled once).
+    let actuator = if spec.condition.has_deadzone() {
+        Some(Deadzone::new(exp.d[0], exp.d[1])?)
     } else {
-        sim.build()?.run_into(buffer)
-    })
+        None
+    };
+    Ok(sim.actuator(actuator).build()?.run_into(buffer))
 }
 
 /// The conditions `robust`, `adrc` (the core's robust controller with or without width

@@ -32,6 +32,19 @@ impl<O> Actuator<O> for Linear {
 }
 
 /// The deadzone `u = N(v)`, eq. (10).
+/// An actuator chosen at run time: `Some(a)` is `a`, `None` is [`Linear`]. One type for runs
+/// with and without the deadzone, so the simulator is compiled once for both (the same values:
+/// `None` returns `v`, as [`Linear`] does).
+impl<O, A: Actuator<O>> Actuator<O> for Option<A> {
+    #[inline(always)]
+    fn apply(&self, v: f64, output: &O) -> f64 {
+        match self {
+            Some(a) => a.apply(v, output),
+            None => v,
+        }
+    }
+}
+
 impl<O> Actuator<O> for Deadzone<f64> {
     #[inline]
     fn apply(&self, v: f64, _output: &O) -> f64 {
@@ -53,5 +66,10 @@ mod tests {
             Deadzone::apply(&dz, 0.5)
         );
         assert_eq!(Actuator::<()>::apply(&dz, -0.5, &()), -0.4);
+        assert_eq!(Actuator::<()>::apply(&Some(dz), 0.25, &()), 0.0);
+        assert_eq!(
+            Actuator::<()>::apply(&None::<Deadzone<f64>>, 0.25, &()),
+            0.25
+        );
     }
 }

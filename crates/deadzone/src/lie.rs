@@ -190,8 +190,7 @@ where
     S: ScalarField<N>,
 {
     assert!(order >= 1, "lie_f_and_g needs order >= 1");
-    let f = plant.f(x);
-    let g = plant.g(x);
+    let (f, g) = plant.fields(x);
     let y: [TwoDir; N] = array(|i| TwoDir::new(x[i], g[i], f[i]));
     let mut out = ([0.0; CHAIN_LEN], [0.0; CHAIN_LEN], [0.0; CHAIN_LEN]);
     let mut put = |k: usize, d: TwoDir| {

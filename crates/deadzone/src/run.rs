@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::metrics::Metrics;
 use crate::normal_form::Engine;
-use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant};
+use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant, Remembering};
 use crate::recording::Recording;
 use crate::robust::{
     Degree, InputRegressor, ObserverOrder, ParamModel, PidLaw, RobustConfig, RobustLaw, REGRESSORS,
@@ -241,7 +241,15 @@ pub fn execute_with<Rec: RunRecorder>(
             }
         }
         (PlantSpec::Model(model), PlantSpec::Model(nom)) => {
-            let (plant, nom) = (ModelPlant::new(model)?, ModelPlant::new(nom)?);
+            // Without model error the controller's plant is the simulated one: one object,
+            // whose normal form at x_k hands RK4's first stage f(x_k), g(x_k) (Remembering).
+            let plant = ModelPlant::new(model)?;
+            let nom = if nom == model {
+                None
+            } else {
+                Some(ModelPlant::new(nom)?)
+            };
+            let nom = nom.as_ref().unwrap_or(&plant);
             dispatch_nr!(
                 spec.n(),
                 spec.rho(),
@@ -349,6 +357,9 @@ where
     }
 }
 
+/// A text plant's run: the true plant `plant` linearized as `nominal` (the same object when
+/// the run has no model error, which lets RK4's first stage reuse the normal form's
+/// `f(x_k)`, `g(x_k)`: [`Remembering`]).
 fn run_model<Rec: RunRecorder, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &ModelPlant,
@@ -359,9 +370,12 @@ fn run_model<Rec: RunRecorder, const N: usize, const R: usize>(
 where
     Degree<R>: ObserverOrder<R>,
 {
+    let truth = Remembering::<N>::new(plant);
+    let other = (!core::ptr::eq(plant, nominal)).then(|| Remembering::<N>::new(nominal));
+    let nominal = other.as_ref().unwrap_or(&truth);
     run_plant::<Rec, _, _, _, N, R>(
         spec,
-        plant,
+        &truth,
         nominal,
         &Engine::<_, N, R>::new(nominal),
         buffer,

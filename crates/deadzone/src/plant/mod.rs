@@ -8,6 +8,7 @@ pub mod flex_arm;
 pub mod model;
 
 pub use flex_arm::{ArmParams, FlexArm};
+pub(crate) use model::Remembering;
 pub use model::{ModelError, ModelPlant, ModelSpec, UnitsSpec};
 
 pub use crate::scalar::Scalar;
@@ -21,6 +22,14 @@ pub trait ControlAffine<const N: usize> {
     fn g<D: Scalar>(&self, x: &[D; N]) -> [D; N];
     /// The output `y = h(x)`.
     fn h<D: Scalar>(&self, x: &[D; N]) -> D;
+
+    /// `(f(x), g(x))` in `f64`, the base point of the normal form's chain
+    /// ([`lie_f_and_g`](crate::lie::lie_f_and_g)). Plants may override it with one evaluation
+    /// of both, giving the same values.
+    #[inline]
+    fn fields(&self, x: &[f64; N]) -> ([f64; N], [f64; N]) {
+        (self.f(x), self.g(x))
+    }
 
     /// The state derivative `ẋ = f(x) + g(x) u` in `f64`. Plants may override it with a
     /// faster form of the same equations.
@@ -44,6 +53,10 @@ impl<P: ControlAffine<N>, const N: usize> ControlAffine<N> for &P {
     #[inline]
     fn h<D: Scalar>(&self, x: &[D; N]) -> D {
         (**self).h(x)
+    }
+    #[inline]
+    fn fields(&self, x: &[f64; N]) -> ([f64; N], [f64; N]) {
+        (**self).fields(x)
     }
     #[inline]
     fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {

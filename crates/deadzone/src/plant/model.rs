@@ -412,20 +412,111 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
         out[0]
     }
 
-    /// `f(x) + g(x) u` from one program for `f` and `g` (the same values as `f` and `g`
-    /// evaluated apart).
+    /// `f(x)` and `g(x)` from one program for both (the same values as `f` and `g` evaluated
+    /// apart).
     #[inline]
-    fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
+    fn fields(&self, x: &[f64; N]) -> ([f64; N], [f64; N]) {
         if N > MAX_STATES {
-            let (f, g) = (
+            return (
                 ControlAffine::<N>::f(self, x),
                 ControlAffine::<N>::g(self, x),
             );
-            return core::array::from_fn(|i| f[i] + g[i] * u);
         }
         let mut fg = [0.0; 2 * MAX_STATES];
         self.fg.eval_array(x, &mut fg[..2 * N]);
-        core::array::from_fn(|i| fg[i] + fg[N + i] * u)
+        (
+            core::array::from_fn(|i| fg[i]),
+            core::array::from_fn(|i| fg[N + i]),
+        )
+    }
+
+    /// `f(x) + g(x) u` from one program for `f` and `g` ([`ControlAffine::fields`]).
+    #[inline]
+    fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
+        let (f, g) = ControlAffine::<N>::fields(self, x);
+        core::array::from_fn(|i| f[i] + g[i] * u)
+    }
+}
+
+/// A [`ModelPlant`] that remembers its last [`fields`](ControlAffine::fields) `(f(x), g(x))`
+/// in `f64`, so that [`dynamics`](ControlAffine::dynamics) at that same state reads them
+/// instead of evaluating the plant's program again: in a run, RK4's first stage at `x_k`
+/// comes right after the normal form at `x_k` (which evaluates `fields(x_k)`), when the plant
+/// simulated is the one the controller linearizes. The same values (`dynamics` is
+/// `f + g u` of `fields`, bit for bit); a state is the same when its bits are.
+///
+/// For one run on one thread (the memory is a [`Cell`](core::cell::Cell)).
+#[derive(Debug)]
+pub(crate) struct Remembering<'a, const N: usize> {
+    plant: &'a ModelPlant,
+    last: core::cell::Cell<Option<Fields<N>>>,
+}
+
+/// The last state [`Remembering::fields`] was asked for (its bits), and its `f` and `g`.
+#[derive(Debug, Clone, Copy)]
+struct Fields<const N: usize> {
+    bits: [u64; N],
+    f: [f64; N],
+    g: [f64; N],
+}
+
+impl<'a, const N: usize> Remembering<'a, N> {
+    /// `plant`, with nothing remembered yet.
+    pub(crate) fn new(plant: &'a ModelPlant) -> Self {
+        Self {
+            plant,
+            last: core::cell::Cell::new(None),
+        }
+    }
+}
+
+impl<const N: usize> ControlAffine<N> for Remembering<'_, N> {
+    #[inline]
+    fn f<D: Scalar>(&self, x: &[D; N]) -> [D; N] {
+        ControlAffine::<N>::f(self.plant, x)
+    }
+
+    #[inline]
+    fn g<D: Scalar>(&self, x: &[D; N]) -> [D; N] {
+        ControlAffine::<N>::g(self.plant, x)
+    }
+
+    #[inline]
+    fn h<D: Scalar>(&self, x: &[D; N]) -> D {
+        ControlAffine::<N>::h(self.plant, x)
+    }
+
+    /// The plant's `fields(x)`, remembered.
+    #[inline]
+    fn fields(&self, x: &[f64; N]) -> ([f64; N], [f64; N]) {
+        let (f, g) = ControlAffine::<N>::fields(self.plant, x);
+        self.last.set(Some(Fields {
+            bits: x.map(f64::to_bits),
+            f,
+            g,
+        }));
+        (f, g)
+    }
+
+    /// `f(x) + g(x) u`, from the remembered fields when `x` is their state.
+    #[inline]
+    fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
+        match self.last.get() {
+            Some(Fields { bits, f, g }) if bits == x.map(f64::to_bits) => {
+                core::array::from_fn(|i| f[i] + g[i] * u)
+            }
+            _ => ControlAffine::<N>::dynamics(self.plant, x, u),
+        }
+    }
+}
+
+impl<const N: usize> InternalCoordinates<N> for Remembering<'_, N> {
+    fn count(&self) -> usize {
+        self.plant.eta_count()
+    }
+
+    fn eta<D: Scalar>(&self, x: &[D; N], j: usize) -> D {
+        self.plant.eta(x, j)
     }
 }
 
@@ -493,6 +584,73 @@ mod tests {
         );
         assert!((em.beta - ha.beta).abs() < 1e-12 * ha.beta.abs().max(1.0));
         assert!((em.alpha - ha.alpha).abs() < 1e-14);
+    }
+
+    /// A plant whose `g` depends on the state, and `f`, `g` sharing a subexpression.
+    fn coupled() -> ModelPlant {
+        let spec = ModelSpec {
+            f: vec!["x2".into(), "-sin(x1) * cos(x2) - c*x2".into()],
+            g: vec!["0".into(), "1 / (2 + cos(x1))".into()],
+            h: "x1".into(),
+            params: [("c".to_string(), 0.3)].into_iter().collect(),
+            ..arm_spec(0.0)
+        };
+        ModelPlant::new(&spec).unwrap()
+    }
+
+    /// `fields` (one program for `f` and `g`) gives the bits of `f` and `g` evaluated apart,
+    /// and `dynamics` those of `f + g u`.
+    #[test]
+    fn fields_are_f_and_g() {
+        fn check<const N: usize>(m: &ModelPlant, x: [f64; N]) {
+            let bits = |a: [f64; N]| a.map(f64::to_bits);
+            let (f, g) = (ControlAffine::<N>::f(m, &x), ControlAffine::<N>::g(m, &x));
+            let (ff, gg) = ControlAffine::<N>::fields(m, &x);
+            assert_eq!((bits(ff), bits(gg)), (bits(f), bits(g)));
+            let d = ControlAffine::<N>::dynamics(m, &x, -1.7);
+            assert_eq!(bits(d), bits(core::array::from_fn(|i| f[i] + g[i] * -1.7)));
+        }
+        let arm = ModelPlant::new(&arm_spec(0.07)).unwrap();
+        for x in [
+            [0.4, -0.3, 0.2, 0.9],
+            [-2.0, 1e-3, 7.0, -0.5],
+            [f64::NAN, 0.0, -0.0, 1.0],
+        ] {
+            check(&arm, x);
+        }
+        for x in [[0.4, -0.3], [-2.0, 1e-3], [f64::INFINITY, -0.0]] {
+            check(&coupled(), x);
+        }
+    }
+
+    /// A remembering plant gives the plant's own bits: `dynamics` at the state of the last
+    /// `fields` (read from memory), at any other state (evaluated), and after `fields` moved on.
+    #[test]
+    fn remembering_gives_the_plants_bits() {
+        let m = coupled();
+        let r = Remembering::<2>::new(&m);
+        let bits = |a: [f64; 2]| a.map(f64::to_bits);
+        let (x, y) = ([0.4, -0.3], [0.4, -0.300_000_000_000_000_04]);
+        assert_eq!(bits(r.dynamics(&x, 2.5)), bits(m.dynamics(&x, 2.5)));
+        let (f, g) = r.fields(&x);
+        assert_eq!(
+            (bits(f), bits(g)),
+            (bits(m.fields(&x).0), bits(m.fields(&x).1))
+        );
+        for u in [2.5, -1e3, 0.0] {
+            assert_eq!(bits(r.dynamics(&x, u)), bits(m.dynamics(&x, u)));
+            assert_ne!(bits(r.dynamics(&y, u)), bits(r.dynamics(&x, u)));
+            assert_eq!(bits(r.dynamics(&y, u)), bits(m.dynamics(&y, u)));
+        }
+        r.fields(&y);
+        assert_eq!(bits(r.dynamics(&x, 2.5)), bits(m.dynamics(&x, 2.5)));
+        assert_eq!(bits(r.dynamics(&y, 2.5)), bits(m.dynamics(&y, 2.5)));
+        // -0.0 and 0.0 are different states to the memory (equal values, other bits).
+        r.fields(&[0.0, 0.0]);
+        assert_eq!(
+            bits(r.dynamics(&[-0.0, 0.0], 1.0)),
+            bits(m.dynamics(&[-0.0, 0.0], 1.0))
+        );
     }
 
     fn error_of(spec: ModelSpec) -> String {

@@ -267,16 +267,77 @@ pub(crate) fn compile(
             } else {
                 Checks::default()
             };
-            linearize(&g, &outputs[range.clone()], checks)
+            // The programs that only evaluate fuse products by a constant into the sum or
+            // difference that reads them; the first keeps one instruction an operation, the
+            // positions its checks name.
+            linearize(&g, &outputs[range.clone()], checks, i > 0)
         })
         .collect())
 }
 
+/// `Op::KMul(k, c)` or `Op::MulK(c, k)`: `c·k`, as `(c, k)`.
+fn scaled(op: &Op) -> Option<(Reg, f64)> {
+    match *op {
+        Op::KMul(k, c) | Op::MulK(c, k) => Some((c, k)),
+        _ => None,
+    }
+}
+
+/// Fuses each `Add` or `Sub` with an operand `c·k` (a product by a constant that nothing else
+/// reads) into one operation on `c` (`Op::SubMulK` and the like), and marks the product not
+/// `needed`. Both compute `c·k` and then the sum or difference, with the operands in their
+/// order: the same values bit for bit, one dispatch and one register write fewer.
+fn fuse(ops: &mut [Op], needed: &mut [bool], vars: usize, outputs: &[Val]) {
+    let node = |r: Reg| (r as usize).checked_sub(vars);
+    let mut uses = vec![0usize; ops.len()];
+    for i in (0..ops.len()).filter(|&i| needed[i]) {
+        let (a, b) = ops[i].operands();
+        for j in std::iter::once(a).chain(b).filter_map(node) {
+            uses[j] += 1;
+        }
+    }
+    for v in outputs {
+        if let Val::Node(id) = *v {
+            if let Some(j) = node(id) {
+                uses[j] += 1;
+            }
+        }
+    }
+    for i in 0..ops.len() {
+        if !needed[i] {
+            continue;
+        }
+        let lone = |r: Reg| {
+            node(r)
+                .filter(|&j| uses[j] == 1)
+                .and_then(|j| scaled(&ops[j]).map(|s| (j, s)))
+        };
+        let fused = match ops[i] {
+            Op::Sub(a, b) => match (lone(b), lone(a)) {
+                (Some((j, (c, k))), _) => Some((j, Op::SubMulK(a, c, k))),
+                (None, Some((j, (c, k)))) => Some((j, Op::MulKSub(c, k, b))),
+                _ => None,
+            },
+            Op::Add(a, b) => match (lone(b), lone(a)) {
+                (Some((j, (c, k))), _) => Some((j, Op::AddMulK(a, c, k))),
+                (None, Some((j, (c, k)))) => Some((j, Op::MulKAdd(c, k, b))),
+                _ => None,
+            },
+            _ => None,
+        };
+        if let Some((j, op)) = fused {
+            ops[i] = op;
+            needed[j] = false;
+        }
+    }
+}
+
 /// The tape of the operations `outputs` need, in graph order (every operand before its
 /// use), each value in a register that is reused once the value is dead.
-fn linearize(g: &Graph<'_>, outputs: &[Val], checks: Checks) -> Program {
+fn linearize(g: &Graph<'_>, outputs: &[Val], checks: Checks, fused: bool) -> Program {
     let vars = g.vars;
     let n = g.ops.len();
+    let mut ops = g.ops.clone();
     let mut needed = vec![false; n];
     for v in outputs {
         if let Val::Node(id) = *v {
@@ -287,7 +348,7 @@ fn linearize(g: &Graph<'_>, outputs: &[Val], checks: Checks) -> Program {
     }
     for i in (0..n).rev() {
         if needed[i] {
-            let (a, b) = g.ops[i].operands();
+            let (a, b) = ops[i].operands();
             for r in std::iter::once(a).chain(b) {
                 if r as usize >= vars {
                     needed[r as usize - vars] = true;
@@ -295,10 +356,13 @@ fn linearize(g: &Graph<'_>, outputs: &[Val], checks: Checks) -> Program {
             }
         }
     }
+    if fused {
+        fuse(&mut ops, &mut needed, vars, outputs);
+    }
     // The last operation reading each value (outputs are read at the end, `n`).
     let mut last = vec![0usize; n];
     for i in (0..n).filter(|&i| needed[i]) {
-        let (a, b) = g.ops[i].operands();
+        let (a, b) = ops[i].operands();
         for r in std::iter::once(a).chain(b) {
             if r as usize >= vars {
                 last[r as usize - vars] = i;
@@ -324,9 +388,9 @@ fn linearize(g: &Graph<'_>, outputs: &[Val], checks: Checks) -> Program {
         }
     };
     for i in (0..n).filter(|&i| needed[i]) {
-        let op = g.ops[i].map(|r| map(&reg, r));
+        let op = ops[i].map(|r| map(&reg, r));
         // Operands whose last use this is: their registers may take the result.
-        let (a, b) = g.ops[i].operands();
+        let (a, b) = ops[i].operands();
         for r in std::iter::once(a).chain(b.filter(|&b| b != a)) {
             if r as usize >= vars && last[r as usize - vars] == i {
                 free.push(reg[r as usize - vars]);

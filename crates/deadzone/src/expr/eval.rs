@@ -32,6 +32,15 @@ pub(crate) enum Op {
     KDiv(f64, Reg),
     /// `k ^ b`, `powd`.
     KPow(f64, Reg),
+    /// `a − b·k`: a `Sub` whose right operand was a product by a constant read only there
+    /// (fused when linearizing an evaluation program; the same operations in the same order).
+    SubMulK(Reg, Reg, f64),
+    /// `a·k − b`.
+    MulKSub(Reg, f64, Reg),
+    /// `a + b·k`.
+    AddMulK(Reg, Reg, f64),
+    /// `a·k + b`.
+    MulKAdd(Reg, f64, Reg),
     Neg(Reg),
     Powi(Reg, i32),
     Sin(Reg),
@@ -51,6 +60,9 @@ impl Op {
         use Op::*;
         match *self {
             Add(a, b) | Sub(a, b) | Mul(a, b) | Div(a, b) | Pow(a, b) => (a, Some(b)),
+            SubMulK(a, b, _) | MulKSub(a, _, b) | AddMulK(a, b, _) | MulKAdd(a, _, b) => {
+                (a, Some(b))
+            }
             AddK(a, _) | SubK(a, _) | MulK(a, _) | DivK(a, _) | PowK(a, _) => (a, None),
             KAdd(_, b) | KSub(_, b) | KMul(_, b) | KDiv(_, b) | KPow(_, b) => (b, None),
             Neg(a)
@@ -86,6 +98,10 @@ impl Op {
             KMul(k, b) => KMul(k, m(b)),
             KDiv(k, b) => KDiv(k, m(b)),
             KPow(k, b) => KPow(k, m(b)),
+            SubMulK(a, b, k) => SubMulK(m(a), m(b), k),
+            MulKSub(a, k, b) => MulKSub(m(a), k, m(b)),
+            AddMulK(a, b, k) => AddMulK(m(a), m(b), k),
+            MulKAdd(a, k, b) => MulKAdd(m(a), k, m(b)),
             Neg(a) => Neg(m(a)),
             Powi(a, n) => Powi(m(a), n),
             Sin(a) => Sin(m(a)),
@@ -131,6 +147,10 @@ impl Op {
             Tanh(a) => (23, r(a), 0),
             Atan(a) => (24, r(a), 0),
             Abs(a) => (25, r(a), 0),
+            SubMulK(a, b, k) => (26, r(a) << 32 | r(b), k.to_bits()),
+            MulKSub(a, k, b) => (27, r(a) << 32 | r(b), k.to_bits()),
+            AddMulK(a, b, k) => (28, r(a) << 32 | r(b), k.to_bits()),
+            MulKAdd(a, k, b) => (29, r(a) << 32 | r(b), k.to_bits()),
         }
     }
 }
@@ -367,6 +387,10 @@ fn step<D: Scalar>(op: Op, r: &[D]) -> D {
         Op::KMul(k, b) => g(b) * k,
         Op::KDiv(k, b) => g(b).recip() * k,
         Op::KPow(k, b) => D::from(k).powd(g(b)),
+        Op::SubMulK(a, b, k) => g(a) - g(b) * k,
+        Op::MulKSub(a, k, b) => g(a) * k - g(b),
+        Op::AddMulK(a, b, k) => g(a) + g(b) * k,
+        Op::MulKAdd(a, k, b) => g(a) * k + g(b),
         Op::Neg(a) => -g(a),
         Op::Powi(a, n) => g(a).powi(n),
         Op::Sin(a) => g(a).sin(),

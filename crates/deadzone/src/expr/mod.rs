@@ -47,7 +47,10 @@
 //!   the expressions compiled together (a plant's `f`, `g` and `h`). Folding and sharing
 //!   never change a result: a folded constant is computed with the same `f64` operations
 //!   evaluation would do, a shared subexpression is the same operations on the same
-//!   operands, and nothing is reassociated or simplified (`0*x` stays a product).
+//!   operands, and nothing is reassociated or simplified (`0*x` stays a product). The
+//!   programs that only evaluate (not the one [`Program::check_smooth`] runs) fuse a
+//!   product by a constant into the sum or difference that alone reads it (`a - k*b` is one
+//!   instruction): the same two operations in the same order, one dispatch fewer.
 //! - `eval`: the one evaluator of a [`Program`], over any [`Scalar`](crate::scalar::Scalar)
 //!   (`f64` for simulation, nested dual numbers of `num-dual` for exact Lie derivatives),
 //!   without allocation for programs of up to 64 registers (any plant of a few states).

@@ -623,6 +623,16 @@ mod tests {
         }
     }
 
+    /// The arm's `f` is 11 operations (the checked program `all`, one instruction each); its
+    /// evaluation programs fuse the three products by a constant that a sum or difference
+    /// reads alone (`b/I·(x2 − x4)` in `f[1]`, …) and have 8.
+    #[test]
+    fn the_arms_evaluation_programs_are_fused() {
+        let m = ModelPlant::new(&arm_spec(0.07)).unwrap();
+        assert_eq!(m.all.code.len(), 11);
+        assert_eq!((m.f.code.len(), m.fg.code.len()), (8, 8));
+    }
+
     /// A remembering plant gives the plant's own bits: `dynamics` at the state of the last
     /// `fields` (read from memory), at any other state (evaluated), and after `fields` moved on.
     #[test]

@@ -348,3 +348,108 @@ fn eval_array_equals_eval() {
         assert!(b[1].is_nan());
     }
 }
+
+/// Expressions with products by a constant in sums and differences, read once (fused), read
+/// twice or as an output (kept), on either side.
+fn fusable() -> Vec<Expr> {
+    [
+        "x1 - 2*x2",
+        "3*x1 - x2",
+        "x1 + x2*0.5",
+        "x2*0.5 + x1",
+        "-(M*g/1.5)*sin(x1) - (10/1.5)*(x1 - x3) - (0.07/1.5)*(x2 - x3)",
+        "(10/0.2)*(x1 - x3) + (0.07/0.2)*(x2 - x3)",
+        "2*x1 + 3*x2",
+        "2*x1 - 2*x1",
+        "4*x2 + x3*4 - 4*x2",
+        "2*x3",
+        "x1 - 2*x3",
+        "sqrt(x1*x1 + 1) - M*x2",
+    ]
+    .iter()
+    .map(|s| p(s))
+    .collect()
+}
+
+/// The bits of `o`, every NaN as one: which payload an operation on NaNs returns is not
+/// specified in Rust (the compiler may swap the operands of `+`), fused or not.
+fn same_bits(o: &[f64]) -> Vec<u64> {
+    o.iter()
+        .map(|v| if v.is_nan() { f64::NAN } else { *v }.to_bits())
+        .collect()
+}
+
+/// The evaluation programs (fused) give the bits of the checked program (one instruction an
+/// operation) in `f64` and in nested dual numbers, at any state, non-finite ones included.
+#[test]
+fn fused_programs_give_the_same_bits() {
+    let exprs = fusable();
+    let refs: Vec<&Expr> = exprs.iter().collect();
+    let all = 0..refs.len();
+    let programs = compile_many(&refs, &[9.8, -0.3], &[all.clone(), all]).unwrap();
+    let (plain, fused) = (&programs[0], &programs[1]);
+    assert!(
+        fused.code.len() < plain.code.len(),
+        "{} vs {} instructions",
+        fused.code.len(),
+        plain.code.len()
+    );
+    let n = refs.len();
+    let bits = same_bits;
+    let specials = [
+        0.0,
+        -0.0,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        1e308,
+        -5e-324,
+    ];
+    let mut states: Vec<[f64; 3]> = vec![[0.3, -1.2, 0.8], [1e-9, 4.0, -7.5]];
+    for a in specials {
+        states.push([a, 0.5, -2.0]);
+        states.push([1.5, a, a]);
+    }
+    for x in states {
+        let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+        plain.eval(&x, &mut a);
+        fused.eval(&x, &mut b);
+        assert_eq!(bits(&a), bits(&b), "f64 at {x:?}");
+        type D2 = Dual<Dual64>;
+        let y: Vec<D2> = x
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| Dual::new(Dual64::new(v, 0.5 - i as f64), Dual64::new(1.0 + v, -2.0)))
+            .collect();
+        let (mut a2, mut b2) = (vec![D2::from(0.0); n], vec![D2::from(0.0); n]);
+        plain.eval(&y, &mut a2);
+        fused.eval(&y, &mut b2);
+        let parts = |o: &[D2]| {
+            o.iter()
+                .flat_map(|d| [d.re.re, d.re.eps, d.eps.re, d.eps.eps])
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(
+            same_bits(&parts(&a2)),
+            same_bits(&parts(&b2)),
+            "nested dual at {x:?}"
+        );
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// The same at random states of any magnitude.
+    #[test]
+    fn fused_programs_give_the_same_bits_anywhere(x in prop::array::uniform3(prop::num::f64::ANY)) {
+        let exprs = fusable();
+        let refs: Vec<&Expr> = exprs.iter().collect();
+        let all = 0..refs.len();
+        let programs = compile_many(&refs, &[9.8, -0.3], &[all.clone(), all]).unwrap();
+        let (mut a, mut b) = (vec![0.0; refs.len()], vec![0.0; refs.len()]);
+        programs[0].eval(&x, &mut a);
+        programs[1].eval(&x, &mut b);
+        prop_assert_eq!(same_bits(&a), same_bits(&b));
+    }
+}

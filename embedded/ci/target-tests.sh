@@ -27,7 +27,11 @@ qemu() {
     -M netduinoplus2 -nographic -monitor none -serial none \
     -semihosting-config enable=on,target=native "$@"
 }
-replay() { cargo run -q -p deadzone-ffi --example replay -- "$@"; }
+# The replay example as `cargo test --workspace` built it (features resolved for the whole
+# workspace, so after the tests this costs nothing); a `cargo run -p deadzone-ffi` resolves
+# other features and compiled the library again, about 7 of CI's minutes.
+cargo build -q --workspace --example replay
+replay() { "$target/debug/examples/replay" "$@"; }
 
 echo "== target tests: recorded sequence"
 replay record "$work/sequence.bin"

@@ -249,7 +249,6 @@ pub fn execute_with<Rec: RunRecorder>(
             } else {
                 Some(ModelPlant::new(nom)?)
             };
-            let nom = nom.as_ref().unwrap_or(&plant);
             dispatch_nr!(
                 spec.n(),
                 spec.rho(),
@@ -257,7 +256,7 @@ pub fn execute_with<Rec: RunRecorder>(
                     n: spec.n(),
                     rho: spec.rho()
                 }),
-                run_model[Rec](spec, &plant, &nom, buffer, progress)
+                run_model[Rec](spec, &plant, nom.as_ref(), buffer, progress)
             )
         }
         _ => Err(RunError::NominalMismatch),
@@ -357,13 +356,13 @@ where
     }
 }
 
-/// A text plant's run: the true plant `plant` linearized as `nominal` (the same object when
-/// the run has no model error, which lets RK4's first stage reuse the normal form's
-/// `f(x_k)`, `g(x_k)`: [`Remembering`]).
+/// A text plant's run: the true plant `plant` linearized as `nominal`, or as `plant` itself
+/// when the run has no model error (`None`), which lets RK4's first stage reuse the normal
+/// form's `f(x_k)`, `g(x_k)` ([`Remembering`]).
 fn run_model<Rec: RunRecorder, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &ModelPlant,
-    nominal: &ModelPlant,
+    nominal: Option<&ModelPlant>,
     buffer: Rec,
     progress: Watch<'_>,
 ) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
@@ -371,7 +370,7 @@ where
     Degree<R>: ObserverOrder<R>,
 {
     let truth = Remembering::<N>::new(plant);
-    let other = (!core::ptr::eq(plant, nominal)).then(|| Remembering::<N>::new(nominal));
+    let other = nominal.map(Remembering::<N>::new);
     let nominal = other.as_ref().unwrap_or(&truth);
     run_plant::<Rec, _, _, _, N, R>(
         spec,
@@ -411,7 +410,7 @@ where
 
 /// The membership of a run, chosen at run time: one type for both, so the simulator is
 /// compiled once per plant dimension, recorder and controller instead of once per membership
-/// as well (which doubled the library's build). The same values as the membership itself.
+/// as well. The same values as the membership itself.
 #[derive(Debug, Clone, Copy)]
 enum RunMembership {
     Crisp(Crisp),

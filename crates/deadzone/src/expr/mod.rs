@@ -243,4 +243,4 @@ pub fn excerpt(src: &str, column: usize) -> String {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -603,7 +603,8 @@ mod tests {
     #[test]
     fn fields_are_f_and_g() {
         fn check<const N: usize>(m: &ModelPlant, x: [f64; N]) {
-            let bits = |a: [f64; N]| a.map(f64::to_bits);
+            // NaN states give NaNs: compared as one, whatever their payloads.
+            let bits = |a: [f64; N]| crate::expr::tests::same_bits(&a);
             let (f, g) = (ControlAffine::<N>::f(m, &x), ControlAffine::<N>::g(m, &x));
             let (ff, gg) = ControlAffine::<N>::fields(m, &x);
             assert_eq!((bits(ff), bits(gg)), (bits(f), bits(g)));
@@ -642,11 +643,8 @@ mod tests {
         let bits = |a: [f64; 2]| a.map(f64::to_bits);
         let (x, y) = ([0.4, -0.3], [0.4, -0.300_000_000_000_000_04]);
         assert_eq!(bits(r.dynamics(&x, 2.5)), bits(m.dynamics(&x, 2.5)));
-        let (f, g) = r.fields(&x);
-        assert_eq!(
-            (bits(f), bits(g)),
-            (bits(m.fields(&x).0), bits(m.fields(&x).1))
-        );
+        let ((f, g), (mf, mg)) = (r.fields(&x), m.fields(&x));
+        assert_eq!((bits(f), bits(g)), (bits(mf), bits(mg)));
         for u in [2.5, -1e3, 0.0] {
             assert_eq!(bits(r.dynamics(&x, u)), bits(m.dynamics(&x, u)));
             assert_ne!(bits(r.dynamics(&y, u)), bits(r.dynamics(&x, u)));

@@ -31,7 +31,6 @@ impl<O> Actuator<O> for Linear {
     }
 }
 
-/// The deadzone `u = N(v)`, eq. (10).
 /// An actuator chosen at run time: `Some(a)` is `a`, `None` is [`Linear`]. One type for runs
 /// with and without the deadzone, so the simulator is compiled once for both (the same values:
 /// `None` returns `v`, as [`Linear`] does).
@@ -45,6 +44,7 @@ impl<O, A: Actuator<O>> Actuator<O> for Option<A> {
     }
 }
 
+/// The deadzone `u = N(v)`, eq. (10).
 impl<O> Actuator<O> for Deadzone<f64> {
     #[inline]
     fn apply(&self, v: f64, _output: &O) -> f64 {

@@ -1,6 +1,7 @@
 //! Evaluation of compiled programs: values, folding and sharing, derivatives.
 
 use super::*;
+use crate::expr::eval::Op;
 use num_dual::{Dual, Dual64};
 use proptest::prelude::*;
 
@@ -350,11 +351,13 @@ fn eval_array_equals_eval() {
 }
 
 /// Expressions with products by a constant in sums and differences, read once (fused), read
-/// twice or as an output (kept), on either side.
-fn fusable() -> Vec<Expr> {
-    [
+/// twice or as an output (kept), on either side; compiled together into the checked program
+/// (one instruction an operation) and an evaluation program (fused).
+fn plain_and_fused() -> (Program, Program) {
+    let exprs: Vec<Expr> = [
         "x1 - 2*x2",
         "3*x1 - x2",
+        "5*x1 + sin(x2)",
         "x1 + x2*0.5",
         "x2*0.5 + x1",
         "-(M*g/1.5)*sin(x1) - (10/1.5)*(x1 - x3) - (0.07/1.5)*(x2 - x3)",
@@ -368,34 +371,30 @@ fn fusable() -> Vec<Expr> {
     ]
     .iter()
     .map(|s| p(s))
-    .collect()
-}
-
-/// The bits of `o`, every NaN as one: which payload an operation on NaNs returns is not
-/// specified in Rust (the compiler may swap the operands of `+`), fused or not.
-fn same_bits(o: &[f64]) -> Vec<u64> {
-    o.iter()
-        .map(|v| if v.is_nan() { f64::NAN } else { *v }.to_bits())
-        .collect()
+    .collect();
+    let refs: Vec<&Expr> = exprs.iter().collect();
+    let all = 0..refs.len();
+    let mut programs = compile_many(&refs, &[9.8, -0.3], &[all.clone(), all]).unwrap();
+    let fused = programs.pop().unwrap();
+    (programs.pop().unwrap(), fused)
 }
 
 /// The evaluation programs (fused) give the bits of the checked program (one instruction an
 /// operation) in `f64` and in nested dual numbers, at any state, non-finite ones included.
 #[test]
 fn fused_programs_give_the_same_bits() {
-    let exprs = fusable();
-    let refs: Vec<&Expr> = exprs.iter().collect();
-    let all = 0..refs.len();
-    let programs = compile_many(&refs, &[9.8, -0.3], &[all.clone(), all]).unwrap();
-    let (plain, fused) = (&programs[0], &programs[1]);
-    assert!(
-        fused.code.len() < plain.code.len(),
-        "{} vs {} instructions",
-        fused.code.len(),
-        plain.code.len()
-    );
-    let n = refs.len();
-    let bits = same_bits;
+    let (plain, fused) = plain_and_fused();
+    // Every fused form is there, so a wrong operand order in any of them fails below.
+    let has = |form: fn(&Op) -> bool| fused.code.iter().any(|i| form(&i.op));
+    assert!(has(|op| matches!(op, Op::SubMulK(..))));
+    assert!(has(|op| matches!(op, Op::MulKSub(..))));
+    assert!(has(|op| matches!(op, Op::AddMulK(..))));
+    assert!(has(|op| matches!(op, Op::MulKAdd(..))));
+    assert!(!plain.code.iter().any(|i| matches!(
+        i.op,
+        Op::SubMulK(..) | Op::MulKSub(..) | Op::AddMulK(..) | Op::MulKAdd(..)
+    )));
+    let n = plain.outputs();
     let specials = [
         0.0,
         -0.0,
@@ -414,7 +413,7 @@ fn fused_programs_give_the_same_bits() {
         let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
         plain.eval(&x, &mut a);
         fused.eval(&x, &mut b);
-        assert_eq!(bits(&a), bits(&b), "f64 at {x:?}");
+        assert_eq!(same_bits(&a), same_bits(&b), "f64 at {x:?}");
         type D2 = Dual<Dual64>;
         let y: Vec<D2> = x
             .iter()
@@ -443,13 +442,10 @@ proptest! {
     /// The same at random states of any magnitude.
     #[test]
     fn fused_programs_give_the_same_bits_anywhere(x in prop::array::uniform3(prop::num::f64::ANY)) {
-        let exprs = fusable();
-        let refs: Vec<&Expr> = exprs.iter().collect();
-        let all = 0..refs.len();
-        let programs = compile_many(&refs, &[9.8, -0.3], &[all.clone(), all]).unwrap();
-        let (mut a, mut b) = (vec![0.0; refs.len()], vec![0.0; refs.len()]);
-        programs[0].eval(&x, &mut a);
-        programs[1].eval(&x, &mut b);
+        let (plain, fused) = plain_and_fused();
+        let (mut a, mut b) = (vec![0.0; plain.outputs()], vec![0.0; plain.outputs()]);
+        plain.eval(&x, &mut a);
+        fused.eval(&x, &mut b);
         prop_assert_eq!(same_bits(&a), same_bits(&b));
     }
 }

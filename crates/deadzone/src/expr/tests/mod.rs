@@ -8,6 +8,15 @@ mod smooth;
 pub(super) const VARS: [&str; 3] = ["x1", "x2", "x3"];
 pub(super) const PARAMS: [&str; 2] = ["M", "g"];
 
+/// The bits of `o`, every NaN as one: which payload an operation on NaNs returns is not
+/// specified in Rust (the compiler may swap the operands of `+`, differently in two copies of
+/// the same arithmetic).
+pub(crate) fn same_bits(o: &[f64]) -> Vec<u64> {
+    o.iter()
+        .map(|v| if v.is_nan() { f64::NAN } else { *v }.to_bits())
+        .collect()
+}
+
 pub(super) fn p(src: &str) -> Expr {
     parse(src, &VARS, &PARAMS).unwrap_or_else(|e| panic!("{src}: {e}"))
 }

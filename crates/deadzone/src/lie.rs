@@ -13,6 +13,7 @@
 
 use num_dual::{Dual, Dual2, Dual3};
 
+use crate::expr::{trace, Program, Sym};
 use crate::plant::ControlAffine;
 
 mod two_dir;
@@ -191,23 +192,95 @@ where
 {
     assert!(order >= 1, "lie_f_and_g needs order >= 1");
     let (f, g) = plant.fields(x);
-    let y: [TwoDir; N] = array(|i| TwoDir::new(x[i], g[i], f[i]));
+    let y: [TwoDir; N] = array(|i| TwoDir::seed(x[i], g[i], f[i]));
     let mut out = ([0.0; CHAIN_LEN], [0.0; CHAIN_LEN], [0.0; CHAIN_LEN]);
-    let mut put = |k: usize, d: TwoDir| {
+    two_direction_chain(plant, s, &y, order, |k, d| {
         out.0[k] = d.value();
-        out.1[k] = d.f;
+        out.1[k] = d.along_f();
         out.2[k] = d.along_g();
-    };
+    });
+    out
+}
+
+/// A scalar carrying the two directions of [`lie_f_and_g`]'s chain, `x + ε_g g + ε_f f`:
+/// [`TwoDir`] in `f64`, or, when the chain is traced into a program
+/// ([`normal_form_program`]), the nested dual it stands for over the tracing scalar (whose
+/// cross term, which `TwoDir` drops, no output reads, so the trace drops it too).
+pub(crate) trait Directions: Scalar {
+    /// The scalar of the components.
+    type Base: Copy;
+    /// `x + ε_g g + ε_f f`.
+    fn seed(x: Self::Base, g: Self::Base, f: Self::Base) -> Self;
+    /// The value.
+    fn value(&self) -> Self::Base;
+    /// The derivative along `f`.
+    fn along_f(&self) -> Self::Base;
+    /// The derivative along `g`.
+    fn along_g(&self) -> Self::Base;
+}
+
+impl Directions for TwoDir {
+    type Base = f64;
+    #[inline(always)]
+    fn seed(x: f64, g: f64, f: f64) -> Self {
+        TwoDir::new(x, g, f)
+    }
+    #[inline(always)]
+    fn value(&self) -> f64 {
+        TwoDir::value(self)
+    }
+    #[inline(always)]
+    fn along_f(&self) -> f64 {
+        self.f
+    }
+    #[inline(always)]
+    fn along_g(&self) -> f64 {
+        TwoDir::along_g(self)
+    }
+}
+
+/// `Dual<Dual<Sym>>` with the outer `ε` along `f` and the inner along `g`: [`TwoDir`]'s
+/// nested dual, cross term included (0 at the seed).
+impl Directions for Dual<Dual<Sym>> {
+    type Base = Sym;
+    fn seed(x: Sym, g: Sym, f: Sym) -> Self {
+        Dual::new(Dual::new(x, g), Dual::new(f, Sym::K(0.0)))
+    }
+    fn value(&self) -> Sym {
+        self.re.re
+    }
+    fn along_f(&self) -> Sym {
+        self.eps.re
+    }
+    fn along_g(&self) -> Sym {
+        self.re.eps
+    }
+}
+
+/// The body of [`lie_f_and_g`] from the seeds `y = x + ε_g g(x) + ε_f f(x)`: `put(k, d)`
+/// receives `L_f^k s` with its two derivatives, for `k < order`.
+#[inline(always)]
+fn two_direction_chain<P, S, T, const N: usize>(
+    plant: &P,
+    s: &S,
+    y: &[T; N],
+    order: usize,
+    mut put: impl FnMut(usize, T),
+) where
+    P: ControlAffine<N>,
+    S: ScalarField<N>,
+    T: Directions,
+{
     match order {
-        1 => put(0, s.eval(&y)),
+        1 => put(0, s.eval(y)),
         2 => {
-            let x1 = plant.f(&y);
+            let x1 = plant.f(y);
             let p = s.eval(&array(|i| Dual::new(y[i], x1[i])));
             put(0, p.re);
             put(1, p.eps);
         }
         3 => {
-            let x1 = plant.f(&y);
+            let x1 = plant.f(y);
             let x2 = plant.f(&array(|i| Dual::new(y[i], x1[i])));
             let p = s.eval(&array(|i| Dual2::new(y[i], x1[i], x2[i].eps)));
             put(0, p.re);
@@ -215,7 +288,7 @@ where
             put(2, p.v2);
         }
         4 => {
-            let x1 = plant.f(&y);
+            let x1 = plant.f(y);
             let x2 = plant.f(&array(|i| Dual::new(y[i], x1[i])));
             let x3 = plant.f(&array(|i| Dual2::new(y[i], x1[i], x2[i].eps)));
             let p = s.eval(&array(|i| Dual3::new(y[i], x1[i], x2[i].eps, x3[i].v2)));
@@ -225,13 +298,43 @@ where
             put(3, p.v3);
         }
         _ => {
-            let c = chain_any(plant, s, &y, order - 1);
+            let c = chain_any(plant, s, y, order - 1);
             for (k, d) in c.into_iter().enumerate().take(order) {
                 put(k, d);
             }
         }
     }
-    out
+}
+
+/// The normal form of relative degree `order` that [`lie_f_and_g`] gives for the output of
+/// `plant`, with the base point's `f(x)` and `g(x)`, as one program in `f64` ([`trace`]):
+/// its outputs are `ξ = [L_f^k h]_{k<order}`, `β = L_f^order h`, `α = L_g L_f^{order−1} h`,
+/// then `f(x)` and `g(x)`, each the same value bit for bit as [`lie_f_and_g`] and
+/// [`ControlAffine::fields`] compute (for a plant whose `fields` is its `f` and `g`, as the
+/// trait asks). `None` if the plant's evaluation branches on a value (`abs`), the program
+/// would be too large, or `order` is outside `1..=MAX_ORDER + 1`.
+pub(crate) fn normal_form_program<P, const N: usize>(plant: &P, order: usize) -> Option<Program>
+where
+    P: ControlAffine<N>,
+{
+    if !(1..=MAX_ORDER + 1).contains(&order) {
+        return None;
+    }
+    trace(|x: &[Sym; N]| {
+        let (f, g) = (plant.f(x), plant.g(x));
+        let y: [Dual<Dual<Sym>>; N] = array(|i| Directions::seed(x[i], g[i], f[i]));
+        let mut out = vec![Sym::K(0.0); order + 2 + 2 * N];
+        two_direction_chain(plant, &Output(plant), &y, order, |k, d| {
+            out[k] = d.value();
+            if k + 1 == order {
+                out[order] = d.along_f();
+                out[order + 1] = d.along_g();
+            }
+        });
+        out[order + 2..order + 2 + N].copy_from_slice(&f);
+        out[order + 2 + N..].copy_from_slice(&g);
+        out
+    })
 }
 
 /// `L_g L_f^k s(x)` for `k = 0..=order`, and the chain `L_f^k s(x)` itself.

@@ -53,9 +53,13 @@ impl<P: ControlAffine<N>, const N: usize, const R: usize> Engine<P, N, R> {
 impl<P: ControlAffine<N>, const N: usize, const R: usize> Linearization<N, R> for Engine<P, N, R> {
     /// `ξ = [L_f^k h]_{k<R}`, `β = L_f^R h` and `α = L_g L_f^{R−1} h`, from one chain of
     /// depth `R − 1` over a scalar that carries the directions `f` and `g` together
-    /// ([`lie_f_and_g`]).
+    /// ([`lie_f_and_g`]), or the same arithmetic as the plant compiled it
+    /// ([`ControlAffine::compiled_normal_form`]: a text plant's, traced into one program).
     #[inline]
     fn normal_form(&self, x: &[f64; N]) -> NormalForm<R> {
+        if let Some(c) = self.plant.compiled_normal_form::<R>(x) {
+            return c.normal_form;
+        }
         let (phi, lf, lg) = lie_f_and_g(&self.plant, &Output(&self.plant), x, R);
         NormalForm {
             xi: core::array::from_fn(|i| phi[i]),

@@ -13,7 +13,8 @@ use std::cell::Cell;
 use deadzone::core::{Controller, Deadzone, Mode, ReferenceModel, WidthEstimator};
 use deadzone::design::sigma_design;
 use deadzone::normal_form::Engine;
-use deadzone::plant::{ArmParams, FlexArm, Linearization};
+use deadzone::plant::{ArmParams, ControlAffine, FlexArm, Linearization, ModelPlant};
+use deadzone::scenario::Scenario;
 use deadzone::sim::{
     LyapunovFunction, LyapunovRecorder, Progress, SimConfig, Simulation, Sine, PROGRESS_EVERY,
 };
@@ -62,8 +63,8 @@ static GLOBAL: Counting = Counting;
 /// The allocations made by one run over `steps` control periods of the arm (`b = 0` with
 /// relative degree 4, `b = 0.07` with 3), everything built beforehand (the builder's
 /// `build` included: the run is what is counted).
-fn allocations<L: Linearization<4, R>, const R: usize>(
-    arm: &FlexArm,
+fn allocations<P: ControlAffine<4>, L: Linearization<4, R>, const R: usize>(
+    arm: &P,
     lin: &L,
     steps: usize,
 ) -> usize {
@@ -111,18 +112,18 @@ fn allocations<L: Linearization<4, R>, const R: usize>(
     after - before
 }
 
-fn same_for_every_length<L: Linearization<4, R>, const R: usize>(
+fn same_for_every_length<P: ControlAffine<4>, L: Linearization<4, R>, const R: usize>(
     label: &str,
-    arm: &FlexArm,
+    arm: &P,
     lin: &L,
 ) {
-    let short = allocations::<L, R>(arm, lin, 10);
+    let short = allocations::<P, L, R>(arm, lin, 10);
     assert!(
         short > 0,
         "{label}: the trajectory is allocated at start-up"
     );
     for steps in [10_000, 2 * PROGRESS_EVERY + 7_000] {
-        let long = allocations::<L, R>(arm, lin, steps);
+        let long = allocations::<P, L, R>(arm, lin, steps);
         assert_eq!(
             long, short,
             "{label}: {steps} steps allocate {long} times, 10 steps {short} times"
@@ -134,11 +135,18 @@ fn same_for_every_length<L: Linearization<4, R>, const R: usize>(
 #[test]
 fn the_loop_allocates_nothing_after_start_up() {
     let flex = FlexArm::new(ArmParams::paper(0.0)).unwrap();
-    same_for_every_length::<_, 4>("flex, hand-coded", &flex, &flex);
-    same_for_every_length::<_, 4>("flex, engine", &flex, &Engine::<_, 4, 4>::new(flex));
+    same_for_every_length::<_, _, 4>("flex, hand-coded", &flex, &flex);
+    same_for_every_length::<_, _, 4>("flex, engine", &flex, &Engine::<_, 4, 4>::new(flex));
     let damp = FlexArm::new(ArmParams::paper(0.07)).unwrap();
-    same_for_every_length::<_, 3>("flexdamp, hand-coded", &damp, &damp);
-    same_for_every_length::<_, 3>("flexdamp, engine", &damp, &Engine::<_, 4, 3>::new(damp));
+    same_for_every_length::<_, _, 3>("flexdamp, hand-coded", &damp, &damp);
+    same_for_every_length::<_, _, 3>("flexdamp, engine", &damp, &Engine::<_, 4, 3>::new(damp));
+    // The arm written as text: its normal form is compiled (traced) by its first evaluation,
+    // at x0 before the loop (here when the simulation is built, the reference model's
+    // initial state), then evaluated without allocating.
+    let text = Scenario::from_toml(include_str!("../../../examples/arm_text.toml")).unwrap();
+    let text = ModelPlant::new(text.model.as_ref().unwrap()).unwrap();
+    same_for_every_length::<_, _, 3>("text arm, engine", &text, &Engine::<_, 4, 3>::new(&text));
+    assert!(text.chain_program(3).is_some(), "the text arm is compiled");
 }
 
 /// The robust mode's loop (issue 11): the regressor over dual numbers (its evaluation point

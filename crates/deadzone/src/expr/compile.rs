@@ -18,7 +18,7 @@ use super::{ExprError, Nonsmooth, NonsmoothKind};
 
 /// A value while compiling.
 #[derive(Debug, Clone, Copy)]
-enum Val {
+pub(super) enum Val {
     /// A constant from literals only (it may make an exponent an integer: `powi`).
     Lit(f64),
     /// A constant that depends on a parameter.
@@ -270,7 +270,7 @@ pub(crate) fn compile(
             // The programs that only evaluate fuse products by a constant into the sum or
             // difference that reads them; the first keeps one instruction an operation, the
             // positions its checks name.
-            linearize(&g, &outputs[range.clone()], checks, i > 0)
+            linearize(g.vars, &g.ops, &outputs[range.clone()], checks, i > 0)
         })
         .collect())
 }
@@ -333,11 +333,17 @@ fn fuse(ops: &mut [Op], needed: &mut [bool], vars: usize, outputs: &[Val]) {
 }
 
 /// The tape of the operations `outputs` need, in graph order (every operand before its
-/// use), each value in a register that is reused once the value is dead.
-fn linearize(g: &Graph<'_>, outputs: &[Val], checks: Checks, fused: bool) -> Program {
-    let vars = g.vars;
-    let n = g.ops.len();
-    let mut ops = g.ops.clone();
+/// use), each value in a register that is reused once the value is dead. Graph value `i`
+/// is variable `i` for `i < vars` and operation `ops[i − vars]` after them.
+pub(super) fn linearize(
+    vars: usize,
+    ops: &[Op],
+    outputs: &[Val],
+    checks: Checks,
+    fused: bool,
+) -> Program {
+    let n = ops.len();
+    let mut ops = ops.to_vec();
     let mut needed = vec![false; n];
     for v in outputs {
         if let Val::Node(id) = *v {

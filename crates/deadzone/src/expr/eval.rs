@@ -32,6 +32,8 @@ pub(crate) enum Op {
     KDiv(f64, Reg),
     /// `k ^ b`, `powd`.
     KPow(f64, Reg),
+    /// `k / b`, a true quotient (recorded by [`trace`](super::trace); `KDiv` is `b⁻¹·k`).
+    KQuo(f64, Reg),
     /// `a − b·k`: a `Sub` whose right operand was a product by a constant read only there
     /// (fused when linearizing an evaluation program; the same operations in the same order).
     SubMulK(Reg, Reg, f64),
@@ -52,6 +54,12 @@ pub(crate) enum Op {
     Tanh(Reg),
     Atan(Reg),
     Abs(Reg),
+    /// `1 / a` (`f64::recip`), recorded by [`trace`](super::trace).
+    Recip(Reg),
+    /// `sinh a`, recorded by [`trace`](super::trace) (the derivative of `tanh`).
+    Sinh(Reg),
+    /// `cosh a`, recorded by [`trace`](super::trace).
+    Cosh(Reg),
 }
 
 impl Op {
@@ -64,7 +72,9 @@ impl Op {
                 (a, Some(b))
             }
             AddK(a, _) | SubK(a, _) | MulK(a, _) | DivK(a, _) | PowK(a, _) => (a, None),
-            KAdd(_, b) | KSub(_, b) | KMul(_, b) | KDiv(_, b) | KPow(_, b) => (b, None),
+            KAdd(_, b) | KSub(_, b) | KMul(_, b) | KDiv(_, b) | KPow(_, b) | KQuo(_, b) => {
+                (b, None)
+            }
             Neg(a)
             | Powi(a, _)
             | Sin(a)
@@ -75,7 +85,10 @@ impl Op {
             | Sqrt(a)
             | Tanh(a)
             | Atan(a)
-            | Abs(a) => (a, None),
+            | Abs(a)
+            | Recip(a)
+            | Sinh(a)
+            | Cosh(a) => (a, None),
         }
     }
 
@@ -98,6 +111,7 @@ impl Op {
             KMul(k, b) => KMul(k, m(b)),
             KDiv(k, b) => KDiv(k, m(b)),
             KPow(k, b) => KPow(k, m(b)),
+            KQuo(k, b) => KQuo(k, m(b)),
             SubMulK(a, b, k) => SubMulK(m(a), m(b), k),
             MulKSub(a, k, b) => MulKSub(m(a), k, m(b)),
             AddMulK(a, b, k) => AddMulK(m(a), m(b), k),
@@ -113,6 +127,9 @@ impl Op {
             Tanh(a) => Tanh(m(a)),
             Atan(a) => Atan(m(a)),
             Abs(a) => Abs(m(a)),
+            Recip(a) => Recip(m(a)),
+            Sinh(a) => Sinh(m(a)),
+            Cosh(a) => Cosh(m(a)),
         }
     }
 
@@ -151,6 +168,10 @@ impl Op {
             MulKSub(a, k, b) => (27, r(a) << 32 | r(b), k.to_bits()),
             AddMulK(a, b, k) => (28, r(a) << 32 | r(b), k.to_bits()),
             MulKAdd(a, k, b) => (29, r(a) << 32 | r(b), k.to_bits()),
+            KQuo(k, b) => (30, r(b), k.to_bits()),
+            Recip(a) => (31, r(a), 0),
+            Sinh(a) => (32, r(a), 0),
+            Cosh(a) => (33, r(a), 0),
         }
     }
 }
@@ -185,6 +206,10 @@ pub struct Program {
     /// What [`Program::check_smooth`] needs (empty for a program of a selection of outputs).
     pub(crate) checks: super::smooth::Checks,
 }
+
+/// The most registers [`Program::eval_f64`] evaluates without allocating ([`trace`](super::trace)
+/// makes no larger program).
+pub(crate) const F64_REGISTERS: usize = 256;
 
 /// Called around every instruction by the evaluator: nothing for evaluation, the checks of
 /// `smooth` for [`Program::check_smooth`].
@@ -252,6 +277,18 @@ impl Program {
         self.eval_vars(x, out);
     }
 
+    /// [`Program::eval_array`] in `f64`, without allocating for a program of up to
+    /// [`F64_REGISTERS`] registers (a traced program, [`trace`](super::trace), has many more
+    /// values than a plant's own: its register file of `f64` still fits on the stack).
+    #[inline]
+    pub(crate) fn eval_f64<const N: usize>(&self, x: &[f64; N], out: &mut [f64]) {
+        let Ok(()) = match self.registers {
+            65..=128 => self.run_in(&mut [0.0; 128], x, out, &mut NoHook),
+            129..=F64_REGISTERS => self.run_in(&mut [0.0; F64_REGISTERS], x, out, &mut NoHook),
+            _ => self.run(x, out, &mut NoHook),
+        };
+    }
+
     #[inline(always)]
     fn eval_vars<D: Scalar, X: Vars<D> + ?Sized>(&self, x: &X, out: &mut [D]) {
         if self.code.is_empty() {
@@ -283,6 +320,7 @@ impl Program {
             9..=16 => self.run_in(&mut [D::from(0.0); 16], x, out, hook),
             17..=32 => self.run_in(&mut [D::from(0.0); 32], x, out, hook),
             33..=64 => self.run_in(&mut [D::from(0.0); 64], x, out, hook),
+
             n => self.run_in(&mut vec![D::from(0.0); n], x, out, hook),
         }
     }
@@ -369,7 +407,7 @@ impl<D: Scalar, const N: usize> Vars<D> for [D; N] {
 
 /// One operation on the registers `r`.
 #[inline(always)]
-fn step<D: Scalar>(op: Op, r: &[D]) -> D {
+pub(super) fn step<D: Scalar>(op: Op, r: &[D]) -> D {
     let g = |a: Reg| r[a as usize % r.len()];
     match op {
         Op::Add(a, b) => g(a) + g(b),
@@ -387,6 +425,7 @@ fn step<D: Scalar>(op: Op, r: &[D]) -> D {
         Op::KMul(k, b) => g(b) * k,
         Op::KDiv(k, b) => g(b).recip() * k,
         Op::KPow(k, b) => D::from(k).powd(g(b)),
+        Op::KQuo(k, b) => D::from(k) / g(b),
         Op::SubMulK(a, b, k) => g(a) - g(b) * k,
         Op::MulKSub(a, k, b) => g(a) * k - g(b),
         Op::AddMulK(a, b, k) => g(a) + g(b) * k,
@@ -402,5 +441,8 @@ fn step<D: Scalar>(op: Op, r: &[D]) -> D {
         Op::Tanh(a) => g(a).tanh(),
         Op::Atan(a) => g(a).atan(),
         Op::Abs(a) => g(a).abs(),
+        Op::Recip(a) => g(a).recip(),
+        Op::Sinh(a) => g(a).sinh(),
+        Op::Cosh(a) => g(a).cosh(),
     }
 }

@@ -57,6 +57,14 @@
 //! - `smooth`: the same evaluation in `f64` with a check before every instruction:
 //!   [`Program::check_smooth`] reports the first operation applied where it is not
 //!   differentiable or not defined.
+//! - `trace`: a computation over dual numbers (the engine's normal form of a text plant:
+//!   its program run over the jets of the Lie derivative chain) run once over a scalar
+//!   that records the `f64` operations the dual numbers apply, into one [`Program`] in
+//!   `f64` that computes the same values bit for bit. Equal operations on equal operands
+//!   are recorded once and what no output reads is dropped, so the arm's normal form
+//!   (three evaluations of its `f` over dual numbers of 3, 6 and 9 components) becomes
+//!   18 instructions. A computation that branches on a value (`abs` of a dual number) is
+//!   not traced; the engine then evaluates its jets as before.
 //!
 //! Integer literal exponents (`x^2`) use `powi`, other constant exponents `powf`, and
 //! state-dependent exponents `powd`. A parameter is folded as a constant but keeps the
@@ -75,12 +83,14 @@ mod compile;
 mod eval;
 mod parse;
 mod smooth;
+mod trace;
 
 pub use ast::Expr;
 pub(crate) use compile::compile as compile_many;
 pub use eval::Program;
 pub use parse::parse;
 pub use smooth::{Nonsmooth, NonsmoothKind};
+pub(crate) use trace::{trace, Sym};
 
 /// Maximum nesting of parentheses, signs, powers and function calls accepted by the parser.
 /// Chains of `+ - * /` are flat nodes and do not nest, so the parsed tree is at most about

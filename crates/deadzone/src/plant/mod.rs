@@ -39,6 +39,32 @@ pub trait ControlAffine<const N: usize> {
         let g = self.g(x);
         core::array::from_fn(|i| f[i] + g[i] * u)
     }
+
+    /// The engine's normal form of relative degree `R` at `x` (what
+    /// [`Engine`](crate::normal_form::Engine) computes from
+    /// [`lie_f_and_g`](crate::lie::lie_f_and_g)), with [`fields`](ControlAffine::fields)`(x)`,
+    /// from a compiled evaluation of the same arithmetic where the plant has one, giving the
+    /// same values bit for bit: a [`ModelPlant`] traces it into one program in `f64`.
+    /// `None` (the default): the engine evaluates the chain over its dual numbers.
+    #[inline]
+    fn compiled_normal_form<const R: usize>(
+        &self,
+        _x: &[f64; N],
+    ) -> Option<CompiledNormalForm<N, R>> {
+        None
+    }
+}
+
+/// What [`ControlAffine::compiled_normal_form`] gives: the normal form at a state and the
+/// fields `f(x)`, `g(x)` there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CompiledNormalForm<const N: usize, const R: usize> {
+    /// `ξ`, `α`, `β`.
+    pub normal_form: NormalForm<R>,
+    /// `f(x)`.
+    pub f: [f64; N],
+    /// `g(x)`.
+    pub g: [f64; N],
 }
 
 impl<P: ControlAffine<N>, const N: usize> ControlAffine<N> for &P {
@@ -61,6 +87,13 @@ impl<P: ControlAffine<N>, const N: usize> ControlAffine<N> for &P {
     #[inline]
     fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
         (**self).dynamics(x, u)
+    }
+    #[inline]
+    fn compiled_normal_form<const R: usize>(
+        &self,
+        x: &[f64; N],
+    ) -> Option<CompiledNormalForm<N, R>> {
+        (**self).compiled_normal_form(x)
     }
 }
 

@@ -21,8 +21,11 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::{ControlAffine, InternalCoordinates, Scalar};
+use std::sync::OnceLock;
+
+use super::{CompiledNormalForm, ControlAffine, InternalCoordinates, NormalForm, Scalar};
 use crate::expr::{excerpt, parse, Expr, ExprError, Nonsmooth, Program};
+use crate::lie::{normal_form_program, CHAIN_LEN, MAX_ORDER};
 use crate::signals::{Signal, Signals};
 
 /// The largest number of states a model may have.
@@ -146,6 +149,20 @@ pub struct ModelPlant {
     /// `f` then `g`.
     fg: Program,
     eta: Vec<Program>,
+    /// The engine's normal form, traced per relative degree when first asked for.
+    chains: Chains,
+}
+
+/// [`ModelPlant::chain_program`] for each order `1..=MAX_ORDER + 1` (index = order): traced
+/// when first asked for, `None` where the plant cannot be traced. A cache of what the
+/// plant's expressions determine, so it takes no part in comparing plants.
+#[derive(Debug, Clone, Default)]
+struct Chains([OnceLock<Option<Program>>; MAX_ORDER + 2]);
+
+impl PartialEq for Chains {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// The field of expression `k` of [`ModelPlant`]'s `all` (`f`, `g`, `h`, `η` in order).
@@ -278,6 +295,7 @@ impl ModelPlant {
             h: next(),
             fg: next(),
             eta: (0..eta.len()).map(|_| next()).collect(),
+            chains: Chains::default(),
         })
     }
 
@@ -312,6 +330,30 @@ impl ModelPlant {
         self.all
             .check_smooth(x)
             .map_err(|(k, ns)| (field_of(k, self.n()), ns))
+    }
+
+    /// The engine's normal form of relative degree `order` with the fields at the state
+    /// (outputs `ξ`, `β`, `α`, `f`, `g`) as one program in `f64` (see [`crate::expr`]),
+    /// traced the first time it is asked for; `None` if the plant cannot be traced (its
+    /// evaluation branches on a value: `abs`) or `order` is not in `1..=MAX_ORDER + 1`. A
+    /// simulation evaluates its first normal form at `x0`, before its loop, so the loop
+    /// does not allocate.
+    pub fn chain_program(&self, order: usize) -> Option<&Program> {
+        let n = self.n();
+        let cell = self.chains.0.get(order)?;
+        cell.get_or_init(|| {
+            // The const generic is the number of states.
+            macro_rules! traced {
+                ($($n:literal),*) => {
+                    match n {
+                        $($n => normal_form_program::<Self, $n>(self, order),)*
+                        _ => None,
+                    }
+                };
+            }
+            traced!(1, 2, 3, 4, 5, 6, 7, 8)
+        })
+        .as_ref()
     }
 
     /// The zero-dynamics coordinate `η_j(x)` (NaN for `j ≥` [`ModelPlant::eta_count`]).
@@ -436,6 +478,31 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
         let (f, g) = ControlAffine::<N>::fields(self, x);
         core::array::from_fn(|i| f[i] + g[i] * u)
     }
+
+    /// The normal form from [`ModelPlant::chain_program`]: one `f64` program instead of
+    /// the plant's program run over each of the chain's dual numbers.
+    #[inline]
+    fn compiled_normal_form<const R: usize>(
+        &self,
+        x: &[f64; N],
+    ) -> Option<CompiledNormalForm<N, R>> {
+        if N != self.n() {
+            return None;
+        }
+        let program = self.chain_program(R)?;
+        let mut out = [0.0; CHAIN_LEN + 2 + 2 * MAX_STATES];
+        program.eval_f64(x, &mut out);
+        let fields = R + 2;
+        Some(CompiledNormalForm {
+            normal_form: NormalForm {
+                xi: core::array::from_fn(|k| out[k]),
+                beta: out[R],
+                alpha: out[R + 1],
+            },
+            f: core::array::from_fn(|i| out[fields + i]),
+            g: core::array::from_fn(|i| out[fields + N + i]),
+        })
+    }
 }
 
 /// A [`ModelPlant`] that remembers its last [`fields`](ControlAffine::fields) `(f(x), g(x))`
@@ -496,6 +563,21 @@ impl<const N: usize> ControlAffine<N> for Remembering<'_, N> {
             g,
         }));
         (f, g)
+    }
+
+    /// The plant's compiled normal form, its fields remembered.
+    #[inline]
+    fn compiled_normal_form<const R: usize>(
+        &self,
+        x: &[f64; N],
+    ) -> Option<CompiledNormalForm<N, R>> {
+        let c = ControlAffine::<N>::compiled_normal_form::<R>(self.plant, x)?;
+        self.last.set(Some(Fields {
+            bits: x.map(f64::to_bits),
+            f: c.f,
+            g: c.g,
+        }));
+        Some(c)
     }
 
     /// `f(x) + g(x) u`, from the remembered fields when `x` is their state.
@@ -659,6 +741,157 @@ mod tests {
             bits(r.dynamics(&[-0.0, 0.0], 1.0)),
             bits(m.dynamics(&[-0.0, 0.0], 1.0))
         );
+    }
+
+    /// Every example text plant, as the scenario files write them.
+    fn example_plants() -> Vec<(&'static str, ModelPlant)> {
+        [
+            (
+                "arm_text",
+                include_str!("../../../../examples/arm_text.toml"),
+            ),
+            (
+                "cartpole",
+                include_str!("../../../../examples/cartpole.toml"),
+            ),
+            (
+                "dc_motor",
+                include_str!("../../../../examples/dc_motor.toml"),
+            ),
+            (
+                "dc_motor_inductance",
+                include_str!("../../../../examples/dc_motor_inductance.toml"),
+            ),
+            ("maglev", include_str!("../../../../examples/maglev.toml")),
+            (
+                "two_tank",
+                include_str!("../../../../examples/two_tank.toml"),
+            ),
+        ]
+        .into_iter()
+        .map(|(name, text)| {
+            let s = crate::scenario::Scenario::from_toml(text).unwrap();
+            (name, ModelPlant::new(s.model.as_ref().unwrap()).unwrap())
+        })
+        .collect()
+    }
+
+    /// The normal form compiled by tracing equals the engine's chain over dual numbers bit
+    /// for bit (and its fields the plant's `fields`), for every example plant, every order
+    /// the engine uses, at ordinary, large, negative-zero and non-finite states.
+    #[test]
+    fn the_compiled_normal_form_is_the_engines_bit_for_bit() {
+        use crate::lie::{lie_f_and_g, Output};
+        fn check<const N: usize, const R: usize>(name: &str, m: &ModelPlant, x: &[f64; N]) {
+            let bits = |a: &[f64]| crate::expr::tests::same_bits(a);
+            let c = ControlAffine::<N>::compiled_normal_form::<R>(m, x)
+                .unwrap_or_else(|| panic!("{name}: R = {R} not compiled"));
+            let (phi, lf, lg) = lie_f_and_g(m, &Output(m), x, R);
+            let (f, g) = ControlAffine::<N>::fields(m, x);
+            let nf = c.normal_form;
+            assert_eq!(
+                bits(&nf.xi),
+                bits(&phi[..R]),
+                "{name}: xi, R = {R}, x = {x:?}"
+            );
+            assert_eq!(
+                bits(&[nf.beta, nf.alpha]),
+                bits(&[lf[R - 1], lg[R - 1]]),
+                "{name}: R = {R}, x = {x:?}"
+            );
+            assert_eq!(
+                (bits(&c.f), bits(&c.g)),
+                (bits(&f), bits(&g)),
+                "{name}: fields"
+            );
+        }
+        fn all<const N: usize>(name: &str, m: &ModelPlant) {
+            let mut rng = 0x2545_f491_4f6c_dd1d_u64;
+            let mut states: Vec<[f64; N]> = (0..40)
+                .map(|_| {
+                    core::array::from_fn(|_| {
+                        rng ^= rng << 13;
+                        rng ^= rng >> 7;
+                        rng ^= rng << 17;
+                        (rng >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 1.0
+                    })
+                })
+                .collect();
+            states.push([-0.0; N]);
+            states.push([1e6; N]);
+            states.push(core::array::from_fn(
+                |i| if i == 0 { f64::NAN } else { 0.5 },
+            ));
+            states.push(core::array::from_fn(|i| {
+                if i == N - 1 {
+                    f64::INFINITY
+                } else {
+                    0.5
+                }
+            }));
+            for x in &states {
+                check::<N, 1>(name, m, x);
+                if N >= 2 {
+                    check::<N, 2>(name, m, x);
+                }
+                if N >= 3 {
+                    check::<N, 3>(name, m, x);
+                }
+                if N >= 4 {
+                    check::<N, 4>(name, m, x);
+                }
+                if N >= 5 {
+                    check::<N, 5>(name, m, x);
+                }
+            }
+        }
+        for (name, m) in example_plants() {
+            match m.n() {
+                2 => all::<2>(name, &m),
+                3 => all::<3>(name, &m),
+                4 => all::<4>(name, &m),
+                n => panic!("{name}: {n} states"),
+            }
+        }
+        // Order 6 (beyond the Taylor jets: the nested chain), on the coupled plant.
+        let m = coupled();
+        for x in [[0.4, -0.3], [-2.0, 1e-3]] {
+            check::<2, 6>("coupled", &m, &x);
+        }
+    }
+
+    /// A plant whose evaluation branches on a value (`abs` of a dual number asks for its
+    /// sign) is not compiled: the engine evaluates its chain itself, with the same results
+    /// as before compiling existed. A state of another length is not compiled either.
+    #[test]
+    fn a_plant_with_abs_keeps_the_engines_chain() {
+        let spec = ModelSpec {
+            f: vec!["x2".into(), "-sin(x1) - c*abs(x2)*x2".into()],
+            g: vec!["0".into(), "1".into()],
+            h: "x1".into(),
+            params: [("c".to_string(), 0.3)].into_iter().collect(),
+            ..arm_spec(0.0)
+        };
+        let m = ModelPlant::new(&spec).unwrap();
+        assert!(m.chain_program(2).is_none());
+        assert!(ControlAffine::<2>::compiled_normal_form::<2>(&m, &[0.1, 0.2]).is_none());
+        // h = x1, rho = 2: xi = x, beta = f2(x) = -sin x1 - c |x2| x2, alpha = g2 = 1.
+        let nf = Engine::<_, 2, 2>::new(&m).normal_form(&[0.1, -0.2]);
+        assert_eq!(nf.xi, [0.1, -0.2]);
+        assert!((nf.beta - (-(0.1f64).sin() + 0.3 * 0.2 * 0.2)).abs() < 1e-15);
+        assert_eq!(nf.alpha, 1.0);
+        let arm = ModelPlant::new(&arm_spec(0.07)).unwrap();
+        assert!(arm.chain_program(3).is_some());
+        assert!(ControlAffine::<3>::compiled_normal_form::<2>(&arm, &[0.1; 3]).is_none());
+    }
+
+    /// The arm's normal form (relative degree 3) compiles to a short program: the three
+    /// evaluations of its `f` over dual numbers become 18 instructions in `f64`.
+    #[test]
+    fn the_arms_compiled_normal_form_is_short() {
+        let m = ModelPlant::new(&arm_spec(0.07)).unwrap();
+        let p = m.chain_program(3).unwrap();
+        assert_eq!((p.code.len(), p.outputs.len()), (18, 3 + 2 + 8));
     }
 
     fn error_of(spec: ModelSpec) -> String {

@@ -1,0 +1,679 @@
+//! Tracing: a computation written generically over the scalar type (a plant's `f`, `g`,
+//! `h` evaluated over the nested dual numbers of the engine's chain) run once over [`Sym`],
+//! a scalar that records every `f64` operation it stands for, into a [`Program`] in `f64`.
+//!
+//! The program computes the same values bit for bit, by construction: a dual number's
+//! arithmetic is `num-dual`'s generic code over its base scalar, which for `Sym` records the
+//! `f64` operations that code applies, in its order; an operation on two constants is
+//! computed on the spot by the evaluator's own step (so in `f64`, as the run would); equal
+//! operations on equal operands are recorded once; nothing is simplified (`0·x` stays a
+//! product, as it must: it is not 0 for an infinite `x`). What the dual numbers compute that
+//! no output reads (the nested dual's unused cross terms, whole derivative components)
+//! is dropped when the tape is linearized.
+//!
+//! A computation that branches on a value (`abs` of a dual number asks whether it is
+//! positive) cannot be recorded once for every state: [`trace`] then gives up (`None`), as
+//! it does when the tape would be larger than [`F64_REGISTERS`] registers or
+//! [`MAX_TRACED`] operations.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::fmt;
+use std::iter::{Product, Sum};
+use std::ops::{
+    Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign,
+};
+
+use deadzone_core::num_traits::{FromPrimitive, Inv, Num, One, Signed, Zero};
+use num_dual::{DualNum, DualStruct, Mappable};
+
+use super::compile::{linearize, Val};
+use super::eval::{step, Op, Program, Reg, F64_REGISTERS};
+use super::smooth::Checks;
+
+/// The most operations [`trace`] records before it gives up.
+pub(crate) const MAX_TRACED: usize = 1 << 20;
+
+/// A scalar of a computation being traced: a constant, or a value of the recorded graph.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Sym {
+    /// A value known while tracing (computed in `f64`, as the run would).
+    K(f64),
+    /// Graph value `i`: input `i < n`, else recorded operation `i − n`.
+    N(Reg),
+}
+
+/// The graph being recorded on this thread.
+struct Recorder {
+    inputs: usize,
+    ops: Vec<Op>,
+    index: HashMap<(u8, u64, u64), Reg>,
+    /// The computation asked for a value (a comparison, a sign) or grew too large.
+    failed: bool,
+}
+
+thread_local! {
+    static RECORDER: RefCell<Option<Recorder>> = const { RefCell::new(None) };
+}
+
+/// Clears this thread's recorder when tracing ends, also by a panic.
+struct Session;
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        RECORDER.with(|r| r.borrow_mut().take());
+    }
+}
+
+/// Runs `outputs` over `N` inputs of type [`Sym`] and returns the program in `f64` that
+/// maps the inputs `x` to its outputs, in order; `None` if the computation branched on a
+/// value or the program would be too large (see the [module documentation](self)).
+pub(crate) fn trace<const N: usize>(
+    outputs: impl FnOnce(&[Sym; N]) -> Vec<Sym>,
+) -> Option<Program> {
+    let fresh = RECORDER.with(|r| {
+        let mut r = r.borrow_mut();
+        if r.is_some() {
+            return false;
+        }
+        *r = Some(Recorder {
+            inputs: N,
+            ops: Vec::new(),
+            index: HashMap::new(),
+            failed: false,
+        });
+        true
+    });
+    if !fresh {
+        return None;
+    }
+    let session = Session;
+    let x: [Sym; N] = core::array::from_fn(|i| Sym::N(i as Reg));
+    let out = outputs(&x);
+    let rec = RECORDER.with(|r| r.borrow_mut().take())?;
+    drop(session);
+    if rec.failed {
+        return None;
+    }
+    let vals: Vec<Val> = out
+        .iter()
+        .map(|s| match *s {
+            Sym::K(c) => Val::Lit(c),
+            Sym::N(id) => Val::Node(id),
+        })
+        .collect();
+    let program = linearize(N, &rec.ops, &vals, Checks::default(), true);
+    (program.registers <= F64_REGISTERS).then_some(program)
+}
+
+/// Records `op` (or finds the same operation recorded before).
+fn emit(op: Op) -> Sym {
+    RECORDER.with(|r| {
+        let mut r = r.borrow_mut();
+        let Some(r) = r.as_mut() else {
+            // Only `trace` makes values of the graph.
+            unreachable!("a traced value used outside its trace")
+        };
+        if r.failed {
+            return Sym::K(f64::NAN);
+        }
+        let key = op.key();
+        if let Some(&id) = r.index.get(&key) {
+            return Sym::N(id);
+        }
+        if r.ops.len() >= MAX_TRACED {
+            r.failed = true;
+            return Sym::K(f64::NAN);
+        }
+        let id = (r.inputs + r.ops.len()) as Reg;
+        r.ops.push(op);
+        r.index.insert(key, id);
+        Sym::N(id)
+    })
+}
+
+/// Marks the trace as failed: the computation needs a value the graph does not know.
+fn unknown() {
+    RECORDER.with(|r| {
+        if let Some(r) = r.borrow_mut().as_mut() {
+            r.failed = true;
+        }
+    });
+}
+
+/// `op` applied to constants by the evaluator's own step (operands in registers 0 and 1).
+fn fold(op: Op, a: f64, b: f64) -> f64 {
+    step(op, &[a, b])
+}
+
+/// A unary operation: folded on a constant, recorded on a graph value.
+fn unary(a: Sym, op: impl Fn(Reg) -> Op) -> Sym {
+    match a {
+        Sym::K(v) => Sym::K(fold(op(0), v, 0.0)),
+        Sym::N(r) => emit(op(r)),
+    }
+}
+
+/// The four arithmetic operations, each as the evaluator's step computes it for every
+/// kind of operand.
+#[derive(Clone, Copy)]
+enum Arith {
+    Add,
+    Sub,
+    Mul,
+    Div,
+}
+
+/// `a op b`: folded on two constants; with one constant, the instruction of a constant
+/// operand (`AddK`, `KSub`, …) whose step computes the same `f64` operation (`k + b` as
+/// `b + k`, `k − b` as `−b + k`: IEEE addition is commutative and `k − b` is `k + (−b)`;
+/// `k / b` as the true quotient `KQuo`).
+fn arith(op: Arith, a: Sym, b: Sym) -> Sym {
+    match (a, b) {
+        (Sym::K(x), Sym::K(y)) => Sym::K(match op {
+            Arith::Add => x + y,
+            Arith::Sub => x - y,
+            Arith::Mul => x * y,
+            Arith::Div => x / y,
+        }),
+        (Sym::N(a), Sym::K(k)) => emit(match op {
+            Arith::Add => Op::AddK(a, k),
+            Arith::Sub => Op::SubK(a, k),
+            Arith::Mul => Op::MulK(a, k),
+            Arith::Div => Op::DivK(a, k),
+        }),
+        (Sym::K(k), Sym::N(b)) => emit(match op {
+            Arith::Add => Op::KAdd(k, b),
+            Arith::Sub => Op::KSub(k, b),
+            Arith::Mul => Op::KMul(k, b),
+            Arith::Div => Op::KQuo(k, b),
+        }),
+        (Sym::N(a), Sym::N(b)) => emit(match op {
+            Arith::Add => Op::Add(a, b),
+            Arith::Sub => Op::Sub(a, b),
+            Arith::Mul => Op::Mul(a, b),
+            Arith::Div => Op::Div(a, b),
+        }),
+    }
+}
+
+impl Sym {
+    /// The constant, or `None` (and the trace fails) for a value of the graph.
+    fn known(self) -> Option<f64> {
+        match self {
+            Sym::K(v) => Some(v),
+            Sym::N(_) => {
+                unknown();
+                None
+            }
+        }
+    }
+
+    /// A value that cannot be recorded: the trace fails.
+    fn unsupported() -> Sym {
+        unknown();
+        Sym::K(f64::NAN)
+    }
+}
+
+macro_rules! binop {
+    ($trait:ident, $method:ident, $assign:ident, $assign_method:ident, $arith:expr) => {
+        impl $trait for Sym {
+            type Output = Sym;
+            #[inline]
+            fn $method(self, o: Sym) -> Sym {
+                arith($arith, self, o)
+            }
+        }
+        impl<'a> $trait<&'a Sym> for Sym {
+            type Output = Sym;
+            #[inline]
+            fn $method(self, o: &'a Sym) -> Sym {
+                arith($arith, self, *o)
+            }
+        }
+        impl<'a> $trait<Sym> for &'a Sym {
+            type Output = Sym;
+            #[inline]
+            fn $method(self, o: Sym) -> Sym {
+                arith($arith, *self, o)
+            }
+        }
+        impl<'a, 'b> $trait<&'b Sym> for &'a Sym {
+            type Output = Sym;
+            #[inline]
+            fn $method(self, o: &'b Sym) -> Sym {
+                arith($arith, *self, *o)
+            }
+        }
+        impl $trait<f64> for Sym {
+            type Output = Sym;
+            #[inline]
+            fn $method(self, o: f64) -> Sym {
+                arith($arith, self, Sym::K(o))
+            }
+        }
+        impl $assign for Sym {
+            #[inline]
+            fn $assign_method(&mut self, o: Sym) {
+                *self = arith($arith, *self, o);
+            }
+        }
+        impl $assign<f64> for Sym {
+            #[inline]
+            fn $assign_method(&mut self, o: f64) {
+                *self = arith($arith, *self, Sym::K(o));
+            }
+        }
+    };
+}
+
+binop!(Add, add, AddAssign, add_assign, Arith::Add);
+binop!(Sub, sub, SubAssign, sub_assign, Arith::Sub);
+binop!(Mul, mul, MulAssign, mul_assign, Arith::Mul);
+binop!(Div, div, DivAssign, div_assign, Arith::Div);
+
+/// `%` is not an operation of the language: the trace fails.
+macro_rules! rem {
+    ($($rhs:ty),*) => {
+        $(
+            impl Rem<$rhs> for Sym {
+                type Output = Sym;
+                fn rem(self, _: $rhs) -> Sym {
+                    Sym::unsupported()
+                }
+            }
+        )*
+    };
+}
+
+rem!(Sym, &Sym, f64);
+
+impl Rem<Sym> for &Sym {
+    type Output = Sym;
+    fn rem(self, _: Sym) -> Sym {
+        Sym::unsupported()
+    }
+}
+
+impl Rem<&Sym> for &Sym {
+    type Output = Sym;
+    fn rem(self, _: &Sym) -> Sym {
+        Sym::unsupported()
+    }
+}
+
+impl RemAssign for Sym {
+    fn rem_assign(&mut self, _: Sym) {
+        *self = Sym::unsupported();
+    }
+}
+
+impl RemAssign<f64> for Sym {
+    fn rem_assign(&mut self, _: f64) {
+        *self = Sym::unsupported();
+    }
+}
+
+impl Neg for Sym {
+    type Output = Sym;
+    #[inline]
+    fn neg(self) -> Sym {
+        unary(self, Op::Neg)
+    }
+}
+
+impl Neg for &Sym {
+    type Output = Sym;
+    #[inline]
+    fn neg(self) -> Sym {
+        unary(*self, Op::Neg)
+    }
+}
+
+impl Zero for Sym {
+    fn zero() -> Self {
+        Sym::K(0.0)
+    }
+    fn is_zero(&self) -> bool {
+        self.known().is_some_and(|v| v == 0.0)
+    }
+}
+
+impl One for Sym {
+    fn one() -> Self {
+        Sym::K(1.0)
+    }
+    fn is_one(&self) -> bool {
+        self.known().is_some_and(|v| v == 1.0)
+    }
+}
+
+impl Num for Sym {
+    type FromStrRadixErr = <f64 as Num>::FromStrRadixErr;
+    fn from_str_radix(s: &str, radix: u32) -> Result<Self, Self::FromStrRadixErr> {
+        f64::from_str_radix(s, radix).map(Sym::K)
+    }
+}
+
+impl Signed for Sym {
+    fn abs(&self) -> Self {
+        unary(*self, Op::Abs)
+    }
+    fn abs_sub(&self, other: &Self) -> Self {
+        match (self.known(), other.known()) {
+            (Some(a), Some(b)) => Sym::K(Signed::abs_sub(&a, &b)),
+            _ => Sym::K(f64::NAN),
+        }
+    }
+    fn signum(&self) -> Self {
+        self.known()
+            .map_or(Sym::K(f64::NAN), |v| Sym::K(Signed::signum(&v)))
+    }
+    fn is_positive(&self) -> bool {
+        self.known().is_some_and(|v| Signed::is_positive(&v))
+    }
+    fn is_negative(&self) -> bool {
+        self.known().is_some_and(|v| Signed::is_negative(&v))
+    }
+}
+
+impl Inv for Sym {
+    type Output = Sym;
+    fn inv(self) -> Sym {
+        unary(self, Op::Recip)
+    }
+}
+
+impl Sum for Sym {
+    fn sum<I: Iterator<Item = Sym>>(iter: I) -> Self {
+        iter.fold(Sym::K(0.0), |a, b| a + b)
+    }
+}
+
+impl Product for Sym {
+    fn product<I: Iterator<Item = Sym>>(iter: I) -> Self {
+        iter.fold(Sym::K(1.0), |a, b| a * b)
+    }
+}
+
+impl FromPrimitive for Sym {
+    fn from_i64(n: i64) -> Option<Self> {
+        f64::from_i64(n).map(Sym::K)
+    }
+    fn from_u64(n: u64) -> Option<Self> {
+        f64::from_u64(n).map(Sym::K)
+    }
+    fn from_i32(n: i32) -> Option<Self> {
+        f64::from_i32(n).map(Sym::K)
+    }
+    fn from_f32(n: f32) -> Option<Self> {
+        f64::from_f32(n).map(Sym::K)
+    }
+    fn from_f64(n: f64) -> Option<Self> {
+        Some(Sym::K(n))
+    }
+}
+
+impl From<f64> for Sym {
+    fn from(x: f64) -> Self {
+        Sym::K(x)
+    }
+}
+
+impl DualStruct for Sym {
+    type Real = f64;
+    type Inner = Sym;
+    /// The value, which only a constant has (for a value of the graph the trace fails).
+    fn re(&self) -> f64 {
+        self.known().unwrap_or(f64::NAN)
+    }
+    fn from_inner(inner: &Sym) -> Self {
+        *inner
+    }
+}
+
+impl Mappable<Self> for Sym {
+    type Output<O> = O;
+    fn map_dual<G: Fn(Self) -> O, O>(self, g: G) -> O {
+        g(self)
+    }
+}
+
+impl fmt::Display for Sym {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Sym::K(v) => write!(f, "{v}"),
+            Sym::N(i) => write!(f, "v{i}"),
+        }
+    }
+}
+
+/// Comparisons need values: on a value of the graph the trace fails.
+impl PartialEq for Sym {
+    fn eq(&self, other: &Self) -> bool {
+        matches!((self.known(), other.known()), (Some(a), Some(b)) if a == b)
+    }
+}
+
+impl PartialEq<f64> for Sym {
+    fn eq(&self, other: &f64) -> bool {
+        self.known().is_some_and(|a| a == *other)
+    }
+}
+
+impl PartialOrd for Sym {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        self.known()?.partial_cmp(&other.known()?)
+    }
+}
+
+impl PartialOrd<f64> for Sym {
+    fn partial_cmp(&self, other: &f64) -> Option<std::cmp::Ordering> {
+        self.known()?.partial_cmp(other)
+    }
+}
+
+/// The functions the evaluator has an instruction for: recorded.
+macro_rules! recorded {
+    ($($method:ident => $op:ident),*) => {
+        $(
+            fn $method(&self) -> Self {
+                unary(*self, Op::$op)
+            }
+        )*
+    };
+}
+
+/// The functions it has none for (no expression or derivative of one calls them): the
+/// trace fails.
+macro_rules! unsupported {
+    ($($method:ident),*) => {
+        $(
+            fn $method(&self) -> Self {
+                Sym::unsupported()
+            }
+        )*
+    };
+}
+
+/// `f64`'s own operations (`num-dual`'s `DualNum for f64`), recorded: each instruction's
+/// step in `f64` is that method (`powf` and `powd` are both `f64::powf`).
+impl DualNum for Sym {
+    type Primitive = f64;
+    const NDERIV: usize = 0;
+    type InnerDual = Sym;
+
+    fn from_re(re: Sym) -> Self {
+        re
+    }
+
+    fn scale(self, factor: &Sym) -> Self {
+        self * *factor
+    }
+
+    recorded!(
+        recip => Recip, sqrt => Sqrt, exp => Exp, ln => Ln, sin => Sin, cos => Cos,
+        tan => Tan, atan => Atan, sinh => Sinh, cosh => Cosh, tanh => Tanh
+    );
+
+    unsupported!(
+        cbrt, exp2, exp_m1, log2, log10, ln_1p, asin, acos, asinh, acosh, atanh, sph_j0, sph_j1,
+        sph_j2
+    );
+
+    fn powi(&self, n: i32) -> Self {
+        unary(*self, |a| Op::Powi(a, n))
+    }
+
+    fn powf(&self, n: f64) -> Self {
+        unary(*self, |a| Op::PowK(a, n))
+    }
+
+    fn powd(&self, exp: Self) -> Self {
+        match (*self, exp) {
+            (a, Sym::K(k)) => a.powf(k),
+            (Sym::K(k), Sym::N(b)) => emit(Op::KPow(k, b)),
+            (Sym::N(a), Sym::N(b)) => emit(Op::Pow(a, b)),
+        }
+    }
+
+    fn log(&self, _: f64) -> Self {
+        Sym::unsupported()
+    }
+
+    /// `f64::sin_cos`, which is `(sin, cos)`.
+    fn sin_cos(&self) -> (Self, Self) {
+        (DualNum::sin(self), DualNum::cos(self))
+    }
+
+    fn atan2(&self, _: Self) -> Self {
+        Sym::unsupported()
+    }
+
+    /// `f64::mul_add` is one rounding, which no instruction has.
+    fn mul_add(&self, _: Self, _: Self) -> Self {
+        Sym::unsupported()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::{parse, Program};
+    use num_dual::{Dual, Dual2, Dual64};
+
+    fn compiled(text: &str) -> Program {
+        let e = parse(text, &["x", "y"], &["k"]).unwrap();
+        Program::new(&[&e], &[1.5]).unwrap()
+    }
+
+    /// A program traced over a dual number evaluates to the dual number's components
+    /// evaluated directly, bit for bit, for every function of the language but `abs`.
+    #[test]
+    fn traced_duals_equal_duals_bit_for_bit() {
+        for text in [
+            "x*y - k*sin(x) + 3/y",
+            "-(k*2)*cos(x*y) - tan(y)/x",
+            "exp(x)*ln(y) + sqrt(x*y) + tanh(x - y) + atan(x/y)",
+            "x^3 + y^-2 + x^2.5 + k^x + x^y + 2^y - 1/x",
+        ] {
+            let p = compiled(text);
+            let tape = trace(|x: &[Sym; 2]| {
+                let d = [
+                    Dual2::new(x[0], x[1], Sym::K(0.25)),
+                    Dual2::new(x[1], x[0], x[0]),
+                ];
+                let mut o = [Dual2::from_re(Sym::K(0.0))];
+                p.eval(&d, &mut o);
+                vec![o[0].re, o[0].v1, o[0].v2]
+            })
+            .unwrap_or_else(|| panic!("{text}: not traced"));
+            for (x, y) in [(0.7, 1.3), (1.9, 0.4), (-0.3, 2.2)] {
+                let d = [Dual2::new(x, y, 0.25), Dual2::new(y, x, x)];
+                let mut want = [Dual2::from_re(0.0)];
+                p.eval(&d, &mut want);
+                let mut got = [0.0; 3];
+                tape.eval_f64(&[x, y], &mut got);
+                let want = [want[0].re, want[0].v1, want[0].v2];
+                assert_eq!(
+                    got.map(f64::to_bits),
+                    want.map(f64::to_bits),
+                    "{text} at {x}, {y}"
+                );
+            }
+        }
+    }
+
+    /// The nested dual's parts that no output reads are not in the tape.
+    #[test]
+    fn unread_parts_are_dropped() {
+        let p = compiled("sin(x)*y");
+        let seed = [1.0, 0.0];
+        let full = trace(|x: &[Sym; 2]| {
+            let d: [Dual<Dual<Sym>>; 2] = core::array::from_fn(|i| {
+                Dual::new(
+                    Dual::new(x[i], Sym::K(seed[i])),
+                    Dual::new(x[1 - i], Sym::K(0.0)),
+                )
+            });
+            let mut o = [Dual::from_re(Dual::from_re(Sym::K(0.0)))];
+            p.eval(&d, &mut o);
+            vec![o[0].re.re, o[0].re.eps, o[0].eps.re, o[0].eps.eps]
+        })
+        .unwrap();
+        let live = trace(|x: &[Sym; 2]| {
+            let d: [Dual<Dual<Sym>>; 2] = core::array::from_fn(|i| {
+                Dual::new(
+                    Dual::new(x[i], Sym::K(seed[i])),
+                    Dual::new(x[1 - i], Sym::K(0.0)),
+                )
+            });
+            let mut o = [Dual::from_re(Dual::from_re(Sym::K(0.0)))];
+            p.eval(&d, &mut o);
+            vec![o[0].re.re, o[0].re.eps, o[0].eps.re]
+        })
+        .unwrap();
+        assert!(live.code.len() < full.code.len());
+        let d = [Dual64::new(0.3, 1.0), Dual64::new(0.8, 0.0)];
+        let mut want = [Dual64::from_re(0.0)];
+        p.eval(&d, &mut want);
+        let mut got = [0.0; 3];
+        live.eval_f64(&[0.3, 0.8], &mut got);
+        assert_eq!(got[0].to_bits(), want[0].re.to_bits());
+        assert_eq!(got[1].to_bits(), want[0].eps.to_bits());
+    }
+
+    /// `abs` of a dual number branches on its sign: not traced. Nor is a trace inside a trace.
+    #[test]
+    fn branching_and_nesting_give_up() {
+        let p = compiled("abs(x) + y");
+        let none = trace(|x: &[Sym; 2]| {
+            let d = [Dual::new(x[0], Sym::K(1.0)), Dual::new(x[1], Sym::K(0.0))];
+            let mut o = [Dual::from_re(Sym::K(0.0))];
+            p.eval(&d, &mut o);
+            vec![o[0].re, o[0].eps]
+        });
+        assert!(none.is_none());
+        let inner =
+            trace(|x: &[Sym; 1]| vec![trace(|_: &[Sym; 1]| vec![]).map_or(x[0], |_| x[0] * 2.0)]);
+        let mut out = [0.0];
+        inner.unwrap().eval_f64(&[3.0], &mut out);
+        assert_eq!(out[0], 3.0);
+        // The recorder is free again after both.
+        assert!(trace(|x: &[Sym; 1]| vec![x[0] + 1.0]).is_some());
+    }
+
+    /// Constants are folded by the evaluator's own step: `k·0` of an infinite `k` stays NaN,
+    /// and `0·x` of a variable stays a product.
+    #[test]
+    fn nothing_is_simplified() {
+        let p =
+            trace(|x: &[Sym; 1]| vec![Sym::K(0.0) * x[0], Sym::K(f64::INFINITY) * 0.0]).unwrap();
+        let mut out = [0.0; 2];
+        p.eval_f64(&[f64::INFINITY], &mut out);
+        assert!(out[0].is_nan() && out[1].is_nan());
+        p.eval_f64(&[-2.0], &mut out);
+        assert_eq!(out[0].to_bits(), (-0.0f64).to_bits());
+    }
+}

@@ -5,7 +5,10 @@
 
 use nalgebra::{Complex, DMatrix};
 
-use crate::lie::{lie_f, lie_f_and_g, lie_f_jacobian, Output, ScalarField, MAX_ORDER};
+use crate::expr::Program;
+use crate::lie::{
+    lie_f, lie_f_and_g, lie_f_jacobian, normal_form_program, Output, ScalarField, MAX_ORDER,
+};
 pub use crate::plant::InternalCoordinates;
 use crate::plant::{ControlAffine, Linearization, ModelPlant, NormalForm};
 use crate::scalar::Scalar;
@@ -25,9 +28,17 @@ pub const MAX_RELATIVE_DEGREE: usize = 6;
 /// assert!((auto.beta - hand.beta).abs() < 1e-12 * hand.beta.abs());
 /// assert!((auto.alpha - 10.0 / 0.3).abs() < 1e-12);
 /// ```
-#[derive(Debug, Clone, Copy)]
+///
+/// [`Engine::compiled`] instead traces the chain once into one program in `f64` (see
+/// [`crate::expr`]) and evaluates that: the same values bit for bit, faster for a plant
+/// whose own evaluation is interpreted (a text plant: its program run over every jet of
+/// the chain becomes a few instructions in `f64`), slower for one written in Rust, whose
+/// chain the compiler already reduced.
+#[derive(Debug, Clone)]
 pub struct Engine<P, const N: usize, const R: usize> {
     plant: P,
+    /// The chain traced ([`normal_form_program`]): outputs `ξ`, `β`, `α`, `f(x)`, `g(x)`.
+    program: Option<Program>,
 }
 
 impl<P: ControlAffine<N>, const N: usize, const R: usize> Engine<P, N, R> {
@@ -41,7 +52,31 @@ impl<P: ControlAffine<N>, const N: usize, const R: usize> Engine<P, N, R> {
             "relative degree {R} is not in 1..={}",
             N.min(MAX_RELATIVE_DEGREE)
         );
-        Self { plant }
+        Self {
+            plant,
+            program: None,
+        }
+    }
+
+    /// The engine for `plant` with its chain compiled: traced once into one program in
+    /// `f64`, which [`Linearization::normal_form`] evaluates, giving the same values bit for
+    /// bit as [`Engine::new`]'s; that also tells the plant the fields at the state
+    /// ([`ControlAffine::fields_known`]). A plant whose evaluation branches on a value
+    /// (`abs` of a dual number asks for its sign) cannot be traced: the engine then
+    /// evaluates the chain over dual numbers, as [`Engine::new`]'s does
+    /// ([`Engine::is_compiled`] tells).
+    ///
+    /// # Panics
+    /// As [`Engine::new`].
+    pub fn compiled(plant: P) -> Self {
+        let mut engine = Self::new(plant);
+        engine.program = normal_form_program(&engine.plant, R);
+        engine
+    }
+
+    /// Whether [`Linearization::normal_form`] evaluates a compiled program.
+    pub fn is_compiled(&self) -> bool {
+        self.program.is_some()
     }
 
     /// The plant.
@@ -53,12 +88,11 @@ impl<P: ControlAffine<N>, const N: usize, const R: usize> Engine<P, N, R> {
 impl<P: ControlAffine<N>, const N: usize, const R: usize> Linearization<N, R> for Engine<P, N, R> {
     /// `ξ = [L_f^k h]_{k<R}`, `β = L_f^R h` and `α = L_g L_f^{R−1} h`, from one chain of
     /// depth `R − 1` over a scalar that carries the directions `f` and `g` together
-    /// ([`lie_f_and_g`]), or the same arithmetic as the plant compiled it
-    /// ([`ControlAffine::compiled_normal_form`]: a text plant's, traced into one program).
+    /// ([`lie_f_and_g`]), or from that chain [compiled](Engine::compiled).
     #[inline]
     fn normal_form(&self, x: &[f64; N]) -> NormalForm<R> {
-        if let Some(c) = self.plant.compiled_normal_form::<R>(x) {
-            return c.normal_form;
+        if let Some(program) = &self.program {
+            return compiled_normal_form(&self.plant, program, x);
         }
         let (phi, lf, lg) = lie_f_and_g(&self.plant, &Output(&self.plant), x, R);
         NormalForm {
@@ -66,6 +100,31 @@ impl<P: ControlAffine<N>, const N: usize, const R: usize> Linearization<N, R> fo
             alpha: lg[R - 1],
             beta: lf[R - 1],
         }
+    }
+}
+
+/// The normal form from `program` ([`normal_form_program`] of `plant` at relative degree
+/// `R`), telling the plant the fields it computed on the way.
+#[inline]
+fn compiled_normal_form<P: ControlAffine<N>, const N: usize, const R: usize>(
+    plant: &P,
+    program: &Program,
+    x: &[f64; N],
+) -> NormalForm<R> {
+    // Room for the R + 2 + 2N outputs (R <= MAX_RELATIVE_DEGREE), in rows of N.
+    let mut rows = [[0.0; N]; MAX_RELATIVE_DEGREE + 4];
+    let out = rows.as_flattened_mut();
+    program.eval_f64(x, out);
+    let (f, g) = (R + 2, R + 2 + N);
+    plant.fields_known(
+        x,
+        &core::array::from_fn(|i| out[f + i]),
+        &core::array::from_fn(|i| out[g + i]),
+    );
+    NormalForm {
+        xi: core::array::from_fn(|k| out[k]),
+        beta: out[R],
+        alpha: out[R + 1],
     }
 }
 
@@ -391,6 +450,143 @@ mod tests {
     use super::*;
     use crate::plant::{ArmParams, FlexArm};
     use proptest::prelude::*;
+
+    /// States to compare at: ordinary ones, large, negative zero and non-finite.
+    fn states<const N: usize>() -> Vec<[f64; N]> {
+        let mut rng = 0x2545_f491_4f6c_dd1d_u64;
+        let mut states: Vec<[f64; N]> = (0..40)
+            .map(|_| {
+                core::array::from_fn(|_| {
+                    rng ^= rng << 13;
+                    rng ^= rng >> 7;
+                    rng ^= rng << 17;
+                    (rng >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 1.0
+                })
+            })
+            .collect();
+        states.push([-0.0; N]);
+        states.push([1e6; N]);
+        states.push(core::array::from_fn(
+            |i| if i == 0 { f64::NAN } else { 0.5 },
+        ));
+        states.push(core::array::from_fn(|i| {
+            if i == N - 1 {
+                f64::INFINITY
+            } else {
+                0.5
+            }
+        }));
+        states
+    }
+
+    /// The compiled engine's normal form at `states`, against the engine's over dual
+    /// numbers, bit for bit; and the fields it tells the plant (RK4's first stage reads
+    /// them) are the plant's own.
+    fn same_as_the_engine<const N: usize, const R: usize>(
+        name: &str,
+        m: &ModelPlant,
+        states: &[[f64; N]],
+    ) {
+        use crate::plant::Remembering;
+        let bits = |a: &[f64]| crate::expr::tests::same_bits(a);
+        let memory = Remembering::<N>::new(m);
+        let compiled = Engine::<_, N, R>::compiled(&memory);
+        assert!(compiled.is_compiled(), "{name}: R = {R} not compiled");
+        let engine = Engine::<_, N, R>::new(m);
+        for x in states {
+            let (a, b) = (compiled.normal_form(x), engine.normal_form(x));
+            let at = format!("{name}, R = {R}, x = {x:?}");
+            assert_eq!(bits(&a.xi), bits(&b.xi), "{at}");
+            assert_eq!(bits(&[a.beta, a.alpha]), bits(&[b.beta, b.alpha]), "{at}");
+            assert!(memory.remembers(x), "{at}: fields not told");
+            for u in [0.7, -3.0] {
+                assert_eq!(
+                    bits(&memory.dynamics(x, u)),
+                    bits(&m.dynamics(x, u)),
+                    "{at}"
+                );
+            }
+        }
+    }
+
+    /// [`Engine::compiled`] equals [`Engine::new`] bit for bit for every example text plant
+    /// and every relative degree up to its number of states, and for order 6 (beyond the
+    /// Taylor jets: the nested chain) on a plant whose `g` depends on the state.
+    #[test]
+    fn the_compiled_engine_is_the_engine_bit_for_bit() {
+        use crate::plant::model::tests::{coupled, example_plants};
+        fn all<const N: usize>(name: &str, m: &ModelPlant) {
+            let s = states::<N>();
+            same_as_the_engine::<N, 1>(name, m, &s);
+            if N >= 2 {
+                same_as_the_engine::<N, 2>(name, m, &s);
+            }
+            if N >= 3 {
+                same_as_the_engine::<N, 3>(name, m, &s);
+            }
+            if N >= 4 {
+                same_as_the_engine::<N, 4>(name, m, &s);
+            }
+        }
+        for (name, m) in example_plants() {
+            match m.n() {
+                2 => all::<2>(name, &m),
+                3 => all::<3>(name, &m),
+                4 => all::<4>(name, &m),
+                n => panic!("{name}: {n} states"),
+            }
+        }
+        let ring = ModelPlant::new(&crate::plant::ModelSpec {
+            f: (1..=6)
+                .map(|i| format!("x{} - 0.1*sin(x{i})", i % 6 + 1))
+                .collect(),
+            g: vec![
+                "0".into(),
+                "0".into(),
+                "0".into(),
+                "0".into(),
+                "0".into(),
+                "1 / (2 + cos(x1))".into(),
+            ],
+            h: "x1".into(),
+            ..crate::plant::model::tests::arm_spec(0.0)
+        })
+        .unwrap();
+        same_as_the_engine::<6, 6>("ring", &ring, &states::<6>());
+        same_as_the_engine::<2, 2>("coupled", &coupled(), &states::<2>());
+    }
+
+    /// A plant whose evaluation branches on a value (`abs` of a dual number asks for its
+    /// sign) is not compiled: the engine evaluates its chain over dual numbers.
+    #[test]
+    fn a_plant_with_abs_is_not_compiled() {
+        let m = ModelPlant::new(&crate::plant::ModelSpec {
+            f: vec!["x2".into(), "-sin(x1) - c*abs(x2)*x2".into()],
+            g: vec!["0".into(), "1".into()],
+            h: "x1".into(),
+            params: [("c".to_string(), 0.3)].into_iter().collect(),
+            ..crate::plant::model::tests::arm_spec(0.0)
+        })
+        .unwrap();
+        let e = Engine::<_, 2, 2>::compiled(&m);
+        assert!(!e.is_compiled());
+        // h = x1, rho = 2: xi = x, beta = f2(x) = -sin x1 - c |x2| x2, alpha = g2 = 1.
+        let nf = e.normal_form(&[0.1, -0.2]);
+        assert_eq!(nf.xi, [0.1, -0.2]);
+        assert!((nf.beta - (-(0.1f64).sin() + 0.3 * 0.2 * 0.2)).abs() < 1e-15);
+        assert_eq!(nf.alpha, 1.0);
+    }
+
+    /// The arm's normal form (relative degree 3) compiles to a short program: the three
+    /// evaluations of its `f` over dual numbers of 3, 6 and 9 components become 18
+    /// instructions in `f64`.
+    #[test]
+    fn the_arms_compiled_normal_form_is_short() {
+        let m = ModelPlant::new(&crate::plant::model::tests::arm_spec(0.07)).unwrap();
+        let e = Engine::<_, 4, 3>::compiled(&m);
+        let p = e.program.as_ref().unwrap();
+        assert_eq!((p.code.len(), p.outputs.len()), (18, 3 + 2 + 8));
+    }
 
     struct MotorAngle;
     impl InternalCoordinates<4> for MotorAngle {

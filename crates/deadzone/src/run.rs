@@ -376,7 +376,7 @@ where
         spec,
         &truth,
         nominal,
-        &Engine::<_, N, R>::new(nominal),
+        &Engine::<_, N, R>::compiled(nominal),
         buffer,
         progress,
     )

@@ -140,13 +140,13 @@ fn the_loop_allocates_nothing_after_start_up() {
     let damp = FlexArm::new(ArmParams::paper(0.07)).unwrap();
     same_for_every_length::<_, _, 3>("flexdamp, hand-coded", &damp, &damp);
     same_for_every_length::<_, _, 3>("flexdamp, engine", &damp, &Engine::<_, 4, 3>::new(damp));
-    // The arm written as text: its normal form is compiled (traced) by its first evaluation,
-    // at x0 before the loop (here when the simulation is built, the reference model's
-    // initial state), then evaluated without allocating.
+    // The arm written as text, its normal form compiled (traced once when the engine is
+    // made), as `deadzone run` makes it.
     let text = Scenario::from_toml(include_str!("../../../examples/arm_text.toml")).unwrap();
     let text = ModelPlant::new(text.model.as_ref().unwrap()).unwrap();
-    same_for_every_length::<_, _, 3>("text arm, engine", &text, &Engine::<_, 4, 3>::new(&text));
-    assert!(text.chain_program(3).is_some(), "the text arm is compiled");
+    let compiled = Engine::<_, 4, 3>::compiled(&text);
+    assert!(compiled.is_compiled(), "the text arm is compiled");
+    same_for_every_length::<_, _, 3>("text arm, compiled engine", &text, &compiled);
 }
 
 /// The robust mode's loop (issue 11): the regressor over dual numbers (its evaluation point

@@ -40,31 +40,12 @@ pub trait ControlAffine<const N: usize> {
         core::array::from_fn(|i| f[i] + g[i] * u)
     }
 
-    /// The engine's normal form of relative degree `R` at `x` (what
-    /// [`Engine`](crate::normal_form::Engine) computes from
-    /// [`lie_f_and_g`](crate::lie::lie_f_and_g)), with [`fields`](ControlAffine::fields)`(x)`,
-    /// from a compiled evaluation of the same arithmetic where the plant has one, giving the
-    /// same values bit for bit: a [`ModelPlant`] traces it into one program in `f64`.
-    /// `None` (the default): the engine evaluates the chain over its dual numbers.
+    /// Told the fields `f(x)`, `g(x)` at `x` that a linearization computed on the way (the
+    /// normal form [compiled](crate::normal_form::Engine::compiled) from a text plant
+    /// outputs them): a plant may remember them, for a [`dynamics`](ControlAffine::dynamics)
+    /// at that state. The default forgets them.
     #[inline]
-    fn compiled_normal_form<const R: usize>(
-        &self,
-        _x: &[f64; N],
-    ) -> Option<CompiledNormalForm<N, R>> {
-        None
-    }
-}
-
-/// What [`ControlAffine::compiled_normal_form`] gives: the normal form at a state and the
-/// fields `f(x)`, `g(x)` there.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CompiledNormalForm<const N: usize, const R: usize> {
-    /// `ξ`, `α`, `β`.
-    pub normal_form: NormalForm<R>,
-    /// `f(x)`.
-    pub f: [f64; N],
-    /// `g(x)`.
-    pub g: [f64; N],
+    fn fields_known(&self, _x: &[f64; N], _f: &[f64; N], _g: &[f64; N]) {}
 }
 
 impl<P: ControlAffine<N>, const N: usize> ControlAffine<N> for &P {
@@ -89,11 +70,8 @@ impl<P: ControlAffine<N>, const N: usize> ControlAffine<N> for &P {
         (**self).dynamics(x, u)
     }
     #[inline]
-    fn compiled_normal_form<const R: usize>(
-        &self,
-        x: &[f64; N],
-    ) -> Option<CompiledNormalForm<N, R>> {
-        (**self).compiled_normal_form(x)
+    fn fields_known(&self, x: &[f64; N], f: &[f64; N], g: &[f64; N]) {
+        (**self).fields_known(x, f, g)
     }
 }
 

@@ -21,11 +21,10 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use std::sync::OnceLock;
+use std::cell::Cell;
 
-use super::{CompiledNormalForm, ControlAffine, InternalCoordinates, NormalForm, Scalar};
+use super::{ControlAffine, InternalCoordinates, Scalar};
 use crate::expr::{excerpt, parse, Expr, ExprError, Nonsmooth, Program};
-use crate::lie::{normal_form_program, CHAIN_LEN, MAX_ORDER};
 use crate::signals::{Signal, Signals};
 
 /// The largest number of states a model may have.
@@ -149,20 +148,6 @@ pub struct ModelPlant {
     /// `f` then `g`.
     fg: Program,
     eta: Vec<Program>,
-    /// The engine's normal form, traced per relative degree when first asked for.
-    chains: Chains,
-}
-
-/// [`ModelPlant::chain_program`] for each order `1..=MAX_ORDER + 1` (index = order): traced
-/// when first asked for, `None` where the plant cannot be traced. A cache of what the
-/// plant's expressions determine, so it takes no part in comparing plants.
-#[derive(Debug, Clone, Default)]
-struct Chains([OnceLock<Option<Program>>; MAX_ORDER + 2]);
-
-impl PartialEq for Chains {
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
 }
 
 /// The field of expression `k` of [`ModelPlant`]'s `all` (`f`, `g`, `h`, `η` in order).
@@ -295,7 +280,6 @@ impl ModelPlant {
             h: next(),
             fg: next(),
             eta: (0..eta.len()).map(|_| next()).collect(),
-            chains: Chains::default(),
         })
     }
 
@@ -330,30 +314,6 @@ impl ModelPlant {
         self.all
             .check_smooth(x)
             .map_err(|(k, ns)| (field_of(k, self.n()), ns))
-    }
-
-    /// The engine's normal form of relative degree `order` with the fields at the state
-    /// (outputs `ξ`, `β`, `α`, `f`, `g`) as one program in `f64` (see [`crate::expr`]),
-    /// traced the first time it is asked for; `None` if the plant cannot be traced (its
-    /// evaluation branches on a value: `abs`) or `order` is not in `1..=MAX_ORDER + 1`. A
-    /// simulation evaluates its first normal form at `x0`, before its loop, so the loop
-    /// does not allocate.
-    pub fn chain_program(&self, order: usize) -> Option<&Program> {
-        let n = self.n();
-        let cell = self.chains.0.get(order)?;
-        cell.get_or_init(|| {
-            // The const generic is the number of states.
-            macro_rules! traced {
-                ($($n:literal),*) => {
-                    match n {
-                        $($n => normal_form_program::<Self, $n>(self, order),)*
-                        _ => None,
-                    }
-                };
-            }
-            traced!(1, 2, 3, 4, 5, 6, 7, 8)
-        })
-        .as_ref()
     }
 
     /// The zero-dynamics coordinate `η_j(x)` (NaN for `j ≥` [`ModelPlant::eta_count`]).
@@ -472,36 +432,17 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
         )
     }
 
-    /// `f(x) + g(x) u` from one program for `f` and `g` ([`ControlAffine::fields`]).
+    /// `f(x) + g(x) u` from one program for `f` and `g` ([`ControlAffine::fields`]), read
+    /// straight from its outputs.
     #[inline]
     fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
-        let (f, g) = ControlAffine::<N>::fields(self, x);
-        core::array::from_fn(|i| f[i] + g[i] * u)
-    }
-
-    /// The normal form from [`ModelPlant::chain_program`]: one `f64` program instead of
-    /// the plant's program run over each of the chain's dual numbers.
-    #[inline]
-    fn compiled_normal_form<const R: usize>(
-        &self,
-        x: &[f64; N],
-    ) -> Option<CompiledNormalForm<N, R>> {
-        if N != self.n() {
-            return None;
+        if N > MAX_STATES {
+            let (f, g) = ControlAffine::<N>::fields(self, x);
+            return core::array::from_fn(|i| f[i] + g[i] * u);
         }
-        let program = self.chain_program(R)?;
-        let mut out = [0.0; CHAIN_LEN + 2 + 2 * MAX_STATES];
-        program.eval_f64(x, &mut out);
-        let fields = R + 2;
-        Some(CompiledNormalForm {
-            normal_form: NormalForm {
-                xi: core::array::from_fn(|k| out[k]),
-                beta: out[R],
-                alpha: out[R + 1],
-            },
-            f: core::array::from_fn(|i| out[fields + i]),
-            g: core::array::from_fn(|i| out[fields + N + i]),
-        })
+        let mut fg = [0.0; 2 * MAX_STATES];
+        self.fg.eval_array(x, &mut fg[..2 * N]);
+        core::array::from_fn(|i| fg[i] + fg[N + i] * u)
     }
 }
 
@@ -512,19 +453,16 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
 /// simulated is the one the controller linearizes. The same values (`dynamics` is
 /// `f + g u` of `fields`, bit for bit); a state is the same when its bits are.
 ///
-/// For one run on one thread (the memory is a [`Cell`](core::cell::Cell)).
+/// For one run on one thread (the memory is [`Cell`](core::cell::Cell)s: the state's bits
+/// apart from the fields, so that a state that is not the remembered one, RK4's other
+/// stages, costs only the comparison of its bits).
 #[derive(Debug)]
 pub(crate) struct Remembering<'a, const N: usize> {
     plant: &'a ModelPlant,
-    last: core::cell::Cell<Option<Fields<N>>>,
-}
-
-/// The last state [`Remembering::fields`] was asked for (its bits), and its `f` and `g`.
-#[derive(Debug, Clone, Copy)]
-struct Fields<const N: usize> {
-    bits: [u64; N],
-    f: [f64; N],
-    g: [f64; N],
+    /// The bits of the state `f` and `g` are the fields at (`None` before the first).
+    at: Cell<Option<[u64; N]>>,
+    f: Cell<[f64; N]>,
+    g: Cell<[f64; N]>,
 }
 
 impl<'a, const N: usize> Remembering<'a, N> {
@@ -532,8 +470,24 @@ impl<'a, const N: usize> Remembering<'a, N> {
     pub(crate) fn new(plant: &'a ModelPlant) -> Self {
         Self {
             plant,
-            last: core::cell::Cell::new(None),
+            at: Cell::new(None),
+            f: Cell::new([0.0; N]),
+            g: Cell::new([0.0; N]),
         }
+    }
+
+    /// Whether the fields at `x` are remembered.
+    #[cfg(test)]
+    pub(crate) fn remembers(&self, x: &[f64; N]) -> bool {
+        self.at.get() == Some(x.map(f64::to_bits))
+    }
+
+    /// Remembers `f` and `g` as the fields at `x`.
+    #[inline]
+    fn remember(&self, x: &[f64; N], f: [f64; N], g: [f64; N]) {
+        self.at.set(Some(x.map(f64::to_bits)));
+        self.f.set(f);
+        self.g.set(g);
     }
 }
 
@@ -557,37 +511,24 @@ impl<const N: usize> ControlAffine<N> for Remembering<'_, N> {
     #[inline]
     fn fields(&self, x: &[f64; N]) -> ([f64; N], [f64; N]) {
         let (f, g) = ControlAffine::<N>::fields(self.plant, x);
-        self.last.set(Some(Fields {
-            bits: x.map(f64::to_bits),
-            f,
-            g,
-        }));
+        self.remember(x, f, g);
         (f, g)
     }
 
-    /// The plant's compiled normal form, its fields remembered.
+    /// Remembered.
     #[inline]
-    fn compiled_normal_form<const R: usize>(
-        &self,
-        x: &[f64; N],
-    ) -> Option<CompiledNormalForm<N, R>> {
-        let c = ControlAffine::<N>::compiled_normal_form::<R>(self.plant, x)?;
-        self.last.set(Some(Fields {
-            bits: x.map(f64::to_bits),
-            f: c.f,
-            g: c.g,
-        }));
-        Some(c)
+    fn fields_known(&self, x: &[f64; N], f: &[f64; N], g: &[f64; N]) {
+        self.remember(x, *f, *g);
     }
 
     /// `f(x) + g(x) u`, from the remembered fields when `x` is their state.
     #[inline]
     fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
-        match self.last.get() {
-            Some(Fields { bits, f, g }) if bits == x.map(f64::to_bits) => {
-                core::array::from_fn(|i| f[i] + g[i] * u)
-            }
-            _ => ControlAffine::<N>::dynamics(self.plant, x, u),
+        if self.at.get() == Some(x.map(f64::to_bits)) {
+            let (f, g) = (self.f.get(), self.g.get());
+            core::array::from_fn(|i| f[i] + g[i] * u)
+        } else {
+            ControlAffine::<N>::dynamics(self.plant, x, u)
         }
     }
 }
@@ -614,7 +555,7 @@ impl<const N: usize> InternalCoordinates<N> for ModelPlant {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::normal_form::Engine;
     use crate::plant::{ArmParams, FlexArm, Linearization};
@@ -669,7 +610,7 @@ mod tests {
     }
 
     /// A plant whose `g` depends on the state, and `f`, `g` sharing a subexpression.
-    fn coupled() -> ModelPlant {
+    pub(crate) fn coupled() -> ModelPlant {
         let spec = ModelSpec {
             f: vec!["x2".into(), "-sin(x1) * cos(x2) - c*x2".into()],
             g: vec!["0".into(), "1 / (2 + cos(x1))".into()],
@@ -744,7 +685,7 @@ mod tests {
     }
 
     /// Every example text plant, as the scenario files write them.
-    fn example_plants() -> Vec<(&'static str, ModelPlant)> {
+    pub(crate) fn example_plants() -> Vec<(&'static str, ModelPlant)> {
         [
             (
                 "arm_text",
@@ -774,124 +715,6 @@ mod tests {
             (name, ModelPlant::new(s.model.as_ref().unwrap()).unwrap())
         })
         .collect()
-    }
-
-    /// The normal form compiled by tracing equals the engine's chain over dual numbers bit
-    /// for bit (and its fields the plant's `fields`), for every example plant, every order
-    /// the engine uses, at ordinary, large, negative-zero and non-finite states.
-    #[test]
-    fn the_compiled_normal_form_is_the_engines_bit_for_bit() {
-        use crate::lie::{lie_f_and_g, Output};
-        fn check<const N: usize, const R: usize>(name: &str, m: &ModelPlant, x: &[f64; N]) {
-            let bits = |a: &[f64]| crate::expr::tests::same_bits(a);
-            let c = ControlAffine::<N>::compiled_normal_form::<R>(m, x)
-                .unwrap_or_else(|| panic!("{name}: R = {R} not compiled"));
-            let (phi, lf, lg) = lie_f_and_g(m, &Output(m), x, R);
-            let (f, g) = ControlAffine::<N>::fields(m, x);
-            let nf = c.normal_form;
-            assert_eq!(
-                bits(&nf.xi),
-                bits(&phi[..R]),
-                "{name}: xi, R = {R}, x = {x:?}"
-            );
-            assert_eq!(
-                bits(&[nf.beta, nf.alpha]),
-                bits(&[lf[R - 1], lg[R - 1]]),
-                "{name}: R = {R}, x = {x:?}"
-            );
-            assert_eq!(
-                (bits(&c.f), bits(&c.g)),
-                (bits(&f), bits(&g)),
-                "{name}: fields"
-            );
-        }
-        fn all<const N: usize>(name: &str, m: &ModelPlant) {
-            let mut rng = 0x2545_f491_4f6c_dd1d_u64;
-            let mut states: Vec<[f64; N]> = (0..40)
-                .map(|_| {
-                    core::array::from_fn(|_| {
-                        rng ^= rng << 13;
-                        rng ^= rng >> 7;
-                        rng ^= rng << 17;
-                        (rng >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 1.0
-                    })
-                })
-                .collect();
-            states.push([-0.0; N]);
-            states.push([1e6; N]);
-            states.push(core::array::from_fn(
-                |i| if i == 0 { f64::NAN } else { 0.5 },
-            ));
-            states.push(core::array::from_fn(|i| {
-                if i == N - 1 {
-                    f64::INFINITY
-                } else {
-                    0.5
-                }
-            }));
-            for x in &states {
-                check::<N, 1>(name, m, x);
-                if N >= 2 {
-                    check::<N, 2>(name, m, x);
-                }
-                if N >= 3 {
-                    check::<N, 3>(name, m, x);
-                }
-                if N >= 4 {
-                    check::<N, 4>(name, m, x);
-                }
-                if N >= 5 {
-                    check::<N, 5>(name, m, x);
-                }
-            }
-        }
-        for (name, m) in example_plants() {
-            match m.n() {
-                2 => all::<2>(name, &m),
-                3 => all::<3>(name, &m),
-                4 => all::<4>(name, &m),
-                n => panic!("{name}: {n} states"),
-            }
-        }
-        // Order 6 (beyond the Taylor jets: the nested chain), on the coupled plant.
-        let m = coupled();
-        for x in [[0.4, -0.3], [-2.0, 1e-3]] {
-            check::<2, 6>("coupled", &m, &x);
-        }
-    }
-
-    /// A plant whose evaluation branches on a value (`abs` of a dual number asks for its
-    /// sign) is not compiled: the engine evaluates its chain itself, with the same results
-    /// as before compiling existed. A state of another length is not compiled either.
-    #[test]
-    fn a_plant_with_abs_keeps_the_engines_chain() {
-        let spec = ModelSpec {
-            f: vec!["x2".into(), "-sin(x1) - c*abs(x2)*x2".into()],
-            g: vec!["0".into(), "1".into()],
-            h: "x1".into(),
-            params: [("c".to_string(), 0.3)].into_iter().collect(),
-            ..arm_spec(0.0)
-        };
-        let m = ModelPlant::new(&spec).unwrap();
-        assert!(m.chain_program(2).is_none());
-        assert!(ControlAffine::<2>::compiled_normal_form::<2>(&m, &[0.1, 0.2]).is_none());
-        // h = x1, rho = 2: xi = x, beta = f2(x) = -sin x1 - c |x2| x2, alpha = g2 = 1.
-        let nf = Engine::<_, 2, 2>::new(&m).normal_form(&[0.1, -0.2]);
-        assert_eq!(nf.xi, [0.1, -0.2]);
-        assert!((nf.beta - (-(0.1f64).sin() + 0.3 * 0.2 * 0.2)).abs() < 1e-15);
-        assert_eq!(nf.alpha, 1.0);
-        let arm = ModelPlant::new(&arm_spec(0.07)).unwrap();
-        assert!(arm.chain_program(3).is_some());
-        assert!(ControlAffine::<3>::compiled_normal_form::<2>(&arm, &[0.1; 3]).is_none());
-    }
-
-    /// The arm's normal form (relative degree 3) compiles to a short program: the three
-    /// evaluations of its `f` over dual numbers become 18 instructions in `f64`.
-    #[test]
-    fn the_arms_compiled_normal_form_is_short() {
-        let m = ModelPlant::new(&arm_spec(0.07)).unwrap();
-        let p = m.chain_program(3).unwrap();
-        assert_eq!((p.code.len(), p.outputs.len()), (18, 3 + 2 + 8));
     }
 
     fn error_of(spec: ModelSpec) -> String {

@@ -5,7 +5,8 @@
 //! - `closed_loop`: one whole compensated run of 72 s (72 001 control instants: normal form,
 //!   controller, deadzone, RK4 of plant and reference model, recording, metrics), the case
 //!   `flexdamp` (`rho = 3`) through `Engine` for both plants.
-//! - `normal_form`: `Engine::normal_form` alone at one state (`rho = 3`).
+//! - `normal_form`: `Engine::normal_form` alone at one state (`rho = 3`); for the text arm
+//!   compiled (`Engine::compiled`, as a run makes it) and over the jets (`Engine::new`).
 //! - `dynamics`: the `f64` state derivative `f(x) + g(x) u` alone (what RK4 evaluates).
 //!
 //! `cargo bench -p deadzone --bench text_plant`
@@ -61,9 +62,14 @@ fn parts(c: &mut Criterion) {
     g.bench_function("normal_form_rust_arm", |b| {
         b.iter(|| er.normal_form(black_box(&x)))
     });
-    let et = Engine::<_, 4, 3>::new(&text);
+    let et = Engine::<_, 4, 3>::compiled(&text);
+    assert!(et.is_compiled());
     g.bench_function("normal_form_text_arm", |b| {
         b.iter(|| et.normal_form(black_box(&x)))
+    });
+    let jets = Engine::<_, 4, 3>::new(&text);
+    g.bench_function("normal_form_text_arm_over_jets", |b| {
+        b.iter(|| jets.normal_form(black_box(&x)))
     });
     g.bench_function("dynamics_rust_arm", |b| {
         b.iter(|| rust.dynamics(black_box(&x), black_box(0.3)))

@@ -510,8 +510,8 @@ mod tests {
     }
 
     /// [`Engine::compiled`] equals [`Engine::new`] bit for bit for every example text plant
-    /// and every relative degree up to its number of states, and for order 6 (beyond the
-    /// Taylor jets: the nested chain) on a plant whose `g` depends on the state.
+    /// and every relative degree up to its number of states, and for orders 5 and 6 (beyond
+    /// the Taylor jets: the nested chain) on a plant whose `g` depends on the state.
     #[test]
     fn the_compiled_engine_is_the_engine_bit_for_bit() {
         use crate::plant::model::tests::{coupled, example_plants};
@@ -552,8 +552,33 @@ mod tests {
             ..crate::plant::model::tests::arm_spec(0.0)
         })
         .unwrap();
+        same_as_the_engine::<6, 5>("ring", &ring, &states::<6>());
         same_as_the_engine::<6, 6>("ring", &ring, &states::<6>());
         same_as_the_engine::<2, 2>("coupled", &coupled(), &states::<2>());
+    }
+
+    /// A plant written in Rust compiles too (its `f`, `g`, `h` are generic code over the
+    /// scalar like a text plant's program), to the same bits: the arm in both cases.
+    #[test]
+    fn a_rust_plant_compiles_to_the_same_bits() {
+        fn check<const R: usize>(b: f64) {
+            let arm = FlexArm::new(ArmParams::paper(b)).unwrap();
+            let compiled = Engine::<_, 4, R>::compiled(arm);
+            assert!(compiled.is_compiled());
+            let engine = Engine::<_, 4, R>::new(arm);
+            let bits = |a: &[f64]| crate::expr::tests::same_bits(a);
+            for x in states::<4>() {
+                let (a, e) = (compiled.normal_form(&x), engine.normal_form(&x));
+                assert_eq!(bits(&a.xi), bits(&e.xi), "b = {b}, x = {x:?}");
+                assert_eq!(
+                    bits(&[a.beta, a.alpha]),
+                    bits(&[e.beta, e.alpha]),
+                    "b = {b}, x = {x:?}"
+                );
+            }
+        }
+        check::<4>(0.0);
+        check::<3>(0.07);
     }
 
     /// A plant whose evaluation branches on a value (`abs` of a dual number asks for its

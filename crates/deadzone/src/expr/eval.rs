@@ -320,7 +320,6 @@ impl Program {
             9..=16 => self.run_in(&mut [D::from(0.0); 16], x, out, hook),
             17..=32 => self.run_in(&mut [D::from(0.0); 32], x, out, hook),
             33..=64 => self.run_in(&mut [D::from(0.0); 64], x, out, hook),
-
             n => self.run_in(&mut vec![D::from(0.0); n], x, out, hook),
         }
     }

@@ -385,15 +385,20 @@ impl Inv for Sym {
     }
 }
 
+/// From `f64`'s own neutral element (its `Sum` starts at `-0.0`, which `-0.0 + x` keeps
+/// for every `x`), then left to right, as `f64`'s.
 impl Sum for Sym {
     fn sum<I: Iterator<Item = Sym>>(iter: I) -> Self {
-        iter.fold(Sym::K(0.0), |a, b| a + b)
+        let zero: f64 = core::iter::empty::<f64>().sum();
+        iter.fold(Sym::K(zero), |a, b| a + b)
     }
 }
 
+/// From `f64`'s own neutral element, then left to right, as `f64`'s.
 impl Product for Sym {
     fn product<I: Iterator<Item = Sym>>(iter: I) -> Self {
-        iter.fold(Sym::K(1.0), |a, b| a * b)
+        let one: f64 = core::iter::empty::<f64>().product();
+        iter.fold(Sym::K(one), |a, b| a * b)
     }
 }
 
@@ -589,19 +594,55 @@ mod tests {
                 vec![o[0].re, o[0].v1, o[0].v2]
             })
             .unwrap_or_else(|| panic!("{text}: not traced"));
-            for (x, y) in [(0.7, 1.3), (1.9, 0.4), (-0.3, 2.2)] {
+            for (x, y) in [
+                (0.7, 1.3),
+                (1.9, 0.4),
+                (-0.3, 2.2),
+                (-0.0, 0.5),
+                (0.5, -0.0),
+                (f64::INFINITY, 0.5),
+                (0.5, f64::NEG_INFINITY),
+                (f64::NAN, 0.5),
+            ] {
                 let d = [Dual2::new(x, y, 0.25), Dual2::new(y, x, x)];
                 let mut want = [Dual2::from_re(0.0)];
                 p.eval(&d, &mut want);
                 let mut got = [0.0; 3];
                 tape.eval_f64(&[x, y], &mut got);
                 let want = [want[0].re, want[0].v1, want[0].v2];
-                assert_eq!(
-                    got.map(f64::to_bits),
-                    want.map(f64::to_bits),
-                    "{text} at {x}, {y}"
-                );
+                let bits = crate::expr::tests::same_bits;
+                assert_eq!(bits(&got), bits(&want), "{text} at {x}, {y}");
             }
+        }
+    }
+
+    /// Plain `f64` arithmetic on the traced scalar, as a plant written in Rust does it: a
+    /// constant over a value (a true quotient), sums and products of iterators (from
+    /// `f64`'s neutral elements: a sum of `-0.0` is `-0.0`), functions, bit for bit.
+    #[test]
+    fn plain_arithmetic_equals_f64_bit_for_bit() {
+        fn f<S: DualNum<Primitive = f64> + Copy>(x: [S; 2]) -> [S; 6] {
+            [
+                S::from(2.0) / x[0],
+                x.into_iter().sum(),
+                [x[1]].into_iter().sum(),
+                core::iter::empty::<S>().sum::<S>() + x[1],
+                x.into_iter().product::<S>() - x[1] * 0.25,
+                x[0].sinh() / x[1].cosh() + x[0].recip(),
+            ]
+        }
+        let tape = trace(|x: &[Sym; 2]| f(*x).to_vec()).unwrap();
+        for x in [
+            [0.7, -0.0],
+            [-0.0, -0.0],
+            [0.0, 3.0],
+            [f64::INFINITY, -2.0],
+            [f64::NAN, 1.0],
+        ] {
+            let mut got = [0.0; 6];
+            tape.eval_f64(&x, &mut got);
+            let bits = crate::expr::tests::same_bits;
+            assert_eq!(bits(&got), bits(&f(x)), "at {x:?}");
         }
     }
 
@@ -660,7 +701,12 @@ mod tests {
         let mut out = [0.0];
         inner.unwrap().eval_f64(&[3.0], &mut out);
         assert_eq!(out[0], 3.0);
-        // The recorder is free again after both.
+        // The recorder is free again after both, and after a trace that panicked.
+        assert!(trace(|x: &[Sym; 1]| vec![x[0] + 1.0]).is_some());
+        let panicked = std::panic::catch_unwind(|| {
+            trace(|x: &[Sym; 1]| -> Vec<Sym> { panic!("inside a trace: {}", x[0] * 2.0) })
+        });
+        assert!(panicked.is_err());
         assert!(trace(|x: &[Sym; 1]| vec![x[0] + 1.0]).is_some());
     }
 

@@ -275,9 +275,9 @@ binop!(Div, div, DivAssign, div_assign, Arith::Div);
 
 /// `%` is not an operation of the language: the trace fails.
 macro_rules! rem {
-    ($($rhs:ty),*) => {
+    ($($lhs:ty, $rhs:ty);*) => {
         $(
-            impl Rem<$rhs> for Sym {
+            impl Rem<$rhs> for $lhs {
                 type Output = Sym;
                 fn rem(self, _: $rhs) -> Sym {
                     Sym::unsupported()
@@ -287,21 +287,7 @@ macro_rules! rem {
     };
 }
 
-rem!(Sym, &Sym, f64);
-
-impl Rem<Sym> for &Sym {
-    type Output = Sym;
-    fn rem(self, _: Sym) -> Sym {
-        Sym::unsupported()
-    }
-}
-
-impl Rem<&Sym> for &Sym {
-    type Output = Sym;
-    fn rem(self, _: &Sym) -> Sym {
-        Sym::unsupported()
-    }
-}
+rem!(Sym, Sym; Sym, &Sym; Sym, f64; &Sym, Sym; &Sym, &Sym);
 
 impl RemAssign for Sym {
     fn rem_assign(&mut self, _: Sym) {
@@ -650,31 +636,25 @@ mod tests {
     #[test]
     fn unread_parts_are_dropped() {
         let p = compiled("sin(x)*y");
-        let seed = [1.0, 0.0];
-        let full = trace(|x: &[Sym; 2]| {
-            let d: [Dual<Dual<Sym>>; 2] = core::array::from_fn(|i| {
-                Dual::new(
-                    Dual::new(x[i], Sym::K(seed[i])),
-                    Dual::new(x[1 - i], Sym::K(0.0)),
-                )
-            });
-            let mut o = [Dual::from_re(Dual::from_re(Sym::K(0.0)))];
-            p.eval(&d, &mut o);
-            vec![o[0].re.re, o[0].re.eps, o[0].eps.re, o[0].eps.eps]
-        })
-        .unwrap();
-        let live = trace(|x: &[Sym; 2]| {
-            let d: [Dual<Dual<Sym>>; 2] = core::array::from_fn(|i| {
-                Dual::new(
-                    Dual::new(x[i], Sym::K(seed[i])),
-                    Dual::new(x[1 - i], Sym::K(0.0)),
-                )
-            });
-            let mut o = [Dual::from_re(Dual::from_re(Sym::K(0.0)))];
-            p.eval(&d, &mut o);
-            vec![o[0].re.re, o[0].re.eps, o[0].eps.re]
-        })
-        .unwrap();
+        // `sin(x)·y` over a nested dual, seeded along x in the inner ε and swapped in the
+        // outer; the first `parts` of (re.re, re.eps, eps.re, eps.eps) read.
+        let traced = |parts: usize| {
+            trace(|x: &[Sym; 2]| {
+                let seed = [1.0, 0.0];
+                let d: [Dual<Dual<Sym>>; 2] = core::array::from_fn(|i| {
+                    Dual::new(
+                        Dual::new(x[i], Sym::K(seed[i])),
+                        Dual::new(x[1 - i], Sym::K(0.0)),
+                    )
+                });
+                let mut o = [Dual::from_re(Dual::from_re(Sym::K(0.0)))];
+                p.eval(&d, &mut o);
+                let o = o[0];
+                vec![o.re.re, o.re.eps, o.eps.re, o.eps.eps][..parts].to_vec()
+            })
+            .unwrap()
+        };
+        let (full, live) = (traced(4), traced(3));
         assert!(live.code.len() < full.code.len());
         let d = [Dual64::new(0.3, 1.0), Dual64::new(0.8, 0.0)];
         let mut want = [Dual64::from_re(0.0)];

@@ -17,11 +17,10 @@
 //! L = 0.01
 //! ```
 
+use std::cell::Cell;
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
-
-use std::cell::Cell;
 
 use super::{ControlAffine, InternalCoordinates, Scalar};
 use crate::expr::{excerpt, parse, Expr, ExprError, Nonsmooth, Program};
@@ -453,7 +452,7 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
 /// simulated is the one the controller linearizes. The same values (`dynamics` is
 /// `f + g u` of `fields`, bit for bit); a state is the same when its bits are.
 ///
-/// For one run on one thread (the memory is [`Cell`](core::cell::Cell)s: the state's bits
+/// For one run on one thread (the memory is [`Cell`]s: the state's bits
 /// apart from the fields, so that a state that is not the remembered one, RK4's other
 /// stages, costs only the comparison of its bits).
 #[derive(Debug)]

@@ -188,8 +188,9 @@ fn in_memory(
     cancel: &AtomicBool,
 ) -> Result<Vec<RunRecord>, StudyError> {
     let mine: Vec<&Job> = jobs.iter().filter(|j| shard.owns(j.index)).collect();
+    let tapes = study::tapes_for(mine.iter().copied());
     let mut records =
-        deadzone::parallel::try_map(&mine, |j| study::record_cancellable(j, &|_| {}, cancel))?;
+        deadzone::parallel::try_map(&mine, |j| study::record_shared(j, &|_| {}, cancel, &tapes))?;
     records.sort_by_key(|r| r.index);
     Ok(records)
 }

@@ -6,6 +6,7 @@
 //! started is not started ([`RunError::Cancelled`]).
 
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use deadzone_core::{Controller, Crisp, Deadzone, Membership, ReferenceModel, Tanh};
 use serde::{Deserialize, Serialize};
@@ -18,7 +19,10 @@ use crate::robust::{
     Degree, InputRegressor, ObserverOrder, ParamModel, PidLaw, RobustConfig, RobustLaw, REGRESSORS,
 };
 use crate::scenario::{Case, Condition, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
-use crate::sim::{BuildError, Cancel, Progress, Recorder, SimError, Simulation};
+use crate::sim::{
+    BuildError, Cancel, Linear, Progress, Recorder, ReferenceTape, SimBuilder, SimError,
+    Simulation, Sine, TapeKey, Tapes,
+};
 use crate::trajectory::Trajectory;
 
 /// The result of one run: what was kept of its trajectory (complete, or up to the failure)
@@ -198,7 +202,18 @@ pub fn execute_recording(
     cancel: &AtomicBool,
     recording: Recording,
 ) -> Result<RunOutcome, RunError> {
-    let (mut rec, failure) = execute_with(spec, progress, cancel, recording)?;
+    recording_shared(spec, progress, cancel, recording, &Tapes::none())
+}
+
+/// As [`execute_recording`], with the reference tapes of the runs it belongs to.
+fn recording_shared(
+    spec: &RunSpec,
+    progress: &(dyn Fn(u64) + Sync),
+    cancel: &AtomicBool,
+    recording: Recording,
+    tapes: &Tapes,
+) -> Result<RunOutcome, RunError> {
+    let (mut rec, failure) = execute_shared(spec, progress, cancel, recording, tapes)?;
     let npy = rec.take_npy().map_err(|e| match e {
         crate::output::OutputError::Io { path, source } => RunError::Output {
             path,
@@ -225,19 +240,36 @@ pub fn execute_with<Rec: RunRecorder>(
     cancel: &AtomicBool,
     recorder: Rec,
 ) -> Result<(Rec, Option<SimError>), RunError> {
+    static NONE: Tapes = Tapes::none();
+    execute_shared(spec, progress, cancel, recorder, &NONE)
+}
+
+/// As [`execute_with`], reading the reference model's trajectory from `tapes` when it has
+/// one for this run (a study's runs share them, [`tape_key`]): the same results bit for bit.
+pub fn execute_shared<Rec: RunRecorder>(
+    spec: &RunSpec,
+    progress: &(dyn Fn(u64) + Sync),
+    cancel: &AtomicBool,
+    recorder: Rec,
+    tapes: &Tapes,
+) -> Result<(Rec, Option<SimError>), RunError> {
     if cancel.load(Ordering::Relaxed) {
         return Err(RunError::Cancelled);
     }
     let buffer = recorder;
-    let progress = Watch { progress, cancel };
+    let ctx = Context {
+        progress,
+        cancel,
+        tapes,
+    };
     // The controller is designed for `nominal_plant` when it differs from the true plant.
     let nominal = spec.nominal_plant();
     let result = match (&spec.plant, nominal) {
         (PlantSpec::Arm { case, params }, PlantSpec::Arm { params: nom, .. }) => {
             let (arm, nom) = (FlexArm::new(*params)?, FlexArm::new(*nom)?);
             match case {
-                Case::Flex => run_arm::<Rec, 4>(spec, &arm, &nom, buffer, progress),
-                Case::Flexdamp => run_arm::<Rec, 3>(spec, &arm, &nom, buffer, progress),
+                Case::Flex => run_arm::<Rec, 4>(spec, &arm, &nom, buffer, ctx),
+                Case::Flexdamp => run_arm::<Rec, 3>(spec, &arm, &nom, buffer, ctx),
             }
         }
         (PlantSpec::Model(model), PlantSpec::Model(nom)) => {
@@ -256,7 +288,7 @@ pub fn execute_with<Rec: RunRecorder>(
                     n: spec.n(),
                     rho: spec.rho()
                 }),
-                run_model[Rec](spec, &plant, nom.as_ref(), buffer, progress)
+                run_model[Rec](spec, &plant, nom.as_ref(), buffer, ctx)
             )
         }
         _ => Err(RunError::NominalMismatch),
@@ -272,6 +304,8 @@ pub fn execute_with<Rec: RunRecorder>(
 }
 
 /// Runs every spec, in parallel with the feature `parallel` (results in the order of `specs`).
+/// Specs with the same reference model trajectory (the conditions of a case) read it from
+/// one tape ([`Tapes`]): the results are those of running each alone, bit for bit.
 pub fn execute_all(
     specs: &[RunSpec],
     progress: &(dyn Fn(u64) + Sync),
@@ -287,8 +321,10 @@ pub fn execute_all_cancellable(
     progress: &(dyn Fn(u64) + Sync),
     cancel: &AtomicBool,
 ) -> Result<Vec<RunOutcome>, RunError> {
+    let tapes = Tapes::plan(specs.iter().map(tape_key));
     let outcomes = crate::parallel::try_map(specs, |s| {
-        execute_cancellable(s, progress, cancel, Trajectory::default())
+        let recording = Recording::full(Trajectory::default());
+        recording_shared(s, progress, cancel, recording, &tapes)
     })?;
     if cancel.load(Ordering::Relaxed) {
         return Err(RunError::Cancelled);
@@ -305,8 +341,9 @@ pub fn execute_all_recording(
     cancel: &AtomicBool,
     recording: &(dyn Fn(&RunSpec) -> Result<Recording, RunError> + Sync),
 ) -> Result<Vec<RunOutcome>, RunError> {
+    let tapes = Tapes::plan(specs.iter().map(tape_key));
     let outcomes = crate::parallel::try_map(specs, |s| {
-        execute_recording(s, progress, cancel, recording(s)?)
+        recording_shared(s, progress, cancel, recording(s)?, &tapes)
     })?;
     if cancel.load(Ordering::Relaxed) {
         return Err(RunError::Cancelled);
@@ -314,11 +351,16 @@ pub fn execute_all_recording(
     Ok(outcomes)
 }
 
-/// What a run reports to: the caller's progress callback and cancellation flag.
+/// The progress callback of a run.
+type Watcher<'a> = &'a (dyn Fn(u64) + Sync);
+
+/// What a run shares with its caller: the progress callback, the cancellation flag, and
+/// the reference tapes of the study it belongs to.
 #[derive(Clone, Copy)]
-struct Watch<'a> {
-    progress: &'a (dyn Fn(u64) + Sync),
+struct Context<'a> {
+    progress: Watcher<'a>,
     cancel: &'a AtomicBool,
+    tapes: &'a Tapes,
 }
 
 /// `v` as an array. The spec's lengths are checked against `n` and `ρ` when it is made, and
@@ -335,7 +377,7 @@ fn run_arm<Rec: RunRecorder, const R: usize>(
     arm: &FlexArm,
     nominal: &FlexArm,
     buffer: Rec,
-    progress: Watch<'_>,
+    ctx: Context<'_>,
 ) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     FlexArm: Linearization<4, R>,
@@ -348,10 +390,10 @@ where
             nominal,
             &Engine::<_, 4, R>::new(*nominal),
             buffer,
-            progress,
+            ctx,
         ),
         LinearizationKind::Hand | LinearizationKind::Auto => {
-            run_plant::<Rec, _, _, _, 4, R>(spec, arm, nominal, nominal, buffer, progress)
+            run_plant::<Rec, _, _, _, 4, R>(spec, arm, nominal, nominal, buffer, ctx)
         }
     }
 }
@@ -364,7 +406,7 @@ fn run_model<Rec: RunRecorder, const N: usize, const R: usize>(
     plant: &ModelPlant,
     nominal: Option<&ModelPlant>,
     buffer: Rec,
-    progress: Watch<'_>,
+    ctx: Context<'_>,
 ) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     Degree<R>: ObserverOrder<R>,
@@ -378,7 +420,7 @@ where
         nominal,
         &Engine::<_, N, R>::compiled(nominal),
         buffer,
-        progress,
+        ctx,
     )
 }
 
@@ -391,7 +433,7 @@ fn run_plant<Rec: RunRecorder, P, Q, L, const N: usize, const R: usize>(
     nominal: &Q,
     lin: &L,
     buffer: Rec,
-    progress: Watch<'_>,
+    ctx: Context<'_>,
 ) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     P: ControlAffine<N>,
@@ -403,9 +445,7 @@ where
         MembershipKind::Crisp => RunMembership::Crisp(Crisp),
         MembershipKind::Tanh => RunMembership::Tanh(Tanh::new(spec.design.compensator.epsilon)?),
     };
-    run_with_membership::<Rec, P, Q, L, _, N, R>(
-        spec, plant, nominal, lin, membership, buffer, progress,
-    )
+    run_with_membership::<Rec, P, Q, L, _, N, R>(spec, plant, nominal, lin, membership, buffer, ctx)
 }
 
 /// The membership of a run, chosen at run time: one type for both, so the simulator is
@@ -442,7 +482,7 @@ fn run_with_membership<Rec: RunRecorder, P, Q, L, M, const N: usize, const R: us
     lin: &L,
     membership: M,
     buffer: Rec,
-    progress: Watch<'_>,
+    ctx: Context<'_>,
 ) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     P: ControlAffine<N>,
@@ -453,7 +493,7 @@ where
 {
     if spec.condition.is_robust_family() {
         return run_robust_family::<Rec, P, Q, L, M, N, R>(
-            spec, plant, nominal, lin, membership, buffer, progress,
+            spec, plant, nominal, lin, membership, buffer, ctx,
         );
     }
     let (design, exp) = (&spec.design, &spec.experiment);
@@ -465,11 +505,8 @@ where
         .alpha_min(design.alpha_min)
         .build()?;
     let model = ReferenceModel::new(*controller.gains())?;
-    let sim = Simulation::builder(plant, lin, controller, model, spec.reference())
-        .x0(array::<N>(&exp.x0, spec.n(), spec.rho())?)
-        .zm0(arr(&design.zm0)?)
-        .config(spec.sim_config())
-        .observer((Progress(progress.progress), Cancel(progress.cancel)));
+    let tape = shared_tape(spec, &model, ctx)?;
+    let sim = builder(spec, plant, lin, controller, model, ctx, tape.as_deref())?;
     // `None`: no deadzone (one actuator type for both, so the loop is compiled once).
     let actuator = if spec.condition.has_deadzone() {
         Some(Deadzone::new(exp.d[0], exp.d[1])?)
@@ -477,6 +514,53 @@ where
         None
     };
     Ok(sim.actuator(actuator).build()?.run_into(buffer))
+}
+
+/// The tape of `spec`'s reference model trajectory, if the study it belongs to shares one
+/// ([`Tapes`]).
+fn shared_tape<const R: usize>(
+    spec: &RunSpec,
+    model: &ReferenceModel<f64, R>,
+    ctx: Context<'_>,
+) -> Result<Option<Arc<ReferenceTape<Sine, R>>>, RunError> {
+    let zm0 = array::<R>(&spec.design.zm0, spec.n(), spec.rho())?;
+    Ok(ctx
+        .tapes
+        .get(model, &spec.reference(), &zm0, &spec.sim_config()))
+}
+
+/// What identifies the reference model trajectory of `spec` (to plan a study's [`Tapes`]).
+pub fn tape_key(spec: &RunSpec) -> TapeKey {
+    let (design, reference) = (&spec.design, spec.reference());
+    TapeKey::new(&design.f, &design.zm0, &reference, &spec.sim_config())
+}
+
+/// The simulation of `spec` with the controller `law`, before its actuator: `x0`, `zm0`,
+/// sampling and limits of the spec, the caller's progress and cancellation, and the shared
+/// tape of its reference model, if any.
+#[allow(clippy::type_complexity)]
+fn builder<'a, P, L, C, const N: usize, const R: usize>(
+    spec: &RunSpec,
+    plant: &'a P,
+    lin: &'a L,
+    law: C,
+    model: ReferenceModel<f64, R>,
+    ctx: Context<'a>,
+    tape: Option<&'a ReferenceTape<Sine, R>>,
+) -> Result<
+    SimBuilder<'a, P, L, C, Sine, Linear, (Progress<Watcher<'a>>, Cancel<'a>), N, R>,
+    RunError,
+> {
+    let (n, rho) = (spec.n(), spec.rho());
+    let sim = Simulation::builder(plant, lin, law, model, spec.reference())
+        .x0(array::<N>(&spec.experiment.x0, n, rho)?)
+        .zm0(array::<R>(&spec.design.zm0, n, rho)?)
+        .config(spec.sim_config())
+        .observer((Progress(ctx.progress), Cancel(ctx.cancel)));
+    Ok(match tape {
+        Some(tape) => sim.tape(tape),
+        None => sim,
+    })
 }
 
 /// The conditions `robust`, `adrc` (the core's robust controller with or without width
@@ -489,7 +573,7 @@ fn run_robust_family<Rec: RunRecorder, P, Q, L, M, const N: usize, const R: usiz
     lin: &L,
     membership: M,
     buffer: Rec,
-    progress: Watch<'_>,
+    ctx: Context<'_>,
 ) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     P: ControlAffine<N>,
@@ -508,19 +592,11 @@ where
     let x0 = array::<N>(&exp.x0, spec.n(), spec.rho())?;
     let model = ReferenceModel::new(f)?;
     let dz = Deadzone::new(exp.d[0], exp.d[1])?;
-    let config = spec.sim_config();
     if spec.condition == Condition::Pid {
         let law = PidLaw::new(rd.pid_p, f, spec.dhat0(), membership, design.alpha_min)?;
-        return Ok(
-            Simulation::builder(plant, lin, law, model, spec.reference())
-                .x0(x0)
-                .zm0(arr(&design.zm0)?)
-                .config(config)
-                .observer((Progress(progress.progress), Cancel(progress.cancel)))
-                .actuator(dz)
-                .build()?
-                .run_into(buffer),
-        );
+        let tape = shared_tape(spec, &model, ctx)?;
+        let sim = builder(spec, plant, lin, law, model, ctx, tape.as_deref())?;
+        return Ok(sim.actuator(dz).build()?.run_into(buffer));
     }
     let params = match spec.nominal_plant() {
         PlantSpec::Arm { params, .. } => crate::robust::arm_model(params),
@@ -551,16 +627,9 @@ where
     let core = <Degree<R> as ObserverOrder<R>>::build(&cfg, membership)?;
     let regressor = rd.identify.then(|| InputRegressor::new(sens));
     let law = RobustLaw::new(nominal, core, regressor);
-    Ok(
-        Simulation::builder(plant, lin, law, model, spec.reference())
-            .x0(x0)
-            .zm0(arr(&design.zm0)?)
-            .config(config)
-            .observer((Progress(progress.progress), Cancel(progress.cancel)))
-            .actuator(dz)
-            .build()?
-            .run_into(buffer),
-    )
+    let tape = shared_tape(spec, &model, ctx)?;
+    let sim = builder(spec, plant, lin, law, model, ctx, tape.as_deref())?;
+    Ok(sim.actuator(dz).build()?.run_into(buffer))
 }
 
 #[cfg(test)]

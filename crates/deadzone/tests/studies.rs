@@ -529,3 +529,49 @@ fn sixteen_shards_merge_into_one_machines_folder() {
         std::fs::remove_dir_all(d).unwrap();
     }
 }
+
+/// The runs of a study read their reference model's trajectory from a tape computed once
+/// for the runs that share it (`sim::Tapes`): their records are those of runs that integrate
+/// it themselves, bit for bit, for the paper's controller, the robust mode and PID, at one
+/// and at two RK4 sub-steps, and for a plant written as text.
+#[test]
+fn shared_reference_tapes_change_no_bit() {
+    let arm = MC
+        .replace("case = \"flex\"", "case = [\"flex\", \"flexdamp\"]")
+        .replace(
+            "condition = \"dzcomp\"",
+            "condition = [\"dzcomp\", \"robust\", \"pid\"]",
+        );
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../bench/montecarlo_text.toml"
+    ))
+    .unwrap();
+    for (toml, substeps) in [(&arm, 1), (&arm, 2), (&text, 1)] {
+        let mut s = Scenario::from_toml(toml).unwrap();
+        s.horizon = 1.5;
+        s.sim.substeps = substeps;
+        s.montecarlo.as_mut().unwrap().runs = 3;
+        let jobs = montecarlo::plan(&s).unwrap();
+        let tapes = study::tapes_for(&jobs);
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let shared: Vec<_> = jobs
+            .iter()
+            .map(|j| study::record_shared(j, &|_| {}, &never, &tapes).unwrap())
+            .collect();
+        let cases = if toml == &text { 1 } else { 2 };
+        assert_eq!(
+            tapes.made(),
+            cases,
+            "one tape a case, shared by its draws and conditions"
+        );
+        assert_eq!(
+            tapes.live_bytes(),
+            0,
+            "every tape dropped after its last run"
+        );
+        let alone: Vec<_> = jobs.iter().map(|j| study::record(j, &|_| {})).collect();
+        assert!(alone.iter().all(|r| r.metrics.is_some()));
+        assert_eq!(format!("{shared:?}"), format!("{alone:?}"));
+    }
+}

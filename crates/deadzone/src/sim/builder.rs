@@ -3,7 +3,7 @@
 
 use deadzone_core::ReferenceModel;
 
-use super::{Linear, SimConfig, Simulation};
+use super::{Linear, ReferenceTape, SimConfig, Simulation};
 use crate::format::number;
 use crate::plant::{ControlAffine, Linearization};
 
@@ -31,6 +31,13 @@ pub enum BuildError {
         /// Its value.
         value: f64,
     },
+    /// The reference tape given to [`SimBuilder::tape`] is not this run's reference model
+    /// trajectory.
+    #[error("reference tape: {reason}")]
+    Tape {
+        /// What differs.
+        reason: &'static str,
+    },
 }
 
 /// The parts of a [`Simulation`] before [`build`](Self::build): required ones given to
@@ -43,6 +50,7 @@ pub enum BuildError {
 /// | [`zm0`](Self::zm0) | `z_m(0) = ξ(x(0)) = T(x(0))`: the model starts where the plant is, `z̃(0) = 0` |
 /// | [`config`](Self::config) | [`SimConfig::default`] (which runs 0 periods: set `steps`) |
 /// | [`observer`](Self::observer) | `()`, nothing watches |
+/// | [`tape`](Self::tape) | none: the run integrates its reference model |
 ///
 /// The setters cannot fail; [`build`](Self::build) checks everything once.
 #[derive(Debug, Clone)]
@@ -58,6 +66,8 @@ pub struct SimBuilder<'a, P, L, C, Rf, A, Ob, const N: usize, const R: usize> {
     pub(super) x0: [f64; N],
     pub(super) zm0: Option<[f64; R]>,
     pub(super) config: SimConfig,
+    /// The tape, and whether it is for the reference (see [`SimBuilder::tape`]).
+    pub(super) tape: Option<(&'a ReferenceTape<Rf, R>, Result<(), &'static str>)>,
 }
 
 impl<'a, P, L, C, Rf, const N: usize, const R: usize>
@@ -85,6 +95,7 @@ impl<'a, P, L, C, Rf, const N: usize, const R: usize>
             x0: [0.0; N],
             zm0: None,
             config: SimConfig::default(),
+            tape: None,
         }
     }
 }
@@ -106,6 +117,7 @@ impl<'a, P, L, C, Rf, A, Ob, const N: usize, const R: usize>
             x0: self.x0,
             zm0: self.zm0,
             config: self.config,
+            tape: self.tape,
         }
     }
 
@@ -123,6 +135,7 @@ impl<'a, P, L, C, Rf, A, Ob, const N: usize, const R: usize>
             x0: self.x0,
             zm0: self.zm0,
             config: self.config,
+            tape: self.tape,
         }
     }
 
@@ -144,13 +157,33 @@ impl<'a, P, L, C, Rf, A, Ob, const N: usize, const R: usize>
         self
     }
 
+    /// The reference model's trajectory read from `tape` (computed by
+    /// [`ReferenceTape::new`] for this run's model, reference, `z_m(0)` and sampling, and
+    /// shared by other runs) instead of integrated: the same bits, without the model's RK4
+    /// and the samples of `r_d`. [`build`](Self::build) refuses a tape made for another
+    /// run.
+    pub fn tape(mut self, tape: &'a ReferenceTape<Rf, R>) -> Self
+    where
+        Rf: PartialEq,
+    {
+        let verdict = if tape.is_for(&self.reference) {
+            Ok(())
+        } else {
+            Err("it was computed for another reference r_d")
+        };
+        self.tape = Some((tape, verdict));
+        self
+    }
+
     /// Checks the settings and the initial states, and gives the simulation:
     ///
     /// - [`BuildError::Config`] when `ts` is not finite and `> 0`, `substeps` is 0,
     ///   `steps + 1` rows cannot be recorded (more than `isize::MAX / 8`), `state_bound` is
     ///   NaN or `≤ 0`, or `alpha_ratio_min` is not finite and `≥ 0`;
     /// - [`BuildError::Initial`] when `x0` or `zm0` (given, or `ξ(x0)`) has a NaN or
-    ///   infinite component.
+    ///   infinite component;
+    /// - [`BuildError::Tape`] when a [`tape`](Self::tape) is not this run's reference model
+    ///   trajectory (other gains, reference, `zm0`, `ts` or `substeps`, or too short).
     pub fn build(self) -> Result<Simulation<'a, P, L, C, Rf, A, Ob, N, R>, BuildError>
     where
         P: ControlAffine<N>,
@@ -193,6 +226,15 @@ impl<'a, P, L, C, Rf, A, Ob, const N: usize, const R: usize>
             None => self.linearization.normal_form(&self.x0).xi,
         };
         finite("zm0", &zm0)?;
+        let tape = match self.tape {
+            Some((tape, verdict)) => {
+                verdict
+                    .and_then(|()| tape.check(&self.model, &zm0, &self.config))
+                    .map_err(|reason| BuildError::Tape { reason })?;
+                Some(tape)
+            }
+            None => None,
+        };
         Ok(Simulation {
             plant: self.plant,
             linearization: self.linearization,
@@ -204,6 +246,7 @@ impl<'a, P, L, C, Rf, A, Ob, const N: usize, const R: usize>
             x0: self.x0,
             zm0,
             config: self.config,
+            tape,
         })
     }
 }

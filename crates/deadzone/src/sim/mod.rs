@@ -62,6 +62,7 @@
 //! | [`failure`] | why a run stopped: [`Failure`], [`SimError`], [`Component`] |
 //! | [`builder`] | [`SimBuilder`] with its defaults, checked once by [`SimBuilder::build`] ([`BuildError`]) |
 //! | [`simulate`] | the loop: [`Simulation::run`], [`Simulation::run_into`] |
+//! | [`tape`] | the reference model's trajectory computed once for the runs that share it: [`ReferenceTape`], [`Tapes`] |
 //!
 //! Layers: `sim` uses the plant and its normal form (`plant`), the core controller and the
 //! [`Trajectory`](crate::trajectory::Trajectory) it records into; the run of a scenario
@@ -77,6 +78,7 @@ pub mod observer;
 pub mod record;
 pub mod reference;
 pub mod simulate;
+pub mod tape;
 
 pub use actuator::{Actuator, Linear};
 pub use builder::{BuildError, SimBuilder};
@@ -88,3 +90,4 @@ pub use observer::{Cancel, Instant, Observer, Progress};
 pub use record::Recorder;
 pub use reference::{Reference, Sine};
 pub use simulate::Simulation;
+pub use tape::{ReferenceTape, TapeKey, Tapes};

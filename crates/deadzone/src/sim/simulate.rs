@@ -3,9 +3,10 @@
 use deadzone_core::{rk4::rk4_step, ReferenceModel};
 
 use super::reference::LastValue;
+use super::tape::advance;
 use super::{
     Actuator, Component, ControlLaw, Failure, Instant, Observer, Output, Recorder, Reference,
-    Sample, SimConfig, SimError, PROGRESS_EVERY,
+    ReferenceTape, Sample, SimConfig, SimError, PROGRESS_EVERY,
 };
 use crate::plant::{ControlAffine, Linearization};
 use crate::trajectory::{Row, Trajectory};
@@ -24,6 +25,8 @@ pub struct Simulation<'a, P, L, C, Rf, A, Ob, const N: usize, const R: usize> {
     pub(super) x0: [f64; N],
     pub(super) zm0: [f64; R],
     pub(super) config: SimConfig,
+    /// The reference model's trajectory, when read instead of integrated.
+    pub(super) tape: Option<&'a ReferenceTape<Rf, R>>,
 }
 
 impl<P, L, C, Rf, A, Ob, const N: usize, const R: usize> Simulation<'_, P, L, C, Rf, A, Ob, N, R>
@@ -66,8 +69,10 @@ where
             x0,
             zm0,
             config,
+            tape,
         } = self;
         let (plant, linearization, model, config) = (*plant, *linearization, *model, *config);
+        let tape = *tape;
         controller.reset();
         let ts = config.ts;
         let substeps = config.substeps.max(1);
@@ -81,6 +86,7 @@ where
         let mut since_report = 0usize;
         // r_d is evaluated once per distinct time: the measurement at t_k is RK4's first stage,
         // the two mid stages share t + h/2, and the last stage is usually bit-equal to t_{k+1}.
+        // With a tape, z_m and r_d(t_k) are read from it: the same bits (`advance` made it).
         let r_d = LastValue::new(&*reference);
         // α's sign and size at x_0: the guard against a singular linearizing law along the run.
         // (An unusable α(x_0) disarms it; the controller then refuses the first step itself.)
@@ -110,7 +116,10 @@ where
                 zm,
                 alpha: nf.alpha,
                 beta: nf.beta,
-                r_d: r_d.at(t),
+                r_d: match tape {
+                    Some(tape) => tape.r_d(k),
+                    None => r_d.at(t),
+                },
             };
             let out = match controller.step(&sample) {
                 Ok(out) => out,
@@ -149,12 +158,15 @@ where
             if k == config.steps {
                 break;
             }
-            // 8. hold u over [t_k, t_{k+1}]
+            // 8. hold u over [t_k, t_{k+1}] (the plant and the model are decoupled)
             for j in 0..substeps {
                 let tj = t + j as f64 * h;
                 x = rk4_step(|_, x| plant.dynamics(x, u), tj, &x, h);
-                zm = model.rk4_step(&zm, tj, h, |t| r_d.at(t));
             }
+            zm = match tape {
+                Some(tape) => tape.zm(k + 1),
+                None => advance(&model, &r_d, zm, t, h, substeps),
+            };
             if !(within(&x, limit) & within(&zm, limit)) {
                 if let Some(failure) = check(&x, Component::State, config.state_bound)
                     .or_else(|| check(&zm, Component::Model, config.state_bound))
@@ -317,5 +329,84 @@ mod tests {
             }
         }
         assert_eq!(state_limit(f64::NAN), f64::MAX);
+    }
+
+    /// A run that reads its reference model's trajectory from a tape computes the bits of
+    /// one that integrates it (at one and two RK4 sub-steps, and when it stops early because
+    /// the model's state leaves its bound); a tape of another run is refused.
+    #[test]
+    fn a_taped_run_is_the_run() {
+        use crate::plant::{ArmParams, FlexArm};
+        use crate::sim::{BuildError, ReferenceTape, Sine};
+        use deadzone_core::{Controller, Deadzone, Mode, ReferenceModel, WidthEstimator};
+
+        let arm = FlexArm::new(ArmParams::paper(0.07)).unwrap();
+        let design = crate::design::sigma_design(5.0, 3)
+            .unwrap()
+            .fixed::<3>()
+            .unwrap();
+        let f = design.f;
+        let sine = Sine {
+            amp: f[0],
+            omega: 3.0,
+            bias: 0.0,
+        };
+        let model = ReferenceModel::new(f).unwrap();
+        let controller = || {
+            let est = WidthEstimator::new([0.01; 2], 0.0).unwrap();
+            Controller::builder(f, design.pb)
+                .mode(Mode::Adaptive(est))
+                .build()
+                .unwrap()
+        };
+        let zm0 = [0.01, 0.0, 0.0];
+        let sim = |config: SimConfig| {
+            Simulation::builder(&arm, &arm, controller(), model, sine)
+                .actuator(Deadzone::new(0.2, 0.15).unwrap())
+                .zm0(zm0)
+                .config(config)
+        };
+        for (substeps, state_bound) in [(1, 1e6), (2, 1e6), (1, 2.0)] {
+            let config = SimConfig {
+                steps: 2_000,
+                substeps,
+                state_bound,
+                ..SimConfig::default()
+            };
+            let tape = ReferenceTape::new(model, sine, zm0, &config);
+            let alone = sim(config).build().unwrap().run();
+            let taped = sim(config).tape(&tape).build().unwrap().run();
+            if state_bound == 2.0 {
+                let e = alone.as_ref().unwrap_err();
+                assert!(e.step < 2_000, "stops early");
+                assert!(matches!(e.failure, Failure::Diverged { .. }), "{e}");
+            }
+            assert_eq!(format!("{taped:?}"), format!("{alone:?}"));
+        }
+        let config = SimConfig {
+            steps: 100,
+            ..SimConfig::default()
+        };
+        let tape = ReferenceTape::new(model, sine, zm0, &config);
+        fn refused<T>(b: Result<T, BuildError>) -> &'static str {
+            match b {
+                Err(BuildError::Tape { reason }) => reason,
+                Err(e) => panic!("{e}"),
+                Ok(_) => panic!("a tape of another run is taken"),
+            }
+        }
+        let longer = SimConfig {
+            steps: 101,
+            ..config
+        };
+        assert!(refused(sim(longer).tape(&tape).build()).contains("shorter"));
+        let other = Sine { omega: 2.0, ..sine };
+        let b = Simulation::builder(&arm, &arm, controller(), model, other)
+            .zm0(zm0)
+            .config(config)
+            .tape(&tape);
+        assert!(refused(b.build()).contains("reference"));
+        let b = sim(config).zm0([0.0; 3]).tape(&tape);
+        assert!(refused(b.build()).contains("zm0"));
     }
 }

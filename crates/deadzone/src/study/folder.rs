@@ -47,7 +47,7 @@ use crate::output::{atomic::temp_path, remove_foreign_temps, write_atomic};
 use crate::scenario::Scenario;
 
 use super::jsonl::{self, Appender};
-use super::{record_cancellable, record_path, Job, RunRecord, Shard, StudyError};
+use super::{record_path, record_shared, tapes_for, Job, RunRecord, Shard, StudyError};
 
 /// What kind of study a folder holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -345,6 +345,7 @@ impl StudyFolder {
         cancel: &AtomicBool,
     ) -> Result<Vec<RunRecord>, StudyError> {
         let mine: Vec<&Job> = jobs.iter().filter(|j| shard.owns(j.index)).collect();
+        let tapes = tapes_for(mine.iter().copied());
         let records: Result<Vec<RunRecord>, StudyError> = crate::parallel::try_map(&mine, |job| {
             let found = self
                 .resume
@@ -356,7 +357,7 @@ impl StudyFolder {
                 }
                 return Ok(r);
             }
-            let r = record_cancellable(job, progress, cancel)?;
+            let r = record_shared(job, progress, cancel, &tapes)?;
             self.write_record(&r)?;
             Ok(r)
         });

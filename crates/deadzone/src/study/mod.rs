@@ -52,9 +52,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::metrics::OnlineMetrics;
 use crate::output::OutputError;
-use crate::run::{execute_with, RunError, Status};
+use crate::run::{execute_shared, RunError, Status};
 use crate::scenario::{Condition, RunSpec, Scenario, ScenarioError};
-use crate::sim::Failure;
+use crate::sim::{Failure, Tapes};
 
 pub use folder::{
     lock_holder, read_manifest, read_records, Identity, Manifest, Start, StudyFolder, StudyKind,
@@ -196,6 +196,27 @@ pub fn record_cancellable(
     progress: &(dyn Fn(u64) + Sync),
     cancel: &AtomicBool,
 ) -> Result<RunRecord, StudyError> {
+    record_shared(job, progress, cancel, &Tapes::none())
+}
+
+/// The reference tapes of these jobs: one for each reference model trajectory that two or
+/// more of them share (the runs of a case in a Monte Carlo study), see [`Tapes`].
+pub fn tapes_for<'a>(jobs: impl IntoIterator<Item = &'a Job>) -> Tapes {
+    Tapes::plan(
+        jobs.into_iter()
+            .filter_map(|j| j.spec.as_ref().ok())
+            .map(crate::run::tape_key),
+    )
+}
+
+/// As [`record_cancellable`], reading the reference model's trajectory from `tapes`
+/// ([`tapes_for`] the jobs of the study) when it has one for this job: the same record.
+pub fn record_shared(
+    job: &Job,
+    progress: &(dyn Fn(u64) + Sync),
+    cancel: &AtomicBool,
+    tapes: &Tapes,
+) -> Result<RunRecord, StudyError> {
     let failed = |reason: String, case: String, condition: Condition, d: [f64; 2]| RunRecord {
         index: job.index,
         values: job.values.clone(),
@@ -226,7 +247,7 @@ pub fn record_cancellable(
         static RECORDER: std::cell::RefCell<JobRecorder> = std::cell::RefCell::default();
     }
     let recorder = RECORDER.with(|b| std::mem::take(&mut *b.borrow_mut()));
-    let (recorder, failure) = match execute_with(spec, progress, cancel, recorder) {
+    let (recorder, failure) = match execute_shared(spec, progress, cancel, recorder, tapes) {
         Err(RunError::Cancelled) => return Err(StudyError::Cancelled),
         Err(e) => return Ok(failed(e.to_string(), case, condition, spec.d())),
         Ok(r) => r,

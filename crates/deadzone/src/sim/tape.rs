@@ -4,7 +4,7 @@
 //! every run with the same gains `F`, reference, `z_m(0)`, `T_s` and sub-steps, whatever the
 //! plant, the deadzone or the controller. The runs of a Monte Carlo study share it by the
 //! thousand. A [`ReferenceTape`] keeps `z_m(t_k)` and `r_d(t_k)` for `k = 0..=N`, computed by
-//! the simulator's own step ([`advance`]), so a run that reads it
+//! the simulator's own step (`advance`, which the loop calls too), so a run that reads it
 //! ([`SimBuilder::tape`](super::SimBuilder::tape)) computes the bits of a run that
 //! integrates the model itself; it only skips the model's RK4 and the sines of `r_d`, about a
 //! fifth of the arm's step. [`Tapes`] hands tapes out within a study: one for each

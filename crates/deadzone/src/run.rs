@@ -20,7 +20,7 @@ use crate::robust::{
 };
 use crate::scenario::{Case, Condition, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
 use crate::sim::{
-    BuildError, Cancel, Linear, Progress, Recorder, ReferenceTape, SimBuilder, SimError,
+    BuildError, Cancel, Claim, Linear, Progress, Recorder, ReferenceTape, SimBuilder, SimError,
     Simulation, Sine, TapeKey, Tapes,
 };
 use crate::trajectory::Trajectory;
@@ -253,6 +253,8 @@ pub fn execute_shared<Rec: RunRecorder>(
     recorder: Rec,
     tapes: &Tapes,
 ) -> Result<(Rec, Option<SimError>), RunError> {
+    // Claimed first, whatever happens next: the tape is dropped after its last run.
+    let claim = tapes.claim(&tape_key(spec));
     if cancel.load(Ordering::Relaxed) {
         return Err(RunError::Cancelled);
     }
@@ -260,7 +262,7 @@ pub fn execute_shared<Rec: RunRecorder>(
     let ctx = Context {
         progress,
         cancel,
-        tapes,
+        tape: &claim,
     };
     // The controller is designed for `nominal_plant` when it differs from the true plant.
     let nominal = spec.nominal_plant();
@@ -355,12 +357,12 @@ pub fn execute_all_recording(
 type Watcher<'a> = &'a (dyn Fn(u64) + Sync);
 
 /// What a run shares with its caller: the progress callback, the cancellation flag, and
-/// the reference tapes of the study it belongs to.
+/// its claim on the reference tape of the runs it belongs to.
 #[derive(Clone, Copy)]
 struct Context<'a> {
     progress: Watcher<'a>,
     cancel: &'a AtomicBool,
-    tapes: &'a Tapes,
+    tape: &'a Claim<'a>,
 }
 
 /// `v` as an array. The spec's lengths are checked against `n` and `ρ` when it is made, and
@@ -516,7 +518,7 @@ where
     Ok(sim.actuator(actuator).build()?.run_into(buffer))
 }
 
-/// The tape of `spec`'s reference model trajectory, if the study it belongs to shares one
+/// The tape of `spec`'s reference model trajectory, if the runs it belongs to share one
 /// ([`Tapes`]).
 fn shared_tape<const R: usize>(
     spec: &RunSpec,
@@ -524,9 +526,8 @@ fn shared_tape<const R: usize>(
     ctx: Context<'_>,
 ) -> Result<Option<Arc<ReferenceTape<Sine, R>>>, RunError> {
     let zm0 = array::<R>(&spec.design.zm0, spec.n(), spec.rho())?;
-    Ok(ctx
-        .tapes
-        .get(model, &spec.reference(), &zm0, &spec.sim_config()))
+    let (sine, config) = (spec.reference(), spec.sim_config());
+    Ok(ctx.tape.tape(model, &sine, &zm0, &config, ctx.cancel))
 }
 
 /// What identifies the reference model trajectory of `spec` (to plan a study's [`Tapes`]).

@@ -90,4 +90,4 @@ pub use observer::{Cancel, Instant, Observer, Progress};
 pub use record::Recorder;
 pub use reference::{Reference, Sine};
 pub use simulate::Simulation;
-pub use tape::{ReferenceTape, TapeKey, Tapes};
+pub use tape::{Claim, ReferenceTape, TapeKey, Tapes};

@@ -16,7 +16,11 @@ impl<Rf: Reference + ?Sized> Reference for &Rf {
 
 /// `r_d(t) = amp · sin(ω t) + bias`, computed exactly in that form (`bias = F₀ · offset`
 /// holds `z_m1` around an operating point; it is 0 in the paper's scenarios).
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// Two sines are equal when their parameters have the same bits: then they are the same
+/// function bit for bit (`bias = 0.0` and `-0.0` are not: `amp·sin(0) + bias` keeps the
+/// sign of a zero bias).
+#[derive(Debug, Clone, Copy)]
 pub struct Sine {
     /// Amplitude of `r_d` (units of `ξ_ρ`'s derivative; `z_m1` has amplitude `amp/F₀` at low
     /// frequency).
@@ -25,6 +29,13 @@ pub struct Sine {
     pub omega: f64,
     /// Constant part of `r_d`.
     pub bias: f64,
+}
+
+impl PartialEq for Sine {
+    fn eq(&self, other: &Self) -> bool {
+        let bits = |s: &Self| [s.amp, s.omega, s.bias].map(f64::to_bits);
+        bits(self) == bits(other)
+    }
 }
 
 impl Reference for Sine {
@@ -97,5 +108,22 @@ mod tests {
         };
         assert_eq!(s.r_d(0.25), 2.0 * (0.75f64).sin() + 0.5);
         assert_eq!(Reference::r_d(&&s, 0.25), s.r_d(0.25));
+    }
+
+    /// Equal sines are the same function bit for bit: a zero bias of either sign differs,
+    /// NaN parameters equal themselves.
+    #[test]
+    fn sines_are_equal_by_their_bits() {
+        let s = Sine {
+            amp: 0.0,
+            omega: -3.0,
+            bias: 0.0,
+        };
+        let negative = Sine { bias: -0.0, ..s };
+        assert_ne!(s.r_d(0.5).to_bits(), negative.r_d(0.5).to_bits());
+        assert_ne!(s, negative);
+        assert_eq!(s, Sine { ..s });
+        let nan = Sine { amp: f64::NAN, ..s };
+        assert_eq!(nan, nan);
     }
 }

@@ -382,6 +382,12 @@ mod tests {
                 assert!(matches!(e.failure, Failure::Diverged { .. }), "{e}");
             }
             assert_eq!(format!("{taped:?}"), format!("{alone:?}"));
+            // The run reads both parts of the tape: one ulp off in either shows.
+            for zm in [true, false] {
+                let off = tape.nudged(10, zm);
+                let read = sim(config).tape(&off).build().unwrap().run();
+                assert_ne!(format!("{read:?}"), format!("{alone:?}"), "zm {zm}");
+            }
         }
         let config = SimConfig {
             steps: 100,

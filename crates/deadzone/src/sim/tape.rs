@@ -13,12 +13,13 @@
 
 use std::any::Any;
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
 use deadzone_core::ReferenceModel;
 
 use super::reference::LastValue;
-use super::{Reference, SimConfig, Sine};
+use super::{Reference, SimConfig, Sine, PROGRESS_EVERY};
 
 /// `z_m(t_{k+1})` from `z_m(t_k)`: `substeps` RK4 steps of the reference model (32) over
 /// `[t, t + substeps·h]`, `h = T_s/substeps` \[s\], `r_d` sampled at the stage times (step 8
@@ -73,6 +74,20 @@ impl<Rf: Reference, const R: usize> ReferenceTape<Rf, R> {
         zm0: [f64; R],
         config: &SimConfig,
     ) -> Self {
+        let never = AtomicBool::new(false);
+        let tape = Self::new_cancellable(model, reference, zm0, config, &never);
+        tape.expect("never cancelled")
+    }
+
+    /// As [`new`](Self::new), given up (`None`) when `cancel` is set: it is looked at every
+    /// [`PROGRESS_EVERY`] control periods, as a run does.
+    pub fn new_cancellable(
+        model: ReferenceModel<f64, R>,
+        reference: Rf,
+        zm0: [f64; R],
+        config: &SimConfig,
+        cancel: &AtomicBool,
+    ) -> Option<Self> {
         let (ts, steps) = (config.ts, config.steps);
         let substeps = config.substeps.max(1);
         let h = ts / substeps as f64;
@@ -88,16 +103,19 @@ impl<Rf: Reference, const R: usize> ReferenceTape<Rf, R> {
                 if k < steps {
                     z = advance(&model, &r_d, z, t, h, substeps);
                 }
+                if k % PROGRESS_EVERY == 0 && cancel.load(Ordering::Relaxed) {
+                    return None;
+                }
             }
         }
-        Self {
+        Some(Self {
             model,
             reference,
             ts,
             substeps,
             zm,
             r_d: r,
-        }
+        })
     }
 }
 
@@ -150,12 +168,31 @@ impl<Rf, const R: usize> ReferenceTape<Rf, R> {
         } else if self.ts.to_bits() != config.ts.to_bits()
             || self.substeps != config.substeps.max(1)
         {
-            Err("it was computed for another ts or substeps")
+            Err(if self.substeps == config.substeps.max(1) {
+                "it was computed for another ts"
+            } else {
+                "it was computed for another number of substeps"
+            })
         } else if self.len() <= config.steps {
             Err("it is shorter than the run")
         } else {
             Ok(())
         }
+    }
+}
+
+#[cfg(test)]
+impl<Rf: Clone, const R: usize> ReferenceTape<Rf, R> {
+    /// This tape with `z_m,0(t_k)` (`zm`) or `r_d(t_k)` (not `zm`) one ulp larger: a tape
+    /// that a run reading it must show.
+    pub(crate) fn nudged(&self, k: usize, zm: bool) -> Self {
+        let mut t = self.clone();
+        if zm {
+            t.zm[k][0] = t.zm[k][0].next_up();
+        } else {
+            t.r_d[k] = t.r_d[k].next_up();
+        }
+        t
     }
 }
 
@@ -196,16 +233,19 @@ impl TapeKey {
     }
 }
 
-/// The [`ReferenceTape`]s of a study's runs (driven by a [`Sine`], as scenarios are): planned
-/// from the keys of all its runs ([`plan`](Self::plan)), a tape is made by the first run that
-/// asks for it ([`get`](Self::get)) for the trajectories that at least two runs share, and
-/// dropped when its last run has asked. The tapes alive at once take at most
-/// [`BUDGET`](Self::BUDGET) bytes (beyond it, a run integrates its model itself), plus those
-/// still read by the runs under way.
-
+/// The [`ReferenceTape`]s of a study's runs (driven by a [`Sine`], as scenarios are).
+///
+/// Planned from the keys of the runs that will run ([`plan`](Self::plan)), it keeps a slot
+/// for each trajectory that two or more of them share. Every planned run
+/// [`claim`](Self::claim)s its slot once, before anything in it can fail; the first run that
+/// asks for the tape ([`Claim::tape`]) makes it, and the slot is closed when its last run
+/// has claimed it, so the tape is dropped when the last run reading it ends. The tapes alive
+/// at once take at most [`BUDGET`](Self::BUDGET) bytes (a trajectory beyond it is
+/// integrated by each of its runs), plus those still read by the runs under way.
 #[derive(Debug, Default)]
 pub struct Tapes {
     inner: Mutex<Inner>,
+    made: AtomicUsize,
 }
 
 #[derive(Debug, Default)]
@@ -213,16 +253,16 @@ struct Inner {
     slots: BTreeMap<TapeKey, Slot>,
     live: usize,
     budget: usize,
-    made: usize,
 }
 
-type Shared = Arc<OnceLock<Arc<dyn Any + Send + Sync>>>;
+/// A tape's cell: empty until made; `None` when its maker was cancelled.
+type Shared = Arc<OnceLock<Option<Arc<dyn Any + Send + Sync>>>>;
 
 #[derive(Debug)]
 struct Slot {
-    /// The runs that have not asked yet.
+    /// The runs that have not claimed it yet.
     users_left: usize,
-    /// `None` until the first asks; then the tape's cell, or `None` when over the budget.
+    /// `None` until the first claim; then the tape's cell, or `None` when over the budget.
     tape: Option<Option<Shared>>,
 }
 
@@ -237,12 +277,12 @@ impl Tapes {
                 slots: BTreeMap::new(),
                 live: 0,
                 budget: 0,
-                made: 0,
             }),
+            made: AtomicUsize::new(0),
         }
     }
 
-    /// The tapes of runs with these keys (one a run): a tape for each key that occurs at
+    /// The tapes of runs with these keys (one a run): a slot for each key that occurs at
     /// least twice.
     pub fn plan(keys: impl IntoIterator<Item = TapeKey>) -> Self {
         let mut counts = BTreeMap::<TapeKey, usize>::new();
@@ -265,8 +305,8 @@ impl Tapes {
                 slots,
                 live: 0,
                 budget: Self::BUDGET,
-                made: 0,
             }),
+            made: AtomicUsize::new(0),
         }
     }
 
@@ -277,12 +317,44 @@ impl Tapes {
         inner.budget = bytes;
         Self {
             inner: Mutex::new(inner),
+            made: self.made,
         }
     }
 
-    /// The tape of the trajectory of `model` driven by `sine` from `zm0` under `config`, for
-    /// one of the runs it was planned for; `None` when it was not planned (no other run
-    /// shares it), all its runs have asked already, or it would exceed the budget.
+    /// One planned run's claim on the tape of `key`: empty when the key was not planned (no
+    /// other run shares it), all its runs have claimed it already, or its tape would exceed
+    /// the budget (decided at its first claim).
+    pub fn claim(&self, key: &TapeKey) -> Claim<'_> {
+        let mut inner = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+        let Inner {
+            slots,
+            live,
+            budget,
+        } = &mut *inner;
+        let Some(slot) = slots.get_mut(key) else {
+            return Claim(None);
+        };
+        let bytes = key.bytes();
+        let cell = slot
+            .tape
+            .get_or_insert_with(|| {
+                let total = live.checked_add(bytes).filter(|&b| b <= *budget)?;
+                *live = total;
+                Some(Shared::default())
+            })
+            .clone();
+        slot.users_left -= 1;
+        if slot.users_left == 0 {
+            slots.remove(key);
+            if cell.is_some() {
+                *live -= bytes;
+            }
+        }
+        Claim(cell.map(|c| (c, &self.made)))
+    }
+
+    /// [`claim`](Self::claim) and [`Claim::tape`] at once: the tape of the trajectory of
+    /// `model` driven by `sine` from `zm0` under `config`, for one of its planned runs.
     pub fn get<const R: usize>(
         &self,
         model: &ReferenceModel<f64, R>,
@@ -291,48 +363,49 @@ impl Tapes {
         config: &SimConfig,
     ) -> Option<Arc<ReferenceTape<Sine, R>>> {
         let key = TapeKey::new(model.gains(), zm0, sine, config);
-        let cell = {
-            let mut inner = self.inner.lock().unwrap_or_else(|e| e.into_inner());
-            let Inner {
-                slots,
-                live,
-                budget,
-                made,
-            } = &mut *inner;
-            let slot = slots.get_mut(&key)?;
-            let bytes = key.bytes();
-            let cell = slot
-                .tape
-                .get_or_insert_with(|| {
-                    (*live + bytes <= *budget).then(|| {
-                        *live += bytes;
-                        *made += 1;
-                        Shared::default()
-                    })
-                })
-                .clone();
-            slot.users_left -= 1;
-            if slot.users_left == 0 {
-                let taped = cell.is_some();
-                slots.remove(&key);
-                if taped {
-                    *live -= bytes;
-                }
-            }
-            cell?
-        };
-        let tape = cell.get_or_init(|| Arc::new(ReferenceTape::new(*model, *sine, *zm0, config)));
-        Arc::clone(tape).downcast().ok()
+        let never = AtomicBool::new(false);
+        self.claim(&key).tape(model, sine, zm0, config, &never)
     }
 
     /// How many tapes were made.
     pub fn made(&self) -> usize {
-        self.inner.lock().unwrap_or_else(|e| e.into_inner()).made
+        self.made.load(Ordering::Relaxed)
     }
 
-    /// The bytes of the tapes made and not yet dropped.
+    /// The bytes of the tapes of open slots (made, or to be made by their next run).
     pub fn live_bytes(&self) -> usize {
         self.inner.lock().unwrap_or_else(|e| e.into_inner()).live
+    }
+}
+
+/// A run's claim on a shared tape ([`Tapes::claim`]).
+#[derive(Debug)]
+pub struct Claim<'a>(Option<(Shared, &'a AtomicUsize)>);
+
+impl Claim<'_> {
+    /// No tape: the run integrates its model itself.
+    pub const NONE: Self = Claim(None);
+
+    /// The claimed tape, made now if no other run has made it: the trajectory of `model`
+    /// driven by `sine` from `zm0` under `config`, which must be those of the claimed key
+    /// (the simulator checks it: [`SimBuilder::tape`](super::SimBuilder::tape)). `None` when
+    /// there is none, or when its making was cancelled (`cancel`; the runs that waited for
+    /// it integrate their model themselves, and stop as cancelled runs do).
+    pub fn tape<const R: usize>(
+        &self,
+        model: &ReferenceModel<f64, R>,
+        sine: &Sine,
+        zm0: &[f64; R],
+        config: &SimConfig,
+        cancel: &AtomicBool,
+    ) -> Option<Arc<ReferenceTape<Sine, R>>> {
+        let (cell, made) = self.0.as_ref()?;
+        let tape = cell.get_or_init(|| {
+            let tape = ReferenceTape::new_cancellable(*model, *sine, *zm0, config, cancel)?;
+            made.fetch_add(1, Ordering::Relaxed);
+            Some(Arc::new(tape) as Arc<dyn Any + Send + Sync>)
+        });
+        Arc::clone(tape.as_ref()?).downcast().ok()
     }
 }
 
@@ -424,11 +497,48 @@ mod tests {
         assert!(Tapes::none().get(&model(), &SINE, &zm0, &c).is_none());
     }
 
+    /// A run that claims its tape and fails before asking for it (or is cancelled) still
+    /// closes the slot: the next run makes the tape, and it is dropped after the last claim.
+    #[test]
+    fn a_claim_never_used_still_counts() {
+        let (c, zm0) = (config(100, 1), [0.0; 3]);
+        let key = TapeKey::new(model().gains(), &zm0, &SINE, &c);
+        let tapes = Tapes::plan([key.clone(), key.clone(), key.clone()]);
+        drop(tapes.claim(&key));
+        assert!(tapes.get(&model(), &SINE, &zm0, &c).is_some());
+        assert_eq!(tapes.made(), 1);
+        assert_ne!(tapes.live_bytes(), 0);
+        drop(tapes.claim(&key));
+        assert_eq!(tapes.live_bytes(), 0, "closed by its last claim");
+        let never = AtomicBool::new(false);
+        assert!(Claim::NONE
+            .tape(&model(), &SINE, &zm0, &c, &never)
+            .is_none());
+    }
+
+    /// A tape whose making is cancelled is none, for its maker and for the runs after it.
+    #[test]
+    fn a_cancelled_tape_is_none() {
+        let (c, zm0) = (config(100_000, 1), [0.0; 3]);
+        let key = TapeKey::new(model().gains(), &zm0, &SINE, &c);
+        let tapes = Tapes::plan([key.clone(), key.clone()]);
+        let cancel = AtomicBool::new(true);
+        let first = tapes.claim(&key);
+        assert!(first.tape(&model(), &SINE, &zm0, &c, &cancel).is_none());
+        let never = AtomicBool::new(false);
+        assert!(tapes
+            .claim(&key)
+            .tape(&model(), &SINE, &zm0, &c, &never)
+            .is_none());
+        assert_eq!(tapes.made(), 0);
+        assert!(ReferenceTape::new_cancellable(model(), SINE, zm0, &c, &cancel).is_none());
+    }
+
     #[test]
     fn tapes_stay_within_the_budget() {
         // Two shared trajectories of 32 kB each (R = 3, 4 numbers an instant) in a budget of
         // 48 kB: the second is over it while the first is alive, so its runs integrate the
-        // model; once the first's last run has asked, the second fits.
+        // model. That is decided at its first claim: it stays so after the first is dropped.
         let c = config(999, 1);
         let key = |zm0: &[f64; 3]| TapeKey::new(model().gains(), zm0, &SINE, &c);
         let (a, b) = ([0.0; 3], [1.0, 0.0, 0.0]);

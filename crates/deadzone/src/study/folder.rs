@@ -345,7 +345,15 @@ impl StudyFolder {
         cancel: &AtomicBool,
     ) -> Result<Vec<RunRecord>, StudyError> {
         let mine: Vec<&Job> = jobs.iter().filter(|j| shard.owns(j.index)).collect();
-        let tapes = tapes_for(mine.iter().copied());
+        // Planned from the jobs that will run: a resumed job's record is read, not run.
+        let tapes = {
+            let done = self.lock_records();
+            tapes_for(
+                mine.iter()
+                    .copied()
+                    .filter(|j| !(self.resume && done.contains_key(&j.index))),
+            )
+        };
         let records: Result<Vec<RunRecord>, StudyError> = crate::parallel::try_map(&mine, |job| {
             let found = self
                 .resume

@@ -297,12 +297,27 @@ pub fn total_steps(jobs: &[Job], shard: Shard) -> u64 {
 /// Sets the numeric field at `path` (`deadzone.d_plus`, `plant.I`, `model.params.k`, …) of
 /// a scenario, through its TOML form so that every numeric field is reachable.
 pub fn set_field(s: &Scenario, path: &str, value: f64) -> Result<Scenario, ScenarioError> {
+    with_fields(s, &[(path.to_string(), value)])
+}
+
+/// `s` with every field of `values` set ([`set_field`]'s paths), in one pass through its
+/// TOML form: the scenario is read and checked once, with all the values in it.
+fn with_fields(s: &Scenario, values: &[(String, f64)]) -> Result<Scenario, ScenarioError> {
+    let mut root = toml::Value::try_from(s).expect("a scenario serializes");
+    for (path, value) in values {
+        set_in(&mut root, path, *value)?;
+    }
+    let text = toml::to_string(&root).expect("serializes");
+    Scenario::from_toml(&text)
+}
+
+/// Sets the numeric entry at `path` of a scenario's TOML form `root`.
+fn set_in(root: &mut toml::Value, path: &str, value: f64) -> Result<(), ScenarioError> {
     let bad = |reason: String| ScenarioError::Invalid {
         field: path.into(),
         reason,
     };
-    let mut root = toml::Value::try_from(s).expect("a scenario serializes");
-    let mut node = &mut root;
+    let mut node = root;
     let parts: Vec<&str> = path.split('.').collect();
     // The offsets of `[truth]` are optional entries of maps: setting one adds it.
     let adds = parts.len() == 3 && parts[0] == "truth" && ["rel", "abs"].contains(&parts[1])
@@ -331,17 +346,17 @@ pub fn set_field(s: &Scenario, path: &str, value: f64) -> Result<Scenario, Scena
         toml::Value::Integer(_) => return Err(bad(format!("is a whole number; {value} is not"))),
         _ => return Err(bad("is not a number".into())),
     };
-    let text = toml::to_string(&root).expect("serializes");
-    Scenario::from_toml(&text)
+    Ok(())
 }
 
 /// The runs of `s` with the study variables `values` set: the scenario's runs, or why the
 /// values make it invalid (the run is then recorded as failed and the study goes on).
 pub fn runs_with(s: &Scenario, values: &[(String, f64)]) -> Result<Vec<RunSpec>, String> {
-    let mut sc = s.clone();
-    for (f, v) in values {
-        sc = set_field(&sc, f, *v).map_err(|e| e.to_string())?;
-    }
+    let sc = if values.is_empty() {
+        s.clone()
+    } else {
+        with_fields(s, values).map_err(|e| e.to_string())?
+    };
     sc.runs().map_err(|e| e.to_string())
 }
 
@@ -522,6 +537,33 @@ mod tests {
         let s = Stats::of([1.0, 2.0, 3.0, 4.0, 5.0, f64::NAN]);
         assert_eq!((s.n, s.mean, s.median), (5, 3.0, 3.0));
         assert!((s.p5 - 1.2).abs() < 1e-12 && (s.p95 - 4.8).abs() < 1e-12);
+    }
+
+    /// A study's variables set in one pass give the scenario of setting them one at a
+    /// time, bit for bit (a Monte Carlo draw sets five; each pass through TOML was most of a
+    /// study's planning), and a bad one is named.
+    #[test]
+    fn fields_set_at_once_are_fields_set_one_by_one() {
+        let s = Scenario::main();
+        let values: Vec<(String, f64)> = [
+            ("deadzone.d_plus", 0.123456789),
+            ("deadzone.d_minus", 0.3),
+            ("plant.I", 1.5003),
+            ("plant.J", 0.19981),
+            ("plant.ke", 10.0199),
+            ("truth.rel.I", -0.01),
+        ]
+        .iter()
+        .map(|&(f, v)| (f.to_string(), v))
+        .collect();
+        let mut one_by_one = s.clone();
+        for (f, v) in &values {
+            one_by_one = set_field(&one_by_one, f, *v).unwrap();
+        }
+        let at_once = runs_with(&s, &values).unwrap();
+        assert_eq!(format!("{at_once:?}"), format!("{:?}", one_by_one.runs().unwrap()));
+        let bad = [("plant.nope".to_string(), 1.0)];
+        assert!(runs_with(&s, &bad).unwrap_err().contains("plant.nope"));
     }
 
     #[test]

@@ -561,7 +561,10 @@ mod tests {
             one_by_one = set_field(&one_by_one, f, *v).unwrap();
         }
         let at_once = runs_with(&s, &values).unwrap();
-        assert_eq!(format!("{at_once:?}"), format!("{:?}", one_by_one.runs().unwrap()));
+        assert_eq!(
+            format!("{at_once:?}"),
+            format!("{:?}", one_by_one.runs().unwrap())
+        );
         let bad = [("plant.nope".to_string(), 1.0)];
         assert!(runs_with(&s, &bad).unwrap_err().contains("plant.nope"));
     }

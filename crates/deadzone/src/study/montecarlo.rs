@@ -148,6 +148,23 @@ pub fn converged(r: &RunRecord, tol: f64) -> bool {
 /// read it back: the folder is another process's once this one has released it).
 pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written, OutputError> {
     let mc = s.montecarlo.as_ref().expect("planned");
+    // The worst runs are run again while the summary's figures are drawn.
+    let (summary, worst) = crate::parallel::join(
+        || write_summary(dir, s, records),
+        || write_worst(dir, s, records, mc.keep_worst),
+    );
+    let (mut files, summary) = summary?;
+    files.extend(worst?);
+    Ok(Written { files, summary })
+}
+
+/// The summary files of [`write()`] but the worst runs', and the text of `summary.md`.
+fn write_summary(
+    dir: &Path,
+    s: &Scenario,
+    records: &[RunRecord],
+) -> Result<(Vec<PathBuf>, String), OutputError> {
+    let mc = s.montecarlo.as_ref().expect("planned");
     let output = s.signals().output;
     let mut files = vec![write_atomic(
         &dir.join("summary.csv"),
@@ -287,8 +304,7 @@ pub fn write(dir: &Path, s: &Scenario, records: &[RunRecord]) -> Result<Written,
     files.push(write_atomic(&dir.join("stats.csv"), stats_csv.as_bytes())?);
     files.push(write_atomic(&dir.join("bands.csv"), bands_csv.as_bytes())?);
     files.push(write_atomic(&dir.join("summary.md"), md.as_bytes())?);
-    files.extend(write_worst(dir, s, records, mc.keep_worst)?);
-    Ok(Written { files, summary: md })
+    Ok((files, md))
 }
 
 /// What [`write()`] wrote.
@@ -366,34 +382,37 @@ fn write_worst(
     count: usize,
 ) -> Result<Vec<PathBuf>, OutputError> {
     let cand = worst_runs(records, count);
+    if cand.is_empty() {
+        return Ok(Vec::new());
+    }
     let Ok(jobs) = plan(s) else {
         return Ok(Vec::new());
     };
-    let mut files = Vec::new();
-    for r in cand {
+    // Side by side: each run writes files of its own (in the order of `cand`).
+    let written = crate::parallel::try_map(&cand, |r| {
         let Some(Ok(spec)) = jobs
             .iter()
             .find(|j| j.index == r.index)
             .map(|j| j.spec.as_ref())
         else {
-            continue;
+            return Ok(Vec::new());
         };
         // Recorded as a run of `run` is (at most `Recording::LIMIT` rows in memory) and
         // written as one: about `[output] csv_rows` rows.
         let Ok(o) = execute_recording(spec, &|_| {}, &NEVER, Recording::bounded()) else {
-            continue;
+            return Ok(Vec::new());
         };
         if o.trajectory.is_empty() {
-            continue;
+            return Ok(Vec::new());
         }
         let stem = dir
             .join("worst")
             .join(format!("{:06}_{}", r.index, spec.stem()));
-        files.push(save_run_csv(
+        let mut files = vec![save_run_csv(
             &stem.with_extension("csv"),
             &o,
             s.output.csv_rows,
-        )?);
+        )?];
         files.extend(plot::case_figure(
             &stem,
             &worst_title(s, r),
@@ -401,8 +420,9 @@ fn write_worst(
             &[(spec.condition.label(), &o.trajectory)],
             spec.d(),
         )?);
-    }
-    Ok(files)
+        Ok::<_, OutputError>(files)
+    })?;
+    Ok(written.into_iter().flatten().collect())
 }
 
 #[cfg(test)]

@@ -449,3 +449,36 @@ proptest! {
         prop_assert_eq!(same_bits(&a), same_bits(&b));
     }
 }
+
+/// Registers and constants among a program's outputs land at their own indices, in a buffer
+/// of exactly the outputs, a longer one (the rest untouched) and a shorter one (the first
+/// outputs), over `f64` and over dual numbers.
+#[test]
+fn outputs_of_both_kinds_land_in_place() {
+    let prm = [2.0, 0.0];
+    let exprs = ["x1 * M", "3", "sin(x2)", "M + 1", "x1"].map(p);
+    let refs: Vec<&Expr> = exprs.iter().collect();
+    let program = Program::new(&refs, &prm).unwrap();
+    let x = [0.5, 1.25, 0.0];
+    let want = [1.0, 3.0, 1.25f64.sin(), 3.0, 0.5];
+    let mut exact = [f64::NAN; 5];
+    program.eval(&x, &mut exact);
+    assert_eq!(exact.map(f64::to_bits), want.map(f64::to_bits));
+    let mut longer = [-7.0; 7];
+    program.eval(&x, &mut longer);
+    assert_eq!(
+        longer[..5].iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        want.map(f64::to_bits)
+    );
+    assert_eq!(longer[5..], [-7.0, -7.0]);
+    let mut shorter = [f64::NAN; 3];
+    program.eval(&x, &mut shorter);
+    assert_eq!(
+        shorter.map(f64::to_bits),
+        [want[0], want[1], want[2]].map(f64::to_bits)
+    );
+    let xd = x.map(|v| Dual64::new(v, 1.0));
+    let mut dual = [Dual64::from(f64::NAN); 5];
+    program.eval(&xd, &mut dual);
+    assert_eq!(dual.map(|d| d.eps), [2.0, 0.0, 1.25f64.cos(), 0.0, 1.0]);
+}

@@ -240,8 +240,7 @@ pub fn execute_with<Rec: RunRecorder>(
     cancel: &AtomicBool,
     recorder: Rec,
 ) -> Result<(Rec, Option<SimError>), RunError> {
-    static NONE: Tapes = Tapes::none();
-    execute_shared(spec, progress, cancel, recorder, &NONE)
+    execute_shared(spec, progress, cancel, recorder, &Tapes::none())
 }
 
 /// As [`execute_with`], reading the reference model's trajectory from `tapes` when it has

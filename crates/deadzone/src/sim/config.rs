@@ -17,6 +17,16 @@ pub struct SimConfig {
     pub alpha_ratio_min: f64,
 }
 
+impl SimConfig {
+    /// The RK4 steps of a control period and their length: `(n, h)` with
+    /// `n = max(substeps, 1)` and `h = T_s / n` \[s\]. The loop and the reference tapes
+    /// ([`ReferenceTape`](super::ReferenceTape)) integrate with these.
+    pub fn rk4_steps(&self) -> (usize, f64) {
+        let n = self.substeps.max(1);
+        (n, self.ts / n as f64)
+    }
+}
+
 impl Default for SimConfig {
     /// `T_s` = 1 ms, one RK4 step a period, 0 periods, bound 1e6, `α` ratio 1e-3.
     fn default() -> Self {

@@ -75,8 +75,7 @@ where
         let tape = *tape;
         controller.reset();
         let ts = config.ts;
-        let substeps = config.substeps.max(1);
-        let h = ts / substeps as f64;
+        let (substeps, h) = config.rk4_steps();
         let rows = config.steps + 1;
         recorder.start(N, R, ts, rows);
         let mut traj = recorder;

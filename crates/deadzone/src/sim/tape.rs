@@ -89,8 +89,7 @@ impl<Rf: Reference, const R: usize> ReferenceTape<Rf, R> {
         cancel: &AtomicBool,
     ) -> Option<Self> {
         let (ts, steps) = (config.ts, config.steps);
-        let substeps = config.substeps.max(1);
-        let h = ts / substeps as f64;
+        let (substeps, h) = config.rk4_steps();
         let mut zm = Vec::with_capacity(steps + 1);
         let mut r = Vec::with_capacity(steps + 1);
         {
@@ -165,14 +164,10 @@ impl<Rf, const R: usize> ReferenceTape<Rf, R> {
             Err("it was computed for other gains F")
         } else if bits(&self.zm[0]) != bits(zm0) {
             Err("it was computed from another zm0")
-        } else if self.ts.to_bits() != config.ts.to_bits()
-            || self.substeps != config.substeps.max(1)
-        {
-            Err(if self.substeps == config.substeps.max(1) {
-                "it was computed for another ts"
-            } else {
-                "it was computed for another number of substeps"
-            })
+        } else if self.ts.to_bits() != config.ts.to_bits() {
+            Err("it was computed for another ts")
+        } else if self.substeps != config.rk4_steps().0 {
+            Err("it was computed for another number of substeps")
         } else if self.len() <= config.steps {
             Err("it is shorter than the run")
         } else {
@@ -222,7 +217,7 @@ impl TapeKey {
             zm0: bits(zm0),
             sine: [sine.amp, sine.omega, sine.bias].map(f64::to_bits),
             ts: config.ts.to_bits(),
-            substeps: config.substeps.max(1),
+            substeps: config.rk4_steps().0,
             steps: config.steps,
         }
     }
@@ -353,9 +348,10 @@ impl Tapes {
         Claim(cell.map(|c| (c, &self.made)))
     }
 
-    /// [`claim`](Self::claim) and [`Claim::tape`] at once: the tape of the trajectory of
-    /// `model` driven by `sine` from `zm0` under `config`, for one of its planned runs.
-    pub fn get<const R: usize>(
+    /// [`claim`](Self::claim) and [`Claim::tape`] at once, never cancelled (the tests'
+    /// shorthand; a run claims first and asks later, [`run::execute_shared`](crate::run::execute_shared)).
+    #[cfg(test)]
+    fn get<const R: usize>(
         &self,
         model: &ReferenceModel<f64, R>,
         sine: &Sine,
@@ -383,9 +379,6 @@ impl Tapes {
 pub struct Claim<'a>(Option<(Shared, &'a AtomicUsize)>);
 
 impl Claim<'_> {
-    /// No tape: the run integrates its model itself.
-    pub const NONE: Self = Claim(None);
-
     /// The claimed tape, made now if no other run has made it: the trajectory of `model`
     /// driven by `sine` from `zm0` under `config`, which must be those of the claimed key
     /// (the simulator checks it: [`SimBuilder::tape`](super::SimBuilder::tape)). `None` when
@@ -510,10 +503,9 @@ mod tests {
         assert_ne!(tapes.live_bytes(), 0);
         drop(tapes.claim(&key));
         assert_eq!(tapes.live_bytes(), 0, "closed by its last claim");
-        let never = AtomicBool::new(false);
-        assert!(Claim::NONE
-            .tape(&model(), &SINE, &zm0, &c, &never)
-            .is_none());
+        let (never, none) = (AtomicBool::new(false), Tapes::none());
+        let unplanned = none.claim(&key);
+        assert!(unplanned.tape(&model(), &SINE, &zm0, &c, &never).is_none());
     }
 
     /// A tape whose making is cancelled is none, for its maker and for the runs after it.

@@ -59,7 +59,8 @@ impl<P: ControlAffine<N>, const N: usize, const R: usize> Engine<P, N, R> {
     }
 
     /// The engine for `plant` with its chain compiled: traced once into one program in
-    /// `f64`, which [`Linearization::normal_form`] evaluates, giving the same values bit for
+    /// `f64` (run as native code where it can be made, as a text plant's own `f + g·u`),
+    /// which [`Linearization::normal_form`] evaluates, giving the same values bit for
     /// bit as [`Engine::new`]'s; that also tells the plant the fields at the state
     /// ([`ControlAffine::fields_known`]). A plant whose evaluation branches on a value
     /// (`abs` of a dual number asks for its sign) cannot be traced: the engine then
@@ -70,7 +71,10 @@ impl<P: ControlAffine<N>, const N: usize, const R: usize> Engine<P, N, R> {
     /// As [`Engine::new`].
     pub fn compiled(plant: P) -> Self {
         let mut engine = Self::new(plant);
-        engine.program = normal_form_program(&engine.plant, R);
+        engine.program = normal_form_program(&engine.plant, R).map(|mut p| {
+            p.make_native();
+            p
+        });
         engine
     }
 

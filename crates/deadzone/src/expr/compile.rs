@@ -422,6 +422,7 @@ pub(super) fn linearize(
         vars,
         registers,
         checks,
+        native: Default::default(),
     }
 }
 

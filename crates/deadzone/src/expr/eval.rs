@@ -205,6 +205,9 @@ pub struct Program {
     pub(crate) registers: usize,
     /// What [`Program::check_smooth`] needs (empty for a program of a selection of outputs).
     pub(crate) checks: super::smooth::Checks,
+    /// Its native code, which [`Program::eval_f64`] runs when it is made
+    /// ([`Program::make_native`]).
+    pub(crate) native: super::native::Native,
 }
 
 /// The most registers [`Program::eval_f64`] evaluates without allocating ([`trace`](super::trace)
@@ -277,11 +280,30 @@ impl Program {
         self.eval_vars(x, out);
     }
 
-    /// [`Program::eval_array`] in `f64`, without allocating for a program of up to
-    /// [`F64_REGISTERS`] registers (a traced program, [`trace`](super::trace), has many more
-    /// values than a plant's own: its register file of `f64` still fits on the stack).
+    /// Makes the program's native code ([`native`](super::native)), which
+    /// [`Program::eval_f64`] then runs: for the programs a run evaluates at every step. Where
+    /// native code is not made, the program stays interpreted (the same values).
+    pub(crate) fn make_native(&mut self) {
+        self.native = super::native::compile(self);
+    }
+
+    /// Whether [`Program::eval_f64`] runs native code.
+    pub(crate) fn is_native(&self) -> bool {
+        self.native.get().is_some()
+    }
+
+    /// [`Program::eval_array`] in `f64`, by its native code when it has been made
+    /// ([`Program::make_native`]) and `x` and `out` hold every variable and output; otherwise
+    /// interpreted, without allocating for a program of up to [`F64_REGISTERS`] registers (a
+    /// traced program, [`trace`](super::trace), has many more values than a plant's own: its
+    /// register file of `f64` still fits on the stack). The same values either way.
     #[inline]
     pub(crate) fn eval_f64<const N: usize>(&self, x: &[f64; N], out: &mut [f64]) {
+        if let Some(f) = self.native.get() {
+            if f.call(x, out).is_ok() {
+                return;
+            }
+        }
         let Ok(()) = match self.registers {
             65..=128 => self.run_in(&mut [0.0; 128], x, out, &mut NoHook),
             129..=F64_REGISTERS => self.run_in(&mut [0.0; F64_REGISTERS], x, out, &mut NoHook),

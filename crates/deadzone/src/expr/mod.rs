@@ -81,6 +81,7 @@
 mod ast;
 mod compile;
 mod eval;
+mod native;
 mod parse;
 mod smooth;
 mod trace;

@@ -144,7 +144,7 @@ pub struct ModelPlant {
     f: Program,
     g: Program,
     h: Program,
-    /// `f` then `g`.
+    /// `f` then `g`, native code where it can be made (`expr::native`).
     fg: Program,
     eta: Vec<Program>,
 }
@@ -269,17 +269,26 @@ impl ModelPlant {
             })?
             .into_iter();
         let mut next = || programs.next().expect("one program per selection");
+        let (all, f, g, h, mut fg) = (next(), next(), next(), next(), next());
+        // `f + g·u` at every RK4 stage of a run: native code where it can be made.
+        fg.make_native();
         Ok(Self {
             name: spec.name.clone(),
             signals,
             states,
-            all: next(),
-            f: next(),
-            g: next(),
-            h: next(),
-            fg: next(),
+            all,
+            f,
+            g,
+            h,
+            fg,
             eta: (0..eta.len()).map(|_| next()).collect(),
         })
+    }
+
+    /// Whether its `f + g·u`, in a run's every RK4 stage, runs as native code (x86-64
+    /// unless `DEADZONE_JIT=off`; otherwise interpreted, with the same values).
+    pub fn is_native(&self) -> bool {
+        self.fg.is_native()
     }
 
     /// The model's name.
@@ -424,7 +433,7 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
             );
         }
         let mut fg = [0.0; 2 * MAX_STATES];
-        self.fg.eval_array(x, &mut fg[..2 * N]);
+        self.fg.eval_f64(x, &mut fg[..2 * N]);
         (
             core::array::from_fn(|i| fg[i]),
             core::array::from_fn(|i| fg[N + i]),
@@ -440,7 +449,7 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
             return core::array::from_fn(|i| f[i] + g[i] * u);
         }
         let mut fg = [0.0; 2 * MAX_STATES];
-        self.fg.eval_array(x, &mut fg[..2 * N]);
+        self.fg.eval_f64(x, &mut fg[..2 * N]);
         core::array::from_fn(|i| fg[i] + fg[N + i] * u)
     }
 }

@@ -1,0 +1,279 @@
+use super::*;
+use Operand::{Const, Reg};
+
+extern "C" fn sin(x: f64) -> f64 {
+    x.sin()
+}
+extern "C" fn powf(x: f64, y: f64) -> f64 {
+    x.powf(y)
+}
+extern "C" fn powi(x: f64, n: i32) -> f64 {
+    x.powi(n)
+}
+
+/// Values with every kind of bits: signed zeros, subnormals, infinities, NaN, and ordinary
+/// numbers of both signs and many magnitudes.
+fn values() -> Vec<f64> {
+    let mut v = vec![
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        f64::MIN_POSITIVE / 8.0,
+        -f64::MIN_POSITIVE,
+        f64::MAX,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        1e-300,
+        3e300,
+    ];
+    let mut s = 0x9e37_79b9_7f4a_7c15_u64;
+    for _ in 0..40 {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        let m = (s >> 11) as f64 / (1u64 << 53) as f64;
+        v.push((m - 0.5) * 10f64.powi((s % 13) as i32 - 6));
+    }
+    v
+}
+
+/// Equal as results: the same bits, or both NaN (x86 and Rust agree on NaN-ness, not on
+/// which payload an operation of two NaNs keeps).
+fn same(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+/// A function of two inputs with one output, made by `body` on registers 0, 1 (the inputs)
+/// and 2 (a scratch register), the output being register 2.
+fn two(body: impl Fn(&mut Builder)) -> Function {
+    let mut b = Builder::new(2, 3, 1).unwrap();
+    body(&mut b);
+    b.store(2);
+    b.output(0, Reg(2));
+    b.finish().unwrap()
+}
+
+fn check(f: &Function, want: impl Fn(f64, f64) -> f64, what: &str) {
+    let vs = values();
+    let mut out = [0.0];
+    for &a in &vs {
+        for &b in &vs {
+            f.call(&[a, b], &mut out).unwrap();
+            assert!(
+                same(out[0], want(a, b)),
+                "{what}({a:e}, {b:e}) = {:e}, want {:e}",
+                out[0],
+                want(a, b)
+            );
+        }
+    }
+}
+
+#[test]
+fn each_operation_is_its_f64_operation_bit_for_bit() {
+    let ops = [
+        (Arith::Add, (|a, b| a + b) as fn(f64, f64) -> f64, "add"),
+        (Arith::Sub, |a, b| a - b, "sub"),
+        (Arith::Mul, |a, b| a * b, "mul"),
+        (Arith::Div, |a, b| a / b, "div"),
+    ];
+    for (op, want, name) in ops {
+        let f = two(|b| {
+            b.load(Reg(0));
+            b.arith(op, Reg(1));
+        });
+        check(&f, want, name);
+        // The right operand a constant, the left one too.
+        let f = two(|b| {
+            b.load(Reg(0));
+            b.arith(op, Const(-2.75));
+        });
+        check(&f, |a, _| want(a, -2.75), name);
+        let f = two(|b| {
+            b.load(Const(0.3));
+            b.arith(op, Reg(1));
+        });
+        check(&f, |_, x| want(0.3, x), name);
+        // a op (b · k), rounded twice.
+        let f = two(|b| {
+            b.load(Reg(0));
+            b.arith_product(op, Reg(1), Const(1.1));
+        });
+        check(&f, |a, x| want(a, x * 1.1), name);
+    }
+    let f = two(|b| {
+        b.load(Reg(1));
+        b.neg();
+    });
+    check(&f, |_, b| -b, "neg");
+    let f = two(|b| {
+        b.load(Reg(0));
+        b.abs();
+    });
+    check(&f, |a, _| a.abs(), "abs");
+    let f = two(|b| {
+        b.load(Reg(0));
+        b.sqrt();
+    });
+    check(&f, |a, _| a.sqrt(), "sqrt");
+    let f = two(|b| {
+        b.load(Reg(0));
+        b.call(sin);
+    });
+    check(&f, |a, _| a.sin(), "sin");
+    let f = two(|b| {
+        b.load(Reg(0));
+        b.call_with(powf, Reg(1));
+    });
+    check(&f, f64::powf, "powf");
+    let f = two(|b| {
+        b.load(Const(2.5));
+        b.call_with(powf, Reg(0));
+    });
+    check(&f, |a, _| 2.5f64.powf(a), "powf");
+    for n in [-3, 0, 1, 7] {
+        let f = two(|b| {
+            b.load(Reg(0));
+            b.call_int(powi, n);
+        });
+        check(&f, |a, _| a.powi(n), "powi");
+    }
+}
+
+#[test]
+fn a_program_keeps_its_registers_across_calls() {
+    // r2 = x0 · x1; r3 = sin(x0); r4 = r2 + r3 (read after the call clobbered every
+    // caller-saved register); out = [r4, r2, 7, x1], the registers rewritten in place.
+    let mut b = Builder::new(2, 5, 4).unwrap();
+    b.load(Reg(0));
+    b.arith(Arith::Mul, Reg(1));
+    b.store(2);
+    b.load(Reg(0));
+    b.call(sin);
+    b.store(3);
+    b.load(Reg(2));
+    b.arith(Arith::Add, Reg(3));
+    b.store(4);
+    b.load(Reg(4));
+    b.arith(Arith::Mul, Const(0.5));
+    b.store(4);
+    b.output(0, Reg(4));
+    b.output(1, Reg(2));
+    b.output(2, Const(7.0));
+    b.output(3, Reg(1));
+    let f = b.finish().unwrap();
+    assert_eq!((f.vars(), f.outputs()), (2, 4));
+    let mut out = [f64::NAN; 5];
+    for &(x0, x1) in &[(0.5, 2.0), (-3.0, 1e10), (0.0, -0.0)] {
+        f.call(&[x0, x1], &mut out).unwrap();
+        let r2 = x0 * x1;
+        let want = [(r2 + x0.sin()) * 0.5, r2, 7.0, x1];
+        for k in 0..4 {
+            assert!(
+                same(out[k], want[k]),
+                "output {k}: {} != {}",
+                out[k],
+                want[k]
+            );
+        }
+        assert!(out[4].is_nan(), "beyond the outputs, out is left as it is");
+    }
+}
+
+#[test]
+fn a_function_is_called_from_threads_at_once() {
+    let f = two(|b| {
+        b.load(Reg(0));
+        b.call(sin);
+        b.arith(Arith::Mul, Reg(1));
+    });
+    std::thread::scope(|s| {
+        for t in 0..4 {
+            let f = &f;
+            s.spawn(move || {
+                let mut out = [0.0];
+                for i in 0..10_000 {
+                    let (a, b) = (i as f64 * 1e-3, t as f64);
+                    f.call(&[a, b], &mut out).unwrap();
+                    assert_eq!(out[0].to_bits(), (a.sin() * b).to_bits());
+                }
+            });
+        }
+    });
+}
+
+#[test]
+fn what_the_builder_refuses() {
+    let err = |body: &dyn Fn(&mut Builder)| {
+        let mut b = Builder::new(2, 4, 1).unwrap();
+        body(&mut b);
+        b.finish().unwrap_err().to_string()
+    };
+    assert_eq!(
+        err(&|b| {
+            b.load(Reg(4));
+            b.output(0, Reg(0));
+        }),
+        "register 4 is not one of the program's 4 registers"
+    );
+    assert_eq!(
+        err(&|b| {
+            b.load(Reg(3));
+            b.output(0, Reg(0));
+        }),
+        "register 3 is read before it is written"
+    );
+    assert_eq!(
+        err(&|b| {
+            b.neg();
+            b.output(0, Reg(0));
+        }),
+        "an operation on the accumulator before any value was loaded"
+    );
+    assert_eq!(
+        err(&|b| b.store(1)),
+        "an operation on the accumulator before any value was loaded"
+    );
+    assert_eq!(
+        err(&|b| b.output(1, Reg(0))),
+        "output 1 is not one of the program's 1 outputs"
+    );
+    assert_eq!(err(&|b| b.load(Reg(0))), "output 0 is never written");
+    // The first problem is the one reported.
+    assert_eq!(
+        err(&|b| {
+            b.load(Reg(9));
+            b.load(Reg(3));
+        }),
+        "register 9 is not one of the program's 4 registers"
+    );
+    assert!(matches!(
+        Builder::new(3, 2, 1),
+        Err(Error::Vars {
+            vars: 3,
+            registers: 2
+        })
+    ));
+    assert!(matches!(
+        Builder::new(1, 501, 1),
+        Err(Error::TooLarge { registers: 501 })
+    ));
+    assert!(Builder::new(1, 500, 1).is_ok());
+}
+
+#[test]
+fn a_call_with_short_buffers_is_refused() {
+    let f = two(|b| b.load(Reg(1)));
+    let mut out = [0.0];
+    assert_eq!(
+        f.call(&[1.0], &mut out).unwrap_err().to_string(),
+        "the function reads 2 values and writes 1; given 1 and room for 1"
+    );
+    assert!(f.call(&[1.0, 2.0], &mut []).is_err());
+    // Longer buffers are fine: the values beyond are neither read nor written.
+    let mut out = [0.0, 5.0];
+    f.call(&[1.0, 2.0, f64::NAN], &mut out).unwrap();
+    assert_eq!(out, [2.0, 5.0]);
+}

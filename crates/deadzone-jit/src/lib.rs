@@ -4,7 +4,8 @@
 //! through the dual numbers) into a flat program of `f64` operations on registers. Its
 //! interpreter spends about twelve instructions of dispatch around each one that computes.
 //! A [`Builder`] turns such a program into one native function instead: every operation is one
-//! or two SSE2 instructions on a register file in the function's own stack frame, and the
+//! or two SSE2 instructions on `xmm` registers (the first fourteen of the program's; the
+//! others, and values kept across a call, in the function's own stack frame), and the
 //! elementary functions (`sin`, `exp`, `powf`, …) are calls to the `extern "C"` functions the
 //! caller passes. SSE2's `addsd`, `subsd`, `mulsd`, `divsd` and `sqrtsd` are the IEEE 754
 //! operations Rust's `f64` arithmetic compiles to (no fused multiply-add, no reassociation),

@@ -277,3 +277,139 @@ fn a_call_with_short_buffers_is_refused() {
     f.call(&[1.0, 2.0, f64::NAN], &mut out).unwrap();
     assert_eq!(out, [2.0, 5.0]);
 }
+
+/// A step of a random program, built into native code and evaluated here directly.
+#[derive(Debug, Clone, Copy)]
+enum T {
+    Arith(Arith, u32, Operand),
+    Product(Arith, u32, u32, f64),
+    Neg(u32),
+    Sqrt(u32),
+    Sin(u32),
+    Pow(u32, u32),
+    Powi(u32, i32),
+}
+
+fn apply(op: Arith, a: f64, b: f64) -> f64 {
+    match op {
+        Arith::Add => a + b,
+        Arith::Sub => a - b,
+        Arith::Mul => a * b,
+        Arith::Div => a / b,
+    }
+}
+
+/// Random programs over more registers than there are `xmm` registers, with calls between
+/// (so that values live in `xmm`, in the frame, across calls and after them), against the
+/// same steps evaluated in Rust.
+#[test]
+fn random_programs_are_their_steps() {
+    let mut s = 0x2545_f491_4f6c_dd1d_u64;
+    let mut next = move |m: u64| {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        s % m
+    };
+    let ops = [Arith::Add, Arith::Sub, Arith::Mul, Arith::Div];
+    for registers in [3u32, 6, 14, 15, 24, 40] {
+        for _ in 0..40 {
+            let vars = 1 + next(u64::from(registers.min(5))) as u32;
+            let mut written = vars;
+            let mut program = Vec::new();
+            for _ in 0..30 {
+                let w = u64::from(written);
+                let (a, c) = (next(w) as u32, next(w) as u32);
+                let op = ops[next(4) as usize];
+                let t = match next(9) {
+                    0 | 1 => T::Arith(op, a, Operand::Reg(c)),
+                    2 => T::Arith(op, a, Const(0.75)),
+                    3 => T::Product(op, a, c, -1.25),
+                    4 => T::Neg(a),
+                    5 => T::Sqrt(a),
+                    6 => T::Sin(a),
+                    7 => T::Pow(a, c),
+                    _ => T::Powi(a, next(5) as i32 - 2),
+                };
+                // Into a register already written (reused) or the next one.
+                let dst = if written < registers && next(2) == 0 {
+                    written += 1;
+                    written - 1
+                } else {
+                    next(u64::from(written)) as u32
+                };
+                program.push((t, dst));
+            }
+            let outputs: Vec<u32> = (0..4).map(|_| next(u64::from(written)) as u32).collect();
+            let mut b = Builder::new(vars as usize, registers as usize, outputs.len()).unwrap();
+            for &(t, dst) in &program {
+                match t {
+                    T::Arith(op, a, x) => {
+                        b.load(Reg(a));
+                        b.arith(op, x);
+                    }
+                    T::Product(op, a, x, k) => {
+                        b.load(Reg(a));
+                        b.arith_product(op, Reg(x), Const(k));
+                    }
+                    T::Neg(a) => {
+                        b.load(Reg(a));
+                        b.neg();
+                    }
+                    T::Sqrt(a) => {
+                        b.load(Reg(a));
+                        b.sqrt();
+                    }
+                    T::Sin(a) => {
+                        b.load(Reg(a));
+                        b.call(sin);
+                    }
+                    T::Pow(a, x) => {
+                        b.load(Reg(a));
+                        b.call_with(powf, Reg(x));
+                    }
+                    T::Powi(a, n) => {
+                        b.load(Reg(a));
+                        b.call_int(powi, n);
+                    }
+                }
+                b.store(dst);
+            }
+            for (k, &r) in outputs.iter().enumerate() {
+                b.output(k, Reg(r));
+            }
+            let f = b.finish().unwrap();
+            for trial in 0..5 {
+                let x: Vec<f64> = (0..vars)
+                    .map(|i| 0.3 + 0.7 * f64::from(i) - 0.45 * f64::from(trial))
+                    .collect();
+                let mut regs = vec![0.0; registers as usize];
+                regs[..vars as usize].copy_from_slice(&x);
+                for &(t, dst) in &program {
+                    let g = |r: u32| regs[r as usize];
+                    regs[dst as usize] = match t {
+                        T::Arith(op, a, Reg(c)) => apply(op, g(a), g(c)),
+                        T::Arith(op, a, Const(k)) => apply(op, g(a), k),
+                        T::Product(op, a, c, k) => apply(op, g(a), g(c) * k),
+                        T::Neg(a) => -g(a),
+                        T::Sqrt(a) => g(a).sqrt(),
+                        T::Sin(a) => g(a).sin(),
+                        T::Pow(a, c) => g(a).powf(g(c)),
+                        T::Powi(a, n) => g(a).powi(n),
+                    };
+                }
+                let want: Vec<f64> = outputs.iter().map(|&r| regs[r as usize]).collect();
+                let mut got = vec![0.0; outputs.len()];
+                f.call(&x, &mut got).unwrap();
+                for k in 0..outputs.len() {
+                    assert!(
+                        same(got[k], want[k]),
+                        "{registers} registers, output {k}: {} != {}\n{program:?}",
+                        got[k],
+                        want[k]
+                    );
+                }
+            }
+        }
+    }
+}

@@ -5,9 +5,8 @@
 //! ```text
 //! push rbx                      ; rbx (callee-saved) keeps `out` across calls
 //! mov  rbx, rsi
-//! sub  rsp, frame               ; the register file: register r at [rsp + 8r]
-//! movsd xmm0, [rdi + 8i]        ; for each variable i: copied into its register
-//! movsd [rsp + 8i], xmm0
+//! sub  rsp, frame               ; a slot for every register: register r at [rsp + 8r]
+//! movsd xmm(2+i), [rdi + 8i]    ; each variable i into its register
 //! …                             ; the program, through xmm0 (the accumulator) and xmm1
 //! movsd [rbx + 8k], xmm0        ; output k
 //! add  rsp, frame
@@ -15,11 +14,21 @@
 //! ret
 //! ```
 //!
+//! Registers `0..14` of the program live in `xmm2..xmm15`, the others in their frame slots.
+//! A call may change every `xmm` register, so before one the values still read after it
+//! ([`Emitter::finish`] knows the whole program, and so which) are written to their slots,
+//! and after it they are read from there until stored again. A value therefore goes
+//! through memory only across a call or beyond the fourteenth register, not between two
+//! operations, which would put a store and a load on the chain of every dependent one.
+//!
 //! At entry `rsp ≡ 8 (mod 16)`; after `push rbx` and a frame rounded up to 16 bytes it is
 //! aligned, as a call needs. The constants, and the masks of `neg` (the sign bit) and `abs`
 //! (all but the sign bit), follow the code, read RIP-relative. The accumulator remembers which
-//! register it holds after a store, so that the next operation on that value does not load it
-//! again.
+//! register it holds after a store, so that the next operation on that value does not copy
+//! it again.
+
+// dynasm's expansion of a dynamic register `Rx(n)` converts `n` with `.into()`, to `u8`.
+#![allow(clippy::useless_conversion)]
 
 use std::collections::HashMap;
 use std::io;
@@ -90,27 +99,173 @@ impl Function {
     }
 }
 
+/// One step of the program, recorded until [`Emitter::finish`] knows the whole program
+/// (which registers are still read after each call).
+#[derive(Clone, Copy)]
+enum Step {
+    Load(Operand),
+    Arith(Arith, Operand),
+    Product(Arith, Operand, Operand),
+    Neg,
+    Abs,
+    Sqrt,
+    Call(Unary),
+    CallWith(Binary, Operand),
+    CallInt(WithInt, i32),
+    Store(u32),
+    Output(usize, Operand),
+}
+
+impl Step {
+    /// The registers the step reads.
+    fn reads(&self) -> impl Iterator<Item = u32> {
+        let (a, b) = match *self {
+            Step::Load(x) | Step::Arith(_, x) | Step::CallWith(_, x) | Step::Output(_, x) => {
+                (Some(x), None)
+            }
+            Step::Product(_, x, k) => (Some(x), Some(k)),
+            _ => (None, None),
+        };
+        [a, b].into_iter().flatten().filter_map(|x| match x {
+            Operand::Reg(r) => Some(r),
+            Operand::Const(_) => None,
+        })
+    }
+
+    fn is_call(&self) -> bool {
+        matches!(self, Step::Call(_) | Step::CallWith(..) | Step::CallInt(..))
+    }
+}
+
+/// Registers `0..XMM` live in `xmm2..xmm15` (`xmm0` is the accumulator, `xmm1` the second
+/// operand of a product or a call); the others, and any register across a call (which may
+/// change every `xmm`), in the frame.
+const XMM: u32 = 14;
+
 /// Where an operand is read from.
 #[derive(Clone, Copy)]
 enum Place {
+    /// An `xmm` register.
+    Xmm(u8),
     /// The register file, at this offset from `rsp`.
     Frame(i32),
     /// A constant after the code.
     Data(DynamicLabel),
 }
 
-/// `$ins $xmm, QWORD <operand>` for an operand in the frame or among the constants.
+/// `$ins $xmm, <operand>` for an operand in an `xmm` register, the frame or the constants.
 macro_rules! with {
     ($s:ident, $ins:ident $xmm:ident, $x:expr) => {
         match $s.place($x) {
+            Place::Xmm(n) => dynasm!($s.asm ; .arch x64 ; $ins $xmm, Rx(n)),
             Place::Frame(off) => dynasm!($s.asm ; .arch x64 ; $ins $xmm, QWORD [rsp + off]),
             Place::Data(l) => dynasm!($s.asm ; .arch x64 ; $ins $xmm, QWORD [=>l]),
         }
     };
 }
 
+/// The steps of a program, then its code.
 #[derive(Debug)]
 pub(crate) struct Emitter {
+    vars: usize,
+    registers: usize,
+    steps: Vec<Step>,
+}
+
+impl core::fmt::Debug for Step {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Step::Load(x) => write!(f, "load {x:?}"),
+            Step::Arith(op, x) => write!(f, "{op:?} {x:?}"),
+            Step::Product(op, x, k) => write!(f, "{op:?} {x:?}·{k:?}"),
+            Step::Neg => f.write_str("neg"),
+            Step::Abs => f.write_str("abs"),
+            Step::Sqrt => f.write_str("sqrt"),
+            Step::Call(_) | Step::CallWith(..) | Step::CallInt(..) => f.write_str("call"),
+            Step::Store(r) => write!(f, "store {r}"),
+            Step::Output(k, x) => write!(f, "output {k} = {x:?}"),
+        }
+    }
+}
+
+impl Emitter {
+    pub(crate) fn new(vars: usize, registers: usize) -> Result<Self, Error> {
+        Ok(Emitter {
+            vars,
+            registers,
+            steps: Vec::new(),
+        })
+    }
+
+    pub(crate) fn load(&mut self, x: Operand) {
+        self.steps.push(Step::Load(x));
+    }
+    pub(crate) fn arith(&mut self, op: Arith, x: Operand) {
+        self.steps.push(Step::Arith(op, x));
+    }
+    pub(crate) fn arith_product(&mut self, op: Arith, x: Operand, k: Operand) {
+        self.steps.push(Step::Product(op, x, k));
+    }
+    pub(crate) fn neg(&mut self) {
+        self.steps.push(Step::Neg);
+    }
+    pub(crate) fn abs(&mut self) {
+        self.steps.push(Step::Abs);
+    }
+    pub(crate) fn sqrt(&mut self) {
+        self.steps.push(Step::Sqrt);
+    }
+    pub(crate) fn call(&mut self, f: Unary) {
+        self.steps.push(Step::Call(f));
+    }
+    pub(crate) fn call_with(&mut self, f: Binary, x: Operand) {
+        self.steps.push(Step::CallWith(f, x));
+    }
+    pub(crate) fn call_int(&mut self, f: WithInt, n: i32) {
+        self.steps.push(Step::CallInt(f, n));
+    }
+    pub(crate) fn store(&mut self, r: u32) {
+        self.steps.push(Step::Store(r));
+    }
+    pub(crate) fn output(&mut self, index: usize, x: Operand) {
+        self.steps.push(Step::Output(index, x));
+    }
+
+    /// For each step that calls, the registers read after it before they are stored again
+    /// (the values that must outlive the call).
+    fn live_across_calls(&self) -> Vec<Vec<u32>> {
+        let mut live = vec![false; self.registers];
+        let mut across = vec![Vec::new(); self.steps.len()];
+        for (i, step) in self.steps.iter().enumerate().rev() {
+            if step.is_call() {
+                across[i] = (0..self.registers as u32)
+                    .filter(|&r| live[r as usize])
+                    .collect();
+            }
+            if let Step::Store(r) = *step {
+                live[r as usize] = false;
+            }
+            for r in step.reads() {
+                live[r as usize] = true;
+            }
+        }
+        across
+    }
+
+    pub(crate) fn finish(self, vars: usize, outputs: usize) -> Result<Function, Error> {
+        debug_assert_eq!(vars, self.vars);
+        let across = self.live_across_calls();
+        let mut code = Code::new(self.registers)?;
+        code.prologue(self.vars);
+        for (step, live) in self.steps.iter().zip(&across) {
+            code.step(*step, live);
+        }
+        code.finish(vars, outputs)
+    }
+}
+
+/// The code being assembled, and where each register's value is.
+struct Code {
     asm: Assembler,
     entry: AssemblyOffset,
     frame: i32,
@@ -120,41 +275,38 @@ pub(crate) struct Emitter {
     magnitude: DynamicLabel,
     /// The register the accumulator equals, if known.
     holds: Option<u32>,
+    /// Whether register `r < XMM` has its value in `xmm(2 + r)`.
+    in_xmm: Vec<bool>,
+    /// Whether that value is not yet in its frame slot.
+    dirty: Vec<bool>,
 }
 
-impl Emitter {
-    pub(crate) fn new(vars: usize, registers: usize) -> Result<Self, Error> {
+impl Code {
+    fn new(registers: usize) -> Result<Self, Error> {
         let mut asm = Assembler::new().map_err(Error::Memory)?;
-        let frame = (8 * registers).next_multiple_of(16) as i32;
         let entry = asm.offset();
-        dynasm!(asm
-            ; .arch x64
-            ; push rbx
-            ; mov rbx, rsi
-            ; sub rsp, frame
-        );
-        for i in 0..vars as i32 {
-            dynasm!(asm
-                ; .arch x64
-                ; movsd xmm0, QWORD [rdi + 8 * i]
-                ; movsd QWORD [rsp + 8 * i], xmm0
-            );
-        }
         let sign = asm.new_dynamic_label();
         let magnitude = asm.new_dynamic_label();
-        Ok(Emitter {
+        Ok(Code {
             asm,
             entry,
-            frame,
+            frame: (8 * registers).next_multiple_of(16) as i32,
             consts: HashMap::new(),
             sign,
             magnitude,
             holds: None,
+            in_xmm: vec![false; XMM as usize],
+            dirty: vec![false; XMM as usize],
         })
+    }
+
+    fn xmm(r: u32) -> u8 {
+        2 + r as u8
     }
 
     fn place(&mut self, x: Operand) -> Place {
         match x {
+            Operand::Reg(r) if r < XMM && self.in_xmm[r as usize] => Place::Xmm(Self::xmm(r)),
             Operand::Reg(r) => Place::Frame(8 * r as i32),
             Operand::Const(k) => {
                 let asm = &mut self.asm;
@@ -168,94 +320,148 @@ impl Emitter {
         }
     }
 
-    pub(crate) fn load(&mut self, x: Operand) {
+    /// Saves `out` in `rbx` (kept across calls), makes the frame, and brings in the
+    /// variables.
+    fn prologue(&mut self, vars: usize) {
+        let frame = self.frame;
+        dynasm!(self.asm
+            ; .arch x64
+            ; push rbx
+            ; mov rbx, rsi
+            ; sub rsp, frame
+        );
+        for i in 0..vars as u32 {
+            let off = 8 * i as i32;
+            if i < XMM {
+                let n = Self::xmm(i);
+                dynasm!(self.asm ; .arch x64 ; movsd Rx(n), QWORD [rdi + off]);
+                self.in_xmm[i as usize] = true;
+                self.dirty[i as usize] = true;
+            } else {
+                dynasm!(self.asm
+                    ; .arch x64
+                    ; movsd xmm0, QWORD [rdi + off]
+                    ; movsd QWORD [rsp + off], xmm0
+                );
+            }
+        }
+    }
+
+    fn step(&mut self, step: Step, live: &[u32]) {
+        match step {
+            Step::Load(x) => self.load(x),
+            Step::Arith(op, x) => {
+                match op {
+                    Arith::Add => with!(self, addsd xmm0, x),
+                    Arith::Sub => with!(self, subsd xmm0, x),
+                    Arith::Mul => with!(self, mulsd xmm0, x),
+                    Arith::Div => with!(self, divsd xmm0, x),
+                }
+                self.holds = None;
+            }
+            Step::Product(op, x, k) => {
+                self.second(x);
+                with!(self, mulsd xmm1, k);
+                match op {
+                    Arith::Add => dynasm!(self.asm ; .arch x64 ; addsd xmm0, xmm1),
+                    Arith::Sub => dynasm!(self.asm ; .arch x64 ; subsd xmm0, xmm1),
+                    Arith::Mul => dynasm!(self.asm ; .arch x64 ; mulsd xmm0, xmm1),
+                    Arith::Div => dynasm!(self.asm ; .arch x64 ; divsd xmm0, xmm1),
+                }
+                self.holds = None;
+            }
+            Step::Neg => {
+                let l = self.sign;
+                dynasm!(self.asm ; .arch x64 ; xorpd xmm0, OWORD [=>l]);
+                self.holds = None;
+            }
+            Step::Abs => {
+                let l = self.magnitude;
+                dynasm!(self.asm ; .arch x64 ; andpd xmm0, OWORD [=>l]);
+                self.holds = None;
+            }
+            Step::Sqrt => {
+                dynasm!(self.asm ; .arch x64 ; sqrtsd xmm0, xmm0);
+                self.holds = None;
+            }
+            Step::Call(f) => self.call(f as usize, live),
+            Step::CallWith(f, x) => {
+                self.second(x);
+                self.call(f as usize, live);
+            }
+            Step::CallInt(f, n) => {
+                dynasm!(self.asm ; .arch x64 ; mov edi, DWORD n);
+                self.call(f as usize, live);
+            }
+            Step::Store(r) => self.store(r),
+            Step::Output(index, x) => {
+                self.load(x);
+                let off = 8 * index as i32;
+                dynasm!(self.asm ; .arch x64 ; movsd QWORD [rbx + off], xmm0);
+            }
+        }
+    }
+
+    fn load(&mut self, x: Operand) {
         if let Operand::Reg(r) = x {
             if self.holds == Some(r) {
                 return;
             }
         }
-        with!(self, movsd xmm0, x);
+        match self.place(x) {
+            Place::Xmm(n) => dynasm!(self.asm ; .arch x64 ; movapd xmm0, Rx(n)),
+            Place::Frame(off) => dynasm!(self.asm ; .arch x64 ; movsd xmm0, QWORD [rsp + off]),
+            Place::Data(l) => dynasm!(self.asm ; .arch x64 ; movsd xmm0, QWORD [=>l]),
+        }
         self.holds = match x {
             Operand::Reg(r) => Some(r),
             Operand::Const(_) => None,
         };
     }
 
-    pub(crate) fn arith(&mut self, op: Arith, x: Operand) {
-        match op {
-            Arith::Add => with!(self, addsd xmm0, x),
-            Arith::Sub => with!(self, subsd xmm0, x),
-            Arith::Mul => with!(self, mulsd xmm0, x),
-            Arith::Div => with!(self, divsd xmm0, x),
+    /// `xmm1 = x`.
+    fn second(&mut self, x: Operand) {
+        match self.place(x) {
+            Place::Xmm(n) => dynasm!(self.asm ; .arch x64 ; movapd xmm1, Rx(n)),
+            Place::Frame(off) => dynasm!(self.asm ; .arch x64 ; movsd xmm1, QWORD [rsp + off]),
+            Place::Data(l) => dynasm!(self.asm ; .arch x64 ; movsd xmm1, QWORD [=>l]),
         }
-        self.holds = None;
     }
 
-    pub(crate) fn arith_product(&mut self, op: Arith, x: Operand, k: Operand) {
-        with!(self, movsd xmm1, x);
-        with!(self, mulsd xmm1, k);
-        match op {
-            Arith::Add => dynasm!(self.asm ; .arch x64 ; addsd xmm0, xmm1),
-            Arith::Sub => dynasm!(self.asm ; .arch x64 ; subsd xmm0, xmm1),
-            Arith::Mul => dynasm!(self.asm ; .arch x64 ; mulsd xmm0, xmm1),
-            Arith::Div => dynasm!(self.asm ; .arch x64 ; divsd xmm0, xmm1),
+    /// Calls `address` (its arguments already in `xmm0`, `xmm1`, `edi`), first saving in
+    /// the frame the registers in `xmm` that `live` needs after it and are not there yet;
+    /// afterwards they are read from the frame until stored again.
+    fn call(&mut self, address: usize, live: &[u32]) {
+        for &r in live {
+            if r < XMM && self.in_xmm[r as usize] && self.dirty[r as usize] {
+                let (n, off) = (Self::xmm(r), 8 * r as i32);
+                dynasm!(self.asm ; .arch x64 ; movsd QWORD [rsp + off], Rx(n));
+                self.dirty[r as usize] = false;
+            }
         }
-        self.holds = None;
-    }
-
-    pub(crate) fn neg(&mut self) {
-        let l = self.sign;
-        dynasm!(self.asm ; .arch x64 ; xorpd xmm0, OWORD [=>l]);
-        self.holds = None;
-    }
-
-    pub(crate) fn abs(&mut self) {
-        let l = self.magnitude;
-        dynasm!(self.asm ; .arch x64 ; andpd xmm0, OWORD [=>l]);
-        self.holds = None;
-    }
-
-    pub(crate) fn sqrt(&mut self) {
-        dynasm!(self.asm ; .arch x64 ; sqrtsd xmm0, xmm0);
-        self.holds = None;
-    }
-
-    fn call_address(&mut self, address: usize) {
         dynasm!(self.asm
             ; .arch x64
             ; mov rax, QWORD address as i64
             ; call rax
         );
+        self.in_xmm.fill(false);
         self.holds = None;
     }
 
-    pub(crate) fn call(&mut self, f: Unary) {
-        self.call_address(f as usize);
-    }
-
-    pub(crate) fn call_with(&mut self, f: Binary, x: Operand) {
-        with!(self, movsd xmm1, x);
-        self.call_address(f as usize);
-    }
-
-    pub(crate) fn call_int(&mut self, f: WithInt, n: i32) {
-        dynasm!(self.asm ; .arch x64 ; mov edi, DWORD n);
-        self.call_address(f as usize);
-    }
-
-    pub(crate) fn store(&mut self, r: u32) {
-        let off = 8 * r as i32;
-        dynasm!(self.asm ; .arch x64 ; movsd QWORD [rsp + off], xmm0);
+    fn store(&mut self, r: u32) {
+        if r < XMM {
+            let n = Self::xmm(r);
+            dynasm!(self.asm ; .arch x64 ; movapd Rx(n), xmm0);
+            self.in_xmm[r as usize] = true;
+            self.dirty[r as usize] = true;
+        } else {
+            let off = 8 * r as i32;
+            dynasm!(self.asm ; .arch x64 ; movsd QWORD [rsp + off], xmm0);
+        }
         self.holds = Some(r);
     }
 
-    pub(crate) fn output(&mut self, index: usize, x: Operand) {
-        self.load(x);
-        let off = 8 * index as i32;
-        dynasm!(self.asm ; .arch x64 ; movsd QWORD [rbx + off], xmm0);
-    }
-
-    pub(crate) fn finish(mut self, vars: usize, outputs: usize) -> Result<Function, Error> {
+    fn finish(mut self, vars: usize, outputs: usize) -> Result<Function, Error> {
         let frame = self.frame;
         let (sign, magnitude) = (self.sign, self.magnitude);
         dynasm!(self.asm

@@ -115,8 +115,9 @@ fn compiled_normal_form<P: ControlAffine<N>, const N: usize, const R: usize>(
     program: &Program,
     x: &[f64; N],
 ) -> NormalForm<R> {
-    // Room for the R + 2 + 2N outputs (R <= MAX_RELATIVE_DEGREE), in rows of N.
-    let mut rows = [[0.0; N]; MAX_RELATIVE_DEGREE + 4];
+    // Room for the R + 2 + 2N outputs in rows of N: R <= N (Engine::new), so
+    // R + 2 + 2N <= 5N. No more, as the rows are zeroed at every call.
+    let mut rows = [[0.0; N]; 5];
     let out = rows.as_flattened_mut();
     program.eval_f64(x, out);
     let (f, g) = (R + 2, R + 2 + N);

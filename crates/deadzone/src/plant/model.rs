@@ -426,31 +426,16 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
     /// apart).
     #[inline]
     fn fields(&self, x: &[f64; N]) -> ([f64; N], [f64; N]) {
-        if N > MAX_STATES {
-            return (
-                ControlAffine::<N>::f(self, x),
-                ControlAffine::<N>::g(self, x),
-            );
-        }
-        let mut fg = [0.0; 2 * MAX_STATES];
-        self.fg.eval_f64(x, &mut fg[..2 * N]);
-        (
-            core::array::from_fn(|i| fg[i]),
-            core::array::from_fn(|i| fg[N + i]),
-        )
+        let mut fg = [[0.0; N]; 2];
+        self.fg.eval_f64(x, fg.as_flattened_mut());
+        (fg[0], fg[1])
     }
 
-    /// `f(x) + g(x) u` from one program for `f` and `g` ([`ControlAffine::fields`]), read
-    /// straight from its outputs.
+    /// `f(x) + g(x) u` from one program for `f` and `g` ([`ControlAffine::fields`]).
     #[inline]
     fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
-        if N > MAX_STATES {
-            let (f, g) = ControlAffine::<N>::fields(self, x);
-            return core::array::from_fn(|i| f[i] + g[i] * u);
-        }
-        let mut fg = [0.0; 2 * MAX_STATES];
-        self.fg.eval_f64(x, &mut fg[..2 * N]);
-        core::array::from_fn(|i| fg[i] + fg[N + i] * u)
+        let (f, g) = ControlAffine::<N>::fields(self, x);
+        core::array::from_fn(|i| f[i] + g[i] * u)
     }
 }
 

@@ -297,13 +297,21 @@ impl Program {
     /// interpreted, without allocating for a program of up to [`F64_REGISTERS`] registers (a
     /// traced program, [`trace`](super::trace), has many more values than a plant's own: its
     /// register file of `f64` still fits on the stack). The same values either way.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn eval_f64<const N: usize>(&self, x: &[f64; N], out: &mut [f64]) {
+        // Inlined into the caller: the call of the native code is an indirect call from there,
+        // not a call of a function around the whole interpreter.
         if let Some(f) = self.native.get() {
             if f.call(x, out).is_ok() {
                 return;
             }
         }
+        self.interpret_f64(x, out);
+    }
+
+    /// [`Program::eval_f64`] by the interpreter.
+    #[inline]
+    fn interpret_f64<const N: usize>(&self, x: &[f64; N], out: &mut [f64]) {
         let Ok(()) = match self.registers {
             65..=128 => self.run_in(&mut [0.0; 128], x, out, &mut NoHook),
             129..=F64_REGISTERS => self.run_in(&mut [0.0; F64_REGISTERS], x, out, &mut NoHook),

@@ -54,6 +54,11 @@
 //! - `eval`: the one evaluator of a [`Program`], over any [`Scalar`](crate::scalar::Scalar)
 //!   (`f64` for simulation, nested dual numbers of `num-dual` for exact Lie derivatives),
 //!   without allocation for programs of up to 64 registers (any plant of a few states).
+//! - `native`: a program in `f64` as machine code (x86-64, by `deadzone-jit`): each
+//!   instruction the `f64` operations `eval` applies, in the same order, without its
+//!   dispatch; made for the programs a run evaluates at every step (a text plant's `f + g·u`
+//!   and its traced normal form), and interpreted where it cannot be made or with
+//!   `DEADZONE_JIT=off`. The same values bit for bit.
 //! - `smooth`: the same evaluation in `f64` with a check before every instruction:
 //!   [`Program::check_smooth`] reports the first operation applied where it is not
 //!   differentiable or not defined.

@@ -50,7 +50,7 @@ impl core::fmt::Debug for Native {
 }
 
 /// Whether native code is made: unless `DEADZONE_JIT=off` (read once).
-pub fn enabled() -> bool {
+pub(crate) fn enabled() -> bool {
     static ENABLED: OnceLock<bool> = OnceLock::new();
     *ENABLED.get_or_init(|| std::env::var("DEADZONE_JIT").map_or(true, |v| v != "off"))
 }

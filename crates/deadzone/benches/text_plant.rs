@@ -9,7 +9,9 @@
 //!   compiled (`Engine::compiled`, as a run makes it) and over the jets (`Engine::new`).
 //! - `dynamics`: the `f64` state derivative `f(x) + g(x) u` alone (what RK4 evaluates).
 //!
-//! `cargo bench -p deadzone --bench text_plant`
+//! `cargo bench -p deadzone --bench text_plant`; the text arm's programs run as native code
+//! (`deadzone-jit`) on x86-64, and `DEADZONE_JIT=off cargo bench -p deadzone --bench text_plant`
+//! measures them interpreted, side by side in the same build.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use deadzone::normal_form::Engine;

@@ -83,6 +83,12 @@ impl<P: ControlAffine<N>, const N: usize, const R: usize> Engine<P, N, R> {
         self.program.is_some()
     }
 
+    /// Whether that program runs as native code (x86-64 unless `DEADZONE_JIT=off`; the same
+    /// values as interpreted).
+    pub fn is_native(&self) -> bool {
+        self.program.as_ref().is_some_and(Program::is_native)
+    }
+
     /// The plant.
     pub fn plant(&self) -> &P {
         &self.plant
@@ -497,6 +503,12 @@ mod tests {
         let memory = Remembering::<N>::new(m);
         let compiled = Engine::<_, N, R>::compiled(&memory);
         assert!(compiled.is_compiled(), "{name}: R = {R} not compiled");
+        // Native code is made for every program of these plants where it can be (a silent
+        // fallback to the interpreter would only show as lost speed).
+        if cfg!(all(target_arch = "x86_64", not(windows))) && crate::expr::native_enabled() {
+            assert!(compiled.is_native(), "{name}: R = {R} not native");
+            assert!(m.is_native(), "{name}: f + g·u not native");
+        }
         let engine = Engine::<_, N, R>::new(m);
         for x in states {
             let (a, b) = (compiled.normal_form(x), engine.normal_form(x));

@@ -94,6 +94,8 @@ mod trace;
 pub use ast::Expr;
 pub(crate) use compile::compile as compile_many;
 pub use eval::Program;
+#[cfg(test)]
+pub(crate) use native::enabled as native_enabled;
 pub use parse::parse;
 pub use smooth::{Nonsmooth, NonsmoothKind};
 pub(crate) use trace::{trace, Sym};

@@ -13,7 +13,8 @@
 //! the environment variable `DEADZONE_JIT` is `off`, the program is interpreted (the same
 //! values).
 
-use std::sync::{Arc, OnceLock};
+use std::collections::{BTreeMap, VecDeque};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock, PoisonError};
 
 use deadzone_jit::{Arith, Builder, Function, Operand};
 use num_dual::DualNum;
@@ -58,11 +59,79 @@ pub(crate) fn enabled() -> bool {
 /// The native code of `p`, or none (see the [module documentation](self) for when). A
 /// program without instructions (outputs read straight from the state) is not made native:
 /// the interpreter's path for it has nothing to dispatch.
+///
+/// The code of a program made before is taken from the [`Cache`]: a study's runs of one case
+/// build their plants anew, with the same programs, and each new function costs the system
+/// calls that map and protect its memory (measured: 20 000 runs of 0.01 s took 2.5 s longer
+/// with a function made for each run than interpreted).
 pub(crate) fn compile(p: &Program) -> Native {
     if !enabled() || p.code.is_empty() {
         return Native(None);
     }
-    Native(build(p).ok().map(Arc::new))
+    let key = identity(p);
+    if let Some(f) = CACHE.get(&key) {
+        return Native(Some(f));
+    }
+    let made = build(p).ok().map(Arc::new);
+    if let Some(f) = &made {
+        CACHE.put(key, f.clone());
+    }
+    Native(made)
+}
+
+/// Everything a program's values depend on, as words: two programs with the same identity
+/// compute the same function (every operation by [`Op::key`], with its destination, then the
+/// outputs by register or by the bits of their constant, and the sizes).
+fn identity(p: &Program) -> Vec<u64> {
+    let mut words = Vec::with_capacity(4 * p.code.len() + 2 * p.outputs.len() + 2);
+    words.extend([p.vars as u64, p.registers as u64]);
+    for ins in &p.code {
+        let (op, a, b) = ins.op.key();
+        words.extend([u64::from(op), a, b, u64::from(ins.dst)]);
+    }
+    for v in &p.outputs {
+        words.extend(match *v {
+            Value::Reg(r) => [0, u64::from(r)],
+            Value::Const(c) => [1, c.to_bits()],
+        });
+    }
+    words
+}
+
+/// The native functions made in this process, by [`identity`]: at most [`Cache::CAPACITY`],
+/// the oldest dropped first (a plant that holds one keeps it).
+struct Cache(Mutex<(BTreeMap<Vec<u64>, Arc<Function>>, VecDeque<Vec<u64>>)>);
+
+static CACHE: Cache = Cache(Mutex::new((BTreeMap::new(), VecDeque::new())));
+
+impl Cache {
+    /// Functions kept: a page of executable memory each.
+    const CAPACITY: usize = 256;
+
+    fn lock(&self) -> MutexGuard<'_, (BTreeMap<Vec<u64>, Arc<Function>>, VecDeque<Vec<u64>>)> {
+        // A panic elsewhere while holding the lock leaves the map whole (every change below
+        // is one call), so a poisoned lock is still usable.
+        self.0.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    fn get(&self, key: &[u64]) -> Option<Arc<Function>> {
+        self.lock().0.get(key).cloned()
+    }
+
+    fn put(&self, key: Vec<u64>, f: Arc<Function>) {
+        let mut guard = self.lock();
+        let (map, order) = &mut *guard;
+        if map.contains_key(&key) {
+            return;
+        }
+        if order.len() == Self::CAPACITY {
+            if let Some(oldest) = order.pop_front() {
+                map.remove(&oldest);
+            }
+        }
+        order.push_back(key.clone());
+        map.insert(key, f);
+    }
 }
 
 fn build(p: &Program) -> Result<Function, deadzone_jit::Error> {
@@ -308,6 +377,33 @@ mod tests {
         let mut out = [0.0];
         p.eval_f64(&[1.0, 2.0], &mut out);
         assert_eq!(out, [3.0]);
+    }
+
+    /// A program made native before gets the same function; another constant, another
+    /// function; at most `Cache::CAPACITY` are kept.
+    #[test]
+    fn equal_programs_share_their_native_code() {
+        let program = |k: f64| {
+            let e = parse("x*k + sin(y)", &["x", "y"], &["k"]).unwrap();
+            let mut p = Program::new(&[&e], &[k]).unwrap();
+            p.make_native();
+            p
+        };
+        let (a, b, c) = (program(1.5), program(1.5), program(-1.5));
+        let f = |p: &Program| p.native.0.clone().unwrap();
+        assert!(Arc::ptr_eq(&f(&a), &f(&b)));
+        assert!(!Arc::ptr_eq(&f(&a), &f(&c)));
+        let mut out = [0.0];
+        c.eval_f64(&[2.0, 0.5], &mut out);
+        assert_eq!(out[0], 2.0 * -1.5 + 0.5f64.sin());
+        // Filling the cache drops the oldest, which its holder keeps.
+        for i in 0..Cache::CAPACITY {
+            program(1000.0 + i as f64);
+        }
+        assert!(CACHE.lock().0.len() <= Cache::CAPACITY);
+        assert!(!Arc::ptr_eq(&f(&a), &f(&program(1.5))));
+        a.eval_f64(&[2.0, 0.5], &mut out);
+        assert_eq!(out[0], 2.0 * 1.5 + 0.5f64.sin());
     }
 
     /// Programs equal as code are equal whether native or not; a program without

@@ -100,37 +100,45 @@ fn identity(p: &Program) -> Vec<u64> {
 
 /// The native functions made in this process, by [`identity`]: at most [`Cache::CAPACITY`],
 /// the oldest dropped first (a plant that holds one keeps it).
-struct Cache(Mutex<(BTreeMap<Vec<u64>, Arc<Function>>, VecDeque<Vec<u64>>)>);
+struct Cache(Mutex<Entries>);
 
-static CACHE: Cache = Cache(Mutex::new((BTreeMap::new(), VecDeque::new())));
+struct Entries {
+    by_identity: BTreeMap<Vec<u64>, Arc<Function>>,
+    /// The identities, oldest first.
+    order: VecDeque<Vec<u64>>,
+}
+
+static CACHE: Cache = Cache(Mutex::new(Entries {
+    by_identity: BTreeMap::new(),
+    order: VecDeque::new(),
+}));
 
 impl Cache {
     /// Functions kept: a page of executable memory each.
     const CAPACITY: usize = 256;
 
-    fn lock(&self) -> MutexGuard<'_, (BTreeMap<Vec<u64>, Arc<Function>>, VecDeque<Vec<u64>>)> {
-        // A panic elsewhere while holding the lock leaves the map whole (every change below
-        // is one call), so a poisoned lock is still usable.
+    fn lock(&self) -> MutexGuard<'_, Entries> {
+        // A panic elsewhere while holding the lock leaves the entries whole (every change
+        // below is one call), so a poisoned lock is still usable.
         self.0.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
     fn get(&self, key: &[u64]) -> Option<Arc<Function>> {
-        self.lock().0.get(key).cloned()
+        self.lock().by_identity.get(key).cloned()
     }
 
     fn put(&self, key: Vec<u64>, f: Arc<Function>) {
-        let mut guard = self.lock();
-        let (map, order) = &mut *guard;
-        if map.contains_key(&key) {
+        let mut e = self.lock();
+        if e.by_identity.contains_key(&key) {
             return;
         }
-        if order.len() == Self::CAPACITY {
-            if let Some(oldest) = order.pop_front() {
-                map.remove(&oldest);
+        if e.order.len() == Self::CAPACITY {
+            if let Some(oldest) = e.order.pop_front() {
+                e.by_identity.remove(&oldest);
             }
         }
-        order.push_back(key.clone());
-        map.insert(key, f);
+        e.order.push_back(key.clone());
+        e.by_identity.insert(key, f);
     }
 }
 
@@ -400,7 +408,7 @@ mod tests {
         for i in 0..Cache::CAPACITY {
             program(1000.0 + i as f64);
         }
-        assert!(CACHE.lock().0.len() <= Cache::CAPACITY);
+        assert!(CACHE.lock().by_identity.len() <= Cache::CAPACITY);
         assert!(!Arc::ptr_eq(&f(&a), &f(&program(1.5))));
         a.eval_f64(&[2.0, 0.5], &mut out);
         assert_eq!(out[0], 2.0 * 1.5 + 0.5f64.sin());

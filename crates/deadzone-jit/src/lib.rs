@@ -9,7 +9,8 @@
 //! elementary functions (`sin`, `exp`, `powf`, …) are calls to the `extern "C"` functions the
 //! caller passes. SSE2's `addsd`, `subsd`, `mulsd`, `divsd` and `sqrtsd` are the IEEE 754
 //! operations Rust's `f64` arithmetic compiles to (no fused multiply-add, no reassociation),
-//! so a program built here gives the interpreter's values bit for bit.
+//! so a program built here gives the interpreter's values bit for bit. (Up to the payload of
+//! a NaN made from two NaNs, which Rust does not specify either: a NaN is a NaN in both.)
 //!
 //! The program is written through an accumulator (`xmm0`): [`Builder::load`] a value,
 //! apply operations to it, [`Builder::store`] it in a register or write it as an
@@ -33,9 +34,10 @@
 //! ```
 //!
 //! # Safety
-//! The builder checks every register, output and operation it is given (an index out of
-//! range, a register read before it is written, an output never written, a frame too large
-//! for one stack page are [errors](Error) at [`Builder::finish`]), and [`Function::call`]
+//! The builder checks every register, output and operation it is given (a frame too large
+//! for one stack page is an [error](Error) of [`Builder::new`]; an index out of range, a
+//! register read before it is written, an output never written are errors of
+//! [`Builder::finish`]), and [`Function::call`]
 //! checks the lengths of its input and output. The generated code therefore reads only its
 //! input, its constants and its frame, writes only its frame and its output, keeps the stack
 //! aligned for its calls and restores the registers the calling convention asks it to keep:
@@ -45,15 +47,37 @@
 //! A function called from the generated code must not unwind: an `extern "C"` function that
 //! panics aborts the process rather than unwind through code without unwinding tables.
 //!
-//! Only x86-64 with the System V calling convention (Linux, macOS, the BSDs) has a back end;
-//! elsewhere [`Builder::new`] returns [`Error::Unsupported`] and a caller interprets.
-#![cfg_attr(not(all(target_arch = "x86_64", not(windows))), forbid(unsafe_code))]
+//! Only 64-bit x86-64 whose `extern "C"` is the System V convention (Linux, macOS, the BSDs;
+//! not Windows, Cygwin, UEFI or x32) has a back end; elsewhere [`Builder::new`] returns
+//! [`Error::Unsupported`] and a caller interprets.
+#![cfg_attr(
+    not(all(
+        target_arch = "x86_64",
+        target_pointer_width = "64",
+        not(windows),
+        not(target_os = "cygwin"),
+        not(target_os = "uefi")
+    )),
+    forbid(unsafe_code)
+)]
 
-#[cfg(all(target_arch = "x86_64", not(windows)))]
+#[cfg(all(
+    target_arch = "x86_64",
+    target_pointer_width = "64",
+    not(windows),
+    not(target_os = "cygwin"),
+    not(target_os = "uefi")
+))]
 #[path = "x64.rs"]
 mod backend;
 
-#[cfg(not(all(target_arch = "x86_64", not(windows))))]
+#[cfg(not(all(
+    target_arch = "x86_64",
+    target_pointer_width = "64",
+    not(windows),
+    not(target_os = "cygwin"),
+    not(target_os = "uefi")
+)))]
 #[path = "unsupported.rs"]
 mod backend;
 
@@ -102,10 +126,16 @@ pub enum Error {
     )]
     Unsupported,
     /// The register file would not fit in [`MAX_FRAME`].
-    #[error("{registers} registers need {bytes} bytes of stack frame, more than {max}", bytes = 8 * registers, max = MAX_FRAME)]
+    #[error("{registers} registers need more than {MAX_FRAME} bytes of stack frame")]
     TooLarge {
         /// Registers asked for.
         registers: usize,
+    },
+    /// More outputs than the code can address (`8 · outputs` beyond an `i32` offset).
+    #[error("{outputs} outputs are more than the code can address")]
+    TooManyOutputs {
+        /// Outputs asked for.
+        outputs: usize,
     },
     /// More variables than registers.
     #[error("{vars} variables do not fit in {registers} registers")]
@@ -176,8 +206,12 @@ impl Checks {
         if vars > registers {
             return Err(Error::Vars { vars, registers });
         }
-        if 8 * registers > MAX_FRAME {
+        if registers > MAX_FRAME / 8 {
             return Err(Error::TooLarge { registers });
+        }
+        // Output k is written at [out + 8k], a 32-bit displacement.
+        if outputs > i32::MAX as usize / 8 {
+            return Err(Error::TooManyOutputs { outputs });
         }
         let mut written = vec![false; registers];
         written[..vars].fill(true);
@@ -266,7 +300,7 @@ impl Builder {
     ///
     /// # Errors
     /// [`Error::Unsupported`] on a target without a back end; [`Error::TooLarge`] beyond
-    /// [`MAX_FRAME`]; [`Error::Vars`]; [`Error::Memory`].
+    /// [`MAX_FRAME`]; [`Error::TooManyOutputs`]; [`Error::Vars`].
     pub fn new(vars: usize, registers: usize, outputs: usize) -> Result<Self, Error> {
         let checks = Checks::new(vars, registers, outputs)?;
         let emit = backend::Emitter::new(vars, registers)?;
@@ -361,7 +395,7 @@ impl Builder {
     ///
     /// # Errors
     /// The first problem of the steps given, or [`Error::MissingOutput`], or
-    /// [`Error::Memory`].
+    /// [`Error::Memory`] when the system refuses executable memory.
     pub fn finish(self) -> Result<Function, Error> {
         let outputs = self.checks.outputs.len();
         let vars = self.checks.vars;

@@ -261,6 +261,34 @@ fn what_the_builder_refuses() {
         Err(Error::TooLarge { registers: 501 })
     ));
     assert!(Builder::new(1, 500, 1).is_ok());
+    assert!(matches!(
+        Builder::new(1, 2, i32::MAX as usize / 8 + 1),
+        Err(Error::TooManyOutputs { .. })
+    ));
+}
+
+/// Code of many pages (a long program with calls): one mapping of its size, the same values.
+#[test]
+fn a_program_of_many_pages() {
+    let mut b = Builder::new(1, 2, 1).unwrap();
+    b.load(Reg(0));
+    b.store(1);
+    for i in 0..2000 {
+        b.load(Reg(1));
+        b.call(sin);
+        b.arith(Arith::Add, Const(f64::from(i) * 1e-3));
+        b.store(1);
+    }
+    b.output(0, Reg(1));
+    let f = b.finish().unwrap();
+    assert!(format!("{f:?}").contains("bytes"));
+    let mut want = 0.3f64;
+    for i in 0..2000 {
+        want = want.sin() + f64::from(i) * 1e-3;
+    }
+    let mut out = [0.0];
+    f.call(&[0.3], &mut out).unwrap();
+    assert_eq!(out[0].to_bits(), want.to_bits());
 }
 
 #[test]
@@ -411,5 +439,188 @@ fn random_programs_are_their_steps() {
                 }
             }
         }
+    }
+}
+/// Arbitrary sequences of every builder step, and a full frame, from the review of the crate.
+mod sequences {
+    use super::*;
+
+    extern "C" fn cos(x: f64) -> f64 {
+        x.cos()
+    }
+
+    #[derive(Debug, Clone, Copy)]
+    enum S {
+        Load(Operand),
+        Arith(Arith, Operand),
+        Product(Arith, Operand, Operand),
+        Neg,
+        Abs,
+        Sqrt,
+        Sin,
+        Cos,
+        Pow(Operand),
+        Powi(i32),
+        Store(u32),
+        Output(usize, Operand),
+    }
+
+    /// Arbitrary sequences of the builder's steps (not only load-op-store), with every
+    /// output written at the end if missing; checked against a direct model.
+    #[test]
+    fn arbitrary_step_sequences() {
+        let mut s = 0x1234_5678_9abc_def1_u64;
+        let mut next = move |m: u64| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s % m
+        };
+        let ops = [Arith::Add, Arith::Sub, Arith::Mul, Arith::Div];
+        let consts = [0.75, -0.0, 0.0, 1.5, f64::INFINITY, -3.25];
+        for case in 0..3000u32 {
+            let registers =
+                [1u64, 2, 3, 13, 14, 15, 16, 20, 40, 100, 500][next(11) as usize] as u32;
+            let vars = next(u64::from(registers) + 1) as u32;
+            let outputs = 1 + next(6) as usize;
+            let mut written: Vec<u32> = (0..vars).collect();
+            let mut loaded = false;
+            let mut prog = Vec::new();
+            let len = 1 + next(80);
+            for _ in 0..len {
+                let operand = |next: &mut dyn FnMut(u64) -> u64, written: &Vec<u32>| {
+                    if written.is_empty() || next(4) == 0 {
+                        Const(consts[next(consts.len() as u64) as usize])
+                    } else {
+                        Reg(written[next(written.len() as u64) as usize])
+                    }
+                };
+                let step = if !loaded {
+                    if next(3) == 0 {
+                        S::Output(next(outputs as u64) as usize, operand(&mut next, &written))
+                    } else {
+                        S::Load(operand(&mut next, &written))
+                    }
+                } else {
+                    match next(14) {
+                        0 => S::Load(operand(&mut next, &written)),
+                        1 | 2 => S::Arith(ops[next(4) as usize], operand(&mut next, &written)),
+                        3 => {
+                            let a = operand(&mut next, &written);
+                            S::Product(ops[next(4) as usize], a, operand(&mut next, &written))
+                        }
+                        4 => S::Neg,
+                        5 => S::Abs,
+                        6 => S::Sqrt,
+                        7 => S::Sin,
+                        8 => S::Cos,
+                        9 => S::Pow(operand(&mut next, &written)),
+                        10 => S::Powi(next(7) as i32 - 3),
+                        11 => {
+                            S::Output(next(outputs as u64) as usize, operand(&mut next, &written))
+                        }
+                        _ => S::Store(next(u64::from(registers)) as u32),
+                    }
+                };
+                match step {
+                    S::Load(_) | S::Output(..) => loaded = true,
+                    S::Store(r) if !written.contains(&r) => written.push(r),
+                    _ => {}
+                }
+                prog.push(step);
+            }
+            for k in 0..outputs {
+                if !prog.iter().any(|s| matches!(s, S::Output(i, _) if *i == k)) {
+                    prog.push(S::Output(k, Const(k as f64)));
+                }
+            }
+            let mut b = Builder::new(vars as usize, registers as usize, outputs).unwrap();
+            for &st in &prog {
+                match st {
+                    S::Load(x) => b.load(x),
+                    S::Arith(op, x) => b.arith(op, x),
+                    S::Product(op, x, k) => b.arith_product(op, x, k),
+                    S::Neg => b.neg(),
+                    S::Abs => b.abs(),
+                    S::Sqrt => b.sqrt(),
+                    S::Sin => b.call(sin),
+                    S::Cos => b.call(cos),
+                    S::Pow(x) => b.call_with(powf, x),
+                    S::Powi(n) => b.call_int(powi, n),
+                    S::Store(r) => b.store(r),
+                    S::Output(k, x) => b.output(k, x),
+                }
+            }
+            let f = b.finish().unwrap_or_else(|e| panic!("{e}: {prog:?}"));
+            for trial in 0..3 {
+                let x: Vec<f64> = (0..vars)
+                    .map(|i| 0.3 + 0.37 * f64::from(i) - 0.61 * f64::from(trial))
+                    .collect();
+                let mut regs = vec![f64::NAN; registers as usize];
+                regs[..vars as usize].copy_from_slice(&x);
+                let mut want = vec![f64::NAN; outputs];
+                let mut acc = f64::NAN;
+                for &st in &prog {
+                    let g = |x: Operand, regs: &Vec<f64>| match x {
+                        Reg(r) => regs[r as usize],
+                        Const(k) => k,
+                    };
+                    match st {
+                        S::Load(x) => acc = g(x, &regs),
+                        S::Arith(op, x) => acc = apply(op, acc, g(x, &regs)),
+                        S::Product(op, x, k) => acc = apply(op, acc, g(x, &regs) * g(k, &regs)),
+                        S::Neg => acc = -acc,
+                        S::Abs => acc = acc.abs(),
+                        S::Sqrt => acc = acc.sqrt(),
+                        S::Sin => acc = acc.sin(),
+                        S::Cos => acc = acc.cos(),
+                        S::Pow(x) => acc = acc.powf(g(x, &regs)),
+                        S::Powi(n) => acc = acc.powi(n),
+                        S::Store(r) => regs[r as usize] = acc,
+                        S::Output(k, x) => {
+                            acc = g(x, &regs);
+                            want[k] = acc;
+                        }
+                    }
+                }
+                let mut got = vec![f64::NAN; outputs + 1];
+                f.call(&x, &mut got).unwrap();
+                for k in 0..outputs {
+                    assert!(
+                        same(got[k], want[k]),
+                        "case {case}: {registers} regs {vars} vars, output {k}: {} != {}\n{prog:?}",
+                        got[k],
+                        want[k]
+                    );
+                }
+                assert!(got[outputs].is_nan());
+            }
+        }
+    }
+
+    /// Many Functions built and dropped, each call from a thread with a small stack.
+    #[test]
+    fn a_full_frame_on_a_small_thread_stack() {
+        let mut b = Builder::new(500, 500, 1).unwrap();
+        b.load(Reg(499));
+        b.call(sin);
+        b.arith(Arith::Add, Reg(0));
+        b.arith(Arith::Add, Reg(13));
+        b.arith(Arith::Add, Reg(14));
+        b.store(499);
+        b.output(0, Reg(499));
+        let f = b.finish().unwrap();
+        let x: Vec<f64> = (0..500).map(f64::from).collect();
+        let want = 499f64.sin() + 0.0 + 13.0 + 14.0;
+        std::thread::Builder::new()
+            .stack_size(64 * 1024)
+            .spawn(move || {
+                let mut out = [0.0];
+                f.call(&x, &mut out).unwrap();
+                assert_eq!(out[0], want);
+            })
+            .unwrap()
+            .join()
+            .unwrap();
     }
 }

@@ -30,16 +30,19 @@
 // dynasm's expansion of a dynamic register `Rx(n)` converts `n` with `.into()`, to `u8`.
 #![allow(clippy::useless_conversion)]
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::io;
 
-use dynasmrt::x64::Assembler;
-use dynasmrt::{dynasm, AssemblyOffset, DynamicLabel, DynasmApi, DynasmLabelApi, ExecutableBuffer};
+use dynasmrt::mmap::MutableBuffer;
+use dynasmrt::x64::X64Relocation;
+use dynasmrt::{dynasm, DynamicLabel, DynasmApi, DynasmLabelApi, ExecutableBuffer, VecAssembler};
 
 use crate::{Arith, Binary, Error, Operand, Unary, WithInt};
 
-/// The entry point's type.
-type Entry = unsafe extern "C" fn(*const f64, *mut f64);
+/// The entry point's type: the System V convention the code is written for, named
+/// explicitly (the functions it calls are `extern "C"`, System V on the targets this back end
+/// is built for).
+type Entry = unsafe extern "sysv64" fn(*const f64, *mut f64);
 
 /// A native function made by a [`Builder`](crate::Builder): `out[..outputs] =
 /// program(x[..vars])`. Immutable once made, so it may be shared by threads and called by
@@ -90,7 +93,7 @@ impl Function {
         // SAFETY: `entry` points at the start of the code `Emitter` assembled into `code`,
         // which lives as long as `self`. That code reads `x[..vars]` and writes
         // `out[..outputs]` only (both lengths checked above), and otherwise touches only its
-        // own frame (fewer than `MAX_FRAME` bytes, every register index checked by
+        // own frame (at most `MAX_FRAME` bytes, every register index checked by
         // `Checks`) and its constants; it keeps the stack aligned at its calls, which go only
         // to the safe `extern "C"` functions given to the builder, and restores `rbx` and
         // `rsp`, as the System V convention asks.
@@ -255,7 +258,7 @@ impl Emitter {
     pub(crate) fn finish(self, vars: usize, outputs: usize) -> Result<Function, Error> {
         debug_assert_eq!(vars, self.vars);
         let across = self.live_across_calls();
-        let mut code = Code::new(self.registers)?;
+        let mut code = Code::new(self.registers);
         code.prologue(self.vars);
         for (step, live) in self.steps.iter().zip(&across) {
             code.step(*step, live);
@@ -266,11 +269,13 @@ impl Emitter {
 
 /// The code being assembled, and where each register's value is.
 struct Code {
-    asm: Assembler,
-    entry: AssemblyOffset,
+    /// The bytes, assembled in ordinary memory and copied into executable memory at the end
+    /// (so that every failure to map or protect memory is an error, not a panic inside the
+    /// assembler's own executable buffer).
+    asm: VecAssembler<X64Relocation>,
     frame: i32,
-    /// A label for each constant, by its bits.
-    consts: HashMap<u64, DynamicLabel>,
+    /// A label for each constant, by its bits (in order: the same bytes on every build).
+    consts: BTreeMap<u64, DynamicLabel>,
     sign: DynamicLabel,
     magnitude: DynamicLabel,
     /// The register the accumulator equals, if known.
@@ -282,22 +287,23 @@ struct Code {
 }
 
 impl Code {
-    fn new(registers: usize) -> Result<Self, Error> {
-        let mut asm = Assembler::new().map_err(Error::Memory)?;
-        let entry = asm.offset();
+    fn new(registers: usize) -> Self {
+        // Base address 0: the code is position-independent (its constants RIP-relative, its
+        // calls to absolute addresses in rax), so the bytes run wherever they are copied.
+        let mut asm = VecAssembler::new(0);
         let sign = asm.new_dynamic_label();
         let magnitude = asm.new_dynamic_label();
-        Ok(Code {
+        Code {
             asm,
-            entry,
+            // At most MAX_FRAME (Checks::new): no overflow here or in any offset below.
             frame: (8 * registers).next_multiple_of(16) as i32,
-            consts: HashMap::new(),
+            consts: BTreeMap::new(),
             sign,
             magnitude,
             holds: None,
             in_xmm: vec![false; XMM as usize],
             dirty: vec![false; XMM as usize],
-        })
+        }
     }
 
     fn xmm(r: u32) -> u8 {
@@ -480,14 +486,15 @@ impl Code {
         for (bits, l) in self.consts {
             dynasm!(self.asm ; .arch x64 ; =>l ; .u64 bits);
         }
-        self.asm
-            .commit()
-            .map_err(|e| Error::Memory(io::Error::other(e.to_string())))?;
-        let code = self
+        let bytes = self
             .asm
             .finalize()
-            .map_err(|_| Error::Memory(io::Error::other("the assembler's code is still in use")))?;
-        let start = code.ptr(self.entry);
+            .map_err(|e| Error::Memory(io::Error::other(e.to_string())))?;
+        let mut writable = MutableBuffer::new(bytes.len()).map_err(Error::Memory)?;
+        writable.set_len(bytes.len());
+        writable.copy_from_slice(&bytes);
+        let code = writable.make_exec().map_err(Error::Memory)?;
+        let start = code.as_ptr();
         // SAFETY: `start` is the first instruction of the function assembled above, whose
         // type is `Entry` (System V: `x` in rdi, `out` in rsi, nothing returned); see
         // `Function::call` for what it touches.

@@ -6,7 +6,8 @@
 //! is `−b + k`, `k / b` as `KDiv` is `(1 / b) · k` (`f64::recip` is `1 / b`), `a − b·k` is the
 //! product rounded then the difference, and every elementary function is a call to the very
 //! `f64` method of [`DualNum`] the interpreter calls. The results are the interpreter's bit
-//! for bit (`tests::native_code_is_the_interpreter_bit_for_bit`).
+//! for bit, a NaN being a NaN (its payload is not specified by Rust either;
+//! `tests::native_code_is_the_interpreter_bit_for_bit`).
 //!
 //! Native code is made on x86-64 with the System V calling convention; elsewhere, for a
 //! program too large for one stack page, when the system refuses executable memory, or when

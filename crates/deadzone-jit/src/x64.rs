@@ -260,8 +260,23 @@ impl Emitter {
         let across = self.live_across_calls();
         let mut code = Code::new(self.registers);
         code.prologue(self.vars);
-        for (step, live) in self.steps.iter().zip(&across) {
-            code.step(*step, live);
+        let mut i = 0;
+        while i < self.steps.len() {
+            // Outputs 2j and 2j + 1 given one after the other: one 16-byte store, which a
+            // caller's 16-byte load of the pair (how Rust copies an array of f64) can take
+            // straight from the store buffer; two 8-byte stores under one load cannot be
+            // forwarded, and the load waits for both to reach the cache.
+            if let (Step::Output(k, x), Some(&Step::Output(k1, y))) =
+                (self.steps[i], self.steps.get(i + 1))
+            {
+                if k % 2 == 0 && k1 == k + 1 {
+                    code.output_pair(k, x, y);
+                    i += 2;
+                    continue;
+                }
+            }
+            code.step(self.steps[i], &across[i]);
+            i += 1;
         }
         code.finish(vars, outputs)
     }
@@ -406,6 +421,24 @@ impl Code {
                 dynasm!(self.asm ; .arch x64 ; movsd QWORD [rbx + off], xmm0);
             }
         }
+    }
+
+    /// `out[k] = x`, `out[k + 1] = y` by one 16-byte store; the accumulator then holds `y`,
+    /// as after the two outputs one by one.
+    fn output_pair(&mut self, k: usize, x: Operand, y: Operand) {
+        self.load(x);
+        self.second(y);
+        let off = 8 * k as i32;
+        dynasm!(self.asm
+            ; .arch x64
+            ; unpcklpd xmm0, xmm1
+            ; movupd [rbx + off], xmm0
+            ; movapd xmm0, xmm1
+        );
+        self.holds = match y {
+            Operand::Reg(r) => Some(r),
+            Operand::Const(_) => None,
+        };
     }
 
     fn load(&mut self, x: Operand) {

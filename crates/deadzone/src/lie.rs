@@ -309,7 +309,8 @@ fn two_direction_chain<P, S, T, const N: usize>(
 /// The normal form of relative degree `order` that [`lie_f_and_g`] gives for the output of
 /// `plant`, with the base point's `f(x)` and `g(x)`, as one program in `f64` ([`trace`]):
 /// its outputs are `ξ = [L_f^k h]_{k<order}`, `β = L_f^order h`, `α = L_g L_f^{order−1} h`,
-/// then `f(x)` and `g(x)`, each the same value bit for bit as [`lie_f_and_g`] and
+/// a `0` when `order` is odd (so that `f` starts at an even output: [`fields_at`]), then
+/// `f(x)` and `g(x)`, each the same value bit for bit as [`lie_f_and_g`] and
 /// [`ControlAffine::fields`] compute (for a plant whose `fields` is its `f` and `g`, as the
 /// trait asks). `None` if the plant's evaluation branches on a value (`abs`), the program
 /// would be too large, or `order` is outside `1..=MAX_ORDER + 1`.
@@ -323,7 +324,8 @@ where
     trace(|x: &[Sym; N]| {
         let (f, g) = (plant.f(x), plant.g(x));
         let y: [Dual<Dual<Sym>>; N] = array(|i| Directions::seed(x[i], g[i], f[i]));
-        let mut out = vec![Sym::K(0.0); order + 2 + 2 * N];
+        let f_at = fields_at(order);
+        let mut out = vec![Sym::K(0.0); f_at + 2 * N];
         two_direction_chain(plant, &Output(plant), &y, order, |k, d| {
             out[k] = d.value();
             if k + 1 == order {
@@ -331,10 +333,18 @@ where
                 out[order + 1] = d.along_g();
             }
         });
-        out[order + 2..order + 2 + N].copy_from_slice(&f);
-        out[order + 2 + N..].copy_from_slice(&g);
+        out[f_at..f_at + N].copy_from_slice(&f);
+        out[f_at + N..].copy_from_slice(&g);
         out
     })
+}
+
+/// Where `f(x)` starts among the outputs of [`normal_form_program`] at relative degree
+/// `order`: after `ξ`, `β`, `α`, rounded up to an even output. Native code writes outputs
+/// `2j, 2j + 1` with one store, and a caller's copy of `f` and of `g` reads them in pairs
+/// from their first: pairs that are the stores' own can be forwarded from them.
+pub(crate) const fn fields_at(order: usize) -> usize {
+    (order + 2).next_multiple_of(2)
 }
 
 /// `L_g L_f^k s(x)` for `k = 0..=order`, and the chain `L_f^k s(x)` itself.

@@ -7,7 +7,8 @@ use nalgebra::{Complex, DMatrix};
 
 use crate::expr::Program;
 use crate::lie::{
-    lie_f, lie_f_and_g, lie_f_jacobian, normal_form_program, Output, ScalarField, MAX_ORDER,
+    fields_at, lie_f, lie_f_and_g, lie_f_jacobian, normal_form_program, Output, ScalarField,
+    MAX_ORDER,
 };
 pub use crate::plant::InternalCoordinates;
 use crate::plant::{ControlAffine, Linearization, ModelPlant, NormalForm};
@@ -37,7 +38,8 @@ pub const MAX_RELATIVE_DEGREE: usize = 6;
 #[derive(Debug, Clone)]
 pub struct Engine<P, const N: usize, const R: usize> {
     plant: P,
-    /// The chain traced ([`normal_form_program`]): outputs `ξ`, `β`, `α`, `f(x)`, `g(x)`.
+    /// The chain traced ([`normal_form_program`]): outputs `ξ`, `β`, `α`, then from
+    /// [`fields_at`] `f(x)`, `g(x)`.
     program: Option<Program>,
 }
 
@@ -121,12 +123,12 @@ fn compiled_normal_form<P: ControlAffine<N>, const N: usize, const R: usize>(
     program: &Program,
     x: &[f64; N],
 ) -> NormalForm<R> {
-    // Room for the R + 2 + 2N outputs in rows of N: R <= N (Engine::new), so
-    // R + 2 + 2N <= 5N. No more, as the rows are zeroed at every call.
-    let mut rows = [[0.0; N]; 5];
+    // Room for the fields_at(R) + 2N <= R + 3 + 2N outputs in rows of N: R <= N
+    // (Engine::new), so at most 6N. No more, as the rows are zeroed at every call.
+    let mut rows = [[0.0; N]; 6];
     let out = rows.as_flattened_mut();
     program.eval_f64(x, out);
-    let (f, g) = (R + 2, R + 2 + N);
+    let (f, g) = (fields_at(R), fields_at(R) + N);
     plant.fields_known(
         x,
         &core::array::from_fn(|i| out[f + i]),
@@ -621,13 +623,15 @@ mod tests {
 
     /// The arm's normal form (relative degree 3) compiles to a short program: the three
     /// evaluations of its `f` over dual numbers of 3, 6 and 9 components become 18
-    /// instructions in `f64`.
+    /// instructions in `f64`. Its outputs: `ξ`, `β`, `α`, a `0` that puts `f` at an even
+    /// output (`fields_at`), `f`, `g`.
     #[test]
     fn the_arms_compiled_normal_form_is_short() {
         let m = ModelPlant::new(&crate::plant::model::tests::arm_spec(0.07)).unwrap();
         let e = Engine::<_, 4, 3>::compiled(&m);
         let p = e.program.as_ref().unwrap();
-        assert_eq!((p.code.len(), p.outputs.len()), (18, 3 + 2 + 8));
+        assert_eq!((p.code.len(), p.outputs.len()), (18, 3 + 2 + 1 + 8));
+        assert_eq!((fields_at(3), fields_at(2)), (6, 4));
     }
 
     struct MotorAngle;

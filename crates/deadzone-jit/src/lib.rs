@@ -193,7 +193,6 @@ pub enum Error {
 /// [`Builder::finish`].
 #[derive(Debug)]
 struct Checks {
-    vars: usize,
     registers: usize,
     written: Vec<bool>,
     outputs: Vec<bool>,
@@ -216,7 +215,6 @@ impl Checks {
         let mut written = vec![false; registers];
         written[..vars].fill(true);
         Ok(Checks {
-            vars,
             registers,
             written,
             outputs: vec![false; outputs],
@@ -398,9 +396,8 @@ impl Builder {
     /// [`Error::Memory`] when the system refuses executable memory.
     pub fn finish(self) -> Result<Function, Error> {
         let outputs = self.checks.outputs.len();
-        let vars = self.checks.vars;
         self.checks.finish()?;
-        self.emit.finish(vars, outputs)
+        self.emit.finish(outputs)
     }
 }
 

@@ -11,6 +11,16 @@ extern "C" fn powi(x: f64, n: i32) -> f64 {
     x.powi(n)
 }
 
+/// Marsaglia's xorshift64 from `seed`: the tests' reproducible bits.
+fn xorshift(mut s: u64) -> impl FnMut() -> u64 {
+    move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        s
+    }
+}
+
 /// Values with every kind of bits: signed zeros, subnormals, infinities, NaN, and ordinary
 /// numbers of both signs and many magnitudes.
 fn values() -> Vec<f64> {
@@ -28,11 +38,9 @@ fn values() -> Vec<f64> {
         1e-300,
         3e300,
     ];
-    let mut s = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut bits = xorshift(0x9e37_79b9_7f4a_7c15);
     for _ in 0..40 {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
+        let s = bits();
         let m = (s >> 11) as f64 / (1u64 << 53) as f64;
         v.push((m - 0.5) * 10f64.powi((s % 13) as i32 - 6));
     }
@@ -332,13 +340,8 @@ fn apply(op: Arith, a: f64, b: f64) -> f64 {
 /// same steps evaluated in Rust.
 #[test]
 fn random_programs_are_their_steps() {
-    let mut s = 0x2545_f491_4f6c_dd1d_u64;
-    let mut next = move |m: u64| {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        s % m
-    };
+    let mut bits = xorshift(0x2545_f491_4f6c_dd1d);
+    let mut next = move |m: u64| bits() % m;
     let ops = [Arith::Add, Arith::Sub, Arith::Mul, Arith::Div];
     for registers in [3u32, 6, 14, 15, 24, 40] {
         for _ in 0..40 {
@@ -469,13 +472,8 @@ mod sequences {
     /// output written at the end if missing; checked against a direct model.
     #[test]
     fn arbitrary_step_sequences() {
-        let mut s = 0x1234_5678_9abc_def1_u64;
-        let mut next = move |m: u64| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            s % m
-        };
+        let mut bits = xorshift(0x1234_5678_9abc_def1);
+        let mut next = move |m: u64| bits() % m;
         let ops = [Arith::Add, Arith::Sub, Arith::Mul, Arith::Div];
         let consts = [0.75, -0.0, 0.0, 1.5, f64::INFINITY, -3.25];
         for case in 0..3000u32 {

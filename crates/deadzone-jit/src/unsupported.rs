@@ -70,7 +70,7 @@ impl Emitter {
     pub(crate) fn output(&mut self, _: usize, _: Operand) {
         match self.never {}
     }
-    pub(crate) fn finish(self, _: usize, _: usize) -> Result<Function, Error> {
+    pub(crate) fn finish(self, _: usize) -> Result<Function, Error> {
         match self.never {}
     }
 }

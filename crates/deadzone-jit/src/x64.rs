@@ -255,8 +255,7 @@ impl Emitter {
         across
     }
 
-    pub(crate) fn finish(self, vars: usize, outputs: usize) -> Result<Function, Error> {
-        debug_assert_eq!(vars, self.vars);
+    pub(crate) fn finish(self, outputs: usize) -> Result<Function, Error> {
         let across = self.live_across_calls();
         let mut code = Code::new(self.registers);
         code.prologue(self.vars);
@@ -278,7 +277,7 @@ impl Emitter {
             code.step(self.steps[i], &across[i]);
             i += 1;
         }
-        code.finish(vars, outputs)
+        code.finish(self.vars, outputs)
     }
 }
 
@@ -296,9 +295,9 @@ struct Code {
     /// The register the accumulator equals, if known.
     holds: Option<u32>,
     /// Whether register `r < XMM` has its value in `xmm(2 + r)`.
-    in_xmm: Vec<bool>,
+    in_xmm: [bool; XMM as usize],
     /// Whether that value is not yet in its frame slot.
-    dirty: Vec<bool>,
+    dirty: [bool; XMM as usize],
 }
 
 impl Code {
@@ -316,8 +315,8 @@ impl Code {
             sign,
             magnitude,
             holds: None,
-            in_xmm: vec![false; XMM as usize],
-            dirty: vec![false; XMM as usize],
+            in_xmm: [false; XMM as usize],
+            dirty: [false; XMM as usize],
         }
     }
 

@@ -8,6 +8,8 @@ scenario, condition dzcomp, cases flex and flexdamp.
 Implementations:
   (a) deadzone, hand-coded T(x)/alpha/beta   (cargo example bench_main, best of --repeats)
   (b) deadzone, engine (automatic Lie derivatives)
+  (a0) the bare loop of (a)'s map, (a1) (a) as a study's run, (a2) the bare loop of (a1)
+       (timed by bench_main alongside (a); see crates/deadzone/examples/common/bare_loop.rs)
   (c) plain Python: floats + math, classical RK4, h = Ts
   (d) scipy.integrate.solve_ivp RK45 (rtol 1e-8, atol 1e-10) over each hold interval
   (e) python-control nlsys + input_output_response (RK45, same tolerances) per hold interval
@@ -31,6 +33,13 @@ OUT = ROOT / "target" / "bench"
 PACKAGES = ["numpy", "scipy", "control"]
 CASES = ["flex", "flexdamp"]
 # docs/scenario.md acceptance table (main, dzcomp): RMS e, final dhat_plus, final dhat_minus
+# timed by bench_main beside (a), alternating with it (no trajectory to compare: each is
+# checked bit for bit against (a) by crates/deadzone/tests/bare_loop.rs and by its RMS here)
+RUST_FLOORS = [
+    ("bare", "(a0) bare loop of (a)'s map: no recording, metrics or guards"),
+    ("metrics", "(a1) (a) as a study's run: metrics only, reference model from a shared tape"),
+    ("bare_taped", "(a2) bare loop of (a1), the same tape"),
+]
 ACCEPT = {
     "flex": ("1.161e-03", "0.1982", "0.1989"),
     "flexdamp": ("4.106e-05", "0.1985", "0.1988"),
@@ -72,6 +81,8 @@ def run_rust(repeats):
             rows[(r["case"], r["linearization"])] = r
     traj = {}
     for case, lin in rows:
+        if lin not in ("hand", "engine"):
+            continue  # the floors write no trajectory
         lines = (rust_out / f"{case}_{lin}.csv").read_text().split()[1:]
         traj[(case, lin)] = [float(l.split(",")[1]) for l in lines]  # every 10th instant
     return rows, traj
@@ -106,7 +117,7 @@ def run_peer(label, case, horizon, make_integrator, repeats):
 
 
 def fmt_e(v):
-    return f"{v:.2e}"
+    return v if isinstance(v, str) else f"{v:.2e}"
 
 
 def main():
@@ -157,6 +168,10 @@ def main():
             r = rust[(case, lin)]
             rows.append((case, label, r["horizon"], r["steps"], r["wall_s"], r["steps_per_s"],
                          b_rate / r["steps_per_s"], max_diff_rust(traj[(case, lin)], ref)))
+        for lin, label in RUST_FLOORS:
+            r = rust[(case, lin)]
+            rows.append((case, label, r["horizon"], r["steps"], r["wall_s"], r["steps_per_s"],
+                         b_rate / r["steps_per_s"], "same bits as (a)"))
         for label, horizon, make in peers:
             res = run_peer(label, case, horizon, make, args.python_repeats)
             rate = res["instants"] / res["wall"]
@@ -188,6 +203,9 @@ def main():
         f"((c) {args.python_horizon:g} s, (d)/(e) {args.ivp_horizon:g} s); per-step rates are "
         "comparable across horizons.",
         "`cost/step vs (b)` = (time per control step) / (time per control step of (b), same case).",
+        "(a0)-(a2) are timed alternating with (a), best of the same repeats: (a0) is the floor of "
+        "(a) (the same functions and bits without the simulator's harness), (a2) the floor of "
+        "(a1), which is what each run of a study costs.",
         "`max abs dx1 vs (b)` = max |x1 - x1_(b)| over the common time span, at every 10th control "
         "instant. (c) integrates exactly docs/scenario.md's discrete map (RK4, h = Ts) and should agree "
         "to rounding; (d)/(e) integrate the continuous hold intervals adaptively, so their "

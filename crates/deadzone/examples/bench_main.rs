@@ -14,6 +14,11 @@
 //!  "wall_s":...,"steps_per_s":...,"rms":...,"final_dhat_plus":...,"final_dhat_minus":...}
 //! ```
 //!
+//! With `hand` it also times, alternating with each run, the bare loop of
+//! `common/bare_loop.rs` (linearization `"bare"`): the same discrete map through the same
+//! functions, bit for bit, without recording, metrics, progress or guards; the floor of the
+//! simulator's loop.
+//!
 //! `steps` counts control instants (`spec.experiment.steps + 1`). With `--out DIR` it also writes
 //! `DIR/<case>_<lin>.csv` with columns `t,x1`, every 10th control instant, full precision.
 
@@ -21,8 +26,15 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use deadzone::run::{execute, RunOutcome};
-use deadzone::scenario::{Case, Condition, LinearizationKind, Scenario};
+#[path = "common/bare_loop.rs"]
+mod bare;
+
+use std::sync::atomic::AtomicBool;
+
+use deadzone::recording::Recording;
+use deadzone::run::{self, execute, RunOutcome};
+use deadzone::scenario::{Case, Condition, LinearizationKind, RunSpec, Scenario};
+use deadzone::sim::Tapes;
 
 /// Every how many control instants the x1 trajectory is written.
 const CSV_EVERY: usize = 10;
@@ -71,30 +83,27 @@ fn main() {
                 .expect("both cases are in main");
             let mut best = f64::INFINITY;
             let mut last: Option<RunOutcome> = None;
+            let mut extra = Extra::new(spec, repeats);
             for _ in 0..repeats {
                 let start = Instant::now();
                 let outcome = execute(spec, &|_| {}).expect("the run starts");
                 best = best.min(start.elapsed().as_secs_f64());
                 last = Some(std::hint::black_box(outcome));
+                if kind == LinearizationKind::Hand {
+                    extra.repeat(spec);
+                }
             }
             let outcome = last.expect("at least one repeat");
             if let Some(f) = &outcome.failure {
                 eprintln!("{} {lin}: run failed: {f}", case.name());
                 std::process::exit(1);
             }
-            let steps = spec.experiment.steps + 1;
             let m = &outcome.metrics;
-            println!(
-                "{{\"case\":\"{}\",\"linearization\":\"{lin}\",\"horizon\":{},\"steps\":{steps},\
-                 \"repeats\":{repeats},\"wall_s\":{best:e},\"steps_per_s\":{:e},\"rms\":{:e},\
-                 \"final_dhat_plus\":{:e},\"final_dhat_minus\":{:e}}}",
-                case.name(),
-                spec.experiment.steps as f64 * spec.experiment.ts,
-                steps as f64 / best,
-                m.rms,
-                m.final_dhat_plus,
-                m.final_dhat_minus,
-            );
+            let dhat = [m.final_dhat_plus, m.final_dhat_minus];
+            line(spec, lin, repeats, best, m.rms, dhat);
+            if kind == LinearizationKind::Hand {
+                extra.print(spec, repeats);
+            }
             if let Some(dir) = &out {
                 let tr = &outcome.trajectory;
                 let mut csv = String::from("t,x1\n");
@@ -106,4 +115,105 @@ fn main() {
             }
         }
     }
+}
+
+/// Prints one JSON line of results.
+fn line(spec: &RunSpec, lin: &str, repeats: usize, wall: f64, rms: f64, dhat: [f64; 2]) {
+    let steps = spec.experiment.steps + 1;
+    println!(
+        "{{\"case\":\"{}\",\"linearization\":\"{lin}\",\"horizon\":{},\"steps\":{steps},\
+         \"repeats\":{repeats},\"wall_s\":{wall:e},\"steps_per_s\":{:e},\"rms\":{:e},\
+         \"final_dhat_plus\":{:e},\"final_dhat_minus\":{:e}}}",
+        spec.case(),
+        spec.experiment.steps as f64 * spec.experiment.ts,
+        steps as f64 / wall,
+        rms,
+        dhat[0],
+        dhat[1],
+    );
+}
+
+/// What is timed beside the hand-coded run, alternating with it, on the same spec:
+/// - `bare`: the bare loop of `common/bare_loop.rs`, the same map without the harness;
+/// - `metrics`: the run as a study's run makes it (metrics online and two rows kept, the
+///   reference model read from a shared tape), through `run::execute_shared`;
+/// - `bare_taped`: the bare loop reading the same tape.
+struct Extra {
+    tapes: Tapes,
+    bare_tape: Option<BareTapes>,
+    best: [f64; 3],
+    ends: [Option<(f64, [f64; 2])>; 3],
+}
+
+enum BareTapes {
+    Four(bare::BareTape<4>),
+    Three(bare::BareTape<3>),
+}
+
+impl Extra {
+    fn new(spec: &RunSpec, repeats: usize) -> Self {
+        let key = run::tape_key(spec);
+        Self {
+            // one claim a repeat, and one more so the tape outlives the last of them
+            tapes: Tapes::plan(std::iter::repeat_n(key, repeats + 1)),
+            bare_tape: None,
+            best: [f64::INFINITY; 3],
+            ends: [None; 3],
+        }
+    }
+
+    fn repeat(&mut self, spec: &RunSpec) {
+        let spec = std::hint::black_box(spec);
+        if self.bare_tape.is_none() {
+            self.bare_tape = Some(match spec.rho() {
+                4 => BareTapes::Four(bare::tape(spec)),
+                _ => BareTapes::Three(bare::tape(spec)),
+            });
+        }
+        let (tapes, tape) = (&self.tapes, self.bare_tape.as_ref().expect("made above"));
+        let timed: [&dyn Fn() -> (f64, [f64; 2]); 3] = [
+            &|| match spec.rho() {
+                4 => end(bare::run::<4>(spec)),
+                _ => end(bare::run::<3>(spec)),
+            },
+            &|| {
+                let never = AtomicBool::new(false);
+                let recording = Recording::with_limit(2);
+                let (rec, failure) = run::execute_shared(spec, &|_| {}, &never, recording, tapes)
+                    .expect("the run starts");
+                assert!(
+                    failure.is_none(),
+                    "the metrics-only run failed: {failure:?}"
+                );
+                let m = rec.metrics();
+                (m.rms, [m.final_dhat_plus, m.final_dhat_minus])
+            },
+            &|| match tape {
+                BareTapes::Four(t) => end(bare::run_taped(spec, t)),
+                BareTapes::Three(t) => end(bare::run_taped(spec, t)),
+            },
+        ];
+        let mut results = [(f64::INFINITY, None); 3];
+        for (f, r) in timed.into_iter().zip(&mut results) {
+            let start = Instant::now();
+            let e = std::hint::black_box(f());
+            *r = (start.elapsed().as_secs_f64(), Some(e));
+        }
+        for (i, (wall, e)) in results.into_iter().enumerate() {
+            self.best[i] = self.best[i].min(wall);
+            self.ends[i] = e;
+        }
+    }
+
+    fn print(&self, spec: &RunSpec, repeats: usize) {
+        for (i, lin) in ["bare", "metrics", "bare_taped"].into_iter().enumerate() {
+            let (rms, dhat) = self.ends[i].expect("at least one repeat");
+            line(spec, lin, repeats, self.best[i], rms, dhat);
+        }
+    }
+}
+
+/// The RMS error and final `d̂` of a bare run.
+fn end<const R: usize>(e: bare::BareEnd<R>) -> (f64, [f64; 2]) {
+    ((e.sum_e2 / e.instants as f64).sqrt(), e.dhat)
 }

@@ -7,6 +7,7 @@
 //! Run one file's tests with `cargo test -p deadzone --test integration <file>::`.
 
 mod acceptance;
+mod bare_loop;
 mod control_law;
 mod lyapunov;
 mod model_error;

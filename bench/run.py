@@ -34,7 +34,8 @@ PACKAGES = ["numpy", "scipy", "control"]
 CASES = ["flex", "flexdamp"]
 # docs/scenario.md acceptance table (main, dzcomp): RMS e, final dhat_plus, final dhat_minus
 # timed by bench_main beside (a), alternating with it (no trajectory to compare: each is
-# checked bit for bit against (a) by crates/deadzone/tests/bare_loop.rs and by its RMS here)
+# checked bit for bit against (a) by crates/deadzone/tests/bare_loop.rs, and here by its RMS
+# and final estimates, printed with every digit)
 RUST_FLOORS = [
     ("bare", "(a0) bare loop of (a)'s map: no recording, metrics or guards"),
     ("metrics", "(a1) (a) as a study's run: metrics only, reference model from a shared tape"),
@@ -161,6 +162,7 @@ def main():
     ]
     rows = []
     checks = []
+    mismatches = []
     for case in CASES:
         ref = traj[(case, "engine")]
         b_rate = rust[(case, "engine")]["steps_per_s"]
@@ -168,10 +170,15 @@ def main():
             r = rust[(case, lin)]
             rows.append((case, label, r["horizon"], r["steps"], r["wall_s"], r["steps_per_s"],
                          b_rate / r["steps_per_s"], max_diff_rust(traj[(case, lin)], ref)))
+        a = rust[(case, "hand")]
         for lin, label in RUST_FLOORS:
             r = rust[(case, lin)]
+            keys = ("rms", "final_dhat_plus", "final_dhat_minus")
+            same = all(r[k] == a[k] for k in keys)  # the same printed digits: the same bits
+            if not same:
+                mismatches.append(f"{case} {lin}: {[r[k] for k in keys]} vs (a) {[a[k] for k in keys]}")
             rows.append((case, label, r["horizon"], r["steps"], r["wall_s"], r["steps_per_s"],
-                         b_rate / r["steps_per_s"], "same bits as (a)"))
+                         b_rate / r["steps_per_s"], "same bits as (a)" if same else "MISMATCH"))
         for label, horizon, make in peers:
             res = run_peer(label, case, horizon, make, args.python_repeats)
             rate = res["instants"] / res["wall"]
@@ -232,7 +239,9 @@ def main():
     print(text)
     (OUT / "results.md").write_text(text)
     print(f"[bench] wrote {OUT / 'results.md'}")
-    if any("MISMATCH" in a for a in accept):
+    for m in mismatches:
+        print(f"[bench] a floor differs from (a): {m}")
+    if any("MISMATCH" in a for a in accept) or mismatches:
         sys.exit(1)
 
 

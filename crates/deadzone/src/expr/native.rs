@@ -11,8 +11,8 @@
 //!
 //! Native code is made on x86-64 with the System V calling convention; elsewhere, for a
 //! program too large for one stack page, when the system refuses executable memory, or when
-//! the environment variable `DEADZONE_JIT` is `off`, the program is interpreted (the same
-//! values).
+//! the environment variable `DEADZONE_JIT` is `off` (or `0`, `false`, `no`), the program is
+//! interpreted (the same values).
 
 use std::collections::{BTreeMap, VecDeque};
 use std::sync::{Arc, Mutex, MutexGuard, OnceLock, PoisonError};
@@ -51,10 +51,21 @@ impl core::fmt::Debug for Native {
     }
 }
 
-/// Whether native code is made: unless `DEADZONE_JIT=off` (read once).
+/// Whether native code is made: unless `DEADZONE_JIT` says no (read once; [`wanted`]).
 pub(crate) fn enabled() -> bool {
     static ENABLED: OnceLock<bool> = OnceLock::new();
-    *ENABLED.get_or_init(|| std::env::var("DEADZONE_JIT").map_or(true, |v| v != "off"))
+    *ENABLED.get_or_init(|| wanted(std::env::var("DEADZONE_JIT").ok().as_deref()))
+}
+
+/// Whether a value of `DEADZONE_JIT` asks for native code: unset, or anything but `off`,
+/// `0`, `false` or `no` (in any case, blanks around ignored).
+fn wanted(value: Option<&str>) -> bool {
+    value.is_none_or(|v| {
+        let v = v.trim();
+        !["off", "0", "false", "no"]
+            .iter()
+            .any(|no| v.eq_ignore_ascii_case(no))
+    })
 }
 
 /// The native code of `p`, or none (see the [module documentation](self) for when). A
@@ -290,6 +301,25 @@ mod tests {
 
     use super::*;
     use crate::expr::tests::same_bits;
+
+    /// `DEADZONE_JIT` turns native code off with the words a user would try, and with
+    /// nothing else (a typo keeps native code, which gives the same values).
+    #[test]
+    fn the_switch_reads_the_usual_words() {
+        for off in ["off", "OFF", "0", "false", "False", "no", " off\n"] {
+            assert!(!wanted(Some(off)), "{off:?}");
+        }
+        for on in [
+            None,
+            Some("on"),
+            Some("1"),
+            Some("true"),
+            Some(""),
+            Some("offf"),
+        ] {
+            assert!(wanted(on), "{on:?}");
+        }
+    }
     use crate::expr::{compile_many, parse, trace, Sym};
 
     /// Every operation of the language, on variables and constants of both sides, and (in

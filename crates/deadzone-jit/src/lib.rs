@@ -48,8 +48,8 @@
 //! panics aborts the process rather than unwind through code without unwinding tables.
 //!
 //! Only 64-bit x86-64 whose `extern "C"` is the System V convention (Linux, macOS, the BSDs;
-//! not Windows, Cygwin, UEFI or x32) has a back end; elsewhere [`Builder::new`] returns
-//! [`Error::Unsupported`] and a caller interprets.
+//! not Windows, Cygwin, UEFI or x32) has a back end ([`SUPPORTED`]); elsewhere [`Builder::new`]
+//! returns [`Error::Unsupported`] and a caller interprets.
 #![cfg_attr(
     not(all(
         target_arch = "x86_64",
@@ -81,7 +81,7 @@ mod backend;
 #[path = "unsupported.rs"]
 mod backend;
 
-pub use backend::Function;
+pub use backend::{Function, SUPPORTED};
 
 /// A value an operation reads: a register of the program, or a constant.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -79,6 +79,15 @@ fn check(f: &Function, want: impl Fn(f64, f64) -> f64, what: &str) {
     }
 }
 
+/// [`SUPPORTED`] is what [`Builder::new`] finds: callers test it instead of a cfg of their
+/// own.
+#[test]
+fn supported_says_whether_code_is_made() {
+    let made = Builder::new(1, 1, 1);
+    assert_eq!(made.is_ok(), SUPPORTED);
+    assert_eq!(matches!(made, Err(Error::Unsupported)), !SUPPORTED);
+}
+
 #[test]
 fn each_operation_is_its_f64_operation_bit_for_bit() {
     let ops = [

@@ -2,6 +2,10 @@
 
 use crate::{Arith, Binary, Error, Operand, Unary, WithInt};
 
+/// Whether this target has a back end: no ([`Builder::new`](crate::Builder::new) returns
+/// [`Error::Unsupported`]).
+pub const SUPPORTED: bool = false;
+
 /// A native function (never made on this target).
 #[derive(Debug)]
 pub struct Function {

@@ -39,6 +39,9 @@ use dynasmrt::{dynasm, DynamicLabel, DynasmApi, DynasmLabelApi, ExecutableBuffer
 
 use crate::{Arith, Binary, Error, Operand, Unary, WithInt};
 
+/// Whether this target has a back end: yes (the cfg of `lib.rs` chose this module).
+pub const SUPPORTED: bool = true;
+
 /// The entry point's type: the System V convention the code is written for, named
 /// explicitly (the functions it calls are `extern "C"`, System V on the targets this back end
 /// is built for).

@@ -23,7 +23,7 @@
 //! `DIR/<case>_<lin>.csv` with columns `t,x1`, every 10th control instant, full precision.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[path = "common/bare_loop.rs"]
@@ -31,6 +31,7 @@ mod bare;
 
 use std::sync::atomic::AtomicBool;
 
+use deadzone::plant::{FlexArm, Linearization};
 use deadzone::recording::Recording;
 use deadzone::run::{self, execute, RunOutcome};
 use deadzone::scenario::{Case, Condition, LinearizationKind, RunSpec, Scenario};
@@ -81,39 +82,64 @@ fn main() {
                 .iter()
                 .find(|s| s.stem() == stem)
                 .expect("both cases are in main");
-            let mut best = f64::INFINITY;
-            let mut last: Option<RunOutcome> = None;
-            let mut extra = Extra::new(spec, repeats);
-            for _ in 0..repeats {
-                let start = Instant::now();
-                let outcome = execute(spec, &|_| {}).expect("the run starts");
-                best = best.min(start.elapsed().as_secs_f64());
-                last = Some(std::hint::black_box(outcome));
-                if kind == LinearizationKind::Hand {
-                    extra.repeat(spec);
-                }
-            }
-            let outcome = last.expect("at least one repeat");
-            if let Some(f) = &outcome.failure {
-                eprintln!("{} {lin}: run failed: {f}", case.name());
-                std::process::exit(1);
-            }
-            let m = &outcome.metrics;
-            let dhat = [m.final_dhat_plus, m.final_dhat_minus];
-            line(spec, lin, repeats, best, m.rms, dhat);
-            if kind == LinearizationKind::Hand {
-                extra.print(spec, repeats);
-            }
-            if let Some(dir) = &out {
-                let tr = &outcome.trajectory;
-                let mut csv = String::from("t,x1\n");
-                for k in (0..tr.t.len()).step_by(CSV_EVERY) {
-                    writeln!(csv, "{:e},{:e}", tr.t[k], tr.x[0][k]).expect("write to a String");
-                }
-                let path = dir.join(format!("{}_{lin}.csv", case.name()));
-                std::fs::write(&path, csv).expect("write the trajectory CSV");
+            match spec.rho() {
+                4 => bench_case::<4>(spec, kind, lin, repeats, out.as_deref()),
+                3 => bench_case::<3>(spec, kind, lin, repeats, out.as_deref()),
+                r => panic!("relative degree {r}"),
             }
         }
+    }
+}
+
+/// Times `repeats` runs of `spec` (relative degree `R`) with its linearization `kind`, and
+/// with `hand` its floors beside them ([`Floors`]); prints the JSON lines, and with `out`
+/// writes the trajectory CSV.
+fn bench_case<const R: usize>(
+    spec: &RunSpec,
+    kind: LinearizationKind,
+    lin: &str,
+    repeats: usize,
+    out: Option<&Path>,
+) where
+    FlexArm: Linearization<4, R>,
+{
+    let mut best = f64::INFINITY;
+    let mut last: Option<RunOutcome> = None;
+    let mut floors = (kind == LinearizationKind::Hand).then(|| Floors::<R>::new(spec, repeats));
+    for _ in 0..repeats {
+        let start = Instant::now();
+        let outcome = execute(spec, &|_| {}).expect("the run starts");
+        best = best.min(start.elapsed().as_secs_f64());
+        last = Some(std::hint::black_box(outcome));
+        if let Some(floors) = &mut floors {
+            floors.repeat(spec);
+        }
+    }
+    let outcome = last.expect("at least one repeat");
+    if let Some(f) = &outcome.failure {
+        eprintln!("{} {lin}: run failed: {f}", spec.case());
+        std::process::exit(1);
+    }
+    let m = &outcome.metrics;
+    line(
+        spec,
+        lin,
+        repeats,
+        best,
+        m.rms,
+        [m.final_dhat_plus, m.final_dhat_minus],
+    );
+    if let Some(floors) = &floors {
+        floors.print(spec, repeats);
+    }
+    if let Some(dir) = out {
+        let tr = &outcome.trajectory;
+        let mut csv = String::from("t,x1\n");
+        for k in (0..tr.t.len()).step_by(CSV_EVERY) {
+            writeln!(csv, "{:e},{:e}", tr.t[k], tr.x[0][k]).expect("write to a String");
+        }
+        let path = dir.join(format!("{}_{lin}.csv", spec.case()));
+        std::fs::write(&path, csv).expect("write the trajectory CSV");
     }
 }
 
@@ -137,26 +163,26 @@ fn line(spec: &RunSpec, lin: &str, repeats: usize, wall: f64, rms: f64, dhat: [f
 /// - `bare`: the bare loop of `common/bare_loop.rs`, the same map without the harness;
 /// - `metrics`: the run as a study's run makes it (metrics online and two rows kept, the
 ///   reference model read from a shared tape), through `run::execute_shared`;
-/// - `bare_taped`: the bare loop reading the same tape.
-struct Extra {
+/// - `bare_taped`: the bare loop reading the same tape (made here, untimed).
+struct Floors<const R: usize> {
     tapes: Tapes,
-    bare_tape: Option<BareTapes>,
+    bare_tape: bare::BareTape<R>,
     best: [f64; 3],
     ends: [Option<(f64, [f64; 2])>; 3],
 }
 
-enum BareTapes {
-    Four(bare::BareTape<4>),
-    Three(bare::BareTape<3>),
-}
+impl<const R: usize> Floors<R>
+where
+    FlexArm: Linearization<4, R>,
+{
+    const NAMES: [&str; 3] = ["bare", "metrics", "bare_taped"];
 
-impl Extra {
     fn new(spec: &RunSpec, repeats: usize) -> Self {
         let key = run::tape_key(spec);
         Self {
             // one claim a repeat, and one more so the tape outlives the last of them
             tapes: Tapes::plan(std::iter::repeat_n(key, repeats + 1)),
-            bare_tape: None,
+            bare_tape: bare::tape(spec),
             best: [f64::INFINITY; 3],
             ends: [None; 3],
         }
@@ -164,18 +190,9 @@ impl Extra {
 
     fn repeat(&mut self, spec: &RunSpec) {
         let spec = std::hint::black_box(spec);
-        if self.bare_tape.is_none() {
-            self.bare_tape = Some(match spec.rho() {
-                4 => BareTapes::Four(bare::tape(spec)),
-                _ => BareTapes::Three(bare::tape(spec)),
-            });
-        }
-        let (tapes, tape) = (&self.tapes, self.bare_tape.as_ref().expect("made above"));
+        let (tapes, tape) = (&self.tapes, &self.bare_tape);
         let timed: [&dyn Fn() -> (f64, [f64; 2]); 3] = [
-            &|| match spec.rho() {
-                4 => end(bare::run::<4>(spec)),
-                _ => end(bare::run::<3>(spec)),
-            },
+            &|| end(bare::run::<R>(spec)),
             &|| {
                 let never = AtomicBool::new(false);
                 let recording = Recording::with_limit(2);
@@ -188,25 +205,18 @@ impl Extra {
                 let m = rec.metrics();
                 (m.rms, [m.final_dhat_plus, m.final_dhat_minus])
             },
-            &|| match tape {
-                BareTapes::Four(t) => end(bare::run_taped(spec, t)),
-                BareTapes::Three(t) => end(bare::run_taped(spec, t)),
-            },
+            &|| end(bare::run_taped(spec, tape)),
         ];
-        let mut results = [(f64::INFINITY, None); 3];
-        for (f, r) in timed.into_iter().zip(&mut results) {
+        for (i, f) in timed.into_iter().enumerate() {
             let start = Instant::now();
             let e = std::hint::black_box(f());
-            *r = (start.elapsed().as_secs_f64(), Some(e));
-        }
-        for (i, (wall, e)) in results.into_iter().enumerate() {
-            self.best[i] = self.best[i].min(wall);
-            self.ends[i] = e;
+            self.best[i] = self.best[i].min(start.elapsed().as_secs_f64());
+            self.ends[i] = Some(e);
         }
     }
 
     fn print(&self, spec: &RunSpec, repeats: usize) {
-        for (i, lin) in ["bare", "metrics", "bare_taped"].into_iter().enumerate() {
+        for (i, lin) in Self::NAMES.into_iter().enumerate() {
             let (rms, dhat) = self.ends[i].expect("at least one repeat");
             line(spec, lin, repeats, self.best[i], rms, dhat);
         }

@@ -507,7 +507,7 @@ mod tests {
         assert!(compiled.is_compiled(), "{name}: R = {R} not compiled");
         // Native code is made for every program of these plants where it can be (a silent
         // fallback to the interpreter would only show as lost speed).
-        if cfg!(all(target_arch = "x86_64", not(windows))) && crate::expr::native_enabled() {
+        if deadzone_jit::SUPPORTED && crate::expr::native_enabled() {
             assert!(compiled.is_native(), "{name}: R = {R} not native");
             assert!(m.is_native(), "{name}: f + g·u not native");
         }

@@ -301,6 +301,7 @@ mod tests {
 
     use super::*;
     use crate::expr::tests::same_bits;
+    use crate::expr::{compile_many, parse, trace, Sym};
 
     /// `DEADZONE_JIT` turns native code off with the words a user would try, and with
     /// nothing else (a typo keeps native code, which gives the same values).
@@ -320,7 +321,6 @@ mod tests {
             assert!(wanted(on), "{on:?}");
         }
     }
-    use crate::expr::{compile_many, parse, trace, Sym};
 
     /// Every operation of the language, on variables and constants of both sides, and (in
     /// the programs that only evaluate) the fused products by a constant.

@@ -32,15 +32,15 @@ VENV = ROOT / "target" / "bench-venv"
 OUT = ROOT / "target" / "bench"
 PACKAGES = ["numpy", "scipy", "control"]
 CASES = ["flex", "flexdamp"]
-# docs/scenario.md acceptance table (main, dzcomp): RMS e, final dhat_plus, final dhat_minus
 # timed by bench_main beside (a), alternating with it (no trajectory to compare: each is
 # checked bit for bit against (a) by crates/deadzone/tests/bare_loop.rs, and here by its RMS
 # and final estimates, printed with every digit)
 RUST_FLOORS = [
     ("bare", "(a0) bare loop of (a)'s map: no recording, metrics or guards"),
-    ("metrics", "(a1) (a) as a study's run: metrics only, reference model from a shared tape"),
+    ("metrics", "(a1) (a) as a study's run: metrics and error profile, reference model from a shared tape"),
     ("bare_taped", "(a2) bare loop of (a1), the same tape"),
 ]
+# docs/scenario.md acceptance table (main, dzcomp): RMS e, final dhat_plus, final dhat_minus
 ACCEPT = {
     "flex": ("1.161e-03", "0.1982", "0.1989"),
     "flexdamp": ("4.106e-05", "0.1985", "0.1988"),

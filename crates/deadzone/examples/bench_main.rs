@@ -14,10 +14,14 @@
 //!  "wall_s":...,"steps_per_s":...,"rms":...,"final_dhat_plus":...,"final_dhat_minus":...}
 //! ```
 //!
-//! With `hand` it also times, alternating with each run, the bare loop of
-//! `common/bare_loop.rs` (linearization `"bare"`): the same discrete map through the same
-//! functions, bit for bit, without recording, metrics, progress or guards; the floor of the
-//! simulator's loop.
+//! With `hand` it also times, alternating with each run and on the same spec (each a JSON line
+//! of its own, `linearization` naming it; see [`Floors`]):
+//! - `"bare"`: the bare loop of `common/bare_loop.rs`, the same discrete map through the same
+//!   functions, bit for bit, without recording, metrics, progress or guards: the floor of the
+//!   simulator's loop;
+//! - `"metrics"`: the run as a study makes it, metrics and error profile online
+//!   (`study::JobRecorder`, reused from run to run) and the reference model from a shared tape;
+//! - `"bare_taped"`: the bare loop reading the same tape, the floor of `"metrics"`.
 //!
 //! `steps` counts control instants (`spec.experiment.steps + 1`). With `--out DIR` it also writes
 //! `DIR/<case>_<lin>.csv` with columns `t,x1`, every 10th control instant, full precision.
@@ -29,13 +33,14 @@ use std::time::Instant;
 #[path = "common/bare_loop.rs"]
 mod bare;
 
+use std::cell::RefCell;
 use std::sync::atomic::AtomicBool;
 
 use deadzone::plant::{FlexArm, Linearization};
-use deadzone::recording::Recording;
 use deadzone::run::{self, execute, RunOutcome};
 use deadzone::scenario::{Case, Condition, LinearizationKind, RunSpec, Scenario};
 use deadzone::sim::Tapes;
+use deadzone::study::JobRecorder;
 
 /// Every how many control instants the x1 trajectory is written.
 const CSV_EVERY: usize = 10;
@@ -161,11 +166,14 @@ fn line(spec: &RunSpec, lin: &str, repeats: usize, wall: f64, rms: f64, dhat: [f
 
 /// What is timed beside the hand-coded run, alternating with it, on the same spec:
 /// - `bare`: the bare loop of `common/bare_loop.rs`, the same map without the harness;
-/// - `metrics`: the run as a study's run makes it (metrics online and two rows kept, the
-///   reference model read from a shared tape), through `run::execute_shared`;
+/// - `metrics`: the run as a study's run makes it, through `run::execute_shared` with the
+///   recorder a study keeps (`study::JobRecorder`: metrics and error profile online, reused
+///   from run to run as each study thread does) and the reference model read from a shared
+///   tape;
 /// - `bare_taped`: the bare loop reading the same tape (made here, untimed).
 struct Floors<const R: usize> {
     tapes: Tapes,
+    recorder: RefCell<JobRecorder>,
     bare_tape: bare::BareTape<R>,
     best: [f64; 3],
     ends: [Option<(f64, [f64; 2])>; 3],
@@ -182,6 +190,7 @@ where
         Self {
             // one claim a repeat, and one more so the tape outlives the last of them
             tapes: Tapes::plan(std::iter::repeat_n(key, repeats + 1)),
+            recorder: RefCell::default(),
             bare_tape: bare::tape(spec),
             best: [f64::INFINITY; 3],
             ends: [None; 3],
@@ -190,19 +199,20 @@ where
 
     fn repeat(&mut self, spec: &RunSpec) {
         let spec = std::hint::black_box(spec);
-        let (tapes, tape) = (&self.tapes, &self.bare_tape);
+        let (tapes, tape, recorder) = (&self.tapes, &self.bare_tape, &self.recorder);
         let timed: [&dyn Fn() -> (f64, [f64; 2]); 3] = [
             &|| end(bare::run::<R>(spec)),
             &|| {
                 let never = AtomicBool::new(false);
-                let recording = Recording::with_limit(2);
-                let (rec, failure) = run::execute_shared(spec, &|_| {}, &never, recording, tapes)
-                    .expect("the run starts");
+                let (rec, failure) =
+                    run::execute_shared(spec, &|_| {}, &never, recorder.take(), tapes)
+                        .expect("the run starts");
                 assert!(
                     failure.is_none(),
                     "the metrics-only run failed: {failure:?}"
                 );
-                let m = rec.metrics();
+                let m = rec.0.metrics();
+                recorder.replace(rec);
                 (m.rms, [m.final_dhat_plus, m.final_dhat_minus])
             },
             &|| end(bare::run_taped(spec, tape)),

@@ -5,7 +5,7 @@
 #[path = "../examples/common/bare_loop.rs"]
 mod bare;
 
-use deadzone::run::execute;
+use deadzone::run::{execute, RunOutcome};
 use deadzone::scenario::{Case, Condition, LinearizationKind, RunSpec, Scenario};
 
 fn spec(case: Case, horizon: f64) -> RunSpec {
@@ -26,10 +26,14 @@ fn bits<const K: usize>(v: [f64; K]) -> [u64; K] {
     v.map(f64::to_bits)
 }
 
-/// The bare run's end against the run's last row, bit for bit.
-fn check<const R: usize>(case: Case, spec: &RunSpec, bare: bare::BareEnd<R>, what: &str) {
-    let outcome = execute(spec, &|_| {}).expect("the run starts");
-    assert!(outcome.failure.is_none(), "{:?}", outcome.failure);
+/// The bare run's end against the last row of the run `outcome` of `spec`, bit for bit.
+fn check<const R: usize>(
+    case: Case,
+    spec: &RunSpec,
+    outcome: &RunOutcome,
+    bare: bare::BareEnd<R>,
+    what: &str,
+) {
     let tr = &outcome.trajectory;
     let last = tr.t.len() - 1;
     assert_eq!(last, spec.experiment.steps);
@@ -53,9 +57,17 @@ fn both<const R: usize>(case: Case, spec: &RunSpec)
 where
     deadzone::plant::FlexArm: deadzone::plant::Linearization<4, R>,
 {
-    check(case, spec, bare::run::<R>(spec), "single run");
+    let outcome = execute(spec, &|_| {}).expect("the run starts");
+    assert!(outcome.failure.is_none(), "{:?}", outcome.failure);
+    check(case, spec, &outcome, bare::run::<R>(spec), "single run");
     let tape = bare::tape::<R>(spec);
-    check(case, spec, bare::run_taped::<R>(spec, &tape), "taped");
+    check(
+        case,
+        spec,
+        &outcome,
+        bare::run_taped::<R>(spec, &tape),
+        "taped",
+    );
 }
 
 #[test]

@@ -18,6 +18,7 @@
 //! | [`controller`] | one step per control period | Fig. 2 |
 //! | [`rk4`] | classical Runge–Kutta step on fixed arrays | — |
 //! | [`clock`] | time as an integer count of control periods (firmware) | — |
+//! | [`degree`] | the relative degree from run time to const generics ([`dispatch_rho!`]) | — |
 //! | [`observer`] | extended-state observer on `y` and its derivatives, exact ZOH | robust.md (R1)-(R3) |
 //! | [`regression`] | width identification from the input equation (RLS, projection) | robust.md (R4), (R5) |
 //! | [`robust`] | the robust mode: observer + tracking + compensator + identification | robust.md (R6) |
@@ -51,6 +52,7 @@ pub mod clock;
 pub mod compensator;
 pub mod controller;
 pub mod deadzone;
+pub mod degree;
 mod error;
 pub mod membership;
 pub mod observer;
@@ -64,6 +66,7 @@ pub use clock::TickClock;
 pub use compensator::{FuzzyCompensator, Precompensation};
 pub use controller::{Controller, ControllerBuilder, Measurement, Mode, Step};
 pub use deadzone::Deadzone;
+pub use degree::MAX_RELATIVE_DEGREE;
 pub use error::Error;
 pub use membership::{Crisp, Membership, Tanh};
 pub use observer::Eso;

@@ -8,6 +8,7 @@
 //! `ż_m = A_m z_m + b r_d` over `[t_k, t_{k+1}]`, in the simulator's arithmetic.
 
 use deadzone::normal_form::Engine;
+use deadzone::plant::model::MAX_STATES;
 use deadzone::plant::{FlexArm, Linearization, ModelPlant};
 use deadzone::scenario::{Case, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
 use deadzone::sim::{Reference, Sine};
@@ -28,16 +29,19 @@ pub(crate) enum NormalFormOf {
     Model(Box<ModelPlant>),
 }
 
-/// `(ξ, α, β)` of a text plant at `x` through the engine, for `N` states and relative
-/// degree `R`.
-fn model_nf<const N: usize, const R: usize>(
-    p: &ModelPlant,
-    x: &[f64],
-) -> Result<(Vec<f64>, f64, f64), String> {
-    let x: [f64; N] = x
-        .try_into()
-        .map_err(|_| format!("x: {} values where the plant has {N} states", x.len()))?;
-    let nf = Engine::<_, N, R>::new(p).normal_form(&x);
+/// `(ξ, α, β)` of a text plant at `x` through the engine, for relative degree `R`, in the
+/// array of `MAX_STATES` a run carries it in (the same values).
+fn model_nf<const R: usize>(p: &ModelPlant, x: &[f64]) -> Result<(Vec<f64>, f64, f64), String> {
+    if x.len() != p.n() {
+        return Err(format!(
+            "x: {} values where the plant has {} states",
+            x.len(),
+            p.n()
+        ));
+    }
+    let mut state = [0.0; MAX_STATES];
+    state[..x.len()].copy_from_slice(x);
+    let nf = Engine::<_, MAX_STATES, R>::new(p).normal_form(&state);
     Ok((nf.xi.to_vec(), nf.alpha, nf.beta))
 }
 
@@ -79,8 +83,7 @@ impl NormalFormOf {
             Self::ArmHand(arm, Case::Flexdamp) => arm_nf::<_, 3>(arm, x),
             Self::ArmEngine(arm, Case::Flex) => arm_nf(&Engine::<_, 4, 4>::new(*arm), x),
             Self::ArmEngine(arm, Case::Flexdamp) => arm_nf(&Engine::<_, 4, 3>::new(*arm), x),
-            Self::Model(p) => deadzone::dispatch_nr!(
-                n,
+            Self::Model(p) => deadzone_core::dispatch_rho!(
                 rho,
                 Err(format!("n = {n}, rho = {rho} is not supported")),
                 model_nf(p, x)
@@ -164,15 +167,11 @@ fn zm_dispatch(
     substeps: usize,
     reference: &Sine,
 ) -> Result<Vec<f64>, String> {
-    match rho {
-        1 => zm_step::<1>(f, zm, t, ts, substeps, reference),
-        2 => zm_step::<2>(f, zm, t, ts, substeps, reference),
-        3 => zm_step::<3>(f, zm, t, ts, substeps, reference),
-        4 => zm_step::<4>(f, zm, t, ts, substeps, reference),
-        5 => zm_step::<5>(f, zm, t, ts, substeps, reference),
-        6 => zm_step::<6>(f, zm, t, ts, substeps, reference),
-        r => Err(format!("rho = {r} is not supported (1 to 6)")),
-    }
+    deadzone_core::dispatch_rho!(
+        rho,
+        Err(format!("rho = {rho} is not supported (1 to 6)")),
+        zm_step(f, zm, t, ts, substeps, reference)
+    )
 }
 
 #[pymethods]

@@ -94,16 +94,22 @@ pub struct Analysis {
     pub verdict: Verdict,
 }
 
-/// Analyses a plant with optional internal coordinates `η` (`eta.count()` of them).
+/// Analyses a plant with optional internal coordinates `η` (`eta.count()` of them). The
+/// states of `cfg` have the plant's `n` entries ([`ControlAffine::n`]; `n ≤ N`, the rest of
+/// the array 0).
 pub fn analyze<P, const N: usize>(plant: &P, cfg: &AnalysisConfig) -> Analysis
 where
     P: ControlAffine<N> + InternalCoordinates<N>,
 {
-    let arr = |v: &[f64]| -> [f64; N] { v.try_into().expect("states have n entries") };
+    let n = plant.n();
+    let arr = |v: &[f64]| -> [f64; N] {
+        assert_eq!(v.len(), n, "states have n entries");
+        core::array::from_fn(|i| if i < n { v[i] } else { 0.0 })
+    };
     let x0 = arr(&cfg.x0);
     let at_x0 = relative_degree_near(plant, &x0, &arr(&cfg.scale), cfg.rel_tol);
     let mut a = Analysis {
-        n: N,
+        n,
         x0: cfg.x0.clone(),
         rho: None,
         lg_lf: Vec::new(),
@@ -164,8 +170,8 @@ where
 
     // Coordinates and zero dynamics.
     let m = plant.count();
-    let has_eta = m == N - rho;
-    if rho == N || has_eta {
+    let has_eta = m == n - rho;
+    if rho == n || has_eta {
         let c0 = coordinates(plant, plant, &x0, rho);
         a.det = c0.det;
         a.condition = c0.condition;
@@ -179,7 +185,7 @@ where
             let ue = -be / al;
             let f = plant.f(&xe);
             let g = plant.g(&xe);
-            a.equilibrium_residual = (0..N).map(|i| (f[i] + g[i] * ue).abs()).fold(0.0, f64::max);
+            a.equilibrium_residual = (0..n).map(|i| (f[i] + g[i] * ue).abs()).fold(0.0, f64::max);
         }
     }
     a.verdict = verdict(&a, m, cfg);

@@ -2,7 +2,8 @@
 //! resolved (and, along a trajectory, run).
 
 use crate::analysis::{analyze, halton_box, Analysis, AnalysisConfig, Verdict};
-use crate::plant::{FlexArm, ModelPlant};
+use crate::plant::model::MAX_STATES;
+use crate::plant::FlexArm;
 use crate::scenario::validate::{finite, positive};
 use crate::scenario::{invalid, Case, Condition, FieldPath, Scenario, ScenarioError};
 
@@ -114,10 +115,8 @@ impl Scenario {
         if let Some(model) = &self.model {
             let cfg = cfg_for(&model.name);
             let plant = self.model_plant(model)?;
-            fn go<const N: usize>(p: &ModelPlant, cfg: &AnalysisConfig) -> Analysis {
-                analyze::<_, N>(p, cfg)
-            }
-            let mut result = dispatch_n!(plant.n(), unreachable!("n is checked"), go(&plant, &cfg));
+            // In the array of MAX_STATES a run carries it in (ControlAffine::n).
+            let mut result = analyze::<_, MAX_STATES>(&plant, &cfg);
             // Dual numbers would differentiate abs or sqrt at 0 silently: say where it happens.
             for x in &cfg.samples {
                 if let Err((field, ns)) = plant.check_smooth(x) {

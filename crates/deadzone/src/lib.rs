@@ -37,9 +37,6 @@
 
 pub use deadzone_core as core;
 
-#[macro_use]
-mod dispatch;
-
 pub mod acceptance;
 pub mod design;
 pub mod format;

@@ -10,12 +10,13 @@ use crate::lie::{
     fields_at, lie_f, lie_f_and_g, lie_f_jacobian, normal_form_program, Output, ScalarField,
     MAX_ORDER,
 };
+use crate::plant::model::MAX_STATES;
 pub use crate::plant::InternalCoordinates;
 use crate::plant::{ControlAffine, Linearization, ModelPlant, NormalForm};
 use crate::scalar::Scalar;
 
-/// The highest relative degree the engine linearizes.
-pub const MAX_RELATIVE_DEGREE: usize = 6;
+/// The highest relative degree the engine linearizes: the core's.
+pub use deadzone_core::MAX_RELATIVE_DEGREE;
 
 /// The feedback-linearization engine: [`Linearization`] of relative degree `R` for any plant.
 ///
@@ -203,7 +204,8 @@ pub fn relative_degree<P: ControlAffine<N>, const N: usize>(
     x: &[f64; N],
     rel_tol: f64,
 ) -> Result<PointDegree, RelativeDegreeError> {
-    let kmax = N.min(MAX_RELATIVE_DEGREE);
+    let n = plant.n();
+    let kmax = n.min(MAX_RELATIVE_DEGREE);
     let mut lg_lf = Vec::new();
     let mut scale = Vec::new();
     for (k, (value, size)) in lg_lf_terms(plant, x, kmax).into_iter().enumerate() {
@@ -218,7 +220,7 @@ pub fn relative_degree<P: ControlAffine<N>, const N: usize>(
         }
     }
     Err(RelativeDegreeError::Undefined {
-        x: x.to_vec(),
+        x: x[..n].to_vec(),
         checked: kmax,
     })
 }
@@ -262,13 +264,14 @@ pub fn relative_degree_near<P: ControlAffine<N>, const N: usize>(
     rel_tol: f64,
 ) -> Result<PointDegree, RelativeDegreeError> {
     let at = relative_degree(plant, x0, rel_tol)?;
-    for x in neighbours(x0, scale) {
+    let n = plant.n();
+    for x in neighbours(x0, scale, n) {
         for (k, (value, size)) in lg_lf_terms(plant, &x, at.rho - 1).into_iter().enumerate() {
             if value.is_finite() && size.is_finite() && is_nonzero(value, size, rel_tol) {
                 return Err(RelativeDegreeError::NotDefinedNear {
-                    x0: x0.to_vec(),
+                    x0: x0[..n].to_vec(),
                     k,
-                    at: x.to_vec(),
+                    at: x[..n].to_vec(),
                     value,
                 });
             }
@@ -279,12 +282,20 @@ pub fn relative_degree_near<P: ControlAffine<N>, const N: usize>(
 
 /// [`NEIGHBOURS`] points `x0 + NEIGHBOURHOOD · scale ∘ s_j`: `s_j` from the Halton sequence,
 /// with every component's size in `[0.5, 1]` (so that products of components, as in
-/// `L_g L_f² h = 2B x₁x₄`, are nonzero) and both signs.
-fn neighbours<const N: usize>(x0: &[f64; N], scale: &[f64; N]) -> impl Iterator<Item = [f64; N]> {
+/// `L_g L_f² h = 2B x₁x₄`, are nonzero) and both signs. Components from the plant's `n` on
+/// stay 0 ([`ControlAffine::n`]).
+fn neighbours<const N: usize>(
+    x0: &[f64; N],
+    scale: &[f64; N],
+    n: usize,
+) -> impl Iterator<Item = [f64; N]> {
     const PRIMES: [u64; 8] = [2, 3, 5, 7, 11, 13, 17, 19];
     let (x0, scale) = (*x0, *scale);
     (1..=NEIGHBOURS as u64).map(move |j| {
         core::array::from_fn(|i| {
+            if i >= n {
+                return 0.0;
+            }
             let u = radical_inverse(j, PRIMES[i % PRIMES.len()]) - 0.5;
             let s = u.signum() * (0.5 + u.abs());
             let delta = NEIGHBOURHOOD * scale[i].abs().max(x0[i].abs()).max(f64::MIN_POSITIVE);
@@ -365,8 +376,9 @@ where
         rows.push(r[0]);
         grad_lf_eta.push(r[1]);
     }
-    let jac = DMatrix::from_fn(rows.len(), N, |i, k| rows[i][k]);
-    let (det, condition, q_eta) = if jac.nrows() == N {
+    let n = plant.n();
+    let jac = DMatrix::from_fn(rows.len(), n, |i, k| rows[i][k]);
+    let (det, condition, q_eta) = if jac.nrows() == n {
         let det = jac.determinant();
         let sv = jac.clone().svd(false, false).singular_values;
         let (smax, smin) = (sv.max(), sv.min());
@@ -377,7 +389,7 @@ where
         };
         let q = match jac.clone().try_inverse() {
             Some(inv) => {
-                let gl = DMatrix::from_fn(m, N, |j, k| grad_lf_eta[j][k]);
+                let gl = DMatrix::from_fn(m, n, |j, k| grad_lf_eta[j][k]);
                 gl * inv.columns(rho, m)
             }
             None => DMatrix::from_element(m, m, f64::NAN),
@@ -426,27 +438,24 @@ impl ModelPlant {
         scale: Option<&[f64]>,
         rel_tol: f64,
     ) -> Result<PointDegree, RelativeDegreeError> {
-        fn at<const N: usize>(
-            m: &ModelPlant,
-            x: &[f64],
-            scale: Option<&[f64]>,
-            tol: f64,
-        ) -> Result<PointDegree, RelativeDegreeError> {
-            let x: [f64; N] = x.try_into().expect("x has n entries");
-            match scale {
-                Some(scale) => {
-                    let scale: [f64; N] = scale.try_into().expect("scale has n entries");
-                    relative_degree_near(m, &x, &scale, tol)
-                }
-                None => relative_degree(m, &x, tol),
-            }
-        }
         assert_eq!(x.len(), self.n(), "x must have n entries");
-        dispatch_n!(
-            self.n(),
-            unreachable!("n is checked"),
-            at(self, x, scale, rel_tol)
-        )
+        let x = self.state(x);
+        match scale {
+            Some(scale) => {
+                assert_eq!(scale.len(), self.n(), "scale must have n entries");
+                relative_degree_near(self, &x, &self.state(scale), rel_tol)
+            }
+            None => relative_degree(self, &x, rel_tol),
+        }
+    }
+
+    /// `x` (at most `n` entries) in the array of [`MAX_STATES`] that the engine, the analysis
+    /// and a run carry a text plant's state in, the rest 0 ([`ControlAffine::n`]).
+    pub fn state(&self, x: &[f64]) -> [f64; MAX_STATES] {
+        let mut out = [0.0; MAX_STATES];
+        let n = x.len().min(self.n());
+        out[..n].copy_from_slice(&x[..n]);
+        out
     }
 }
 

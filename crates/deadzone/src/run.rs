@@ -8,11 +8,12 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use deadzone_core::{Controller, Crisp, Deadzone, Membership, ReferenceModel, Tanh};
+use deadzone_core::{dispatch_rho, Controller, Crisp, Deadzone, Membership, ReferenceModel, Tanh};
 use serde::{Deserialize, Serialize};
 
 use crate::metrics::Metrics;
 use crate::normal_form::Engine;
+use crate::plant::model::MAX_STATES;
 use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant, Remembering};
 use crate::recording::Recording;
 use crate::robust::{
@@ -282,8 +283,15 @@ pub fn execute_shared<Rec: RunRecorder>(
             } else {
                 Some(ModelPlant::new(nom)?)
             };
-            dispatch_nr!(
-                spec.n(),
+            // A text plant's n is known only at run time: it runs in an array of MAX_STATES
+            // (ControlAffine::n), so the loop is compiled once a relative degree.
+            if spec.n() > MAX_STATES {
+                return Err(RunError::Dimensions {
+                    n: spec.n(),
+                    rho: spec.rho(),
+                });
+            }
+            dispatch_rho!(
                 spec.rho(),
                 Err(RunError::Dimensions {
                     n: spec.n(),
@@ -371,6 +379,17 @@ fn array<const K: usize>(v: &[f64], n: usize, rho: usize) -> Result<[f64; K], Ru
     v.try_into().map_err(|_| RunError::Dimensions { n, rho })
 }
 
+/// The state `x` of a plant of `n ≤ N` states in the loop's array of `N`, the rest 0
+/// ([`ControlAffine::n`]).
+fn state<const N: usize>(x: &[f64], n: usize, rho: usize) -> Result<[f64; N], RunError> {
+    let mut out = [0.0; N];
+    out.get_mut(..x.len())
+        .filter(|_| x.len() == n)
+        .ok_or(RunError::Dimensions { n, rho })?
+        .copy_from_slice(x);
+    Ok(out)
+}
+
 /// The arm `arm` controlled through the normal form of `nominal` (the same arm unless a
 /// study perturbs the true plant).
 fn run_arm<Rec: RunRecorder, const R: usize>(
@@ -401,8 +420,9 @@ where
 
 /// A text plant's run: the true plant `plant` linearized as `nominal`, or as `plant` itself
 /// when the run has no model error (`None`), which lets RK4's first stage reuse the normal
-/// form's `f(x_k)`, `g(x_k)` ([`Remembering`]).
-fn run_model<Rec: RunRecorder, const N: usize, const R: usize>(
+/// form's `f(x_k)`, `g(x_k)` ([`Remembering`]). Its `n` states run in an array of
+/// [`MAX_STATES`] ([`ControlAffine::n`]).
+fn run_model<Rec: RunRecorder, const R: usize>(
     spec: &RunSpec,
     plant: &ModelPlant,
     nominal: Option<&ModelPlant>,
@@ -412,6 +432,7 @@ fn run_model<Rec: RunRecorder, const N: usize, const R: usize>(
 where
     Degree<R>: ObserverOrder<R>,
 {
+    const N: usize = MAX_STATES;
     let truth = Remembering::<N>::new(plant);
     let other = nominal.map(Remembering::<N>::new);
     let nominal = other.as_ref().unwrap_or(&truth);
@@ -553,7 +574,7 @@ fn builder<'a, P, L, C, const N: usize, const R: usize>(
 > {
     let (n, rho) = (spec.n(), spec.rho());
     let sim = Simulation::builder(plant, lin, law, model, spec.reference())
-        .x0(array::<N>(&spec.experiment.x0, n, rho)?)
+        .x0(state::<N>(&spec.experiment.x0, n, rho)?)
         .zm0(array::<R>(&spec.design.zm0, n, rho)?)
         .config(spec.sim_config())
         .observer((Progress(ctx.progress), Cancel(ctx.cancel)));
@@ -589,7 +610,7 @@ where
         .ok_or(RunError::MissingRobust(spec.condition))?;
     let arr = |v: &[f64]| array::<R>(v, spec.n(), spec.rho());
     let f = arr(&design.f)?;
-    let x0 = array::<N>(&exp.x0, spec.n(), spec.rho())?;
+    let x0 = state::<N>(&exp.x0, spec.n(), spec.rho())?;
     let model = ReferenceModel::new(f)?;
     let dz = Deadzone::new(exp.d[0], exp.d[1])?;
     if spec.condition == Condition::Pid {

@@ -23,6 +23,16 @@ pub trait ControlAffine<const N: usize> {
     /// The output `y = h(x)`.
     fn h<D: Scalar>(&self, x: &[D; N]) -> D;
 
+    /// The number of states `n ≤ N` that are the plant's. `N` for a plant written in Rust;
+    /// fewer for one whose size is known only at run time (a text plant), carried in an
+    /// array of [`MAX_STATES`](model::MAX_STATES): its `f` and `g` leave the components from
+    /// `n` on at 0, so that they stay 0 along a run and never enter the plant's own, which
+    /// are computed with the same operations as in an array of length `n`.
+    #[inline]
+    fn n(&self) -> usize {
+        N
+    }
+
     /// `(f(x), g(x))` in `f64`, the base point of the normal form's chain
     /// ([`lie_f_and_g`](crate::lie::lie_f_and_g)). Plants may override it with one evaluation
     /// of both, giving the same values.
@@ -60,6 +70,10 @@ impl<P: ControlAffine<N>, const N: usize> ControlAffine<N> for &P {
     #[inline]
     fn h<D: Scalar>(&self, x: &[D; N]) -> D {
         (**self).h(x)
+    }
+    #[inline]
+    fn n(&self) -> usize {
+        (**self).n()
     }
     #[inline]
     fn fields(&self, x: &[f64; N]) -> ([f64; N], [f64; N]) {

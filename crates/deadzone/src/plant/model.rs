@@ -422,12 +422,24 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
         out[0]
     }
 
+    #[inline]
+    fn n(&self) -> usize {
+        ModelPlant::n(self)
+    }
+
     /// `f(x)` and `g(x)` from one program for both (the same values as `f` and `g` evaluated
     /// apart).
     #[inline]
     fn fields(&self, x: &[f64; N]) -> ([f64; N], [f64; N]) {
         let mut fg = [[0.0; N]; 2];
         self.fg.eval_f64(x, fg.as_flattened_mut());
+        let n = ModelPlant::n(self);
+        if n < N {
+            // The program wrote f then g, n each: g moves to the second row.
+            let flat = fg.as_flattened_mut();
+            flat.copy_within(n..2 * n, N);
+            flat[n..N].fill(0.0);
+        }
         (fg[0], fg[1])
     }
 
@@ -498,6 +510,11 @@ impl<const N: usize> ControlAffine<N> for Remembering<'_, N> {
     #[inline]
     fn h<D: Scalar>(&self, x: &[D; N]) -> D {
         ControlAffine::<N>::h(self.plant, x)
+    }
+
+    #[inline]
+    fn n(&self) -> usize {
+        self.plant.n()
     }
 
     /// The plant's `fields(x)`, remembered.

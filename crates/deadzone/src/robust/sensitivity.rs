@@ -157,14 +157,15 @@ impl ParamModel {
     }
 
     /// `out[j][i] = ∂f_i/∂θ_j (x; θ̄)` for the chosen parameters `j < count()`; the rest of
-    /// `out` is left at zero. Does not allocate. A plant of another size than the model's
-    /// leaves `out` at zero.
+    /// `out` is left at zero, and so are the components from the model's `n` on (a text
+    /// plant carried in a longer array, [`ControlAffine::n`](crate::plant::ControlAffine::n)).
+    /// Does not allocate. An array shorter than the model's state leaves `out` at zero.
     pub fn df_dtheta<const N: usize>(&mut self, x: &[f64; N], out: &mut [[f64; N]; MAX_PARAMS]) {
         *out = [[0.0; N]; MAX_PARAMS];
-        if N != self.n {
+        if N < self.n {
             return;
         }
-        for (i, &xi) in x.iter().enumerate() {
+        for (i, &xi) in x.iter().take(self.n).enumerate() {
             self.point[i] = Dual64::from(xi);
         }
         for (j, &p) in self.chosen.iter().enumerate() {

@@ -77,7 +77,9 @@ where
         let ts = config.ts;
         let (substeps, h) = config.rk4_steps();
         let rows = config.steps + 1;
-        recorder.start(N, R, ts, rows);
+        // The plant's own states: the first n of the N the loop integrates (ControlAffine::n).
+        let n = plant.n();
+        recorder.start(n, R, ts, rows);
         let mut traj = recorder;
         observer.start(rows);
         let mut x = *x0;
@@ -104,7 +106,7 @@ where
             if nf.alpha * alpha_sign <= alpha_floor && nf.alpha.is_finite() {
                 let failure = alpha_failure(nf.alpha, alpha0, config.alpha_ratio_min);
                 observer.progress(since_report as u64);
-                return Err(fail(traj, k, t, &x, failure));
+                return Err(fail(traj, k, t, &x[..n], failure));
             }
             let sample = Sample {
                 k,
@@ -124,7 +126,7 @@ where
                 Ok(out) => out,
                 Err(e) => {
                     observer.progress(since_report as u64);
-                    return Err(fail(traj, k, t, &x, Failure::Controller(e)));
+                    return Err(fail(traj, k, t, &x[..n], Failure::Controller(e)));
                 }
             };
             let v = out.v();
@@ -134,7 +136,7 @@ where
                 k,
                 &Row {
                     t,
-                    x: &x,
+                    x: &x[..n],
                     y: plant.h(&x),
                     zm1: zm[0],
                     w: out.w(),
@@ -172,7 +174,7 @@ where
                 {
                     let t1 = (k + 1) as f64 * ts;
                     observer.progress(since_report as u64);
-                    return Err(fail(traj, k + 1, t1, &x, failure));
+                    return Err(fail(traj, k + 1, t1, &x[..n], failure));
                 }
             }
             since_report += 1;
@@ -181,7 +183,7 @@ where
                 since_report = 0;
                 if observer.cancelled() {
                     let t1 = (k + 1) as f64 * ts;
-                    return Err(fail(traj, k + 1, t1, &x, Failure::Cancelled));
+                    return Err(fail(traj, k + 1, t1, &x[..n], Failure::Cancelled));
                 }
             }
         }

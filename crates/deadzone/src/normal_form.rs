@@ -585,6 +585,63 @@ mod tests {
         same_as_the_engine::<2, 2>("coupled", &coupled(), &states::<2>());
     }
 
+    /// A text plant carried in the array of [`MAX_STATES`] that runs and the analysis use
+    /// ([`ControlAffine::n`]) is the plant in an array of its own size, bit for bit: its
+    /// fields and state derivative (the rest of the array 0), the compiled and the dual
+    /// engine's normal form at every relative degree up to `n`, and the relative degree.
+    #[test]
+    fn a_text_plant_in_the_longer_array_is_the_plant() {
+        use crate::plant::model::tests::{coupled, example_plants};
+        fn check<const N: usize, const R: usize>(name: &str, m: &ModelPlant) {
+            let bits = |a: &[f64]| crate::expr::tests::same_bits(a);
+            let exact = Engine::<_, N, R>::compiled(m);
+            let long = Engine::<_, MAX_STATES, R>::compiled(m);
+            let dual = Engine::<_, MAX_STATES, R>::new(m);
+            for x in states::<N>() {
+                let at = format!("{name}, R = {R}, x = {x:?}");
+                let y = m.state(&x);
+                assert!(y[N..].iter().all(|v| v.to_bits() == 0), "{at}");
+                let ((f, g), (lf, lg)) = (m.fields(&x), m.fields(&y));
+                assert_eq!(bits(&lf[..N]), bits(&f), "{at}");
+                assert_eq!(bits(&lg[..N]), bits(&g), "{at}");
+                let d = m.dynamics(&y, -2.5);
+                assert_eq!(bits(&d[..N]), bits(&m.dynamics(&x, -2.5)), "{at}");
+                assert!(lf[N..].iter().chain(&lg[N..]).all(|v| v.to_bits() == 0), "{at}");
+                assert!(d[N..].iter().all(|v| v.to_bits() == 0), "{at}");
+                let a = exact.normal_form(&x);
+                for b in [long.normal_form(&y), dual.normal_form(&y)] {
+                    assert_eq!(bits(&a.xi), bits(&b.xi), "{at}");
+                    assert_eq!(bits(&[a.beta, a.alpha]), bits(&[b.beta, b.alpha]), "{at}");
+                }
+            }
+        }
+        fn all<const N: usize>(name: &str, m: &ModelPlant) {
+            check::<N, 1>(name, m);
+            check::<N, 2>(name, m);
+            if N >= 3 {
+                check::<N, 3>(name, m);
+            }
+            if N >= 4 {
+                check::<N, 4>(name, m);
+            }
+            let x = [0.3; N];
+            assert_eq!(
+                m.relative_degree_at(&x, Some(&[1.0; N]), 1e-9),
+                relative_degree_near(m, &x, &[1.0; N], 1e-9),
+                "{name}"
+            );
+        }
+        for (name, m) in example_plants() {
+            match m.n() {
+                2 => all::<2>(name, &m),
+                3 => all::<3>(name, &m),
+                4 => all::<4>(name, &m),
+                n => panic!("{name}: {n} states"),
+            }
+        }
+        all::<2>("coupled", &coupled());
+    }
+
     /// A plant written in Rust compiles too (its `f`, `g`, `h` are generic code over the
     /// scalar like a text plant's program), to the same bits: the arm in both cases.
     #[test]

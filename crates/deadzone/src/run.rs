@@ -21,8 +21,8 @@ use crate::robust::{
 };
 use crate::scenario::{Case, Condition, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
 use crate::sim::{
-    BuildError, Cancel, Claim, Linear, Progress, Recorder, ReferenceTape, SimBuilder, SimError,
-    Simulation, Sine, TapeKey, Tapes,
+    BuildError, Cancel, Claim, Command, ControlLaw, Linear, Progress, Recorder, ReferenceTape,
+    Sample, SimBuilder, SimError, Simulation, Sine, TapeKey, Tapes,
 };
 use crate::trajectory::Trajectory;
 
@@ -497,6 +497,8 @@ impl Membership<f64> for RunMembership {
     }
 }
 
+/// The controller of `spec`'s condition: the paper's, or one of the robust family
+/// ([`run_robust_family`]).
 fn run_with_membership<Rec: RunRecorder, P, Q, L, M, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &P,
@@ -514,11 +516,10 @@ where
     Degree<R>: ObserverOrder<R>,
 {
     if spec.condition.is_robust_family() {
-        return run_robust_family::<Rec, P, Q, L, M, N, R>(
-            spec, plant, nominal, lin, membership, buffer, ctx,
-        );
+        let law = robust_family::<Q, L, M, N, R>(spec, nominal, lin, membership)?;
+        return run_law(spec, plant, lin, law, buffer, ctx);
     }
-    let (design, exp) = (&spec.design, &spec.experiment);
+    let design = &spec.design;
     let arr = |v: &[f64]| array::<R>(v, spec.n(), spec.rho());
     let controller = Controller::builder(arr(&design.f)?, arr(&design.pb)?)
         .membership(membership)
@@ -526,12 +527,35 @@ where
         .dhat0(spec.dhat0())
         .alpha_min(design.alpha_min)
         .build()?;
-    let model = ReferenceModel::new(*controller.gains())?;
+    let law = RunLaw::<Q, M, N, R>::Paper(controller);
+    run_law(spec, plant, lin, law, buffer, ctx)
+}
+
+/// Runs the closed loop of `plant`, linearized by `lin`, under `law`: its reference model
+/// (shared from a tape when the runs it belongs to share one), the spec's initial states
+/// and sampling, and the deadzone of the spec's condition (none for `nodz`).
+fn run_law<Rec: RunRecorder, P, Q, L, M, const N: usize, const R: usize>(
+    spec: &RunSpec,
+    plant: &P,
+    lin: &L,
+    law: RunLaw<'_, Q, M, N, R>,
+    buffer: Rec,
+    ctx: Context<'_>,
+) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
+where
+    P: ControlAffine<N>,
+    Q: ControlAffine<N>,
+    L: Linearization<N, R>,
+    M: Membership<f64> + Clone,
+    Degree<R>: ObserverOrder<R>,
+{
+    let model = ReferenceModel::new(array::<R>(&spec.design.f, spec.n(), spec.rho())?)?;
     let tape = shared_tape(spec, &model, ctx)?;
-    let sim = builder(spec, plant, lin, controller, model, ctx, tape.as_deref())?;
+    let sim = builder(spec, plant, lin, law, model, ctx, tape.as_deref())?;
     // `None`: no deadzone (one actuator type for both, so the loop is compiled once).
+    let d = &spec.experiment.d;
     let actuator = if spec.condition.has_deadzone() {
-        Some(Deadzone::new(exp.d[0], exp.d[1])?)
+        Some(Deadzone::new(d[0], d[1])?)
     } else {
         None
     };
@@ -586,18 +610,14 @@ fn builder<'a, P, L, C, const N: usize, const R: usize>(
 
 /// The conditions `robust`, `adrc` (the core's robust controller with or without width
 /// identification, its observer of order `ρ + 1`) and `pid` (computed torque with PID gains
-/// and a fixed inverse), always behind the deadzone.
-fn run_robust_family<Rec: RunRecorder, P, Q, L, M, const N: usize, const R: usize>(
+/// and a fixed inverse), on the normal form `lin` of the nominal plant `nominal`.
+fn robust_family<'a, Q, L, M, const N: usize, const R: usize>(
     spec: &RunSpec,
-    plant: &P,
-    nominal: &Q,
+    nominal: &'a Q,
     lin: &L,
     membership: M,
-    buffer: Rec,
-    ctx: Context<'_>,
-) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
+) -> Result<RunLaw<'a, Q, M, N, R>, RunError>
 where
-    P: ControlAffine<N>,
     Q: ControlAffine<N>,
     L: Linearization<N, R>,
     M: Membership<f64> + Clone,
@@ -608,17 +628,12 @@ where
         .robust
         .as_ref()
         .ok_or(RunError::MissingRobust(spec.condition))?;
-    let arr = |v: &[f64]| array::<R>(v, spec.n(), spec.rho());
-    let f = arr(&design.f)?;
-    let x0 = state::<N>(&exp.x0, spec.n(), spec.rho())?;
-    let model = ReferenceModel::new(f)?;
-    let dz = Deadzone::new(exp.d[0], exp.d[1])?;
+    let f = array::<R>(&design.f, spec.n(), spec.rho())?;
     if spec.condition == Condition::Pid {
         let law = PidLaw::new(rd.pid_p, f, spec.dhat0(), membership, design.alpha_min)?;
-        let tape = shared_tape(spec, &model, ctx)?;
-        let sim = builder(spec, plant, lin, law, model, ctx, tape.as_deref())?;
-        return Ok(sim.actuator(dz).build()?.run_into(buffer));
+        return Ok(RunLaw::Pid(law));
     }
+    let x0 = state::<N>(&exp.x0, spec.n(), spec.rho())?;
     let params = match spec.nominal_plant() {
         PlantSpec::Arm { params, .. } => crate::robust::arm_model(params),
         PlantSpec::Model(m) => m.clone(),
@@ -647,10 +662,54 @@ where
     };
     let core = <Degree<R> as ObserverOrder<R>>::build(&cfg, membership)?;
     let regressor = rd.identify.then(|| InputRegressor::new(sens));
-    let law = RobustLaw::new(nominal, core, regressor);
-    let tape = shared_tape(spec, &model, ctx)?;
-    let sim = builder(spec, plant, lin, law, model, ctx, tape.as_deref())?;
-    Ok(sim.actuator(dz).build()?.run_into(buffer))
+    Ok(RunLaw::Robust(RobustLaw::new(nominal, core, regressor)))
+}
+
+/// The controller of a run, chosen at run time: one type for the paper's controller and the
+/// baselines, so that the simulator is compiled once per plant and recorder instead of once
+/// per controller as well. Each step is that controller's step, the same values.
+enum RunLaw<'a, Q, M, const N: usize, const R: usize>
+where
+    M: Membership<f64> + Clone,
+    Degree<R>: ObserverOrder<R>,
+{
+    /// The paper's adaptive fuzzy compensator (conditions `nodz`, `dz`, `dzcomp`, `fixed`).
+    Paper(Controller<f64, R, M>),
+    /// The PID baseline (`pid`).
+    Pid(PidLaw<M, R>),
+    /// The robust mode and ADRC (`robust`, `adrc`).
+    Robust(RobustLaw<'a, Q, <Degree<R> as ObserverOrder<R>>::Core<M>, N, R>),
+}
+
+impl<Q, M, const N: usize, const R: usize> ControlLaw<N, R> for RunLaw<'_, Q, M, N, R>
+where
+    Q: ControlAffine<N>,
+    M: Membership<f64> + Clone,
+    Degree<R>: ObserverOrder<R>,
+{
+    type Output = Command;
+    type Error = deadzone_core::Error;
+
+    #[inline(always)]
+    fn step(&mut self, sample: &Sample<'_, N, R>) -> Result<Command, deadzone_core::Error> {
+        match self {
+            RunLaw::Paper(c) => ControlLaw::<N, R>::step(c, sample).map(|s| Command {
+                v: s.v,
+                w: s.w,
+                dhat: s.dhat,
+            }),
+            RunLaw::Pid(c) => c.step(sample),
+            RunLaw::Robust(c) => c.step(sample),
+        }
+    }
+
+    fn reset(&mut self) {
+        match self {
+            RunLaw::Paper(c) => ControlLaw::<N, R>::reset(c),
+            RunLaw::Pid(c) => ControlLaw::<N, R>::reset(c),
+            RunLaw::Robust(c) => c.reset(),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -337,7 +337,7 @@ impl Program {
     }
 
     /// Runs the program with `hook`, in a register file on the stack (or, beyond 64
-    /// registers, on the heap).
+    /// registers, on the heap) whose length is a power of two.
     #[inline]
     pub(crate) fn run<D: Scalar, H: Hook<D>, X: Vars<D> + ?Sized>(
         &self,
@@ -350,15 +350,21 @@ impl Program {
             9..=16 => self.run_in(&mut [D::from(0.0); 16], x, out, hook),
             17..=32 => self.run_in(&mut [D::from(0.0); 32], x, out, hook),
             33..=64 => self.run_in(&mut [D::from(0.0); 64], x, out, hook),
-            n => self.run_in(&mut vec![D::from(0.0); n], x, out, hook),
+            n => self.run_in(&mut vec![D::from(0.0); n.next_power_of_two()], x, out, hook),
         }
     }
 
-    /// The tape over the register file `regs`. Every register index is taken modulo
-    /// `regs.len()` (it is always smaller: the compiler allocated `registers ≤ regs.len()`),
-    /// which, inlined at the fixed-size files of [`Program::run`], is a mask and lets the
-    /// compiler drop the bounds check of every operand and result.
-    #[inline(always)]
+    /// The tape over the register file `regs`, whose length is a power of two. Every register
+    /// index is masked by `regs.len() − 1` (it is always smaller: the compiler allocated
+    /// `registers ≤ regs.len()`), which lets the compiler drop the bounds check of every
+    /// operand and result.
+    ///
+    /// One function for every size of register file, not inlined into [`Program::run`]'s
+    /// choice of size: the interpreter is instantiated for every scalar type the library
+    /// differentiates with (nested dual numbers, the tracing scalar), and a copy of this loop
+    /// per size and type was most of the library's machine code and of its build time
+    /// (docs/performance.md, "Build time").
+    #[inline(never)]
     fn run_in<D: Scalar, H: Hook<D>, X: Vars<D> + ?Sized>(
         &self,
         regs: &mut [D],
@@ -367,18 +373,19 @@ impl Program {
         hook: &mut H,
     ) -> Result<(), H::Error> {
         let len = regs.len();
-        debug_assert!(self.registers <= len);
+        debug_assert!(self.registers <= len && len.is_power_of_two());
+        let mask = len - 1;
         x.load(&mut regs[..self.vars]);
         for (pos, ins) in self.code.iter().enumerate() {
             hook.before(pos, ins, regs)?;
             let v = step(ins.op, regs);
             hook.after(pos, &v)?;
-            regs[ins.dst as usize % len] = v;
+            regs[ins.dst as usize & mask] = v;
         }
         hook.finish(regs)?;
         for (o, v) in out.iter_mut().zip(&self.outputs) {
             *o = match *v {
-                Value::Reg(r) => regs[r as usize % len],
+                Value::Reg(r) => regs[r as usize & mask],
                 Value::Const(c) => D::from(c),
             };
         }
@@ -434,10 +441,13 @@ impl<D: Scalar, const N: usize> Vars<D> for [D; N] {
     }
 }
 
-/// One operation on the registers `r`.
+/// One operation on the registers `r` (a power of two of them: every index is masked by
+/// `r.len() − 1`).
 #[inline(always)]
 pub(super) fn step<D: Scalar>(op: Op, r: &[D]) -> D {
-    let g = |a: Reg| r[a as usize % r.len()];
+    debug_assert!(r.len().is_power_of_two());
+    let mask = r.len() - 1;
+    let g = |a: Reg| r[a as usize & mask];
     match op {
         Op::Add(a, b) => g(a) + g(b),
         Op::Sub(a, b) => g(a) - g(b),

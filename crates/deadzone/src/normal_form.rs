@@ -606,7 +606,10 @@ mod tests {
                 assert_eq!(bits(&lg[..N]), bits(&g), "{at}");
                 let d = m.dynamics(&y, -2.5);
                 assert_eq!(bits(&d[..N]), bits(&m.dynamics(&x, -2.5)), "{at}");
-                assert!(lf[N..].iter().chain(&lg[N..]).all(|v| v.to_bits() == 0), "{at}");
+                assert!(
+                    lf[N..].iter().chain(&lg[N..]).all(|v| v.to_bits() == 0),
+                    "{at}"
+                );
                 assert!(d[N..].iter().all(|v| v.to_bits() == 0), "{at}");
                 let a = exact.normal_form(&x);
                 for b in [long.normal_form(&y), dual.normal_form(&y)] {

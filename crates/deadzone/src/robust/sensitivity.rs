@@ -224,6 +224,33 @@ mod tests {
         assert_eq!(d[7], [0.0; 4]);
     }
 
+    /// In the array of `MAX_STATES` a text plant runs in, the derivatives are those in the
+    /// plant's own array, bit for bit, and 0 beyond its states (the parameters that follow
+    /// the states in the model's point are not overwritten by the padding).
+    #[test]
+    fn derivatives_in_the_longer_array_are_the_plants() {
+        use crate::plant::model::MAX_STATES;
+        let p = ArmParams::paper(0.07);
+        let model = || ParamModel::new(&arm_model(&p), None).unwrap();
+        let x = [0.4, -0.3, 0.2, 0.9];
+        let (mut d, mut long) = ([[0.0; 4]; MAX_PARAMS], [[1.0; MAX_STATES]; MAX_PARAMS]);
+        let mut y = [0.0; MAX_STATES];
+        y[..4].copy_from_slice(&x);
+        model().df_dtheta(&x, &mut d);
+        let mut m = model();
+        // Twice: the second call sees what the first left in the model.
+        m.df_dtheta(&y, &mut long);
+        m.df_dtheta(&y, &mut long);
+        for (a, b) in d.iter().zip(&long) {
+            assert_eq!(
+                a.map(f64::to_bits),
+                b[..4].iter().map(|v| v.to_bits()).collect::<Vec<_>>()[..]
+            );
+            assert!(b[4..].iter().all(|v| v.to_bits() == 0));
+        }
+        assert!(d.iter().any(|row| row.iter().any(|&v| v != 0.0)));
+    }
+
     #[test]
     fn bad_parameter_lists_are_named() {
         let spec = arm_model(&ArmParams::paper(0.0));

@@ -5,8 +5,8 @@
 //!
 //! # From a scenario file to a study: the layers
 //!
-//! Each layer imports only the layers above it (`python3 tools/module_cycles.py .` in the
-//! development tools lists any cycle among the top-level modules):
+//! Each layer imports only the layers above it (`python3 scripts/module_cycles.py .`
+//! lists any cycle among the top-level modules):
 //!
 //! | layer | module | what |
 //! |---|---|---|

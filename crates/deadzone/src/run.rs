@@ -172,13 +172,11 @@ pub fn execute_into(
     execute_cancellable(spec, progress, &NEVER, buffer)
 }
 
-/// What the closed loop of a run records into: any recorder, behind one pointer, so that the
-/// simulator is compiled once per plant, linearization and degree whatever the caller keeps
-/// (a [`Recording`], a study's metrics, a [`Trajectory`]). One indirect call a control step.
-type DynRecorder<'r> = &'r mut dyn Recorder;
-
-/// What a run's closed loop returns: the recorder, or the failure with it.
-type LoopResult<'r> = Result<DynRecorder<'r>, SimError<deadzone_core::Error, DynRecorder<'r>>>;
+/// What the runs of this module record into: one type for the runs people look at (a
+/// [`Recording`], bounded or full) and the recorder of a study (implemented beside it, in
+/// `study`), so that the simulator is monomorphized for these two only.
+pub trait RunRecorder: Recorder {}
+impl RunRecorder for Recording {}
 
 /// A flag nobody sets: the runs of the entry points without one.
 pub(crate) static NEVER: AtomicBool = AtomicBool::new(false);
@@ -237,7 +235,7 @@ fn recording_shared(
 /// Runs `spec` into `recorder` and returns it with the failure, if the run stopped early
 /// (its `partial` is then an empty trajectory: what was recorded is in the recorder).
 /// Stopped when `cancel` is set, as [`execute_cancellable`].
-pub fn execute_with<Rec: Recorder>(
+pub fn execute_with<Rec: RunRecorder>(
     spec: &RunSpec,
     progress: &(dyn Fn(u64) + Sync),
     cancel: &AtomicBool,
@@ -248,7 +246,7 @@ pub fn execute_with<Rec: Recorder>(
 
 /// As [`execute_with`], reading the reference model's trajectory from `tapes` when it has
 /// one for this run (a study's runs share them, [`tape_key`]): the same results bit for bit.
-pub fn execute_shared<Rec: Recorder>(
+pub fn execute_shared<Rec: RunRecorder>(
     spec: &RunSpec,
     progress: &(dyn Fn(u64) + Sync),
     cancel: &AtomicBool,
@@ -260,8 +258,7 @@ pub fn execute_shared<Rec: Recorder>(
     if cancel.load(Ordering::Relaxed) {
         return Err(RunError::Cancelled);
     }
-    let mut recorder = recorder;
-    let buffer: DynRecorder<'_> = &mut recorder;
+    let buffer = recorder;
     let ctx = Context {
         progress,
         cancel,
@@ -273,8 +270,8 @@ pub fn execute_shared<Rec: Recorder>(
         (PlantSpec::Arm { case, params }, PlantSpec::Arm { params: nom, .. }) => {
             let (arm, nom) = (FlexArm::new(*params)?, FlexArm::new(*nom)?);
             match case {
-                Case::Flex => run_arm::<4>(spec, &arm, &nom, buffer, ctx),
-                Case::Flexdamp => run_arm::<3>(spec, &arm, &nom, buffer, ctx),
+                Case::Flex => run_arm::<Rec, 4>(spec, &arm, &nom, buffer, ctx),
+                Case::Flexdamp => run_arm::<Rec, 3>(spec, &arm, &nom, buffer, ctx),
             }
         }
         (PlantSpec::Model(model), PlantSpec::Model(nom)) => {
@@ -300,14 +297,19 @@ pub fn execute_shared<Rec: Recorder>(
                     n: spec.n(),
                     rho: spec.rho()
                 }),
-                run_model(spec, &plant, nom.as_ref(), buffer, ctx)
+                run_model[Rec](spec, &plant, nom.as_ref(), buffer, ctx)
             )
         }
         _ => Err(RunError::NominalMismatch),
     }?;
-    // The recorder moves out; the error keeps when, where and why.
-    let failure = result.err().map(|e| e.split(Trajectory::default()).1);
-    Ok((recorder, failure))
+    Ok(match result {
+        Ok(rec) => (rec, None),
+        // The recorder moves out; the error keeps when, where and why.
+        Err(e) => {
+            let (rec, e) = e.split(Trajectory::default());
+            (rec, Some(e))
+        }
+    })
 }
 
 /// Runs every spec, in parallel with the feature `parallel` (results in the order of `specs`).
@@ -390,19 +392,19 @@ fn state<const N: usize>(x: &[f64], n: usize, rho: usize) -> Result<[f64; N], Ru
 
 /// The arm `arm` controlled through the normal form of `nominal` (the same arm unless a
 /// study perturbs the true plant).
-fn run_arm<'r, const R: usize>(
+fn run_arm<Rec: RunRecorder, const R: usize>(
     spec: &RunSpec,
     arm: &FlexArm,
     nominal: &FlexArm,
-    buffer: DynRecorder<'r>,
+    buffer: Rec,
     ctx: Context<'_>,
-) -> Result<LoopResult<'r>, RunError>
+) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     FlexArm: Linearization<4, R>,
     Degree<R>: ObserverOrder<R>,
 {
     match spec.design.linearization {
-        LinearizationKind::Engine => run_plant::<_, _, _, 4, R>(
+        LinearizationKind::Engine => run_plant::<Rec, _, _, _, 4, R>(
             spec,
             arm,
             nominal,
@@ -411,7 +413,7 @@ where
             ctx,
         ),
         LinearizationKind::Hand | LinearizationKind::Auto => {
-            run_plant::<_, _, _, 4, R>(spec, arm, nominal, nominal, buffer, ctx)
+            run_plant::<Rec, _, _, _, 4, R>(spec, arm, nominal, nominal, buffer, ctx)
         }
     }
 }
@@ -420,13 +422,13 @@ where
 /// when the run has no model error (`None`), which lets RK4's first stage reuse the normal
 /// form's `f(x_k)`, `g(x_k)` ([`Remembering`]). Its `n` states run in an array of
 /// [`MAX_STATES`] ([`ControlAffine::n`]).
-fn run_model<'r, const R: usize>(
+fn run_model<Rec: RunRecorder, const R: usize>(
     spec: &RunSpec,
     plant: &ModelPlant,
     nominal: Option<&ModelPlant>,
-    buffer: DynRecorder<'r>,
+    buffer: Rec,
     ctx: Context<'_>,
-) -> Result<LoopResult<'r>, RunError>
+) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     Degree<R>: ObserverOrder<R>,
 {
@@ -434,7 +436,7 @@ where
     let truth = Remembering::<N>::new(plant);
     let other = nominal.map(Remembering::<N>::new);
     let nominal = other.as_ref().unwrap_or(&truth);
-    run_plant::<_, _, _, N, R>(
+    run_plant::<Rec, _, _, _, N, R>(
         spec,
         &truth,
         nominal,
@@ -447,14 +449,14 @@ where
 /// Builds the controller, actuator, reference and Lyapunov function of `spec` and runs the
 /// closed loop of `plant` linearized by `lin` (the normal form of `nominal`, the plant the
 /// controller is designed for).
-fn run_plant<'r, P, Q, L, const N: usize, const R: usize>(
+fn run_plant<Rec: RunRecorder, P, Q, L, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &P,
     nominal: &Q,
     lin: &L,
-    buffer: DynRecorder<'r>,
+    buffer: Rec,
     ctx: Context<'_>,
-) -> Result<LoopResult<'r>, RunError>
+) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     P: ControlAffine<N>,
     Q: ControlAffine<N>,
@@ -465,7 +467,7 @@ where
         MembershipKind::Crisp => RunMembership::Crisp(Crisp),
         MembershipKind::Tanh => RunMembership::Tanh(Tanh::new(spec.design.compensator.epsilon)?),
     };
-    run_with_membership::<P, Q, L, _, N, R>(spec, plant, nominal, lin, membership, buffer, ctx)
+    run_with_membership::<Rec, P, Q, L, _, N, R>(spec, plant, nominal, lin, membership, buffer, ctx)
 }
 
 /// The membership of a run, chosen at run time: one type for both, so the simulator is
@@ -497,15 +499,15 @@ impl Membership<f64> for RunMembership {
 
 /// The controller of `spec`'s condition: the paper's, or one of the robust family
 /// ([`run_robust_family`]).
-fn run_with_membership<'r, P, Q, L, M, const N: usize, const R: usize>(
+fn run_with_membership<Rec: RunRecorder, P, Q, L, M, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &P,
     nominal: &Q,
     lin: &L,
     membership: M,
-    buffer: DynRecorder<'r>,
+    buffer: Rec,
     ctx: Context<'_>,
-) -> Result<LoopResult<'r>, RunError>
+) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     P: ControlAffine<N>,
     Q: ControlAffine<N>,
@@ -532,14 +534,14 @@ where
 /// Runs the closed loop of `plant`, linearized by `lin`, under `law`: its reference model
 /// (shared from a tape when the runs it belongs to share one), the spec's initial states
 /// and sampling, and the deadzone of the spec's condition (none for `nodz`).
-fn run_law<'r, P, Q, L, M, const N: usize, const R: usize>(
+fn run_law<Rec: RunRecorder, P, Q, L, M, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &P,
     lin: &L,
     law: RunLaw<'_, Q, M, N, R>,
-    buffer: DynRecorder<'r>,
+    buffer: Rec,
     ctx: Context<'_>,
-) -> Result<LoopResult<'r>, RunError>
+) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
 where
     P: ControlAffine<N>,
     Q: ControlAffine<N>,

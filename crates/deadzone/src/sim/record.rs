@@ -1,9 +1,8 @@
 //! What a run keeps of its control instants: the [`Recorder`] the loop hands every
 //! [`Row`] to.
 //!
-//! The simulation is generic over its recorder; the library's runs ([`run`](crate::run)) hand
-//! it one behind a pointer (`&mut dyn Recorder`: one indirect call a control step), so that the
-//! loop is compiled once whatever the caller keeps. Implementations:
+//! The simulation is generic over its recorder (monomorphized: no dynamic dispatch in the hot
+//! loop). Implementations:
 //!
 //! - [`Trajectory`]: every row, in memory (tests, the Python API, small runs);
 //! - [`OnlineMetrics`](crate::metrics::OnlineMetrics): the [`Metrics`](crate::Metrics) of

@@ -278,6 +278,7 @@ pub fn record_shared(
 /// goes ([`OnlineMetrics`], [`profile::OnlineProfile`]), bit-identical to those of the
 /// whole trajectory.
 pub type JobRecorder = (OnlineMetrics, profile::OnlineProfile);
+impl crate::run::RunRecorder for JobRecorder {}
 
 /// The record file of the study folder `dir`, `runs/records.jsonl` (see [`jsonl`]).
 pub fn record_path(dir: &Path) -> PathBuf {

@@ -280,6 +280,24 @@ impl Program {
         self.eval_vars(x, out);
     }
 
+    /// The same program with its outputs in groups of `group`, one group every `stride`
+    /// outputs and the outputs between them 0 (constants): a plant's `f` then `g`, `n` each,
+    /// written as the two rows of a `[[f64; N]; 2]` (`group = n`, `stride = N`). Without its
+    /// native code ([`Program::make_native`] makes it).
+    pub(crate) fn spaced(&self, group: usize, stride: usize) -> Program {
+        let mut outputs = Vec::with_capacity(self.outputs.len().div_ceil(group.max(1)) * stride);
+        for chunk in self.outputs.chunks(group.max(1)) {
+            outputs.extend_from_slice(chunk);
+            let pad = stride.saturating_sub(chunk.len());
+            outputs.extend(std::iter::repeat_n(Value::Const(0.0), pad));
+        }
+        Program {
+            outputs,
+            native: Default::default(),
+            ..self.clone()
+        }
+    }
+
     /// Makes the program's native code ([`native`](super::native)), which
     /// [`Program::eval_f64`] then runs: for the programs a run evaluates at every step. Where
     /// native code is not made, the program stays interpreted (the same values).

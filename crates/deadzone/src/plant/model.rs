@@ -146,6 +146,9 @@ pub struct ModelPlant {
     h: Program,
     /// `f` then `g`, native code where it can be made (`expr::native`).
     fg: Program,
+    /// `fg` with `g` at output [`MAX_STATES`] and zeros between: the two rows of the
+    /// `[[f64; MAX_STATES]; 2]` a run carries the fields in ([`ControlAffine::n`]).
+    fg_long: Program,
     eta: Vec<Program>,
 }
 
@@ -271,7 +274,9 @@ impl ModelPlant {
         let mut next = || programs.next().expect("one program per selection");
         let (all, f, g, h, mut fg) = (next(), next(), next(), next(), next());
         // `f + g·u` at every RK4 stage of a run: native code where it can be made.
+        let mut fg_long = fg.spaced(n, MAX_STATES);
         fg.make_native();
+        fg_long.make_native();
         Ok(Self {
             name: spec.name.clone(),
             signals,
@@ -281,6 +286,7 @@ impl ModelPlant {
             g,
             h,
             fg,
+            fg_long,
             eta: (0..eta.len()).map(|_| next()).collect(),
         })
     }
@@ -288,7 +294,7 @@ impl ModelPlant {
     /// Whether its `f + g·u`, in a run's every RK4 stage, runs as native code (x86-64
     /// unless `DEADZONE_JIT=off`; otherwise interpreted, with the same values).
     pub fn is_native(&self) -> bool {
-        self.fg.is_native()
+        self.fg.is_native() && self.fg_long.is_native()
     }
 
     /// The model's name.
@@ -432,6 +438,11 @@ impl<const N: usize> ControlAffine<N> for ModelPlant {
     #[inline]
     fn fields(&self, x: &[f64; N]) -> ([f64; N], [f64; N]) {
         let mut fg = [[0.0; N]; 2];
+        if N == MAX_STATES {
+            // A run's array: the program writes g into the second row itself.
+            self.fg_long.eval_f64(x, fg.as_flattened_mut());
+            return (fg[0], fg[1]);
+        }
         self.fg.eval_f64(x, fg.as_flattened_mut());
         let n = ModelPlant::n(self);
         if n < N {
@@ -481,10 +492,18 @@ impl<'a, const N: usize> Remembering<'a, N> {
         }
     }
 
-    /// Whether the fields at `x` are remembered.
-    #[cfg(test)]
+    /// Whether the fields at `x` are remembered: the bits of every component compared, without
+    /// a branch or a call (an array compared with `==` becomes a call of `memcmp`).
+    #[inline]
     pub(crate) fn remembers(&self, x: &[f64; N]) -> bool {
-        self.at.get() == Some(x.map(f64::to_bits))
+        let Some(at) = self.at.get() else {
+            return false;
+        };
+        let mut same = true;
+        for (a, b) in at.iter().zip(x) {
+            same &= *a == b.to_bits();
+        }
+        same
     }
 
     /// Remembers `f` and `g` as the fields at `x`.
@@ -534,7 +553,7 @@ impl<const N: usize> ControlAffine<N> for Remembering<'_, N> {
     /// `f(x) + g(x) u`, from the remembered fields when `x` is their state.
     #[inline]
     fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N] {
-        if self.at.get() == Some(x.map(f64::to_bits)) {
+        if self.remembers(x) {
             let (f, g) = (self.f.get(), self.g.get());
             core::array::from_fn(|i| f[i] + g[i] * u)
         } else {

@@ -1,7 +1,7 @@
 //! The relative degree `ρ` as a run-time number and as a const generic: the controller is
-//! monomorphized over `ρ` (fixed arrays, no allocation), while a plant read from a file, a
-//! C caller or a Python caller knows its `ρ` only at run time. [`dispatch_rho!`] is the one
-//! place where the two meet; the library, the C interface and the Python package all call it.
+//! monomorphized over `ρ` (fixed arrays, no allocation), while a plant read from a file or a
+//! Python caller knows its `ρ` only at run time. [`dispatch_rho!`](crate::dispatch_rho) is
+//! where the two meet, for the library's runs and the Python package.
 
 /// The highest relative degree supported (`1 ≤ ρ ≤ 6`).
 pub const MAX_RELATIVE_DEGREE: usize = 6;

@@ -467,7 +467,12 @@ where
         MembershipKind::Crisp => RunMembership::Crisp(Crisp),
         MembershipKind::Tanh => RunMembership::Tanh(Tanh::new(spec.design.compensator.epsilon)?),
     };
-    run_with_membership::<Rec, P, Q, L, _, N, R>(spec, plant, nominal, lin, membership, buffer, ctx)
+    let law = if spec.condition.is_robust_family() {
+        robust_family::<Q, L, _, N, R>(spec, nominal, lin, membership)?
+    } else {
+        paper_law::<Q, _, N, R>(spec, membership)?
+    };
+    run_law(spec, plant, lin, law, buffer, ctx)
 }
 
 /// The membership of a run, chosen at run time: one type for both, so the simulator is
@@ -497,28 +502,15 @@ impl Membership<f64> for RunMembership {
     }
 }
 
-/// The controller of `spec`'s condition: the paper's, or one of the robust family
-/// ([`run_robust_family`]).
-fn run_with_membership<Rec: RunRecorder, P, Q, L, M, const N: usize, const R: usize>(
+/// The paper's controller for `spec`'s condition (`nodz`, `dz`, `dzcomp`, `fixed`).
+fn paper_law<'a, Q, M, const N: usize, const R: usize>(
     spec: &RunSpec,
-    plant: &P,
-    nominal: &Q,
-    lin: &L,
     membership: M,
-    buffer: Rec,
-    ctx: Context<'_>,
-) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
+) -> Result<RunLaw<'a, Q, M, N, R>, RunError>
 where
-    P: ControlAffine<N>,
-    Q: ControlAffine<N>,
-    L: Linearization<N, R>,
     M: Membership<f64> + Clone,
     Degree<R>: ObserverOrder<R>,
 {
-    if spec.condition.is_robust_family() {
-        let law = robust_family::<Q, L, M, N, R>(spec, nominal, lin, membership)?;
-        return run_law(spec, plant, lin, law, buffer, ctx);
-    }
     let design = &spec.design;
     let arr = |v: &[f64]| array::<R>(v, spec.n(), spec.rho());
     let controller = Controller::builder(arr(&design.f)?, arr(&design.pb)?)
@@ -527,8 +519,7 @@ where
         .dhat0(spec.dhat0())
         .alpha_min(design.alpha_min)
         .build()?;
-    let law = RunLaw::<Q, M, N, R>::Paper(controller);
-    run_law(spec, plant, lin, law, buffer, ctx)
+    Ok(RunLaw::Paper(controller))
 }
 
 /// Runs the closed loop of `plant`, linearized by `lin`, under `law`: its reference model

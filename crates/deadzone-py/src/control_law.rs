@@ -39,9 +39,7 @@ fn model_nf<const R: usize>(p: &ModelPlant, x: &[f64]) -> Result<(Vec<f64>, f64,
             p.n()
         ));
     }
-    let mut state = [0.0; MAX_STATES];
-    state[..x.len()].copy_from_slice(x);
-    let nf = Engine::<_, MAX_STATES, R>::new(p).normal_form(&state);
+    let nf = Engine::<_, MAX_STATES, R>::new(p).normal_form(&p.state(x));
     Ok((nf.xi.to_vec(), nf.alpha, nf.beta))
 }
 

@@ -10,7 +10,6 @@ use crate::lie::{
     fields_at, lie_f, lie_f_and_g, lie_f_jacobian, normal_form_program, Output, ScalarField,
     MAX_ORDER,
 };
-use crate::plant::model::MAX_STATES;
 pub use crate::plant::InternalCoordinates;
 use crate::plant::{ControlAffine, Linearization, ModelPlant, NormalForm};
 use crate::scalar::Scalar;
@@ -448,15 +447,6 @@ impl ModelPlant {
             None => relative_degree(self, &x, rel_tol),
         }
     }
-
-    /// `x` (at most `n` entries) in the array of [`MAX_STATES`] that the engine, the analysis
-    /// and a run carry a text plant's state in, the rest 0 ([`ControlAffine::n`]).
-    pub fn state(&self, x: &[f64]) -> [f64; MAX_STATES] {
-        let mut out = [0.0; MAX_STATES];
-        let n = x.len().min(self.n());
-        out[..n].copy_from_slice(&x[..n]);
-        out
-    }
 }
 
 /// Eigenvalues of a square matrix (complex, unsorted).
@@ -470,6 +460,7 @@ pub fn eigenvalues(m: &DMatrix<f64>) -> Vec<Complex<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plant::model::MAX_STATES;
     use crate::plant::{ArmParams, FlexArm};
     use proptest::prelude::*;
 

@@ -446,9 +446,9 @@ where
     )
 }
 
-/// Builds the controller, actuator, reference and Lyapunov function of `spec` and runs the
-/// closed loop of `plant` linearized by `lin` (the normal form of `nominal`, the plant the
-/// controller is designed for).
+/// Builds the controller of `spec`'s condition (the paper's, or one of the robust family),
+/// its reference model and actuator, and runs the closed loop of `plant` linearized by `lin`
+/// (the normal form of `nominal`, the plant the controller is designed for).
 fn run_plant<Rec: RunRecorder, P, Q, L, const N: usize, const R: usize>(
     spec: &RunSpec,
     plant: &P,
@@ -472,7 +472,19 @@ where
     } else {
         paper_law::<Q, _, N, R>(spec, membership)?
     };
-    run_law(spec, plant, lin, law, buffer, ctx)
+    // The reference model (shared from a tape when the runs it belongs to share one), and
+    // the deadzone of the condition: `None` for `nodz` (one actuator type for both, so the
+    // loop is compiled once).
+    let model = ReferenceModel::new(array::<R>(&spec.design.f, spec.n(), spec.rho())?)?;
+    let tape = shared_tape(spec, &model, ctx)?;
+    let sim = builder(spec, plant, lin, law, model, ctx, tape.as_deref())?;
+    let d = &spec.experiment.d;
+    let actuator = if spec.condition.has_deadzone() {
+        Some(Deadzone::new(d[0], d[1])?)
+    } else {
+        None
+    };
+    Ok(sim.actuator(actuator).build()?.run_into(buffer))
 }
 
 /// The membership of a run, chosen at run time: one type for both, so the simulator is
@@ -520,37 +532,6 @@ where
         .alpha_min(design.alpha_min)
         .build()?;
     Ok(RunLaw::Paper(controller))
-}
-
-/// Runs the closed loop of `plant`, linearized by `lin`, under `law`: its reference model
-/// (shared from a tape when the runs it belongs to share one), the spec's initial states
-/// and sampling, and the deadzone of the spec's condition (none for `nodz`).
-fn run_law<Rec: RunRecorder, P, Q, L, M, const N: usize, const R: usize>(
-    spec: &RunSpec,
-    plant: &P,
-    lin: &L,
-    law: RunLaw<'_, Q, M, N, R>,
-    buffer: Rec,
-    ctx: Context<'_>,
-) -> Result<Result<Rec, SimError<deadzone_core::Error, Rec>>, RunError>
-where
-    P: ControlAffine<N>,
-    Q: ControlAffine<N>,
-    L: Linearization<N, R>,
-    M: Membership<f64> + Clone,
-    Degree<R>: ObserverOrder<R>,
-{
-    let model = ReferenceModel::new(array::<R>(&spec.design.f, spec.n(), spec.rho())?)?;
-    let tape = shared_tape(spec, &model, ctx)?;
-    let sim = builder(spec, plant, lin, law, model, ctx, tape.as_deref())?;
-    // `None`: no deadzone (one actuator type for both, so the loop is compiled once).
-    let d = &spec.experiment.d;
-    let actuator = if spec.condition.has_deadzone() {
-        Some(Deadzone::new(d[0], d[1])?)
-    } else {
-        None
-    };
-    Ok(sim.actuator(actuator).build()?.run_into(buffer))
 }
 
 /// The tape of `spec`'s reference model trajectory, if the runs it belongs to share one

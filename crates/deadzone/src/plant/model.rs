@@ -307,6 +307,15 @@ impl ModelPlant {
         self.states.len()
     }
 
+    /// `x` (at most `n` entries) in the array of [`MAX_STATES`] that the engine, the analysis
+    /// and a run carry a text plant's state in, the rest 0 ([`ControlAffine::n`]).
+    pub fn state(&self, x: &[f64]) -> [f64; MAX_STATES] {
+        let mut out = [0.0; MAX_STATES];
+        let n = x.len().min(self.n());
+        out[..n].copy_from_slice(&x[..n]);
+        out
+    }
+
     /// The state names.
     pub fn states(&self) -> &[String] {
         &self.states

@@ -127,12 +127,125 @@ pub enum ScenarioError {
         /// The field, as written in the file (`plant.I`, `flex.F`, …).
         field: FieldPath,
         /// Why.
-        reason: String,
+        reason: Reason,
     },
 }
 
+/// Why a field's value is impossible: the kinds a program can act on, each with the values
+/// its message shows, and [`Reason::Other`] for the checks particular to one field.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Reason {
+    /// Not a finite number.
+    NotFinite(f64),
+    /// Not finite and `> 0`.
+    NotPositive(f64),
+    /// Not finite and `≥ 0`.
+    Negative(f64),
+    /// Outside the values the field takes (`allowed`, in words: "1 to 10000").
+    OutOfRange {
+        /// The value given.
+        got: f64,
+        /// The values allowed.
+        allowed: &'static str,
+    },
+    /// `value` is not a whole number (at least 1) of the field `of_field`, whose value is `of`.
+    NotWholeMultiple {
+        /// The value given.
+        value: f64,
+        /// The field it must be a multiple of.
+        of_field: &'static str,
+        /// That field's value.
+        of: f64,
+    },
+    /// A whole-number field given a value that is not a whole number `≥ 0`.
+    NotWhole(f64),
+    /// A name the field does not know, with those it does.
+    UnknownName {
+        /// The name given.
+        name: String,
+        /// The names there are.
+        known: Vec<String>,
+    },
+    /// A list entry past the list's end.
+    Index {
+        /// The index given.
+        index: usize,
+        /// The list's length.
+        len: usize,
+    },
+    /// A list the file does not give, so it has no entries to name.
+    AbsentList,
+    /// A field in a table the file does not give (`[robust]`, `[pid]`, `[model]`).
+    AbsentTable(&'static str),
+    /// A list where a number is needed.
+    List,
+    /// A field that is not a number.
+    NotANumber,
+    /// Any other reason, in words.
+    Other(String),
+}
+
+impl fmt::Display for Reason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use crate::format::number;
+        match self {
+            Self::NotFinite(v) => write!(f, "must be finite, got {}", number(*v)),
+            Self::NotPositive(v) => write!(f, "must be finite and > 0, got {}", number(*v)),
+            Self::Negative(v) => write!(f, "must be finite and >= 0, got {}", number(*v)),
+            Self::OutOfRange { got, allowed } => {
+                write!(f, "must be {allowed}, got {}", number(*got))
+            }
+            Self::NotWholeMultiple {
+                value,
+                of_field,
+                of,
+            } => write!(
+                f,
+                "{} is not a whole number of {of_field} = {} ({} of them)",
+                number(*value),
+                number(*of),
+                number(value / of)
+            ),
+            Self::NotWhole(v) => write!(f, "is a whole number (at least 0); {} is not", number(*v)),
+            Self::UnknownName { name, known } if known.is_empty() => {
+                write!(f, "no such name {name:?} (there are none here)")
+            }
+            Self::UnknownName { name, known } => {
+                write!(
+                    f,
+                    "no such name {name:?}; the names are {}",
+                    known.join(", ")
+                )
+            }
+            Self::Index { index, len } => {
+                write!(f, "has {len} entries; there is no entry {index}")
+            }
+            Self::AbsentList => f.write_str("the file gives no such list: give it first"),
+            Self::AbsentTable(t) => {
+                write!(f, "the file has no [{t}] table: give it to set its fields")
+            }
+            Self::List => f.write_str("is a list: name one of its entries ([0], [1], …)"),
+            Self::NotANumber => f.write_str("is not a number"),
+            Self::Other(s) => f.write_str(s),
+        }
+    }
+}
+
+impl From<String> for Reason {
+    fn from(s: String) -> Self {
+        Self::Other(s)
+    }
+}
+
+impl From<&str> for Reason {
+    fn from(s: &str) -> Self {
+        Self::Other(s.into())
+    }
+}
+
 /// [`ScenarioError::Invalid`] for `field`.
-pub(crate) fn invalid(field: impl Into<FieldPath>, reason: impl Into<String>) -> ScenarioError {
+pub(crate) fn invalid(field: impl Into<FieldPath>, reason: impl Into<Reason>) -> ScenarioError {
     ScenarioError::Invalid {
         field: field.into(),
         reason: reason.into(),

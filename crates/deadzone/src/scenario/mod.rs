@@ -11,6 +11,7 @@
 //! - [`builtin`]: the `main` and `paper` scenarios;
 //! - [`error`]: [`ScenarioError`] and the [`FieldPath`] it names;
 //! - `validate`: the checks of every field;
+//! - [`variable`]: a numeric field named by its path, set by sweeps and Monte Carlo studies;
 //! - `resolve`: the design of each run, into the typed [`spec::RunSpec`] (its JSON form is
 //!   [`spec_file`]).
 //!
@@ -68,9 +69,10 @@ pub mod studies;
 mod tests;
 pub mod truth;
 pub(crate) mod validate;
+pub mod variable;
 
 pub(crate) use error::invalid;
-pub use error::{FieldPath, ScenarioError, Segment};
+pub use error::{FieldPath, Reason, ScenarioError, Segment};
 pub use kinds::{Case, CompensatorKind, Condition, LinearizationKind, MembershipKind, Route};
 pub use schema::{
     Amplitude, AnalysisSpec, CaseOverrides, CompensatorSpec, DeadzoneSpec, DesignSpec, OutputSpec,
@@ -84,6 +86,7 @@ pub use spec_file::RunSpecFile;
 pub use studies::{AxisValues, Distribution, MonteCarloSpec, Normal, Scale, SweepAxis, Vary};
 pub use truth::TruthSpec;
 pub use validate::{MAX_STEPS, RELATIVE_DEGREE_TOL};
+pub use variable::{with_values, Variable};
 
 use crate::signals::Signals;
 

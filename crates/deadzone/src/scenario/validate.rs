@@ -268,7 +268,7 @@ pub(crate) fn finite(field: impl Into<FieldPath>, v: f64) -> Result<f64, Scenari
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(invalid(field, format!("must be finite, got {}", number(v))))
+        Err(invalid(field, Reason::NotFinite(v)))
     }
 }
 
@@ -276,10 +276,7 @@ pub(crate) fn positive(field: impl Into<FieldPath>, v: f64) -> Result<f64, Scena
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(invalid(
-            field,
-            format!("must be finite and > 0, got {}", number(v)),
-        ))
+        Err(invalid(field, Reason::NotPositive(v)))
     }
 }
 
@@ -287,29 +284,25 @@ pub(crate) fn non_negative(field: impl Into<FieldPath>, v: f64) -> Result<f64, S
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(invalid(
-            field,
-            format!("must be finite and >= 0, got {}", number(v)),
-        ))
+        Err(invalid(field, Reason::Negative(v)))
     }
 }
 
 pub(crate) fn whole_multiple(
     field: impl Into<FieldPath>,
     x: f64,
-    of_field: &str,
+    of_field: &'static str,
     of: f64,
 ) -> Result<(), ScenarioError> {
     let n = x / of;
     if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
         return Err(invalid(
             field,
-            format!(
-                "{} is not a whole number of {of_field} = {} ({} of them)",
-                number(x),
-                number(of),
-                number(n)
-            ),
+            Reason::NotWholeMultiple {
+                value: x,
+                of_field,
+                of,
+            },
         ));
     }
     Ok(())

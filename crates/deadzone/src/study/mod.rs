@@ -53,7 +53,7 @@ use serde::{Deserialize, Serialize};
 use crate::metrics::OnlineMetrics;
 use crate::output::OutputError;
 use crate::run::{execute_shared, RunError, Status};
-use crate::scenario::{Condition, RunSpec, Scenario, ScenarioError};
+use crate::scenario::{with_values, Condition, RunSpec, Scenario, ScenarioError, Variable};
 use crate::sim::{Failure, Tapes};
 
 pub use folder::{
@@ -294,70 +294,17 @@ pub fn total_steps(jobs: &[Job], shard: Shard) -> u64 {
         .sum()
 }
 
-/// Sets the numeric field at `path` (`deadzone.d_plus`, `plant.I`, `model.params.k`, …) of
-/// a scenario, through its TOML form so that every numeric field is reachable.
-pub fn set_field(s: &Scenario, path: &str, value: f64) -> Result<Scenario, ScenarioError> {
-    with_fields(s, &[(path.to_string(), value)])
-}
-
-/// `s` with every field of `values` set ([`set_field`]'s paths), in one pass through its
-/// TOML form: the scenario is read and checked once, with all the values in it.
-fn with_fields(s: &Scenario, values: &[(String, f64)]) -> Result<Scenario, ScenarioError> {
-    let mut root = toml::Value::try_from(s).expect("a scenario serializes");
-    for (path, value) in values {
-        set_in(&mut root, path, *value)?;
-    }
-    let text = toml::to_string(&root).expect("serializes");
-    Scenario::from_toml(&text)
-}
-
-/// Sets the numeric entry at `path` of a scenario's TOML form `root`.
-fn set_in(root: &mut toml::Value, path: &str, value: f64) -> Result<(), ScenarioError> {
-    let bad = |reason: String| ScenarioError::Invalid {
-        field: path.into(),
-        reason,
-    };
-    let mut node = root;
-    let parts: Vec<&str> = path.split('.').collect();
-    // The offsets of `[truth]` are optional entries of maps: setting one adds it.
-    let adds = parts.len() == 3 && parts[0] == "truth" && ["rel", "abs"].contains(&parts[1])
-        || parts == ["truth", "scale"];
-    for (i, part) in parts.iter().enumerate() {
-        let table = node
-            .as_table_mut()
-            .ok_or_else(|| bad(format!("{} is not a table", parts[..i].join("."))))?;
-        if adds && !table.contains_key(*part) {
-            let fresh = if i + 1 == parts.len() {
-                toml::Value::Float(0.0)
-            } else {
-                toml::Value::Table(Default::default())
-            };
-            table.insert(part.to_string(), fresh);
-        }
-        node = table
-            .get_mut(*part)
-            .ok_or_else(|| bad("no such field in the scenario (give it a value in the file first if it is optional)".into()))?;
-    }
-    *node = match node {
-        toml::Value::Float(_) => toml::Value::Float(value),
-        toml::Value::Integer(_) if value.fract() == 0.0 && value.abs() < 9e15 => {
-            toml::Value::Integer(value as i64)
-        }
-        toml::Value::Integer(_) => return Err(bad(format!("is a whole number; {value} is not"))),
-        _ => return Err(bad("is not a number".into())),
-    };
-    Ok(())
-}
-
-/// The runs of `s` with the study variables `values` set: the scenario's runs, or why the
-/// values make it invalid (the run is then recorded as failed and the study goes on).
-pub fn runs_with(s: &Scenario, values: &[(String, f64)]) -> Result<Vec<RunSpec>, String> {
-    let sc = if values.is_empty() {
-        s.clone()
-    } else {
-        with_fields(s, values).map_err(|e| e.to_string())?
-    };
-    sc.runs().map_err(|e| e.to_string())
+/// The runs of `s` with the study variables set to `values` (one value a variable): the
+/// scenario's runs, or why the values make it invalid (the run is then recorded as failed and
+/// the study goes on).
+pub fn runs_with(
+    s: &Scenario,
+    variables: &[Variable],
+    values: &[f64],
+) -> Result<Vec<RunSpec>, String> {
+    with_values(s, variables, values)
+        .and_then(|sc| sc.runs())
+        .map_err(|e| e.to_string())
 }
 
 /// The `p`-quantile (`p` in `[0, 1]`) of the sorted values `v` by linear interpolation
@@ -537,61 +484,5 @@ mod tests {
         let s = Stats::of([1.0, 2.0, 3.0, 4.0, 5.0, f64::NAN]);
         assert_eq!((s.n, s.mean, s.median), (5, 3.0, 3.0));
         assert!((s.p5 - 1.2).abs() < 1e-12 && (s.p95 - 4.8).abs() < 1e-12);
-    }
-
-    /// A study's variables set in one pass give the scenario of setting them one at a
-    /// time, bit for bit (a Monte Carlo draw sets five; each pass through TOML was most of a
-    /// study's planning), and a bad one is named.
-    #[test]
-    fn fields_set_at_once_are_fields_set_one_by_one() {
-        let s = Scenario::main();
-        let values: Vec<(String, f64)> = [
-            ("deadzone.d_plus", 0.123456789),
-            ("deadzone.d_minus", 0.3),
-            ("plant.I", 1.5003),
-            ("plant.J", 0.19981),
-            ("plant.ke", 10.0199),
-            ("truth.rel.I", -0.01),
-        ]
-        .iter()
-        .map(|&(f, v)| (f.to_string(), v))
-        .collect();
-        let mut one_by_one = s.clone();
-        for (f, v) in &values {
-            one_by_one = set_field(&one_by_one, f, *v).unwrap();
-        }
-        let at_once = runs_with(&s, &values).unwrap();
-        assert_eq!(
-            format!("{at_once:?}"),
-            format!("{:?}", one_by_one.runs().unwrap())
-        );
-        let bad = [("plant.nope".to_string(), 1.0)];
-        assert!(runs_with(&s, &bad).unwrap_err().contains("plant.nope"));
-    }
-
-    #[test]
-    fn set_any_numeric_field() {
-        let s = Scenario::main();
-        let t = set_field(&s, "deadzone.d_plus", 0.3).unwrap();
-        assert_eq!(t.deadzone.d_plus, 0.3);
-        let t = set_field(&s, "plant.I", 2.0).unwrap();
-        assert_eq!(t.plant.i, 2.0);
-        let t = set_field(&s, "sim.substeps", 2.0).unwrap();
-        assert_eq!(t.sim.substeps, 2);
-        assert!(set_field(&s, "sim.substeps", 2.5).is_err());
-        assert!(set_field(&s, "deadzone.width", 1.0)
-            .unwrap_err()
-            .to_string()
-            .contains("deadzone.width"));
-        assert!(set_field(&s, "name", 1.0).is_err());
-        // An offset of the truth is added where the file has none (the table too).
-        let t = set_field(&s, "truth.rel.I", 0.05).unwrap();
-        let truth = t.truth.as_ref().unwrap();
-        assert_eq!((truth.scale, truth.rel["I"]), (1.0, 0.05));
-        let t = set_field(&t, "truth.scale", 2.0).unwrap();
-        assert_eq!(t.truth.as_ref().unwrap().scale, 2.0);
-        let t = set_field(&t, "truth.abs.b", 0.01).unwrap();
-        assert_eq!(t.truth.as_ref().unwrap().abs["b"], 0.01);
-        assert!(set_field(&s, "truth.other.I", 1.0).is_err());
     }
 }

@@ -25,14 +25,16 @@ use crate::plot;
 use crate::recording::Recording;
 use crate::report::save_run_csv;
 use crate::run::{execute_recording, NEVER};
-use crate::scenario::{Condition, FieldPath, RunSpec, Scenario, ScenarioError, SpecError};
+use crate::scenario::{
+    Condition, FieldPath, Reason, RunSpec, Scenario, ScenarioError, SpecError, Variable,
+};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// The study table, defined with the scenario schema.
 pub use crate::scenario::studies::{Distribution, MonteCarloSpec, Normal, Vary};
 
-use super::{profile, records_csv, runs_with, set_field, Job, Metric, RunRecord, Shard, Stats};
+use super::{profile, records_csv, runs_with, Job, Metric, RunRecord, Shard, Stats};
 
 /// A uniform `f64` in `[0, 1)` from 53 random bits.
 fn unit(rng: &mut ChaCha8Rng) -> f64 {
@@ -83,18 +85,21 @@ pub fn plan_shard(s: &Scenario, shard: Shard) -> Result<Vec<Job>, ScenarioError>
     let mut nominal = s.clone();
     nominal.montecarlo = None;
     let base = nominal.runs()?;
-    for (i, v) in mc.vary.iter().enumerate() {
-        // The field exists (an offset of `[truth]` is added), and names a parameter.
-        set_field(&nominal, &v.field, 0.0)
-            .and_then(|t| t.check_truth())
-            .map_err(|e| ScenarioError::Invalid {
+    // Every field is resolved once (an offset of `[truth]` is added, and names a parameter).
+    let variables: Vec<Variable> = mc
+        .vary
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            Variable::resolve(&nominal, &v.field).map_err(|e| ScenarioError::Invalid {
                 field: FieldPath::new("montecarlo")
                     .key("vary")
                     .index(i)
                     .key("field"),
-                reason: e.to_string(),
-            })?;
-    }
+                reason: Reason::Other(e.to_string()),
+            })
+        })
+        .collect::<Result<_, _>>()?;
     let per = base.len();
     let mut jobs = Vec::with_capacity((mc.runs * per).div_ceil(shard.count));
     for k in 0..mc.runs {
@@ -102,8 +107,8 @@ pub fn plan_shard(s: &Scenario, shard: Shard) -> Result<Vec<Job>, ScenarioError>
             continue;
         }
         let x = draw(mc, k);
+        let specs = runs_with(&nominal, &variables, &x);
         let values: Vec<(String, f64)> = mc.vary.iter().map(|v| v.field.clone()).zip(x).collect();
-        let specs = runs_with(&nominal, &values);
         for j in (0..per).filter(|j| shard.owns(k * per + j)) {
             let spec = specs
                 .as_ref()

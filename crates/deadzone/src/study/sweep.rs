@@ -19,12 +19,12 @@ use std::path::{Path, PathBuf};
 
 use crate::output::{write_atomic, OutputError};
 use crate::plot;
-use crate::scenario::{Condition, FieldPath, Scenario, ScenarioError};
+use crate::scenario::{Condition, FieldPath, Reason, Scenario, ScenarioError, Variable};
 
 /// The axes, defined with the scenario schema.
 pub use crate::scenario::studies::{AxisValues, Scale, SweepAxis};
 
-use super::{profile, records_csv, runs_with, set_field, Job, Metric, RunRecord};
+use super::{profile, records_csv, runs_with, Job, Metric, RunRecord};
 
 /// The values of each axis, and the grid points (one value per axis).
 pub type Grid = (Vec<Vec<f64>>, Vec<Vec<f64>>);
@@ -48,7 +48,7 @@ pub fn grid(s: &Scenario) -> Result<Grid, ScenarioError> {
     if size > 1e7 {
         return Err(ScenarioError::Invalid {
             field: FieldPath::new("sweep"),
-            reason: format!("the grid has {size:e} points; at most 1e7"),
+            reason: format!("the grid has {size:e} points; at most 1e7").into(),
         });
     }
     let mut points = vec![Vec::new()];
@@ -73,41 +73,26 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
     let base = s.runs()?;
     let per_point = base.len();
     let (_, points) = grid(s)?;
-    let fields: Vec<String> = s.sweep.iter().map(|a| a.field.clone()).collect();
-    // Check every field once on the base scenario, so a typo is an error, not failed runs.
-    for (i, f) in fields.iter().enumerate() {
-        if f.starts_with("truth.") {
-            // An offset of `[truth]` is added where the file has none; its name is checked.
-            set_field(s, f, 0.0)
-                .and_then(|t| t.check_truth())
-                .map_err(|e| ScenarioError::Invalid {
-                    field: FieldPath::new("sweep").index(i).key("field"),
-                    reason: e.to_string(),
-                })?;
-            continue;
-        }
-        let current = toml::Value::try_from(s).expect("serializes");
-        let mut node = &current;
-        for part in f.split('.') {
-            node = node.get(part).ok_or_else(|| ScenarioError::Invalid {
+    // Every field is resolved once on the base scenario, so a typo is an error, not failed runs.
+    let variables: Vec<Variable> = s
+        .sweep
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            Variable::resolve(s, &a.field).map_err(|e| ScenarioError::Invalid {
                 field: FieldPath::new("sweep").index(i).key("field"),
-                reason: format!("{f:?}: no such field in the scenario (give it a value in the file first if it is optional)"),
-            })?;
-        }
-        if !(node.is_float() || node.is_integer()) {
-            return Err(ScenarioError::Invalid {
-                field: FieldPath::new("sweep").index(i).key("field"),
-                reason: format!("{f:?} is not a number"),
-            });
-        }
-    }
+                reason: Reason::Other(e.to_string()),
+            })
+        })
+        .collect::<Result<_, _>>()?;
     let mut grid_free = s.clone();
     grid_free.sweep.clear();
     let mut jobs = Vec::with_capacity(points.len() * per_point);
     for (gi, point) in points.iter().enumerate() {
-        let values: Vec<(String, f64)> =
-            fields.iter().cloned().zip(point.iter().copied()).collect();
-        let specs = runs_with(&grid_free, &values);
+        let values: Vec<(String, f64)> = (s.sweep.iter().map(|a| a.field.clone()))
+            .zip(point.iter().copied())
+            .collect();
+        let specs = runs_with(&grid_free, &variables, point);
         for j in 0..per_point {
             jobs.push(Job {
                 index: gi * per_point + j,

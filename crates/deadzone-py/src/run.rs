@@ -64,7 +64,8 @@ pub fn run_scenario<'py>(
         .runs()
         .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
     let outcomes = interruptible(py, |cancel| {
-        deadzone::run::execute_all_cancellable(&specs, &|_| {}, cancel)
+        let options = deadzone::run::RunOptions::default().cancel(cancel);
+        deadzone::run::execute_all(&specs, &deadzone::run::full, &options)
     })?
     .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
     outcomes.into_iter().map(|o| outcome(py, o)).collect()
@@ -114,8 +115,9 @@ pub fn bench_execute(py: Python<'_>, text: &str, json: bool, repeats: usize) -> 
         let mut best = f64::INFINITY;
         for _ in 0..repeats.max(1) {
             let t0 = std::time::Instant::now();
-            let outcomes = deadzone::run::execute_all(&specs, &|_| {})
-                .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+            let outcomes =
+                deadzone::run::execute_all(&specs, &deadzone::run::full, &Default::default())
+                    .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
             best = best.min(t0.elapsed().as_secs_f64());
             drop(outcomes);
         }

@@ -3,7 +3,8 @@
 //! reference model, recording), and the Lyapunov solve of the design.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use deadzone::run::execute;
+use deadzone::recording::Recording;
+use deadzone::run::{execute, RunOptions};
 use deadzone::scenario::{Case, Condition, LinearizationKind, Scenario};
 use nalgebra::DMatrix;
 use std::hint::black_box;
@@ -25,7 +26,16 @@ fn main_runs(c: &mut Criterion) {
                 .unwrap();
             g.throughput(Throughput::Elements(spec.experiment.steps as u64 + 1));
             g.bench_function(format!("{}_dzcomp_{label}", case.name()), |b| {
-                b.iter(|| black_box(execute(black_box(spec), &|_| {}).unwrap()))
+                b.iter(|| {
+                    black_box(
+                        execute(
+                            black_box(spec),
+                            Recording::default(),
+                            &RunOptions::default(),
+                        )
+                        .unwrap(),
+                    )
+                })
             });
         }
     }

@@ -3,7 +3,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use deadzone::report::write_scenario;
-use deadzone::run::execute_all;
+use deadzone::run::{self, execute_all, RunOptions};
 use deadzone::scenario::Scenario;
 
 fn paper_all(c: &mut Criterion) {
@@ -14,7 +14,7 @@ fn paper_all(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("scenario_all", |b| {
         b.iter(|| {
-            let mut outcomes = execute_all(&specs, &|_| {}).unwrap();
+            let mut outcomes = execute_all(&specs, &run::full, &RunOptions::default()).unwrap();
             let rest = outcomes.split_off(6);
             write_scenario(&dir, &scenarios[0], &outcomes).unwrap();
             write_scenario(&dir, &scenarios[1], &rest).unwrap();

@@ -16,7 +16,8 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use deadzone::normal_form::Engine;
 use deadzone::plant::{ArmParams, ControlAffine, FlexArm, Linearization, ModelPlant};
-use deadzone::run::execute;
+use deadzone::recording::Recording;
+use deadzone::run::{execute, RunOptions};
 use deadzone::scenario::{LinearizationKind, Scenario};
 use std::hint::black_box;
 
@@ -49,7 +50,16 @@ fn closed_loop(c: &mut Criterion) {
     for (name, spec) in [("rust_arm", &rust), ("text_arm", &text)] {
         g.throughput(Throughput::Elements(spec.experiment.steps as u64 + 1));
         g.bench_function(name, |b| {
-            b.iter(|| black_box(execute(black_box(spec), &|_| {}).unwrap()))
+            b.iter(|| {
+                black_box(
+                    execute(
+                        black_box(spec),
+                        Recording::default(),
+                        &RunOptions::default(),
+                    )
+                    .unwrap(),
+                )
+            })
         });
     }
     g.finish();

@@ -34,10 +34,10 @@ use std::time::Instant;
 mod bare;
 
 use std::cell::RefCell;
-use std::sync::atomic::AtomicBool;
 
 use deadzone::plant::{FlexArm, Linearization};
-use deadzone::run::{self, execute, RunOutcome};
+use deadzone::recording::Recording;
+use deadzone::run::{self, execute, RunOptions, RunOutcome};
 use deadzone::scenario::{Case, Condition, LinearizationKind, RunSpec, Scenario};
 use deadzone::sim::Tapes;
 use deadzone::study::JobRecorder;
@@ -113,7 +113,8 @@ fn bench_case<const R: usize>(
     let mut floors = (kind == LinearizationKind::Hand).then(|| Floors::<R>::new(spec, repeats));
     for _ in 0..repeats {
         let start = Instant::now();
-        let outcome = execute(spec, &|_| {}).expect("the run starts");
+        let outcome =
+            execute(spec, Recording::default(), &RunOptions::default()).expect("the run starts");
         best = best.min(start.elapsed().as_secs_f64());
         last = Some(std::hint::black_box(outcome));
         if let Some(floors) = &mut floors {
@@ -166,7 +167,7 @@ fn line(spec: &RunSpec, lin: &str, repeats: usize, wall: f64, rms: f64, dhat: [f
 
 /// What is timed beside the hand-coded run, alternating with it, on the same spec:
 /// - `bare`: the bare loop of `common/bare_loop.rs`, the same map without the harness;
-/// - `metrics`: the run as a study's run makes it, through `run::execute_shared` with the
+/// - `metrics`: the run as a study's run makes it, through `run::execute` with the
 ///   recorder a study keeps (`study::JobRecorder`: metrics and error profile online, reused
 ///   from run to run as each study thread does) and the reference model read from a shared
 ///   tape;
@@ -203,10 +204,9 @@ where
         let timed: [&dyn Fn() -> (f64, [f64; 2]); 3] = [
             &|| end(bare::run::<R>(spec)),
             &|| {
-                let never = AtomicBool::new(false);
+                let options = RunOptions::default().tapes(tapes);
                 let (rec, failure) =
-                    run::execute_shared(spec, &|_| {}, &never, recorder.take(), tapes)
-                        .expect("the run starts");
+                    execute(spec, recorder.take(), &options).expect("the run starts");
                 assert!(
                     failure.is_none(),
                     "the metrics-only run failed: {failure:?}"

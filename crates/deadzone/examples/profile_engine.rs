@@ -10,7 +10,8 @@
 //!
 //! Prints the time per run, the control steps per second, and a checksum of every recorded
 //! value (bits), so two builds can be compared for identical results.
-use deadzone::run::execute_into;
+use deadzone::recording::Recording;
+use deadzone::run::{execute, RunOptions};
 use deadzone::scenario::{LinearizationKind, Scenario};
 
 fn checksum(t: &deadzone::Trajectory) -> u64 {
@@ -62,7 +63,7 @@ fn main() {
             Default::default()
         };
         last = Some(std::hint::black_box(
-            execute_into(&spec, &|_| {}, buffer).unwrap(),
+            execute(&spec, Recording::full(buffer), &RunOptions::default()).unwrap(),
         ));
     }
     let per = t.elapsed().as_secs_f64() / repeats as f64;

@@ -4,6 +4,8 @@
 use crate::analysis::{analyze, halton_box, Analysis, AnalysisConfig, Verdict};
 use crate::plant::model::MAX_STATES;
 use crate::plant::FlexArm;
+use crate::recording::Recording;
+use crate::run::RunOptions;
 use crate::scenario::validate::{finite, positive};
 use crate::scenario::{invalid, Case, Condition, FieldPath, Scenario, ScenarioError};
 
@@ -47,10 +49,11 @@ impl Scenario {
         s.condition = vec![Condition::Nodz];
         let mut along = Vec::new();
         for spec in s.runs()? {
-            let traj = match crate::run::execute(&spec, &|_| {}) {
-                Ok(o) => o.trajectory,
-                Err(e) => return Err(invalid("model", e.to_string())),
-            };
+            let traj =
+                match crate::run::execute(&spec, Recording::default(), &RunOptions::default()) {
+                    Ok(o) => o.trajectory,
+                    Err(e) => return Err(invalid("model", e.to_string())),
+                };
             let stride = (traj.len() / self.analysis.samples.max(1)).max(1);
             let states = (0..traj.len())
                 .step_by(stride)

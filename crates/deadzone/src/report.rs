@@ -227,7 +227,9 @@ mod tests {
         s.horizon = 0.05;
         s.case = vec![Case::Flexdamp];
         s.condition = vec![Condition::Dz];
-        let outcomes = crate::run::execute_all(&s.runs().unwrap(), &|_| {}).unwrap();
+        let outcomes =
+            crate::run::execute_all(&s.runs().unwrap(), &crate::run::full, &Default::default())
+                .unwrap();
         let dir = out.join(&s.name);
         std::fs::create_dir_all(&dir).unwrap();
         let old = std::time::SystemTime::now() - std::time::Duration::from_secs(3600);

@@ -1,12 +1,17 @@
 //! docs/scenario.md's acceptance table for the `main` scenario, to the digits it gives.
 
 use deadzone::acceptance::{mismatches, TABLE};
-use deadzone::run::execute_all;
+use deadzone::run::{self, execute_all, RunOptions};
 use deadzone::scenario::{LinearizationKind, Scenario};
 
 #[test]
 fn main_scenario_matches_the_acceptance_table() {
-    let outcomes = execute_all(&Scenario::main().runs().unwrap(), &|_| {}).unwrap();
+    let outcomes = execute_all(
+        &Scenario::main().runs().unwrap(),
+        &run::full,
+        &RunOptions::default(),
+    )
+    .unwrap();
     assert_eq!(outcomes.len(), TABLE.len());
     let bad = mismatches(&outcomes);
     assert!(bad.is_empty(), "{bad:#?}");
@@ -24,10 +29,15 @@ fn main_scenario_matches_the_acceptance_table() {
 /// The engine (automatic Lie derivatives) gives the same table as the hand-coded arm.
 #[test]
 fn engine_gives_the_same_table() {
-    let hand = execute_all(&Scenario::main().runs().unwrap(), &|_| {}).unwrap();
+    let hand = execute_all(
+        &Scenario::main().runs().unwrap(),
+        &run::full,
+        &RunOptions::default(),
+    )
+    .unwrap();
     let mut s = Scenario::main();
     s.design.linearization = LinearizationKind::Engine;
-    let engine = execute_all(&s.runs().unwrap(), &|_| {}).unwrap();
+    let engine = execute_all(&s.runs().unwrap(), &run::full, &RunOptions::default()).unwrap();
     assert!(mismatches(&engine).is_empty());
     for (h, e) in hand.iter().zip(&engine) {
         let (a, b) = (&h.metrics, &e.metrics);
@@ -55,6 +65,6 @@ fn engine_gives_the_same_table() {
 fn a_different_run_is_reported() {
     let mut s = Scenario::main();
     s.deadzone.d_plus = 0.21;
-    let outcomes = execute_all(&s.runs().unwrap(), &|_| {}).unwrap();
+    let outcomes = execute_all(&s.runs().unwrap(), &run::full, &RunOptions::default()).unwrap();
     assert!(!mismatches(&outcomes).is_empty());
 }

@@ -5,7 +5,8 @@
 #[path = "../examples/common/bare_loop.rs"]
 mod bare;
 
-use deadzone::run::{execute, RunOutcome};
+use deadzone::recording::Recording;
+use deadzone::run::{execute, RunOptions, RunOutcome};
 use deadzone::scenario::{Case, Condition, LinearizationKind, RunSpec, Scenario};
 
 fn spec(case: Case, horizon: f64) -> RunSpec {
@@ -57,7 +58,8 @@ fn both<const R: usize>(case: Case, spec: &RunSpec)
 where
     deadzone::plant::FlexArm: deadzone::plant::Linearization<4, R>,
 {
-    let outcome = execute(spec, &|_| {}).expect("the run starts");
+    let outcome =
+        execute(spec, Recording::default(), &RunOptions::default()).expect("the run starts");
     assert!(outcome.failure.is_none(), "{:?}", outcome.failure);
     check(case, spec, &outcome, bare::run::<R>(spec), "single run");
     let tape = bare::tape::<R>(spec);

@@ -4,11 +4,11 @@
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-use deadzone::run::{execute, execute_all_cancellable, execute_cancellable, RunError, RunOutcome};
+use deadzone::recording::Recording;
+use deadzone::run::{self, execute, execute_all, RunError, RunOptions, RunOutcome};
 use deadzone::scenario::{RunSpec, Scenario};
 use deadzone::sim::{Failure, PROGRESS_EVERY};
 use deadzone::study::{self, compare, Shard, Start, StudyError, StudyFolder, StudyKind};
-use deadzone::trajectory::Trajectory;
 
 fn flex_dzcomp() -> RunSpec {
     Scenario::main()
@@ -28,7 +28,12 @@ fn cancelled_after(spec: &RunSpec, after: u64) -> RunOutcome {
             cancel.store(true, Ordering::Relaxed);
         }
     };
-    execute_cancellable(spec, &progress, &cancel, Trajectory::default()).unwrap()
+    execute(
+        spec,
+        Recording::default(),
+        &RunOptions::default().progress(&progress).cancel(&cancel),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -38,7 +43,7 @@ fn a_cancelled_run_stops_at_the_next_check_and_keeps_its_rows() {
         spec.experiment.steps > 3 * PROGRESS_EVERY,
         "the run is long enough"
     );
-    let full = execute(&spec, &|_| {}).unwrap();
+    let full = execute(&spec, Recording::default(), &RunOptions::default()).unwrap();
     let cut = cancelled_after(&spec, 2);
     let e = cut.failure.as_ref().expect("stopped");
     assert!(matches!(e.failure, Failure::Cancelled), "{e}");
@@ -67,15 +72,28 @@ fn a_flag_set_before_the_start_starts_nothing() {
     let progress = |n: u64| {
         steps.fetch_add(n, Ordering::Relaxed);
     };
-    let r = execute_cancellable(&spec, &progress, &cancel, Trajectory::default());
+    let r = execute(
+        &spec,
+        Recording::default(),
+        &RunOptions::default().progress(&progress).cancel(&cancel),
+    );
     assert!(matches!(r, Err(RunError::Cancelled)));
-    let all = execute_all_cancellable(&Scenario::main().runs().unwrap(), &progress, &cancel);
+    let all = execute_all(
+        &Scenario::main().runs().unwrap(),
+        &run::full,
+        &RunOptions::default().progress(&progress).cancel(&cancel),
+    );
     assert!(matches!(all, Err(RunError::Cancelled)));
     assert_eq!(steps.load(Ordering::Relaxed), 0, "no step was taken");
     // An unset flag changes nothing: the same run as without one.
     let free = AtomicBool::new(false);
-    let a = execute_cancellable(&spec, &|_| {}, &free, Trajectory::default()).unwrap();
-    let b = execute(&spec, &|_| {}).unwrap();
+    let a = execute(
+        &spec,
+        Recording::default(),
+        &RunOptions::default().progress(&|_| {}).cancel(&free),
+    )
+    .unwrap();
+    let b = execute(&spec, Recording::default(), &RunOptions::default()).unwrap();
     assert!(a.failure.is_none());
     assert_eq!(a.metrics, b.metrics);
 }

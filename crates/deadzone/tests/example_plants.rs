@@ -3,7 +3,7 @@
 //! get one clear error each.
 
 use deadzone::analysis::Verdict;
-use deadzone::run::{execute_all, RunOutcome};
+use deadzone::run::{self, execute_all, RunOptions, RunOutcome};
 use deadzone::scenario::{Condition, Scenario};
 
 fn load(name: &str) -> Scenario {
@@ -12,7 +12,7 @@ fn load(name: &str) -> Scenario {
 }
 
 fn run(s: &Scenario) -> Vec<RunOutcome> {
-    let out = execute_all(&s.runs().unwrap(), &|_| {}).unwrap();
+    let out = execute_all(&s.runs().unwrap(), &run::full, &RunOptions::default()).unwrap();
     for o in &out {
         assert!(o.failure.is_none(), "{}: {:?}", o.spec.stem(), o.failure);
     }

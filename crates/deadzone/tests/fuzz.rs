@@ -364,7 +364,9 @@ fn run_with_huge_initial_estimate_returns() {
             .unwrap();
             s.sim.csv_every = 10;
             let runs = s.runs().unwrap();
-            let outcomes = deadzone::run::execute_all(&runs, &|_| {}).unwrap();
+            let outcomes =
+                deadzone::run::execute_all(&runs, &deadzone::run::full, &Default::default())
+                    .unwrap();
             deadzone::report::write_scenario(&o, &s, &outcomes).map(|_| ())
         },
     )

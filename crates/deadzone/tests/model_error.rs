@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use deadzone::run::execute;
+use deadzone::recording::Recording;
+use deadzone::run::{execute, RunOptions};
 use deadzone::scenario::{PlantSpec, RunParts, RunSpec, Scenario};
 use deadzone::study::{montecarlo, sweep, Shard, Start, StudyFolder, StudyKind};
 
@@ -25,7 +26,7 @@ const TRUTH: &str =
 
 /// The bits of a run's output.
 fn bits(spec: &RunSpec) -> Vec<u64> {
-    let o = execute(spec, &|_| {}).unwrap();
+    let o = execute(spec, Recording::default(), &RunOptions::default()).unwrap();
     assert!(o.failure.is_none(), "{:?}", o.failure);
     o.trajectory
         .y

@@ -2,7 +2,8 @@
 //! run on the arm and on text plants, beat or match the paper's method where they should,
 //! and every field of `[robust]` and `[pid]` is checked with an error that names it.
 
-use deadzone::run::{execute, RunOutcome};
+use deadzone::recording::Recording;
+use deadzone::run::{execute, RunOptions, RunOutcome};
 use deadzone::scenario::{Condition, Scenario};
 
 fn scenario(extra: &str) -> Scenario {
@@ -13,7 +14,7 @@ fn run_all(s: &Scenario) -> Vec<RunOutcome> {
     s.runs()
         .unwrap()
         .iter()
-        .map(|spec| execute(spec, &|_| {}).unwrap())
+        .map(|spec| execute(spec, Recording::default(), &RunOptions::default()).unwrap())
         .collect()
 }
 

@@ -3,11 +3,10 @@
 //! early.
 
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
 
 use deadzone::output::npy::{read_header, HEADER_LEN};
 use deadzone::recording::{decimated::stride, NpyStreams, Recording};
-use deadzone::run::{execute, execute_recording, RunOutcome};
+use deadzone::run::{execute, RunOptions, RunOutcome};
 use deadzone::scenario::{RunSpec, Scenario};
 use deadzone::study::{self, ErrorProfile, Job};
 use deadzone::{Metrics, Trajectory};
@@ -49,13 +48,12 @@ fn read_npy(path: &std::path::Path) -> Vec<f64> {
 /// The bounded recording keeps rows `0, m, 2m, …` and the last, equal to the full run's;
 /// its metrics and its `.npy` columns are those of every instant, bit for bit.
 fn check_against_full(spec: &RunSpec, dir: &std::path::Path, stops: bool) {
-    let full: RunOutcome = execute(spec, &|_| {}).unwrap();
+    let full: RunOutcome = execute(spec, Recording::default(), &RunOptions::default()).unwrap();
     assert_eq!(full.failure.is_some(), stops, "{}", spec.stem());
     let limit = 500;
     let npy = NpyStreams::create(&dir.join(spec.stem()), &spec.signals).unwrap();
     let rec = Recording::with_limit(limit).with_npy(npy);
-    let never = AtomicBool::new(false);
-    let got = execute_recording(spec, &|_| {}, &never, rec).unwrap();
+    let got = execute(spec, rec, &RunOptions::default()).unwrap();
     assert_eq!(
         got.metrics.to_bits(),
         full.metrics.to_bits(),
@@ -107,7 +105,7 @@ fn stopped_runs_keep_what_they_recorded() {
     let dir = tmp("stopped");
     let mut stopped = 0;
     for spec in specs(Some(0.5)) {
-        let full = execute(&spec, &|_| {}).unwrap();
+        let full = execute(&spec, Recording::default(), &RunOptions::default()).unwrap();
         stopped += usize::from(full.failure.is_some());
         check_against_full(&spec, &dir, full.failure.is_some());
     }
@@ -120,7 +118,7 @@ fn stopped_runs_keep_what_they_recorded() {
 #[test]
 fn study_records_equal_the_full_trajectory() {
     for spec in specs(None).into_iter().chain(specs(Some(0.5))) {
-        let full = execute(&spec, &|_| {}).unwrap();
+        let full = execute(&spec, Recording::default(), &RunOptions::default()).unwrap();
         let job = Job {
             index: 3,
             values: Vec::new(),

@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use deadzone::run::execute_all;
+use deadzone::run::{self, execute_all, RunOptions};
 use deadzone::scenario::{CompensatorKind, Condition, MembershipKind, Scenario};
 use deadzone::study::{
     self, compare, montecarlo, sweep, Metric, Shard, Start, StudyError, StudyFolder, StudyKind,
@@ -310,7 +310,7 @@ fn smooth_compensator_converges_on_main() {
     s.compensator.membership = MembershipKind::Tanh;
     s.compensator.epsilon = 0.01;
     assert_eq!(s.compensator.kind, CompensatorKind::Adaptive);
-    for o in execute_all(&s.runs().unwrap(), &|_| {}).unwrap() {
+    for o in execute_all(&s.runs().unwrap(), &run::full, &RunOptions::default()).unwrap() {
         let m = &o.metrics;
         assert!(o.failure.is_none());
         assert!(

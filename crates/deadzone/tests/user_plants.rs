@@ -4,7 +4,8 @@
 //! run stops when `α` changes sign. Each test here failed before these were built.
 
 use deadzone::analysis::Verdict;
-use deadzone::run::{execute, execute_all, RunOutcome};
+use deadzone::recording::Recording;
+use deadzone::run::{self, execute, execute_all, RunOptions, RunOutcome};
 use deadzone::scenario::{Condition, Scenario, ScenarioError};
 use deadzone::sim::Failure;
 
@@ -14,7 +15,7 @@ fn load(name: &str) -> Scenario {
 }
 
 fn run(s: &Scenario) -> Vec<RunOutcome> {
-    execute_all(&s.runs().unwrap(), &|_| {}).unwrap()
+    execute_all(&s.runs().unwrap(), &run::full, &RunOptions::default()).unwrap()
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -111,7 +112,12 @@ fn names_and_units_come_from_the_scenario() {
     let mut tight = s.clone();
     tight.condition = vec![Condition::Nodz];
     tight.sim.state_bound = 0.21;
-    let o = execute(&tight.runs().unwrap()[0], &|_| {}).unwrap();
+    let o = execute(
+        &tight.runs().unwrap()[0],
+        Recording::default(),
+        &RunOptions::default(),
+    )
+    .unwrap();
     let e = o.failure.expect("the bound stops the run");
     let words = e.describe(&o.spec.signals);
     assert!(words.contains("|h1| = "), "{words}");
@@ -230,7 +236,7 @@ fn a_run_stops_when_alpha_changes_sign() {
     s.analysis.accept_not_applicable = true;
     let spec = &s.runs().unwrap()[0];
     assert_eq!(spec.rho(), 4);
-    let o = execute(spec, &|_| {}).unwrap();
+    let o = execute(spec, Recording::default(), &RunOptions::default()).unwrap();
     let e = o.failure.expect("alpha changes sign");
     assert!(
         matches!(e.failure, Failure::AlphaSignChange { alpha, alpha0 } if alpha * alpha0 <= 0.0),
@@ -257,7 +263,12 @@ fn a_run_stops_when_alpha_becomes_small() {
     let mut s = load("two_tank");
     s.condition = vec![Condition::Nodz];
     s.design.alpha_ratio_min = 0.999;
-    let o = execute(&s.runs().unwrap()[0], &|_| {}).unwrap();
+    let o = execute(
+        &s.runs().unwrap()[0],
+        Recording::default(),
+        &RunOptions::default(),
+    )
+    .unwrap();
     let e = o.failure.expect("alpha shrinks");
     assert!(matches!(e.failure, Failure::AlphaSmall { .. }), "{e}");
     s.design.alpha_ratio_min = 1.0;

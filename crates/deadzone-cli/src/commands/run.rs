@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use deadzone::output::OutputError;
 use deadzone::recording::{NpyStreams, Recording};
 use deadzone::report::{metrics_table, write_scenario};
-use deadzone::run::{execute_all_recording, RunError};
+use deadzone::run::{execute_all, RunError, RunOptions};
 use deadzone::scenario::RunSpec;
 use deadzone::scenario::{LinearizationKind, Scenario};
 
@@ -56,9 +56,9 @@ pub(crate) fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
         })?;
         Ok(rec.with_npy(streams))
     };
-    let never = std::sync::atomic::AtomicBool::new(false);
-    let mut outcomes = execute_all_recording(&all, &|n| bar.inc(n), &never, &recording)
-        .context("running the scenarios")?;
+    let progress = |n| bar.inc(n);
+    let options = RunOptions::default().progress(&progress);
+    let mut outcomes = execute_all(&all, &recording, &options).context("running the scenarios")?;
     let mut failed = 0;
     let mut tables = String::new();
     for (s, runs) in scenarios.iter().zip(&specs) {

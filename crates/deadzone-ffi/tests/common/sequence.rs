@@ -24,7 +24,7 @@
 #![allow(dead_code)]
 
 use deadzone::plant::{FlexArm, Linearization};
-use deadzone::run::execute;
+use deadzone::run::{execute, RunOptions};
 use deadzone::scenario::{Case, CompensatorKind, Condition, PlantSpec, RunSpec, Scenario};
 use deadzone::sim::Reference;
 use deadzone::trajectory::Trajectory;
@@ -66,7 +66,12 @@ pub fn record() -> Recording {
                 && s.design.compensator.kind == CompensatorKind::Adaptive
         })
         .expect("main has flex_dzcomp");
-    let outcome = execute(&spec, &|_| {}).expect("flex_dzcomp runs");
+    let outcome = execute(
+        &spec,
+        deadzone::recording::Recording::default(),
+        &RunOptions::default(),
+    )
+    .expect("flex_dzcomp runs");
     assert!(outcome.failure.is_none(), "flex_dzcomp completes");
     let arm = match &spec.plant {
         PlantSpec::Arm {

@@ -25,12 +25,19 @@ use crate::output::OutputError;
 use crate::sim::Recorder;
 use crate::trajectory::{Row, Trajectory};
 
-/// Metrics online, a bounded trajectory and optional `.npy` streams (see the module).
-#[derive(Debug, Default)]
+/// Metrics online, a bounded trajectory and optional `.npy` streams (see the module). Its
+/// default keeps every instant ([`Recording::full`]).
+#[derive(Debug)]
 pub struct Recording {
     metrics: OnlineMetrics,
     rows: Decimated,
     npy: Option<NpyStreams>,
+}
+
+impl Default for Recording {
+    fn default() -> Self {
+        Self::full(Trajectory::default())
+    }
 }
 
 impl Recording {
@@ -45,17 +52,19 @@ impl Recording {
 
     /// At most `limit` rows in memory (at least 2).
     pub fn with_limit(limit: usize) -> Self {
-        Self {
-            rows: Decimated::new(limit),
-            ..Self::default()
-        }
+        Self::of_rows(Decimated::new(limit))
     }
 
     /// Every row in memory, reusing the memory of `buffer` (the Python API, tests).
     pub fn full(buffer: Trajectory) -> Self {
+        Self::of_rows(Decimated::full_into(buffer))
+    }
+
+    fn of_rows(rows: Decimated) -> Self {
         Self {
-            rows: Decimated::full_into(buffer),
-            ..Self::default()
+            metrics: OnlineMetrics::default(),
+            rows,
+            npy: None,
         }
     }
 

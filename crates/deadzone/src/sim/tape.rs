@@ -349,7 +349,7 @@ impl Tapes {
     }
 
     /// [`claim`](Self::claim) and [`Claim::tape`] at once, never cancelled (the tests'
-    /// shorthand; a run claims first and asks later, [`run::execute_shared`](crate::run::execute_shared)).
+    /// shorthand; a run claims first and asks later, [`run::execute`](crate::run::execute)).
     #[cfg(test)]
     fn get<const R: usize>(
         &self,

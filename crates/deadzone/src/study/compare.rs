@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 use crate::output::{write_atomic, OutputError};
 use crate::plot;
 use crate::recording::Recording;
-use crate::run::{execute_all_recording, RunError, RunOutcome};
+use crate::run::{execute_all, RunError, RunOptions, RunOutcome};
 use crate::scenario::{CompensatorKind, CompensatorSpec, Condition, MembershipKind, Scenario};
 
 use super::{Metric, StudyError};
@@ -106,7 +106,7 @@ pub fn compare(
 }
 
 /// As [`compare`], stopped when `cancel` is set (from another thread), with
-/// [`StudyError::Cancelled`] ([`execute_all_recording`]).
+/// [`StudyError::Cancelled`] ([`execute_all`]).
 pub fn compare_cancellable(
     scenario: &Scenario,
     progress: &(dyn Fn(u64) + Sync),
@@ -126,11 +126,11 @@ pub fn compare_cancellable(
     // A bounded recording per run: its figures need the error over time, never more than
     // `Recording::LIMIT` rows of it.
     let bounded = |_: &crate::scenario::RunSpec| Ok(Recording::bounded());
-    let outcomes =
-        execute_all_recording(&specs, progress, cancel, &bounded).map_err(|e| match e {
-            RunError::Cancelled => StudyError::Cancelled,
-            e => StudyError::Invalid(e.to_string()),
-        })?;
+    let options = RunOptions::default().progress(progress).cancel(cancel);
+    let outcomes = execute_all(&specs, &bounded, &options).map_err(|e| match e {
+        RunError::Cancelled => StudyError::Cancelled,
+        e => StudyError::Invalid(e.to_string()),
+    })?;
     Ok(labels
         .into_iter()
         .zip(outcomes)

@@ -52,7 +52,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::metrics::OnlineMetrics;
 use crate::output::OutputError;
-use crate::run::{execute_shared, RunError, Status};
+use crate::run::{execute, RunError, RunOptions, Status};
 use crate::scenario::{with_values, Condition, RunSpec, Scenario, ScenarioError, Variable};
 use crate::sim::{Failure, Tapes};
 
@@ -247,7 +247,11 @@ pub fn record_shared(
         static RECORDER: std::cell::RefCell<JobRecorder> = std::cell::RefCell::default();
     }
     let recorder = RECORDER.with(|b| std::mem::take(&mut *b.borrow_mut()));
-    let (recorder, failure) = match execute_shared(spec, progress, cancel, recorder, tapes) {
+    let options = RunOptions::default()
+        .progress(progress)
+        .cancel(cancel)
+        .tapes(tapes);
+    let (recorder, failure) = match execute(spec, recorder, &options) {
         Err(RunError::Cancelled) => return Err(StudyError::Cancelled),
         Err(e) => return Ok(failed(e.to_string(), case, condition, spec.d())),
         Ok(r) => r,
@@ -278,7 +282,18 @@ pub fn record_shared(
 /// goes ([`OnlineMetrics`], [`profile::OnlineProfile`]), bit-identical to those of the
 /// whole trajectory.
 pub type JobRecorder = (OnlineMetrics, profile::OnlineProfile);
-impl crate::run::RunRecorder for JobRecorder {}
+/// A study's recorder gives itself back, with the failure of the run.
+impl crate::run::RunRecorder for JobRecorder {
+    type Outcome = (Self, Option<crate::sim::SimError>);
+
+    fn finish(
+        self,
+        _: &RunSpec,
+        failure: Option<crate::sim::SimError>,
+    ) -> Result<Self::Outcome, RunError> {
+        Ok((self, failure))
+    }
+}
 
 /// The record file of the study folder `dir`, `runs/records.jsonl` (see [`jsonl`]).
 pub fn record_path(dir: &Path) -> PathBuf {

@@ -24,7 +24,7 @@ use crate::output::{write_atomic, OutputError};
 use crate::plot;
 use crate::recording::Recording;
 use crate::report::save_run_csv;
-use crate::run::{execute_recording, NEVER};
+use crate::run::{execute, RunOptions};
 use crate::scenario::{
     Condition, FieldPath, Reason, RunSpec, Scenario, ScenarioError, SpecError, Variable,
 };
@@ -404,7 +404,7 @@ fn write_worst(
         };
         // Recorded as a run of `run` is (at most `Recording::LIMIT` rows in memory) and
         // written as one: about `[output] csv_rows` rows.
-        let Ok(o) = execute_recording(spec, &|_| {}, &NEVER, Recording::bounded()) else {
+        let Ok(o) = execute(spec, Recording::bounded(), &RunOptions::default()) else {
             return Ok(Vec::new());
         };
         if o.trajectory.is_empty() {

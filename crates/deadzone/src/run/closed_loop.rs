@@ -1,0 +1,230 @@
+//! The closed loop of a run: its plant (the arm in one of its cases, or a text plant) chosen
+//! at run time and linearized, wired with its controller ([`law`](super::law)), reference
+//! model, reference tape, actuator and observers into the simulator, and run.
+//!
+//! Sizes known only at run time are carried at run time where they do not cost the hot loop:
+//! a text plant of `n` states runs in an array of [`MAX_STATES`] ([`ControlAffine::n`]), and
+//! only the relative degree `ρ` selects a compiled loop ([`dispatch_rho!`]). A new part of
+//! the loop (a sensor model, an estimator, several inputs) enters as a field of the spec
+//! resolved from the file and as one more value wired here, not as a new dimension of
+//! compiled copies.
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use deadzone_core::{dispatch_rho, Deadzone, ReferenceModel};
+
+use super::law::{law, RunLaw, RunMembership};
+use super::{RunError, RunRecorder};
+use crate::normal_form::Engine;
+use crate::plant::model::MAX_STATES;
+use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant, Remembering};
+use crate::robust::{Degree, ObserverOrder};
+use crate::scenario::{Case, LinearizationKind, PlantSpec, RunSpec};
+use crate::sim::{
+    Cancel, Claim, Linear, Progress, ReferenceTape, SimBuilder, SimError, Simulation, Sine,
+};
+
+/// The result of a closed loop: the recorder, or the error that stopped the run (with the
+/// recorder inside).
+type Ran<Rec> = Result<Rec, SimError<deadzone_core::Error, Rec>>;
+
+/// The progress callback of a run.
+type Watcher<'a> = &'a (dyn Fn(u64) + Sync);
+
+/// What a run shares with its caller: the progress callback, the cancellation flag, and
+/// its claim on the reference tape of the runs it belongs to.
+#[derive(Clone, Copy)]
+pub(super) struct Context<'a> {
+    pub(super) progress: Watcher<'a>,
+    pub(super) cancel: &'a AtomicBool,
+    pub(super) tape: &'a Claim<'a>,
+}
+
+/// Runs `spec` into `recorder`: its plant, and the plant its controller is designed for
+/// (the same unless the run has model error), dispatched to their compiled loop.
+pub(super) fn run<Rec: RunRecorder>(
+    spec: &RunSpec,
+    recorder: Rec,
+    ctx: Context<'_>,
+) -> Result<Ran<Rec>, RunError> {
+    match (&spec.plant, spec.nominal_plant()) {
+        (PlantSpec::Arm { case, params }, PlantSpec::Arm { params: nom, .. }) => {
+            let (arm, nom) = (FlexArm::new(*params)?, FlexArm::new(*nom)?);
+            match case {
+                Case::Flex => run_arm::<Rec, 4>(spec, &arm, &nom, recorder, ctx),
+                Case::Flexdamp => run_arm::<Rec, 3>(spec, &arm, &nom, recorder, ctx),
+            }
+        }
+        (PlantSpec::Model(model), PlantSpec::Model(nom)) => {
+            // Without model error the controller's plant is the simulated one: one object,
+            // whose normal form at x_k hands RK4's first stage f(x_k), g(x_k) (Remembering).
+            let plant = ModelPlant::new(model)?;
+            let nom = if nom == model {
+                None
+            } else {
+                Some(ModelPlant::new(nom)?)
+            };
+            let unsupported = RunError::Dimensions {
+                n: spec.n(),
+                rho: spec.rho(),
+            };
+            if spec.n() > MAX_STATES {
+                return Err(unsupported);
+            }
+            dispatch_rho!(
+                spec.rho(),
+                Err(unsupported),
+                run_model[Rec](spec, &plant, nom.as_ref(), recorder, ctx)
+            )
+        }
+        _ => Err(RunError::NominalMismatch),
+    }
+}
+
+/// `v` as an array. The spec's lengths are checked against `n` and `ρ` when it is made, and
+/// the simulator is chosen by those, so this cannot fail for a spec: it is an error, not a
+/// panic, all the same.
+pub(super) fn array<const K: usize>(v: &[f64], n: usize, rho: usize) -> Result<[f64; K], RunError> {
+    v.try_into().map_err(|_| RunError::Dimensions { n, rho })
+}
+
+/// The state `x` of a plant of `n ≤ N` states in the loop's array of `N`, the rest 0
+/// ([`ControlAffine::n`]).
+pub(super) fn state<const N: usize>(x: &[f64], n: usize, rho: usize) -> Result<[f64; N], RunError> {
+    let mut out = [0.0; N];
+    out.get_mut(..x.len())
+        .filter(|_| x.len() == n)
+        .ok_or(RunError::Dimensions { n, rho })?
+        .copy_from_slice(x);
+    Ok(out)
+}
+
+/// The arm `arm` controlled through the normal form of `nominal` (the same arm unless a
+/// study perturbs the true plant).
+fn run_arm<Rec: RunRecorder, const R: usize>(
+    spec: &RunSpec,
+    arm: &FlexArm,
+    nominal: &FlexArm,
+    buffer: Rec,
+    ctx: Context<'_>,
+) -> Result<Ran<Rec>, RunError>
+where
+    FlexArm: Linearization<4, R>,
+    Degree<R>: ObserverOrder<R>,
+{
+    match spec.design.linearization {
+        LinearizationKind::Engine => run_plant::<Rec, _, _, _, 4, R>(
+            spec,
+            arm,
+            nominal,
+            &Engine::<_, 4, R>::new(*nominal),
+            buffer,
+            ctx,
+        ),
+        LinearizationKind::Hand | LinearizationKind::Auto => {
+            run_plant::<Rec, _, _, _, 4, R>(spec, arm, nominal, nominal, buffer, ctx)
+        }
+    }
+}
+
+/// A text plant's run: the true plant `plant` linearized as `nominal`, or as `plant` itself
+/// when the run has no model error (`None`), which lets RK4's first stage reuse the normal
+/// form's `f(x_k)`, `g(x_k)` ([`Remembering`]). Its `n` states run in an array of
+/// [`MAX_STATES`] ([`ControlAffine::n`]).
+fn run_model<Rec: RunRecorder, const R: usize>(
+    spec: &RunSpec,
+    plant: &ModelPlant,
+    nominal: Option<&ModelPlant>,
+    buffer: Rec,
+    ctx: Context<'_>,
+) -> Result<Ran<Rec>, RunError>
+where
+    Degree<R>: ObserverOrder<R>,
+{
+    const N: usize = MAX_STATES;
+    let truth = Remembering::<N>::new(plant);
+    let other = nominal.map(Remembering::<N>::new);
+    let nominal = other.as_ref().unwrap_or(&truth);
+    run_plant::<Rec, _, _, _, N, R>(
+        spec,
+        &truth,
+        nominal,
+        &Engine::<_, N, R>::compiled(nominal),
+        buffer,
+        ctx,
+    )
+}
+
+/// Builds the controller of `spec`'s condition (the paper's, or one of the robust family),
+/// its reference model and actuator, and runs the closed loop of `plant` linearized by `lin`
+/// (the normal form of `nominal`, the plant the controller is designed for).
+fn run_plant<Rec: RunRecorder, P, Q, L, const N: usize, const R: usize>(
+    spec: &RunSpec,
+    plant: &P,
+    nominal: &Q,
+    lin: &L,
+    buffer: Rec,
+    ctx: Context<'_>,
+) -> Result<Ran<Rec>, RunError>
+where
+    P: ControlAffine<N>,
+    Q: ControlAffine<N>,
+    L: Linearization<N, R>,
+    Degree<R>: ObserverOrder<R>,
+{
+    let law: RunLaw<'_, Q, RunMembership, N, R> = law(spec, nominal, lin)?;
+    // The reference model (shared from a tape when the runs it belongs to share one), and
+    // the deadzone of the condition: `None` for `nodz` (one actuator type for both, so the
+    // loop is compiled once).
+    let model = ReferenceModel::new(array::<R>(&spec.design.f, spec.n(), spec.rho())?)?;
+    let tape = shared_tape(spec, &model, ctx)?;
+    let sim = builder(spec, plant, lin, law, model, ctx, tape.as_deref())?;
+    let d = &spec.experiment.d;
+    let actuator = if spec.condition.has_deadzone() {
+        Some(Deadzone::new(d[0], d[1])?)
+    } else {
+        None
+    };
+    Ok(sim.actuator(actuator).build()?.run_into(buffer))
+}
+
+/// The tape of `spec`'s reference model trajectory, if the runs it belongs to share one
+/// ([`Tapes`]).
+fn shared_tape<const R: usize>(
+    spec: &RunSpec,
+    model: &ReferenceModel<f64, R>,
+    ctx: Context<'_>,
+) -> Result<Option<Arc<ReferenceTape<Sine, R>>>, RunError> {
+    let zm0 = array::<R>(&spec.design.zm0, spec.n(), spec.rho())?;
+    let (sine, config) = (spec.reference(), spec.sim_config());
+    Ok(ctx.tape.tape(model, &sine, &zm0, &config, ctx.cancel))
+}
+
+/// The simulation of `spec` with the controller `law`, before its actuator: `x0`, `zm0`,
+/// sampling and limits of the spec, the caller's progress and cancellation, and the shared
+/// tape of its reference model, if any.
+#[allow(clippy::type_complexity)]
+fn builder<'a, P, L, C, const N: usize, const R: usize>(
+    spec: &RunSpec,
+    plant: &'a P,
+    lin: &'a L,
+    law: C,
+    model: ReferenceModel<f64, R>,
+    ctx: Context<'a>,
+    tape: Option<&'a ReferenceTape<Sine, R>>,
+) -> Result<
+    SimBuilder<'a, P, L, C, Sine, Linear, (Progress<Watcher<'a>>, Cancel<'a>), N, R>,
+    RunError,
+> {
+    let (n, rho) = (spec.n(), spec.rho());
+    let sim = Simulation::builder(plant, lin, law, model, spec.reference())
+        .x0(state::<N>(&spec.experiment.x0, n, rho)?)
+        .zm0(array::<R>(&spec.design.zm0, n, rho)?)
+        .config(spec.sim_config())
+        .observer((Progress(ctx.progress), Cancel(ctx.cancel)));
+    Ok(match tape {
+        Some(tape) => sim.tape(tape),
+        None => sim,
+    })
+}

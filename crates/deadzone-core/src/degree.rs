@@ -1,7 +1,9 @@
 //! The relative degree `ρ` as a run-time number and as a const generic: the controller is
 //! monomorphized over `ρ` (fixed arrays, no allocation), while a plant read from a file or a
 //! Python caller knows its `ρ` only at run time. [`dispatch_rho!`](crate::dispatch_rho) is
-//! where the two meet, for the library's runs and the Python package.
+//! where the two meet for a function generic over `ρ` (the library's runs, the Python
+//! package's normal forms); [`AnyDegree`](crate::AnyDegree) is where they meet for a
+//! controller kept from step to step (the C interface's handle, the Python controller).
 
 /// The highest relative degree supported (`1 ≤ ρ ≤ 6`).
 pub const MAX_RELATIVE_DEGREE: usize = 6;

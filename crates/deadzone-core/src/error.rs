@@ -51,6 +51,28 @@ pub enum Error {
         /// Its value (converted to `f64`).
         value: f64,
     },
+    /// The gains `F` given as a slice (to [`AnyDegree::new`](crate::AnyDegree::new)) have a
+    /// length that is no supported relative degree `1..=`
+    /// [`MAX_RELATIVE_DEGREE`](crate::MAX_RELATIVE_DEGREE).
+    #[error(
+        "f: {len} gains; a relative degree of 1 to {max} is supported",
+        max = crate::MAX_RELATIVE_DEGREE
+    )]
+    UnsupportedDegree {
+        /// The number of gains given.
+        len: usize,
+    },
+    /// A vector given as a slice (to [`AnyDegree`](crate::AnyDegree): `Pb`, `ξ`, `z_m`) is
+    /// not as long as the controller's relative degree `ρ`.
+    #[error("{field}: {len} values where the relative degree is {rho}")]
+    WrongLength {
+        /// Which vector (`"pb"`, `"xi"`, `"zm"`).
+        field: &'static str,
+        /// Its length.
+        len: usize,
+        /// The relative degree `ρ`: the length it should have.
+        rho: usize,
+    },
     /// The width identifier's input equation cannot be formed: the nominal input field
     /// `g(x)` is zero over a hold interval, so `ḡᵀ(Δx/T_s − f̄)/‖ḡ‖²` is undefined
     /// (docs/robust.md, (R7)).
@@ -163,5 +185,16 @@ mod tests {
             e.to_string(),
             "dhat_next[0] = inf although every input is finite (overflow); the step is refused"
         );
+        let e = Error::UnsupportedDegree { len: 7 };
+        assert_eq!(
+            e.to_string(),
+            "f: 7 gains; a relative degree of 1 to 6 is supported"
+        );
+        let e = Error::WrongLength {
+            field: "xi",
+            len: 1,
+            rho: 2,
+        };
+        assert_eq!(e.to_string(), "xi: 1 values where the relative degree is 2");
     }
 }

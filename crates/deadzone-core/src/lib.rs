@@ -19,6 +19,7 @@
 //! | [`rk4`] | classical Runge–Kutta step on fixed arrays | — |
 //! | [`clock`] | time as an integer count of control periods (firmware) | — |
 //! | [`degree`] | the relative degree from run time to const generics ([`dispatch_rho!`]) | — |
+//! | [`any_degree`] | a controller of a relative degree chosen at run time ([`AnyDegree`]) | Fig. 2 |
 //! | [`observer`] | extended-state observer on `y` and its derivatives, exact ZOH | robust.md (R1)-(R3) |
 //! | [`regression`] | width identification from the input equation (RLS, projection) | robust.md (R4), (R5) |
 //! | [`robust`] | the robust mode: observer + tracking + compensator + identification | robust.md (R6) |
@@ -48,6 +49,7 @@
 pub use num_traits;
 
 pub mod adaptation;
+pub mod any_degree;
 pub mod clock;
 pub mod compensator;
 pub mod controller;
@@ -62,6 +64,7 @@ pub mod robust;
 pub mod tracking;
 
 pub use adaptation::WidthEstimator;
+pub use any_degree::AnyDegree;
 pub use clock::TickClock;
 pub use compensator::{FuzzyCompensator, Precompensation};
 pub use controller::{Controller, ControllerBuilder, Measurement, Mode, Step};

@@ -4,10 +4,10 @@
 use core::fmt::Write as _;
 use core::mem::{align_of, size_of};
 
-use deadzone_core::{Controller, Crisp, Deadzone, Error, Measurement, Mode, WidthEstimator};
+use deadzone_core::{AnyDegree, Crisp, Deadzone, Error, Mode, WidthEstimator};
 
 use crate::status::{check_ptr, DzMode, DzStatus};
-use crate::types::{first, Ctl, DzConfig, DzMeasurement, DzStep, Scalar};
+use crate::types::{first, DzConfig, DzMeasurement, DzStep, Scalar};
 use crate::DZ_CONTROLLER_SIZE;
 use crate::DZ_MAX_RHO;
 
@@ -78,16 +78,9 @@ impl Default for DzControllerF64 {
     }
 }
 
-/// The controller for each relative degree.
-#[derive(Clone, Copy)]
-enum Inner<T> {
-    R1(Ctl<T, 1>),
-    R2(Ctl<T, 2>),
-    R3(Ctl<T, 3>),
-    R4(Ctl<T, 4>),
-    R5(Ctl<T, 5>),
-    R6(Ctl<T, 6>),
-}
+/// The controller, of the relative degree of the configuration: the core's one dispatch over
+/// the sizes, with crisp memberships.
+type Inner<T> = AnyDegree<T, Crisp>;
 
 /// What a handle holds: the tag, the controller, the last error.
 struct State<T> {
@@ -101,92 +94,29 @@ const _: () = assert!(size_of::<State<f32>>() <= DZ_CONTROLLER_SIZE);
 const _: () = assert!(align_of::<State<f64>>() <= align_of::<DzControllerF64>());
 const _: () = assert!(align_of::<State<f32>>() <= align_of::<DzControllerF32>());
 
-fn build_one<T: Scalar, const R: usize>(
-    c: &DzConfig<T>,
-    mode: Mode<T>,
-) -> Result<Ctl<T, R>, Error> {
-    Controller::builder(first::<T, R>(&c.f), first::<T, R>(&c.pb))
-        .membership(Crisp)
-        .mode(mode)
-        .dhat0(c.dhat0)
-        .alpha_min(c.alpha_min)
-        .build()
-}
-
-fn step_one<T: Scalar, const R: usize>(
-    c: &mut Ctl<T, R>,
-    m: &DzMeasurement<T>,
-    ts: T,
-) -> Result<DzStep<T>, Error> {
-    let meas = Measurement {
-        xi: first::<T, R>(&m.xi),
-        zm: first::<T, R>(&m.zm),
-        alpha: m.alpha,
-        beta: m.beta,
-        r_d: m.r_d,
-    };
-    let s = c.step(&meas, ts)?;
-    Ok(DzStep {
-        r: s.r,
-        w: s.w,
-        basis: s.basis,
-        w_f: s.w_f,
-        v: s.v,
-        sigma: s.sigma,
-        ztilde_norm: s.ztilde_norm,
-        dhat: s.dhat,
-    })
-}
-
-/// Runs `$e` with `$c` bound to the controller of whichever relative degree.
-macro_rules! each_rho {
-    ($inner:expr, $c:ident => $e:expr) => {
-        match $inner {
-            Inner::R1($c) => $e,
-            Inner::R2($c) => $e,
-            Inner::R3($c) => $e,
-            Inner::R4($c) => $e,
-            Inner::R5($c) => $e,
-            Inner::R6($c) => $e,
+/// The controller of a configuration whose `rho` is in `1..=DZ_MAX_RHO` (checked by `init`).
+fn build<T: Scalar>(c: &DzConfig<T>) -> Result<Inner<T>, Error> {
+    let mode = match c.mode {
+        DzMode::Off => Mode::Off,
+        DzMode::Fixed => Mode::Fixed,
+        DzMode::Adaptive => {
+            let est = WidthEstimator::new(c.gamma, c.k_e)?;
+            Mode::Adaptive(if c.use_bounds != 0 {
+                est.with_bounds(c.d_max)?
+            } else {
+                est
+            })
         }
     };
-}
-
-impl<T: Scalar> Inner<T> {
-    fn build(c: &DzConfig<T>) -> Result<Self, Error> {
-        let mode = match c.mode {
-            DzMode::Off => Mode::Off,
-            DzMode::Fixed => Mode::Fixed,
-            DzMode::Adaptive => {
-                let est = WidthEstimator::new(c.gamma, c.k_e)?;
-                Mode::Adaptive(if c.use_bounds != 0 {
-                    est.with_bounds(c.d_max)?
-                } else {
-                    est
-                })
-            }
-        };
-        Ok(match c.rho {
-            1 => Inner::R1(build_one::<T, 1>(c, mode)?),
-            2 => Inner::R2(build_one::<T, 2>(c, mode)?),
-            3 => Inner::R3(build_one::<T, 3>(c, mode)?),
-            4 => Inner::R4(build_one::<T, 4>(c, mode)?),
-            5 => Inner::R5(build_one::<T, 5>(c, mode)?),
-            _ => Inner::R6(build_one::<T, 6>(c, mode)?),
-        })
-    }
-
-    fn step(&mut self, m: &DzMeasurement<T>, ts: T) -> Result<DzStep<T>, Error> {
-        each_rho!(self, c => step_one(c, m, ts))
-    }
-
-    fn dhat(&self) -> [T; 2] {
-        each_rho!(self, c => c.dhat())
-    }
-
-    fn set_dhat(&mut self, d: [T; 2]) -> Result<(), Error> {
-        each_rho!(self, c => c.set_dhat(d))
-    }
+    let rho = c.rho as usize;
+    AnyDegree::new(
+        first(&c.f, rho),
+        first(&c.pb, rho),
+        Crisp,
+        mode,
+        c.dhat0,
+        c.alpha_min,
+    )
 }
 
 impl<T: Scalar> State<T> {
@@ -235,7 +165,7 @@ pub(crate) unsafe fn init<T: Scalar>(handle: *mut u8, config: *const DzConfig<T>
     if c.rho == 0 || c.rho as usize > DZ_MAX_RHO {
         return DzStatus::InvalidRho;
     }
-    match Inner::build(c) {
+    match build(c) {
         Ok(inner) => {
             // SAFETY: `p` is valid for writes of a `State<T>` (size and alignment asserted).
             unsafe {
@@ -272,11 +202,13 @@ pub(crate) unsafe fn step<T: Scalar>(
     }
     // SAFETY: `m` is non-null, aligned and valid (checked, and the contract).
     let m = unsafe { &*m };
-    match st.inner.step(m, ts) {
+    let rho = st.inner.rho();
+    let (xi, zm) = (first(&m.xi, rho), first(&m.zm, rho));
+    match st.inner.step(xi, zm, m.alpha, m.beta, m.r_d, ts) {
         Ok(s) => {
             if !out.is_null() {
                 // SAFETY: `out` is non-null, aligned and valid for writes.
-                unsafe { out.write(s) };
+                unsafe { out.write(DzStep::from(s)) };
             }
             DzStatus::Ok
         }

@@ -14,8 +14,9 @@
 //!   `dz_*_init` did not fill is refused (`DZ_STATUS_NOT_INITIALIZED`, by a 64-bit tag), a
 //!   relative degree outside `1..=DZ_MAX_RHO` is refused (`DZ_STATUS_INVALID_RHO`).
 //! - **The same arithmetic.** Each call runs `deadzone_core::Controller::<T, R, Crisp>` for
-//!   the configured `R`, so a C program computes bit for bit what Rust computes
-//!   (`tests/ffi.rs`, and the C tests of `.ci/run`).
+//!   the configured `R` (the handle holds a `deadzone_core::AnyDegree<T, Crisp>`), so a C
+//!   program computes bit for bit what Rust computes (`tests/ffi.rs`, and the C tests of
+//!   `.ci/run`).
 //!
 //! The scalar is `float` (`dz_f32_*`) or `double` (`dz_f64_*`); a Cortex-M4F has a
 //! single-precision FPU only, so use `f32` there.
@@ -61,6 +62,7 @@ pub use types::{
 /// The largest relative degree `ρ` the C interface handles (the length of the arrays in
 /// [`DzConfigF32`] and [`DzMeasurementF32`]; only the first `ρ` entries are read).
 pub const DZ_MAX_RHO: usize = 6;
+const _: () = assert!(DZ_MAX_RHO == deadzone_core::MAX_RELATIVE_DEGREE);
 
 /// Bytes of a controller handle ([`DzControllerF32`], [`DzControllerF64`]).
 pub const DZ_CONTROLLER_SIZE: usize = 512;

@@ -50,6 +50,9 @@ impl From<Error> for DzStatus {
             Error::SingularAlpha { .. } => DzStatus::SingularAlpha,
             Error::NonFinite { .. } => DzStatus::NonFinite,
             Error::Overflow { .. } => DzStatus::Overflow,
+            // `init` checks `rho` before building, and every slice passed is `rho` long.
+            Error::UnsupportedDegree { .. } => DzStatus::InvalidRho,
+            Error::WrongLength { .. } => DzStatus::InvalidParameter,
             // `Error` is non-exhaustive: a variant added later is still a refused input.
             _ => DzStatus::InvalidParameter,
         }

@@ -1,6 +1,6 @@
 //! The scalars and the plain data of the interface: parameters, measurements, steps.
 
-use deadzone_core::{Controller, Crisp};
+use deadzone_core::Step;
 
 use crate::status::DzMode;
 use crate::DZ_MAX_RHO;
@@ -9,12 +9,10 @@ use crate::DZ_MAX_RHO;
 const TAG_F32: u64 = 0x445A_4354_4C00_0020;
 const TAG_F64: u64 = 0x445A_4354_4C00_0040;
 
-/// One controller of relative degree `R`, crisp memberships.
-pub(crate) type Ctl<T, const R: usize> = Controller<T, R, Crisp>;
-
-/// Copies the first `R` entries of `a`.
-pub(crate) fn first<T: Copy, const R: usize>(a: &[T; DZ_MAX_RHO]) -> [T; R] {
-    core::array::from_fn(|i| a[i])
+/// The first `rho` entries of `a` (the vector of a controller of degree `rho`); the empty
+/// slice, which the core refuses, for a `rho` beyond the array.
+pub(crate) fn first<T>(a: &[T; DZ_MAX_RHO], rho: usize) -> &[T] {
+    a.get(..rho).unwrap_or(&[])
 }
 
 /// The scalars of the interface: `f32` (tag "DZCTL" 0x20) and `f64` (0x40).
@@ -93,6 +91,21 @@ pub struct DzStep<T> {
     pub ztilde_norm: T,
     /// The `d̂` used in this step (before its update).
     pub dhat: [T; 2],
+}
+
+impl<T> From<Step<T>> for DzStep<T> {
+    fn from(s: Step<T>) -> Self {
+        DzStep {
+            r: s.r,
+            w: s.w,
+            basis: s.basis,
+            w_f: s.w_f,
+            v: s.v,
+            sigma: s.sigma,
+            ztilde_norm: s.ztilde_norm,
+            dhat: s.dhat,
+        }
+    }
 }
 
 /// `f32` parameters.

@@ -2,93 +2,75 @@
 //! stepped from Python, for a user's own simulation loop or a lab rig.
 //!
 //! The core is const-generic over the relative degree `ρ` and the membership; Python gives both
-//! at run time, so [`Inner`] holds one monomorphized controller for each `ρ = 1..=6` and
-//! membership (the same bound as the library's simulator).
+//! at run time, so [`Inner`] holds the core's [`AnyDegree`] (the controller of whichever
+//! `ρ = 1..=MAX_RELATIVE_DEGREE`, the bound of the library's simulator) of either membership.
 
-use deadzone_core::{Controller, Crisp, Measurement, Mode, Step, Tanh, WidthEstimator};
+use deadzone_core::{AnyDegree, Crisp, Mode, Step, Tanh, WidthEstimator};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-/// The largest relative degree a Python controller supports (as the library's simulator).
-const MAX_RHO: usize = 6;
+/// The controller of a run-time `ρ`, with crisp or tanh memberships.
+#[derive(Clone)]
+pub(crate) enum Inner {
+    Crisp(AnyDegree<f64, Crisp>),
+    Tanh(AnyDegree<f64, Tanh<f64>>),
+}
 
-macro_rules! inner {
-    ($($crisp:ident, $tanh:ident, $r:literal;)*) => {
-        #[derive(Clone)]
-        pub(crate) enum Inner {
-            $($crisp(Controller<f64, $r, Crisp>), $tanh(Controller<f64, $r, Tanh<f64>>),)*
+impl Inner {
+    /// The controller of `ρ = f.len()`; refused, as the core refuses it, with the core's
+    /// message.
+    pub(crate) fn build(
+        f: &[f64],
+        pb: &[f64],
+        membership: Option<Tanh<f64>>,
+        mode: Mode<f64>,
+        dhat0: [f64; 2],
+        alpha_min: f64,
+    ) -> Result<Self, String> {
+        match membership {
+            None => AnyDegree::new(f, pb, Crisp, mode, dhat0, alpha_min).map(Self::Crisp),
+            Some(m) => AnyDegree::new(f, pb, m, mode, dhat0, alpha_min).map(Self::Tanh),
         }
+        .map_err(|e| e.to_string())
+    }
 
-        impl Inner {
-            pub(crate) fn build(f: &[f64], pb: &[f64], membership: Option<Tanh<f64>>, mode: Mode<f64>,
-                     dhat0: [f64; 2], alpha_min: f64) -> Result<Self, String> {
-                match f.len() {
-                    $($r => {
-                        let (f, pb) = (arr::<$r>(f, "f")?, arr::<$r>(pb, "pb")?);
-                        let b = Controller::builder(f, pb).mode(mode).dhat0(dhat0).alpha_min(alpha_min);
-                        Ok(match membership {
-                            None => Self::$crisp(b.build().map_err(|e| e.to_string())?),
-                            Some(m) => Self::$tanh(b.membership(m).build().map_err(|e| e.to_string())?),
-                        })
-                    })*
-                    r => Err(format!("f: {r} gains; a relative degree of 1 to {MAX_RHO} is supported")),
-                }
-            }
-
-            pub(crate) fn rho(&self) -> usize {
-                match self { $(Self::$crisp(_) | Self::$tanh(_) => $r,)* }
-            }
-
-            pub(crate) fn step(&mut self, xi: &[f64], zm: &[f64], alpha: f64, beta: f64, r_d: f64, ts: f64)
-                -> Result<Step<f64>, String> {
-                match self {
-                    $(Self::$crisp(c) => c.step(&measurement::<$r>(xi, zm, alpha, beta, r_d)?, ts),
-                      Self::$tanh(c) => c.step(&measurement::<$r>(xi, zm, alpha, beta, r_d)?, ts),)*
-                }
-                .map_err(|e| e.to_string())
-            }
-
-            pub(crate) fn dhat(&self) -> [f64; 2] {
-                match self { $(Self::$crisp(c) => c.dhat(), Self::$tanh(c) => c.dhat(),)* }
-            }
-
-            pub(crate) fn set_dhat(&mut self, d: [f64; 2]) -> Result<(), String> {
-                match self {
-                    $(Self::$crisp(c) => c.set_dhat(d), Self::$tanh(c) => c.set_dhat(d),)*
-                }
-                .map_err(|e| e.to_string())
-            }
+    pub(crate) fn rho(&self) -> usize {
+        match self {
+            Self::Crisp(c) => c.rho(),
+            Self::Tanh(c) => c.rho(),
         }
-    };
-}
+    }
 
-inner! {
-    C1, T1, 1; C2, T2, 2; C3, T3, 3; C4, T4, 4; C5, T5, 5; C6, T6, 6;
-}
+    pub(crate) fn step(
+        &mut self,
+        xi: &[f64],
+        zm: &[f64],
+        alpha: f64,
+        beta: f64,
+        r_d: f64,
+        ts: f64,
+    ) -> Result<Step<f64>, String> {
+        match self {
+            Self::Crisp(c) => c.step(xi, zm, alpha, beta, r_d, ts),
+            Self::Tanh(c) => c.step(xi, zm, alpha, beta, r_d, ts),
+        }
+        .map_err(|e| e.to_string())
+    }
 
-fn arr<const R: usize>(v: &[f64], field: &str) -> Result<[f64; R], String> {
-    v.try_into().map_err(|_| {
-        format!(
-            "{field}: {} values where the relative degree is {R}",
-            v.len()
-        )
-    })
-}
+    pub(crate) fn dhat(&self) -> [f64; 2] {
+        match self {
+            Self::Crisp(c) => c.dhat(),
+            Self::Tanh(c) => c.dhat(),
+        }
+    }
 
-fn measurement<const R: usize>(
-    xi: &[f64],
-    zm: &[f64],
-    alpha: f64,
-    beta: f64,
-    r_d: f64,
-) -> Result<Measurement<f64, R>, String> {
-    Ok(Measurement {
-        xi: arr(xi, "xi")?,
-        zm: arr(zm, "zm")?,
-        alpha,
-        beta,
-        r_d,
-    })
+    pub(crate) fn set_dhat(&mut self, d: [f64; 2]) -> Result<(), String> {
+        match self {
+            Self::Crisp(c) => c.set_dhat(d),
+            Self::Tanh(c) => c.set_dhat(d),
+        }
+        .map_err(|e| e.to_string())
+    }
 }
 
 /// One control step's signals (the core's `Step`): `r = −Fξ + r_d` (31), `w = (r − β)/α`

@@ -12,9 +12,10 @@ use std::collections::HashMap;
 use std::ops::Range;
 
 use super::ast::{integer_exponent, BinOp, Expr, Func, Kind, Node};
-use super::eval::{Instr, Op, Program, Reg, Value};
-use super::smooth::{self, Checks, Origin, Probe, ProbeKind};
-use super::{ExprError, Nonsmooth, NonsmoothKind};
+use super::eval::Program;
+use super::nonsmooth::{self, Checks, Nonsmooth, NonsmoothKind, Origin, Probe, ProbeKind};
+use super::tape::{Instr, Op, Reg, Value};
+use super::ExprError;
 
 /// A value while compiling.
 #[derive(Debug, Clone, Copy)]
@@ -131,7 +132,7 @@ impl Graph<'_> {
     }
 
     fn fold_call(&mut self, f: Func, a: f64, col: usize) -> f64 {
-        if let Some(kind) = smooth::call_issue(f, a) {
+        if let Some(kind) = nonsmooth::call_issue(f, a) {
             self.issue(col, f.name(), a, kind);
         }
         let v = f.apply_f64(a);
@@ -145,7 +146,7 @@ impl Graph<'_> {
     fn fold_binary(&mut self, op: BinOp, a: f64, b: f64, integer: Option<i32>, col: usize) -> f64 {
         let issue = match op {
             BinOp::Div if b == 0.0 => Some((b, NonsmoothKind::DivisionByZero)),
-            BinOp::Pow => smooth::constant_power_issue(a, b).map(|k| (a, k)),
+            BinOp::Pow => nonsmooth::constant_power_issue(a, b).map(|k| (a, k)),
             _ => None,
         };
         if let Some((value, kind)) = issue {

@@ -71,6 +71,12 @@
 //!   18 instructions. A computation that branches on a value (`abs` of a dual number) is
 //!   not traced; the engine then evaluates its jets as before.
 //!
+//! Beneath the stages, `tape` holds the words of a program (registers, operations,
+//! instructions, where outputs are) and `nonsmooth` what the smoothness check reports and
+//! needs. The imports between the files point one way, from the later stages down:
+//! `compile`, `smooth` and `trace` import `eval`, which imports `native` and `nonsmooth`,
+//! and those two import only `tape` (and `ast`, for the functions of the syntax tree).
+//!
 //! Integer literal exponents (`x^2`) use `powi`, other constant exponents `powf`, and
 //! state-dependent exponents `powd`. A parameter is folded as a constant but keeps the
 //! semantics it has as a parameter: `x^n` with a parameter `n = 2` is `powf`, as it would
@@ -87,8 +93,10 @@ mod ast;
 mod compile;
 mod eval;
 mod native;
+mod nonsmooth;
 mod parse;
 mod smooth;
+mod tape;
 mod trace;
 
 pub use ast::Expr;
@@ -96,8 +104,8 @@ pub(crate) use compile::compile as compile_many;
 pub use eval::Program;
 #[cfg(test)]
 pub(crate) use native::enabled as native_enabled;
+pub use nonsmooth::{Nonsmooth, NonsmoothKind};
 pub use parse::parse;
-pub use smooth::{Nonsmooth, NonsmoothKind};
 pub(crate) use trace::{trace, Sym};
 
 /// Maximum nesting of parentheses, signs, powers and function calls accepted by the parser.

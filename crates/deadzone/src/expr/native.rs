@@ -1,4 +1,4 @@
-//! A [`Program`] in `f64` as native code ([`deadzone_jit`]): the same operations as the
+//! A [`Program`](super::Program) in `f64` as native code ([`deadzone_jit`]): the same operations as the
 //! interpreter's `step`, without its dispatch, for the programs evaluated in a run's every
 //! step (a text plant's `f + g·u` in RK4's stages, its traced normal form).
 //!
@@ -20,7 +20,7 @@ use std::sync::{Arc, Mutex, MutexGuard, OnceLock, PoisonError};
 use deadzone_jit::{Arith, Builder, Function, Operand};
 use num_dual::DualNum;
 
-use super::eval::{Instr, Op, Program, Value};
+use super::tape::{Instr, Op, Value};
 
 /// A program's native code, if it was made: a cache of the program's code, so two programs
 /// with the same code are equal whether or not either has it.
@@ -68,23 +68,24 @@ fn wanted(value: Option<&str>) -> bool {
     })
 }
 
-/// The native code of `p`, or none (see the [module documentation](self) for when). A
-/// program without instructions (outputs read straight from the state) is not made native:
-/// the interpreter's path for it has nothing to dispatch.
+/// The native code of the program `code` with `outputs`, over `vars` variables and
+/// `registers` registers, or none (see the [module documentation](self) for when). A program
+/// without instructions (outputs read straight from the state) is not made native: the
+/// interpreter's path for it has nothing to dispatch.
 ///
 /// The code of a program made before is taken from the [`Cache`]: a study's runs of one case
 /// build their plants anew, with the same programs, and each new function costs the system
 /// calls that map and protect its memory (measured: 20 000 runs of 0.01 s took 2.5 s longer
 /// with a function made for each run than interpreted).
-pub(crate) fn compile(p: &Program) -> Native {
-    if !enabled() || p.code.is_empty() {
+pub(crate) fn compile(code: &[Instr], outputs: &[Value], vars: usize, registers: usize) -> Native {
+    if !enabled() || code.is_empty() {
         return Native(None);
     }
-    let key = identity(p);
+    let key = identity(code, outputs, vars, registers);
     if let Some(f) = CACHE.get(&key) {
         return Native(Some(f));
     }
-    let made = build(p).ok().map(Arc::new);
+    let made = build(code, outputs, vars, registers).ok().map(Arc::new);
     if let Some(f) = &made {
         CACHE.put(key, f.clone());
     }
@@ -94,14 +95,14 @@ pub(crate) fn compile(p: &Program) -> Native {
 /// Everything a program's values depend on, as words: two programs with the same identity
 /// compute the same function (every operation by [`Op::key`], with its destination, then the
 /// outputs by register or by the bits of their constant, and the sizes).
-fn identity(p: &Program) -> Vec<u64> {
-    let mut words = Vec::with_capacity(4 * p.code.len() + 2 * p.outputs.len() + 2);
-    words.extend([p.vars as u64, p.registers as u64]);
-    for ins in &p.code {
+fn identity(code: &[Instr], outputs: &[Value], vars: usize, registers: usize) -> Vec<u64> {
+    let mut words = Vec::with_capacity(4 * code.len() + 2 * outputs.len() + 2);
+    words.extend([vars as u64, registers as u64]);
+    for ins in code {
         let (op, a, b) = ins.op.key();
         words.extend([u64::from(op), a, b, u64::from(ins.dst)]);
     }
-    for v in &p.outputs {
+    for v in outputs {
         words.extend(match *v {
             Value::Reg(r) => [0, u64::from(r)],
             Value::Const(c) => [1, c.to_bits()],
@@ -154,12 +155,17 @@ impl Cache {
     }
 }
 
-fn build(p: &Program) -> Result<Function, deadzone_jit::Error> {
-    let mut b = Builder::new(p.vars, p.registers, p.outputs.len())?;
-    for ins in &p.code {
+fn build(
+    code: &[Instr],
+    outputs: &[Value],
+    vars: usize,
+    registers: usize,
+) -> Result<Function, deadzone_jit::Error> {
+    let mut b = Builder::new(vars, registers, outputs.len())?;
+    for ins in code {
         emit(&mut b, ins);
     }
-    for (k, v) in p.outputs.iter().enumerate() {
+    for (k, v) in outputs.iter().enumerate() {
         b.output(k, operand(*v));
     }
     b.finish()
@@ -301,7 +307,7 @@ mod tests {
 
     use super::*;
     use crate::expr::tests::same_bits;
-    use crate::expr::{compile_many, parse, trace, Sym};
+    use crate::expr::{compile_many, parse, trace, Program, Sym};
 
     /// `DEADZONE_JIT` turns native code off with the words a user would try, and with
     /// nothing else (a typo keeps native code, which gives the same values).

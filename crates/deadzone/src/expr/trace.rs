@@ -28,8 +28,9 @@ use deadzone_core::num_traits::{FromPrimitive, Inv, Num, One, Signed, Zero};
 use num_dual::{DualNum, DualStruct, Mappable};
 
 use super::compile::{linearize, Val};
-use super::eval::{step, Op, Program, Reg, F64_REGISTERS};
-use super::smooth::Checks;
+use super::eval::{step, Program, F64_REGISTERS};
+use super::nonsmooth::Checks;
+use super::tape::{Op, Reg};
 
 /// The most operations [`trace`] records before it gives up.
 pub(crate) const MAX_TRACED: usize = 1 << 20;

@@ -1,7 +1,7 @@
 //! Evaluation of compiled programs: values, folding and sharing, derivatives.
 
 use super::*;
-use crate::expr::eval::Op;
+use crate::expr::tape::Op;
 use num_dual::{Dual, Dual64};
 use proptest::prelude::*;
 

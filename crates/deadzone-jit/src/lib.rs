@@ -42,7 +42,8 @@
 //! input, its constants and its frame, writes only its frame and its output, keeps the stack
 //! aligned for its calls and restores the registers the calling convention asks it to keep:
 //! `Function::call` is a safe function. The `unsafe` of this crate is the conversion of the
-//! assembled bytes into a function pointer and its call (`src/x64.rs`).
+//! assembled bytes into a function pointer (`src/x64/code.rs`) and its call
+//! (`src/x64/function.rs`).
 //!
 //! A function called from the generated code must not unwind: an `extern "C"` function that
 //! panics aborts the process rather than unwind through code without unwinding tables.
@@ -68,7 +69,7 @@
     not(target_os = "cygwin"),
     not(target_os = "uefi")
 ))]
-#[path = "x64.rs"]
+#[path = "x64/mod.rs"]
 mod backend;
 
 #[cfg(not(all(

@@ -1,31 +1,6 @@
-//! The x86-64 back end (System V calling convention), assembled by dynasm-rs.
-//!
-//! The function made is `extern "C" fn(x: *const f64, out: *mut f64)`:
-//!
-//! ```text
-//! push rbx                      ; rbx (callee-saved) keeps `out` across calls
-//! mov  rbx, rsi
-//! sub  rsp, frame               ; a slot for every register: register r at [rsp + 8r]
-//! movsd xmm(2+i), [rdi + 8i]    ; each variable i into its register
-//! …                             ; the program, through xmm0 (the accumulator) and xmm1
-//! movsd [rbx + 8k], xmm0        ; output k
-//! add  rsp, frame
-//! pop  rbx
-//! ret
-//! ```
-//!
-//! Registers `0..14` of the program live in `xmm2..xmm15`, the others in their frame slots.
-//! A call may change every `xmm` register, so before one the values still read after it
-//! ([`Emitter::finish`] knows the whole program, and so which) are written to their slots,
-//! and after it they are read from there until stored again. A value therefore goes
-//! through memory only across a call or beyond the fourteenth register, not between two
-//! operations, which would put a store and a load on the chain of every dependent one.
-//!
-//! At entry `rsp ≡ 8 (mod 16)`; after `push rbx` and a frame rounded up to 16 bytes it is
-//! aligned, as a call needs. The constants, and the masks of `neg` (the sign bit) and `abs`
-//! (all but the sign bit), follow the code, read RIP-relative. The accumulator remembers which
-//! register it holds after a store, so that the next operation on that value does not copy
-//! it again.
+//! The machine code of the steps ([`Code`]), assembled by dynasm-rs: where each register's
+//! value is (an `xmm` register or the frame), the instructions of each step, the prologue
+//! and the epilogue, the constants after the code, and the bytes made executable.
 
 // dynasm's expansion of a dynamic register `Rx(n)` converts `n` with `.into()`, to `u8`.
 #![allow(clippy::useless_conversion)]
@@ -35,113 +10,11 @@ use std::io;
 
 use dynasmrt::mmap::MutableBuffer;
 use dynasmrt::x64::X64Relocation;
-use dynasmrt::{dynasm, DynamicLabel, DynasmApi, DynasmLabelApi, ExecutableBuffer, VecAssembler};
+use dynasmrt::{dynasm, DynamicLabel, DynasmApi, DynasmLabelApi, VecAssembler};
 
-use crate::{Arith, Binary, Error, Operand, Unary, WithInt};
-
-/// Whether this target has a back end: yes (the cfg of `lib.rs` chose this module).
-pub const SUPPORTED: bool = true;
-
-/// The entry point's type: the System V convention the code is written for, named
-/// explicitly (the functions it calls are `extern "C"`, System V on the targets this back end
-/// is built for).
-type Entry = unsafe extern "sysv64" fn(*const f64, *mut f64);
-
-/// A native function made by a [`Builder`](crate::Builder): `out[..outputs] =
-/// program(x[..vars])`. Immutable once made, so it may be shared by threads and called by
-/// several at once (each call has its own frame).
-pub struct Function {
-    entry: Entry,
-    vars: usize,
-    outputs: usize,
-    /// The memory `entry` points into, executable and not writable; kept alive with it.
-    code: ExecutableBuffer,
-}
-
-impl core::fmt::Debug for Function {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.debug_struct("Function")
-            .field("vars", &self.vars)
-            .field("outputs", &self.outputs)
-            .field("bytes", &self.code.len())
-            .finish()
-    }
-}
-
-impl Function {
-    /// Values the function reads.
-    pub fn vars(&self) -> usize {
-        self.vars
-    }
-
-    /// Values it writes.
-    pub fn outputs(&self) -> usize {
-        self.outputs
-    }
-
-    /// `out[..outputs] = program(x[..vars])`; the rest of `out` is left as it is.
-    ///
-    /// # Errors
-    /// [`Error::Length`] when `x` or `out` is shorter than that.
-    #[inline]
-    pub fn call(&self, x: &[f64], out: &mut [f64]) -> Result<(), Error> {
-        if x.len() < self.vars || out.len() < self.outputs {
-            return Err(Error::Length {
-                vars: self.vars,
-                outputs: self.outputs,
-                x: x.len(),
-                out: out.len(),
-            });
-        }
-        // SAFETY: `entry` points at the start of the code `Emitter` assembled into `code`,
-        // which lives as long as `self`. That code reads `x[..vars]` and writes
-        // `out[..outputs]` only (both lengths checked above), and otherwise touches only its
-        // own frame (at most `MAX_FRAME` bytes, every register index checked by
-        // `Checks`) and its constants; it keeps the stack aligned at its calls, which go only
-        // to the safe `extern "C"` functions given to the builder, and restores `rbx` and
-        // `rsp`, as the System V convention asks.
-        unsafe { (self.entry)(x.as_ptr(), out.as_mut_ptr()) };
-        Ok(())
-    }
-}
-
-/// One step of the program, recorded until [`Emitter::finish`] knows the whole program
-/// (which registers are still read after each call).
-#[derive(Clone, Copy)]
-enum Step {
-    Load(Operand),
-    Arith(Arith, Operand),
-    Product(Arith, Operand, Operand),
-    Neg,
-    Abs,
-    Sqrt,
-    Call(Unary),
-    CallWith(Binary, Operand),
-    CallInt(WithInt, i32),
-    Store(u32),
-    Output(usize, Operand),
-}
-
-impl Step {
-    /// The registers the step reads.
-    fn reads(&self) -> impl Iterator<Item = u32> {
-        let (a, b) = match *self {
-            Step::Load(x) | Step::Arith(_, x) | Step::CallWith(_, x) | Step::Output(_, x) => {
-                (Some(x), None)
-            }
-            Step::Product(_, x, k) => (Some(x), Some(k)),
-            _ => (None, None),
-        };
-        [a, b].into_iter().flatten().filter_map(|x| match x {
-            Operand::Reg(r) => Some(r),
-            Operand::Const(_) => None,
-        })
-    }
-
-    fn is_call(&self) -> bool {
-        matches!(self, Step::Call(_) | Step::CallWith(..) | Step::CallInt(..))
-    }
-}
+use super::function::{Entry, Function};
+use super::step::Step;
+use crate::{Arith, Error, Operand};
 
 /// Registers `0..XMM` live in `xmm2..xmm15` (`xmm0` is the accumulator, `xmm1` the second
 /// operand of a product or a call); the others, and any register across a call (which may
@@ -170,122 +43,8 @@ macro_rules! with {
     };
 }
 
-/// The steps of a program, then its code.
-#[derive(Debug)]
-pub(crate) struct Emitter {
-    vars: usize,
-    registers: usize,
-    steps: Vec<Step>,
-}
-
-impl core::fmt::Debug for Step {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Step::Load(x) => write!(f, "load {x:?}"),
-            Step::Arith(op, x) => write!(f, "{op:?} {x:?}"),
-            Step::Product(op, x, k) => write!(f, "{op:?} {x:?}·{k:?}"),
-            Step::Neg => f.write_str("neg"),
-            Step::Abs => f.write_str("abs"),
-            Step::Sqrt => f.write_str("sqrt"),
-            Step::Call(_) | Step::CallWith(..) | Step::CallInt(..) => f.write_str("call"),
-            Step::Store(r) => write!(f, "store {r}"),
-            Step::Output(k, x) => write!(f, "output {k} = {x:?}"),
-        }
-    }
-}
-
-impl Emitter {
-    pub(crate) fn new(vars: usize, registers: usize) -> Result<Self, Error> {
-        Ok(Emitter {
-            vars,
-            registers,
-            steps: Vec::new(),
-        })
-    }
-
-    pub(crate) fn load(&mut self, x: Operand) {
-        self.steps.push(Step::Load(x));
-    }
-    pub(crate) fn arith(&mut self, op: Arith, x: Operand) {
-        self.steps.push(Step::Arith(op, x));
-    }
-    pub(crate) fn arith_product(&mut self, op: Arith, x: Operand, k: Operand) {
-        self.steps.push(Step::Product(op, x, k));
-    }
-    pub(crate) fn neg(&mut self) {
-        self.steps.push(Step::Neg);
-    }
-    pub(crate) fn abs(&mut self) {
-        self.steps.push(Step::Abs);
-    }
-    pub(crate) fn sqrt(&mut self) {
-        self.steps.push(Step::Sqrt);
-    }
-    pub(crate) fn call(&mut self, f: Unary) {
-        self.steps.push(Step::Call(f));
-    }
-    pub(crate) fn call_with(&mut self, f: Binary, x: Operand) {
-        self.steps.push(Step::CallWith(f, x));
-    }
-    pub(crate) fn call_int(&mut self, f: WithInt, n: i32) {
-        self.steps.push(Step::CallInt(f, n));
-    }
-    pub(crate) fn store(&mut self, r: u32) {
-        self.steps.push(Step::Store(r));
-    }
-    pub(crate) fn output(&mut self, index: usize, x: Operand) {
-        self.steps.push(Step::Output(index, x));
-    }
-
-    /// For each step that calls, the registers read after it before they are stored again
-    /// (the values that must outlive the call).
-    fn live_across_calls(&self) -> Vec<Vec<u32>> {
-        let mut live = vec![false; self.registers];
-        let mut across = vec![Vec::new(); self.steps.len()];
-        for (i, step) in self.steps.iter().enumerate().rev() {
-            if step.is_call() {
-                across[i] = (0..self.registers as u32)
-                    .filter(|&r| live[r as usize])
-                    .collect();
-            }
-            if let Step::Store(r) = *step {
-                live[r as usize] = false;
-            }
-            for r in step.reads() {
-                live[r as usize] = true;
-            }
-        }
-        across
-    }
-
-    pub(crate) fn finish(self, outputs: usize) -> Result<Function, Error> {
-        let across = self.live_across_calls();
-        let mut code = Code::new(self.registers);
-        code.prologue(self.vars);
-        let mut i = 0;
-        while i < self.steps.len() {
-            // Outputs 2j and 2j + 1 given one after the other: one 16-byte store, which a
-            // caller's 16-byte load of the pair (how Rust copies an array of f64) can take
-            // straight from the store buffer; two 8-byte stores under one load cannot be
-            // forwarded, and the load waits for both to reach the cache.
-            if let (Step::Output(k, x), Some(&Step::Output(k1, y))) =
-                (self.steps[i], self.steps.get(i + 1))
-            {
-                if k % 2 == 0 && k1 == k + 1 {
-                    code.output_pair(k, x, y);
-                    i += 2;
-                    continue;
-                }
-            }
-            code.step(self.steps[i], &across[i]);
-            i += 1;
-        }
-        code.finish(self.vars, outputs)
-    }
-}
-
 /// The code being assembled, and where each register's value is.
-struct Code {
+pub(super) struct Code {
     /// The bytes, assembled in ordinary memory and copied into executable memory at the end
     /// (so that every failure to map or protect memory is an error, not a panic inside the
     /// assembler's own executable buffer).
@@ -304,7 +63,7 @@ struct Code {
 }
 
 impl Code {
-    fn new(registers: usize) -> Self {
+    pub(super) fn new(registers: usize) -> Self {
         // Base address 0: the code is position-independent (its constants RIP-relative, its
         // calls to absolute addresses in rax), so the bytes run wherever they are copied.
         let mut asm = VecAssembler::new(0);
@@ -345,7 +104,7 @@ impl Code {
 
     /// Saves `out` in `rbx` (kept across calls), makes the frame, and brings in the
     /// variables.
-    fn prologue(&mut self, vars: usize) {
+    pub(super) fn prologue(&mut self, vars: usize) {
         let frame = self.frame;
         dynasm!(self.asm
             ; .arch x64
@@ -370,7 +129,7 @@ impl Code {
         }
     }
 
-    fn step(&mut self, step: Step, live: &[u32]) {
+    pub(super) fn step(&mut self, step: Step, live: &[u32]) {
         match step {
             Step::Load(x) => self.load(x),
             Step::Arith(op, x) => {
@@ -427,7 +186,7 @@ impl Code {
 
     /// `out[k] = x`, `out[k + 1] = y` by one 16-byte store; the accumulator then holds `y`,
     /// as after the two outputs one by one.
-    fn output_pair(&mut self, k: usize, x: Operand, y: Operand) {
+    pub(super) fn output_pair(&mut self, k: usize, x: Operand, y: Operand) {
         self.load(x);
         self.second(y);
         let off = 8 * k as i32;
@@ -502,7 +261,7 @@ impl Code {
         self.holds = Some(r);
     }
 
-    fn finish(mut self, vars: usize, outputs: usize) -> Result<Function, Error> {
+    pub(super) fn finish(mut self, vars: usize, outputs: usize) -> Result<Function, Error> {
         let frame = self.frame;
         let (sign, magnitude) = (self.sign, self.magnitude);
         dynasm!(self.asm

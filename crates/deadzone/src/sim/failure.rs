@@ -36,9 +36,10 @@ impl core::fmt::Display for Component {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Failure<E = deadzone_core::Error> {
     /// The controller could not take a step (for the paper's controller: singular `α`,
-    /// non-finite `w`).
+    /// non-finite `w`). Its error is in the message, so it is not also the source: a chain
+    /// of causes says it once.
     #[error("controller: {0}")]
-    Controller(#[source] E),
+    Controller(E),
     /// A state component became NaN or infinite.
     #[error("{component} = {value} is not finite")]
     NonFinite {
@@ -164,5 +165,28 @@ impl<E: core::fmt::Display, P> SimError<E, P> {
             self.failure.describe(signals),
             signals.describe_state(&self.x)
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The controller's error is said once along the chain of causes (message and source
+    /// together, as `anyhow`'s `{:#}` and the Python package print it).
+    #[test]
+    fn a_controller_failure_says_its_cause_once() {
+        let core = deadzone_core::Error::SingularAlpha {
+            alpha: 0.0,
+            alpha_min: 1e-9,
+        };
+        let failure: Failure = Failure::Controller(core);
+        let mut chain = failure.to_string();
+        let mut source = std::error::Error::source(&failure);
+        while let Some(s) = source {
+            chain = format!("{chain}: {s}");
+            source = s.source();
+        }
+        assert_eq!(chain.matches(&core.to_string()).count(), 1, "{chain}");
     }
 }

@@ -197,8 +197,9 @@ fn a_controller_error_stops_the_run_typed() {
         e.to_string().contains("controller: sensor lost at step 5"),
         "{e}"
     );
-    let source = std::error::Error::source(&e.failure).map(|s| s.to_string());
-    assert_eq!(source.as_deref(), Some("sensor lost at step 5"));
+    // The controller's error is in the message and in the variant, not also the source
+    // (a chain of causes would say it twice).
+    assert!(std::error::Error::source(&e.failure).is_none());
 }
 
 /// Every run starts from the controller's reset state: the adaptive compensator, run twice

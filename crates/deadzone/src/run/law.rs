@@ -8,10 +8,8 @@ use deadzone_core::{Controller, Crisp, Membership, Tanh};
 use super::closed_loop::{array, state};
 use super::RunError;
 use crate::plant::{ControlAffine, Linearization};
-use crate::robust::{
-    Degree, InputRegressor, ObserverOrder, ParamModel, PidLaw, RobustConfig, RobustLaw, REGRESSORS,
-};
-use crate::scenario::{Condition, MembershipKind, PlantSpec, RunSpec};
+use crate::robust::{Degree, InputRegressor, ObserverOrder, PidLaw, RobustLaw};
+use crate::scenario::{Condition, MembershipKind, RunSpec};
 use crate::sim::{Command, ControlLaw, Sample};
 
 /// The controller of `spec`'s condition: the paper's, or one of the robust family on the
@@ -64,7 +62,7 @@ impl Membership<f64> for RunMembership {
     }
 }
 
-/// The paper's controller for `spec`'s condition (`nodz`, `dz`, `dzcomp`, `fixed`).
+/// The paper's controller for `spec`'s condition (`nodz`, `dz`, `dzcomp`, with any compensator).
 fn paper_law<'a, Q, M, const N: usize, const R: usize>(
     spec: &RunSpec,
     membership: M,
@@ -110,32 +108,9 @@ where
         return Ok(RunLaw::Pid(law));
     }
     let x0 = state::<N>(&exp.x0, spec.n(), spec.rho())?;
-    let params = match spec.nominal_plant() {
-        PlantSpec::Arm { params, .. } => crate::robust::arm_model(params),
-        PlantSpec::Model(m) => m.clone(),
-    };
-    let sens = ParamModel::new(&params, rd.params.as_deref())?;
-    // Prior variances: c₀ = γ̄/γ around 1, c_j = −c₀(θ_j − θ̄_j) around 0, both with the
-    // relative standard deviation `prior` (absolute where θ̄_j = 0).
-    let mut prior_c = [rd.prior * rd.prior; REGRESSORS];
-    for (j, v) in sens.chosen_values().enumerate() {
-        let scale = if v == 0.0 { 1.0 } else { v.abs() };
-        prior_c[1 + j] = (rd.prior * scale).powi(2);
-    }
-    let cfg = RobustConfig {
-        f,
-        omega_o: rd.omega_o,
-        ts: exp.ts,
-        k_i: rd.k_i,
-        identify: rd.identify,
-        d0: spec.dhat0(),
-        d_max: rd.d_max,
-        margin: rd.margin,
-        prior_c,
-        prior_d: [rd.prior_d; 2],
-        alpha_min: design.alpha_min,
-        xi0: lin.normal_form(&x0).xi,
-    };
+    let sens = rd.sensitivity(spec.nominal_plant())?;
+    let xi0 = lin.normal_form(&x0).xi;
+    let cfg = rd.config(f, exp.ts, spec.dhat0(), design.alpha_min, xi0, &sens);
     let core = <Degree<R> as ObserverOrder<R>>::build(&cfg, membership)?;
     let regressor = rd.identify.then(|| InputRegressor::new(sens));
     Ok(RunLaw::Robust(RobustLaw::new(nominal, core, regressor)))
@@ -149,7 +124,7 @@ where
     M: Membership<f64> + Clone,
     Degree<R>: ObserverOrder<R>,
 {
-    /// The paper's adaptive fuzzy compensator (conditions `nodz`, `dz`, `dzcomp`, `fixed`).
+    /// The paper's adaptive fuzzy compensator (conditions `nodz`, `dz` and `dzcomp`, with any compensator).
     Paper(Controller<f64, R, M>),
     /// The PID baseline (`pid`).
     Pid(PidLaw<M, R>),

@@ -317,11 +317,13 @@ impl Scenario {
             compensator.kind = CompensatorKind::None;
         }
         let d = [self.deadzone.d_plus, self.deadzone.d_minus];
-        let dhat0 = match compensator.kind {
-            CompensatorKind::Adaptive => self.dhat0,
-            CompensatorKind::FixedTrue => d,
-            CompensatorKind::FixedNominal => nominal_widths,
-            CompensatorKind::None => [0.0; 2],
+        // d̂(0): the file's for the estimators (dzcomp's adaptive compensator, the robust
+        // mode's identifier), the widths a fixed inverse uses, 0 without an inverse.
+        let dhat0 = match (condition, compensator.kind) {
+            (Condition::Robust, _) | (_, CompensatorKind::Adaptive) => self.dhat0,
+            (Condition::Pid, _) | (_, CompensatorKind::FixedNominal) => nominal_widths,
+            (Condition::Adrc, _) | (_, CompensatorKind::None) => [0.0; 2],
+            (_, CompensatorKind::FixedTrue) => d,
         };
         // The robust mode and its baselines: their tables are checked whenever one of them is
         // run or a table is given, and kept in the runs of those conditions only.
@@ -332,12 +334,6 @@ impl Scenario {
             None
         };
         let robust = robust.filter(|_| condition.is_robust_family());
-        let dhat0 = match condition {
-            Condition::Robust => self.dhat0,
-            Condition::Pid => nominal_widths,
-            Condition::Adrc => [0.0; 2],
-            _ => dhat0,
-        };
         let design = ControllerDesign::new(DesignParts {
             alpha,
             f: lin.f.clone(),
@@ -479,13 +475,7 @@ impl Scenario {
                 ),
             ));
         }
-        let model = match plant {
-            PlantSpec::Arm { params, .. } => crate::robust::arm_model(params),
-            PlantSpec::Model(m) => m.clone(),
-        };
-        crate::robust::ParamModel::new(&model, spec.params.as_deref())
-            .map_err(|e| invalid("robust.params", e.reason))?;
-        Ok(RobustDesign {
+        let design = RobustDesign {
             omega_o,
             k_i,
             identify: condition == Condition::Robust && spec.identify,
@@ -495,6 +485,10 @@ impl Scenario {
             prior_d,
             params: spec.params,
             pid_p,
-        })
+        };
+        design
+            .sensitivity(plant)
+            .map_err(|e| invalid("robust.params", e.reason))?;
+        Ok(design)
     }
 }

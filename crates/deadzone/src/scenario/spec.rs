@@ -18,7 +18,8 @@ use deadzone_core::{Mode, WidthEstimator};
 
 use super::kinds::{Case, CompensatorKind, Condition, LinearizationKind};
 use super::schema::CompensatorSpec;
-use crate::plant::{ArmParams, ModelSpec};
+use crate::plant::{ArmParams, ModelError, ModelSpec};
+use crate::robust::{ParamModel, RobustConfig, REGRESSORS};
 use crate::signals::Signals;
 use crate::sim::{SimConfig, Sine};
 
@@ -53,6 +54,15 @@ impl PlantSpec {
         match self {
             PlantSpec::Arm { case, .. } => case.name(),
             PlantSpec::Model(m) => &m.name,
+        }
+    }
+
+    /// The plant as a text model: the arm's equations (46) with its parameters
+    /// ([`arm_model`](crate::robust::arm_model)), or the model itself.
+    pub fn text_model(&self) -> ModelSpec {
+        match self {
+            PlantSpec::Arm { params, .. } => crate::robust::arm_model(params),
+            PlantSpec::Model(m) => m.clone(),
         }
     }
 }
@@ -180,6 +190,52 @@ pub struct RobustDesign {
     pub params: Option<Vec<String>>,
     /// The PID pole `p`.
     pub pid_p: f64,
+}
+
+impl RobustDesign {
+    /// The width identifier's model of `plant` (the nominal plant, the controller's): its
+    /// drift with the parameters of [`params`](Self::params) differentiated. Resolution
+    /// builds it to check the names, a run to identify with it.
+    pub fn sensitivity(&self, plant: &PlantSpec) -> Result<ParamModel, ModelError> {
+        ParamModel::new(&plant.text_model(), self.params.as_deref())
+    }
+
+    /// The core's configuration of the robust mode or ADRC with these settings, the gains
+    /// `f`, the period `ts` \[s\], the initial widths `d0`, the smallest admissible `|α̂|`,
+    /// the observer's initial `[y, …, y^(ρ−1)]` and the identifier's model `sens`.
+    ///
+    /// Prior variances (docs/robust.md): `c₀ = γ̄/γ` around 1 and `c_j = −c₀(θ_j − θ̄_j)`
+    /// around 0, with the relative standard deviation [`prior`](Self::prior) (absolute where
+    /// `θ̄_j = 0`); the widths' variance [`prior_d`](Self::prior_d).
+    pub fn config<const R: usize>(
+        &self,
+        f: [f64; R],
+        ts: f64,
+        d0: [f64; 2],
+        alpha_min: f64,
+        xi0: [f64; R],
+        sens: &ParamModel,
+    ) -> RobustConfig<R> {
+        let mut prior_c = [self.prior * self.prior; REGRESSORS];
+        for (j, v) in sens.chosen_values().enumerate() {
+            let scale = if v == 0.0 { 1.0 } else { v.abs() };
+            prior_c[1 + j] = (self.prior * scale).powi(2);
+        }
+        RobustConfig {
+            f,
+            omega_o: self.omega_o,
+            ts,
+            k_i: self.k_i,
+            identify: self.identify,
+            d0,
+            d_max: self.d_max,
+            margin: self.margin,
+            prior_c,
+            prior_d: [self.prior_d; 2],
+            alpha_min,
+            xi0,
+        }
+    }
 }
 
 /// The controller's design, made for the nominal plant: gains, Lyapunov matrix, adaptation,

@@ -457,7 +457,7 @@ mod tests {
         }
     }
 
-    /// `lie_f_and_g` as it was over the full nested dual `Dual<Dual<f64>>` (cross term
+    /// `lie_f_and_g` over the full nested dual `Dual<Dual<f64>>` (cross term
     /// included): the reference the chain over [`TwoDir`] must equal bit for bit.
     fn lie_f_and_g_full<P, S, const N: usize>(
         plant: &P,

@@ -140,7 +140,7 @@ fn resume_skips_recorded_runs_and_ignores_half_written_files() {
     open(&part, StudyKind::MonteCarlo, &s, Start::Fresh)
         .run_jobs(&jobs, Shard::parse("0/3").unwrap(), &|_| {})
         .unwrap();
-    let leftover = study::record_path(&part).with_extension("jsonl.tmp-1");
+    let leftover = study::record_path(&part).with_extension("jsonl.tmp-1-0");
     std::fs::write(&leftover, b"{ half").unwrap();
     // Mark a recorded run, so that we can see it is not run again.
     let id = study::Identity::of(StudyKind::MonteCarlo, &s.to_toml());

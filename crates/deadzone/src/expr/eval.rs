@@ -199,7 +199,7 @@ impl Program {
     /// One function for every size of register file, not inlined into [`Program::run`]'s
     /// choice of size: the interpreter is instantiated for every scalar type the library
     /// differentiates with (nested dual numbers, the tracing scalar), and a copy of this loop
-    /// per size and type was most of the library's machine code and of its build time
+    /// per size and type would be most of the library's machine code and of its build time
     /// (docs/performance.md, "Build time").
     #[inline(never)]
     fn run_in<D: Scalar, H: Hook<D>, X: Vars<D> + ?Sized>(

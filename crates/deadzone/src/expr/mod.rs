@@ -69,7 +69,7 @@
 //!   are recorded once and what no output reads is dropped, so the arm's normal form
 //!   (three evaluations of its `f` over dual numbers of 3, 6 and 9 components) becomes
 //!   18 instructions. A computation that branches on a value (`abs` of a dual number) is
-//!   not traced; the engine then evaluates its jets as before.
+//!   not traced; the engine then evaluates its jets through the interpreter.
 //!
 //! Beneath the stages, `tape` holds the words of a program (registers, operations,
 //! instructions, where outputs are) and `nonsmooth` what the smoothness check reports and

@@ -41,51 +41,15 @@ pub fn temp_path(path: &Path) -> PathBuf {
 }
 
 /// The process id in a temporary file name made by [`temp_path`] (`….tmp-<pid>-<n>`), or
-/// by earlier versions (`….tmp-<pid>`, and `….tmp-<pid>-<n>.<ext>` for a figure), or
 /// `None` for any other name.
 pub fn temp_owner(file_name: &str) -> Option<u32> {
-    TempName::parse(file_name).map(|t| t.pid)
-}
-
-/// The parts of a temporary file name (see [`temp_owner`]).
-struct TempName<'a> {
-    pid: u32,
-    counter: Option<&'a str>,
-    extension: Option<&'a str>,
-}
-
-impl<'a> TempName<'a> {
-    fn parse(file_name: &'a str) -> Option<Self> {
-        let at = file_name.rfind(".tmp-")?;
-        let rest = &file_name[at + ".tmp-".len()..];
-        let (tag, extension) = match rest.split_once('.') {
-            Some((tag, ext)) => (tag, Some(ext)),
-            None => (rest, None),
-        };
-        if extension.is_some_and(|e| e.is_empty() || !e.chars().all(|c| c.is_ascii_alphanumeric()))
-        {
-            return None;
-        }
-        let (pid, counter) = match tag.split_once('-') {
-            Some((pid, n)) => (pid, Some(n)),
-            None => (tag, None),
-        };
-        let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
-        if !digits(pid) || counter.is_some_and(|n| !digits(n)) {
-            return None;
-        }
-        Some(Self {
-            pid: pid.parse().ok()?,
-            counter,
-            extension,
-        })
-    }
-
-    /// Whether the name is exactly one of [`temp_path`] (`….tmp-<pid>-<n>`), or of a figure
-    /// of earlier versions (`….tmp-<pid>-<n>.png`): the names [`remove_stale_temps`] removes
-    /// from folders that also hold people's files.
-    fn is_strict(&self) -> bool {
-        self.counter.is_some() && self.extension.is_none_or(|e| e == "png")
+    let at = file_name.rfind(".tmp-")?;
+    let (pid, n) = file_name[at + ".tmp-".len()..].split_once('-')?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    if digits(pid) && digits(n) {
+        pid.parse().ok()
+    } else {
+        None
     }
 }
 
@@ -136,10 +100,9 @@ pub const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(2);
 /// killed process left, and returns how many it removed: for folders written without a
 /// lock (`run`, `paper`, a run's `.npy` folder), where another live process may be writing.
 ///
-/// A file is removed only when its name is exactly `<name>.tmp-<pid>-<n>` (or the
-/// `<stem>.tmp-<pid>-<n>.png` of a figure of earlier versions), it was last written more
-/// than [`STALE_AFTER`] ago, and its lock can be taken: a live writer (of any process, on
-/// any machine sharing the folder, whatever its process id) holds it. Where the file
+/// A file is removed only when its name is exactly `<name>.tmp-<pid>-<n>`, it was last
+/// written more than [`STALE_AFTER`] ago, and its lock can be taken: a live writer (of any
+/// process, on any machine sharing the folder, whatever its process id) holds it. Where the file
 /// system does not support locks nothing is removed, and a file that cannot be read or
 /// removed is left.
 pub fn remove_stale_temps(dir: &Path) -> usize {
@@ -150,11 +113,7 @@ pub fn remove_stale_temps(dir: &Path) -> usize {
     for entry in entries.flatten() {
         let path = entry.path();
         let name = entry.file_name();
-        let strict = name
-            .to_str()
-            .and_then(TempName::parse)
-            .is_some_and(|t| t.is_strict());
-        if strict && is_stale(&path) {
+        if name.to_str().and_then(temp_owner).is_some() && is_stale(&path) {
             // Removed while this process holds the lock; the lock goes with the file.
             if let Ok(file) = File::open(&path) {
                 if file.try_lock().is_ok() && std::fs::remove_file(&path).is_ok() {
@@ -305,18 +264,17 @@ mod tests {
         let name = p.file_name().unwrap().to_str().unwrap();
         assert!(name.starts_with("flex.png.tmp-"), "{name}");
         assert_eq!(temp_owner(name), Some(std::process::id()));
-        // A figure's temporary name of earlier versions, which kept the extension.
-        assert_eq!(temp_owner("flex.tmp-42-3.png"), Some(42));
         let p = temp_path(Path::new("000001.json"));
         assert_eq!(
             temp_owner(p.to_str().unwrap()),
             Some(std::process::id()),
             "{p:?}"
         );
-        assert_eq!(temp_owner("000001.json.tmp-42"), Some(42));
         assert_eq!(temp_owner("a.svg.tmp-42-7"), Some(42));
         for other in [
             "000001.json",
+            "000001.json.tmp-42",
+            "flex.tmp-42-3.png",
             "a.tmp-x",
             "a.tmp-",
             "a.tmp-1-",
@@ -358,7 +316,7 @@ mod tests {
     fn foreign_temporary_files_are_removed() {
         let dir = tmp_dir("foreign");
         std::fs::create_dir_all(&dir).unwrap();
-        for n in ["r.json.tmp-999999", "h.tmp-1-3.png", "keep.json"] {
+        for n in ["r.json.tmp-999999-0", "h.png.tmp-1-3", "keep.json"] {
             std::fs::write(dir.join(n), b"x").unwrap();
         }
         let own = temp_path(&dir.join("mine.json"));

@@ -52,8 +52,8 @@ mod tests {
     use super::*;
     use deadzone_core::WidthEstimator;
 
-    /// Issue 9.7: a wrapped error is said once. With `#[error("{0}")]` and `#[from]` the core's
-    /// message was both this error's text and its source, so `{e:#}` printed it twice.
+    /// A wrapped error is said once: its message is this error's, and it is not also this
+    /// error's source (`{e:#}` would print it twice).
     #[test]
     fn wrapped_errors_say_their_message_once() {
         let core = WidthEstimator::<f64>::new([1.0; 2], f64::INFINITY).unwrap_err();

@@ -12,10 +12,10 @@ use std::collections::HashMap;
 use std::ops::Range;
 
 use super::ast::{integer_exponent, BinOp, Expr, Func, Kind, Node};
+use super::error::ExprError;
 use super::eval::Program;
 use super::nonsmooth::{self, Checks, Nonsmooth, NonsmoothKind, Origin, Probe, ProbeKind};
 use super::tape::{Instr, Op, Reg, Value};
-use super::ExprError;
 
 /// A value while compiling.
 #[derive(Debug, Clone, Copy)]

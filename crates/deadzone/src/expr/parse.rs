@@ -5,7 +5,7 @@
 use std::f64::consts;
 
 use super::ast::{BinOp, Expr, Func, Kind, Link, Node};
-use super::{clip, ExprError, MAX_NESTING, MAX_TERMS};
+use super::error::{clip, ExprError, MAX_NESTING, MAX_TERMS};
 
 #[derive(Debug, Clone, PartialEq)]
 enum Tok {

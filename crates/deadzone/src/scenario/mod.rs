@@ -7,7 +7,7 @@
 //!   linearization);
 //! - [`schema`]: the serde types of the file, every table with its default, and
 //!   [`studies`]: the `[[sweep]]` and `[montecarlo]` tables;
-//! - [`reference`]: `[reference]`, the reference input and its amplitude;
+//! - [`reference`](mod@reference): `[reference]`, the reference input and its amplitude;
 //! - [`truth`]: `[truth]`, the true plant as offsets from the nominal one (model error);
 //! - [`builtin`]: the `main` and `paper` scenarios;
 //! - [`error`]: [`ScenarioError`] and the [`FieldPath`] it names;

@@ -142,7 +142,8 @@ pub enum Reason {
     NotPositive(f64),
     /// Not finite and `≥ 0`.
     Negative(f64),
-    /// Outside the values the field takes (`allowed`, in words: "1 to 10000").
+    /// Outside the values the field takes (`allowed`, in words: "1 to 10000"); the value
+    /// is shown in full (a count of 10000001 is not rounded to 1e+07).
     OutOfRange {
         /// The value given.
         got: f64,
@@ -160,10 +161,15 @@ pub enum Reason {
     },
     /// A whole-number field given a value that is not a whole number `≥ 0`.
     NotWhole(f64),
-    /// A name the field does not know, with those it does.
+    /// A name the field does not know, with those it does: "`name` is not `what`;
+    /// `known_as` are `known`".
     UnknownName {
         /// The name given.
         name: String,
+        /// What it should be ("a parameter of the arm").
+        what: &'static str,
+        /// What the known names are ("its parameters").
+        known_as: &'static str,
         /// The names there are.
         known: Vec<String>,
     },
@@ -193,9 +199,7 @@ impl fmt::Display for Reason {
             Self::NotFinite(v) => write!(f, "must be finite, got {}", number(*v)),
             Self::NotPositive(v) => write!(f, "must be finite and > 0, got {}", number(*v)),
             Self::Negative(v) => write!(f, "must be finite and >= 0, got {}", number(*v)),
-            Self::OutOfRange { got, allowed } => {
-                write!(f, "must be {allowed}, got {}", number(*got))
-            }
+            Self::OutOfRange { got, allowed } => write!(f, "must be {allowed}, got {got}"),
             Self::NotWholeMultiple {
                 value,
                 of_field,
@@ -208,15 +212,18 @@ impl fmt::Display for Reason {
                 number(value / of)
             ),
             Self::NotWhole(v) => write!(f, "is a whole number (at least 0); {} is not", number(*v)),
-            Self::UnknownName { name, known } if known.is_empty() => {
-                write!(f, "no such name {name:?} (there are none here)")
-            }
-            Self::UnknownName { name, known } => {
-                write!(
-                    f,
-                    "no such name {name:?}; the names are {}",
+            Self::UnknownName {
+                name,
+                what,
+                known_as,
+                known,
+            } => {
+                let known = if known.is_empty() {
+                    "none".to_string()
+                } else {
                     known.join(", ")
-                )
+                };
+                write!(f, "{name:?} is not {what}; {known_as} are {known}")
             }
             Self::Index { index, len } => {
                 write!(f, "has {len} entries; there is no entry {index}")
@@ -276,6 +283,54 @@ mod tests {
         // Not of the form key[n]: one key, printed back as given.
         assert_eq!(FieldPath::from("a[x]").segments().len(), 1);
         assert_eq!(FieldPath::from("a[x]").to_string(), "a[x]");
+    }
+
+    /// A program can act on why a field is invalid: the reason is data, and its message
+    /// the words people read.
+    #[test]
+    fn reasons_are_data_rendered_as_messages() {
+        use crate::scenario::{Scenario, TruthSpec};
+        let mut s = Scenario::main();
+        s.sim.substeps = 0;
+        let e = s.runs().unwrap_err();
+        assert_eq!(
+            e,
+            ScenarioError::Invalid {
+                field: "sim.substeps".into(),
+                reason: Reason::OutOfRange {
+                    got: 0.0,
+                    allowed: "1 to 10000"
+                },
+            }
+        );
+        assert_eq!(e.to_string(), "sim.substeps: must be 1 to 10000, got 0");
+        let mut s = Scenario::main();
+        s.sim.ts = -1e-3;
+        let e = s.runs().unwrap_err();
+        assert!(matches!(
+            &e,
+            ScenarioError::Invalid { field, reason: Reason::NotPositive(v) }
+                if field.to_string() == "sim.ts" && *v == -1e-3
+        ));
+        assert_eq!(e.to_string(), "sim.ts: must be finite and > 0, got -0.001");
+        let mut s = Scenario::main();
+        s.truth = Some(TruthSpec {
+            rel: [("Q".to_string(), 0.1)].into_iter().collect(),
+            ..TruthSpec::default()
+        });
+        let e = s.runs().unwrap_err();
+        let ScenarioError::Invalid {
+            reason: Reason::UnknownName { name, known, .. },
+            ..
+        } = &e
+        else {
+            panic!("{e:?}");
+        };
+        assert_eq!((name.as_str(), known.len()), ("Q", 7));
+        assert_eq!(
+            e.to_string(),
+            "truth.rel.Q: \"Q\" is not a parameter of the arm; its parameters are M, g, L, I, J, ke, b"
+        );
     }
 
     /// The parser's error is kept as the source, not flattened to text.

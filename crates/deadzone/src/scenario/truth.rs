@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::invalid;
 use super::validate::{finite, non_negative};
-use super::{FieldPath, ScenarioError};
+use super::{FieldPath, Reason, ScenarioError};
 use crate::format::number;
 use crate::plant::ArmParams;
 
@@ -92,7 +92,7 @@ impl TruthSpec {
     fn offsets(
         &self,
         known: &[&str],
-        what: &str,
+        what: &'static str,
     ) -> Result<Vec<(FieldPath, String, Offset)>, ScenarioError> {
         non_negative("truth.scale", self.scale)?;
         let mut out = Vec::new();
@@ -102,14 +102,12 @@ impl TruthSpec {
                 if !known.contains(&name.as_str()) {
                     return Err(invalid(
                         field,
-                        format!(
-                            "{name:?} is not a parameter of {what}; its parameters are {}",
-                            if known.is_empty() {
-                                "none".to_string()
-                            } else {
-                                known.join(", ")
-                            }
-                        ),
+                        Reason::UnknownName {
+                            name: name.clone(),
+                            what,
+                            known_as: "its parameters",
+                            known: known.iter().map(|k| k.to_string()).collect(),
+                        },
                     ));
                 }
                 finite(field.clone(), *v)?;
@@ -151,7 +149,7 @@ impl TruthSpec {
     /// is not physical (`M, L, I, J, ke > 0`, `g, b ≥ 0`) is an error naming the offset.
     pub fn arm(&self, params: &ArmParams) -> Result<ArmParams, ScenarioError> {
         let mut p = *params;
-        for (field, name, o) in self.offsets(&ARM_PARAMETERS, "the arm")? {
+        for (field, name, o) in self.offsets(&ARM_PARAMETERS, "a parameter of the arm")? {
             let slot = arm_param(&mut p, &name).expect("a known name");
             let (v, how) = self.apply(*slot, o);
             *slot = v;
@@ -179,7 +177,7 @@ impl TruthSpec {
     ) -> Result<BTreeMap<String, f64>, ScenarioError> {
         let known: Vec<&str> = params.keys().map(String::as_str).collect();
         let mut p = params.clone();
-        for (field, name, o) in self.offsets(&known, "the model (model.params)")? {
+        for (field, name, o) in self.offsets(&known, "a parameter of the model (model.params)")? {
             let nominal = params[&name];
             let (v, how) = self.apply(nominal, o);
             let same_sign = nominal == 0.0 || v.signum() == nominal.signum() && v != 0.0;

@@ -56,13 +56,19 @@ impl Scenario {
         if self.sim.substeps == 0 || self.sim.substeps > 10_000 {
             return Err(invalid(
                 "sim.substeps",
-                format!("must be 1 to 10000, got {}", self.sim.substeps),
+                Reason::OutOfRange {
+                    got: self.sim.substeps as f64,
+                    allowed: "1 to 10000",
+                },
             ));
         }
         if self.analysis.samples > 1_000_000 {
             return Err(invalid(
                 "analysis.samples",
-                format!("at most 1000000, got {}", self.analysis.samples),
+                Reason::OutOfRange {
+                    got: self.analysis.samples as f64,
+                    allowed: "at most 1000000",
+                },
             ));
         }
         if self.sim.csv_every == 0 {
@@ -323,7 +329,10 @@ impl SweepAxis {
                 if !(2..=10_000_000).contains(&steps) {
                     return Err(invalid(
                         field("steps"),
-                        format!("must be 2 to 10000000, got {steps}"),
+                        Reason::OutOfRange {
+                            got: steps as f64,
+                            allowed: "2 to 10000000",
+                        },
                     ));
                 }
                 if scale == Scale::Log && !(from > 0.0 && to > 0.0) {
@@ -361,7 +370,10 @@ impl MonteCarloSpec {
         if self.runs == 0 || self.runs > 10_000_000 {
             return Err(invalid(
                 path.key("runs"),
-                format!("must be 1 to 10000000, got {}", self.runs),
+                Reason::OutOfRange {
+                    got: self.runs as f64,
+                    allowed: "1 to 10000000",
+                },
             ));
         }
         positive(path.clone().key("converged_within"), self.converged_within)?;

@@ -111,6 +111,8 @@ fn pick<'a, const N: usize>(
         Some(i) => Ok(fields.into_iter().nth(i).expect("found").1),
         None => Err(Reason::UnknownName {
             name: name.into(),
+            what: "a number of this table",
+            known_as: "its numbers",
             known: fields.iter().map(|(k, _)| k.to_string()).collect(),
         }),
     }
@@ -131,6 +133,8 @@ fn entry<'a>(
         .map(Slot::Real)
         .ok_or(Reason::UnknownName {
             name: name.into(),
+            what: "a parameter of the model",
+            known_as: "its parameters",
             known,
         })
 }
@@ -337,6 +341,8 @@ fn table_field<'a>(s: &'a mut Scenario, table: &str, name: &str) -> Result<Slot<
         }
         _ => Err(Reason::UnknownName {
             name: table.into(),
+            what: "a table with numbers",
+            known_as: "the tables",
             known: TABLES.iter().map(|t| t.to_string()).collect(),
         }),
     }
@@ -421,9 +427,9 @@ mod tests {
         let e = Variable::resolve(&s, "deadzone.width")
             .unwrap_err()
             .to_string();
-        assert!(
-            e.starts_with("deadzone.width: ") && e.contains("d_plus, d_minus"),
-            "{e}"
+        assert_eq!(
+            e,
+            "deadzone.width: \"width\" is not a number of this table; its numbers are d_plus, d_minus"
         );
         let e = Variable::resolve(&s, "plant.nope").unwrap_err().to_string();
         assert!(e.contains("plant.nope") && e.contains("ke"), "{e}");

@@ -6,6 +6,15 @@
 //! and `n` when a spec is made ([`ControllerDesign::new`], [`RunSpec::new`]), also when one is
 //! read back from JSON, and cannot be changed after: a run never meets a wrong length.
 //!
+//! One path from the file to the core: the file's tables ([`schema`](super::schema)) are
+//! checked and resolved once ([`Scenario::runs`](super::Scenario::runs)) into this spec,
+//! whose parts hand the core its own configurations where a run is wired
+//! ([`RunSpec::mode`], [`RunSpec::sim_config`], [`RobustDesign::config`],
+//! [`RobustDesign::sensitivity`]); a run checks nothing the resolution checked. A new part of
+//! an experiment (a sensor and actuator model, an estimator, several inputs with a deadzone
+//! each) is one more resolved part here with its own `config` for the core, built by the
+//! same resolution, not a copy of the parameters along the way.
+//!
 //! The JSON of a run (`<case>_<condition>.json`, field `spec`) is the flat form
 //! [`RunSpecFile`](super::spec_file::RunSpecFile): one object with every resolved number, as it
 //! has always been written.

@@ -11,6 +11,10 @@
 
 use std::path::{Path, PathBuf};
 
+#[path = "plot/case_run.rs"]
+mod case_run;
+pub use case_run::CaseRun;
+
 use crate::output::OutputError;
 use crate::signals::Signals;
 use crate::trajectory::Trajectory;
@@ -96,7 +100,7 @@ pub fn case_figure(
     _stem: &Path,
     _title: &str,
     _signals: &Signals,
-    _runs: &[(&str, &Trajectory)],
+    _runs: &[CaseRun<'_>],
     _d_true: [f64; 2],
 ) -> Result<Vec<PathBuf>, OutputError> {
     Ok(Vec::new())

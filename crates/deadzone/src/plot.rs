@@ -18,11 +18,13 @@
 //! corner holds data, above the data on a raised y axis); overlaid series differ in colour
 //! and dash pattern, and a series equal to another to one pixel says so in the legend.
 
+mod case_run;
 mod generic;
 mod legend;
 mod render;
 mod runs;
 
+pub use case_run::CaseRun;
 pub use generic::{
     bands_plot, heat_map, histogram, histogram_marked, line_plot, log_line_plot, LOG_FLOOR,
 };

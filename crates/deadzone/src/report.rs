@@ -165,11 +165,16 @@ impl FigureJob<'_> {
                 let Some(last) = runs.last() else {
                     return Ok(Vec::new());
                 };
-                let labelled: Vec<(&str, &crate::Trajectory)> = runs
+                let labelled: Vec<plot::CaseRun<'_>> = runs
                     .iter()
                     // A time axis needs two control instants at least.
                     .filter(|o| o.trajectory.len() >= 2)
-                    .map(|o| (o.spec.condition.label(), &o.trajectory))
+                    .map(|o| plot::CaseRun {
+                        label: o.spec.condition.label(),
+                        name: o.spec.condition.name(),
+                        trajectory: &o.trajectory,
+                        estimates_widths: o.spec.condition.estimates_widths(),
+                    })
                     .collect();
                 if labelled.is_empty() {
                     return Ok(Vec::new());

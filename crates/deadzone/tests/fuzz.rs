@@ -329,8 +329,19 @@ fn figures_of_extreme_signals_return() {
             let stem = |s: &str| dir.join(format!("{k}_{s}"));
             let names = deadzone::signals::Signals::unnamed(2);
             for (name, t) in [("flat", &tr), ("span", &span)] {
-                deadzone::plot::case_figure(&stem(name), "t", &names, &[("a", t)], [0.2, 0.2])
-                    .unwrap();
+                deadzone::plot::case_figure(
+                    &stem(name),
+                    "t",
+                    &names,
+                    &[deadzone::plot::CaseRun {
+                        label: "a",
+                        name: "a",
+                        trajectory: t,
+                        estimates_widths: true,
+                    }],
+                    [0.2, 0.2],
+                )
+                .unwrap();
                 deadzone::plot::zoom_figure(&stem(&format!("{name}_zoom")), "t", &names, t)
                     .unwrap();
             }

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::case_run::CaseRun;
 use super::envelope;
 use super::legend::{legend_size, line_samples, place, Axes};
 use super::render::{
@@ -70,8 +71,11 @@ struct CaseFigure<'a> {
     title: &'a str,
     signals: &'a Signals,
     runs: Vec<Run<'a>>,
-    /// The envelopes of `d̂₊`, `d̂₋` of the last run.
-    dhat: (Envelope, Envelope),
+    /// The envelopes of `d̂₊`, `d̂₋` of every run that estimates the widths (or of the last
+    /// run, if none does), each with its run's name.
+    dhat: Vec<(&'a str, Envelope, Envelope)>,
+    /// The label of the one run whose estimates are drawn (the caption names it).
+    width_label: &'a str,
     d_true: [f64; 2],
     t_range: (f64, f64),
 }
@@ -176,18 +180,20 @@ impl CaseFigure<'_> {
     fn draw_widths<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (t0, t1) = self.t_range;
         let letter = (b'a' + (self.runs.len() % 26) as u8) as char;
-        let caption = format!(
-            "({letter}) width estimates, {}",
-            self.runs.last().map_or("", |r| r.label)
-        );
+        let caption = match self.dhat.as_slice() {
+            [_] => format!("({letter}) width estimates, {}", self.width_label),
+            many => {
+                let names: Vec<&str> = many.iter().map(|(name, ..)| *name).collect();
+                format!("({letter}) width estimates of {}", names.join(", "))
+            }
+        };
         debug_assert_eq!(
             columns(area),
             columns_of(WIDTH),
             "a panel as wide as the figure"
         );
-        let (ep, em) = (&self.dhat.0, &self.dhat.1);
         let truth = self.d_true;
-        let range = env_range([&ep[..], &em[..]]);
+        let range = env_range(self.dhat.iter().flat_map(|(_, ep, em)| [&ep[..], &em[..]]));
         let range = finite_range(
             range
                 .into_iter()
@@ -203,11 +209,23 @@ impl CaseFigure<'_> {
         let px = frame.plot_px(&area);
         let (y0, y1) = padded(range);
         let finite_truth: Vec<f64> = truth.iter().copied().filter(|d| d.is_finite()).collect();
-        let mut labels = vec!["estimated d+".to_string(), "estimated d-".to_string()];
+        // One run: d+ and d- in two colours; several: a colour a run, d+ solid, d- dashed.
+        let one = self.dhat.len() == 1;
+        let mut labels = Vec::new();
+        for (name, ..) in &self.dhat {
+            if one {
+                labels.extend(["estimated d+".to_string(), "estimated d-".to_string()]);
+            } else {
+                labels.extend([format!("d+ ({name})"), format!("d- ({name})")]);
+            }
+        }
         if !finite_truth.is_empty() {
             labels.push("true widths".into());
         }
-        let mut data: Vec<_> = ep.iter().chain(em).copied().collect();
+        let mut data: Vec<_> = (self.dhat.iter())
+            .flat_map(|(_, ep, em)| ep.iter().chain(em))
+            .copied()
+            .collect();
         for &d in &finite_truth {
             data.extend(line_samples(&[(t0, d), (t1, d)]));
         }
@@ -240,9 +258,12 @@ impl CaseFigure<'_> {
         .draw()
         .reason()?;
         // d+ solid, d- dashed: the two estimates converge to nearly the same value.
-        for (i, env) in [ep, em].into_iter().enumerate() {
-            let stroke = Stroke::solid(colour(i), 3).with(pattern(i));
-            draw_envelope(&mut chart, env, stroke, &labels[i])?;
+        for (j, (_, ep, em)) in self.dhat.iter().enumerate() {
+            for (i, env) in [ep, em].into_iter().enumerate() {
+                let c = if one { colour(i) } else { colour(j) };
+                let stroke = Stroke::solid(c, 3).with(pattern(i));
+                draw_envelope(&mut chart, env, stroke, &labels[2 * j + i])?;
+            }
         }
         // The true widths on top, dashed black (one legend entry).
         let truth_stroke = Stroke {
@@ -251,7 +272,11 @@ impl CaseFigure<'_> {
             pattern: Pattern::Dashed { dash: 14, gap: 9 },
         };
         for (i, &d) in finite_truth.iter().enumerate() {
-            let label = if i == 0 { labels[2].as_str() } else { "" };
+            let label = if i == 0 {
+                labels[2 * self.dhat.len()].as_str()
+            } else {
+                ""
+            };
             truth_stroke.draw_line(&mut chart, vec![(t0, d), (t1, d)], label)?;
         }
         draw_legend(&mut chart, legend.corner)
@@ -279,9 +304,9 @@ impl Figure for CaseFigure<'_> {
 /// For every labelled run, a panel (a), (b), (c), … shows the plant output `y = h(x)`
 /// (`trajectory.y`) and the reference-model output `zm1` against time, with the tracking
 /// error `e = y − zm1` on its own axis right under it; axes and legends take the names and
-/// units of `signals`. A last panel shows the width
-/// estimates `d̂₊`, `d̂₋` of the **last** run with the true widths `d_true = [d₊, d₋]` as dashed
-/// lines (non-finite entries are skipped). All runs share one time axis; every series is drawn
+/// units of `signals`. A last panel shows the width estimates `d̂₊`, `d̂₋` of every run that
+/// estimates them ([`CaseRun::estimates_widths`]; the last run's when none does) with the true
+/// widths `d_true = [d₊, d₋]` as dashed lines (non-finite entries are skipped). All runs share one time axis; every series is drawn
 /// through its per-pixel [`envelope`], so no excursion is lost to decimation.
 ///
 /// Fails with [`OutputError::Plot`] if `runs` is empty, a run has no samples, or the runs
@@ -290,21 +315,30 @@ pub fn case_figure(
     stem: &Path,
     title: &str,
     signals: &Signals,
-    runs: &[(&str, &Trajectory)],
+    runs: &[CaseRun<'_>],
     d_true: [f64; 2],
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let Some(&(last_label, last)) = runs.last() else {
+    let Some(last) = runs.last() else {
         return Err(invalid(stem, "case figure without runs"));
     };
     let mut lengths = Vec::with_capacity(runs.len());
-    for &(label, traj) in runs {
-        lengths.push(rows(stem, label, traj, &[&traj.y, &traj.zm1])?);
+    for r in runs {
+        let traj = r.trajectory;
+        lengths.push(rows(stem, r.label, traj, &[&traj.y, &traj.zm1])?);
     }
-    let n = rows(stem, last_label, last, &[&last.dhat[0], &last.dhat[1]])?;
+    let mut estimating: Vec<&CaseRun<'_>> = runs.iter().filter(|r| r.estimates_widths).collect();
+    if estimating.is_empty() {
+        estimating.push(last);
+    }
+    let mut widths = Vec::with_capacity(estimating.len());
+    for r in &estimating {
+        let traj = r.trajectory;
+        widths.push(rows(stem, r.label, traj, &[&traj.dhat[0], &traj.dhat[1]])?);
+    }
     let t_range = finite_range(
         runs.iter()
             .zip(&lengths)
-            .flat_map(|((_, traj), &n)| traj.t[..n].iter().copied()),
+            .flat_map(|(r, &n)| r.trajectory.t[..n].iter().copied()),
     );
     let Some(t_range) = t_range.filter(|(a, b)| b > a) else {
         return Err(invalid(
@@ -318,7 +352,8 @@ pub fn case_figure(
     let prepared = runs
         .iter()
         .zip(&lengths)
-        .map(|(&(label, traj), &n)| {
+        .map(|(r, &n)| {
+            let (label, traj) = (r.label, r.trajectory);
             let (t, y, zm1) = (&traj.t[..n], &traj.y[..n], &traj.zm1[..n]);
             let e: Vec<f64> = y.iter().zip(zm1).map(|(y, z)| y - z).collect();
             Run {
@@ -329,12 +364,20 @@ pub fn case_figure(
             }
         })
         .collect();
-    let t = &last.t[..n];
+    let dhat = estimating
+        .iter()
+        .zip(&widths)
+        .map(|(r, &n)| {
+            let (t, d) = (&r.trajectory.t[..n], &r.trajectory.dhat);
+            (r.name, env(t, &d[0][..n]), env(t, &d[1][..n]))
+        })
+        .collect();
     let fig = CaseFigure {
         title,
         signals,
         runs: prepared,
-        dhat: (env(t, &last.dhat[0][..n]), env(t, &last.dhat[1][..n])),
+        dhat,
+        width_label: estimating[0].label,
         d_true,
         t_range,
     };

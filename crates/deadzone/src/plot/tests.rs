@@ -10,6 +10,16 @@ use super::*;
 use crate::output::OutputError;
 use crate::Trajectory;
 
+/// A run of a case figure.
+fn run<'a>(label: &'a str, name: &'a str, tr: &'a Trajectory, estimates: bool) -> CaseRun<'a> {
+    CaseRun {
+        label,
+        name,
+        trajectory: tr,
+        estimates_widths: estimates,
+    }
+}
+
 /// A fresh, empty folder under the system temp dir.
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("dz-plot-{}-{name}", std::process::id()));

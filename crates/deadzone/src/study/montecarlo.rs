@@ -422,7 +422,12 @@ fn write_worst(
             &stem,
             &worst_title(s, r),
             &spec.signals,
-            &[(spec.condition.label(), &o.trajectory)],
+            &[plot::CaseRun {
+                label: spec.condition.label(),
+                name: spec.condition.name(),
+                trajectory: &o.trajectory,
+                estimates_widths: true,
+            }],
             spec.d(),
         )?);
         Ok::<_, OutputError>(files)

@@ -9,9 +9,14 @@ fn case_figure_writes_png_and_svg() {
     let dz = synthetic(3000, 0.2, 0.5);
     let comp = synthetic(3000, 0.01, 0.5);
     let runs = [
-        ("no deadzone", &nodz),
-        ("deadzone", &dz),
-        ("deadzone + adaptive fuzzy compensator", &comp),
+        run("no deadzone", "nodz", &nodz, false),
+        run("deadzone", "dz", &dz, false),
+        run(
+            "deadzone + adaptive fuzzy compensator",
+            "dzcomp",
+            &comp,
+            true,
+        ),
     ];
     let paths = case_figure(
         &dir.join("case"),
@@ -43,13 +48,61 @@ fn case_figure_writes_png_and_svg() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Every run that estimates the widths has its estimates in the width panel, each named, not
+/// only the last run's (the paper's method beside the robust mode).
+#[test]
+fn every_estimating_run_has_its_widths_drawn() {
+    let dir = temp_dir("widths");
+    let dz = synthetic(3000, 0.2, 0.5);
+    let comp = synthetic(3000, 0.01, 0.5);
+    let robust = synthetic(3000, 0.02, 0.4);
+    let runs = [
+        run("deadzone", "dz", &dz, false),
+        run(
+            "deadzone + adaptive fuzzy compensator",
+            "dzcomp",
+            &comp,
+            true,
+        ),
+        run("deadzone + robust mode", "robust", &robust, true),
+    ];
+    let paths = case_figure(
+        &dir.join("w"),
+        "two estimators",
+        &arm(),
+        &runs,
+        [0.55, 0.45],
+    )
+    .unwrap();
+    let svg = std::fs::read_to_string(&paths[1]).unwrap();
+    for text in [
+        "width estimates of dzcomp, robust",
+        "d+ (dzcomp)",
+        "d- (dzcomp)",
+        "d+ (robust)",
+        "d- (robust)",
+        "true widths",
+    ] {
+        assert!(svg.contains(text), "SVG lacks {text:?}");
+    }
+    assert!(!svg.contains("d+ (dz)"), "a run without estimates drawn");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn long_titles_shrink_to_fit() {
     let dir = temp_dir("title");
     let tr = synthetic(500, 0.01, 0.5);
     let title = "worst run 17: flex, dzcomp \u{2014} d+ = 0.248878 N m, d- = 0.285938 N m, \
                  plant.I = 1.49845 kg m^2, plant.J = 0.200298 kg m^2, plant.ke = 9.96405 N m/rad";
-    let paths = case_figure(&dir.join("t"), title, &arm(), &[("run", &tr)], [0.5, 0.5]).unwrap();
+    let paths = case_figure(
+        &dir.join("t"),
+        title,
+        &arm(),
+        &[run("run", "run", &tr, true)],
+        [0.5, 0.5],
+    )
+    .unwrap();
     check_files(&paths, title);
     let svg = std::fs::read_to_string(&paths[1]).unwrap();
     // The title is set smaller than a short one.
@@ -60,7 +113,14 @@ fn long_titles_shrink_to_fit() {
             .unwrap()
             .0
     };
-    let short = case_figure(&dir.join("s"), "short", &arm(), &[("run", &tr)], [0.5, 0.5]).unwrap();
+    let short = case_figure(
+        &dir.join("s"),
+        "short",
+        &arm(),
+        &[run("run", "run", &tr, true)],
+        [0.5, 0.5],
+    )
+    .unwrap();
     let short_svg = std::fs::read_to_string(&short[1]).unwrap();
     let (long, normal) = (size(&svg, title), size(&short_svg, "short"));
     assert!(

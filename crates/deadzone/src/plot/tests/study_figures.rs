@@ -151,21 +151,21 @@ fn empty_input_is_an_error() {
         &stem,
         "t",
         &arm(),
-        &[("e", &empty)],
+        &[run("e", "e", &empty, true)],
         [0.1, 0.1]
     )));
     assert!(is_plot_error(case_figure(
         &stem,
         "t",
         &arm(),
-        &[("f", &full), ("e", &empty)],
+        &[run("f", "f", &full, true), run("e", "e", &empty, true)],
         [0.1, 0.1]
     )));
     assert!(is_plot_error(case_figure(
         &stem,
         "t",
         &arm(),
-        &[("d", &Trajectory::default())],
+        &[run("d", "d", &Trajectory::default(), true)],
         [0.1, 0.1]
     )));
     assert!(is_plot_error(zoom_figure(&stem, "t", &arm(), &empty)));

@@ -1,0 +1,17 @@
+//! What a [`case_figure`](super::case_figure) draws of a run (one definition for the
+//! figures and for the build without them).
+
+use crate::trajectory::Trajectory;
+
+/// A run of a case figure.
+#[derive(Debug, Clone, Copy)]
+pub struct CaseRun<'a> {
+    /// Its label in the panel's caption ("deadzone + adaptive fuzzy compensator").
+    pub label: &'a str,
+    /// Its short name in the width panel's legend ("dzcomp").
+    pub name: &'a str,
+    /// What it recorded.
+    pub trajectory: &'a Trajectory,
+    /// Whether its controller estimates the widths (its `d̂` is drawn).
+    pub estimates_widths: bool,
+}

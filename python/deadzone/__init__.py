@@ -15,8 +15,10 @@ The library behind the ``deadzone`` command, with numpy arrays in and out:
   as a discrete ``NonlinearIOSystem``.
 
 Errors in the input raise :class:`ValueError` with the library's message, which names the
-field and the reason. Runs and studies release the GIL, and Ctrl-C stops them (within a few
-thousand control steps) with :class:`KeyboardInterrupt`.
+field and the reason; a file or folder that cannot be read or written, or a study folder that
+another process is writing to or that holds another study, raises :class:`OSError`. Runs and
+studies release the GIL, and Ctrl-C stops them (within a few thousand control steps) with
+:class:`KeyboardInterrupt`.
 """
 
 from __future__ import annotations

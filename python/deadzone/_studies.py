@@ -74,7 +74,8 @@ def compare(scenario: ScenarioLike, *, out: Optional[PathLike] = None) -> Compar
     and the overlay figures are written to ``<out>/<name>/compare``.
 
     A plant the method does not apply to, and bad input, raise ``ValueError``; a folder that
-    cannot be written raises ``OSError``; Ctrl-C raises ``KeyboardInterrupt``."""
+    cannot be written raises ``OSError`` (its subclass for the cause, such as
+    ``NotADirectoryError``); Ctrl-C raises ``KeyboardInterrupt``."""
     text, is_json = _resolve(scenario)
     rows, runs, dir, files = _native.compare_scenario(text, json=is_json, out=_out(out))
     named: List[Run] = []
@@ -115,9 +116,11 @@ def sweep(
     ``summary.csv`` and the figure of ``metric`` when the study is complete); ``resume``
     continues from its records, ``overwrite`` deletes them.
 
-    Bad input raises ``ValueError`` naming the field, a folder that cannot be written
-    ``OSError``; Ctrl-C raises ``KeyboardInterrupt`` (with ``out``, the records written so
-    far stay, and ``resume=True`` continues)."""
+    Bad input raises ``ValueError`` naming the field. A folder that cannot be written, or
+    that another process is writing to, holds another study's records (unless
+    ``overwrite``) or records that do not parse, raises ``OSError``. Ctrl-C raises
+    ``KeyboardInterrupt`` (with ``out``, the records written so far stay, and
+    ``resume=True`` continues)."""
     text, is_json = _resolve(scenario)
     return Study(
         *_native.study_scenario(
@@ -148,6 +151,7 @@ def montecarlo(
     ``shard``, ``out``, ``resume`` and ``overwrite`` as in :func:`sweep`; with ``out`` a
     complete study also writes ``summary.md``, ``stats.csv``, histograms and the worst
     runs under ``worst/``. The same draws give the same table in memory and in the folder.
+    Errors as in :func:`sweep`.
     """
     text, is_json = _resolve(scenario)
     return Study(

@@ -93,7 +93,7 @@ def test_control_law_replays_a_text_plant_whose_output_is_not_its_first_state():
 
 
 def test_control_law_refuses_bad_input_naming_it():
-    with pytest.raises(ValueError, match="flex_dzcomp"):
+    with pytest.raises(ValueError, match='^run: "flex_dzcompp" is not a run of this scenario'):
         deadzone.control.controller("main", run="flex_dzcompp")
     law = deadzone.control.controller("main", run="flex_dzcomp").law
     with pytest.raises(ValueError, match="x: 3 values"):

@@ -1,5 +1,7 @@
 """deadzone.Controller: the core controller stepped from Python."""
 
+import re
+
 import pytest
 
 import deadzone
@@ -51,3 +53,32 @@ def test_refused_step_raises_and_keeps_the_state():
 def test_bad_parameters_raise_value_error(kwargs, words):
     with pytest.raises(ValueError, match=words):
         deadzone.Controller(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "xi, zm, message",
+    [
+        ([0.0], [0.0, 0.0], "xi: 1 values where the relative degree is 2"),
+        ([0.0, 0.0], [0.0, 0.0, 0.0], "zm: 3 values where the relative degree is 2"),
+    ],
+)
+def test_a_wrong_length_raises_value_error_naming_the_vector(xi, zm, message):
+    c = deadzone.Controller([1.0, 2.0], [0.5, 0.25], dhat0=(0.2, 0.2))
+    with pytest.raises(ValueError, match=f"^{re.escape(message)}$"):
+        c.step(xi, zm, alpha=1.0, beta=0.0, r_d=0.0, ts=1e-3)
+    assert c.dhat == (0.2, 0.2)
+    with pytest.raises(ValueError, match=r"^pb: 1 values where f has 2$"):
+        deadzone.Controller([1.0, 2.0], [0.5])
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(mode="magic"), 'mode: "magic" is not one of "adaptive", "fixed", "off"'),
+        (dict(membership="fuzzy"), 'membership: "fuzzy" is not one of "crisp", "tanh"'),
+        (dict(d_max=(-1.0, 1.0)), "d_max: d_max[0] must be finite and > 0, got -1"),
+    ],
+)
+def test_a_bad_keyword_raises_value_error_naming_it(kwargs, message):
+    with pytest.raises(ValueError, match=f"^{re.escape(message)}$"):
+        deadzone.Controller([1.0], [1.0], **kwargs)

@@ -3,6 +3,8 @@
 import csv
 import json
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -96,9 +98,10 @@ def test_sweep_shards_and_resume(tmp_path):
     assert sorted(p.name for p in records.parent.iterdir()) == ["records.jsonl"]
     mem = deadzone.sweep(SWEEP)
     assert all(same(a["rms"], b["rms"]) for a, b in zip(whole, mem))
-    # The folder holds this study: another one there is refused unless asked to overwrite.
+    # The folder holds this study: another one there is refused (a folder error, OSError)
+    # unless asked to overwrite.
     other = dict(SWEEP, horizon=1.0)
-    with pytest.raises(ValueError, match="another study"):
+    with pytest.raises(OSError, match="another study"):
         deadzone.sweep(other, out=tmp_path)
     assert len(deadzone.sweep(other, out=tmp_path, overwrite=True)) == 3
 
@@ -137,6 +140,44 @@ def test_montecarlo_runs_seed_and_statistics(tmp_path):
     shard = deadzone.montecarlo(MC, shard=(1, 3))
     np.testing.assert_array_equal(shard["index"], [1, 4, 7, 10])
     assert len(shard.stats) == 0  # no summary of a part
+
+
+def test_a_folder_locked_by_another_process_raises_os_error(tmp_path):
+    folder = tmp_path / "sw" / "sweep"
+    folder.mkdir(parents=True)
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        (folder / ".lock").write_text(f"{other.pid}\n")
+        with pytest.raises(OSError, match=rf"another deadzone process \(pid {other.pid}\)"):
+            deadzone.sweep(SWEEP, out=tmp_path)
+    finally:
+        other.kill()
+        other.wait()
+    # The lock of a process that is gone is taken over.
+    assert len(deadzone.sweep(SWEEP, out=tmp_path)) == 3
+
+
+@pytest.mark.parametrize(
+    "study",
+    [
+        lambda out: deadzone.compare(dict(SHORT, horizon=0.5), out=out),
+        lambda out: deadzone.sweep(SWEEP, out=out),
+    ],
+)
+def test_an_out_that_cannot_be_written_raises_os_error(tmp_path, study):
+    out = tmp_path / "a_file"
+    out.write_text("")
+    with pytest.raises(OSError) as info:
+        study(out)
+    assert str(out) in str(info.value)
+    if sys.platform.startswith("linux"):  # the subclass of the I/O error's kind (ENOTDIR)
+        assert isinstance(info.value, NotADirectoryError)
+
+
+def test_a_bad_scenario_raises_value_error_naming_the_field_also_with_out(tmp_path):
+    with pytest.raises(ValueError, match=r"sim\.ts: must be finite and > 0"):
+        deadzone.sweep(dict(SWEEP, sim={"ts": -1.0}), out=tmp_path)
+    assert list(tmp_path.iterdir()) == []  # refused before the folder is made
 
 
 ARRAY_VARS = ["SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_MAX",

@@ -5,12 +5,12 @@
 use deadzone::analysis::{Analysis, Verdict};
 use deadzone::scenario::Scenario;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::control_law::NormalFormOf;
-use crate::run::{error_chain, scenario};
+use crate::error::{error_chain, BindingError};
+use crate::run::scenario;
 
 /// The analysis of each plant of a scenario (each arm case, or the model), as dicts; with
 /// `points` (an `(m, n)` array of states), also `xi` `(m, ρ)`, `alpha_at` and `beta_at`
@@ -25,16 +25,14 @@ pub fn analyze_scenario<'py>(
     json: bool,
     points: Option<PyReadonlyArray2<'py, f64>>,
     along_trajectory: bool,
-) -> PyResult<(Vec<Bound<'py, PyDict>>, bool, Vec<String>, Option<String>)> {
-    let err = |e: &dyn std::error::Error| PyValueError::new_err(error_chain(e));
+) -> Result<(Vec<Bound<'py, PyDict>>, bool, Vec<String>, Option<String>), BindingError> {
     let s = scenario(text, json)?;
     let reports = if along_trajectory {
         // The closed-loop run of condition `nodz` is a run: it releases the GIL.
         py.detach(|| s.analyze_along_trajectory())
     } else {
         s.analyze()
-    }
-    .map_err(|e| err(&e))?;
+    }?;
     let (applicable, warnings, refusal) = match s.check_applicable() {
         Ok(w) => (true, w, None),
         Err(e) => (false, Vec::new(), Some(error_chain(&e))),
@@ -66,25 +64,25 @@ fn at_points<'py>(
     flat: &[f64],
     m: usize,
     n: usize,
-) -> PyResult<()> {
+) -> Result<(), BindingError> {
     if n != a.n {
-        return Err(PyValueError::new_err(format!(
-            "points: {n} values a point where {plant} has {} states",
-            a.n
-        )));
+        return Err(BindingError::PointLength {
+            len: n,
+            plant: plant.into(),
+            n: a.n,
+        });
     }
-    let specs = s
-        .runs()
-        .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
-    let spec = specs.iter().find(|r| r.case() == plant).ok_or_else(|| {
-        PyValueError::new_err(format!("points: {plant} has no run to take T(x) from"))
-    })?;
-    let nf = NormalFormOf::of(spec).map_err(PyValueError::new_err)?;
+    let specs = s.runs()?;
+    let spec = specs
+        .iter()
+        .find(|r| r.case() == plant)
+        .ok_or_else(|| BindingError::NoRunOf(plant.into()))?;
+    let nf = NormalFormOf::of(spec)?;
     let rho = spec.rho();
     let (mut xi, mut alpha, mut beta) = (Vec::with_capacity(m * rho), vec![0.0; m], vec![0.0; m]);
     for k in 0..m {
         let x = &flat[k * n..(k + 1) * n];
-        let (x_xi, x_alpha, x_beta) = nf.at(x, n, rho).map_err(PyValueError::new_err)?;
+        let (x_xi, x_alpha, x_beta) = nf.at(x, rho)?;
         xi.extend_from_slice(&x_xi);
         alpha[k] = x_alpha;
         beta[k] = x_beta;

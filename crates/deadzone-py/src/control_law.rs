@@ -12,12 +12,12 @@ use deadzone::plant::model::MAX_STATES;
 use deadzone::plant::{FlexArm, Linearization, ModelPlant};
 use deadzone::scenario::{Case, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
 use deadzone::sim::{Reference, Sine};
-use deadzone_core::{ReferenceModel, Tanh};
-use pyo3::exceptions::PyValueError;
+use deadzone_core::{Error, ReferenceModel, Tanh};
 use pyo3::prelude::*;
 
 use crate::controller::Inner;
-use crate::run::{error_chain, scenario};
+use crate::error::BindingError;
+use crate::run::scenario;
 
 /// The nominal plant's normal form, as the simulator computes it for this run.
 pub(crate) enum NormalFormOf {
@@ -31,13 +31,16 @@ pub(crate) enum NormalFormOf {
 
 /// `(ξ, α, β)` of a text plant at `x` through the engine, for relative degree `R`, in the
 /// array of `MAX_STATES` a run carries it in (the same values).
-fn model_nf<const R: usize>(p: &ModelPlant, x: &[f64]) -> Result<(Vec<f64>, f64, f64), String> {
+fn model_nf<const R: usize>(
+    p: &ModelPlant,
+    x: &[f64],
+) -> Result<(Vec<f64>, f64, f64), BindingError> {
     if x.len() != p.n() {
-        return Err(format!(
-            "x: {} values where the plant has {} states",
-            x.len(),
-            p.n()
-        ));
+        return Err(BindingError::StateLength {
+            len: x.len(),
+            plant: "plant",
+            n: p.n(),
+        });
     }
     let nf = Engine::<_, MAX_STATES, R>::new(p).normal_form(&p.state(x));
     Ok((nf.xi.to_vec(), nf.alpha, nf.beta))
@@ -46,46 +49,40 @@ fn model_nf<const R: usize>(p: &ModelPlant, x: &[f64]) -> Result<(Vec<f64>, f64,
 fn arm_nf<L: Linearization<4, R>, const R: usize>(
     lin: &L,
     x: &[f64],
-) -> Result<(Vec<f64>, f64, f64), String> {
-    let x: [f64; 4] = x
-        .try_into()
-        .map_err(|_| format!("x: {} values where the arm has 4 states", x.len()))?;
+) -> Result<(Vec<f64>, f64, f64), BindingError> {
+    let x: [f64; 4] = x.try_into().map_err(|_| BindingError::StateLength {
+        len: x.len(),
+        plant: "arm",
+        n: 4,
+    })?;
     let nf = lin.normal_form(&x);
     Ok((nf.xi.to_vec(), nf.alpha, nf.beta))
 }
 
 impl NormalFormOf {
-    pub(crate) fn of(spec: &RunSpec) -> Result<Self, String> {
+    pub(crate) fn of(spec: &RunSpec) -> Result<Self, BindingError> {
         Ok(match spec.nominal_plant() {
             PlantSpec::Arm { case, params } => {
-                let arm = FlexArm::new(*params).map_err(|e| e.to_string())?;
+                let arm = FlexArm::new(*params)?;
                 match spec.design.linearization {
                     LinearizationKind::Engine => Self::ArmEngine(arm, *case),
                     LinearizationKind::Hand | LinearizationKind::Auto => Self::ArmHand(arm, *case),
                 }
             }
-            PlantSpec::Model(m) => {
-                Self::Model(Box::new(ModelPlant::new(m).map_err(|e| error_chain(&e))?))
-            }
+            PlantSpec::Model(m) => Self::Model(Box::new(ModelPlant::new(m)?)),
         })
     }
 
-    pub(crate) fn at(
-        &self,
-        x: &[f64],
-        n: usize,
-        rho: usize,
-    ) -> Result<(Vec<f64>, f64, f64), String> {
+    /// `(ξ, α, β)` at `x`, for the relative degree `rho` of the run.
+    pub(crate) fn at(&self, x: &[f64], rho: usize) -> Result<(Vec<f64>, f64, f64), BindingError> {
         match self {
             Self::ArmHand(arm, Case::Flex) => arm_nf::<_, 4>(arm, x),
             Self::ArmHand(arm, Case::Flexdamp) => arm_nf::<_, 3>(arm, x),
             Self::ArmEngine(arm, Case::Flex) => arm_nf(&Engine::<_, 4, 4>::new(*arm), x),
             Self::ArmEngine(arm, Case::Flexdamp) => arm_nf(&Engine::<_, 4, 3>::new(*arm), x),
-            Self::Model(p) => deadzone_core::dispatch_rho!(
-                rho,
-                Err(format!("n = {n}, rho = {rho} is not supported")),
-                model_nf(p, x)
-            ),
+            Self::Model(p) => {
+                deadzone_core::dispatch_rho!(rho, Err(BindingError::Degree(rho)), model_nf(p, x))
+            }
         }
     }
 }
@@ -98,12 +95,11 @@ fn zm_step<const R: usize>(
     ts: f64,
     substeps: usize,
     reference: &Sine,
-) -> Result<Vec<f64>, String> {
-    let f: [f64; R] = f.try_into().map_err(|_| "F: wrong length".to_string())?;
-    let mut z: [f64; R] = zm
-        .try_into()
-        .map_err(|_| format!("zm: {} values where the relative degree is {R}", zm.len()))?;
-    let model = ReferenceModel::new(f).map_err(|e| e.to_string())?;
+) -> Result<Vec<f64>, BindingError> {
+    let length = |field, len| Error::WrongLength { field, len, rho: R };
+    let f: [f64; R] = f.try_into().map_err(|_| length("F", f.len()))?;
+    let mut z: [f64; R] = zm.try_into().map_err(|_| length("zm", zm.len()))?;
+    let model = ReferenceModel::new(f)?;
     let substeps = substeps.max(1);
     let h = ts / substeps as f64;
     for j in 0..substeps {
@@ -125,51 +121,28 @@ pub struct ControlLaw {
 impl ControlLaw {
     /// `(v, [z_m; d̂] of the next instant)` for the controller state `xc` and plant state `x`
     /// at `t` (rounded to the control instant `k T_s`).
-    fn advance(&self, t: f64, xc: &[f64], x: &[f64]) -> Result<(f64, Vec<f64>), String> {
-        let (n, rho, ts) = (self.spec.n(), self.spec.rho(), self.spec.experiment.ts);
+    fn advance(&self, t: f64, xc: &[f64], x: &[f64]) -> Result<(f64, Vec<f64>), BindingError> {
+        let (rho, ts) = (self.spec.rho(), self.spec.experiment.ts);
         if xc.len() != rho + 2 {
-            return Err(format!(
-                "controller state: {} values where [zm (rho = {rho}), dhat+, dhat-] has {}",
-                xc.len(),
-                rho + 2
-            ));
+            return Err(BindingError::ControllerState { len: xc.len(), rho });
         }
         let k = (t / ts).round();
         let t = k * ts;
-        let (xi, alpha, beta) = self.normal_form.at(x, n, rho)?;
+        let (xi, alpha, beta) = self.normal_form.at(x, rho)?;
         let zm = &xc[..rho];
         let mut c = self.controller.clone();
         c.set_dhat([xc[rho], xc[rho + 1]])?;
         let s = c.step(&xi, zm, alpha, beta, self.reference.r_d(t), ts)?;
-        let mut next = zm_dispatch(
+        let (f, substeps) = (&self.spec.design.f, self.spec.experiment.substeps);
+        let mut next = deadzone_core::dispatch_rho!(
             rho,
-            &self.spec.design.f,
-            zm,
-            t,
-            ts,
-            self.spec.experiment.substeps,
-            &self.reference,
+            Err(BindingError::Degree(rho)),
+            zm_step(f, zm, t, ts, substeps, &self.reference)
         )?;
         let d = c.dhat();
         next.extend_from_slice(&d);
         Ok((s.v, next))
     }
-}
-
-fn zm_dispatch(
-    rho: usize,
-    f: &[f64],
-    zm: &[f64],
-    t: f64,
-    ts: f64,
-    substeps: usize,
-    reference: &Sine,
-) -> Result<Vec<f64>, String> {
-    deadzone_core::dispatch_rho!(
-        rho,
-        Err(format!("rho = {rho} is not supported (1 to 6)")),
-        zm_step(f, zm, t, ts, substeps, reference)
-    )
 }
 
 #[pymethods]
@@ -178,39 +151,33 @@ impl ControlLaw {
     /// scenario given as TOML text (or the JSON of a dict).
     #[new]
     #[pyo3(signature = (text, json = false, run = None))]
-    fn new(text: &str, json: bool, run: Option<&str>) -> PyResult<Self> {
-        let err = |e: String| PyValueError::new_err(e);
-        let s = scenario(text, json)?;
-        let specs = s.runs().map_err(|e| err(error_chain(&e)))?;
+    fn new(text: &str, json: bool, run: Option<&str>) -> Result<Self, BindingError> {
+        let specs = scenario(text, json)?.runs()?;
         let names: Vec<String> = specs.iter().map(|s| s.stem()).collect();
         let spec = match run {
-            None => specs.into_iter().next(),
-            Some(name) => specs.into_iter().find(|s| s.stem() == name),
-        }
-        .ok_or_else(|| {
-            err(format!(
-                "run: {run:?} is not a run of this scenario (runs: {})",
-                names.join(", ")
-            ))
-        })?;
+            None => specs.into_iter().next().ok_or(BindingError::NoRuns)?,
+            Some(name) => specs
+                .into_iter()
+                .find(|s| s.stem() == name)
+                .ok_or_else(|| BindingError::UnknownRun {
+                    name: name.into(),
+                    runs: names,
+                })?,
+        };
         if spec.condition.is_robust_family() {
             // The robust mode and its baselines carry an observer, a width identifier or an
             // integrator that this discrete map does not have: refused rather than run as
             // the paper's controller without compensation.
-            return Err(err(format!(
-                "run {:?}: condition {} is not available as a control law here (nodz, dz and \
-                 dzcomp are); run it with deadzone.run",
-                spec.stem(),
-                spec.condition
-            )));
+            return Err(BindingError::NotAControlLaw {
+                run: spec.stem(),
+                condition: spec.condition,
+            });
         }
         let design = &spec.design;
-        let mode = spec.mode().map_err(|e| err(e.to_string()))?;
+        let mode = spec.mode()?;
         let membership = match design.compensator.membership {
             MembershipKind::Crisp => None,
-            MembershipKind::Tanh => {
-                Some(Tanh::new(design.compensator.epsilon).map_err(|e| err(e.to_string()))?)
-            }
+            MembershipKind::Tanh => Some(Tanh::new(design.compensator.epsilon)?),
         };
         let controller = Inner::build(
             &design.f,
@@ -219,10 +186,9 @@ impl ControlLaw {
             mode,
             spec.dhat0(),
             design.alpha_min,
-        )
-        .map_err(err)?;
+        )?;
         let reference = spec.reference();
-        let normal_form = NormalFormOf::of(&spec).map_err(err)?;
+        let normal_form = NormalFormOf::of(&spec)?;
         Ok(Self {
             spec,
             normal_form,
@@ -232,25 +198,19 @@ impl ControlLaw {
     }
 
     /// The controller state of the next control instant.
-    fn update(&self, t: f64, xc: Vec<f64>, x: Vec<f64>) -> PyResult<Vec<f64>> {
-        self.advance(t, &xc, &x)
-            .map(|(_, next)| next)
-            .map_err(PyValueError::new_err)
+    fn update(&self, t: f64, xc: Vec<f64>, x: Vec<f64>) -> Result<Vec<f64>, BindingError> {
+        self.advance(t, &xc, &x).map(|(_, next)| next)
     }
 
     /// The command `v` at `t` (to the deadzone).
-    fn output(&self, t: f64, xc: Vec<f64>, x: Vec<f64>) -> PyResult<f64> {
-        self.advance(t, &xc, &x)
-            .map(|(v, _)| v)
-            .map_err(PyValueError::new_err)
+    fn output(&self, t: f64, xc: Vec<f64>, x: Vec<f64>) -> Result<f64, BindingError> {
+        self.advance(t, &xc, &x).map(|(v, _)| v)
     }
 
     /// `(ξ, α, β)` of the nominal plant at `x`: `ξ = T(x)`, `α = L_g L_f^{ρ−1} h`,
     /// `β = L_f^ρ h`, as the controller sees them.
-    fn normal_form(&self, x: Vec<f64>) -> PyResult<(Vec<f64>, f64, f64)> {
-        self.normal_form
-            .at(&x, self.spec.n(), self.spec.rho())
-            .map_err(PyValueError::new_err)
+    fn normal_form(&self, x: Vec<f64>) -> Result<(Vec<f64>, f64, f64), BindingError> {
+        self.normal_form.at(&x, self.spec.rho())
     }
 
     /// The control period `T_s` \[s\].

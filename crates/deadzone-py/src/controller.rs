@@ -5,9 +5,10 @@
 //! at run time, so [`Inner`] holds the core's [`AnyDegree`] (the controller of whichever
 //! `ρ = 1..=MAX_RELATIVE_DEGREE`, the bound of the library's simulator) of either membership.
 
-use deadzone_core::{AnyDegree, Crisp, Mode, Step, Tanh, WidthEstimator};
-use pyo3::exceptions::PyValueError;
+use deadzone_core::{AnyDegree, Crisp, Error, Mode, Step, Tanh, WidthEstimator};
 use pyo3::prelude::*;
+
+use crate::error::BindingError;
 
 /// The controller of a run-time `ρ`, with crisp or tanh memberships.
 #[derive(Clone)]
@@ -17,8 +18,7 @@ pub(crate) enum Inner {
 }
 
 impl Inner {
-    /// The controller of `ρ = f.len()`; refused, as the core refuses it, with the core's
-    /// message.
+    /// The controller of `ρ = f.len()`; refused as the core refuses it.
     pub(crate) fn build(
         f: &[f64],
         pb: &[f64],
@@ -26,12 +26,11 @@ impl Inner {
         mode: Mode<f64>,
         dhat0: [f64; 2],
         alpha_min: f64,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, Error> {
         match membership {
             None => AnyDegree::new(f, pb, Crisp, mode, dhat0, alpha_min).map(Self::Crisp),
             Some(m) => AnyDegree::new(f, pb, m, mode, dhat0, alpha_min).map(Self::Tanh),
         }
-        .map_err(|e| e.to_string())
     }
 
     pub(crate) fn rho(&self) -> usize {
@@ -49,12 +48,11 @@ impl Inner {
         beta: f64,
         r_d: f64,
         ts: f64,
-    ) -> Result<Step<f64>, String> {
+    ) -> Result<Step<f64>, Error> {
         match self {
             Self::Crisp(c) => c.step(xi, zm, alpha, beta, r_d, ts),
             Self::Tanh(c) => c.step(xi, zm, alpha, beta, r_d, ts),
         }
-        .map_err(|e| e.to_string())
     }
 
     pub(crate) fn dhat(&self) -> [f64; 2] {
@@ -64,12 +62,11 @@ impl Inner {
         }
     }
 
-    pub(crate) fn set_dhat(&mut self, d: [f64; 2]) -> Result<(), String> {
+    pub(crate) fn set_dhat(&mut self, d: [f64; 2]) -> Result<(), Error> {
         match self {
             Self::Crisp(c) => c.set_dhat(d),
             Self::Tanh(c) => c.set_dhat(d),
         }
-        .map_err(|e| e.to_string())
     }
 }
 
@@ -126,55 +123,47 @@ impl PyController {
         epsilon: Option<f64>,
         dhat0: (f64, f64),
         alpha_min: f64,
-    ) -> PyResult<Self> {
-        let err = |e: String| PyValueError::new_err(e);
+    ) -> Result<Self, BindingError> {
+        let argument = |arg: &'static str| move |source| BindingError::Argument { arg, source };
         if pb.len() != f.len() {
-            return Err(err(format!(
-                "pb: {} values where f has {}",
-                pb.len(),
-                f.len()
-            )));
+            return Err(BindingError::PbLength {
+                len: pb.len(),
+                f: f.len(),
+            });
         }
         let mode = match mode {
             "off" => Mode::Off,
             "fixed" => Mode::Fixed,
             "adaptive" => {
-                let mut est = WidthEstimator::new([gamma.0, gamma.1], k_e)
-                    .map_err(|e| err(format!("gamma/k_e: {e}")))?;
+                let mut est =
+                    WidthEstimator::new([gamma.0, gamma.1], k_e).map_err(argument("gamma/k_e"))?;
                 if let Some((p, m)) = d_max {
-                    est = est
-                        .with_bounds([p, m])
-                        .map_err(|e| err(format!("d_max: {e}")))?;
+                    est = est.with_bounds([p, m]).map_err(argument("d_max"))?;
                 }
                 Mode::Adaptive(est)
             }
             other => {
-                return Err(err(format!(
-                    "mode: {other:?} is not one of \"adaptive\", \"fixed\", \"off\""
-                )))
+                return Err(BindingError::NotOneOf {
+                    arg: "mode",
+                    got: other.into(),
+                    choices: &["adaptive", "fixed", "off"],
+                })
             }
         };
         let membership = match (membership, epsilon) {
             ("crisp", None) => None,
-            ("crisp", Some(_)) => {
-                return Err(err(
-                    "epsilon: only the tanh membership has a width (membership = \"tanh\")".into(),
-                ))
-            }
-            ("tanh", Some(e)) => Some(Tanh::new(e).map_err(|e| err(format!("epsilon: {e}")))?),
-            ("tanh", None) => {
-                return Err(err(
-                    "epsilon: the tanh membership needs its width epsilon > 0".into(),
-                ))
-            }
+            ("crisp", Some(_)) => return Err(BindingError::EpsilonOfCrisp),
+            ("tanh", Some(e)) => Some(Tanh::new(e).map_err(argument("epsilon"))?),
+            ("tanh", None) => return Err(BindingError::TanhWithoutEpsilon),
             (other, _) => {
-                return Err(err(format!(
-                    "membership: {other:?} is not one of \"crisp\", \"tanh\""
-                )))
+                return Err(BindingError::NotOneOf {
+                    arg: "membership",
+                    got: other.into(),
+                    choices: &["crisp", "tanh"],
+                })
             }
         };
-        let inner =
-            Inner::build(&f, &pb, membership, mode, [dhat0.0, dhat0.1], alpha_min).map_err(err)?;
+        let inner = Inner::build(&f, &pb, membership, mode, [dhat0.0, dhat0.1], alpha_min)?;
         Ok(Self { inner })
     }
 
@@ -190,11 +179,8 @@ impl PyController {
         beta: f64,
         r_d: f64,
         ts: f64,
-    ) -> PyResult<StepResult> {
-        let s = self
-            .inner
-            .step(&xi, &zm, alpha, beta, r_d, ts)
-            .map_err(PyValueError::new_err)?;
+    ) -> Result<StepResult, BindingError> {
+        let s = self.inner.step(&xi, &zm, alpha, beta, r_d, ts)?;
         Ok(StepResult {
             r: s.r,
             w: s.w,
@@ -219,10 +205,13 @@ impl PyController {
     }
 
     #[setter]
-    fn set_dhat(&mut self, d: (f64, f64)) -> PyResult<()> {
+    fn set_dhat(&mut self, d: (f64, f64)) -> Result<(), BindingError> {
         self.inner
             .set_dhat([d.0, d.1])
-            .map_err(|e| PyValueError::new_err(format!("dhat: {e}")))
+            .map_err(|source| BindingError::Argument {
+                arg: "dhat",
+                source,
+            })
     }
 
     fn __repr__(&self) -> String {

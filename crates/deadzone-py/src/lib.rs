@@ -1,11 +1,13 @@
 //! The Python module `deadzone._native`, wrapped by the package `deadzone` (`python/`):
 //! scenarios run from Python with numpy arrays out, plants analysed, and the core controller
-//! stepped one sample at a time. Errors become `ValueError` with the library's message, which
-//! names the field.
+//! stepped one sample at a time. Errors are [`error::BindingError`]s, raised as `ValueError`
+//! (bad input: the message names the field), `OSError` (a file or folder) or
+//! `KeyboardInterrupt` (Ctrl-C), with the library's message.
 
 mod analyze;
 mod control_law;
 mod controller;
+mod error;
 mod interrupt;
 mod run;
 mod study;

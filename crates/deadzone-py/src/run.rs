@@ -5,47 +5,22 @@
 use deadzone::run::RunOutcome;
 use deadzone::scenario::Scenario;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::error::BindingError;
 use crate::interrupt::interruptible;
 
 /// Parses a scenario from TOML text, or from the JSON text of a Python dict (converted to the
 /// same TOML, so that both are checked by one parser with the same field names).
-pub fn scenario(text: &str, json: bool) -> PyResult<Scenario> {
+pub fn scenario(text: &str, json: bool) -> Result<Scenario, BindingError> {
     let toml_text = if json {
-        let table: toml::Table = serde_json::from_str(text)
-            .map_err(|e| PyValueError::new_err(format!("scenario: {e}")))?;
-        toml::to_string(&table).map_err(|e| PyValueError::new_err(format!("scenario: {e}")))?
+        let table: toml::Table = serde_json::from_str(text).map_err(BindingError::DictJson)?;
+        toml::to_string(&table).map_err(BindingError::DictToml)?
     } else {
         text.to_owned()
     };
-    Scenario::from_toml(&toml_text).map_err(|e| PyValueError::new_err(error_chain(&e)))
-}
-
-/// An error and its sources, `outer: inner: …`, as the CLI prints them.
-pub fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut text = e.to_string().trim_end().to_owned();
-    let mut source = e.source();
-    while let Some(s) = source {
-        // A cause already in the text (the TOML parser's, whose message ends in a newline
-        // that the scenario's error trims) is not said twice.
-        let s_text = s.to_string().trim_end().to_owned();
-        if !text.contains(&s_text) {
-            text.push_str(": ");
-            text.push_str(&s_text);
-        }
-        source = s.source();
-    }
-    text
-}
-
-/// Checks that the method applies to the scenario's plant, as the CLI does before a run or a
-/// study (the analysis verdict binds; `ValueError` with the reason otherwise).
-pub fn applicable(s: &Scenario) -> PyResult<Vec<String>> {
-    s.check_applicable()
-        .map_err(|e| PyValueError::new_err(error_chain(&e)))
+    Ok(Scenario::from_toml(&toml_text)?)
 }
 
 /// Runs every run of the scenario (in parallel, without the GIL; Ctrl-C stops them,
@@ -57,26 +32,28 @@ pub fn run_scenario<'py>(
     py: Python<'py>,
     text: &str,
     json: bool,
-) -> PyResult<Vec<(String, Bound<'py, PyDict>)>> {
+) -> Result<Vec<(String, Bound<'py, PyDict>)>, BindingError> {
     let s = scenario(text, json)?;
-    applicable(&s)?;
-    let specs = s
-        .runs()
-        .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+    // The method must apply to the plant, as the CLI checks before a run or a study (the
+    // analysis verdict binds).
+    s.check_applicable()?;
+    let specs = s.runs()?;
+    // Ctrl-C's exception (the outer `?`), or the runs' error.
     let outcomes = interruptible(py, |cancel| {
         let options = deadzone::run::RunOptions::default().cancel(cancel);
         deadzone::run::execute_all(&specs, &deadzone::run::full, &options)
-    })?
-    .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+    })??;
     outcomes.into_iter().map(|o| outcome(py, o)).collect()
 }
 
 /// One outcome as `(report_json, signals)`: `signals` holds `t`, `y`, `zm1`, `w`, `v`, `u`,
 /// `dhat_plus`, `dhat_minus` (one value a control instant), `x` and
 /// `ztilde` (a row a control instant), and `states`, a dict of the state columns by name.
-pub fn outcome<'py>(py: Python<'py>, o: RunOutcome) -> PyResult<(String, Bound<'py, PyDict>)> {
-    let report = serde_json::to_string(&o.report())
-        .map_err(|e| PyValueError::new_err(format!("report: {e}")))?;
+pub fn outcome<'py>(
+    py: Python<'py>,
+    o: RunOutcome,
+) -> Result<(String, Bound<'py, PyDict>), BindingError> {
+    let report = serde_json::to_string(&o.report()).map_err(BindingError::Report)?;
     let tr = o.trajectory;
     let d = PyDict::new(py);
     d.set_item("x", rows(py, &tr.x, tr.t.len())?)?;
@@ -107,17 +84,19 @@ pub fn outcome<'py>(py: Python<'py>, o: RunOutcome) -> PyResult<(String, Bound<'
 /// (no parsing, no applicability check, no conversion to Python).
 #[pyfunction]
 #[pyo3(signature = (text, json = false, repeats = 10))]
-pub fn bench_execute(py: Python<'_>, text: &str, json: bool, repeats: usize) -> PyResult<f64> {
-    let specs = scenario(text, json)?
-        .runs()
-        .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+pub fn bench_execute(
+    py: Python<'_>,
+    text: &str,
+    json: bool,
+    repeats: usize,
+) -> Result<f64, BindingError> {
+    let specs = scenario(text, json)?.runs()?;
     py.detach(|| {
         let mut best = f64::INFINITY;
         for _ in 0..repeats.max(1) {
             let t0 = std::time::Instant::now();
             let outcomes =
-                deadzone::run::execute_all(&specs, &deadzone::run::full, &Default::default())
-                    .map_err(|e| PyValueError::new_err(error_chain(&e)))?;
+                deadzone::run::execute_all(&specs, &deadzone::run::full, &Default::default())?;
             best = best.min(t0.elapsed().as_secs_f64());
             drop(outcomes);
         }
@@ -127,12 +106,10 @@ pub fn bench_execute(py: Python<'_>, text: &str, json: bool, repeats: usize) -> 
 
 /// The TOML text of a built-in scenario (`"main"` or `"paper"`).
 #[pyfunction]
-pub fn builtin_scenario(name: &str) -> PyResult<String> {
-    Scenario::builtin(name).map(|s| s.to_toml()).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "scenario: {name:?} is not a built-in scenario (main, paper)"
-        ))
-    })
+pub fn builtin_scenario(name: &str) -> Result<String, BindingError> {
+    Scenario::builtin(name)
+        .map(|s| s.to_toml())
+        .ok_or_else(|| BindingError::NotBuiltin(name.into()))
 }
 
 /// Columns (one `Vec` a signal, as the trajectory stores them) as a C-contiguous

@@ -14,23 +14,12 @@ use deadzone::study::{
     self, compare, montecarlo, sweep, Job, Metric, RunRecord, Shard, Start, Stats, StudyError,
     StudyFolder, StudyKind,
 };
-use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::error::BindingError;
 use crate::interrupt::interruptible;
-use crate::run::{applicable, error_chain, outcome, scenario};
-
-/// A study's error as a Python exception: `OSError` for a file or folder that cannot be read
-/// or written, `ValueError` (the library's message, naming the field) for the rest.
-fn study_err(e: &StudyError) -> PyErr {
-    match e {
-        StudyError::Io { .. } | StudyError::Output(OutputError::Io { .. }) => {
-            PyOSError::new_err(error_chain(e))
-        }
-        _ => PyValueError::new_err(error_chain(e)),
-    }
-}
+use crate::run::{outcome, scenario};
 
 /// The comparison of `deadzone compare`: one row a run (`case`, `compensator`, every metric,
 /// `status`, `failure`) and the runs themselves (`(label, report_json, signals)`, as
@@ -44,14 +33,17 @@ pub fn compare_scenario<'py>(
     text: &str,
     json: bool,
     out: Option<PathBuf>,
-) -> PyResult<(
-    Vec<Bound<'py, PyDict>>,
-    Vec<(String, String, Bound<'py, PyDict>)>,
-    Option<PathBuf>,
-    Vec<PathBuf>,
-)> {
+) -> Result<
+    (
+        Vec<Bound<'py, PyDict>>,
+        Vec<(String, String, Bound<'py, PyDict>)>,
+        Option<PathBuf>,
+        Vec<PathBuf>,
+    ),
+    BindingError,
+> {
     let s = scenario(text, json)?;
-    applicable(&s)?;
+    s.check_applicable()?;
     let dir = out.map(|o| o.join(&s.name).join("compare"));
     let (runs, files) = interruptible(py, |cancel| {
         let runs = compare::compare_cancellable(&s, &|_| {}, cancel)?;
@@ -60,8 +52,7 @@ pub fn compare_scenario<'py>(
             None => Vec::new(),
         };
         Ok::<_, StudyError>((runs, files))
-    })?
-    .map_err(|e| study_err(&e))?;
+    })??;
     let mut rows = Vec::with_capacity(runs.len());
     let mut outcomes = Vec::with_capacity(runs.len());
     for r in runs {
@@ -119,38 +110,33 @@ pub fn study_scenario<'py>(
     shard: Option<&str>,
     start: &str,
     metric: &str,
-) -> PyResult<StudyOut<'py>> {
-    let verr = |m: String| PyValueError::new_err(m);
+) -> Result<StudyOut<'py>, BindingError> {
     let kind = match kind {
         "sweep" => StudyKind::Sweep,
         "montecarlo" => StudyKind::MonteCarlo,
-        other => {
-            return Err(verr(format!(
-                "kind: {other:?} is not a study (sweep, montecarlo)"
-            )))
-        }
+        other => return Err(BindingError::NotAStudy(other.into())),
     };
-    let metric = Metric::from_str(metric).map_err(|e| verr(format!("metric: {e}")))?;
+    let metric = Metric::from_str(metric).map_err(BindingError::Metric)?;
     let start = match start {
         "fresh" => Start::Fresh,
         "resume" => Start::Resume,
         "overwrite" => Start::Overwrite,
         other => {
-            return Err(verr(format!(
-                "start: {other:?} is not one of \"fresh\", \"resume\", \"overwrite\""
-            )))
+            return Err(BindingError::NotOneOf {
+                arg: "start",
+                got: other.into(),
+                choices: &["fresh", "resume", "overwrite"],
+            })
         }
     };
     let shard = match shard {
         None => Shard::ALL,
-        Some(text) => Shard::parse(text).map_err(|e| verr(format!("shard: {e}")))?,
+        Some(text) => Shard::parse(text).map_err(BindingError::Shard)?,
     };
     let mut s = scenario(text, json)?;
-    applicable(&s)?;
+    s.check_applicable()?;
     if kind == StudyKind::MonteCarlo {
-        let mc = s.montecarlo.as_mut().ok_or_else(|| {
-            verr("montecarlo: missing: deadzone.montecarlo needs a [montecarlo] table".into())
-        })?;
+        let mc = s.montecarlo.as_mut().ok_or(BindingError::NoMonteCarlo)?;
         if let Some(r) = runs {
             mc.runs = r;
         }
@@ -158,18 +144,15 @@ pub fn study_scenario<'py>(
             mc.seed = seed;
         }
     } else if runs.is_some() || seed.is_some() {
-        return Err(verr(
-            "runs, seed: only a Monte Carlo study draws runs".into(),
-        ));
+        return Err(BindingError::DrawsOfASweep);
     }
-    let jobs = kind.plan_shard(&s, shard).map_err(|e| study_err(&e))?;
+    let jobs = kind.plan_shard(&s, shard)?;
     let dir = out.map(|o| o.join(&s.name).join(kind.name()));
     let complete = shard.count == 1;
     let (records, files, summary) = interruptible(py, |cancel| match &dir {
         Some(d) => in_folder(d, kind, &s, &jobs, shard, start, metric, cancel),
         None => in_memory(&jobs, shard, cancel).map(|r| (r, Vec::new(), None)),
-    })?
-    .map_err(|e| study_err(&e))?;
+    })??;
     let rows = records
         .iter()
         .map(|r| record_row(py, r))

@@ -424,61 +424,6 @@ fn a_bad_line_is_an_error_naming_file_and_line() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
-/// The pretty-printed `runs/<index>.json` of deadzone before record files: resumed, the
-/// folder becomes that of an uninterrupted run (the old files removed); merged, the same.
-#[test]
-fn folders_of_one_file_a_run_are_resumed_and_merged() {
-    let s = short_mc(6);
-    let (full, old, merged) = (tmp("old-full"), tmp("old-part"), tmp("old-merged"));
-    run_mc(&full, &s, Shard::ALL, 1);
-    let reference = files(&full);
-    let id = study::Identity::of(StudyKind::MonteCarlo, &s.to_toml());
-    let all = study::read_records(&full, &id).unwrap();
-    // An old folder: the manifest, study.toml and a file a run for runs 0, 2, 3, 5.
-    let pretty = |r: &study::RunRecord| {
-        let v: serde_json::Value = serde_json::from_str(&r.to_json(&id)).unwrap();
-        serde_json::to_string_pretty(&v).unwrap()
-    };
-    let make_old = |dir: &Path, which: &[usize]| {
-        drop(open(dir, StudyKind::MonteCarlo, &s, Start::Fresh));
-        std::fs::create_dir_all(dir.join("runs")).unwrap();
-        for &k in which {
-            let p = dir.join("runs").join(format!("{k:06}.json"));
-            std::fs::write(p, pretty(&all[k])).unwrap();
-        }
-    };
-    make_old(&old, &[0, 2, 3, 5]);
-    assert_eq!(study::read_records(&old, &id).unwrap().len(), 4);
-    let jobs = montecarlo::plan(&s).unwrap();
-    let folder = open(&old, StudyKind::MonteCarlo, &s, Start::Resume);
-    let records = folder.run_jobs(&jobs, Shard::ALL, &|_| {}).unwrap();
-    assert_eq!(records, all);
-    montecarlo::write(&old, &s, &records).unwrap();
-    drop(folder);
-    assert_eq!(files(&old), reference, "resumed old folder");
-    // A complete old folder merges into the same folder as one machine's run.
-    let whole_old = tmp("old-whole");
-    make_old(&whole_old, &[0, 1, 2, 3, 4, 5]);
-    let m = study::merge(&merged, std::slice::from_ref(&whole_old)).unwrap();
-    montecarlo::write(&merged, &m.scenario, &m.records).unwrap();
-    drop(m);
-    assert_eq!(files(&merged), reference, "merged old folder");
-    // A misnamed old file is still an error.
-    std::fs::rename(
-        whole_old.join("runs/000001.json"),
-        whole_old.join("runs/000009.json"),
-    )
-    .unwrap();
-    let e = study::read_records(&whole_old, &id).unwrap_err();
-    assert!(
-        matches!(e, StudyError::MisplacedRecord { index: 1, .. }),
-        "{e}"
-    );
-    for d in [full, old, merged, whole_old] {
-        std::fs::remove_dir_all(d).unwrap();
-    }
-}
-
 /// Issue 12: 64 short runs as 16 shards: 16 record files, merged byte-identical to one
 /// machine's run of the whole study (records in index order, summary, CSV, figures).
 #[test]

@@ -15,11 +15,6 @@
 //!   is rewritten as one line a run by index (unless it already is), so a finished folder is
 //!   byte-identical whatever the threads, kills and resumes, and the merge of shards is that
 //!   of one machine.
-//! - **Folders of deadzone before record files** (one pretty-printed `runs/<index>.json` a
-//!   run) are still read, by `--resume`, a fresh run and [`merge`](super::merge): their
-//!   records count as lines of the record file written before it (a line of the same index
-//!   replaces one), and the files are removed when the record file is next rewritten.
-//!
 //! - **Identity**: the SHA-256 of the study kind and the resolved `study.toml` (the scenario
 //!   with its `[[sweep]]` axes or `[montecarlo]` table, after `--runs`/`--seed`), in hex. It
 //!   names what defines the runs, and nothing that does not (`--shard`, threads, `--metric`).
@@ -179,8 +174,6 @@ pub struct StudyFolder {
     resume: bool,
     /// The records in the folder by index: those found on opening, then those written.
     records: Mutex<BTreeMap<usize, RunRecord>>,
-    /// Record files of the layout before record files, removed at the next rewrite.
-    legacy: Mutex<Vec<PathBuf>>,
     /// Whether the record file is not one line a run by index (see [`rewrite`](Self::rewrite)).
     unsorted: AtomicBool,
     appender: Appender,
@@ -253,7 +246,6 @@ impl StudyFolder {
             resume: start == Start::Resume,
             unsorted: AtomicBool::new(!found.sorted),
             records: Mutex::new(found.records),
-            legacy: Mutex::new(found.legacy),
             appender: Appender::new(jsonl::path(dir)),
             lock,
         })
@@ -294,25 +286,16 @@ impl StudyFolder {
         self.rewrite()
     }
 
-    /// Rewrites the record file as one line a run by index, atomically, and removes the
-    /// record files of the layout before it; nothing to do when it is that already.
+    /// Rewrites the record file as one line a run by index, atomically; nothing to do when
+    /// it is that already.
     pub fn rewrite(&self) -> Result<(), StudyError> {
         let records = self.lock_records();
-        let mut legacy = self.legacy.lock().unwrap_or_else(|e| e.into_inner());
-        if !self.unsorted.load(Ordering::Relaxed) && legacy.is_empty() {
+        if !self.unsorted.load(Ordering::Relaxed) {
             return Ok(());
         }
         jsonl::rewrite(&record_path(&self.dir), records.values(), &self.identity)?;
         self.appender.reset();
         self.unsorted.store(false, Ordering::Relaxed);
-        for p in legacy.drain(..) {
-            match std::fs::remove_file(&p) {
-                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                    return Err(StudyError::Io { path: p, source: e })
-                }
-                _ => {}
-            }
-        }
         Ok(())
     }
 
@@ -400,8 +383,8 @@ fn clear(dir: &Path) -> Result<(), StudyError> {
 }
 
 /// Reads every record of `dir` (sorted by index; of a record file's torn last line, none),
-/// all of which must belong to the study `identity`. A line or a file of the layout before
-/// record files that does not parse is an error that names it.
+/// all of which must belong to the study `identity`. A line that does not parse is an error
+/// that names it.
 pub fn read_records(dir: &Path, identity: &Identity) -> Result<Vec<RunRecord>, StudyError> {
     let found = read_on_disk(dir, identity, "merge joins the shards of one study")?;
     Ok(found.records.into_values().collect())
@@ -409,12 +392,10 @@ pub fn read_records(dir: &Path, identity: &Identity) -> Result<Vec<RunRecord>, S
 
 /// The records of a folder as read.
 struct OnDisk {
-    /// By index: the files of the old layout, replaced by the lines of the record file in
-    /// their order.
+    /// By index: the lines of the record file in their order (a later line of an index
+    /// replaces an earlier one).
     records: BTreeMap<usize, RunRecord>,
-    /// The files of the old layout.
-    legacy: Vec<PathBuf>,
-    /// Whether the record file is one line a run by index, and there are no old files.
+    /// Whether the record file is one line a run by index.
     sorted: bool,
     /// Whether the record file's last line is torn, and the length of its whole lines.
     torn: bool,
@@ -422,86 +403,15 @@ struct OnDisk {
 }
 
 fn read_on_disk(dir: &Path, identity: &Identity, hint: &'static str) -> Result<OnDisk, StudyError> {
-    let legacy = read_legacy(dir, identity, hint)?;
-    let path = record_path(dir);
-    let lines = jsonl::read(&path, dir, identity, hint)?;
-    let sorted = legacy.is_empty()
-        && !lines.torn
-        && lines.records.windows(2).all(|w| w[0].index < w[1].index);
-    let mut records = BTreeMap::new();
-    let mut files = Vec::with_capacity(legacy.len());
-    for (p, r) in legacy {
-        files.push(p);
-        records.insert(r.index, r);
-    }
-    for r in lines.records {
-        records.insert(r.index, r);
-    }
+    let lines = jsonl::read(&record_path(dir), dir, identity, hint)?;
+    let sorted = !lines.torn && lines.records.windows(2).all(|w| w[0].index < w[1].index);
+    let records = lines.records.into_iter().map(|r| (r.index, r)).collect();
     Ok(OnDisk {
         records,
-        legacy: files,
         sorted,
         torn: lines.torn,
         whole: lines.whole,
     })
-}
-
-/// The record files `runs/<index>.json` of the layout before record files, with their
-/// records. Temporary files are ignored.
-fn read_legacy(
-    dir: &Path,
-    identity: &Identity,
-    hint: &'static str,
-) -> Result<Vec<(PathBuf, RunRecord)>, StudyError> {
-    let runs = dir.join("runs");
-    let entries = match std::fs::read_dir(&runs) {
-        Ok(e) => e,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(source) => return Err(StudyError::Io { path: runs, source }),
-    };
-    let mut out = Vec::new();
-    for e in entries {
-        let p = e
-            .map_err(|source| StudyError::Io {
-                path: runs.clone(),
-                source,
-            })?
-            .path();
-        if p.extension().is_none_or(|x| x != "json") {
-            continue;
-        }
-        let text = std::fs::read_to_string(&p).map_err(|source| StudyError::Io {
-            path: p.clone(),
-            source,
-        })?;
-        let (id, r) = RunRecord::from_json(&text).map_err(|source| StudyError::NotARecord {
-            path: p.clone(),
-            source,
-        })?;
-        if id != *identity {
-            return Err(StudyError::Foreign {
-                dir: dir.to_path_buf(),
-                what: format!("the record {}", p.display()),
-                found: id.to_string(),
-                expected: identity.to_string(),
-                hint,
-            });
-        }
-        if legacy_path(dir, r.index) != p {
-            return Err(StudyError::MisplacedRecord {
-                path: p,
-                index: r.index,
-            });
-        }
-        out.push((p, r));
-    }
-    out.sort_by_key(|(_, r)| r.index);
-    Ok(out)
-}
-
-/// The file of run `index` in the layout before record files, `runs/<index:06>.json`.
-fn legacy_path(dir: &Path, index: usize) -> PathBuf {
-    dir.join("runs").join(format!("{index:06}.json"))
 }
 
 /// Whether process `pid` is alive (not a zombie). Read from `/proc` on Linux; elsewhere

@@ -103,23 +103,6 @@ pub enum StudyError {
         #[source]
         source: serde_json::Error,
     },
-    /// A file `runs/<index>.json` (of deadzone before record files) is not a record.
-    #[error("{path} is not a run record (remove it to run that job again): {source}")]
-    NotARecord {
-        /// The file.
-        path: PathBuf,
-        /// Why it does not parse.
-        #[source]
-        source: serde_json::Error,
-    },
-    /// A record file whose name is not its index.
-    #[error("{path} holds the record of run {index}, which belongs in another file")]
-    MisplacedRecord {
-        /// The file.
-        path: PathBuf,
-        /// The index inside.
-        index: usize,
-    },
     /// `manifest.json` does not parse.
     #[error("{path} is not a study manifest: {source}")]
     NotAManifest {

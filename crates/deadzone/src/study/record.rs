@@ -5,8 +5,7 @@
 //! and every `f64` as a [`Real`]: finite numbers as JSON numbers that read back to the same
 //! bits, NaN and ±∞ (the widths of a job that could not be set up, `min_abs_w` of a run
 //! without steps) as `"NaN"`, `"inf"`, `"-inf"`. The JSON is compact, on one line (a newline
-//! in a failure's text is escaped, `\n`); [`RunRecord::from_json`] also reads the
-//! pretty-printed files `runs/<index>.json` of deadzone before record files.
+//! in a failure's text is escaped, `\n`).
 
 use serde::{Deserialize, Serialize};
 
@@ -69,8 +68,7 @@ impl RunRecord {
         serde_json::to_string(&file).expect("a record serializes")
     }
 
-    /// Reads a record (a line of a record file, or a pretty-printed record file of the
-    /// layout before record files): the identity of its study and the record.
+    /// Reads a record (a line of a record file): the identity of its study and the record.
     pub fn from_json(text: &str) -> Result<(Identity, RunRecord), serde_json::Error> {
         let f: RecordFile = serde_json::from_str(text)?;
         let record = RunRecord {
@@ -160,11 +158,6 @@ mod tests {
             (7, &r.failure, 1)
         );
         assert_eq!(back.to_json(&id), json);
-        // The pretty-printed form of the files before record files reads back the same.
-        let value: serde_json::Value = serde_json::from_str(&json).unwrap();
-        let pretty = serde_json::to_string_pretty(&value).unwrap();
-        assert!(pretty.lines().count() > 10);
-        assert_eq!(RunRecord::from_json(&pretty).unwrap().1.to_json(&id), json);
         assert_eq!(back.profile.as_ref().unwrap().rms[0], 1e-3);
         assert!(back.profile.as_ref().unwrap().rms[1].is_nan());
         // A record without a profile (written before it existed) reads back without one.

@@ -42,7 +42,7 @@ use crate::output::{atomic::temp_path, remove_foreign_temps, write_atomic};
 use crate::scenario::Scenario;
 
 use super::jsonl::{self, Appender};
-use super::{record_path, record_shared, tapes_for, Job, RunRecord, Shard, StudyError};
+use super::{record_shared, tapes_for, Job, RunRecord, Shard, StudyError};
 
 /// What kind of study a folder holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -133,6 +133,11 @@ pub struct Manifest {
     pub kind: StudyKind,
     /// The study's [`Identity`] (hex).
     pub study: String,
+}
+
+/// The record file of the study folder `dir`, `runs/records.jsonl` (see [`jsonl`]).
+pub fn record_path(dir: &Path) -> PathBuf {
+    jsonl::path(dir)
 }
 
 const MANIFEST: &str = "manifest.json";

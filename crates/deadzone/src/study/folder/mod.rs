@@ -1,4 +1,5 @@
-//! A study's folder: its identity, its manifest, its lock and its records.
+//! A study's folder ([`StudyFolder`]): its identity (`identity`), its manifest (`manifest`),
+//! its lock (`lock`) and its records; how a study starts there ([`Start`]).
 //!
 //! ```text
 //! <out>/<name>/<kind>/       kind = sweep | montecarlo
@@ -29,131 +30,36 @@
 //! - **Temporary files** of other processes (killed while writing) are removed on start;
 //!   with the lock held no other process can own them.
 
+mod identity;
+mod lock;
+mod manifest;
+mod plan;
+
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
-use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
-
-use crate::output::{atomic::temp_path, remove_foreign_temps, write_atomic};
+use crate::output::{remove_foreign_temps, write_atomic};
 use crate::scenario::Scenario;
+use crate::study::error::StudyError;
+use crate::study::job::{record_shared, tapes_for, Job};
+use crate::study::jsonl::{self, Appender};
+use crate::study::record::RunRecord;
+use crate::study::shard::Shard;
 
-use super::jsonl::{self, Appender};
-use super::{record_shared, tapes_for, Job, RunRecord, Shard, StudyError};
+pub use identity::{Identity, StudyKind};
+pub use lock::lock_holder;
+pub use manifest::{read_manifest, Manifest};
 
-/// What kind of study a folder holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum StudyKind {
-    /// A grid over `[[sweep]]` axes.
-    Sweep,
-    /// Draws of `[montecarlo]`.
-    MonteCarlo,
-}
+use lock::{Lock, LOCK};
+use manifest::write_manifest;
 
-impl StudyKind {
-    /// `sweep` or `montecarlo` (also the folder's name).
-    pub fn name(self) -> &'static str {
-        match self {
-            StudyKind::Sweep => "sweep",
-            StudyKind::MonteCarlo => "montecarlo",
-        }
-    }
-
-    /// The jobs of `scenario` for this kind of study.
-    pub fn plan(self, scenario: &Scenario) -> Result<Vec<Job>, StudyError> {
-        Ok(match self {
-            StudyKind::Sweep => super::sweep::plan(scenario)?,
-            StudyKind::MonteCarlo => super::montecarlo::plan(scenario)?,
-        })
-    }
-
-    /// The jobs of `shard` only, the same as [`plan`](Self::plan)'s of that shard: a Monte
-    /// Carlo shard sets up only its own draws ([`plan_shard`](super::montecarlo::plan_shard)),
-    /// a sweep's grid is planned whole and filtered.
-    pub fn plan_shard(self, scenario: &Scenario, shard: Shard) -> Result<Vec<Job>, StudyError> {
-        Ok(match self {
-            StudyKind::Sweep => {
-                let mut jobs = super::sweep::plan(scenario)?;
-                jobs.retain(|j| shard.owns(j.index));
-                jobs
-            }
-            StudyKind::MonteCarlo => super::montecarlo::plan_shard(scenario, shard)?,
-        })
-    }
-}
-
-/// The identity of a study: SHA-256 (hex) of `"deadzone study\n" + kind + "\n" + study.toml`.
-#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Identity(String);
-
-impl Identity {
-    /// The identity of the study of `kind` defined by `toml` (a resolved `study.toml`).
-    pub fn of(kind: StudyKind, toml: &str) -> Self {
-        let mut h = Sha256::new();
-        h.update(b"deadzone study\n");
-        h.update(kind.name().as_bytes());
-        h.update(b"\n");
-        h.update(toml.as_bytes());
-        Self(
-            h.finalize()
-                .iter()
-                .map(|b| format!("{b:02x}"))
-                .collect::<String>(),
-        )
-    }
-
-    /// An identity as stored in a file (not checked: a foreign one simply differs).
-    pub fn from_hex(hex: String) -> Self {
-        Self(hex)
-    }
-
-    /// The hex digits.
-    pub fn as_str(&self) -> &str {
-        &self.0
-    }
-}
-
-impl std::fmt::Display for Identity {
-    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-/// `manifest.json`: which study a folder holds.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Manifest {
-    /// Version of the folder layout (1).
-    pub format: u32,
-    /// The study kind.
-    pub kind: StudyKind,
-    /// The study's [`Identity`] (hex).
-    pub study: String,
-}
+const DEFINITION: &str = "study.toml";
 
 /// The record file of the study folder `dir`, `runs/records.jsonl` (see [`jsonl`]).
 pub fn record_path(dir: &Path) -> PathBuf {
     jsonl::path(dir)
-}
-
-const MANIFEST: &str = "manifest.json";
-const DEFINITION: &str = "study.toml";
-const LOCK: &str = ".lock";
-
-/// Reads `dir/manifest.json`, if there is one.
-pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StudyError> {
-    let path = dir.join(MANIFEST);
-    match std::fs::read_to_string(&path) {
-        Ok(text) => serde_json::from_str(&text)
-            .map(Some)
-            .map_err(|source| StudyError::NotAManifest { path, source }),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(source) => Err(StudyError::Io { path, source }),
-    }
 }
 
 /// How a study starts in a folder that may hold records already.
@@ -242,8 +148,7 @@ impl StudyFolder {
             kind,
             study: identity.to_string(),
         };
-        let json = serde_json::to_string_pretty(&manifest).expect("a manifest serializes");
-        write_atomic(&dir.join(MANIFEST), json.as_bytes())?;
+        write_manifest(dir, &manifest)?;
         Ok(Self {
             dir: dir.to_path_buf(),
             kind,
@@ -417,182 +322,4 @@ fn read_on_disk(dir: &Path, identity: &Identity, hint: &'static str) -> Result<O
         torn: lines.torn,
         whole: lines.whole,
     })
-}
-
-/// Whether process `pid` is alive (not a zombie). Read from `/proc` on Linux; elsewhere
-/// every pid counts as alive.
-fn alive(pid: u32) -> bool {
-    if !cfg!(target_os = "linux") {
-        return true;
-    }
-    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
-        // The state follows the parenthesized command name: `pid (comm) S ...`.
-        Ok(stat) => stat
-            .rsplit_once(')')
-            .and_then(|(_, rest)| rest.split_whitespace().next())
-            .is_none_or(|state| state != "Z" && state != "X"),
-        Err(_) => false,
-    }
-}
-
-/// The pid in a lock file's text, if it holds one.
-fn lock_pid(text: &str) -> Option<u32> {
-    text.trim().parse().ok()
-}
-
-/// The live process holding the lock of `dir`, if any.
-pub fn lock_holder(dir: &Path) -> Option<u32> {
-    std::fs::read_to_string(dir.join(LOCK))
-        .ok()
-        .and_then(|t| lock_pid(&t))
-        .filter(|&pid| alive(pid))
-}
-
-/// `dir/.lock`, held by this process until dropped.
-#[derive(Debug)]
-struct Lock {
-    path: PathBuf,
-    content: String,
-    took_over: Option<u32>,
-}
-
-impl Lock {
-    fn acquire(dir: &Path) -> Result<Self, StudyError> {
-        let path = dir.join(LOCK);
-        let io = |p: &Path, source| StudyError::Io {
-            path: p.to_path_buf(),
-            source,
-        };
-        let content = format!("{}\n", std::process::id());
-        let mut took_over = None;
-        let mut unreadable = 0;
-        loop {
-            match create_with(&path, &content) {
-                Ok(()) => {
-                    return Ok(Self {
-                        path,
-                        content,
-                        took_over,
-                    })
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-                Err(e) => return Err(io(&path, e)),
-            }
-            let text = match std::fs::read_to_string(&path) {
-                Ok(t) => t,
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-                Err(e) => return Err(io(&path, e)),
-            };
-            let Some(pid) = lock_pid(&text) else {
-                // Written by a version that wrote the pid after creating the file: give it
-                // a moment.
-                unreadable += 1;
-                if unreadable > 20 {
-                    return Err(StudyError::BadLock {
-                        path,
-                        dir: dir.to_path_buf(),
-                        content: text,
-                    });
-                }
-                std::thread::sleep(std::time::Duration::from_millis(50));
-                continue;
-            };
-            if alive(pid) {
-                return Err(StudyError::Locked {
-                    dir: dir.to_path_buf(),
-                    pid,
-                });
-            }
-            // A stale lock: move it aside (atomically, so only one process takes it), and
-            // check that what was moved is the stale lock, not a fresh one of a process
-            // that took it over in between (then put that back).
-            let aside = temp_path(&path);
-            match std::fs::rename(&path, &aside) {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-                Err(e) => return Err(io(&path, e)),
-            }
-            let moved = std::fs::read_to_string(&aside).unwrap_or_default();
-            if lock_pid(&moved) == Some(pid) {
-                took_over = Some(pid);
-            } else {
-                let _ = std::fs::hard_link(&aside, &path);
-            }
-            let _ = std::fs::remove_file(&aside);
-        }
-    }
-}
-
-/// Creates `path` holding `content`, failing with `AlreadyExists` if it exists. The file
-/// appears complete: it is a hard link of a written temporary file (or, where hard links
-/// are not supported, created with `create_new` and then written).
-fn create_with(path: &Path, content: &str) -> std::io::Result<()> {
-    let tmp = temp_path(path);
-    std::fs::write(&tmp, content)?;
-    let linked = std::fs::hard_link(&tmp, path);
-    let _ = std::fs::remove_file(&tmp);
-    match linked {
-        Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
-            let mut f = std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(path)?;
-            f.write_all(content.as_bytes())
-        }
-        other => other,
-    }
-}
-
-impl Drop for Lock {
-    fn drop(&mut self) {
-        // Only our own lock (a lock taken over while we looked away is not ours to remove).
-        if std::fs::read_to_string(&self.path).is_ok_and(|t| t == self.content) {
-            let _ = std::fs::remove_file(&self.path);
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn tmp(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("dz-folder-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        d
-    }
-
-    #[test]
-    fn a_live_lock_refuses_a_stale_one_is_taken_over() {
-        let dir = tmp("lock");
-        let held = Lock::acquire(&dir).unwrap();
-        assert_eq!(held.took_over, None);
-        let e = Lock::acquire(&dir).unwrap_err().to_string();
-        let want = format!(
-            "another deadzone process (pid {}) is writing to {}",
-            std::process::id(),
-            dir.display()
-        );
-        assert!(e.starts_with(&want), "{e}");
-        drop(held);
-        assert!(!dir.join(LOCK).exists(), "not released");
-        // A lock of a process that is gone (pid beyond the kernel's maximum).
-        std::fs::write(dir.join(LOCK), "4194305\n").unwrap();
-        let l = Lock::acquire(&dir).unwrap();
-        assert_eq!(l.took_over, Some(4_194_305));
-        drop(l);
-        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
-        assert!(names.is_empty(), "{names:?}");
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn identity_names_the_kind_and_the_definition() {
-        let a = Identity::of(StudyKind::MonteCarlo, "x = 1\n");
-        assert_eq!(a.as_str().len(), 64);
-        assert_eq!(a, Identity::of(StudyKind::MonteCarlo, "x = 1\n"));
-        assert_ne!(a, Identity::of(StudyKind::Sweep, "x = 1\n"));
-        assert_ne!(a, Identity::of(StudyKind::MonteCarlo, "x = 2\n"));
-    }
 }

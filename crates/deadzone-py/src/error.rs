@@ -194,8 +194,6 @@ impl BindingError {
                 StudyError::Io { .. }
                 | StudyError::Output(_)
                 | StudyError::NotARecordLine { .. }
-                | StudyError::NotARecord { .. }
-                | StudyError::MisplacedRecord { .. }
                 | StudyError::NotAManifest { .. }
                 | StudyError::Foreign { .. }
                 | StudyError::Locked { .. }

@@ -2,6 +2,8 @@
 //! singular points of the linearizing law, the coordinates `[ξ; η]` and the stability of the
 //! zero dynamics, ending in a plain verdict.
 
+pub mod json;
+
 use std::collections::BTreeMap;
 use std::fmt;
 
@@ -13,6 +15,8 @@ use crate::normal_form::{
     coordinates, eigenvalues, relative_degree, relative_degree_near, InternalCoordinates,
 };
 use crate::plant::ControlAffine;
+
+pub use json::AnalysisJson;
 
 /// What to analyse and how.
 #[derive(Debug, Clone, PartialEq)]
@@ -269,6 +273,14 @@ fn verdict(a: &Analysis, m: usize, cfg: &AnalysisConfig) -> Verdict {
             "the zero dynamics' linearization has eigenvalues on the imaginary axis: inconclusive"
                 .into(),
         )
+    }
+}
+
+impl Verdict {
+    /// Whether the method applies: full feedback linearization, or partial with
+    /// exponentially stable zero dynamics.
+    pub fn applies(&self) -> bool {
+        matches!(self, Verdict::Full | Verdict::PartialStable)
     }
 }
 

@@ -4,21 +4,19 @@
 //! quantity comes from [`crate::lie`].
 
 mod degree;
-
-use nalgebra::{Complex, DMatrix};
+#[cfg(test)]
+mod tests_common;
+mod zero_dynamics;
 
 use crate::expr::Program;
-use crate::lie::{
-    fields_at, lie_f, lie_f_and_g, lie_f_jacobian, normal_form_program, Output, ScalarField,
-    MAX_ORDER,
-};
+use crate::lie::{fields_at, lie_f_and_g, normal_form_program, Output};
 pub use crate::plant::InternalCoordinates;
 use crate::plant::{ControlAffine, Linearization, NormalForm};
-use crate::scalar::Scalar;
 pub use degree::{
     relative_degree, relative_degree_near, PointDegree, RelativeDegreeError, NEIGHBOURHOOD,
     NEIGHBOURS,
 };
+pub use zero_dynamics::{coordinates, eigenvalues, Coordinates, NoInternal};
 
 /// The highest relative degree the engine linearizes: the core's.
 pub use deadzone_core::MAX_RELATIVE_DEGREE;
@@ -147,128 +145,10 @@ fn compiled_normal_form<P: ControlAffine<N>, const N: usize, const R: usize>(
     }
 }
 
-struct Eta<'a, Z>(&'a Z, usize);
-
-impl<Z: InternalCoordinates<N>, const N: usize> ScalarField<N> for Eta<'_, Z> {
-    fn eval<D: Scalar>(&self, x: &[D; N]) -> D {
-        self.0.eta(x, self.1)
-    }
-}
-
-/// The coordinates `Φ(x) = [ξ; η]`, their Jacobian, and the zero dynamics at a state.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Coordinates {
-    /// `Φ(x) = [ξ; η]`.
-    pub phi: Vec<f64>,
-    /// `∂Φ/∂x` (n × n).
-    pub jacobian: DMatrix<f64>,
-    /// `det ∂Φ/∂x`.
-    pub det: f64,
-    /// The 2-norm condition number of `∂Φ/∂x` (∞ if singular).
-    pub condition: f64,
-    /// `L_g η_j(x)` (must vanish).
-    pub lg_eta: Vec<f64>,
-    /// `η̇ = q(ξ, η) = L_f η(x)` at this state.
-    pub eta_dot: Vec<f64>,
-    /// `∂q/∂η` ((n−ρ) × (n−ρ)): the linearization of the internal dynamics.
-    pub q_eta: DMatrix<f64>,
-}
-
-/// `Φ(x) = [ξ; η]`, `∂Φ/∂x`, `L_g η`, `L_f η` and `∂q/∂η` at `x` for relative degree `rho`.
-///
-/// `∂q/∂η = ∇ₓ(L_f η) · (∂Φ/∂x)⁻¹[:, ρ..n]` by the inverse-function theorem (`η̇ = L_f η` as
-/// `L_g η = 0`). With `ρ = n`, `η` is empty and `q_eta` is 0 × 0.
-pub fn coordinates<P, Z, const N: usize>(
-    plant: &P,
-    eta: &Z,
-    x: &[f64; N],
-    rho: usize,
-) -> Coordinates
-where
-    P: ControlAffine<N>,
-    Z: InternalCoordinates<N>,
-{
-    assert!((1..=MAX_ORDER).contains(&rho));
-    let m = eta.count();
-    let out = Output(plant);
-    let phi_chain = lie_f(plant, &out, x, rho - 1);
-    let mut rows = lie_f_jacobian(plant, &out, x, rho - 1);
-    let mut phi: Vec<f64> = phi_chain[..rho].to_vec();
-    let g = plant.g(x);
-    let mut lg_eta = Vec::new();
-    let mut eta_dot = Vec::new();
-    let mut grad_lf_eta = Vec::new();
-    for j in 0..m {
-        let e = Eta(eta, j);
-        let r = lie_f_jacobian(plant, &e, x, 1);
-        let c = lie_f(plant, &e, x, 1);
-        phi.push(c[0]);
-        eta_dot.push(c[1]);
-        lg_eta.push(r[0].iter().zip(&g).map(|(a, b)| a * b).sum());
-        rows.push(r[0]);
-        grad_lf_eta.push(r[1]);
-    }
-    let n = plant.n();
-    let jac = DMatrix::from_fn(rows.len(), n, |i, k| rows[i][k]);
-    let (det, condition, q_eta) = if jac.nrows() == n {
-        let det = jac.determinant();
-        let sv = jac.clone().svd(false, false).singular_values;
-        let (smax, smin) = (sv.max(), sv.min());
-        let condition = if smin > 0.0 {
-            smax / smin
-        } else {
-            f64::INFINITY
-        };
-        let q = match jac.clone().try_inverse() {
-            Some(inv) => {
-                let gl = DMatrix::from_fn(m, n, |j, k| grad_lf_eta[j][k]);
-                gl * inv.columns(rho, m)
-            }
-            None => DMatrix::from_element(m, m, f64::NAN),
-        };
-        (det, condition, q)
-    } else {
-        (
-            f64::NAN,
-            f64::INFINITY,
-            DMatrix::from_element(m, m, f64::NAN),
-        )
-    };
-    Coordinates {
-        phi,
-        jacobian: jac,
-        det,
-        condition,
-        lg_eta,
-        eta_dot,
-        q_eta,
-    }
-}
-
-/// No internal coordinates (for `ρ = n`).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct NoInternal;
-
-impl<const N: usize> InternalCoordinates<N> for NoInternal {
-    fn count(&self) -> usize {
-        0
-    }
-    fn eta<D: Scalar>(&self, _x: &[D; N], _j: usize) -> D {
-        unreachable!("no internal coordinates")
-    }
-}
-
-/// Eigenvalues of a square matrix (complex, unsorted).
-pub fn eigenvalues(m: &DMatrix<f64>) -> Vec<Complex<f64>> {
-    if m.nrows() == 0 {
-        return Vec::new();
-    }
-    m.complex_eigenvalues().iter().copied().collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::normal_form::tests_common::rel;
     use crate::plant::model::MAX_STATES;
     use crate::plant::{ArmParams, FlexArm, ModelPlant};
     use proptest::prelude::*;
@@ -503,20 +383,6 @@ mod tests {
         assert_eq!((fields_at(3), fields_at(2)), (6, 4));
     }
 
-    struct MotorAngle;
-    impl InternalCoordinates<4> for MotorAngle {
-        fn count(&self) -> usize {
-            1
-        }
-        fn eta<D: Scalar>(&self, x: &[D; 4], _j: usize) -> D {
-            x[2]
-        }
-    }
-
-    fn rel(a: f64, b: f64) -> f64 {
-        (a - b).abs() / b.abs().max(1e-300)
-    }
-
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(100))]
 
@@ -534,7 +400,6 @@ mod tests {
             prop_assert!(rel(e.alpha, h.alpha) < 1e-12);
             prop_assert!(rel(e.beta, h.beta) < 1e-12 || (e.beta - h.beta).abs() < 1e-12);
         }
-
     }
 
     /// The paper's printed controllers (48) and (50) differ from the engine's
@@ -552,22 +417,5 @@ mod tests {
         let nf = Engine::<_, 4, 3>::new(a).normal_form(&x);
         let w = (r - nf.beta) / nf.alpha;
         assert!(rel(w_paper_50(&a)(&x, r), w) > 1e-2);
-    }
-
-    /// The engine reproduces docs/errata.md part B's determinants and the zero dynamics' pole −k_e/b.
-    #[test]
-    fn arm_coordinates() {
-        let x = [0.4, -0.3, 0.2, 0.1];
-        let a = FlexArm::new(ArmParams::paper(0.0)).unwrap();
-        let c = coordinates(&a, &NoInternal, &x, 4);
-        assert!(rel(c.det, (10.0f64 / 1.5).powi(2)) < 1e-12);
-        let a = FlexArm::new(ArmParams::paper(0.07)).unwrap();
-        let c = coordinates(&a, &MotorAngle, &x, 3);
-        assert!(rel(c.det, -0.07 / 1.5) < 1e-12, "{}", c.det);
-        assert!(c.lg_eta[0].abs() < 1e-15);
-        assert!((c.eta_dot[0] - x[3]).abs() < 1e-15);
-        assert!(rel(c.q_eta[(0, 0)], -10.0 / 0.07) < 1e-10, "{}", c.q_eta);
-        let xi = [c.phi[0], c.phi[1], c.phi[2]];
-        assert!((a.zero_dynamics(&xi, c.phi[3]) - c.eta_dot[0]).abs() < 1e-12);
     }
 }

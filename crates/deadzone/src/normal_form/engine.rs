@@ -1,25 +1,13 @@
-//! Feedback linearization computed from the plant itself: relative degree, the normal form
-//! `ξ = T(x)`, `α(x) = L_g L_f^{ρ−1} h`, `β(x) = L_f^ρ h`, the Jacobian `∂T/∂x`, and the zero
-//! dynamics for `ρ < n` (paper Section 2, eqs. (5)-(9)). Nothing is derived by hand: every
-//! quantity comes from [`crate::lie`].
-
-mod degree;
-#[cfg(test)]
-mod tests_common;
-mod zero_dynamics;
+//! The feedback-linearization engine (paper Section 2, eqs. (5)-(9)): [`Engine`], the
+//! [`Linearization`] of relative degree `R` of any plant, computed from the plant itself. One
+//! chain of Lie derivatives ([`crate::lie`]) gives the normal form `ξ = T(x) = [L_f^k h]_{k<R}`,
+//! `β(x) = L_f^R h` and `α(x) = L_g L_f^{R−1} h`, evaluated over dual numbers or traced once
+//! into one program in `f64` ([`Engine::compiled`]) that gives the same values bit for bit.
 
 use crate::expr::Program;
 use crate::lie::{fields_at, lie_f_and_g, normal_form_program, Output};
-pub use crate::plant::InternalCoordinates;
 use crate::plant::{ControlAffine, Linearization, NormalForm};
-pub use degree::{
-    relative_degree, relative_degree_near, PointDegree, RelativeDegreeError, NEIGHBOURHOOD,
-    NEIGHBOURS,
-};
-pub use zero_dynamics::{coordinates, eigenvalues, Coordinates, NoInternal};
-
-/// The highest relative degree the engine linearizes: the core's.
-pub use deadzone_core::MAX_RELATIVE_DEGREE;
+use deadzone_core::MAX_RELATIVE_DEGREE;
 
 /// The feedback-linearization engine: [`Linearization`] of relative degree `R` for any plant.
 ///
@@ -48,7 +36,8 @@ pub struct Engine<P, const N: usize, const R: usize> {
 }
 
 impl<P: ControlAffine<N>, const N: usize, const R: usize> Engine<P, N, R> {
-    /// The engine for `plant`, of relative degree `R` (check it with [`relative_degree`]).
+    /// The engine for `plant`, of relative degree `R` (check it with
+    /// [`relative_degree`](crate::normal_form::relative_degree)).
     ///
     /// # Panics
     /// If `R` is 0, larger than `N` or than [`MAX_RELATIVE_DEGREE`].
@@ -148,6 +137,7 @@ fn compiled_normal_form<P: ControlAffine<N>, const N: usize, const R: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::normal_form::degree::relative_degree_near;
     use crate::normal_form::tests_common::rel;
     use crate::plant::model::MAX_STATES;
     use crate::plant::{ArmParams, FlexArm, ModelPlant};

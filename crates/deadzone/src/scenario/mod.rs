@@ -14,7 +14,8 @@
 //! - `validate`: the checks of every field;
 //! - [`variable`]: a numeric field named by its path, set by sweeps and Monte Carlo studies;
 //! - `resolve`: the design of each run, into the typed [`spec::RunSpec`] (its JSON form is
-//!   [`spec_file`]).
+//!   [`spec_file`]), with `resolve/robust`: the `[robust]` and `[pid]` tables, into the
+//!   run's [`RobustDesign`].
 //!
 //! ```toml
 //! name = "main"

@@ -1,21 +1,13 @@
-//! Feedback linearization computed from the plant itself: relative degree, the normal form
-//! `ξ = T(x)`, `α(x) = L_g L_f^{ρ−1} h`, `β(x) = L_f^ρ h`, the Jacobian `∂T/∂x`, and the zero
-//! dynamics for `ρ < n` (paper Section 2, eqs. (5)-(9)). Nothing is derived by hand: every
-//! quantity comes from [`crate::lie`].
-
-use nalgebra::{Complex, DMatrix};
+//! The feedback-linearization engine (paper Section 2, eqs. (5)-(9)): [`Engine`], the
+//! [`Linearization`] of relative degree `R` of any plant, computed from the plant itself. One
+//! chain of Lie derivatives ([`crate::lie`]) gives the normal form `ξ = T(x) = [L_f^k h]_{k<R}`,
+//! `β(x) = L_f^R h` and `α(x) = L_g L_f^{R−1} h`, evaluated over dual numbers or traced once
+//! into one program in `f64` ([`Engine::compiled`]) that gives the same values bit for bit.
 
 use crate::expr::Program;
-use crate::lie::{
-    fields_at, lie_f, lie_f_and_g, lie_f_jacobian, normal_form_program, Output, ScalarField,
-    MAX_ORDER,
-};
-pub use crate::plant::InternalCoordinates;
-use crate::plant::{ControlAffine, Linearization, ModelPlant, NormalForm};
-use crate::scalar::Scalar;
-
-/// The highest relative degree the engine linearizes: the core's.
-pub use deadzone_core::MAX_RELATIVE_DEGREE;
+use crate::lie::{fields_at, lie_f_and_g, normal_form_program, Output};
+use crate::plant::{ControlAffine, Linearization, NormalForm};
+use deadzone_core::MAX_RELATIVE_DEGREE;
 
 /// The feedback-linearization engine: [`Linearization`] of relative degree `R` for any plant.
 ///
@@ -44,7 +36,8 @@ pub struct Engine<P, const N: usize, const R: usize> {
 }
 
 impl<P: ControlAffine<N>, const N: usize, const R: usize> Engine<P, N, R> {
-    /// The engine for `plant`, of relative degree `R` (check it with [`relative_degree`]).
+    /// The engine for `plant`, of relative degree `R` (check it with
+    /// [`relative_degree`](crate::normal_form::relative_degree)).
     ///
     /// # Panics
     /// If `R` is 0, larger than `N` or than [`MAX_RELATIVE_DEGREE`].
@@ -141,327 +134,13 @@ fn compiled_normal_form<P: ControlAffine<N>, const N: usize, const R: usize>(
     }
 }
 
-/// Why the relative degree is not defined at a point.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum RelativeDegreeError {
-    /// `L_g L_f^k h` vanishes for every `k < min(n, MAX_RELATIVE_DEGREE)`.
-    #[error(
-        "the relative degree is not defined at x = {}: L_g L_f^k h = 0 for every k < {checked} \
-         (the input does not reach the output there, or only through order > {max})",
-        crate::format::vector(x),
-        max = MAX_RELATIVE_DEGREE
-    )]
-    Undefined {
-        /// The state.
-        x: Vec<f64>,
-        /// How many orders were checked.
-        checked: usize,
-    },
-    /// A lower term `L_g L_f^k h` (`k < ρ − 1`) vanishes at `x0` but not at a point nearby: the
-    /// relative degree is `k + 1` arbitrarily close to `x0`, so it is not defined at `x0`.
-    #[error(
-        "the relative degree is not defined at x0 = {}: L_g L_f^{k} h vanishes there but is {} at x = {} nearby, so the input reaches the output at order {order} arbitrarily close to x0 (the linearizing law is singular at x0)",
-        crate::format::vector(x0), crate::format::number(*value), crate::format::vector(at),
-        order = k + 1
-    )]
-    NotDefinedNear {
-        /// The state.
-        x0: Vec<f64>,
-        /// The order `k` of the term that vanishes only at `x0`.
-        k: usize,
-        /// A nearby state where it does not vanish.
-        at: Vec<f64>,
-        /// `L_g L_f^k h` there.
-        value: f64,
-    },
-}
-
-/// The neighbourhood [`relative_degree_near`] checks: `x0 ± NEIGHBOURHOOD · scale`.
-pub const NEIGHBOURHOOD: f64 = 1e-3;
-
-/// How many points around `x0` [`relative_degree_near`] checks.
-pub const NEIGHBOURS: usize = 16;
-
-/// The relative degree at one state.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PointDegree {
-    /// `ρ`: the first `k + 1` with `L_g L_f^k h ≠ 0`.
-    pub rho: usize,
-    /// `L_g L_f^k h(x)` for `k < ρ` (the last one is `α(x)`).
-    pub lg_lf: Vec<f64>,
-    /// The size of the terms `|∂(L_f^k h)/∂x_i g_i|` summed, per `k`, against which a value
-    /// counts as zero (relative tolerance).
-    pub scale: Vec<f64>,
-}
-
-/// The relative degree at `x`: the first `ρ` with `|L_g L_f^{ρ−1} h| > rel_tol · Σᵢ|∂ᵢ(L_f^{ρ−1} h) gᵢ|`.
-///
-/// The tolerance is relative to the terms of the sum, so a value that is zero up to rounding
-/// (a cancellation) counts as zero.
-pub fn relative_degree<P: ControlAffine<N>, const N: usize>(
-    plant: &P,
-    x: &[f64; N],
-    rel_tol: f64,
-) -> Result<PointDegree, RelativeDegreeError> {
-    let n = plant.n();
-    let kmax = n.min(MAX_RELATIVE_DEGREE);
-    let mut lg_lf = Vec::new();
-    let mut scale = Vec::new();
-    for (k, (value, size)) in lg_lf_terms(plant, x, kmax).into_iter().enumerate() {
-        lg_lf.push(value);
-        scale.push(size);
-        if is_nonzero(value, size, rel_tol) {
-            return Ok(PointDegree {
-                rho: k + 1,
-                lg_lf,
-                scale,
-            });
-        }
-    }
-    Err(RelativeDegreeError::Undefined {
-        x: x[..n].to_vec(),
-        checked: kmax,
-    })
-}
-
-/// `(L_g L_f^k h(x), Σᵢ|∂ᵢ(L_f^k h) gᵢ|)` for `k < count`.
-fn lg_lf_terms<P: ControlAffine<N>, const N: usize>(
-    plant: &P,
-    x: &[f64; N],
-    count: usize,
-) -> Vec<(f64, f64)> {
-    if count == 0 {
-        return Vec::new();
-    }
-    let rows = lie_f_jacobian(plant, &Output(plant), x, count - 1);
-    let g = plant.g(x);
-    rows.iter()
-        .map(|row| {
-            let value: f64 = row.iter().zip(&g).map(|(a, b)| a * b).sum();
-            let size: f64 = row.iter().zip(&g).map(|(a, b)| (a * b).abs()).sum();
-            (value, size)
-        })
-        .collect()
-}
-
-/// Whether `value` is nonzero beyond rounding of terms of total size `size`.
-fn is_nonzero(value: f64, size: f64, rel_tol: f64) -> bool {
-    size > 0.0 && value.abs() > rel_tol * size
-}
-
-/// The relative degree at `x0`, which is defined only when it holds on a neighbourhood: the
-/// terms `L_g L_f^k h`, `k < ρ − 1`, that vanish at `x0` must vanish at the points around it
-/// too ([`NEIGHBOURS`] points of `x0 ± NEIGHBOURHOOD · scale`, every component perturbed).
-/// A term that vanishes only at the point (`L_g h = x₁` at `x₁ = 0`) gives
-/// [`RelativeDegreeError::NotDefinedNear`]; at such a point the test at one state alone
-/// ([`relative_degree`]) reports a relative degree that is too high. Points where the plant
-/// does not evaluate to finite numbers are skipped.
-pub fn relative_degree_near<P: ControlAffine<N>, const N: usize>(
-    plant: &P,
-    x0: &[f64; N],
-    scale: &[f64; N],
-    rel_tol: f64,
-) -> Result<PointDegree, RelativeDegreeError> {
-    let at = relative_degree(plant, x0, rel_tol)?;
-    let n = plant.n();
-    for x in neighbours(x0, scale, n) {
-        for (k, (value, size)) in lg_lf_terms(plant, &x, at.rho - 1).into_iter().enumerate() {
-            if value.is_finite() && size.is_finite() && is_nonzero(value, size, rel_tol) {
-                return Err(RelativeDegreeError::NotDefinedNear {
-                    x0: x0[..n].to_vec(),
-                    k,
-                    at: x[..n].to_vec(),
-                    value,
-                });
-            }
-        }
-    }
-    Ok(at)
-}
-
-/// [`NEIGHBOURS`] points `x0 + NEIGHBOURHOOD · scale ∘ s_j`: `s_j` from the Halton sequence,
-/// with every component's size in `[0.5, 1]` (so that products of components, as in
-/// `L_g L_f² h = 2B x₁x₄`, are nonzero) and both signs. Components from the plant's `n` on
-/// stay 0 ([`ControlAffine::n`]).
-fn neighbours<const N: usize>(
-    x0: &[f64; N],
-    scale: &[f64; N],
-    n: usize,
-) -> impl Iterator<Item = [f64; N]> {
-    const PRIMES: [u64; 8] = [2, 3, 5, 7, 11, 13, 17, 19];
-    let (x0, scale) = (*x0, *scale);
-    (1..=NEIGHBOURS as u64).map(move |j| {
-        core::array::from_fn(|i| {
-            if i >= n {
-                return 0.0;
-            }
-            let u = radical_inverse(j, PRIMES[i % PRIMES.len()]) - 0.5;
-            let s = u.signum() * (0.5 + u.abs());
-            let delta = NEIGHBOURHOOD * scale[i].abs().max(x0[i].abs()).max(f64::MIN_POSITIVE);
-            x0[i] + delta * s
-        })
-    })
-}
-
-/// The van der Corput radical inverse of `j` in `base`, in `[0, 1)`.
-fn radical_inverse(mut j: u64, base: u64) -> f64 {
-    let (mut inv, mut f) = (0.0, 1.0 / base as f64);
-    while j > 0 {
-        inv += (j % base) as f64 * f;
-        j /= base;
-        f /= base as f64;
-    }
-    inv
-}
-
-struct Eta<'a, Z>(&'a Z, usize);
-
-impl<Z: InternalCoordinates<N>, const N: usize> ScalarField<N> for Eta<'_, Z> {
-    fn eval<D: Scalar>(&self, x: &[D; N]) -> D {
-        self.0.eta(x, self.1)
-    }
-}
-
-/// The coordinates `Φ(x) = [ξ; η]`, their Jacobian, and the zero dynamics at a state.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Coordinates {
-    /// `Φ(x) = [ξ; η]`.
-    pub phi: Vec<f64>,
-    /// `∂Φ/∂x` (n × n).
-    pub jacobian: DMatrix<f64>,
-    /// `det ∂Φ/∂x`.
-    pub det: f64,
-    /// The 2-norm condition number of `∂Φ/∂x` (∞ if singular).
-    pub condition: f64,
-    /// `L_g η_j(x)` (must vanish).
-    pub lg_eta: Vec<f64>,
-    /// `η̇ = q(ξ, η) = L_f η(x)` at this state.
-    pub eta_dot: Vec<f64>,
-    /// `∂q/∂η` ((n−ρ) × (n−ρ)): the linearization of the internal dynamics.
-    pub q_eta: DMatrix<f64>,
-}
-
-/// `Φ(x) = [ξ; η]`, `∂Φ/∂x`, `L_g η`, `L_f η` and `∂q/∂η` at `x` for relative degree `rho`.
-///
-/// `∂q/∂η = ∇ₓ(L_f η) · (∂Φ/∂x)⁻¹[:, ρ..n]` by the inverse-function theorem (`η̇ = L_f η` as
-/// `L_g η = 0`). With `ρ = n`, `η` is empty and `q_eta` is 0 × 0.
-pub fn coordinates<P, Z, const N: usize>(
-    plant: &P,
-    eta: &Z,
-    x: &[f64; N],
-    rho: usize,
-) -> Coordinates
-where
-    P: ControlAffine<N>,
-    Z: InternalCoordinates<N>,
-{
-    assert!((1..=MAX_ORDER).contains(&rho));
-    let m = eta.count();
-    let out = Output(plant);
-    let phi_chain = lie_f(plant, &out, x, rho - 1);
-    let mut rows = lie_f_jacobian(plant, &out, x, rho - 1);
-    let mut phi: Vec<f64> = phi_chain[..rho].to_vec();
-    let g = plant.g(x);
-    let mut lg_eta = Vec::new();
-    let mut eta_dot = Vec::new();
-    let mut grad_lf_eta = Vec::new();
-    for j in 0..m {
-        let e = Eta(eta, j);
-        let r = lie_f_jacobian(plant, &e, x, 1);
-        let c = lie_f(plant, &e, x, 1);
-        phi.push(c[0]);
-        eta_dot.push(c[1]);
-        lg_eta.push(r[0].iter().zip(&g).map(|(a, b)| a * b).sum());
-        rows.push(r[0]);
-        grad_lf_eta.push(r[1]);
-    }
-    let n = plant.n();
-    let jac = DMatrix::from_fn(rows.len(), n, |i, k| rows[i][k]);
-    let (det, condition, q_eta) = if jac.nrows() == n {
-        let det = jac.determinant();
-        let sv = jac.clone().svd(false, false).singular_values;
-        let (smax, smin) = (sv.max(), sv.min());
-        let condition = if smin > 0.0 {
-            smax / smin
-        } else {
-            f64::INFINITY
-        };
-        let q = match jac.clone().try_inverse() {
-            Some(inv) => {
-                let gl = DMatrix::from_fn(m, n, |j, k| grad_lf_eta[j][k]);
-                gl * inv.columns(rho, m)
-            }
-            None => DMatrix::from_element(m, m, f64::NAN),
-        };
-        (det, condition, q)
-    } else {
-        (
-            f64::NAN,
-            f64::INFINITY,
-            DMatrix::from_element(m, m, f64::NAN),
-        )
-    };
-    Coordinates {
-        phi,
-        jacobian: jac,
-        det,
-        condition,
-        lg_eta,
-        eta_dot,
-        q_eta,
-    }
-}
-
-/// No internal coordinates (for `ρ = n`).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct NoInternal;
-
-impl<const N: usize> InternalCoordinates<N> for NoInternal {
-    fn count(&self) -> usize {
-        0
-    }
-    fn eta<D: Scalar>(&self, _x: &[D; N], _j: usize) -> D {
-        unreachable!("no internal coordinates")
-    }
-}
-
-impl ModelPlant {
-    /// The relative degree at `x`, checked on the neighbourhood `x ± NEIGHBOURHOOD · scale`
-    /// (see [`relative_degree_near`]), or at the point alone with `None`.
-    ///
-    /// # Panics
-    /// If `x` or `scale` does not have `n` entries.
-    pub fn relative_degree_at(
-        &self,
-        x: &[f64],
-        scale: Option<&[f64]>,
-        rel_tol: f64,
-    ) -> Result<PointDegree, RelativeDegreeError> {
-        assert_eq!(x.len(), self.n(), "x must have n entries");
-        let x = self.state(x);
-        match scale {
-            Some(scale) => {
-                assert_eq!(scale.len(), self.n(), "scale must have n entries");
-                relative_degree_near(self, &x, &self.state(scale), rel_tol)
-            }
-            None => relative_degree(self, &x, rel_tol),
-        }
-    }
-}
-
-/// Eigenvalues of a square matrix (complex, unsorted).
-pub fn eigenvalues(m: &DMatrix<f64>) -> Vec<Complex<f64>> {
-    if m.nrows() == 0 {
-        return Vec::new();
-    }
-    m.complex_eigenvalues().iter().copied().collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::normal_form::degree::relative_degree_near;
+    use crate::normal_form::tests_common::rel;
     use crate::plant::model::MAX_STATES;
-    use crate::plant::{ArmParams, FlexArm};
+    use crate::plant::{ArmParams, FlexArm, ModelPlant};
     use proptest::prelude::*;
 
     /// States to compare at: ordinary ones, large, negative zero and non-finite.
@@ -694,20 +373,6 @@ mod tests {
         assert_eq!((fields_at(3), fields_at(2)), (6, 4));
     }
 
-    struct MotorAngle;
-    impl InternalCoordinates<4> for MotorAngle {
-        fn count(&self) -> usize {
-            1
-        }
-        fn eta<D: Scalar>(&self, x: &[D; 4], _j: usize) -> D {
-            x[2]
-        }
-    }
-
-    fn rel(a: f64, b: f64) -> f64 {
-        (a - b).abs() / b.abs().max(1e-300)
-    }
-
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(100))]
 
@@ -724,15 +389,6 @@ mod tests {
             for k in 0..3 { prop_assert!(rel(e.xi[k], h.xi[k]) < 1e-12 || (e.xi[k] - h.xi[k]).abs() < 1e-14); }
             prop_assert!(rel(e.alpha, h.alpha) < 1e-12);
             prop_assert!(rel(e.beta, h.beta) < 1e-12 || (e.beta - h.beta).abs() < 1e-12);
-        }
-
-        /// Relative degree 4 without damping and 3 with, at any state.
-        #[test]
-        fn arm_relative_degree(x in prop::array::uniform4(-3.0f64..3.0)) {
-            let a = FlexArm::new(ArmParams::paper(0.0)).unwrap();
-            prop_assert_eq!(relative_degree(&a, &x, 1e-9).unwrap().rho, 4);
-            let a = FlexArm::new(ArmParams::paper(0.07)).unwrap();
-            prop_assert_eq!(relative_degree(&a, &x, 1e-9).unwrap().rho, 3);
         }
     }
 
@@ -751,44 +407,5 @@ mod tests {
         let nf = Engine::<_, 4, 3>::new(a).normal_form(&x);
         let w = (r - nf.beta) / nf.alpha;
         assert!(rel(w_paper_50(&a)(&x, r), w) > 1e-2);
-    }
-
-    /// The engine reproduces docs/errata.md part B's determinants and the zero dynamics' pole −k_e/b.
-    #[test]
-    fn arm_coordinates() {
-        let x = [0.4, -0.3, 0.2, 0.1];
-        let a = FlexArm::new(ArmParams::paper(0.0)).unwrap();
-        let c = coordinates(&a, &NoInternal, &x, 4);
-        assert!(rel(c.det, (10.0f64 / 1.5).powi(2)) < 1e-12);
-        let a = FlexArm::new(ArmParams::paper(0.07)).unwrap();
-        let c = coordinates(&a, &MotorAngle, &x, 3);
-        assert!(rel(c.det, -0.07 / 1.5) < 1e-12, "{}", c.det);
-        assert!(c.lg_eta[0].abs() < 1e-15);
-        assert!((c.eta_dot[0] - x[3]).abs() < 1e-15);
-        assert!(rel(c.q_eta[(0, 0)], -10.0 / 0.07) < 1e-10, "{}", c.q_eta);
-        let xi = [c.phi[0], c.phi[1], c.phi[2]];
-        assert!((a.zero_dynamics(&xi, c.phi[3]) - c.eta_dot[0]).abs() < 1e-12);
-    }
-
-    /// h = x₃ has no input path through orders < 4 in a chain of 3 integrators fed... here:
-    /// a plant whose input never reaches the output.
-    #[test]
-    fn undefined_relative_degree() {
-        struct Blind;
-        impl ControlAffine<2> for Blind {
-            fn f<D: Scalar>(&self, x: &[D; 2]) -> [D; 2] {
-                [-x[0], x[0] - x[1]]
-            }
-            fn g<D: Scalar>(&self, _x: &[D; 2]) -> [D; 2] {
-                [D::from(0.0), D::from(1.0)]
-            }
-            fn h<D: Scalar>(&self, x: &[D; 2]) -> D {
-                x[0]
-            }
-        }
-        assert!(matches!(
-            relative_degree(&Blind, &[0.3, 0.2], 1e-9),
-            Err(RelativeDegreeError::Undefined { checked: 2, .. })
-        ));
     }
 }

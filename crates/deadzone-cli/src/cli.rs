@@ -49,6 +49,10 @@ pub(crate) enum Command {
         /// the box `[analysis] lo, hi`.
         #[arg(long)]
         along_trajectory: bool,
+        /// Print the analysis as JSON (a list of `{"plant", "analysis"}`, every number to the
+        /// bit, the verdict as `applies`, `kind`, `reason`) instead of the report.
+        #[arg(long)]
+        json: bool,
     },
     /// Compare the adaptive fuzzy compensator with the baselines on one scenario: no
     /// deadzone, uncompensated, fixed inverse with the true and with the nominal widths, and

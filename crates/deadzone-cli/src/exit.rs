@@ -6,8 +6,9 @@ Exit codes:
   0  success
   1  an internal error (a bug: please report it)
   2  bad input: a command-line argument, a scenario file that does not parse or has an
-     impossible value, a plant the method does not apply to (the analysis verdict), or an
-     output folder refused (another study's records, a lock held by another process)
+     impossible value, a plant the method does not apply to (the analysis verdict; analyze
+     prints it and exits 2), or an output folder refused (another study's records, a lock
+     held by another process)
   3  I/O failure: a file or folder that cannot be read or written
   4  a run diverged or stopped early (run, paper: any run; sweep, montecarlo, merge:
      every run, or more than --max-failed-share of them); outputs are still written";
@@ -45,6 +46,25 @@ impl std::fmt::Display for RunsFailed {
 
 impl std::error::Error for RunsFailed {}
 
+/// Plants the method does not apply to, by the analysis `deadzone analyze` printed: the
+/// command exits with [`Exit::Input`], as a run of such a plant would be refused.
+#[derive(Debug)]
+pub(crate) struct NotApplicable {
+    /// Each plant and its verdict in words.
+    pub(crate) verdicts: Vec<(String, String)>,
+}
+
+impl std::fmt::Display for NotApplicable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let each: Vec<String> = (self.verdicts.iter())
+            .map(|(plant, verdict)| format!("{plant}: {verdict}"))
+            .collect();
+        write!(f, "the method is not established for {}", each.join("; "))
+    }
+}
+
+impl std::error::Error for NotApplicable {}
+
 /// The exit code of an error: the first error of its chain (outermost first) that is one of
 /// the library's typed errors decides; an error nothing classifies is internal.
 pub(crate) fn classify(e: &anyhow::Error) -> Exit {
@@ -54,6 +74,9 @@ pub(crate) fn classify(e: &anyhow::Error) -> Exit {
     for cause in e.chain() {
         if cause.is::<RunsFailed>() {
             return Exit::RunFailed;
+        }
+        if cause.is::<NotApplicable>() {
+            return Exit::Input;
         }
         if cause.is::<ScenarioError>()
             || cause.is::<UnknownMetric>()

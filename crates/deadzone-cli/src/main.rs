@@ -34,7 +34,8 @@ fn real_main() -> Result<()> {
         Command::Analyze {
             plant,
             along_trajectory,
-        } => commands::analyze::analyze(plant, along_trajectory),
+            json,
+        } => commands::analyze::analyze(plant, along_trajectory, json),
         Command::Compare { file, out } => commands::compare::compare(file, out),
         Command::Sweep {
             file,

@@ -511,6 +511,42 @@ fn analyze_gives_a_verdict() {
     assert!(t.contains("verdict: the method applies: partial feedback linearization"));
 }
 
+/// `analyze --json`: every number to the bit and the verdict as data; a plant the method
+/// does not apply to exits 2 (as a run of it would be refused), with the report printed.
+#[test]
+fn analyze_json_reads_back_and_a_verdict_gates() {
+    let o = deadzone(&["analyze", "flexdamp", "--json"]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let a = &v[0];
+    assert_eq!(
+        (a["plant"].as_str(), a["rho"].as_u64()),
+        (Some("flexdamp"), Some(3))
+    );
+    // α(x0) with all its digits, not the report's six (0.233333).
+    assert_eq!(a["alpha"].as_f64(), Some(0.23333333333333334));
+    assert_eq!(a["verdict"]["applies"], true);
+    assert_eq!(a["verdict"]["kind"], "partial_stable");
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/cartpole.toml");
+    for json in [false, true] {
+        let mut args = vec!["analyze", file.to_str().unwrap()];
+        if json {
+            args.push("--json");
+        }
+        let o = deadzone(&args);
+        assert_eq!(code(&o), 2, "{}", text(&o.stderr));
+        let e = text(&o.stderr);
+        assert!(e.contains("cartpole: does not apply"), "{e}");
+        if json {
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+            assert_eq!(v[0]["verdict"]["kind"], "not_applicable");
+            assert!(v[0]["verdict"]["reason"].is_string());
+        } else {
+            assert!(text(&o.stdout).contains("does not apply"));
+        }
+    }
+}
+
 // ---- Study folders: records that round-trip, identity, lock, temp files, kills. ----
 
 /// A short Monte Carlo study whose draws of `plant.I` are sometimes negative, so that some

@@ -3,11 +3,16 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use deadzone::analysis::AnalysisJson;
 use deadzone::scenario::Scenario;
 
 use super::{load, to_stdout};
+use crate::exit::NotApplicable;
 
-pub(crate) fn analyze(plant: String, along_trajectory: bool) -> Result<()> {
+/// Prints the analysis of `plant` (as JSON with `json`), and exits with
+/// [`Exit::Input`](crate::exit::Exit::Input) when the method does not apply to one of its
+/// plants or the analysis cannot decide, so that a script can gate on it.
+pub(crate) fn analyze(plant: String, along_trajectory: bool, json: bool) -> Result<()> {
     let scenario = match plant.as_str() {
         "flex" | "flexdamp" | "arm" => {
             let mut s = Scenario::main();
@@ -22,8 +27,24 @@ pub(crate) fn analyze(plant: String, along_trajectory: bool) -> Result<()> {
         scenario.analyze()
     }
     .with_context(|| format!("cannot analyse {plant}"))?;
-    for (name, a) in reports {
-        to_stdout(&format!("== {name}\n{a}\n\n"));
+    if json {
+        let all: Vec<AnalysisJson> = (reports.iter())
+            .map(|(name, a)| AnalysisJson::of(name, a))
+            .collect();
+        let text = serde_json::to_string_pretty(&all).context("cannot write the JSON")?;
+        to_stdout(&format!("{text}\n"));
+    } else {
+        for (name, a) in &reports {
+            to_stdout(&format!("== {name}\n{a}\n\n"));
+        }
     }
-    Ok(())
+    let verdicts: Vec<(String, String)> = (reports.iter())
+        .filter(|(_, a)| !a.verdict.applies())
+        .map(|(name, a)| (name.clone(), a.verdict.to_string()))
+        .collect();
+    if verdicts.is_empty() {
+        Ok(())
+    } else {
+        Err(NotApplicable { verdicts }.into())
+    }
 }

@@ -13,6 +13,8 @@ use crate::output::Real;
 /// An [`Analysis`] as JSON (see the module).
 #[derive(Debug, Serialize)]
 pub struct AnalysisJson {
+    /// The plant analysed (the arm's case, or the model's name).
+    pub plant: String,
     /// The number of states `n`.
     pub n: usize,
     /// The state analysed, `x0`.
@@ -103,10 +105,12 @@ impl From<&Verdict> for VerdictJson {
     }
 }
 
-impl From<&Analysis> for AnalysisJson {
-    fn from(a: &Analysis) -> Self {
+impl AnalysisJson {
+    /// The analysis `a` of the plant named `plant`.
+    pub fn of(plant: &str, a: &Analysis) -> Self {
         let r = &a.region;
         Self {
+            plant: plant.to_string(),
             n: a.n,
             x0: reals(&a.x0),
             rho: a.rho,
@@ -150,7 +154,7 @@ mod tests {
     #[test]
     fn numbers_read_back_to_the_same_bits() {
         let (_, a) = Scenario::main().analyze().unwrap().remove(0);
-        let text = serde_json::to_string(&AnalysisJson::from(&a)).unwrap();
+        let text = serde_json::to_string(&AnalysisJson::of("flex", &a)).unwrap();
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         let bits = |v: &serde_json::Value| v.as_f64().unwrap().to_bits();
         assert_eq!(bits(&v["alpha"]), a.alpha.to_bits());
@@ -159,6 +163,7 @@ mod tests {
         let lo = &v["region"]["alpha_range"][0];
         assert_eq!(bits(lo), a.region.alpha_range.0.to_bits());
         assert_eq!(v["rho"].as_u64(), a.rho.map(|r| r as u64));
+        assert_eq!(v["plant"], "flex");
         assert_eq!(v["verdict"]["applies"], serde_json::Value::Bool(true));
         assert_eq!(v["verdict"]["kind"], "full");
         assert!(v["verdict"]["reason"].is_null());

@@ -23,13 +23,15 @@ mod generic;
 mod legend;
 mod render;
 mod runs;
+mod zoom;
 
 pub use case_run::CaseRun;
 pub use generic::{
     bands_plot, heat_map, histogram, histogram_marked, line_plot, log_line_plot, LOG_FLOOR,
 };
 pub use render::WIDTH;
-pub use runs::{case_figure, zoom_figure};
+pub use runs::case_figure;
+pub use zoom::zoom_figure;
 
 /// Min/max envelope of the samples `(t[k], y[k])` with `t[k]` in `[t0, t1]`, one bucket per
 /// pixel column.

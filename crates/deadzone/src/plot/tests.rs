@@ -185,7 +185,7 @@ fn tick_labels_switch_to_scientific() {
 #[test]
 fn sign_change_after_transient() {
     let w = [1.0, -1.0, -1.0, -1.0, 2.0, 3.0];
-    assert_eq!(runs::first_sign_change(&w, 0), Some(1));
-    assert_eq!(runs::first_sign_change(&w, 2), Some(4));
-    assert_eq!(runs::first_sign_change(&w, 5), None);
+    assert_eq!(zoom::first_sign_change(&w, 0), Some(1));
+    assert_eq!(zoom::first_sign_change(&w, 2), Some(4));
+    assert_eq!(zoom::first_sign_change(&w, 5), None);
 }

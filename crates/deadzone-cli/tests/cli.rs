@@ -256,6 +256,12 @@ fn exit_codes_say_what_happened() {
     assert_eq!(code(&o), 2, "{}", text(&o.stderr));
     assert_eq!(code(&deadzone(&["run"])), 2);
     assert_eq!(code(&deadzone(&["paper", "--scenario", "nope"])), 2);
+    // A file that is not text does not parse: bad input, not I/O.
+    let latin1 = dir.join("latin1.toml");
+    std::fs::write(&latin1, b"name = \"caf\xe9\"\n").unwrap();
+    let o = deadzone(&["run", latin1.to_str().unwrap()]);
+    assert_eq!(code(&o), 2, "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("not UTF-8 text: the byte at offset 11"));
     // I/O: a file that cannot be read, an output folder that cannot be created.
     let o = deadzone(&["run", "/no/such/file.toml"]);
     assert_eq!(code(&o), 3, "{}", text(&o.stderr));

@@ -150,9 +150,10 @@ pub(crate) fn to_stdout(text: &str) {
 }
 
 pub(crate) fn load(file: &Path) -> Result<Scenario> {
-    let text = std::fs::read_to_string(file)
+    let bytes = std::fs::read(file)
         .with_context(|| format!("cannot read scenario file {}", file.display()))?;
-    Scenario::from_toml(&text).with_context(|| format!("invalid scenario file {}", file.display()))
+    Scenario::from_bytes(&bytes)
+        .with_context(|| format!("invalid scenario file {}", file.display()))
 }
 
 /// Loads a scenario file and checks that the method applies to its plant (the analysis

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use deadzone::study::{sweep, Metric, StudyKind};
 
-use super::{check_failures, load_applicable, report_study, run_study, summary_files};
+use super::{check_failures, load_applicable, report_study, run_study, summary_files, to_stdout};
 use crate::cli::StudyArgs;
 
 pub(crate) fn sweep(file: PathBuf, study: StudyArgs, metric: Metric) -> Result<()> {
@@ -18,6 +18,7 @@ pub(crate) fn sweep(file: PathBuf, study: StudyArgs, metric: Metric) -> Result<(
             sweep::write(folder.dir(), &scenario, &records, metric)
         })?;
         report_study(folder.dir(), files.len(), &records);
+        to_stdout(&deadzone::study::Failures::of(&records).markdown());
         check_failures(&records, study.max_failed_share)?;
     } else {
         check_failures(&records, study.max_failed_share)?;

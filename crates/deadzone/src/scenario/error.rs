@@ -110,6 +110,12 @@ pub enum ScenarioError {
     #[cfg(feature = "scenario-files")]
     #[error("{}", .0.to_string().trim_end())]
     Parse(#[source] toml::de::Error),
+    /// The file is not UTF-8 text.
+    #[error("not UTF-8 text: the byte at offset {offset} is not part of a UTF-8 character")]
+    NotText {
+        /// The offset of the first byte that is not.
+        offset: usize,
+    },
     /// The analysis says the method does not apply to the plant.
     #[error(
         "the method does not apply to {plant}: {reason} (deadzone analyze shows the analysis; \

@@ -94,6 +94,16 @@ pub use variable::{with_values, Variable};
 use crate::signals::Signals;
 
 impl Scenario {
+    /// Parses a scenario file given as bytes: [`ScenarioError::NotText`] if they are not
+    /// UTF-8, else as [`from_toml`](Self::from_toml).
+    #[cfg(feature = "scenario-files")]
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, ScenarioError> {
+        let text = std::str::from_utf8(bytes).map_err(|e| ScenarioError::NotText {
+            offset: e.valid_up_to(),
+        })?;
+        Self::from_toml(text)
+    }
+
     /// Parses a scenario file; unknown fields and wrong types are errors with line and column.
     #[cfg(feature = "scenario-files")]
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {

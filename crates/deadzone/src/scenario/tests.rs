@@ -147,3 +147,23 @@ fn exclusive_study_fields_are_refused_together() {
     assert_eq!(s.sweep[0].values(0).unwrap(), vec![1.0, 2.0, 4.0]);
     assert_eq!(Scenario::from_toml(&s.to_toml()).unwrap(), s);
 }
+
+/// A start beyond `sim.state_bound` is a field error, not a run that stops at `t = 0`; a
+/// name that is not ASCII is refused saying so; a file that is not UTF-8 is not text.
+#[test]
+fn a_start_beyond_the_bound_a_name_and_bytes_are_refused_by_field() {
+    let mut s = Scenario::main();
+    s.x0 = Some(vec![0.0, 0.0, 1e308, 0.0]);
+    let e = s.runs().unwrap_err().to_string();
+    assert!(
+        e.starts_with("x0[2]: |1e308| exceeds sim.state_bound = 1e6"),
+        "{e}"
+    );
+    let mut s = Scenario::main();
+    s.name = "関節_θ".into();
+    let e = s.runs().unwrap_err().to_string();
+    assert!(e.starts_with("name: ") && e.contains("ASCII"), "{e}");
+    let e = Scenario::from_bytes(b"name = \"caf\xe9\"").unwrap_err();
+    assert_eq!(e, ScenarioError::NotText { offset: 11 });
+    assert!(Scenario::from_bytes(b"name = \"cafe\"").is_ok());
+}

@@ -17,7 +17,7 @@ impl Scenario {
             return Err(invalid(
                 "name",
                 format!(
-                    "must be a non-empty word of letters, digits, '-' or '_', got {}",
+                    "must be a non-empty word of ASCII letters, digits, '-' or '_' (it names the output folder), got {}",
                     quoted(&self.name)
                 ),
             ));
@@ -138,7 +138,19 @@ impl Scenario {
                 ));
             }
             for (i, v) in x0.iter().enumerate() {
-                finite(FieldPath::new("x0").index(i), *v)?;
+                let field = FieldPath::new("x0").index(i);
+                finite(field.clone(), *v)?;
+                // The run would stop as diverged at t = 0 (sim.state_bound): say so here.
+                if v.abs() > self.sim.state_bound {
+                    return Err(invalid(
+                        field,
+                        format!(
+                            "|{}| exceeds sim.state_bound = {}: the run would stop at t = 0",
+                            number(*v),
+                            number(self.sim.state_bound)
+                        ),
+                    ));
+                }
             }
         }
         finite("reference.offset", self.reference.offset)?;
@@ -219,7 +231,7 @@ impl Scenario {
             return Err(invalid(
                 "model.name",
                 format!(
-                    "must be a word of letters, digits, '-' or '_', got {}",
+                    "must be a word of ASCII letters, digits, '-' or '_', got {}",
                     quoted(&model.name)
                 ),
             ));

@@ -38,6 +38,7 @@
 pub mod compare;
 mod csv;
 mod error;
+pub mod failures;
 pub mod folder;
 mod job;
 pub mod jsonl;
@@ -52,6 +53,7 @@ pub mod sweep;
 
 pub use csv::records_csv;
 pub use error::StudyError;
+pub use failures::Failures;
 pub use folder::{
     lock_holder, read_manifest, read_records, record_path, Identity, Manifest, Start, StudyFolder,
     StudyKind,

@@ -189,7 +189,11 @@ pub fn write(
             groups.push(g);
         }
     }
-    let value_of = |r: &RunRecord| r.metrics.as_ref().map_or(f64::NAN, |m| metric.of(m));
+    // A failed run's partial metric is no result: NaN, a gap in a line and a grey cell.
+    let value_of = |r: &RunRecord| match (&r.metrics, r.ok()) {
+        (Some(m), true) => metric.of(m),
+        _ => f64::NAN,
+    };
     match axes.len() {
         1 => {
             let data: Vec<(String, Vec<f64>, Vec<f64>)> = groups

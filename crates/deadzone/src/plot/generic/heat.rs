@@ -109,7 +109,16 @@ struct HeatMap<'a> {
     x_edges: Vec<f64>,
     y_edges: Vec<f64>,
     z: &'a [f64],
+    /// The colour bar's range, in `z` or in `log₁₀ z` ([`log`](Self::log)).
     z_range: (f64, f64),
+    /// Whether the colours follow `log₁₀ z` (positive values spanning more than two decades).
+    log: bool,
+}
+
+/// Positive values spanning more than two decades are coloured by their logarithm: a linear
+/// scale would give every value but the largest one colour.
+fn log_scale(lo: f64, hi: f64) -> bool {
+    lo > 0.0 && hi / lo > 100.0
 }
 
 impl Figure for HeatMap<'_> {
@@ -143,6 +152,7 @@ impl Figure for HeatMap<'_> {
         chart
             .draw_series(self.z.iter().enumerate().map(|(k, &z)| {
                 let (i, j) = (k % nx, k / nx);
+                let z = if self.log { z.log10() } else { z };
                 let c = if z.is_finite() {
                     viridis((z - z0) / (z1 - z0))
                 } else {
@@ -161,7 +171,9 @@ impl Figure for HeatMap<'_> {
             .right_y_label_area_size(Y_LABEL_AREA + 20)
             .build_cartesian_2d(0f64..1f64, z0..z1)
             .reason()?;
-        let fz = tick_formatter(z0, z1, 10);
+        let linear = tick_formatter(z0, z1, 10);
+        let log = |v: &f64| crate::format::number(10f64.powf(*v));
+        let fz: &dyn Fn(&f64) -> String = if self.log { &log } else { &linear };
         bar.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
@@ -196,8 +208,9 @@ impl Figure for HeatMap<'_> {
 /// [`crate::format::number`] writes them); `x_label`, `y_label` name the swept fields (with
 /// their units, where they have one). `xs` and `ys` are the strictly increasing cell centres; `z` is row-major with `ys.len()`
 /// rows of `xs.len()` values (`z[j * xs.len() + i]` belongs to `(xs[i], ys[j])`). Cells span
-/// the midpoints between centres; non-finite `z` values are drawn grey and ignored by the
-/// colour scale.
+/// the midpoints between centres; non-finite `z` values (failed or missing runs) are drawn grey,
+/// ignored by the colour scale and named in its label. Positive values spanning more than two
+/// decades are coloured by `log₁₀ z`, on a colour bar labelled with the values.
 ///
 /// Fails with [`OutputError::Plot`] on an empty or non-increasing grid, a `z` of the wrong
 /// length, or no finite `z`.
@@ -235,20 +248,34 @@ pub fn heat_map(
             ),
         ));
     }
-    let Some(z_range) = finite_range(z.iter().copied()) else {
+    let Some((lo, hi)) = finite_range(z.iter().copied()) else {
         return Err(invalid(stem, "heat map without finite values"));
     };
+    let log = log_scale(lo, hi);
+    let z_range = if log {
+        (lo.log10(), hi.log10())
+    } else {
+        (lo, hi)
+    };
+    let mut label = z_label.to_string();
+    if log {
+        label += ", log scale";
+    }
+    if z.iter().any(|v| !v.is_finite()) {
+        label += " (grey: a failed run)";
+    }
     let fig = HeatMap {
         title,
         x_label,
         y_label,
-        z_label,
+        z_label: &label,
         xs,
         ys,
         x_edges: edges(xs),
         y_edges: edges(ys),
         z,
         z_range: tight(Some(z_range)),
+        log,
     };
     render(stem, &fig)
 }

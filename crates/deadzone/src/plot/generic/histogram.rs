@@ -98,7 +98,8 @@ impl Figure for Histogram<'_> {
 }
 
 /// Writes `<stem>.png` and `<stem>.svg`: a histogram of the finite `values` in `bins` equal
-/// bins spanning their range (a unit-wide range around the value if all are equal).
+/// bins spanning their range. If all are equal, the range is `v ± 10 %` (`± 0.5` for 0)
+/// and the title says that every value is `v`.
 ///
 /// Fails with [`OutputError::Plot`] if `bins` is zero or no value is finite.
 pub fn histogram(
@@ -135,11 +136,23 @@ pub fn histogram_marked(
         Some((m, _)) => (lo.min(m), hi.max(m)),
         None => (lo, hi),
     };
-    let (lo, hi) = tight(Some(if hi > lo {
-        (lo, hi)
-    } else {
-        (lo - 0.5, lo + 0.5)
+    let equal = (hi == lo).then_some(lo);
+    let (lo, hi) = tight(Some(match equal {
+        None => (lo, hi),
+        Some(v) => {
+            let half = if v == 0.0 { 0.5 } else { 0.1 * v.abs() };
+            (v - half, v + half)
+        }
     }));
+    let title = match equal {
+        Some(v) => format!(
+            "{title} (all {} values {})",
+            values.iter().filter(|v| v.is_finite()).count(),
+            crate::format::number(v)
+        ),
+        None => title.to_string(),
+    };
+    let title = title.as_str();
     let mut counts = vec![0usize; bins];
     for &v in values.iter().filter(|v| v.is_finite()) {
         let k = ((v - lo) / (hi - lo) * bins as f64) as usize;

@@ -219,3 +219,61 @@ fn empty_input_is_an_error() {
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A sweep's heat map hides nothing: a failed cell is grey and said so, not a colour of the
+/// scale, and metrics spanning decades are coloured by their logarithm (issue 31.5).
+#[test]
+fn heat_maps_mark_failed_cells_and_span_decades() {
+    let dir = temp_dir("heat31");
+    let (xs, ys) = ([1.0, 2.0, 3.0], [0.1, 0.2]);
+    // Five results from 1e-5 to 5e-2, and a failed run.
+    let z = [1e-5, 3e-4, 2e-3, f64::NAN, 1e-2, 5e-2];
+    let paths = heat_map(
+        &dir.join("h"),
+        "decades",
+        "a",
+        "b",
+        &xs,
+        &ys,
+        &z,
+        "RMS [rad]",
+    )
+    .unwrap();
+    let svg = std::fs::read_to_string(&paths[1]).unwrap();
+    assert!(
+        has_text(&svg, "RMS [rad], log scale (grey: a failed run)"),
+        "{svg}"
+    );
+    // The colour bar is labelled with the values, not their logarithms.
+    assert!(
+        has_text(&svg, "1e-4") || has_text(&svg, "0.0001"),
+        "no decade on the bar"
+    );
+    // Within two decades: a linear scale, and no grey cell named.
+    let z = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+    let paths = heat_map(
+        &dir.join("l"),
+        "linear",
+        "a",
+        "b",
+        &xs,
+        &ys,
+        &z,
+        "RMS [rad]",
+    )
+    .unwrap();
+    let svg = std::fs::read_to_string(&paths[1]).unwrap();
+    assert!(has_text(&svg, "RMS [rad]") && !svg.contains("log scale") && !svg.contains("grey"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Equal values: a histogram around the value with a scale, its title saying so.
+#[test]
+fn a_histogram_of_equal_values_says_so() {
+    let dir = temp_dir("hist31");
+    let values = vec![2.5e-5; 200];
+    let paths = histogram(&dir.join("h"), "widths", "error", &values, 30).unwrap();
+    let svg = std::fs::read_to_string(&paths[1]).unwrap();
+    assert!(has_text(&svg, "widths (all 200 values 2.5e-5)"), "{svg}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -135,11 +135,13 @@ pub(super) fn write_summary(
                     crate::format::number(100.0 * mc.converged_within)
                 );
                 // The paper's method keeps its file name; the robust mode's names its condition.
-                let (stem, title) = if *k == Condition::Dzcomp {
-                    (format!("hist_dhat_error_{c}"), c.to_string())
+                // The title names both.
+                let stem = if *k == Condition::Dzcomp {
+                    format!("hist_dhat_error_{c}")
                 } else {
-                    (format!("hist_dhat_error_{c}_{k}"), format!("{c} {k}"))
+                    format!("hist_dhat_error_{c}_{k}")
                 };
+                let title = format!("{c} {k}");
                 files.extend(plot::histogram_marked(
                     &dir.join(stem),
                     &format!("largest relative error of the final width estimates, {title}"),
@@ -151,20 +153,7 @@ pub(super) fn write_summary(
             }
         }
     }
-    let failures: Vec<&RunRecord> = records.iter().filter(|r| !r.ok()).collect();
-    if !failures.is_empty() {
-        md += "\n## Failed runs\n\n| index | case | condition | values | reason |\n|---|---|---|---|---|\n";
-        for r in failures.iter().take(50) {
-            md += &format!(
-                "| {} | {} | {} | {:?} | {} |\n",
-                r.index,
-                r.case,
-                r.condition,
-                r.values,
-                r.failure.as_deref().unwrap_or("")
-            );
-        }
-    }
+    md += &crate::study::Failures::of(records).markdown();
     files.push(write_atomic(&dir.join("stats.csv"), stats_csv.as_bytes())?);
     files.push(write_atomic(&dir.join("bands.csv"), bands_csv.as_bytes())?);
     files.push(write_atomic(&dir.join("summary.md"), md.as_bytes())?);

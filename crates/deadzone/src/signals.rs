@@ -90,9 +90,10 @@ impl Signals {
         }
     }
 
-    /// The CSV column names of the states: their names, except that a name the other columns
-    /// use (`t`, `zm1`, `w`, `v`, `dhat_plus`, `dhat_minus`, the output's or the input's, as a
-    /// maglev's velocity `v`) is written `x_<name>`.
+    /// The CSV column names of the states: their names. A text plant's states cannot be named
+    /// like another column (`t`, `zm1`, `w`, `v`, `dhat_plus`, `dhat_minus`, the output's or
+    /// the input's: refused when the model is read); the signals of a plant written in Rust
+    /// that does name one so have that state written `x_<name>`.
     pub fn state_columns(&self) -> Vec<String> {
         self.states
             .iter()

@@ -312,9 +312,8 @@ fn the_verdict_binds_unless_accepted() {
     }
 }
 
-/// The maglev's states are `y, v, i`: its CSV header still names every column once (the
-/// default output name gives way to the state `y`, the state `v` is written `x_v` beside the
-/// command `v`).
+/// The maglev's states are `y, yd, i`: its CSV header names every column once (the default
+/// output name gives way to the state `y`); a state named like another column is refused.
 #[test]
 fn csv_columns_are_unique_whatever_the_states_are_called() {
     for name in ["maglev", "two_tank", "dc_motor", "main"] {
@@ -330,7 +329,17 @@ fn csv_columns_are_unique_whatever_the_states_are_called() {
     let spec = &load("maglev").runs().unwrap()[0];
     assert_eq!(
         deadzone::output::csv::header(&spec.signals),
-        "t,y,x_v,i,output,zm1,w,v,u,dhat_plus,dhat_minus"
+        "t,y,yd,i,output,zm1,w,v,u,dhat_plus,dhat_minus"
+    );
+    let clash = "name = \"clash\"\nhorizon = 1.0\ncondition = \"nodz\"\n[model]\nname = \"clash\"\nstates = [\"t\", \"w\"]\nf = [\"w\", \"-t\"]\ng = [\"0\", \"1\"]\nh = \"t\"\n";
+    let e = Scenario::from_toml(clash)
+        .unwrap()
+        .runs()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("model.states[0]: \"t\" names another column of the run's files"),
+        "{e}"
     );
     let mut s = load("two_tank");
     s.model.as_mut().unwrap().output = Some("zm1".into());

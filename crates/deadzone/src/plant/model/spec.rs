@@ -159,6 +159,19 @@ pub(super) fn signals(spec: &ModelSpec, states: &[String]) -> Result<Signals, Mo
             format!("{input:?} is also the output's name"),
         ));
     }
+    // Every column of the run's files has one name: a state named like another column (the
+    // command `v`, the time `t`) would be another column in the CSV, the `.npy` files and
+    // the JSON's signals.
+    for (i, s) in states.iter().enumerate() {
+        if crate::signals::RESERVED_COLUMNS.contains(&s.as_str()) {
+            return Err(err(
+                format!("model.states[{i}]"),
+                format!(
+                    "{s:?} names another column of the run's files (t, zm1, w, v, dhat_plus, dhat_minus): give the state another name"
+                ),
+            ));
+        }
+    }
     Ok(Signals {
         states: states
             .iter()

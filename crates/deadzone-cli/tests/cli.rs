@@ -980,3 +980,74 @@ fn version_names_the_program_not_the_crate() {
         format!("deadzone {}\n", env!("CARGO_PKG_VERSION"))
     );
 }
+
+/// Issue 31.1-2: a run folder is one complete set of runs. A second writer of the same name
+/// is refused while the first runs; a run killed at any moment leaves the previous set whole
+/// (its scenario.toml and its CSV together), and the next run replaces it whole.
+#[test]
+fn a_run_folder_is_one_set_of_runs() {
+    let dir = tmp("runset");
+    let file = |name: &str, toml: &str| {
+        let f = dir.join(name);
+        std::fs::write(&f, toml).unwrap();
+        f
+    };
+    let short = file(
+        "short.toml",
+        "name = \"same\"\ncase = \"flex\"\ncondition = \"nodz\"\nhorizon = 0.5\n",
+    );
+    let long = file(
+        "long.toml",
+        "name = \"same\"\ncase = \"flex\"\ncondition = [\"nodz\", \"dz\"]\nhorizon = 2000.0\n",
+    );
+    let out = dir.join("out");
+    let run = |f: &PathBuf| deadzone(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code(&run(&short)), 0);
+    let set = |out: &PathBuf| {
+        let mut v: Vec<String> = std::fs::read_dir(out.join("same"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let first = set(&out);
+    assert!(
+        first.contains(&"flex_nodz.csv".to_string()) && !first.contains(&"flex_dz.csv".to_string())
+    );
+    for wait_ms in [100, 1500] {
+        let mut writer = Command::new(env!("CARGO_BIN_EXE_deadzone"))
+            .args([
+                "run",
+                long.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(wait_ms));
+        let o = run(&short);
+        assert_eq!(code(&o), 2, "{}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains("another deadzone process"),
+            "{}",
+            text(&o.stderr)
+        );
+        writer.kill().unwrap();
+        writer.wait().unwrap();
+        // The previous set, whole: the short run's files and its scenario.
+        assert_eq!(set(&out), first);
+        let scenario = std::fs::read_to_string(out.join("same/scenario.toml")).unwrap();
+        assert!(scenario.contains("horizon = 0.5"), "{scenario}");
+    }
+    // The next run cleans what the killed ones left and replaces the set whole.
+    assert_eq!(code(&run(&short)), 0);
+    assert_eq!(set(&out), first);
+    let left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["same"], "left beside the set");
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -63,6 +63,8 @@ mod plot;
 pub mod report;
 pub mod robust;
 pub mod run;
+#[cfg(feature = "scenario-files")]
+pub mod run_folder;
 pub mod scalar;
 pub mod scenario;
 pub mod signals;

@@ -7,6 +7,7 @@ use deadzone::output::OutputError;
 use deadzone::recording::{NpyStreams, Recording};
 use deadzone::report::{metrics_table, write_scenario};
 use deadzone::run::{execute_all, RunError, RunOptions};
+use deadzone::run_folder::RunFolder;
 use deadzone::scenario::RunSpec;
 use deadzone::scenario::{LinearizationKind, Scenario};
 
@@ -32,6 +33,21 @@ pub(crate) fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
         .flatten()
         .map(|r| r.experiment.steps as u64 + 1)
         .sum();
+    // Each scenario's folder is written as one set (deadzone::run_folder): locked against a
+    // second writer, and an output folder that cannot be written is found before any run.
+    let mut folders = Vec::with_capacity(scenarios.len());
+    for s in scenarios {
+        folders.push(RunFolder::open(out, &s.name).with_context(|| {
+            format!(
+                "cannot write the runs of {:?} into {}",
+                s.name,
+                out.display()
+            )
+        })?);
+    }
+    let roots: Vec<(&str, PathBuf)> = (scenarios.iter().zip(&folders))
+        .map(|(s, f)| (s.name.as_str(), f.root().to_path_buf()))
+        .collect();
     let bar = progress_bar(total);
     // All runs of all scenarios in one parallel batch, so short and long runs share the cores.
     let all: Vec<_> = specs.iter().flatten().cloned().collect();
@@ -46,7 +62,11 @@ pub(crate) fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
         if !npy {
             return Ok(rec);
         }
-        let dir = out.join(&spec.scenario).join(spec.stem());
+        let root = roots
+            .iter()
+            .find(|(name, _)| *name == spec.scenario)
+            .map_or(out, |(_, root)| root.as_path());
+        let dir = root.join(&spec.scenario).join(spec.stem());
         let streams = NpyStreams::create(&dir, &spec.signals).map_err(|e| match e {
             OutputError::Io { path, source } => RunError::Output {
                 path,
@@ -61,12 +81,15 @@ pub(crate) fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
     let mut outcomes = execute_all(&all, &recording, &options).context("running the scenarios")?;
     let mut failed = 0;
     let mut tables = String::new();
-    for (s, runs) in scenarios.iter().zip(&specs) {
+    for ((s, runs), folder) in scenarios.iter().zip(&specs).zip(folders) {
         let rest = outcomes.split_off(runs.len());
         let these = std::mem::replace(&mut outcomes, rest);
         bar.set_message(format!("writing {}", s.name));
-        let files = write_scenario(out, s, &these)
+        let files = write_scenario(folder.root(), s, &these)
             .with_context(|| format!("writing the outputs of scenario {:?}", s.name))?;
+        folder
+            .commit()
+            .with_context(|| format!("putting the outputs of scenario {:?} in place", s.name))?;
         failed += these.iter().filter(|o| o.failure.is_some()).count();
         for o in these
             .iter()

@@ -39,9 +39,9 @@ pub fn lock_holder(dir: &Path) -> Option<u32> {
         .filter(|&pid| alive(pid))
 }
 
-/// `dir/.lock`, held by this process until dropped.
+/// `dir/.lock` (or another lock file of `dir`), held by this process until dropped.
 #[derive(Debug)]
-pub(super) struct Lock {
+pub(crate) struct Lock {
     path: PathBuf,
     content: String,
     /// The pid of a killed process whose lock this one took over, if it did.
@@ -51,7 +51,12 @@ pub(super) struct Lock {
 impl Lock {
     /// Takes the lock of `dir`: a live holder is an error, a stale lock is taken over.
     pub(super) fn acquire(dir: &Path) -> Result<Self, StudyError> {
-        let path = dir.join(LOCK);
+        Self::acquire_file(dir, LOCK)
+    }
+
+    /// Takes the lock file `dir/name`, as [`acquire`](Self::acquire) takes `dir/.lock`.
+    pub(crate) fn acquire_file(dir: &Path, name: &str) -> Result<Self, StudyError> {
+        let path = dir.join(name);
         let io = |p: &Path, source| StudyError::Io {
             path: p.to_path_buf(),
             source,

@@ -31,7 +31,7 @@
 //!   with the lock held no other process can own them.
 
 mod identity;
-mod lock;
+pub(crate) mod lock;
 mod manifest;
 mod plan;
 

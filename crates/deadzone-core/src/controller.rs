@@ -164,6 +164,17 @@ impl<T: Float, const R: usize, M> ControllerBuilder<T, R, M> {
         finite("F", &self.f)?;
         finite("Pb", &self.pb)?;
         finite("dhat0", &self.dhat0)?;
+        // Every coefficient of a Hurwitz s^ρ + F_{ρ−1} s^{ρ−1} + … + F_0 is positive (the
+        // tracking error's dynamics (A − bF) are stable only then): gains left at 0 are refused.
+        if let Some(&f) = self.f.iter().find(|f| **f <= T::zero()) {
+            return Err(Error::InvalidParameter {
+                field: "F",
+                expected:
+                    "> 0 (every coefficient of a stable s^rho + F[rho-1] s^(rho-1) + ... + F[0])",
+                value: crate::to_f64(f),
+            });
+        }
+        check_widths("dhat0", self.dhat0, bounds(&self.mode))?;
         Error::check_positive("alpha_min", self.alpha_min, true)?;
         Ok(Controller {
             f: self.f,
@@ -175,6 +186,37 @@ impl<T: Float, const R: usize, M> ControllerBuilder<T, R, M> {
             alpha_min: self.alpha_min,
         })
     }
+}
+
+/// The projection bounds of `mode`'s estimator, if it has them.
+fn bounds<T: Float>(mode: &Mode<T>) -> Option<[T; 2]> {
+    match mode {
+        Mode::Adaptive(est) => est.bounds(),
+        Mode::Off | Mode::Fixed => None,
+    }
+}
+
+/// Width estimates `d` are `≥ 0` and within `bounds` (`[0, d_max]`) where there are bounds.
+fn check_widths<T: Float>(
+    field: &'static str,
+    d: [T; 2],
+    bounds: Option<[T; 2]>,
+) -> Result<(), Error> {
+    for (i, &v) in d.iter().enumerate() {
+        let expected = if v < T::zero() {
+            ">= 0 (a width)"
+        } else if bounds.is_some_and(|m| v > m[i]) {
+            "<= d_max (the estimator's bounds)"
+        } else {
+            continue;
+        };
+        return Err(Error::InvalidParameter {
+            field,
+            expected,
+            value: crate::to_f64(v),
+        });
+    }
+    Ok(())
 }
 
 impl<T: Float, const R: usize, M: Membership<T>> Controller<T, R, M> {
@@ -312,7 +354,9 @@ impl<T: Float, const R: usize, M: Membership<T>> Controller<T, R, M> {
     /// Overwrites the width estimates (e.g. on a restart from stored values).
     ///
     /// Fails with [`Error::InvalidParameter`] (`field: "dhat"`), keeping the current
-    /// estimates, when a component is not finite.
+    /// estimates, when a component is not finite, is negative (a negative width turns the
+    /// inverse the wrong way: `v = d̂₊ < 0` at `w = 0`), or exceeds the estimator's bounds
+    /// `d_max` where it has them.
     pub fn set_dhat(&mut self, dhat: [T; 2]) -> Result<(), Error> {
         if let Some(&value) = dhat.iter().find(|v| !v.is_finite()) {
             return Err(Error::InvalidParameter {
@@ -321,6 +365,7 @@ impl<T: Float, const R: usize, M: Membership<T>> Controller<T, R, M> {
                 value: crate::to_f64(value),
             });
         }
+        check_widths("dhat", dhat, bounds(&self.mode))?;
         self.dhat = dhat;
         Ok(())
     }
@@ -498,5 +543,47 @@ mod tests {
             .alpha_min(-1.0)
             .build()
             .is_err());
+    }
+
+    /// Gains left at 0 and widths that are no widths are refused where they are given, and
+    /// a refused `set_dhat` keeps the estimates.
+    #[test]
+    fn gains_and_widths_are_checked() {
+        let est = || WidthEstimator::new([1.0, 1.0], 0.1).unwrap();
+        let bad_f = Controller::<f64, 3>::builder([6.0, 0.0, 0.0], [0.1; 3]).build();
+        assert!(matches!(
+            bad_f,
+            Err(Error::InvalidParameter { field: "F", .. })
+        ));
+        let negative = Controller::<f64, 2>::builder([25.0, 10.0], [0.1, 0.2])
+            .dhat0([-0.1, 0.0])
+            .build();
+        assert!(matches!(
+            negative,
+            Err(Error::InvalidParameter { field: "dhat0", .. })
+        ));
+        let bounded = Mode::Adaptive(est().with_bounds([0.4, 0.4]).unwrap());
+        let beyond = Controller::<f64, 2>::builder([25.0, 10.0], [0.1, 0.2])
+            .mode(bounded)
+            .dhat0([0.5, 0.0])
+            .build();
+        assert!(matches!(
+            beyond,
+            Err(Error::InvalidParameter { field: "dhat0", .. })
+        ));
+        let mut c = Controller::<f64, 2>::builder([25.0, 10.0], [0.1, 0.2])
+            .mode(bounded)
+            .dhat0([0.1, 0.1])
+            .build()
+            .unwrap();
+        for bad in [[-5.0, -5.0], [0.5, 0.1], [0.1, 0.41]] {
+            assert!(matches!(
+                c.set_dhat(bad),
+                Err(Error::InvalidParameter { field: "dhat", .. })
+            ));
+            assert_eq!(c.dhat(), [0.1, 0.1]);
+        }
+        c.set_dhat([0.4, 0.0]).unwrap();
+        assert_eq!(c.dhat(), [0.4, 0.0]);
     }
 }

@@ -243,15 +243,18 @@ DzStatus dz_f32_step(DzControllerF32 *handle, const DzMeasurementF32 *m, float t
 DzStatus dz_f32_dhat(DzControllerF32 *handle, float *out);
 
 // Overwrites the width estimates (a restart from stored values); refused, keeping the
-// current ones, when either is not finite.
+// current ones, when either is not finite, is negative, or exceeds `d_max` with bounds on.
 //
 // # Safety
 // `handle` is null or points to a valid handle.
 DzStatus dz_f32_set_dhat(DzControllerF32 *handle, float d_plus, float d_minus);
 
-// Writes the last error of this handle's `step`/`set_dhat` in words, NUL-terminated, into
-// `buf[0..len]` (e.g. `xi[2] is not finite (got NaN)`); an empty string when there was
-// none. `DZ_STATUS_TRUNCATED` when `len` was too small (the start is kept).
+// Writes the error of this handle's last call that failed (`init`, `step`, `set_dhat`) in
+// words, NUL-terminated, into `buf[0..len]` (e.g. `xi[2] is not finite (got NaN)`, or after
+// a refused init the field it refused); an empty string when the last call succeeded (a
+// success clears it). After a failed init the handle refuses every other call with
+// `DZ_STATUS_NOT_INITIALIZED`. `DZ_STATUS_TRUNCATED` when `len` was too small (the start is
+// kept).
 //
 // # Safety
 // `handle` is null or valid; `buf` is null or points to `len` writable bytes.

@@ -82,10 +82,11 @@ impl Default for DzControllerF64 {
 /// the sizes, with crisp memberships.
 type Inner<T> = AnyDegree<T, Crisp>;
 
-/// What a handle holds: the tag, the controller, the last error.
+/// What a handle holds: the tag, the controller (none after an init that failed), and the
+/// error of the last call that failed (cleared by one that succeeds).
 struct State<T> {
     tag: u64,
-    inner: Inner<T>,
+    inner: Option<Inner<T>>,
     last_error: Option<Error>,
 }
 
@@ -139,6 +140,25 @@ impl<T: Scalar> State<T> {
         // SAFETY: only `init` writes this tag, and it writes a whole valid `State<T>` with it.
         Ok(unsafe { &mut *p })
     }
+
+    /// The controller of an initialized handle whose init succeeded.
+    fn controller(&mut self) -> Result<&mut Inner<T>, DzStatus> {
+        self.inner.as_mut().ok_or(DzStatus::NotInitialized)
+    }
+
+    /// `status` of a call, recording its error (or clearing the last one on success).
+    fn outcome(&mut self, result: Result<(), Error>) -> DzStatus {
+        match result {
+            Ok(()) => {
+                self.last_error = None;
+                DzStatus::Ok
+            }
+            Err(e) => {
+                self.last_error = Some(e);
+                DzStatus::from(e)
+            }
+        }
+    }
 }
 
 /// # Safety
@@ -157,28 +177,44 @@ pub(crate) unsafe fn init<T: Scalar>(handle: *mut u8, config: *const DzConfig<T>
     // SAFETY: `config` is non-null, aligned and valid (checked, and the contract). `mode`
     // is read as a plain integer first: a value that is no `DzMode` must not be read as one.
     let raw_mode = unsafe { core::ptr::addr_of!((*config).mode).cast::<u32>().read() };
-    if raw_mode > DzMode::Adaptive as u32 {
-        return DzStatus::InvalidMode;
-    }
-    // SAFETY: as above, and `mode` holds a valid discriminant (checked).
-    let c = unsafe { &*config };
-    if c.rho == 0 || c.rho as usize > DZ_MAX_RHO {
-        return DzStatus::InvalidRho;
-    }
-    match build(c) {
-        Ok(inner) => {
-            // SAFETY: `p` is valid for writes of a `State<T>` (size and alignment asserted).
-            unsafe {
-                p.write(State {
-                    tag: T::TAG,
-                    inner,
-                    last_error: None,
-                })
-            };
-            DzStatus::Ok
+    let built = if raw_mode > DzMode::Adaptive as u32 {
+        Err((
+            DzStatus::InvalidMode,
+            Error::InvalidParameter {
+                field: "mode",
+                expected: "DZ_MODE_OFF, DZ_MODE_FIXED or DZ_MODE_ADAPTIVE",
+                value: f64::from(raw_mode),
+            },
+        ))
+    } else {
+        // SAFETY: as above, and `mode` holds a valid discriminant (checked).
+        let c = unsafe { &*config };
+        if c.rho == 0 || c.rho as usize > DZ_MAX_RHO {
+            Err((
+                DzStatus::InvalidRho,
+                Error::UnsupportedDegree {
+                    len: c.rho as usize,
+                },
+            ))
+        } else {
+            build(c).map_err(|e| (DzStatus::from(e), e))
         }
-        Err(e) => DzStatus::from(e),
-    }
+    };
+    // A handle whose init failed holds no controller but its error, for
+    // `dz_*_last_error`; its other calls return `DZ_STATUS_NOT_INITIALIZED`.
+    let (inner, status, last_error) = match built {
+        Ok(inner) => (Some(inner), DzStatus::Ok, None),
+        Err((status, e)) => (None, status, Some(e)),
+    };
+    // SAFETY: `p` is valid for writes of a `State<T>` (size and alignment asserted).
+    unsafe {
+        p.write(State {
+            tag: T::TAG,
+            inner,
+            last_error,
+        })
+    };
+    status
 }
 
 /// # Safety
@@ -202,21 +238,19 @@ pub(crate) unsafe fn step<T: Scalar>(
     }
     // SAFETY: `m` is non-null, aligned and valid (checked, and the contract).
     let m = unsafe { &*m };
-    let rho = st.inner.rho();
+    let inner = match st.controller() {
+        Ok(c) => c,
+        Err(s) => return s,
+    };
+    let rho = inner.rho();
     let (xi, zm) = (first(&m.xi, rho), first(&m.zm, rho));
-    match st.inner.step(xi, zm, m.alpha, m.beta, m.r_d, ts) {
-        Ok(s) => {
-            if !out.is_null() {
-                // SAFETY: `out` is non-null, aligned and valid for writes.
-                unsafe { out.write(DzStep::from(s)) };
-            }
-            DzStatus::Ok
+    let result = inner.step(xi, zm, m.alpha, m.beta, m.r_d, ts).map(|s| {
+        if !out.is_null() {
+            // SAFETY: `out` is non-null, aligned and valid for writes.
+            unsafe { out.write(DzStep::from(s)) };
         }
-        Err(e) => {
-            st.last_error = Some(e);
-            DzStatus::from(e)
-        }
-    }
+    });
+    st.outcome(result)
 }
 
 /// # Safety
@@ -230,7 +264,10 @@ pub(crate) unsafe fn dhat<T: Scalar>(handle: *mut u8, out: *mut T) -> DzStatus {
     if let Err(s) = check_ptr(out) {
         return s;
     }
-    let d = st.inner.dhat();
+    let d = match st.controller() {
+        Ok(c) => c.dhat(),
+        Err(s) => return s,
+    };
     // SAFETY: `out` is non-null, aligned and points to two scalars (the contract).
     unsafe {
         out.write(d[0]);
@@ -247,13 +284,11 @@ pub(crate) unsafe fn set_dhat<T: Scalar>(handle: *mut u8, d_plus: T, d_minus: T)
         Ok(st) => st,
         Err(s) => return s,
     };
-    match st.inner.set_dhat([d_plus, d_minus]) {
-        Ok(()) => DzStatus::Ok,
-        Err(e) => {
-            st.last_error = Some(e);
-            DzStatus::from(e)
-        }
-    }
+    let result = match st.controller() {
+        Ok(c) => c.set_dhat([d_plus, d_minus]),
+        Err(s) => return s,
+    };
+    st.outcome(result)
 }
 
 /// # Safety

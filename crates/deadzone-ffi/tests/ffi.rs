@@ -319,3 +319,65 @@ fn every_rho_and_scalar_is_the_core_bit_for_bit() {
     check!(5);
     check!(6);
 }
+
+/// The last error of a handle: an init that fails names its field (the handle then refuses
+/// every call but `last_error`), a call that succeeds clears it, and the widths are checked
+/// as widths (issue 31: negative ones and ones beyond the bounds were accepted).
+#[test]
+fn a_failed_init_is_named_and_a_success_clears_the_last_error() {
+    let message = |h: &mut DzControllerF64| {
+        let mut buf = [0 as core::ffi::c_char; 128];
+        let s = unsafe { dz_f64_last_error(h, buf.as_mut_ptr(), buf.len()) };
+        assert_eq!(s, DzStatus::Ok);
+        unsafe { CStr::from_ptr(buf.as_ptr()) }
+            .to_str()
+            .unwrap()
+            .to_string()
+    };
+    let mut c = dz_f64_default_config();
+    c.rho = 2;
+    c.f[..2].copy_from_slice(&[25.0, 10.0]);
+    c.pb[..2].copy_from_slice(&[0.1, 0.2]);
+    c.mode = DzMode::Adaptive;
+    c.gamma = [1.0, 1.0];
+    c.k_e = -1.0;
+    let mut h = DzControllerF64::new();
+    unsafe {
+        assert_eq!(dz_f64_init(&mut h, &c), DzStatus::InvalidParameter);
+        assert!(message(&mut h).contains("k_e"), "{}", message(&mut h));
+        let mut d = [0.0; 2];
+        assert_eq!(
+            dz_f64_dhat(&mut h, d.as_mut_ptr()),
+            DzStatus::NotInitialized
+        );
+        // Gains left at 0 (rho = 4 with two of them given).
+        c.k_e = 0.1;
+        c.rho = 4;
+        assert_eq!(dz_f64_init(&mut h, &c), DzStatus::InvalidParameter);
+        assert!(message(&mut h).starts_with("F "), "{}", message(&mut h));
+        c.rho = 2;
+        c.dhat0 = [-0.1, 0.0];
+        assert_eq!(dz_f64_init(&mut h, &c), DzStatus::InvalidParameter);
+        assert!(message(&mut h).starts_with("dhat0 "), "{}", message(&mut h));
+        c.dhat0 = [0.5, 0.0];
+        c.use_bounds = 1;
+        c.d_max = [0.4, 0.4];
+        assert_eq!(dz_f64_init(&mut h, &c), DzStatus::InvalidParameter);
+        c.dhat0 = [0.1, 0.1];
+        assert_eq!(dz_f64_init(&mut h, &c), DzStatus::Ok);
+        assert_eq!(message(&mut h), "");
+        assert_eq!(
+            dz_f64_set_dhat(&mut h, -5.0, -5.0),
+            DzStatus::InvalidParameter
+        );
+        assert!(message(&mut h).starts_with("dhat "), "{}", message(&mut h));
+        assert_eq!(
+            dz_f64_set_dhat(&mut h, 0.5, 0.1),
+            DzStatus::InvalidParameter
+        );
+        assert_eq!(dz_f64_set_dhat(&mut h, 0.3, 0.1), DzStatus::Ok);
+        assert_eq!(message(&mut h), "", "a success clears the last error");
+        assert_eq!(dz_f64_dhat(&mut h, d.as_mut_ptr()), DzStatus::Ok);
+        assert_eq!(d, [0.3, 0.1]);
+    }
+}

@@ -182,7 +182,7 @@ impl Scenario {
             ));
         }
         for (i, v) in self.dhat0.iter().enumerate() {
-            finite(FieldPath::new("dhat0").index(i), *v)?;
+            non_negative(FieldPath::new("dhat0").index(i), *v)?;
         }
         FlexArm::new(self.plant).map_err(|e| match e {
             crate::plant::PlantError::Parameter {

@@ -17,7 +17,7 @@ pub enum Error {
         value: f64,
     },
     /// `|α(x)| < α_min`: the linearizing law `w = (r − β)/α` is singular here.
-    #[error("alpha(x) = {alpha:e} is singular (|alpha| < {alpha_min:e})")]
+    #[error("alpha(x) = {alpha:?} is singular (|alpha| < {alpha_min:?})")]
     SingularAlpha {
         /// The value of `α(x)` met.
         alpha: f64,

@@ -1,10 +1,3 @@
-#if defined(_MSC_VER)
-#define DZ_ALIGNED(n) __declspec(align(n))
-#else
-#define DZ_ALIGNED(n) __attribute__((aligned(n)))
-#endif
-
-
 #ifndef DEADZONE_H
 #define DEADZONE_H
 
@@ -12,307 +5,505 @@
 
 #include <stddef.h>
 #include <stdint.h>
-
-// The largest relative degree `ρ` the C interface handles (the length of the arrays in
-// [`DzConfigF32`] and [`DzMeasurementF32`]; only the first `ρ` entries are read).
-#define DZ_MAX_RHO 6
-
-// Bytes of a controller handle ([`DzControllerF32`], [`DzControllerF64`]).
-#define DZ_CONTROLLER_SIZE 512
-
-// The result of every function of the interface.
-typedef enum {
-  // Success.
-  DZ_STATUS_OK = 0,
-  // A pointer argument is null.
-  DZ_STATUS_NULL_POINTER = 1,
-  // A pointer argument is not aligned for its type.
-  DZ_STATUS_MISALIGNED = 2,
-  // The handle was not filled by `dz_*_init` (or by the init of the other scalar type).
-  DZ_STATUS_NOT_INITIALIZED = 3,
-  // `rho` is not in `1..=DZ_MAX_RHO`.
-  DZ_STATUS_INVALID_RHO = 4,
-  // `mode` is not one of [`DzMode`].
-  DZ_STATUS_INVALID_MODE = 5,
-  // A parameter is out of range (a non-finite gain, a negative `Γ`, `k_e`, bound or
-  // `α_min`, a non-positive `T_s`, a negative deadzone width); `dz_*_last_error` names it.
-  DZ_STATUS_INVALID_PARAMETER = 6,
-  // `|α| < α_min`: the linearizing law is singular at this sample.
-  DZ_STATUS_SINGULAR_ALPHA = 7,
-  // A measurement is NaN or infinite; `dz_*_last_error` names it (`xi[2]`, `alpha`, …).
-  DZ_STATUS_NON_FINITE = 8,
-  // Finite inputs gave a non-finite `w`, `v`, `σ`, `‖z̃‖` or `d̂`: the step is refused.
-  DZ_STATUS_OVERFLOW = 9,
-  // The buffer given to `dz_*_last_error` was too small; it holds a truncated message.
-  DZ_STATUS_TRUNCATED = 10,
-} DzStatus;
-
-// How the controller compensates the deadzone (`Mode` of `deadzone-core`).
-typedef enum {
-  // No compensation: `v = w`.
-  DZ_MODE_OFF = 0,
-  // A fixed inverse `v = w + d̂ᵀX(w)` with `d̂ = dhat0`.
-  DZ_MODE_FIXED = 1,
-  // The adaptive compensator: `d̂` tuned by the corrected law (34)/E6.
-  DZ_MODE_ADAPTIVE = 2,
-} DzMode;
-
-// An `f32` controller handle: opaque storage in the caller's memory, filled by
-// `dz_f32_init`. Declare it as a static, global or local variable; copying the bytes
-// copies the controller.
-typedef struct DZ_ALIGNED(8) {
-  // Private: read and written by the library only.
-  uint8_t opaque[DZ_CONTROLLER_SIZE];
-} DzControllerF32;
-
-// The parameters of a controller (see `deadzone_core::ControllerBuilder`); in C
-// `DzConfigF32` / `DzConfigF64`.
-typedef struct {
-  // The relative degree `ρ` (the length of `ξ`), `1..=DZ_MAX_RHO`.
-  uint32_t rho;
-  // Tracking gains `F` (ascending coefficients of the closed-loop polynomial,
-  // `r = −Fξ + r_d`, eq. (31)); the first `rho` entries are read.
-  float f[DZ_MAX_RHO];
-  // `Pb`, the last column of the Lyapunov matrix `P` (`σ = z̃ᵀPb`).
-  float pb[DZ_MAX_RHO];
-  // The compensation mode.
-  DzMode mode;
-  // Adaptation gains `Γ = diag(γ₊, γ₋)` of law (34)/E6 (adaptive mode).
-  float gamma[2];
-  // The e-modification leakage `k_e` (adaptive mode), `≥ 0`.
-  float k_e;
-  // Non-zero: project `d̂` onto `[0, d_max]` after each update (adaptive mode).
-  uint32_t use_bounds;
-  // The upper bounds of `d̂` when `use_bounds` is non-zero.
-  float d_max[2];
-  // Initial width estimates `d̂(0) = [d̂₊, d̂₋]` (actuator command's unit).
-  float dhat0[2];
-  // The smallest admissible `|α|`; below it a step is `DZ_STATUS_SINGULAR_ALPHA`.
-  float alpha_min;
-} DzConfig_f32;
-
-// `f32` parameters.
-typedef DzConfig_f32 DzConfigF32;
-
-// What the controller reads at a control instant `t_k`; in C `DzMeasurementF32` / `…F64`.
-typedef struct {
-  // Normal-form coordinates `ξ = T(x) = [h, L_f h, …, L_f^{ρ−1} h]` (first `ρ`).
-  float xi[DZ_MAX_RHO];
-  // The reference-model state `z_m` (first `ρ`).
-  float zm[DZ_MAX_RHO];
-  // `α(x) = L_g L_f^{ρ−1} h(x)`.
-  float alpha;
-  // `β(x) = L_f^ρ h(x)`.
-  float beta;
-  // The reference input `r_d(t_k)`.
-  float r_d;
-} DzMeasurement_f32;
-
-// An `f32` measurement.
-typedef DzMeasurement_f32 DzMeasurementF32;
-
-// What one step computed (`deadzone_core::Step`); in C `DzStepF32` / `DzStepF64`.
-typedef struct {
-  // `r = −Fξ + r_d`, eq. (31).
-  float r;
-  // `w = (r − β)/α`, eq. (27).
-  float w;
-  // `X(w)`, eq. (19).
-  float basis[2];
-  // `w_F = d̂ᵀX(w)`.
-  float w_f;
-  // The actuator command `v = w + w_F`, eq. (21).
-  float v;
-  // `σ = z̃ᵀPb`.
-  float sigma;
-  // `‖z̃‖`.
-  float ztilde_norm;
-  // The `d̂` used in this step (before its update).
-  float dhat[2];
-} DzStep_f32;
-
-// An `f32` step.
-typedef DzStep_f32 DzStepF32;
-
-// An `f64` controller handle (see [`DzControllerF32`]), filled by `dz_f64_init`.
-typedef struct DZ_ALIGNED(8) {
-  // Private: read and written by the library only.
-  uint8_t opaque[DZ_CONTROLLER_SIZE];
-} DzControllerF64;
-
-// The parameters of a controller (see `deadzone_core::ControllerBuilder`); in C
-// `DzConfigF32` / `DzConfigF64`.
-typedef struct {
-  // The relative degree `ρ` (the length of `ξ`), `1..=DZ_MAX_RHO`.
-  uint32_t rho;
-  // Tracking gains `F` (ascending coefficients of the closed-loop polynomial,
-  // `r = −Fξ + r_d`, eq. (31)); the first `rho` entries are read.
-  double f[DZ_MAX_RHO];
-  // `Pb`, the last column of the Lyapunov matrix `P` (`σ = z̃ᵀPb`).
-  double pb[DZ_MAX_RHO];
-  // The compensation mode.
-  DzMode mode;
-  // Adaptation gains `Γ = diag(γ₊, γ₋)` of law (34)/E6 (adaptive mode).
-  double gamma[2];
-  // The e-modification leakage `k_e` (adaptive mode), `≥ 0`.
-  double k_e;
-  // Non-zero: project `d̂` onto `[0, d_max]` after each update (adaptive mode).
-  uint32_t use_bounds;
-  // The upper bounds of `d̂` when `use_bounds` is non-zero.
-  double d_max[2];
-  // Initial width estimates `d̂(0) = [d̂₊, d̂₋]` (actuator command's unit).
-  double dhat0[2];
-  // The smallest admissible `|α|`; below it a step is `DZ_STATUS_SINGULAR_ALPHA`.
-  double alpha_min;
-} DzConfig_f64;
-
-// `f64` parameters.
-typedef DzConfig_f64 DzConfigF64;
-
-// What the controller reads at a control instant `t_k`; in C `DzMeasurementF32` / `…F64`.
-typedef struct {
-  // Normal-form coordinates `ξ = T(x) = [h, L_f h, …, L_f^{ρ−1} h]` (first `ρ`).
-  double xi[DZ_MAX_RHO];
-  // The reference-model state `z_m` (first `ρ`).
-  double zm[DZ_MAX_RHO];
-  // `α(x) = L_g L_f^{ρ−1} h(x)`.
-  double alpha;
-  // `β(x) = L_f^ρ h(x)`.
-  double beta;
-  // The reference input `r_d(t_k)`.
-  double r_d;
-} DzMeasurement_f64;
-
-// An `f64` measurement.
-typedef DzMeasurement_f64 DzMeasurementF64;
-
-// What one step computed (`deadzone_core::Step`); in C `DzStepF32` / `DzStepF64`.
-typedef struct {
-  // `r = −Fξ + r_d`, eq. (31).
-  double r;
-  // `w = (r − β)/α`, eq. (27).
-  double w;
-  // `X(w)`, eq. (19).
-  double basis[2];
-  // `w_F = d̂ᵀX(w)`.
-  double w_f;
-  // The actuator command `v = w + w_F`, eq. (21).
-  double v;
-  // `σ = z̃ᵀPb`.
-  double sigma;
-  // `‖z̃‖`.
-  double ztilde_norm;
-  // The `d̂` used in this step (before its update).
-  double dhat[2];
-} DzStep_f64;
-
-// An `f64` step.
-typedef DzStep_f64 DzStepF64;
+#if defined(_MSC_VER)
+#define DZ_ALIGNED(n) __declspec(align(n))
+#else
+#define DZ_ALIGNED(n) __attribute__((aligned(n)))
+#endif
 
 #ifdef __cplusplus
 extern "C" {
-#endif // __cplusplus
+#define DZ_EXTERN_C_OPEN
+#endif
 
-// `"ok"`, `"null pointer"`, …: a static, NUL-terminated description of a status code
-// (a `DzStatus`; an int, so that any value C passes is defined: unknown ones give
-// `"unknown status"`).
+
+/*
+ The largest relative degree `ρ` the C interface handles (the length of the arrays in
+ `DzConfigF32` and `DzMeasurementF32`; only the first `ρ` entries are read).
+ */
+#define DZ_MAX_RHO 6
+
+/*
+ Bytes of a controller handle (`DzControllerF32`, `DzControllerF64`).
+ */
+#define DZ_CONTROLLER_SIZE 512
+
+/*
+ The result of every function of the interface.
+ */
+typedef enum {
+  /*
+   Success.
+   */
+  DZ_STATUS_OK = 0,
+  /*
+   A pointer argument is null.
+   */
+  DZ_STATUS_NULL_POINTER = 1,
+  /*
+   A pointer argument is not aligned for its type.
+   */
+  DZ_STATUS_MISALIGNED = 2,
+  /*
+   The handle was not filled by `dz_*_init` (or by the init of the other scalar type).
+   */
+  DZ_STATUS_NOT_INITIALIZED = 3,
+  /*
+   `rho` is not in 1 to `DZ_MAX_RHO`.
+   */
+  DZ_STATUS_INVALID_RHO = 4,
+  /*
+   `mode` is not one of `DzMode`.
+   */
+  DZ_STATUS_INVALID_MODE = 5,
+  /*
+   A parameter is out of range (a non-finite gain, a negative `Γ`, `k_e`, bound or
+   `α_min`, a non-positive `T_s`, a negative deadzone width); `dz_*_last_error` names it.
+   */
+  DZ_STATUS_INVALID_PARAMETER = 6,
+  /*
+   `|α| < α_min`: the linearizing law is singular at this sample.
+   */
+  DZ_STATUS_SINGULAR_ALPHA = 7,
+  /*
+   A measurement is NaN or infinite; `dz_*_last_error` names it (`xi[2]`, `alpha`, …).
+   */
+  DZ_STATUS_NON_FINITE = 8,
+  /*
+   Finite inputs gave a non-finite `w`, `v`, `σ`, `‖z̃‖` or `d̂`: the step is refused.
+   */
+  DZ_STATUS_OVERFLOW = 9,
+  /*
+   The buffer given to `dz_*_last_error` was too small; it holds a truncated message.
+   */
+  DZ_STATUS_TRUNCATED = 10,
+} DzStatus;
+
+/*
+ How the controller compensates the deadzone (`Mode` of `deadzone-core`).
+ */
+typedef enum {
+  /*
+   No compensation: `v = w`.
+   */
+  DZ_MODE_OFF = 0,
+  /*
+   A fixed inverse `v = w + d̂ᵀX(w)` with `d̂ = dhat0`.
+   */
+  DZ_MODE_FIXED = 1,
+  /*
+   The adaptive compensator: `d̂` tuned by the corrected law (34)/E6.
+   */
+  DZ_MODE_ADAPTIVE = 2,
+} DzMode;
+
+/*
+ An `f32` controller handle: opaque storage in the caller's memory, filled by
+ `dz_f32_init`. Declare it as a static, global or local variable; copying the bytes
+ copies the controller.
+ */
+typedef struct DZ_ALIGNED(8) {
+  /*
+   Private: read and written by the library only.
+   */
+  uint8_t opaque[DZ_CONTROLLER_SIZE];
+} DzControllerF32;
+
+/*
+ The parameters of a controller (see `deadzone_core::ControllerBuilder`); in C
+ `DzConfigF32` / `DzConfigF64`.
+ */
+typedef struct {
+  /*
+   The relative degree `ρ` (the length of `ξ`), 1 to `DZ_MAX_RHO`.
+   */
+  uint32_t rho;
+  /*
+   Tracking gains `F` (ascending coefficients of the closed-loop polynomial,
+   `r = −Fξ + r_d`, eq. (31)); the first `rho` entries are read.
+   */
+  float f[DZ_MAX_RHO];
+  /*
+   `Pb`, the last column of the Lyapunov matrix `P` (`σ = z̃ᵀPb`).
+   */
+  float pb[DZ_MAX_RHO];
+  /*
+   The compensation mode.
+   */
+  DzMode mode;
+  /*
+   Adaptation gains `Γ = diag(γ₊, γ₋)` of law (34)/E6 (adaptive mode).
+   */
+  float gamma[2];
+  /*
+   The e-modification leakage `k_e` (adaptive mode), `≥ 0`.
+   */
+  float k_e;
+  /*
+   Non-zero: project `d̂` onto `[0, d_max]` after each update (adaptive mode).
+   */
+  uint32_t use_bounds;
+  /*
+   The upper bounds of `d̂` when `use_bounds` is non-zero.
+   */
+  float d_max[2];
+  /*
+   Initial width estimates `d̂(0) = [d̂₊, d̂₋]` (actuator command's unit).
+   */
+  float dhat0[2];
+  /*
+   The smallest admissible `|α|`; below it a step is `DZ_STATUS_SINGULAR_ALPHA`.
+   */
+  float alpha_min;
+} DzConfig_f32;
+
+/*
+ `f32` parameters.
+ */
+typedef DzConfig_f32 DzConfigF32;
+
+/*
+ What the controller reads at a control instant `t_k`; in C `DzMeasurementF32` / `…F64`.
+ */
+typedef struct {
+  /*
+   Normal-form coordinates `ξ = T(x) = [h, L_f h, …, L_f^{ρ−1} h]` (first `ρ`).
+   */
+  float xi[DZ_MAX_RHO];
+  /*
+   The reference-model state `z_m` (first `ρ`).
+   */
+  float zm[DZ_MAX_RHO];
+  /*
+   `α(x) = L_g L_f^{ρ−1} h(x)`.
+   */
+  float alpha;
+  /*
+   `β(x) = L_f^ρ h(x)`.
+   */
+  float beta;
+  /*
+   The reference input `r_d(t_k)`.
+   */
+  float r_d;
+} DzMeasurement_f32;
+
+/*
+ An `f32` measurement.
+ */
+typedef DzMeasurement_f32 DzMeasurementF32;
+
+/*
+ What one step computed (`deadzone_core::Step`); in C `DzStepF32` / `DzStepF64`.
+ */
+typedef struct {
+  /*
+   `r = −Fξ + r_d`, eq. (31).
+   */
+  float r;
+  /*
+   `w = (r − β)/α`, eq. (27).
+   */
+  float w;
+  /*
+   `X(w)`, eq. (19).
+   */
+  float basis[2];
+  /*
+   `w_F = d̂ᵀX(w)`.
+   */
+  float w_f;
+  /*
+   The actuator command `v = w + w_F`, eq. (21).
+   */
+  float v;
+  /*
+   `σ = z̃ᵀPb`.
+   */
+  float sigma;
+  /*
+   `‖z̃‖`.
+   */
+  float ztilde_norm;
+  /*
+   The `d̂` used in this step (before its update).
+   */
+  float dhat[2];
+} DzStep_f32;
+
+/*
+ An `f32` step.
+ */
+typedef DzStep_f32 DzStepF32;
+
+/*
+ An `f64` controller handle (see `DzControllerF32`), filled by `dz_f64_init`.
+ */
+typedef struct DZ_ALIGNED(8) {
+  /*
+   Private: read and written by the library only.
+   */
+  uint8_t opaque[DZ_CONTROLLER_SIZE];
+} DzControllerF64;
+
+/*
+ The parameters of a controller (see `deadzone_core::ControllerBuilder`); in C
+ `DzConfigF32` / `DzConfigF64`.
+ */
+typedef struct {
+  /*
+   The relative degree `ρ` (the length of `ξ`), 1 to `DZ_MAX_RHO`.
+   */
+  uint32_t rho;
+  /*
+   Tracking gains `F` (ascending coefficients of the closed-loop polynomial,
+   `r = −Fξ + r_d`, eq. (31)); the first `rho` entries are read.
+   */
+  double f[DZ_MAX_RHO];
+  /*
+   `Pb`, the last column of the Lyapunov matrix `P` (`σ = z̃ᵀPb`).
+   */
+  double pb[DZ_MAX_RHO];
+  /*
+   The compensation mode.
+   */
+  DzMode mode;
+  /*
+   Adaptation gains `Γ = diag(γ₊, γ₋)` of law (34)/E6 (adaptive mode).
+   */
+  double gamma[2];
+  /*
+   The e-modification leakage `k_e` (adaptive mode), `≥ 0`.
+   */
+  double k_e;
+  /*
+   Non-zero: project `d̂` onto `[0, d_max]` after each update (adaptive mode).
+   */
+  uint32_t use_bounds;
+  /*
+   The upper bounds of `d̂` when `use_bounds` is non-zero.
+   */
+  double d_max[2];
+  /*
+   Initial width estimates `d̂(0) = [d̂₊, d̂₋]` (actuator command's unit).
+   */
+  double dhat0[2];
+  /*
+   The smallest admissible `|α|`; below it a step is `DZ_STATUS_SINGULAR_ALPHA`.
+   */
+  double alpha_min;
+} DzConfig_f64;
+
+/*
+ `f64` parameters.
+ */
+typedef DzConfig_f64 DzConfigF64;
+
+/*
+ What the controller reads at a control instant `t_k`; in C `DzMeasurementF32` / `…F64`.
+ */
+typedef struct {
+  /*
+   Normal-form coordinates `ξ = T(x) = [h, L_f h, …, L_f^{ρ−1} h]` (first `ρ`).
+   */
+  double xi[DZ_MAX_RHO];
+  /*
+   The reference-model state `z_m` (first `ρ`).
+   */
+  double zm[DZ_MAX_RHO];
+  /*
+   `α(x) = L_g L_f^{ρ−1} h(x)`.
+   */
+  double alpha;
+  /*
+   `β(x) = L_f^ρ h(x)`.
+   */
+  double beta;
+  /*
+   The reference input `r_d(t_k)`.
+   */
+  double r_d;
+} DzMeasurement_f64;
+
+/*
+ An `f64` measurement.
+ */
+typedef DzMeasurement_f64 DzMeasurementF64;
+
+/*
+ What one step computed (`deadzone_core::Step`); in C `DzStepF32` / `DzStepF64`.
+ */
+typedef struct {
+  /*
+   `r = −Fξ + r_d`, eq. (31).
+   */
+  double r;
+  /*
+   `w = (r − β)/α`, eq. (27).
+   */
+  double w;
+  /*
+   `X(w)`, eq. (19).
+   */
+  double basis[2];
+  /*
+   `w_F = d̂ᵀX(w)`.
+   */
+  double w_f;
+  /*
+   The actuator command `v = w + w_F`, eq. (21).
+   */
+  double v;
+  /*
+   `σ = z̃ᵀPb`.
+   */
+  double sigma;
+  /*
+   `‖z̃‖`.
+   */
+  double ztilde_norm;
+  /*
+   The `d̂` used in this step (before its update).
+   */
+  double dhat[2];
+} DzStep_f64;
+
+/*
+ An `f64` step.
+ */
+typedef DzStep_f64 DzStepF64;
+
+/*
+ `"ok"`, `"null pointer"`, …: a static, NUL-terminated description of a status code
+ (a `DzStatus`; an int, so that any value C passes is defined: unknown ones give
+ `"unknown status"`).
+ */
 const char *dz_status_str(int32_t status);
 
-// Fills `*handle` with a controller built from `*config`. On an error the handle is left
-// unusable (`DZ_STATUS_NOT_INITIALIZED` from then on), unless the error is a null or
-// misaligned `handle`, which is not touched.
-//
-// # Safety
-// `handle` and `config` are null or point to valid, aligned objects of their types.
+/*
+ Fills `*handle` with a controller built from `*config`. On an error the handle is left
+ unusable (`DZ_STATUS_NOT_INITIALIZED` from then on), unless the error is a null or
+ misaligned `handle`, which is not touched.
+
+ # Safety
+ `handle` and `config` are null or point to valid, aligned objects of their types.
+ */
 DzStatus dz_f32_init(DzControllerF32 *handle, const DzConfigF32 *config);
 
-// One control step with period `ts` seconds: writes `*out` (unless `out` is null) and
-// advances `d̂` (adaptive mode). On an error the controller is unchanged, `*out` is not
-// written, and `dz_f32_last_error` says why: output a safe command (zero torque) and go on
-// with the next sample.
-//
-// # Safety
-// Each pointer is null or points to a valid, aligned object of its type.
+/*
+ One control step with period `ts` seconds: writes `*out` (unless `out` is null) and
+ advances `d̂` (adaptive mode). On an error the controller is unchanged, `*out` is not
+ written, and `dz_f32_last_error` says why: output a safe command (zero torque) and go on
+ with the next sample.
+
+ # Safety
+ Each pointer is null or points to a valid, aligned object of its type.
+ */
 DzStatus dz_f32_step(DzControllerF32 *handle, const DzMeasurementF32 *m, float ts, DzStepF32 *out);
 
-// Writes the current width estimates `d̂ = [d̂₊, d̂₋]` (those the next step uses) to
-// `out[0]`, `out[1]`.
-//
-// # Safety
-// `handle` is null or valid; `out` is null or points to two writable floats.
+/*
+ Writes the current width estimates `d̂ = [d̂₊, d̂₋]` (those the next step uses) to
+ `out[0]`, `out[1]`.
+
+ # Safety
+ `handle` is null or valid; `out` is null or points to two writable floats.
+ */
 DzStatus dz_f32_dhat(DzControllerF32 *handle, float *out);
 
-// Overwrites the width estimates (a restart from stored values); refused, keeping the
-// current ones, when either is not finite, is negative, or exceeds `d_max` with bounds on.
-//
-// # Safety
-// `handle` is null or points to a valid handle.
+/*
+ Overwrites the width estimates (a restart from stored values); refused, keeping the
+ current ones, when either is not finite, is negative, or exceeds `d_max` with bounds on.
+
+ # Safety
+ `handle` is null or points to a valid handle.
+ */
 DzStatus dz_f32_set_dhat(DzControllerF32 *handle, float d_plus, float d_minus);
 
-// Writes the error of this handle's last call that failed (`init`, `step`, `set_dhat`) in
-// words, NUL-terminated, into `buf[0..len]` (e.g. `xi[2] is not finite (got NaN)`, or after
-// a refused init the field it refused); an empty string when the last call succeeded (a
-// success clears it). After a failed init the handle refuses every other call with
-// `DZ_STATUS_NOT_INITIALIZED`. `DZ_STATUS_TRUNCATED` when `len` was too small (the start is
-// kept).
-//
-// # Safety
-// `handle` is null or valid; `buf` is null or points to `len` writable bytes.
+/*
+ Writes the error of this handle's last call that failed (`init`, `step`, `set_dhat`) in
+ words, NUL-terminated, into `buf[0..len]` (e.g. `xi[2] is not finite (got NaN)`, or after
+ a refused init the field it refused); an empty string when the last call succeeded (a
+ success clears it). After a failed init the handle refuses every other call with
+ `DZ_STATUS_NOT_INITIALIZED`. `DZ_STATUS_TRUNCATED` when `len` was too small (the start is
+ kept).
+
+ # Safety
+ `handle` is null or valid; `buf` is null or points to `len` writable bytes.
+ */
 DzStatus dz_f32_last_error(DzControllerF32 *handle, char *buf, size_t len);
 
-// `*u = N(v)`, the deadzone with breakpoints `+d_plus`, `−d_minus` (eq. (10)): `v − d₊`
-// above, `v + d₋` below, 0 between. For logging and simulation: on a machine the deadzone
-// is in the drive.
-//
-// # Safety
-// `u` is null or points to a writable float.
+/*
+ `*u = N(v)`, the deadzone with breakpoints `+d_plus`, `−d_minus` (eq. (10)): `v − d₊`
+ above, `v + d₋` below, 0 between. For logging and simulation: on a machine the deadzone
+ is in the drive.
+
+ # Safety
+ `u` is null or points to a writable float.
+ */
 DzStatus dz_f32_deadzone(float d_plus, float d_minus, float v, float *u);
 
-// A configuration with the builder's defaults: `rho` = 1, zero gains (fill `f`, `pb`),
-// `DZ_MODE_OFF`, `d̂(0)` = 0, no bounds, `α_min` = `FLT_EPSILON`.
+/*
+ A configuration with the builder's defaults: `rho` = 1, zero gains (fill `f`, `pb`),
+ `DZ_MODE_OFF`, `d̂(0)` = 0, no bounds, `α_min` = `FLT_EPSILON`.
+ */
 DzConfigF32 dz_f32_default_config(void);
 
-// As `dz_f32_init`, in `double`.
-//
-// # Safety
-// As `dz_f32_init`.
+/*
+ As `dz_f32_init`, in `double`.
+
+ # Safety
+ As `dz_f32_init`.
+ */
 DzStatus dz_f64_init(DzControllerF64 *handle, const DzConfigF64 *config);
 
-// As `dz_f32_step`, in `double`.
-//
-// # Safety
-// As `dz_f32_step`.
+/*
+ As `dz_f32_step`, in `double`.
+
+ # Safety
+ As `dz_f32_step`.
+ */
 DzStatus dz_f64_step(DzControllerF64 *handle, const DzMeasurementF64 *m, double ts, DzStepF64 *out);
 
-// As `dz_f32_dhat`, in `double`.
-//
-// # Safety
-// As `dz_f32_dhat`.
+/*
+ As `dz_f32_dhat`, in `double`.
+
+ # Safety
+ As `dz_f32_dhat`.
+ */
 DzStatus dz_f64_dhat(DzControllerF64 *handle, double *out);
 
-// As `dz_f32_set_dhat`, in `double`.
-//
-// # Safety
-// As `dz_f32_set_dhat`.
+/*
+ As `dz_f32_set_dhat`, in `double`.
+
+ # Safety
+ As `dz_f32_set_dhat`.
+ */
 DzStatus dz_f64_set_dhat(DzControllerF64 *handle, double d_plus, double d_minus);
 
-// As `dz_f32_last_error`, for a `double` handle.
-//
-// # Safety
-// As `dz_f32_last_error`.
+/*
+ As `dz_f32_last_error`, for a `double` handle.
+
+ # Safety
+ As `dz_f32_last_error`.
+ */
 DzStatus dz_f64_last_error(DzControllerF64 *handle, char *buf, size_t len);
 
-// As `dz_f32_deadzone`, in `double`.
-//
-// # Safety
-// As `dz_f32_deadzone`.
+/*
+ As `dz_f32_deadzone`, in `double`.
+
+ # Safety
+ As `dz_f32_deadzone`.
+ */
 DzStatus dz_f64_deadzone(double d_plus, double d_minus, double v, double *u);
 
-// As `dz_f32_default_config`, in `double` (`α_min` = `DBL_EPSILON`).
+/*
+ As `dz_f32_default_config`, in `double` (`α_min` = `DBL_EPSILON`).
+ */
 DzConfigF64 dz_f64_default_config(void);
 
-#ifdef __cplusplus
-}  // extern "C"
-#endif  // __cplusplus
-
 #endif  /* DEADZONE_H */
+
+#ifdef DZ_EXTERN_C_OPEN
+#undef DZ_EXTERN_C_OPEN
+} /* extern "C" */
+#endif

@@ -41,7 +41,7 @@ pub struct DzControllerF32 {
     pub opaque: [u8; DZ_CONTROLLER_SIZE],
 }
 
-/// An `f64` controller handle (see [`DzControllerF32`]), filled by `dz_f64_init`.
+/// An `f64` controller handle (see `DzControllerF32`), filled by `dz_f64_init`.
 #[repr(C, align(8))]
 pub struct DzControllerF64 {
     /// Private: read and written by the library only.
@@ -95,7 +95,7 @@ const _: () = assert!(size_of::<State<f32>>() <= DZ_CONTROLLER_SIZE);
 const _: () = assert!(align_of::<State<f64>>() <= align_of::<DzControllerF64>());
 const _: () = assert!(align_of::<State<f32>>() <= align_of::<DzControllerF32>());
 
-/// The controller of a configuration whose `rho` is in `1..=DZ_MAX_RHO` (checked by `init`).
+/// The controller of a configuration whose `rho` is in 1 to `DZ_MAX_RHO` (checked by `init`).
 fn build<T: Scalar>(c: &DzConfig<T>) -> Result<Inner<T>, Error> {
     let mode = match c.mode {
         DzMode::Off => Mode::Off,

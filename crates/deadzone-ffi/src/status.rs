@@ -14,9 +14,9 @@ pub enum DzStatus {
     Misaligned = 2,
     /// The handle was not filled by `dz_*_init` (or by the init of the other scalar type).
     NotInitialized = 3,
-    /// `rho` is not in `1..=DZ_MAX_RHO`.
+    /// `rho` is not in 1 to `DZ_MAX_RHO`.
     InvalidRho = 4,
-    /// `mode` is not one of [`DzMode`].
+    /// `mode` is not one of `DzMode`.
     InvalidMode = 5,
     /// A parameter is out of range (a non-finite gain, a negative `Γ`, `k_e`, bound or
     /// `α_min`, a non-positive `T_s`, a negative deadzone width); `dz_*_last_error` names it.
@@ -82,7 +82,7 @@ pub extern "C" fn dz_status_str(status: i32) -> *const core::ffi::c_char {
         Some(DzStatus::NullPointer) => c"null pointer",
         Some(DzStatus::Misaligned) => c"misaligned pointer",
         Some(DzStatus::NotInitialized) => c"controller handle not initialized by dz_*_init",
-        Some(DzStatus::InvalidRho) => c"rho must be in 1..=DZ_MAX_RHO",
+        Some(DzStatus::InvalidRho) => c"rho must be in 1 to DZ_MAX_RHO",
         Some(DzStatus::InvalidMode) => {
             c"mode must be DZ_MODE_OFF, DZ_MODE_FIXED or DZ_MODE_ADAPTIVE"
         }

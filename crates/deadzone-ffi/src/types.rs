@@ -32,7 +32,7 @@ impl Scalar for f64 {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DzConfig<T> {
-    /// The relative degree `ρ` (the length of `ξ`), `1..=DZ_MAX_RHO`.
+    /// The relative degree `ρ` (the length of `ξ`), 1 to `DZ_MAX_RHO`.
     pub rho: u32,
     /// Tracking gains `F` (ascending coefficients of the closed-loop polynomial,
     /// `r = −Fξ + r_d`, eq. (31)); the first `rho` entries are read.

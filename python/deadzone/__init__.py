@@ -63,8 +63,9 @@ def _scenario_text(scenario: ScenarioLike) -> Tuple[str, bool]:
         with open(scenario, encoding="utf-8") as f:
             return f.read(), False
     if isinstance(scenario, str):
-        # TOML text has a newline, a '=' or a '['; a bare name ending in .toml is a path.
-        if "\n" not in scenario and scenario.endswith(".toml"):
+        # TOML text of a scenario has a '=' or a '['; one line without either is a path
+        # (a missing file is FileNotFoundError, not a TOML error about text never written).
+        if "\n" not in scenario and "=" not in scenario and "[" not in scenario:
             with open(scenario, encoding="utf-8") as f:
                 return f.read(), False
         return scenario, False
@@ -81,7 +82,9 @@ class Run:
     ``t`` [s], ``y`` (the output ``h(x)``), ``zm1`` (the reference model's output), ``w``,
     ``v``, ``u`` (the plant input), ``dhat_plus``, ``dhat_minus``.
     ``x`` and ``ztilde`` are 2-D (a row an instant), ``states`` maps each state's name to its
-    column. ``run["x1"]`` looks a name up in ``signals`` and then in ``states``.
+    column. ``run["x1"]`` looks a name up in ``signals``, then among the plant's own names of
+    its output and input (``run["angle"]`` is ``y`` for a plant with ``output = "angle"``),
+    then in ``states``; ``run.keys()`` lists them all.
     """
 
     name: str
@@ -107,15 +110,31 @@ class Run:
         e: np.ndarray = self.signals["y"] - self.signals["zm1"]
         return e
 
+    def _aliases(self) -> Dict[str, str]:
+        """The plant's own names of its output and input (``angle``, ``voltage``), for the
+        signals ``y`` and ``u``."""
+        names = self.spec.get("signals", {})
+        out = {}
+        for key, signal in (("y", "output"), ("u", "input")):
+            name = names.get(signal, {}).get("name")
+            if name and name != key and name not in self.signals:
+                out[name] = key
+        return out
+
+    def keys(self) -> List[str]:
+        """Every name ``run[name]`` takes: the signals, the output's and input's own names,
+        and the states."""
+        return list(self.signals) + list(self._aliases()) + list(self.states)
+
     def __getitem__(self, name: str) -> np.ndarray:
         if name in self.signals:
             return self.signals[name]
+        alias = self._aliases().get(name)
+        if alias is not None:
+            return self.signals[alias]
         if name in self.states:
             return self.states[name]
-        raise KeyError(
-            f"{name!r}: not a signal of this run "
-            f"(signals: {', '.join(self.signals)}; states: {', '.join(self.states)})"
-        )
+        raise KeyError(f"{name!r}: not a signal of this run (names: {', '.join(self.keys())})")
 
     def __repr__(self) -> str:
         rows = len(self.signals["t"])
@@ -148,6 +167,10 @@ class Runs(Sequence[Run]):
 
     def __iter__(self) -> Iterator[Run]:
         return iter(self._runs)
+
+    def keys(self) -> List[str]:
+        """The runs' names, in order (``runs["flex_dzcomp"]``)."""
+        return [r.name for r in self._runs]
 
     def __repr__(self) -> str:
         return "Runs([" + ", ".join(r.name for r in self._runs) + "])"

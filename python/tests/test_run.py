@@ -148,3 +148,36 @@ def test_the_gil_is_released_during_a_run():
     during = (k2 - k1) / (t2 - t1)
     assert t2 - t1 > 0.05, "the run is too short to tell"
     assert during > 0.1 * alone, (during, alone)
+
+
+TEXT_PLANT = """
+name = "motor"
+horizon = 1.0
+condition = "dzcomp"
+[model]
+name = "motor"
+states = ["theta", "omega"]
+f = ["omega", "-omega"]
+g = ["0", "1"]
+h = "theta"
+output = "angle"
+input = "voltage"
+"""
+
+
+def test_a_plants_own_names_and_the_runs_names_are_keys():
+    runs = deadzone.run(TEXT_PLANT)
+    assert runs.keys() == ["motor_dzcomp"]
+    r = runs["motor_dzcomp"]
+    assert np.array_equal(r["angle"], r["y"]) and np.array_equal(r["voltage"], r["u"])
+    assert {"t", "y", "u", "angle", "voltage", "theta", "omega"} <= set(r.keys())
+    with pytest.raises(KeyError, match="angle"):
+        r["nope"]
+
+
+def test_a_path_without_toml_is_read_as_a_path(tmp_path):
+    f = tmp_path / "scenario"
+    f.write_text('name = "p"\ncase = "flex"\ncondition = "nodz"\nhorizon = 0.01\n')
+    assert deadzone.run(str(f)).keys() == ["flex_nodz"]
+    with pytest.raises(FileNotFoundError):
+        deadzone.run(str(tmp_path / "missing"))

@@ -63,11 +63,18 @@ def _scenario_text(scenario: ScenarioLike) -> Tuple[str, bool]:
         with open(scenario, encoding="utf-8") as f:
             return f.read(), False
     if isinstance(scenario, str):
-        # TOML text of a scenario has a '=' or a '['; one line without either is a path
-        # (a missing file is FileNotFoundError, not a TOML error about text never written).
+        # TOML text of a scenario has a '=' or a '['; one line without either is a path (a
+        # missing one is FileNotFoundError, not a TOML error about text never written), or a
+        # word that names nothing.
         if "\n" not in scenario and "=" not in scenario and "[" not in scenario:
-            with open(scenario, encoding="utf-8") as f:
-                return f.read(), False
+            looks_like_a_path = "/" in scenario or os.sep in scenario or "." in scenario
+            if os.path.isfile(scenario) or looks_like_a_path:
+                with open(scenario, encoding="utf-8") as f:
+                    return f.read(), False
+            raise ValueError(
+                f"scenario: {scenario!r} is not a built-in scenario (main, paper), "
+                "a file or TOML text"
+            )
         return scenario, False
     raise TypeError(
         f"scenario: expected TOML text, a path or a dict, not {type(scenario).__name__}"

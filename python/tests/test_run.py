@@ -181,3 +181,5 @@ def test_a_path_without_toml_is_read_as_a_path(tmp_path):
     assert deadzone.run(str(f)).keys() == ["flex_nodz"]
     with pytest.raises(FileNotFoundError):
         deadzone.run(str(tmp_path / "missing"))
+    with pytest.raises(ValueError, match="not a built-in scenario"):
+        deadzone.run("paperr")

@@ -144,34 +144,46 @@ impl CaseFigure<'_> {
         draw_envelope(&mut chart, ez, dashed, &labels[1])?;
         draw_legend(&mut chart, legend.corner)?;
 
-        // Tracking error, on its own axis right under it.
+        // Tracking error, on its own axis right under it: a short panel, so four ticks at
+        // most and a label as tall as the panel holds; the error's definition is its legend.
         let ee = &run.e;
-        let (e0, e1) = padded(env_range([&ee[..]]));
         let frame = Frame {
             top: 14,
             bottom: 10,
             x_label: X_LABEL_AREA,
         };
+        let px = frame.plot_px(&bottom);
+        let label = [format!("e = {} - zm1", output.name)];
+        let legend = place(
+            ee,
+            &Axes {
+                x: (t0, t1),
+                y: padded(env_range([&ee[..]])),
+                px,
+            },
+            legend_size(&label),
+        );
+        let (e0, e1) = legend.y;
         let mut chart = frame
             .builder(&bottom)
             .build_cartesian_2d(t0..t1, e0..e1)
             .reason()?;
-        let fe = tick_formatter(e0, e1, 6);
+        let fe = tick_formatter(e0, e1, 4);
         let ft = tick_formatter(t0, t1, 10);
         house_style(
             chart
                 .configure_mesh()
                 .x_labels(10)
-                .y_labels(6)
+                .y_labels(4)
                 .x_label_formatter(&ft)
                 .y_label_formatter(&fe)
                 .x_desc(self.signals.time.label())
-                .y_desc(format!("e = {} - zm1 {}", output.name, output.unit_label())),
+                .y_desc(format!("e {}", output.unit_label())),
         )
         .draw()
         .reason()?;
-        draw_envelope(&mut chart, ee, Stroke::solid(colour(2), 2), "")?;
-        Ok(())
+        draw_envelope(&mut chart, ee, Stroke::solid(colour(2), 2), &label[0])?;
+        draw_legend(&mut chart, legend.corner)
     }
 
     fn draw_widths<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {

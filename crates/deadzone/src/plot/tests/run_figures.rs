@@ -33,6 +33,9 @@ fn case_figure_writes_png_and_svg() {
         "(c) deadzone + adaptive",
         "t [s]",
         "width [N m]",
+        // The error panel's label fits it; the error's definition is its legend.
+        "e [rad]",
+        "e = y - zm1",
         "y (plant output)",
         "estimated d+",
         "estimated d-",

@@ -301,39 +301,11 @@ impl<const N: usize> InternalCoordinates<N> for ModelPlant {
 pub(crate) mod tests {
     use super::*;
     use crate::normal_form::Engine;
-    use crate::plant::model::UnitsSpec;
     use crate::plant::{ArmParams, FlexArm, Linearization};
 
-    /// The arm (46) written as text.
+    /// The arm (46) written as text, with the paper's parameters and damping `b`.
     pub(crate) fn arm_spec(b: f64) -> ModelSpec {
-        let p = |k: &str, v: f64| (k.to_string(), v);
-        ModelSpec {
-            name: "arm".into(),
-            states: None,
-            f: vec![
-                "x2".into(),
-                "-(M*g*L/I)*sin(x1) - (ke/I)*(x1 - x3) - (b/I)*(x2 - x4)".into(),
-                "x4".into(),
-                "(ke/J)*(x1 - x3) + (b/J)*(x2 - x4)".into(),
-            ],
-            g: vec!["0".into(), "0".into(), "0".into(), "1/J".into()],
-            h: "x1".into(),
-            eta: vec![],
-            params: [
-                p("M", 1.0),
-                p("g", 9.8),
-                p("L", 1.0),
-                p("I", 1.5),
-                p("J", 0.2),
-                p("ke", 10.0),
-                p("b", b),
-            ]
-            .into_iter()
-            .collect(),
-            output: None,
-            input: None,
-            units: UnitsSpec::default(),
-        }
+        crate::robust::arm_model(&ArmParams::paper(b))
     }
 
     #[test]

@@ -24,6 +24,7 @@ studies release the GIL, and Ctrl-C stops them (within a few thousand control st
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import dataclass, field
 from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union, overload
@@ -55,10 +56,27 @@ __version__: str = _native.__version__
 ScenarioLike = Union[str, "os.PathLike[str]", Mapping[str, Any]]
 
 
+def _plain(value: Any, path: str) -> Any:
+    """`value` of the scenario field `path` as JSON takes it: numpy scalars and arrays as
+    Python numbers and lists; a number that is not finite is a ValueError naming the field
+    (JSON has no NaN, so the error would otherwise name a column of text never written)."""
+    if isinstance(value, Mapping):
+        return {k: _plain(v, f"{path}.{k}" if path else str(k)) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v, f"{path}[{i}]") for i, v in enumerate(value)]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"{path}: must be finite, got {value}")
+    return value
+
+
 def _scenario_text(scenario: ScenarioLike) -> Tuple[str, bool]:
     """The scenario as (text, is_json): a dict becomes JSON, a path is read, text is kept."""
     if isinstance(scenario, Mapping):
-        return json.dumps(scenario), True
+        return json.dumps(_plain(scenario, "")), True
     if isinstance(scenario, os.PathLike):
         with open(scenario, encoding="utf-8") as f:
             return f.read(), False

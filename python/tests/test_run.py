@@ -183,3 +183,16 @@ def test_a_path_without_toml_is_read_as_a_path(tmp_path):
         deadzone.run(str(tmp_path / "missing"))
     with pytest.raises(ValueError, match="not a built-in scenario"):
         deadzone.run("paperr")
+
+
+def test_a_dict_takes_numpy_values_and_names_a_field_that_is_not_finite():
+    base = {"case": "flex", "condition": "nodz", "horizon": 0.01}
+    runs = deadzone.run(
+        {**base, "x0": np.zeros(4), "deadzone": {"d_plus": np.float32(0.25)}, "sim": {"substeps": np.int64(2)}}
+    )
+    assert runs.keys() == ["flex_nodz"]
+    assert runs[0].spec["substeps"] == 2
+    with pytest.raises(ValueError, match=r"^deadzone.d_plus: must be finite, got nan"):
+        deadzone.run({**base, "deadzone": {"d_plus": float("nan")}})
+    with pytest.raises(ValueError, match=r"^x0\[1\]: must be finite"):
+        deadzone.run({**base, "x0": [0.0, np.inf, 0.0, 0.0]})

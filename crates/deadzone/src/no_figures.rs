@@ -17,7 +17,6 @@ pub use case_run::CaseRun;
 
 use crate::output::OutputError;
 use crate::signals::Signals;
-use crate::trajectory::Trajectory;
 
 /// The floor of the log plots, as in `plot` (only its value is used without figures).
 pub const LOG_FLOOR: f64 = 1e-16;
@@ -111,7 +110,7 @@ pub fn zoom_figure(
     _stem: &Path,
     _title: &str,
     _signals: &Signals,
-    _traj: &Trajectory,
+    _runs: &[CaseRun<'_>],
 ) -> Result<Vec<PathBuf>, OutputError> {
     Ok(Vec::new())
 }

@@ -94,7 +94,7 @@ pub fn write_scenario(
                 outcomes.iter().filter(|o| o.spec.case() == *case).collect();
             [
                 WriteJob::Figure(FigureJob::Case(case, runs.clone())),
-                WriteJob::Figure(FigureJob::Zoom(case, runs.last().copied())),
+                WriteJob::Figure(FigureJob::Zoom(case, runs)),
             ]
         })
         .collect();
@@ -154,8 +154,23 @@ pub(crate) fn save_run_csv(
 enum FigureJob<'a> {
     /// Panels (a)-(c) of every condition and the estimates (d) of the last one.
     Case(&'a str, Vec<&'a RunOutcome>),
-    /// `w`, `v`, `u` around a sign change of `w` in the last condition.
-    Zoom(&'a str, Option<&'a RunOutcome>),
+    /// `w`, `v`, `u` around a sign change of `w`, in the conditions that estimate the widths
+    /// (the last condition if none does).
+    Zoom(&'a str, Vec<&'a RunOutcome>),
+}
+
+/// The runs of a case a figure can draw (a time axis needs two control instants at least),
+/// as the figures take them.
+fn drawable<'a>(runs: &[&'a RunOutcome]) -> Vec<plot::CaseRun<'a>> {
+    runs.iter()
+        .filter(|o| o.trajectory.len() >= 2)
+        .map(|o| plot::CaseRun {
+            label: o.spec.condition.label(),
+            name: o.spec.condition.name(),
+            trajectory: &o.trajectory,
+            estimates_widths: o.spec.condition.estimates_widths(),
+        })
+        .collect()
 }
 
 impl FigureJob<'_> {
@@ -165,17 +180,7 @@ impl FigureJob<'_> {
                 let Some(last) = runs.last() else {
                     return Ok(Vec::new());
                 };
-                let labelled: Vec<plot::CaseRun<'_>> = runs
-                    .iter()
-                    // A time axis needs two control instants at least.
-                    .filter(|o| o.trajectory.len() >= 2)
-                    .map(|o| plot::CaseRun {
-                        label: o.spec.condition.label(),
-                        name: o.spec.condition.name(),
-                        trajectory: &o.trajectory,
-                        estimates_widths: o.spec.condition.estimates_widths(),
-                    })
-                    .collect();
+                let labelled = drawable(runs);
                 if labelled.is_empty() {
                     return Ok(Vec::new());
                 }
@@ -199,19 +204,23 @@ impl FigureJob<'_> {
                     last.spec.d(),
                 )
             }
-            FigureJob::Zoom(case, Some(last)) if last.trajectory.len() >= 2 => {
-                let title = format!(
-                    "{case}: w, v, u around a sign change of w ({})",
-                    last.spec.condition.label()
-                );
+            FigureJob::Zoom(case, runs) => {
+                let labelled = drawable(runs);
+                let (Some(first), drawn) = (runs.first(), plot::CaseRun::drawn(&labelled)) else {
+                    return Ok(Vec::new());
+                };
+                let title = match drawn.as_slice() {
+                    [] => return Ok(Vec::new()),
+                    [one] => format!("{case}: w, v, u around a sign change of w ({})", one.label),
+                    _ => format!("{case}: w, v, u around a sign change of w"),
+                };
                 plot::zoom_figure(
                     &dir.join(format!("{case}_zoom")),
                     &title,
-                    &last.spec.signals,
-                    &last.trajectory,
+                    &first.spec.signals,
+                    &labelled,
                 )
             }
-            FigureJob::Zoom(..) => Ok(Vec::new()),
         }
     }
 }

@@ -342,7 +342,13 @@ fn figures_of_extreme_signals_return() {
                     [0.2, 0.2],
                 )
                 .unwrap();
-                deadzone::plot::zoom_figure(&stem(&format!("{name}_zoom")), "t", &names, t)
+                let one = [deadzone::plot::CaseRun {
+                    label: "a",
+                    name: "a",
+                    trajectory: t,
+                    estimates_widths: true,
+                }];
+                deadzone::plot::zoom_figure(&stem(&format!("{name}_zoom")), "t", &names, &one)
                     .unwrap();
             }
             let xs: Vec<f64> = vec![0.0, value, 1.0];

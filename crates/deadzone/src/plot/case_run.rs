@@ -15,3 +15,15 @@ pub struct CaseRun<'a> {
     /// Whether its controller estimates the widths (its `d̂` is drawn).
     pub estimates_widths: bool,
 }
+
+impl CaseRun<'_> {
+    /// The runs whose widths and commands a figure draws: those that estimate the widths, or
+    /// the last run when none does (none of no runs).
+    pub fn drawn<'r, 'a>(runs: &'r [CaseRun<'a>]) -> Vec<&'r CaseRun<'a>> {
+        let mut drawn: Vec<&CaseRun<'a>> = runs.iter().filter(|r| r.estimates_widths).collect();
+        if drawn.is_empty() {
+            drawn.extend(runs.last());
+        }
+        drawn
+    }
+}

@@ -327,18 +327,15 @@ pub fn case_figure(
     runs: &[CaseRun<'_>],
     d_true: [f64; 2],
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let Some(last) = runs.last() else {
+    if runs.is_empty() {
         return Err(invalid(stem, "case figure without runs"));
-    };
+    }
     let mut lengths = Vec::with_capacity(runs.len());
     for r in runs {
         let traj = r.trajectory;
         lengths.push(rows(stem, r.label, traj, &[&traj.y, &traj.zm1])?);
     }
-    let mut estimating: Vec<&CaseRun<'_>> = runs.iter().filter(|r| r.estimates_widths).collect();
-    if estimating.is_empty() {
-        estimating.push(last);
-    }
+    let estimating = CaseRun::drawn(runs);
     let mut widths = Vec::with_capacity(estimating.len());
     for r in &estimating {
         let traj = r.trajectory;

@@ -6,39 +6,71 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::case_run::CaseRun;
 use super::envelope;
 use super::legend::{legend_size, place, Axes};
 use super::render::{
-    colour, columns, draw_legend, draw_title, finite_range, house_style, padded, render, step_path,
-    tick_formatter, Figure, Frame, Pattern, Reason, Stroke, Trace, X_LABEL_AREA,
+    colour, columns, draw_legend, draw_title, finite_range, font, house_style, invalid, padded,
+    render, step_path, tick_formatter, Figure, Frame, Pattern, Reason, Stroke, Trace, CAPTION_SIZE,
+    TITLE_H, X_LABEL_AREA,
 };
 use super::runs::rows;
 use crate::output::OutputError;
 use crate::signals::Signals;
-use crate::Trajectory;
 
 /// Height of the zoom figure \[px\].
 const ZOOM_H: u32 = 900;
 
-/// The zoom on the commands (see [`zoom_figure`]).
-struct ZoomFigure<'a> {
-    title: &'a str,
-    signals: &'a Signals,
+/// The commands of one run around a sign change of `w` (see [`zoom_figure`]).
+struct ZoomPanel<'a> {
+    label: &'a str,
     t: &'a [f64],
     series: [(&'static str, &'a [f64]); 3],
     hold: f64,
     crossing: Option<f64>,
 }
 
+/// The zoom on the commands of one run, or a panel a run (see [`zoom_figure`]).
+struct ZoomFigure<'a> {
+    title: &'a str,
+    signals: &'a Signals,
+    panels: Vec<ZoomPanel<'a>>,
+}
+
 impl Figure for ZoomFigure<'_> {
     fn height(&self) -> u32 {
-        ZOOM_H
+        match self.panels.len() {
+            1 => ZOOM_H,
+            n => TITLE_H + n as u32 * (ZOOM_H - TITLE_H),
+        }
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let body = draw_title(root, self.title)?;
-        let t = self.t;
-        let (t0, t1) = (t[0], t[t.len() - 1] + self.hold);
+        let mut rest = draw_title(root, self.title)?;
+        if let [panel] = self.panels.as_slice() {
+            return self.draw_panel(&rest, panel);
+        }
+        for (i, panel) in self.panels.iter().enumerate() {
+            let (area, below) = rest.split_vertically(ZOOM_H - TITLE_H);
+            let letter = (b'a' + (i % 26) as u8) as char;
+            let area = area
+                .titled(&format!("({letter}) {}", panel.label), font(CAPTION_SIZE))
+                .reason()?;
+            self.draw_panel(&area, panel)?;
+            rest = below;
+        }
+        Ok(())
+    }
+}
+
+impl ZoomFigure<'_> {
+    fn draw_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        panel: &ZoomPanel<'_>,
+    ) -> Result<(), String> {
+        let t = panel.t;
+        let (t0, t1) = (t[0], t[t.len() - 1] + panel.hold);
         let (t0, t1) = if t1 > t0 {
             (t0, t1)
         } else {
@@ -49,14 +81,14 @@ impl Figure for ZoomFigure<'_> {
             bottom: 10,
             x_label: X_LABEL_AREA,
         };
-        let cols = columns(&body);
+        let cols = columns(area);
         // Raw held samples when they fit the pixel columns, else their envelope.
-        let traces: Vec<Trace> = self
+        let traces: Vec<Trace> = panel
             .series
             .iter()
             .map(|&(_, y)| {
                 if t.len() <= cols {
-                    Trace::Line(step_path(t, y, self.hold))
+                    Trace::Line(step_path(t, y, panel.hold))
                 } else {
                     Trace::Envelope(envelope(t, y, t0, t1, cols))
                 }
@@ -70,21 +102,21 @@ impl Figure for ZoomFigure<'_> {
         ));
         let mut labels: Vec<&str> = Vec::new();
         let mut data: Vec<(f64, f64, f64)> = Vec::new();
-        if let Some(tc) = self.crossing {
+        if let Some(tc) = panel.crossing {
             labels.push("sign change of w");
             data.push((tc, y0, y1));
         }
-        labels.extend(self.series.iter().map(|s| s.0));
+        labels.extend(panel.series.iter().map(|s| s.0));
         data.extend(traces.iter().flat_map(Trace::samples));
         let axes = Axes {
             x: (t0, t1),
             y: (y0, y1),
-            px: frame.plot_px(&body),
+            px: frame.plot_px(area),
         };
         let legend = place(&data, &axes, legend_size(&labels));
         let (y0, y1) = legend.y;
         let mut chart = frame
-            .builder(&body)
+            .builder(area)
             .build_cartesian_2d(t0..t1, y0..y1)
             .reason()?;
         let fy = tick_formatter(y0, y1, 8);
@@ -101,7 +133,7 @@ impl Figure for ZoomFigure<'_> {
         )
         .draw()
         .reason()?;
-        if let Some(tc) = self.crossing {
+        if let Some(tc) = panel.crossing {
             let grey = Stroke {
                 colour: RGBColor(140, 140, 140),
                 width: 2,
@@ -111,7 +143,7 @@ impl Figure for ZoomFigure<'_> {
         }
         // Thinner on top of thicker, so coinciding commands stay visible.
         let widths = [5, 3, 2];
-        for (i, ((name, _), trace)) in self.series.iter().zip(&traces).enumerate() {
+        for (i, ((name, _), trace)) in panel.series.iter().zip(&traces).enumerate() {
             trace.draw(&mut chart, Stroke::solid(colour(i), widths[i]), name)?;
         }
         draw_legend(&mut chart, legend.corner)
@@ -128,22 +160,42 @@ pub(crate) fn first_sign_change(w: &[f64], from: usize) -> Option<usize> {
 }
 
 /// Writes `<stem>.png` and `<stem>.svg`: the commands `w`, `v` and `u` around a sign change
-/// of `w`, as held (step) signals.
+/// of `w`, as held (step) signals, of every run that estimates the widths
+/// ([`CaseRun::estimates_widths`]; the last run when none does), a panel each when there are
+/// several.
 ///
-/// The window is centred on the first sign change of `w` after the first 5 % of the run (to
-/// skip the start transient), or on the middle of the run if there is none, and spans
-/// ±0.2 % of the run (at least ±50 samples). The crossing is marked by a dashed line. Should the
-/// window hold more samples than the plot has pixel columns, their [`envelope`] is drawn
-/// instead of the raw steps.
+/// A run's window is centred on the first sign change of its `w` after the first 5 % of the
+/// run (to skip the start transient), or on the middle of the run if there is none, and
+/// spans ±0.2 % of the run (at least ±50 samples). The crossing is marked by a dashed line.
+/// Should the window hold more samples than the plot has pixel columns, their [`envelope`] is
+/// drawn instead of the raw steps.
 ///
-/// Fails with [`OutputError::Plot`] if the trajectory has no samples.
+/// Fails with [`OutputError::Plot`] if there is no run or a run has no samples.
 pub fn zoom_figure(
     stem: &Path,
     title: &str,
     signals: &Signals,
-    traj: &Trajectory,
+    runs: &[CaseRun<'_>],
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let n = rows(stem, title, traj, &[&traj.w, &traj.v, &traj.u])?;
+    if runs.is_empty() {
+        return Err(invalid(stem, "zoom figure without runs"));
+    }
+    let panels = CaseRun::drawn(runs)
+        .into_iter()
+        .map(|r| panel(stem, r))
+        .collect::<Result<_, _>>()?;
+    let fig = ZoomFigure {
+        title,
+        signals,
+        panels,
+    };
+    render(stem, &fig)
+}
+
+/// The window of `run` around its first sign change of `w` (see [`zoom_figure`]).
+fn panel<'a>(stem: &Path, run: &CaseRun<'a>) -> Result<ZoomPanel<'a>, OutputError> {
+    let traj = run.trajectory;
+    let n = rows(stem, run.label, traj, &[&traj.w, &traj.v, &traj.u])?;
     let w = &traj.w[..n];
     let crossing = first_sign_change(w, n / 20);
     let centre = crossing.unwrap_or(n / 2);
@@ -157,9 +209,8 @@ pub fn zoom_figure(
     } else {
         0.0
     };
-    let fig = ZoomFigure {
-        title,
-        signals,
+    Ok(ZoomPanel {
+        label: run.label,
         t: &traj.t[lo..hi],
         series: [
             ("w (linearizing command)", &traj.w[lo..hi]),
@@ -168,6 +219,5 @@ pub fn zoom_figure(
         ],
         hold,
         crossing: crossing.map(|k| traj.t[k]),
-    };
-    render(stem, &fig)
+    })
 }

@@ -137,12 +137,40 @@ fn long_titles_shrink_to_fit() {
 fn zoom_figure_writes_png_and_svg() {
     let dir = temp_dir("zoom");
     let tr = synthetic(5000, 0.01, 0.5);
-    let paths = zoom_figure(&dir.join("zoom"), "Zoom figure test", &arm(), &tr).unwrap();
+    let paths = zoom_figure(
+        &dir.join("zoom"),
+        "Zoom figure test",
+        &arm(),
+        &[run("r", "r", &tr, true)],
+    )
+    .unwrap();
     check_files(&paths, "Zoom figure test");
+    // Two runs that estimate the widths: a panel each, captioned; a third that does not
+    // estimate them is not drawn.
+    let other = synthetic(5000, 0.02, 0.4);
+    let runs = [
+        run("deadzone", "dz", &tr, false),
+        run("deadzone + adaptive fuzzy compensator", "dzcomp", &tr, true),
+        run("deadzone + robust mode", "robust", &other, true),
+    ];
+    let paths = zoom_figure(&dir.join("zoom2"), "Two zooms", &arm(), &runs).unwrap();
+    let svg = std::fs::read_to_string(&paths[1]).unwrap();
+    assert!(
+        svg.contains("(a) deadzone + adaptive fuzzy compensator"),
+        "{svg}"
+    );
+    assert!(svg.contains("(b) deadzone + robust mode"));
+    assert!(!svg.contains("(c) "));
     // Without any sign change (w > 0 throughout), the middle is shown.
     let mut flat = synthetic(100, 0.01, 0.5);
     flat.w.iter_mut().for_each(|w| *w = w.abs() + 0.1);
-    let paths = zoom_figure(&dir.join("flat"), "Zoom without crossing", &arm(), &flat).unwrap();
+    let paths = zoom_figure(
+        &dir.join("flat"),
+        "Zoom without crossing",
+        &arm(),
+        &[run("f", "f", &flat, true)],
+    )
+    .unwrap();
     check_files(&paths, "Zoom without crossing");
     std::fs::remove_dir_all(&dir).unwrap();
 }

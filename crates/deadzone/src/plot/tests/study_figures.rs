@@ -168,12 +168,18 @@ fn empty_input_is_an_error() {
         &[run("d", "d", &Trajectory::default(), true)],
         [0.1, 0.1]
     )));
-    assert!(is_plot_error(zoom_figure(&stem, "t", &arm(), &empty)));
     assert!(is_plot_error(zoom_figure(
         &stem,
         "t",
         &arm(),
-        &Trajectory::default()
+        &[run("e", "e", &empty, true)]
+    )));
+    assert!(is_plot_error(zoom_figure(&stem, "t", &arm(), &[])));
+    assert!(is_plot_error(zoom_figure(
+        &stem,
+        "t",
+        &arm(),
+        &[run("d", "d", &Trajectory::default(), true)]
     )));
     assert!(is_plot_error(line_plot(&stem, "t", "x", "y", &[])));
     assert!(is_plot_error(line_plot(

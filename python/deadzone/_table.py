@@ -14,7 +14,7 @@ class Table(Sequence[Dict[str, Any]]):
 
     ``table[i]`` is a row, ``table["rms"]`` a column as a numpy array, ``len(table)`` the
     number of rows; :meth:`to_numpy` gives a structured array, :meth:`to_pandas` a
-    ``DataFrame`` (needs pandas: ``pip install 'deadzone[pandas]'``).
+    ``DataFrame`` (needs pandas: ``pip install pandas``).
     """
 
     def __init__(self, rows: List[Dict[str, Any]], columns: Optional[List[str]] = None):
@@ -94,11 +94,11 @@ class Table(Sequence[Dict[str, Any]]):
 
     def to_pandas(self) -> Any:
         """The table as a ``pandas.DataFrame`` (columns in order; ``None`` stays missing).
-        Needs pandas: ``pip install 'deadzone[pandas]'``."""
+        Needs pandas: ``pip install pandas``."""
         try:
             import pandas as pd  # type: ignore[import-untyped,unused-ignore]
         except ImportError as e:
             raise ImportError(
-                "Table.to_pandas needs pandas: pip install 'deadzone[pandas]' (or use to_numpy())"
+                "Table.to_pandas needs pandas: pip install pandas (or use to_numpy())"
             ) from e
         return pd.DataFrame(self._rows, columns=self._columns)

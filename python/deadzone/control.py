@@ -1,4 +1,4 @@
-"""The compensated controller as a python-control system (needs ``pip install deadzone[control]``).
+"""The compensated controller as a python-control system (needs python-control and SciPy: ``pip install control scipy``).
 
 :func:`controller` returns a discrete ``control.NonlinearIOSystem`` (``dt = T_s``) whose input
 is the plant's state ``x``, whose output is the command ``v`` that goes to the deadzone, and
@@ -21,7 +21,7 @@ try:
     import control as _ct  # type: ignore[import-untyped,unused-ignore]
 except ImportError as e:  # pragma: no cover - the extra is optional
     raise ImportError(
-        "deadzone.control needs python-control: pip install 'deadzone[control]'"
+        "deadzone.control needs python-control and SciPy: pip install control scipy"
     ) from e
 
 __all__ = ["controller"]

@@ -210,7 +210,7 @@ def test_tables_convert_to_numpy_and_pandas():
     try:
         import pandas  # noqa: F401
     except ImportError:
-        with pytest.raises(ImportError, match="deadzone\\[pandas\\]"):
+        with pytest.raises(ImportError, match="pip install pandas"):
             t.to_pandas()
     else:
         df = t.to_pandas()

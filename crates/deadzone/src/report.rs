@@ -206,18 +206,16 @@ impl FigureJob<'_> {
             }
             FigureJob::Zoom(case, runs) => {
                 let labelled = drawable(runs);
-                let (Some(first), drawn) = (runs.first(), plot::CaseRun::drawn(&labelled)) else {
-                    return Ok(Vec::new());
-                };
-                let title = match drawn.as_slice() {
+                let title = match plot::CaseRun::drawn(&labelled).as_slice() {
                     [] => return Ok(Vec::new()),
                     [one] => format!("{case}: w, v, u around a sign change of w ({})", one.label),
                     _ => format!("{case}: w, v, u around a sign change of w"),
                 };
+                // A run to draw: the case has runs, and they share their signals.
                 plot::zoom_figure(
                     &dir.join(format!("{case}_zoom")),
                     &title,
-                    &first.spec.signals,
+                    &runs[0].spec.signals,
                     &labelled,
                 )
             }

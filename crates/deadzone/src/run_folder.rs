@@ -36,10 +36,6 @@ pub struct RunFolder {
 impl RunFolder {
     /// Opens `<out>/<name>` for a new set of runs (see the module).
     pub fn open(out: &Path, name: &str) -> Result<Self, StudyError> {
-        let io = |path: &Path| {
-            let path = path.to_path_buf();
-            move |source| StudyError::Io { path, source }
-        };
         std::fs::create_dir_all(out).map_err(io(out))?;
         let lock = Lock::acquire_file(out, &format!(".{name}.lock"))?;
         // With the lock held, a staging folder of this name is a killed writer's.
@@ -72,10 +68,6 @@ impl RunFolder {
 
     /// Puts the new set in place of the previous one and returns its folder, `<out>/<name>`.
     pub fn commit(mut self) -> Result<PathBuf, StudyError> {
-        let io = |path: &Path| {
-            let path = path.to_path_buf();
-            move |source| StudyError::Io { path, source }
-        };
         let name = self.target.file_name().expect("a folder name").to_owned();
         let aside = self
             .staging
@@ -90,6 +82,12 @@ impl RunFolder {
         let _ = std::fs::remove_dir_all(&self.staging);
         Ok(self.target.clone())
     }
+}
+
+/// The error of an I/O operation on `path`.
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError {
+    let path = path.to_path_buf();
+    move |source| StudyError::Io { path, source }
 }
 
 impl Drop for RunFolder {

@@ -86,37 +86,39 @@ fn values(r: &RunRecord) -> String {
 /// […]" is "|x1| = … exceeds the bound … (sim.state_bound)".
 pub fn kind(reason: &str) -> String {
     let cause = reason.split_once("): ").map_or(reason, |(_, c)| c);
-    let cause = cause.split_once("; x = ").map_or(cause, |(c, _)| c);
+    let cause: Vec<char> = cause
+        .split_once("; x = ")
+        .map_or(cause, |(c, _)| c)
+        .chars()
+        .collect();
+    let digit = |k: usize| cause.get(k).is_some_and(char::is_ascii_digit);
     let mut out = String::with_capacity(cause.len());
-    let mut chars = cause.chars().peekable();
-    let mut prev_word = false;
-    while let Some(c) = chars.next() {
-        let starts_number = c.is_ascii_digit()
-            || (matches!(c, '-' | '+' | '.')
-                && !prev_word
-                && chars.peek().is_some_and(|d| d.is_ascii_digit()));
-        if starts_number && !prev_word {
-            // A number: digits, a point, an exponent with its sign.
-            while let Some(&d) = chars.peek() {
-                let exponent_sign = matches!(d, '-' | '+') && out.ends_with('e');
-                if d.is_ascii_digit() || d == '.' || d == 'e' || exponent_sign {
-                    if d == 'e' {
-                        out.push('e');
-                    }
-                    chars.next();
-                } else {
-                    break;
-                }
-            }
-            if out.ends_with('e') {
-                out.pop();
-            }
-            out.push('…');
-            prev_word = false;
-        } else {
-            prev_word = c.is_alphanumeric() || c == '_';
+    let mut k = 0;
+    while k < cause.len() {
+        let c = cause[k];
+        // A number starts with a digit, or a sign or point before one, not inside a name
+        // (`x1`, `zm1` keep their digits).
+        let in_name = k > 0 && (cause[k - 1].is_alphanumeric() || cause[k - 1] == '_');
+        let starts = c.is_ascii_digit() || matches!(c, '-' | '+' | '.') && digit(k + 1);
+        if in_name || !starts {
             out.push(c);
+            k += 1;
+            continue;
         }
+        // Its digits, points and exponent (`7.5e4`, `2e+05`).
+        k += 1;
+        while k < cause.len() {
+            let exponent = matches!(cause[k], 'e' | 'E')
+                && (digit(k + 1) || matches!(cause.get(k + 1), Some('-' | '+')) && digit(k + 2));
+            if exponent {
+                k += 2;
+            } else if cause[k].is_ascii_digit() || cause[k] == '.' {
+                k += 1;
+            } else {
+                break;
+            }
+        }
+        out.push('…');
     }
     out
 }

@@ -487,4 +487,31 @@ mod tests {
         let xs: Vec<f64> = values.iter().map(|(_, x)| *x).collect();
         assert_eq!(with_values(&s, &vars, &xs).unwrap(), one_by_one);
     }
+
+    /// On a text plant (not the arm): a model parameter and its model error are variables,
+    /// the scenario resolves into runs with the value set, and an undeclared parameter is
+    /// named with those the model has.
+    #[cfg(feature = "scenario-files")]
+    #[test]
+    fn a_text_plants_parameters_are_variables() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/dc_motor.toml");
+        let s = Scenario::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let t = set(&s, "model.params.R", 2.5).unwrap();
+        assert_eq!(t.model.as_ref().unwrap().params["R"], 2.5);
+        let runs = t.runs().unwrap();
+        let crate::scenario::PlantSpec::Model(m) = &runs[0].plant else {
+            panic!("a text plant");
+        };
+        assert_eq!(m.params["R"], 2.5);
+        let t = set(&s, "truth.rel.J", 0.1).unwrap();
+        assert_eq!(t.truth.as_ref().unwrap().rel["J"], 0.1);
+        let e = Variable::resolve(&s, "model.params.Q")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("model.params.Q: \"Q\" is not a parameter") && e.contains("R"),
+            "{e}"
+        );
+        assert!(Variable::resolve(&s, "truth.rel.Q").is_err());
+    }
 }

@@ -56,6 +56,7 @@ pub mod controller;
 pub mod deadzone;
 pub mod degree;
 mod error;
+pub mod estimator;
 pub mod membership;
 pub mod observer;
 pub mod regression;

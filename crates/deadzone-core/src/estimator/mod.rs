@@ -1,0 +1,15 @@
+//! State estimation from sampled measurements (docs/sensing.md): what a controller reads in
+//! place of the exact state when the plant is seen through its sensors.
+//!
+//! - [`difference`]: the velocity of a measured angle by a filtered backward difference, the
+//!   baseline of servo drives, defined exactly so that implementations compare bit for bit.
+//! - [`kalman`]: the numerics of a discrete extended Kalman filter (prediction with a given
+//!   transition Jacobian, sequential scalar updates in Joseph form). The model's Jacobians
+//!   come from the caller: the host computes them exactly by automatic differentiation;
+//!   firmware supplies its own.
+
+pub mod difference;
+pub mod kalman;
+
+pub use difference::Difference;
+pub use kalman::Kalman;

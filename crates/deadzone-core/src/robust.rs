@@ -21,7 +21,7 @@
 
 use num_traits::Float;
 
-use crate::{Crisp, Deadzone, Error, Eso, FuzzyCompensator, InputRegression, Membership};
+use crate::{Crisp, Deadzone, Drive, Error, Eso, FuzzyCompensator, InputRegression, Membership};
 
 /// What the robust controller reads at `t_k`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,7 +72,10 @@ pub struct RobustController<T, const R: usize, const N: usize, const P: usize, M
     identify: bool,
     compensator: FuzzyCompensator<M>,
     q: T,
+    /// The command applied over the period that ended at this step's instant.
     v_prev: Option<T>,
+    /// The model of the drive the commands go through.
+    drive: Drive<T>,
     ts: T,
     alpha_min: T,
 }
@@ -89,6 +92,7 @@ pub struct RobustBuilder<T, const R: usize, const N: usize, const P: usize, M> {
     membership: M,
     s0: Option<[T; N]>,
     alpha_min: T,
+    drive: Drive<T>,
 }
 
 impl<T: Float, const R: usize, const N: usize, const P: usize> RobustController<T, R, N, P, Crisp> {
@@ -113,6 +117,7 @@ impl<T: Float, const R: usize, const N: usize, const P: usize> RobustController<
             membership: Crisp,
             s0: None,
             alpha_min: T::epsilon(),
+            drive: Drive::ideal(),
         }
     }
 }
@@ -145,6 +150,14 @@ impl<T: Float, const R: usize, const N: usize, const P: usize, M> RobustBuilder<
         self
     }
 
+    /// The drive the commands go through (default [`Drive::ideal`]): the observer predicts,
+    /// and the identifier regresses, with the command the drive applies (saturated, and
+    /// delayed), not the one computed.
+    pub fn drive(mut self, drive: Drive<T>) -> Self {
+        self.drive = drive;
+        self
+    }
+
     /// The membership functions of the precompensator.
     pub fn membership<M2: Membership<T>>(self, membership: M2) -> RobustBuilder<T, R, N, P, M2> {
         RobustBuilder {
@@ -157,6 +170,7 @@ impl<T: Float, const R: usize, const N: usize, const P: usize, M> RobustBuilder<
             membership,
             s0: self.s0,
             alpha_min: self.alpha_min,
+            drive: self.drive,
         }
     }
 
@@ -192,6 +206,7 @@ impl<T: Float, const R: usize, const N: usize, const P: usize, M> RobustBuilder<
             compensator: FuzzyCompensator::new(self.membership),
             q: T::zero(),
             v_prev: None,
+            drive: self.drive,
             ts: self.ts,
             alpha_min: self.alpha_min,
         })
@@ -235,7 +250,9 @@ impl<T: Float, const R: usize, const N: usize, const P: usize, M: Membership<T>>
         let dhat = id.dhat();
         let p = self.compensator.compensate(w, &dhat);
         let model = Deadzone::new(dhat[0], dhat[1])?;
-        let u_hat = model.apply(p.v);
+        let (mut drive, applied) = (self.drive, p.v);
+        let applied = drive.command(applied);
+        let u_hat = model.apply(applied);
         let mu = m.beta + m.alpha * u_hat;
         let q = self.q + self.ts * (m.y - m.zm[0]);
         if !crate::all_finite([r, w, p.v, u_hat, mu, q]) {
@@ -261,7 +278,8 @@ impl<T: Float, const R: usize, const N: usize, const P: usize, M: Membership<T>>
         self.eso = eso;
         self.id = id;
         self.q = q;
-        self.v_prev = Some(p.v);
+        self.drive = drive;
+        self.v_prev = Some(applied);
         Ok(RobustStep {
             r,
             w,
@@ -305,6 +323,17 @@ mod tests {
     /// `φ = −1`, would be collinear with `X(v)` and leave `d₊ − d₋` undetermined.) The
     /// controller tracks a sine and identifies the widths.
     fn run(k_i: f64, identify: bool, flip_observer: bool) -> (f64, [f64; 2]) {
+        run_through(k_i, identify, flip_observer, Drive::ideal(), Drive::ideal())
+    }
+
+    /// [`run`] with the plant's drive `plant` and the controller's model of it `known`.
+    fn run_through(
+        k_i: f64,
+        identify: bool,
+        flip_observer: bool,
+        mut plant: Drive<f64>,
+        known: Drive<f64>,
+    ) -> (f64, [f64; 2]) {
         let ts = 1e-3;
         let f = [25.0, 10.0]; // (s + 5)²
         let id = InputRegression::new([1.0, 0.0], [0.0, 0.0], [0.5, 0.5])
@@ -314,6 +343,7 @@ mod tests {
         let mut c = RobustController::<f64, 2, 3, 2>::builder(f, 60.0, ts, id)
             .integral(k_i)
             .identify(identify)
+            .drive(known)
             .build()
             .unwrap();
         if flip_observer {
@@ -346,7 +376,7 @@ mod tests {
             if k > 15_000 {
                 worst_late = worst_late.max((y - zm[0]).abs());
             }
-            let u = dz.apply(s.v);
+            let u = dz.apply(plant.command(s.v));
             let acc = 1.1 * u + 0.5 * yd;
             phi_prev = [acc, -yd];
             // Exact for a held acceleration.
@@ -374,6 +404,25 @@ mod tests {
         let (e0, d0) = run(0.0, false, false);
         assert_eq!(d0, [0.0, 0.0]);
         assert!(e0.is_finite());
+    }
+
+    /// A drive that delays the command by 3 periods and saturates it: known to the
+    /// controller, the observer predicts and the identifier regresses with the applied
+    /// command and the widths are found; unknown, they are not.
+    #[test]
+    fn identifies_through_a_known_drive() {
+        let drive = Drive::new(Some(2.0), 3).unwrap();
+        let (e, d) = run_through(0.0, true, false, drive, drive);
+        assert!(e < 5e-3, "late error {e}");
+        assert!(
+            (d[0] - 0.3).abs() < 1e-5 && (d[1] - 0.1).abs() < 1e-5,
+            "{d:?}"
+        );
+        let (_, wrong) = run_through(0.0, true, false, drive, Drive::ideal());
+        assert!(
+            !((wrong[0] - 0.3).abs() < 1e-5 && (wrong[1] - 0.1).abs() < 1e-5),
+            "{wrong:?}"
+        );
     }
 
     /// The observer's correction sign matters: flipped, the loop diverges.

@@ -15,6 +15,7 @@
 //! | resolution | `scenario::resolve` ([`scenario::Scenario::runs`]) | the design of each case and condition, into a typed [`scenario::RunSpec`] |
 //! | run specification | [`scenario::spec`] | true plant, controller design, experiment; lengths checked once against `n` and `ρ` |
 //! | run | [`run`] | one spec to one [`run::RunOutcome`] through the simulator ([`sim`]) |
+//! | sensing | [`sensing`] | what the controller sees and drives: sensors, state estimators, the drive |
 //! | applicability | [`applicability`] | the analyses of a scenario that resolve or run it (`check_applicable`, `analyze_along_trajectory`) |
 //! | studies | [`study`] | compare, sweep, Monte Carlo: many runs, recorded run by run |
 //! | output | [`report`], [`output`], [`plot`] | files and figures of runs and studies |
@@ -67,6 +68,7 @@ pub mod run;
 pub mod run_folder;
 pub mod scalar;
 pub mod scenario;
+pub mod sensing;
 pub mod signals;
 #[cfg(feature = "scenario-files")]
 pub mod study;

@@ -174,6 +174,7 @@ fn the_robust_loop_allocates_nothing_after_start_up() {
             prior_d: [1.0; 2],
             alpha_min: 1e-9,
             xi0: [0.0; 3],
+            drive: deadzone::core::Drive::ideal(),
         };
         let core = <Degree<3> as ObserverOrder<3>>::build(&cfg, Crisp).unwrap();
         let sens = ParamModel::new(&arm_model(&ArmParams::paper(0.07)), None).unwrap();
@@ -279,5 +280,113 @@ fn the_recorders_allocate_nothing_after_start_up() {
         );
         assert!(rec.every() > 1 && rec.trajectory().len() <= 1_000);
         assert_eq!(rec.metrics().samples, steps + 1);
+    }
+}
+
+/// The loop behind sensors, an estimator and a drive (the difference estimator and the
+/// extended Kalman filter, noisy 16-bit encoders read one period late, a saturating drive
+/// with one period of delay) allocates at start-up only.
+#[test]
+fn the_sensed_loop_allocates_nothing_after_start_up() {
+    use deadzone::core::{Crisp, Drive};
+    use deadzone::robust::{
+        arm_model, Degree, InputRegressor, ObserverOrder, ParamModel, RobustConfig, RobustLaw,
+        REGRESSORS,
+    };
+    use deadzone::scenario::Channel;
+    use deadzone::sensing::{
+        ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, Measured, Sensed, Sensors,
+        StateEstimator,
+    };
+    let params = ArmParams::paper(0.0);
+    let arm = FlexArm::new(params).unwrap();
+    let text = arm_model(&params);
+    let design = sigma_design(5.0, 4).unwrap().fixed::<4>().unwrap();
+    let channel = |of: &str, state: usize| Channel {
+        name: "encoder".into(),
+        of: of.into(),
+        state: Some(state),
+        quantum: 2.0 * std::f64::consts::PI / 65536.0,
+        noise_sd: 1e-5,
+        bias: 0.0,
+        delay: 1,
+        rate: Some(state + 1),
+    };
+    let channels = [channel("x1", 0), channel("x3", 2)];
+    let run = |steps: usize, kalman: bool| {
+        let cfg = RobustConfig {
+            f: design.f,
+            omega_o: 250.0,
+            ts: 1e-3,
+            k_i: 0.0,
+            identify: true,
+            d0: [0.0; 2],
+            d_max: [0.5; 2],
+            margin: 0.5,
+            prior_c: [1.0; REGRESSORS],
+            prior_d: [1.0; 2],
+            alpha_min: 1e-9,
+            xi0: [0.0; 4],
+            drive: Drive::new(Some(5.0), 1).unwrap(),
+        };
+        let core = <Degree<4> as ObserverOrder<4>>::build(&cfg, Crisp).unwrap();
+        let sens = ParamModel::new(&text, None).unwrap();
+        let law = RobustLaw::new(&arm, core, Some(InputRegressor::new(sens)));
+        let estimator = if kalman {
+            let settings = EkfSettings {
+                x0: [0.0; 4],
+                p0_sd: [1e-3; 4],
+                input_sd: 0.2,
+                state_sd: [0.0; 4],
+                ts: 1e-3,
+                substeps: 1,
+            };
+            let functions = ChannelFunctions::new(&channels, &text).unwrap();
+            StateEstimator::Ekf(Box::new(
+                Ekf::new(&arm, functions, &channels, &settings).unwrap(),
+            ))
+        } else {
+            StateEstimator::Difference(DifferenceEstimator::new(&channels, 100.0, 1e-3).unwrap())
+        };
+        let measured = Measured::new(
+            &arm,
+            Sensors::new(&channels, &text, 3).unwrap(),
+            estimator,
+            cfg.drive,
+        );
+        let law = Sensed::new(law, Some(measured));
+        let dz = Deadzone::new(0.2, 0.2).unwrap();
+        let reference = Sine {
+            amp: design.f[0],
+            omega: 2.0 * std::f64::consts::PI / 6.0,
+            bias: 0.0,
+        };
+        let mut sim = Simulation::builder(
+            &arm,
+            &arm,
+            law,
+            ReferenceModel::new(design.f).unwrap(),
+            reference,
+        )
+        .actuator(&dz)
+        .config(SimConfig {
+            ts: 1e-3,
+            steps,
+            ..SimConfig::default()
+        })
+        .build()
+        .unwrap();
+        let before = allocations_so_far();
+        let traj = sim.run().expect("the run completes");
+        let after = allocations_so_far();
+        assert_eq!(traj.len(), steps + 1);
+        after - before
+    };
+    for kalman in [false, true] {
+        let (short, long) = (run(10, kalman), run(10_000, kalman));
+        assert_eq!(
+            long, short,
+            "kalman {kalman}: 10 000 steps allocate {long} times, 10 steps {short} times"
+        );
     }
 }

@@ -4,7 +4,7 @@
 //! nominal plant.
 
 use deadzone_core::{
-    Error, InputRegression, Membership, RobustController, RobustMeasurement, RobustStep,
+    Drive, Error, InputRegression, Membership, RobustController, RobustMeasurement, RobustStep,
 };
 
 use super::regressor::{InputRegressor, REGRESSORS};
@@ -38,6 +38,9 @@ pub struct RobustConfig<const R: usize> {
     pub alpha_min: f64,
     /// The observer's initial `[y, …, y^(ρ−1)]` (`f̂(0) = 0`).
     pub xi0: [f64; R],
+    /// The drive the commands go through (its saturation and delay), as the controller
+    /// knows it.
+    pub drive: Drive<f64>,
 }
 
 /// The core controller of one relative degree, whatever its observer order.
@@ -99,6 +102,7 @@ macro_rules! observer_order {
                     .identify(cfg.identify)
                     .observer_start(s0)
                     .alpha_min(cfg.alpha_min)
+                    .drive(cfg.drive)
                     .membership(membership)
                     .build()
             }

@@ -20,7 +20,11 @@ use crate::normal_form::Engine;
 use crate::plant::model::MAX_STATES;
 use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant, Remembering};
 use crate::robust::{Degree, ObserverOrder};
-use crate::scenario::{Case, LinearizationKind, PlantSpec, RunSpec};
+use crate::scenario::{Case, Estimator, LinearizationKind, PlantSpec, RunSpec};
+use crate::sensing::{
+    ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, Measured, Sensed, Sensors,
+    StateEstimator,
+};
 use crate::sim::{
     Cancel, Claim, Linear, Progress, ReferenceTape, SimBuilder, SimError, Simulation, Sine,
 };
@@ -174,6 +178,7 @@ where
     Degree<R>: ObserverOrder<R>,
 {
     let law: RunLaw<'_, Q, RunMembership, N, R> = law(spec, nominal, lin)?;
+    let law = Sensed::new(law, measured(spec, nominal, lin)?);
     // The reference model (shared from a tape when the runs it belongs to share one), and
     // the deadzone of the condition: `None` for `nodz` (one actuator type for both, so the
     // loop is compiled once).
@@ -187,6 +192,55 @@ where
         None
     };
     Ok(sim.actuator(actuator).build()?.run_into(buffer))
+}
+
+/// What stands between the plant and the controller of `spec` (its sensors, estimator and
+/// drive), or `None` for the exact state and an ideal drive: the sensors on the true plant,
+/// the estimator on `nominal` (the plant the controller is designed for) and its normal form
+/// `lin`.
+fn measured<'a, Q, L, const N: usize, const R: usize>(
+    spec: &RunSpec,
+    nominal: &'a Q,
+    lin: &'a L,
+) -> Result<Option<Measured<'a, Q, L, N>>, RunError>
+where
+    Q: ControlAffine<N>,
+    L: Linearization<N, R>,
+{
+    let s = &spec.sensing;
+    if s.is_default() {
+        return Ok(None);
+    }
+    let (n, rho, ts) = (spec.n(), spec.rho(), spec.experiment.ts);
+    let sensors = Sensors::new(&s.channels, &spec.plant.text_model(), s.seed)?;
+    let estimator = match &s.estimator {
+        Estimator::Exact => StateEstimator::Exact,
+        Estimator::Difference { omega_f } => {
+            StateEstimator::Difference(DifferenceEstimator::new(&s.channels, *omega_f, ts)?)
+        }
+        Estimator::Ekf {
+            input_sd,
+            state_sd,
+            p0,
+        } => {
+            let functions = ChannelFunctions::new(&s.channels, &spec.nominal_plant().text_model())?;
+            let settings = EkfSettings {
+                x0: state::<N>(&spec.experiment.x0, n, rho)?,
+                p0_sd: state::<N>(p0, n, rho)?,
+                input_sd: *input_sd,
+                state_sd: state::<N>(state_sd, n, rho)?,
+                ts,
+                substeps: spec.experiment.substeps,
+            };
+            StateEstimator::Ekf(Box::new(Ekf::new(
+                nominal,
+                functions,
+                &s.channels,
+                &settings,
+            )?))
+        }
+    };
+    Ok(Some(Measured::new(lin, sensors, estimator, s.drive()?)))
 }
 
 /// The tape of `spec`'s reference model trajectory, if the runs it belongs to share one

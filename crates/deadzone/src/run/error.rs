@@ -19,6 +19,9 @@ pub enum RunError {
     /// The simulator refused the run's settings.
     #[error(transparent)]
     Sim(#[from] BuildError),
+    /// The sensors, estimator or drive of the run cannot be built.
+    #[error(transparent)]
+    Sensing(#[from] crate::sensing::SensingError),
     /// The nominal plant is not of the same kind as the true plant.
     #[error("the nominal plant must be of the same kind as the plant")]
     NominalMismatch,

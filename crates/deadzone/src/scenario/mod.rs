@@ -65,6 +65,7 @@ pub mod kinds;
 pub mod reference;
 mod resolve;
 pub mod schema;
+pub mod sensing;
 pub mod spec;
 pub mod spec_file;
 pub mod studies;
@@ -80,6 +81,10 @@ pub use kinds::{Case, CompensatorKind, Condition, LinearizationKind, MembershipK
 pub use schema::{
     Amplitude, AnalysisSpec, CaseOverrides, CompensatorSpec, DeadzoneSpec, DesignSpec, OutputSpec,
     PidSpec, ReferenceSpec, RobustSpec, Scenario, SimSpec, DEFAULT_CSV_ROWS,
+};
+pub use sensing::{
+    ActuatorSpec, Channel, ChannelSpec, Estimator, EstimatorKind, EstimatorSpec, Sensing,
+    SensorsSpec,
 };
 pub use spec::{
     ControllerDesign, DesignParts, Experiment, PlantSpec, RobustDesign, RunParts, RunSpec,

@@ -2,6 +2,7 @@
 //! `[pid]` tables in `robust`.
 
 use super::error::invalid;
+use super::sensing;
 use super::spec::{ControllerDesign, DesignParts, Experiment, RunParts};
 use super::validate::*;
 use super::*;
@@ -354,6 +355,16 @@ impl Scenario {
             zm0,
             robust,
         });
+        let text = plant.text_model();
+        let params: Vec<&str> = text.params.keys().map(String::as_str).collect();
+        let sensing = sensing::resolve(
+            self.sensors.as_ref(),
+            &self.actuator,
+            &self.estimator,
+            &signals,
+            &params,
+            self.design.d_nom,
+        )?;
         let experiment = Experiment {
             d,
             omega: 2.0 * std::f64::consts::PI / self.reference.period,
@@ -378,6 +389,7 @@ impl Scenario {
                     design,
                     experiment,
                     signals,
+                    sensing,
                 })
             })
             .map_err(|e| invalid(table, e.to_string()))

@@ -4,6 +4,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use super::kinds::*;
 pub use super::reference::{Amplitude, ReferenceSpec};
+use super::sensing::{ActuatorSpec, EstimatorSpec, SensorsSpec};
 use super::studies::{MonteCarloSpec, SweepAxis};
 use super::truth::TruthSpec;
 use crate::plant::{ArmParams, ModelSpec};
@@ -60,6 +61,16 @@ pub struct Scenario {
     /// The PID baseline (condition `pid`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pid: Option<PidSpec>,
+    /// The measured channels (absent: the controller reads the exact state unless
+    /// `[estimator]` says otherwise; docs/sensing.md).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensors: Option<SensorsSpec>,
+    /// The drive between the command and the deadzone: saturation and computation delay.
+    #[serde(skip_serializing_if = "ActuatorSpec::is_default")]
+    pub actuator: ActuatorSpec,
+    /// What the controller reads in place of the state.
+    #[serde(skip_serializing_if = "EstimatorSpec::is_default")]
+    pub estimator: EstimatorSpec,
     /// The axes of `deadzone sweep`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub sweep: Vec<SweepAxis>,

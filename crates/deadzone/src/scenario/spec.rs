@@ -27,6 +27,7 @@ use deadzone_core::{Mode, WidthEstimator};
 
 use super::kinds::{Case, CompensatorKind, Condition, LinearizationKind};
 use super::schema::CompensatorSpec;
+use super::sensing::Sensing;
 use crate::plant::{ArmParams, ModelError, ModelSpec};
 use crate::robust::{ParamModel, RobustConfig, REGRESSORS};
 use crate::signals::Signals;
@@ -243,6 +244,7 @@ impl RobustDesign {
             prior_d: [self.prior_d; 2],
             alpha_min,
             xi0,
+            drive: deadzone_core::Drive::ideal(),
         }
     }
 }
@@ -338,6 +340,9 @@ pub struct RunParts {
     pub experiment: Experiment,
     /// Names and units of the plant's states, input and output.
     pub signals: Signals,
+    /// How the controller sees the plant and drives it (default: the exact state, an ideal
+    /// drive).
+    pub sensing: Sensing,
 }
 
 /// Everything one run needs, fully resolved and consistent: read it through [`Deref`] to

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::kinds::{Condition, LinearizationKind};
 use super::schema::CompensatorSpec;
+use super::sensing::Sensing;
 use super::spec::{
     length, ControllerDesign, DesignParts, Experiment, PlantSpec, RobustDesign, RunParts, RunSpec,
     SpecError,
@@ -85,6 +86,10 @@ pub struct RunSpecFile {
     /// The robust mode or baseline (conditions `robust`, `adrc`, `pid`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robust: Option<RobustDesign>,
+    /// How the controller sees the plant and drives it (absent: the exact state and an
+    /// ideal drive).
+    #[serde(default, skip_serializing_if = "Sensing::is_default")]
+    pub sensing: Sensing,
 }
 
 impl From<RunSpec> for RunSpecFile {
@@ -98,6 +103,7 @@ impl From<RunSpec> for RunSpecFile {
             design,
             experiment: e,
             signals,
+            sensing,
         } = spec.into_parts();
         let d = design.into_parts();
         Self {
@@ -134,6 +140,7 @@ impl From<RunSpec> for RunSpecFile {
             compensator: d.compensator,
             nominal_plant: nominal,
             robust: d.robust,
+            sensing,
         }
     }
 }
@@ -187,6 +194,7 @@ impl TryFrom<RunSpecFile> for RunSpec {
                 x0: f.x0,
             },
             signals: f.signals,
+            sensing: f.sensing,
         })
     }
 }

@@ -82,11 +82,15 @@ impl ModelSpec {
     /// The names and units of the model's signals (checked as
     /// [`ModelPlant::new`](super::ModelPlant::new) checks them).
     pub fn signals(&self) -> Result<Signals, ModelError> {
-        let states = match &self.states {
+        signals(self, &self.state_names())
+    }
+
+    /// The state names: `states`, or `x1 … xn` where it gives none.
+    pub fn state_names(&self) -> Vec<String> {
+        match &self.states {
             Some(s) => s.clone(),
             None => (1..=self.f.len()).map(|i| format!("x{i}")).collect(),
-        };
-        signals(self, &states)
+        }
     }
 }
 

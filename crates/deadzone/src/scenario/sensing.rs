@@ -1,0 +1,440 @@
+//! `[sensors]`, `[actuator]` and `[estimator]`: how the controller sees the plant and drives
+//! it (docs/sensing.md). The defaults are the exact full state and an unlimited actuator
+//! without delay, the paper's loop.
+//!
+//! ```toml
+//! [[sensors.channel]]
+//! name = "link encoder"
+//! of = "x1"
+//! counts = 65536          # quantum 2π/65536 rad
+//! rate = "x2"             # x2 is the time derivative of this channel
+//!
+//! [actuator]
+//! v_max = 5.0             # |v| ≤ 5 N m
+//! delay = 1               # the command of samples k is applied over [t_{k+1}, t_{k+2})
+//!
+//! [estimator]
+//! kind = "ekf"
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+use super::error::invalid;
+use super::validate::{finite, non_negative, positive};
+use super::{FieldPath, Reason, ScenarioError};
+use crate::expr::{self, excerpt};
+use crate::signals::Signals;
+
+/// The longest delay of a channel or of the actuator, in control periods.
+pub const MAX_DELAY: usize = 64;
+
+/// The longest actuator delay, in control periods (the core drive's).
+pub const MAX_ACTUATOR_DELAY: usize = deadzone_core::MAX_DRIVE_DELAY;
+
+/// `[sensors]`: the measured channels.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorsSpec {
+    /// The seed of the channels' noise (a Monte Carlo draw replaces it by its own).
+    pub seed: u64,
+    /// The channels, in order (`[[sensors.channel]]`).
+    #[serde(rename = "channel")]
+    pub channels: Vec<ChannelSpec>,
+}
+
+/// `[[sensors.channel]]`: one measured signal `m = q·round((c(x) + bias + n)/q)`, `n`
+/// Gaussian of standard deviation `noise_sd`, read `delay` periods late.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ChannelSpec {
+    /// What it is, in words ("link encoder").
+    pub name: String,
+    /// The measured signal `c(x)`, an expression over the states and parameters.
+    pub of: String,
+    /// The resolution `q` \[units of `c`\] (0: none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quantum: Option<f64>,
+    /// Counts per revolution of an angle in rad: `q = 2π/counts` (instead of `quantum`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub counts: Option<f64>,
+    /// Standard deviation of the additive Gaussian noise \[units of `c`\].
+    pub noise_sd: f64,
+    /// A constant offset \[units of `c`\].
+    pub bias: f64,
+    /// The sample is `delay` whole control periods old (`m_k` reads `c(x_{k−delay})`; before
+    /// the first, `c(x_0)`).
+    pub delay: f64,
+    /// The state that is the time derivative of this channel (the difference estimator
+    /// estimates it), when `of` is a state.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rate: Option<String>,
+}
+
+/// `[actuator]`: the drive between the controller's command and the deadzone.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActuatorSpec {
+    /// Saturation `|v| ≤ v_max` \[units of `u`\] (absent: none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub v_max: Option<f64>,
+    /// Computation delay in whole control periods: the command from the samples of `k` is
+    /// applied over `[t_{k+delay}, t_{k+delay+1})`, 0 before.
+    pub delay: f64,
+}
+
+impl ActuatorSpec {
+    /// Whether it is the default (then not written out).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// `[estimator]`: what the controller reads in place of the state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorSpec {
+    /// Which estimator.
+    pub kind: EstimatorKind,
+    /// The difference estimator's low-pass bandwidth `ω_f` \[rad/s\].
+    pub omega_f: f64,
+    /// The Kalman filter's input noise: the standard deviation of the plant input the
+    /// controller does not know (the deadzone's error) \[units of `u`\]; default
+    /// `design.d_nom`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub input_sd: Option<f64>,
+    /// The Kalman filter's process noise on each state, per control period \[units of the
+    /// state\] (default 0: the input noise only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub state_sd: Option<Vec<f64>>,
+    /// The standard deviation of the initial estimate `x̂(0) = x0` per state \[units of
+    /// the state\] (default 1e-3 each).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p0: Option<Vec<f64>>,
+}
+
+impl Default for EstimatorSpec {
+    fn default() -> Self {
+        Self {
+            kind: EstimatorKind::Exact,
+            omega_f: 100.0,
+            input_sd: None,
+            state_sd: None,
+            p0: None,
+        }
+    }
+}
+
+impl EstimatorSpec {
+    /// Whether it is the default (then not written out).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// The estimator kinds of `[estimator] kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EstimatorKind {
+    /// The exact state (the paper's loop; the channels are not read).
+    Exact,
+    /// Each channel over a state as measured, the state named by its `rate` by a filtered
+    /// backward difference of it ([`deadzone_core::estimator::Difference`]).
+    Difference,
+    /// An extended Kalman filter on the nominal plant model.
+    Ekf,
+}
+
+/// A resolved channel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Channel {
+    /// What it is, in words.
+    pub name: String,
+    /// `c(x)`, as written.
+    pub of: String,
+    /// The state `c(x)` is, when it is one (its index).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub state: Option<usize>,
+    /// The resolution `q` (0: none).
+    pub quantum: f64,
+    /// The noise's standard deviation.
+    pub noise_sd: f64,
+    /// The offset.
+    pub bias: f64,
+    /// The delay in control periods.
+    pub delay: usize,
+    /// The state that is this channel's derivative (its index).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rate: Option<usize>,
+}
+
+impl Channel {
+    /// The variance the Kalman filter gives the channel: `noise_sd² + q²/12` (the
+    /// quantization error uniform over one count), at least `1e-24` so that an exact channel
+    /// is still a valid measurement.
+    pub fn variance(&self) -> f64 {
+        (self.noise_sd * self.noise_sd + self.quantum * self.quantum / 12.0).max(1e-24)
+    }
+}
+
+/// A resolved estimator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Estimator {
+    /// The exact state.
+    Exact,
+    /// The filtered difference at `omega_f` \[rad/s\].
+    Difference {
+        /// `ω_f`.
+        omega_f: f64,
+    },
+    /// The extended Kalman filter.
+    Ekf {
+        /// Input noise standard deviation \[units of `u`\].
+        input_sd: f64,
+        /// Process noise standard deviation per state and period.
+        state_sd: Vec<f64>,
+        /// Initial standard deviation per state.
+        p0: Vec<f64>,
+    },
+}
+
+/// How a run's controller sees the plant and drives it: the default is the exact state and
+/// an ideal drive.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sensing {
+    /// The channels.
+    pub channels: Vec<Channel>,
+    /// The noise seed.
+    pub seed: u64,
+    /// The estimator.
+    pub estimator: Estimator,
+    /// `|v| ≤ v_max` (`None`: no saturation).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub v_max: Option<f64>,
+    /// The actuator's delay in control periods.
+    pub delay: usize,
+}
+
+impl Default for Sensing {
+    fn default() -> Self {
+        Self {
+            channels: Vec::new(),
+            seed: 0,
+            estimator: Estimator::Exact,
+            v_max: None,
+            delay: 0,
+        }
+    }
+}
+
+impl Sensing {
+    /// Whether the controller reads the exact state through an ideal drive (the paper's
+    /// loop, every pinned output's).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// Whether the controller reads an estimate (not the exact state).
+    pub fn estimates(&self) -> bool {
+        self.estimator != Estimator::Exact
+    }
+
+    /// The drive of `[actuator]`.
+    pub fn drive(&self) -> Result<deadzone_core::Drive<f64>, deadzone_core::Error> {
+        deadzone_core::Drive::new(self.v_max, self.delay)
+    }
+}
+
+/// The scenario's sensing tables resolved for a plant of `signals` with parameters
+/// `params`: every field checked by name. `d_nom` is the design's nominal width (the Kalman
+/// filter's default input noise).
+pub(crate) fn resolve(
+    sensors: Option<&SensorsSpec>,
+    actuator: &ActuatorSpec,
+    estimator: &EstimatorSpec,
+    signals: &Signals,
+    params: &[&str],
+    d_nom: f64,
+) -> Result<Sensing, ScenarioError> {
+    let states: Vec<&str> = signals.states.iter().map(|s| s.name.as_str()).collect();
+    let n = states.len();
+    let empty = SensorsSpec::default();
+    let sensors = sensors.unwrap_or(&empty);
+    let channels = sensors
+        .channels
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            channel(
+                c,
+                FieldPath::new("sensors").key("channel").index(i),
+                &states,
+                params,
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let v_max = actuator
+        .v_max
+        .map(|v| positive("actuator.v_max", v))
+        .transpose()?;
+    let delay = periods(
+        FieldPath::new("actuator").key("delay"),
+        actuator.delay,
+        MAX_ACTUATOR_DELAY,
+    )?;
+    let estimator = match estimator.kind {
+        EstimatorKind::Exact => Estimator::Exact,
+        EstimatorKind::Difference => {
+            difference_covers(&channels, &states)?;
+            Estimator::Difference {
+                omega_f: positive("estimator.omega_f", estimator.omega_f)?,
+            }
+        }
+        EstimatorKind::Ekf => {
+            if channels.is_empty() {
+                return Err(invalid(
+                    "estimator.kind",
+                    "\"ekf\" needs at least one [[sensors.channel]]",
+                ));
+            }
+            let input_sd = non_negative("estimator.input_sd", estimator.input_sd.unwrap_or(d_nom))?;
+            Estimator::Ekf {
+                input_sd,
+                state_sd: per_state("estimator.state_sd", estimator.state_sd.as_deref(), n, 0.0)?,
+                p0: per_state("estimator.p0", estimator.p0.as_deref(), n, 1e-3)?,
+            }
+        }
+    };
+    Ok(Sensing {
+        channels,
+        seed: sensors.seed,
+        estimator,
+        v_max,
+        delay,
+    })
+}
+
+fn channel(
+    c: &ChannelSpec,
+    path: FieldPath,
+    states: &[&str],
+    params: &[&str],
+) -> Result<Channel, ScenarioError> {
+    let at = |key: &str| path.clone().key(key);
+    if c.name.trim().is_empty() {
+        return Err(invalid(
+            at("name"),
+            "must say what the sensor is (\"link encoder\")",
+        ));
+    }
+    expr::parse(&c.of, states, params)
+        .map_err(|e| invalid(at("of"), format!("{e} in {}", excerpt(&c.of, e.column()))))?;
+    let quantum = match (c.quantum, c.counts) {
+        (Some(_), Some(_)) => {
+            return Err(invalid(at("counts"), "give quantum or counts, not both"));
+        }
+        (Some(q), None) => non_negative(at("quantum"), q)?,
+        (None, Some(counts)) => {
+            let counts = positive(at("counts"), counts)?;
+            if counts.fract() != 0.0 {
+                return Err(invalid(at("counts"), Reason::NotWhole(counts)));
+            }
+            2.0 * std::f64::consts::PI / counts
+        }
+        (None, None) => 0.0,
+    };
+    let state = states.iter().position(|s| *s == c.of.trim());
+    let rate = match &c.rate {
+        None => None,
+        Some(name) => {
+            let Some(i) = states.iter().position(|s| s == name) else {
+                return Err(invalid(
+                    at("rate"),
+                    Reason::UnknownName {
+                        name: name.clone(),
+                        what: "a state",
+                        known_as: "the states",
+                        known: states.iter().map(|s| s.to_string()).collect(),
+                    },
+                ));
+            };
+            if state.is_none() {
+                return Err(invalid(
+                    at("rate"),
+                    format!(
+                        "a rate needs a channel that is a state; of = {:?} is an expression",
+                        c.of
+                    ),
+                ));
+            }
+            Some(i)
+        }
+    };
+    Ok(Channel {
+        name: c.name.clone(),
+        of: c.of.clone(),
+        state,
+        quantum,
+        noise_sd: non_negative(at("noise_sd"), c.noise_sd)?,
+        bias: finite(at("bias"), c.bias)?,
+        delay: periods(at("delay"), c.delay, MAX_DELAY)?,
+        rate,
+    })
+}
+
+/// A delay in whole control periods, `0..=max`.
+fn periods(path: FieldPath, v: f64, max: usize) -> Result<usize, ScenarioError> {
+    let v = non_negative(path.clone(), v)?;
+    if v.fract() != 0.0 {
+        return Err(invalid(
+            path,
+            format!("must be a whole number of control periods (sim.ts), got {v}"),
+        ));
+    }
+    if v > max as f64 {
+        return Err(invalid(
+            path,
+            format!("at most {max} control periods, got {v}"),
+        ));
+    }
+    Ok(v as usize)
+}
+
+/// The difference estimator gives every state: each is a channel or a channel's rate.
+fn difference_covers(channels: &[Channel], states: &[&str]) -> Result<(), ScenarioError> {
+    for (i, name) in states.iter().enumerate() {
+        let covered = channels
+            .iter()
+            .any(|c| c.state == Some(i) || c.rate == Some(i));
+        if !covered {
+            return Err(invalid(
+                "estimator.kind",
+                format!(
+                    "\"difference\" needs every state measured or named as the rate of a measured channel; state {name} is neither (add a [[sensors.channel]] with of = \"{name}\", or rate = \"{name}\" on the channel it is the derivative of)"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A list of `n` values `≥ 0`, or `default` for each.
+fn per_state(
+    field: &str,
+    v: Option<&[f64]>,
+    n: usize,
+    default: f64,
+) -> Result<Vec<f64>, ScenarioError> {
+    match v {
+        None => Ok(vec![default; n]),
+        Some(v) if v.len() != n => Err(invalid(
+            field,
+            format!("one value per state: {n} states, got {} values", v.len()),
+        )),
+        Some(v) => v
+            .iter()
+            .enumerate()
+            .map(|(i, x)| non_negative(FieldPath::new(field).index(i), *x))
+            .collect(),
+    }
+}

@@ -1,0 +1,40 @@
+//! The controller's view of the plant (docs/sensing.md): the sensors of `[sensors]`, the
+//! estimators of `[estimator]` and the drive of `[actuator]`, between the simulated plant and
+//! any controller of a run.
+//!
+//! | module | concept |
+//! |---|---|
+//! | [`channels`] | the sensors: `c(x)`, noise, bias, quantization and delay of each channel ([`Sensors`]) |
+//! | [`estimator`] | the state estimators: the filtered difference and the extended Kalman filter |
+//! | [`law`] | a controller behind them: [`Sensed`] reads the estimate and drives through the drive |
+//!
+//! The default (the exact state, an ideal drive) passes every sample and command through
+//! untouched, so the paper's loop is the same bits with or without this layer.
+
+pub mod channels;
+pub mod estimator;
+pub mod law;
+
+pub use channels::{ChannelFunctions, Sensors, MAX_CHANNELS};
+pub use estimator::{DifferenceEstimator, Ekf, EkfSettings};
+pub use law::{Measured, Sensed, StateEstimator};
+
+/// Why the sensing of a run cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SensingError {
+    /// A channel's expression does not compile for the plant.
+    #[error("sensors.channel[{index}].of: {source}")]
+    Channel {
+        /// The channel.
+        index: usize,
+        /// The expression's error.
+        #[source]
+        source: crate::expr::ExprError,
+    },
+    /// More channels than a run measures.
+    #[error("sensors.channel: {0} channels; at most {MAX_CHANNELS}")]
+    TooManyChannels(usize),
+    /// A setting the core refuses.
+    #[error("sensing: {0}")]
+    Core(#[from] deadzone_core::Error),
+}

@@ -20,9 +20,9 @@ use crate::normal_form::Engine;
 use crate::plant::model::MAX_STATES;
 use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant, Remembering};
 use crate::robust::{Degree, ObserverOrder};
-use crate::scenario::{Case, Estimator, LinearizationKind, PlantSpec, RunSpec};
+use crate::scenario::{Case, Channel, Estimator, LinearizationKind, PlantSpec, RunSpec};
 use crate::sensing::{
-    ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, Measured, Sensed, Sensors,
+    ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, Estimate, Measured, Sensed, Sensors,
     StateEstimator,
 };
 use crate::sim::{
@@ -202,7 +202,7 @@ fn measured<'a, Q, L, const N: usize, const R: usize>(
     spec: &RunSpec,
     nominal: &'a Q,
     lin: &'a L,
-) -> Result<Option<Measured<'a, Q, L, N>>, RunError>
+) -> Result<Option<Measured<'a, L, N>>, RunError>
 where
     Q: ControlAffine<N>,
     L: Linearization<N, R>,
@@ -220,6 +220,7 @@ where
         }
         Estimator::Ekf {
             input_sd,
+            disturbance_sd,
             state_sd,
             p0,
         } => {
@@ -228,19 +229,34 @@ where
                 x0: state::<N>(&spec.experiment.x0, n, rho)?,
                 p0_sd: state::<N>(p0, n, rho)?,
                 input_sd: *input_sd,
+                disturbance_sd: *disturbance_sd,
                 state_sd: state::<N>(state_sd, n, rho)?,
                 ts,
                 substeps: spec.experiment.substeps,
             };
-            StateEstimator::Ekf(Box::new(Ekf::new(
-                nominal,
-                functions,
-                &s.channels,
-                &settings,
-            )?))
+            StateEstimator::Model(kalman(nominal, functions, &s.channels, &settings, rho)?)
         }
     };
     Ok(Some(Measured::new(lin, sensors, estimator, s.drive()?)))
+}
+
+/// The extended Kalman filter of `N` states and the input disturbance: `N + 1` entries, a
+/// size stable Rust cannot write from `N`, so chosen here for the loop's two sizes (the arm's
+/// 4 states, a text plant's array of [`MAX_STATES`]).
+fn kalman<'a, Q: ControlAffine<N>, const N: usize>(
+    nominal: &'a Q,
+    functions: ChannelFunctions,
+    channels: &[Channel],
+    settings: &EkfSettings<N>,
+    rho: usize,
+) -> Result<Box<dyn Estimate<N> + 'a>, RunError> {
+    Ok(match N {
+        4 => Box::new(Ekf::<Q, N, 5>::new(nominal, functions, channels, settings)?),
+        MAX_STATES => Box::new(Ekf::<Q, N, { MAX_STATES + 1 }>::new(
+            nominal, functions, channels, settings,
+        )?),
+        n => return Err(RunError::Dimensions { n, rho }),
+    })
 }
 
 /// The tape of `spec`'s reference model trajectory, if the runs it belongs to share one

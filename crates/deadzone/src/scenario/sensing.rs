@@ -97,11 +97,16 @@ pub struct EstimatorSpec {
     pub kind: EstimatorKind,
     /// The difference estimator's low-pass bandwidth `ω_f` \[rad/s\].
     pub omega_f: f64,
-    /// The Kalman filter's input noise: the standard deviation of the plant input the
-    /// controller does not know (the deadzone's error) \[units of `u`\]; default
-    /// `design.d_nom`.
+    /// The Kalman filter's input noise: the standard deviation of a white error of the input
+    /// from one period to the next \[units of `u`\]; default 0 (what the controller does
+    /// not know of its input is the slowly varying disturbance of `disturbance_sd`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub input_sd: Option<f64>,
+    /// The Kalman filter's input disturbance: how much the input the controller does not
+    /// know changes in a control period (a random walk) \[units of `u`\]; default
+    /// `design.d_nom / 200`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub disturbance_sd: Option<f64>,
     /// The Kalman filter's process noise on each state, per control period \[units of the
     /// state\] (default 0: the input noise only).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -118,6 +123,7 @@ impl Default for EstimatorSpec {
             kind: EstimatorKind::Exact,
             omega_f: 100.0,
             input_sd: None,
+            disturbance_sd: None,
             state_sd: None,
             p0: None,
         }
@@ -191,6 +197,8 @@ pub enum Estimator {
     Ekf {
         /// Input noise standard deviation \[units of `u`\].
         input_sd: f64,
+        /// Input disturbance change a period \[units of `u`\].
+        disturbance_sd: f64,
         /// Process noise standard deviation per state and period.
         state_sd: Vec<f64>,
         /// Initial standard deviation per state.
@@ -246,8 +254,8 @@ impl Sensing {
 }
 
 /// The scenario's sensing tables resolved for a plant of `signals` with parameters
-/// `params`: every field checked by name. `d_nom` is the design's nominal width (the Kalman
-/// filter's default input noise).
+/// `params`: every field checked by name. `d_nom` is the design's nominal width (the scale
+/// of the Kalman filter's default input disturbance).
 pub(crate) fn resolve(
     sensors: Option<&SensorsSpec>,
     actuator: &ActuatorSpec,
@@ -297,9 +305,14 @@ pub(crate) fn resolve(
                     "\"ekf\" needs at least one [[sensors.channel]]",
                 ));
             }
-            let input_sd = non_negative("estimator.input_sd", estimator.input_sd.unwrap_or(d_nom))?;
+            let input_sd = non_negative("estimator.input_sd", estimator.input_sd.unwrap_or(0.0))?;
+            let disturbance_sd = non_negative(
+                "estimator.disturbance_sd",
+                estimator.disturbance_sd.unwrap_or(d_nom / 200.0),
+            )?;
             Estimator::Ekf {
                 input_sd,
+                disturbance_sd,
                 state_sd: per_state("estimator.state_sd", estimator.state_sd.as_deref(), n, 0.0)?,
                 p0: per_state("estimator.p0", estimator.p0.as_deref(), n, 1e-3)?,
             }

@@ -12,6 +12,8 @@
 //!   `flex.gamma`), which the variable then gives;
 //! - an entry of a list the scenario has (`x0[1]`, `flex.F[0]`, `design.d_max[1]`);
 //! - a parameter of the `[model]` (`model.params.k`), which the model must declare;
+//! - a number of a sensor channel (`sensors.channel[0].counts`, `…noise_sd`, `…delay`), the
+//!   noise seed `sensors.seed`, and the numbers of `[actuator]` and `[estimator]`;
 //! - the model error `[truth]`: its size `truth.scale` and the offsets `truth.rel.<p>`,
 //!   `truth.abs.<p>` of a parameter of the plant, added (as 0) where the file has none, and
 //!   the table too.
@@ -164,6 +166,7 @@ fn slot<'a>(s: &'a mut Scenario, path: &[Segment]) -> Result<Slot<'a>, Reason> {
             };
             entry(map, name, true)?
         }
+        ["sensors", "channel"] => return channel_field(s, rest),
         [table, name] => table_field(s, table, name)?,
         [name] => top_field(s, name)?,
         _ => return Err(Reason::NotANumber),
@@ -179,6 +182,33 @@ fn slot<'a>(s: &'a mut Scenario, path: &[Segment]) -> Result<Slot<'a>, Reason> {
         (Slot::List(None), [Segment::Index(_)]) => Err(Reason::AbsentList),
         _ => Err(Reason::NotANumber),
     }
+}
+
+/// A number of a channel of `[sensors]`: `rest` is `[i].field`.
+fn channel_field<'a>(s: &'a mut Scenario, rest: &[Segment]) -> Result<Slot<'a>, Reason> {
+    let [Segment::Index(i), Segment::Key(name)] = rest else {
+        return Err(Reason::NotANumber);
+    };
+    let channels = &mut s
+        .sensors
+        .as_mut()
+        .ok_or(Reason::AbsentTable("sensors"))?
+        .channels;
+    let len = channels.len();
+    let c = channels
+        .get_mut(*i)
+        .ok_or(Reason::Index { index: *i, len })?;
+    use Slot::{Optional, Real};
+    pick(
+        name,
+        [
+            ("quantum", Optional(&mut c.quantum)),
+            ("counts", Optional(&mut c.counts)),
+            ("noise_sd", Real(&mut c.noise_sd)),
+            ("bias", Real(&mut c.bias)),
+            ("delay", Real(&mut c.delay)),
+        ],
+    )
 }
 
 /// The numbers of the top level of the file.
@@ -324,6 +354,31 @@ fn table_field<'a>(s: &'a mut Scenario, table: &str, name: &str) -> Result<Slot<
             pick(name, [("p", Optional(&mut p.p))])
         }
         "output" => pick(name, [("csv_rows", Whole(&mut s.output.csv_rows))]),
+        "sensors" => {
+            let sensors = s.sensors.as_mut().ok_or(Reason::AbsentTable("sensors"))?;
+            pick(name, [("seed", Slot::Seed(&mut sensors.seed))])
+        }
+        "actuator" => {
+            let a = &mut s.actuator;
+            pick(
+                name,
+                [
+                    ("v_max", Optional(&mut a.v_max)),
+                    ("delay", Real(&mut a.delay)),
+                ],
+            )
+        }
+        "estimator" => {
+            let e = &mut s.estimator;
+            pick(
+                name,
+                [
+                    ("omega_f", Real(&mut e.omega_f)),
+                    ("input_sd", Optional(&mut e.input_sd)),
+                    ("disturbance_sd", Optional(&mut e.disturbance_sd)),
+                ],
+            )
+        }
         "montecarlo" => {
             let m = s
                 .montecarlo

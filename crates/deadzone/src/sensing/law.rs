@@ -4,31 +4,32 @@
 use deadzone_core::{Deadzone, Drive};
 
 use super::channels::Sensors;
-use super::estimator::{DifferenceEstimator, Ekf};
-use crate::plant::{ControlAffine, Linearization};
+use super::ekf::Estimate;
+use super::estimator::DifferenceEstimator;
+use crate::plant::Linearization;
 use crate::sim::{Command, ControlLaw, Sample};
 
 /// The estimator a run's controller reads.
-#[derive(Debug, Clone)]
-pub enum StateEstimator<'a, Q, const N: usize> {
+#[derive(Debug)]
+pub enum StateEstimator<'a, const N: usize> {
     /// The exact state (the sensors are not read).
     Exact,
     /// The filtered difference.
     Difference(DifferenceEstimator<N>),
-    /// The extended Kalman filter.
-    Ekf(Box<Ekf<'a, Q, N>>),
+    /// A model-based estimator (the extended Kalman filter), of its own sizes.
+    Model(Box<dyn Estimate<N> + 'a>),
 }
 
 /// What stands between the plant and a controller: the sensors, the estimator, the normal
 /// form of the controller's model at the estimate, and the drive.
-#[derive(Debug, Clone)]
-pub struct Measured<'a, Q, L, const N: usize> {
+#[derive(Debug)]
+pub struct Measured<'a, L, const N: usize> {
     /// The normal form of the nominal plant, evaluated at the estimate.
     pub linearization: &'a L,
     /// The sensors (on the true plant).
     pub sensors: Sensors,
     /// The estimator.
-    pub estimator: StateEstimator<'a, Q, N>,
+    pub estimator: StateEstimator<'a, N>,
     /// The drive (saturation and delay) the commands go through.
     pub drive: Drive<f64>,
     /// The input believed applied over the period that started at the last step.
@@ -36,12 +37,12 @@ pub struct Measured<'a, Q, L, const N: usize> {
     initial_drive: Drive<f64>,
 }
 
-impl<'a, Q, L, const N: usize> Measured<'a, Q, L, N> {
+impl<'a, L, const N: usize> Measured<'a, L, N> {
     /// The parts, before the first step.
     pub fn new(
         linearization: &'a L,
         sensors: Sensors,
-        estimator: StateEstimator<'a, Q, N>,
+        estimator: StateEstimator<'a, N>,
         drive: Drive<f64>,
     ) -> Self {
         Self {
@@ -66,15 +67,15 @@ impl<'a, Q, L, const N: usize> Measured<'a, Q, L, N> {
 /// The command it returns is the one applied (`v` of the records: after the delay and the
 /// saturation). Without a [`Measured`] (`None`), every sample and command passes through
 /// untouched: the same bits as `C` alone.
-#[derive(Debug, Clone)]
-pub struct Sensed<'a, Q, L, C, const N: usize> {
+#[derive(Debug)]
+pub struct Sensed<'a, L, C, const N: usize> {
     inner: C,
-    measured: Option<Box<Measured<'a, Q, L, N>>>,
+    measured: Option<Box<Measured<'a, L, N>>>,
 }
 
-impl<'a, Q, L, C, const N: usize> Sensed<'a, Q, L, C, N> {
+impl<'a, L, C, const N: usize> Sensed<'a, L, C, N> {
     /// `inner` behind `measured` (`None`: the exact state, an ideal drive).
-    pub fn new(inner: C, measured: Option<Measured<'a, Q, L, N>>) -> Self {
+    pub fn new(inner: C, measured: Option<Measured<'a, L, N>>) -> Self {
         Self {
             inner,
             measured: measured.map(Box::new),
@@ -87,9 +88,8 @@ impl<'a, Q, L, C, const N: usize> Sensed<'a, Q, L, C, N> {
     }
 }
 
-impl<Q, L, C, const N: usize, const R: usize> ControlLaw<N, R> for Sensed<'_, Q, L, C, N>
+impl<L, C, const N: usize, const R: usize> ControlLaw<N, R> for Sensed<'_, L, C, N>
 where
-    Q: ControlAffine<N>,
     L: Linearization<N, R>,
     C: ControlLaw<N, R, Output = Command, Error = deadzone_core::Error>,
 {
@@ -104,7 +104,7 @@ where
         let x_hat = match &mut m.estimator {
             StateEstimator::Exact => None,
             StateEstimator::Difference(d) => Some(d.estimate(&m.sensors.read(s.x))),
-            StateEstimator::Ekf(e) => Some(e.estimate(&m.sensors.read(s.x), m.believed)?),
+            StateEstimator::Model(e) => Some(e.estimate(&m.sensors.read(s.x), m.believed)?),
         };
         let out = match &x_hat {
             None => self.inner.step(s)?,
@@ -134,7 +134,7 @@ where
             match &mut m.estimator {
                 StateEstimator::Exact => {}
                 StateEstimator::Difference(d) => d.reset(),
-                StateEstimator::Ekf(e) => e.reset(),
+                StateEstimator::Model(e) => e.reset(),
             }
         }
     }

@@ -5,18 +5,21 @@
 //! | module | concept |
 //! |---|---|
 //! | [`channels`] | the sensors: `c(x)`, noise, bias, quantization and delay of each channel ([`Sensors`]) |
-//! | [`estimator`] | the state estimators: the filtered difference and the extended Kalman filter |
+//! | [`estimator`] | the filtered difference of the readings |
+//! | [`ekf`] | the extended Kalman filter on the nominal model, with an input disturbance |
 //! | [`law`] | a controller behind them: [`Sensed`] reads the estimate and drives through the drive |
 //!
 //! The default (the exact state, an ideal drive) passes every sample and command through
 //! untouched, so the paper's loop is the same bits with or without this layer.
 
 pub mod channels;
+pub mod ekf;
 pub mod estimator;
 pub mod law;
 
 pub use channels::{ChannelFunctions, Sensors, MAX_CHANNELS};
-pub use estimator::{DifferenceEstimator, Ekf, EkfSettings};
+pub use ekf::{Ekf, EkfSettings, Estimate};
+pub use estimator::DifferenceEstimator;
 pub use law::{Measured, Sensed, StateEstimator};
 
 /// Why the sensing of a run cannot be built.

@@ -88,7 +88,7 @@ pub fn plan_shard(s: &Scenario, shard: Shard) -> Result<Vec<Job>, ScenarioError>
             let spec = specs
                 .as_ref()
                 .map_err(Clone::clone)
-                .and_then(|v| with_nominal_design(&v[j], &base[j]).map_err(|e| e.to_string()));
+                .and_then(|v| with_nominal_design(&v[j], &base[j], k).map_err(|e| e.to_string()));
             jobs.push(Job {
                 index: k * per + j,
                 values: values.clone(),
@@ -100,11 +100,16 @@ pub fn plan_shard(s: &Scenario, shard: Shard) -> Result<Vec<Job>, ScenarioError>
     Ok(jobs)
 }
 
-/// The drawn run with the controller of the nominal run: its whole design (gains, reference
-/// model, compensator, linearization) and the plant it is designed for (the scenario's
-/// plant; with `[truth]` the nominal plant, not the truth) for the linearizing law.
-fn with_nominal_design(drawn: &RunSpec, nominal: &RunSpec) -> Result<RunSpec, SpecError> {
+/// The drawn run `k` with the controller of the nominal run: its whole design (gains,
+/// reference model, compensator, linearization) and the plant it is designed for (the
+/// scenario's plant; with `[truth]` the nominal plant, not the truth) for the linearizing
+/// law. The noise of its sensors, if it has any, is seeded with `[sensors] seed + k`
+/// (wrapping), so every draw has its own noise.
+fn with_nominal_design(drawn: &RunSpec, nominal: &RunSpec, k: usize) -> Result<RunSpec, SpecError> {
     let mut parts = drawn.clone().into_parts();
+    if !parts.sensing.channels.is_empty() {
+        parts.sensing.seed = parts.sensing.seed.wrapping_add(k as u64);
+    }
     parts.design = nominal.design.clone();
     parts.nominal = Some(nominal.nominal_plant().clone());
     RunSpec::new(parts)

@@ -1,0 +1,237 @@
+//! The extended Kalman filter of `[estimator] kind = "ekf"` (docs/sensing.md, "The extended
+//! Kalman filter"): the nominal plant model with an input disturbance state, its Jacobians
+//! exact by dual numbers, the numerics of [`deadzone_core::estimator::Kalman`].
+
+use deadzone_core::estimator::Kalman;
+use deadzone_core::rk4::rk4_step;
+use nalgebra::{Const, U1};
+use num_dual::{Derivative, DualSVec64, DualVec};
+
+use super::channels::{ChannelFunctions, MAX_CHANNELS};
+use crate::plant::ControlAffine;
+use crate::scenario::Channel;
+
+/// A state estimator behind a trait object, so that a run's controller type does not depend
+/// on the estimator's own sizes.
+pub trait Estimate<const N: usize> {
+    /// `x̂_k` from the readings `m_k` and the input `u_prev` the controller believes the plant
+    /// received over `[t_{k−1}, t_k)` (unused at `k = 0`).
+    fn estimate(
+        &mut self,
+        m: &[f64; MAX_CHANNELS],
+        u_prev: f64,
+    ) -> Result<[f64; N], deadzone_core::Error>;
+
+    /// Back to the state before the first reading.
+    fn reset(&mut self);
+}
+
+impl<const N: usize> core::fmt::Debug for dyn Estimate<N> + '_ {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("dyn Estimate")
+    }
+}
+
+/// The settings of an [`Ekf`].
+#[derive(Debug, Clone, Copy)]
+pub struct EkfSettings<const N: usize> {
+    /// `x̂₀`.
+    pub x0: [f64; N],
+    /// The standard deviation of `x̂₀`, per state.
+    pub p0_sd: [f64; N],
+    /// `σ_u`: the input noise, white from period to period \[units of `u`\].
+    pub input_sd: f64,
+    /// `σ_δ`: the change of the input disturbance a period \[units of `u`\].
+    pub disturbance_sd: f64,
+    /// `σ_x`, per state and period.
+    pub state_sd: [f64; N],
+    /// `T_s` \[s\].
+    pub ts: f64,
+    /// RK4 steps a period.
+    pub substeps: usize,
+}
+
+/// The extended Kalman filter on the nominal plant `ẋ = f(x) + g(x)(u + δ)`, with the
+/// input disturbance `δ` (what the controller does not know of the input: the error of its
+/// deadzone inverse, model error seen at the input) a random walk. Its state is
+/// `z = [x; δ]`, of `E = N + 1` entries:
+///
+/// ```text
+/// predict   x̂⁻_k = RK4 of the nominal model from x̂_{k−1} over T_s, with û_{k−1} + δ̂ held
+///           A = ∂(f + g (û + δ̂))/∂x at x̂_{k−1} (exact, dual numbers)
+///           Φ = [ I + A T_s + (A T_s)²/2    T_s (I + A T_s/2) g ]       δ̂⁻_k = δ̂_{k−1}
+///               [ 0                          1                  ]
+///           Q = [ (T_s σ_u)² g gᵀ + diag(σ_x²)   0   ]
+///               [ 0                               σ_δ² ]
+/// update    every channel, H_i = [∂c_i/∂x at x̂⁻_k, 0] (exact), r_i = noise_sd² + q²/12
+/// ```
+///
+/// `û_{k−1}` is the input the controller believes the plant received over `[t_{k−1}, t_k)`:
+/// the command its drive applied, through a deadzone of its current width estimates. The
+/// disturbance state gives the filter integral action on the input: without it a wrong
+/// width estimate biases `x̂` towards the motion the controller expects, and an identifier
+/// regressing on `x̂` confirms its own estimate. The first update is at `k = 0`, from
+/// `x̂₀ = x(0)`, `δ̂₀ = 0` with covariance `diag(p0², σ_δ²)`.
+#[derive(Clone)]
+pub struct Ekf<'a, Q, const N: usize, const E: usize> {
+    model: &'a Q,
+    channels: ChannelFunctions,
+    kalman: Kalman<f64, E>,
+    z0: [f64; E],
+    p0: [[f64; E]; E],
+    r: [f64; MAX_CHANNELS],
+    input_var: f64,
+    disturbance_var: f64,
+    state_var: [f64; N],
+    ts: f64,
+    substeps: usize,
+    started: bool,
+}
+
+impl<'a, Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<'a, Q, N, E> {
+    /// The filter on `model` (the nominal plant) with the controller's model of the
+    /// channels (`functions`, over the nominal parameters) and their settings `channels`.
+    /// `E` must be `N + 1`.
+    pub fn new(
+        model: &'a Q,
+        functions: ChannelFunctions,
+        channels: &[Channel],
+        s: &EkfSettings<N>,
+    ) -> Result<Self, deadzone_core::Error> {
+        if E != N + 1 {
+            return Err(deadzone_core::Error::InvalidParameter {
+                field: "E",
+                expected: "N + 1 (the states and the input disturbance)",
+                value: E as f64,
+            });
+        }
+        let mut z0 = [0.0; E];
+        z0[..N].copy_from_slice(&s.x0);
+        let disturbance_var = s.disturbance_sd * s.disturbance_sd;
+        let p0 = core::array::from_fn(|i| {
+            core::array::from_fn(|j| match (i == j, i < N) {
+                (true, true) => s.p0_sd[i] * s.p0_sd[i],
+                (true, false) => disturbance_var,
+                _ => 0.0,
+            })
+        });
+        let mut r = [1.0; MAX_CHANNELS];
+        for (ri, c) in r.iter_mut().zip(channels) {
+            *ri = c.variance();
+        }
+        Ok(Self {
+            model,
+            channels: functions,
+            kalman: Kalman::new(z0, p0)?,
+            z0,
+            p0,
+            r,
+            input_var: s.input_sd * s.input_sd,
+            disturbance_var,
+            state_var: s.state_sd.map(|v| v * v),
+            ts: s.ts,
+            substeps: s.substeps.max(1),
+            started: false,
+        })
+    }
+
+    /// The estimate `x̂`.
+    pub fn state(&self) -> [f64; N] {
+        core::array::from_fn(|i| self.kalman.state()[i])
+    }
+
+    /// The input disturbance estimate `δ̂` \[units of `u`\].
+    pub fn disturbance(&self) -> f64 {
+        self.kalman.state()[N]
+    }
+
+    /// The covariance of `[x̂; δ̂]`.
+    pub fn covariance(&self) -> &[[f64; E]; E] {
+        self.kalman.covariance()
+    }
+
+    fn predict(&mut self, u_believed: f64) {
+        let x = self.state();
+        let u = u_believed + self.disturbance();
+        let h = self.ts / self.substeps as f64;
+        let mut next = x;
+        for j in 0..self.substeps {
+            next = rk4_step(|_, x| self.model.dynamics(x, u), j as f64 * h, &next, h);
+        }
+        let xd = seeded(&x);
+        let (f, g) = (self.model.f(&xd), self.model.g(&xd));
+        let gx: [f64; N] = core::array::from_fn(|i| g[i].re);
+        let mut at = [[0.0; N]; N];
+        for i in 0..N {
+            let (df, dg) = (gradient(&f[i]), gradient(&g[i]));
+            for j in 0..N {
+                at[i][j] = (df[j] + u * dg[j]) * self.ts;
+            }
+        }
+        let mut phi = [[0.0; E]; E];
+        for i in 0..N {
+            let mut ag = 0.0;
+            for j in 0..N {
+                let mut sq = 0.0;
+                for l in 0..N {
+                    sq += at[i][l] * at[l][j];
+                }
+                phi[i][j] = f64::from(u8::from(i == j)) + at[i][j] + 0.5 * sq;
+                ag += at[i][j] * gx[j];
+            }
+            phi[i][N] = self.ts * (gx[i] + 0.5 * ag);
+        }
+        phi[N][N] = 1.0;
+        let mut q = [[0.0; E]; E];
+        let scale = self.ts * self.ts * self.input_var;
+        for i in 0..N {
+            for j in 0..N {
+                q[i][j] = scale * gx[i] * gx[j];
+            }
+            q[i][i] += self.state_var[i];
+        }
+        q[N][N] = self.disturbance_var;
+        let mut z = [0.0; E];
+        z[..N].copy_from_slice(&next);
+        z[N] = self.disturbance();
+        self.kalman.predict(z, &phi, &q);
+    }
+}
+
+impl<Q: ControlAffine<N>, const N: usize, const E: usize> Estimate<N> for Ekf<'_, Q, N, E> {
+    fn estimate(
+        &mut self,
+        m: &[f64; MAX_CHANNELS],
+        u_prev: f64,
+    ) -> Result<[f64; N], deadzone_core::Error> {
+        if self.started {
+            self.predict(u_prev);
+        }
+        self.started = true;
+        let c = self.channels.eval(&seeded(&self.state()));
+        let mut residual = [0.0; MAX_CHANNELS];
+        let mut h = [[0.0; E]; MAX_CHANNELS];
+        for i in 0..self.channels.count() {
+            residual[i] = m[i] - c[i].re;
+            h[i][..N].copy_from_slice(&gradient(&c[i]));
+        }
+        self.kalman.update(&residual, &h, &self.r)?;
+        Ok(self.state())
+    }
+
+    fn reset(&mut self) {
+        self.kalman.reset(self.z0, self.p0);
+        self.started = false;
+    }
+}
+
+/// `x` as dual numbers, component `i` with the unit derivative `e_i`.
+fn seeded<const N: usize>(x: &[f64; N]) -> [DualSVec64<N>; N] {
+    core::array::from_fn(|i| DualVec::new(x[i], Derivative::derivative_generic(Const::<N>, U1, i)))
+}
+
+/// The gradient carried by a dual number of [`seeded`].
+fn gradient<const N: usize>(d: &DualSVec64<N>) -> [f64; N] {
+    let v = d.eps.unwrap_generic(Const::<N>, U1);
+    core::array::from_fn(|j| v[j])
+}

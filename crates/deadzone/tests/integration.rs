@@ -12,6 +12,8 @@ mod control_law;
 mod lyapunov;
 mod model_error;
 mod robust_mode;
+#[cfg(feature = "scenario-files")]
+mod sensing;
 mod streaming;
 
 // Scenario files (TOML) and the studies defined in them.

@@ -140,6 +140,53 @@ impl Scenario {
         )
     }
 
+    /// The channels of `sensing` determine the state of `plant` at one point at least of the
+    /// analysis region (the observability rank, [`crate::sensing::observability`]).
+    fn check_observable(
+        &self,
+        plant: &PlantSpec,
+        sensing: &Sensing,
+        signals: &Signals,
+    ) -> Result<(), ScenarioError> {
+        const POINTS: usize = 64;
+        let n = plant.n();
+        let (x0, scale) = (self.x0(n), self.region_scale(n));
+        let lo: Vec<f64> = match &self.analysis.lo {
+            Some(lo) if lo.len() == n => lo.clone(),
+            _ => x0.iter().zip(&scale).map(|(x, s)| x - s).collect(),
+        };
+        let hi: Vec<f64> = match &self.analysis.hi {
+            Some(hi) if hi.len() == n => hi.clone(),
+            _ => x0.iter().zip(&scale).map(|(x, s)| x + s).collect(),
+        };
+        let o = crate::sensing::observability(plant, &sensing.channels, &lo, &hi, POINTS)
+            .map_err(|e| invalid("sensors", e.to_string()))?;
+        if o.observable() {
+            return Ok(());
+        }
+        let names = |idx: &[usize]| {
+            idx.iter()
+                .map(|&i| signals.states[i].name.clone())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let unseen = if o.unseen.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; no channel nor any of its derivatives depends on {}",
+                names(&o.unseen)
+            )
+        };
+        Err(invalid(
+            "sensors.channel",
+            format!(
+                "estimator.kind = \"ekf\" needs a plant observable from its channels: the observability matrix [d(L_f^k c_i)/dx] has rank {} < n = {} at every one of the {} points sampled over the analysis region{unseen}",
+                o.rank, o.n, o.points
+            ),
+        ))
+    }
+
     /// The design and every number of a run of `resolved` under `condition`.
     fn finish(
         &self,
@@ -365,6 +412,9 @@ impl Scenario {
             &params,
             self.design.d_nom,
         )?;
+        if matches!(sensing.estimator, Estimator::Ekf { .. }) {
+            self.check_observable(&plant, &sensing, &signals)?;
+        }
         let experiment = Experiment {
             d,
             omega: 2.0 * std::f64::consts::PI / self.reference.period,

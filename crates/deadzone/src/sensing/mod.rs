@@ -7,6 +7,7 @@
 //! | [`channels`] | the sensors: `c(x)`, noise, bias, quantization and delay of each channel ([`Sensors`]) |
 //! | [`estimator`] | the filtered difference of the readings |
 //! | [`ekf`] | the extended Kalman filter on the nominal model, with an input disturbance |
+//! | [`observability`] | whether the channels determine the state: the rank of the observability matrix |
 //! | [`law`] | a controller behind them: [`Sensed`] reads the estimate and drives through the drive |
 //!
 //! The default (the exact state, an ideal drive) passes every sample and command through
@@ -16,11 +17,13 @@ pub mod channels;
 pub mod ekf;
 pub mod estimator;
 pub mod law;
+pub mod observability;
 
 pub use channels::{ChannelFunctions, Sensors, MAX_CHANNELS};
 pub use ekf::{Ekf, EkfSettings, Estimate};
 pub use estimator::DifferenceEstimator;
 pub use law::{Measured, Sensed, StateEstimator};
+pub use observability::{observability, Observability};
 
 /// Why the sensing of a run cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -37,6 +40,12 @@ pub enum SensingError {
     /// More channels than a run measures.
     #[error("sensors.channel: {0} channels; at most {MAX_CHANNELS}")]
     TooManyChannels(usize),
+    /// The arm cannot be built.
+    #[error(transparent)]
+    Arm(#[from] crate::plant::PlantError),
+    /// The text plant cannot be built.
+    #[error(transparent)]
+    Model(#[from] crate::plant::ModelError),
     /// A setting the core refuses.
     #[error("sensing: {0}")]
     Core(#[from] deadzone_core::Error),

@@ -1,0 +1,113 @@
+//! Whether the channels of `[sensors]` determine the state (docs/sensing.md,
+//! "Observability"): the rank of the observability matrix over the analysis region.
+
+use nalgebra::DMatrix;
+
+use super::channels::ChannelFunctions;
+use super::SensingError;
+use crate::analysis::halton_box;
+use crate::lie::{lie_f_jacobian, ScalarField};
+use crate::plant::model::MAX_STATES;
+use crate::plant::{ControlAffine, FlexArm, ModelPlant};
+use crate::scalar::Scalar;
+use crate::scenario::{Channel, PlantSpec};
+
+/// The observability of a plant from its channels at the sampled points of a region.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observability {
+    /// The plant's number of states `n`.
+    pub n: usize,
+    /// The largest rank of `O(x)` over the points (`n`: observable there).
+    pub rank: usize,
+    /// The points sampled.
+    pub points: usize,
+    /// The states no row of `O(x)` depends on at any point: no channel, nor any of its
+    /// derivatives along the drift, sees them.
+    pub unseen: Vec<usize>,
+}
+
+impl Observability {
+    /// Whether `O(x)` has full rank at one point at least (local weak observability there,
+    /// and generically on the region).
+    pub fn observable(&self) -> bool {
+        self.rank == self.n
+    }
+}
+
+/// The observability matrix `O(x) = [∇(L_f^k c_i)(x)]`, `k = 0 … n−1` over every channel
+/// `c_i` (the drift's derivatives: the rank condition of local weak observability with the
+/// input held at 0), ranked by its singular values (relative tolerance `1e-9`) at `samples`
+/// Halton points of the box `[lo, hi]` (and at its centre), for the nominal plant `plant`.
+pub fn observability(
+    plant: &PlantSpec,
+    channels: &[Channel],
+    lo: &[f64],
+    hi: &[f64],
+    samples: usize,
+) -> Result<Observability, SensingError> {
+    let functions = ChannelFunctions::new(channels, &plant.text_model())?;
+    let centre: Vec<f64> = lo.iter().zip(hi).map(|(l, h)| 0.5 * (l + h)).collect();
+    let mut points = halton_box(lo, hi, samples);
+    points.push(centre);
+    Ok(match plant {
+        PlantSpec::Arm { params, .. } => {
+            let arm = FlexArm::new(*params)?;
+            over::<_, 4>(&arm, &functions, 4, &points)
+        }
+        PlantSpec::Model(m) => {
+            let model = ModelPlant::new(m)?;
+            over::<_, MAX_STATES>(&model, &functions, m.f.len(), &points)
+        }
+    })
+}
+
+/// Channel `index` of `functions` as a scalar field.
+struct ChannelField<'a> {
+    functions: &'a ChannelFunctions,
+    index: usize,
+}
+
+impl<const N: usize> ScalarField<N> for ChannelField<'_> {
+    fn eval<D: Scalar>(&self, x: &[D; N]) -> D {
+        self.functions.eval(x)[self.index]
+    }
+}
+
+fn over<P: ControlAffine<N>, const N: usize>(
+    plant: &P,
+    functions: &ChannelFunctions,
+    n: usize,
+    points: &[Vec<f64>],
+) -> Observability {
+    let mut rank = 0;
+    let mut seen = vec![false; n];
+    for p in points {
+        let mut x = [0.0; N];
+        x[..n].copy_from_slice(&p[..n]);
+        let mut rows = Vec::new();
+        for index in 0..functions.count() {
+            let field = ChannelField { functions, index };
+            rows.extend(lie_f_jacobian(plant, &field, &x, n - 1));
+        }
+        let o = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
+        for (j, s) in seen.iter_mut().enumerate() {
+            *s |= o.column(j).iter().any(|v| *v != 0.0);
+        }
+        let sv = o.singular_values();
+        let largest = sv.iter().copied().fold(0.0, f64::max);
+        let r = sv
+            .iter()
+            .filter(|s| **s > 1e-9 * largest && largest > 0.0)
+            .count();
+        rank = rank.max(r);
+        if rank == n {
+            break;
+        }
+    }
+    Observability {
+        n,
+        rank,
+        points: points.len(),
+        unseen: (0..n).filter(|j| !seen[*j]).collect(),
+    }
+}

@@ -1,0 +1,222 @@
+//! The measured world (docs/sensing.md, issue 29): sensors, estimators and the drive as
+//! scenario tables. The difference estimator reproduces the independent implementation's
+//! numbers, the Kalman filter keeps tracking and learning through 16-bit encoders, the drive
+//! saturates and delays, the default changes nothing, and every bad field is named.
+
+use deadzone::recording::Recording;
+use deadzone::run::{execute, RunOptions, RunOutcome};
+use deadzone::scenario::{Condition, Scenario};
+
+const ENCODERS: &str = r#"
+[[sensors.channel]]
+name = "link encoder"
+of = "x1"
+counts = 65536
+rate = "x2"
+
+[[sensors.channel]]
+name = "motor encoder"
+of = "x3"
+counts = 65536
+rate = "x4"
+"#;
+
+fn run_all(text: &str) -> Vec<RunOutcome> {
+    Scenario::from_toml(text)
+        .unwrap()
+        .runs()
+        .unwrap()
+        .iter()
+        .map(|spec| execute(spec, Recording::default(), &RunOptions::default()).unwrap())
+        .collect()
+}
+
+fn outcome<'a>(runs: &'a [RunOutcome], case: &str, c: Condition) -> &'a RunOutcome {
+    runs.iter()
+        .find(|o| o.spec.case() == case && o.spec.condition == c)
+        .unwrap()
+}
+
+/// The issue's table was made by an independent pure-Python loop of the `main` scenario with
+/// exactly the difference map of docs/sensing.md (16-bit encoders, `ω_f = 500 rad/s`, no
+/// delay): last-20 % RMS 1.87e-3 (flex) and 6.4e-4 (flexdamp), widths 0.06/0.18 and
+/// 1.15/0.77. The same map here gives the same numbers to the digits the table gives.
+#[test]
+fn the_difference_estimator_matches_the_independent_loop() {
+    let runs = run_all(&format!(
+        "condition = \"dzcomp\"\n{ENCODERS}\n[estimator]\nkind = \"difference\"\nomega_f = 500.0\n"
+    ));
+    for (case, rms, dp, dm) in [
+        ("flex", 1.87e-3, 0.06, 0.18),
+        ("flexdamp", 6.4e-4, 1.15, 0.77),
+    ] {
+        let m = &outcome(&runs, case, Condition::Dzcomp).metrics;
+        assert!(
+            (m.rms_last20 / rms - 1.0).abs() < 0.01,
+            "{case}: {:e}",
+            m.rms_last20
+        );
+        assert!(
+            (m.final_dhat_plus - dp).abs() < 0.006,
+            "{case}: {}",
+            m.final_dhat_plus
+        );
+        assert!(
+            (m.final_dhat_minus - dm).abs() < 0.006,
+            "{case}: {}",
+            m.final_dhat_minus
+        );
+    }
+}
+
+/// Through the same encoders, read one period late, the Kalman filter keeps the paper's
+/// method and the robust mode within 3× of the exact state with the same delay, and both
+/// learn the widths within 10 %.
+#[test]
+fn the_kalman_filter_tracks_and_learns_through_encoders() {
+    let base = format!("condition = [\"dzcomp\", \"robust\"]\n{ENCODERS}\n[actuator]\ndelay = 1\n");
+    let exact = run_all(&base);
+    let ekf = run_all(&format!("{base}\n[estimator]\nkind = \"ekf\"\n"));
+    for case in ["flex", "flexdamp"] {
+        for c in [Condition::Dzcomp, Condition::Robust] {
+            let (e, k) = (
+                &outcome(&exact, case, c).metrics,
+                &outcome(&ekf, case, c).metrics,
+            );
+            assert!(
+                k.rms_last20 <= 3.0 * e.rms_last20,
+                "{case} {c}: {:e} against {:e} with the exact state",
+                k.rms_last20,
+                e.rms_last20
+            );
+            for d in [k.final_dhat_plus, k.final_dhat_minus] {
+                assert!((d / 0.2 - 1.0).abs() < 0.1, "{case} {c}: d̂ = {d}");
+            }
+        }
+    }
+}
+
+/// The Kalman filter's estimate matters: with the difference estimator the robust mode's
+/// identifier differences quantized angles twice and its widths run to the bound.
+#[test]
+fn the_difference_estimator_misleads_the_identifier() {
+    let runs = run_all(&format!(
+        "condition = \"robust\"\n{ENCODERS}\n[estimator]\nkind = \"difference\"\n"
+    ));
+    let m = &outcome(&runs, "flex", Condition::Robust).metrics;
+    assert!(
+        (m.final_dhat_plus / 0.2 - 1.0).abs() > 0.5,
+        "{}",
+        m.final_dhat_plus
+    );
+}
+
+/// `[actuator]`: the recorded command never exceeds `v_max`, and a delay of 3 periods shifts
+/// it by exactly 3 rows (0 before), against the same run without the drive.
+#[test]
+fn the_drive_saturates_and_delays() {
+    let base = "condition = \"nodz\"\nhorizon = 2.0\n";
+    let free = run_all(base);
+    let sat = run_all(&format!("{base}[actuator]\nv_max = 1.5\n"));
+    let v = |o: &RunOutcome| {
+        assert_eq!(o.every, 1);
+        o.trajectory.v.clone()
+    };
+    let (vf, vs) = (v(&free[0]), v(&sat[0]));
+    assert!(
+        vf.iter().any(|x| x.abs() > 1.5),
+        "the free command exceeds the limit"
+    );
+    assert!(vs.iter().all(|x| x.abs() <= 1.5));
+    assert!(vs.iter().any(|x| x.abs() == 1.5));
+    // A delay of 3: the command computed at k (w, as nothing compensates) is applied at
+    // k + 3, and 0 before.
+    let delayed = run_all("condition = \"nodz\"\nhorizon = 0.05\n[actuator]\ndelay = 3\n");
+    let t = &delayed[0].trajectory;
+    assert_eq!(&t.v[..3], &[0.0; 3]);
+    assert!(t.w[..t.w.len() - 3].iter().any(|w| *w != 0.0));
+    for k in 3..t.v.len() {
+        assert_eq!(t.v[k], t.w[k - 3], "row {k}");
+    }
+}
+
+/// No `[sensors]`, `[actuator]` or `[estimator]`: the run spec is the paper's, and its JSON
+/// says nothing of sensing (the pinned outputs are unchanged).
+#[test]
+fn the_default_is_the_exact_state() {
+    let s = Scenario::main();
+    for spec in s.runs().unwrap() {
+        assert!(spec.sensing.is_default());
+        let json = serde_json::to_string(&spec).unwrap();
+        assert!(!json.contains("sensing"), "{json}");
+    }
+    // A non-default sensing round-trips through the run's JSON.
+    let s = Scenario::from_toml(&format!("{ENCODERS}\n[estimator]\nkind = \"ekf\"\n")).unwrap();
+    let spec = s.runs().unwrap().remove(0);
+    let back: deadzone::scenario::RunSpec =
+        serde_json::from_str(&serde_json::to_string(&spec).unwrap()).unwrap();
+    assert_eq!(back, spec);
+}
+
+/// Every bad field gets one error that names it and says why.
+#[test]
+fn bad_sensing_is_named() {
+    let with = |tables: &str| Scenario::from_toml(tables).and_then(|s| s.runs().map(|_| ()));
+    let channel = |body: &str| format!("[[sensors.channel]]\nname = \"encoder\"\n{body}\n");
+    let cases: Vec<(String, &str, &str)> = vec![
+        (channel("of = \"x1\"\nquantum = -1e-4"), "sensors.channel[0].quantum", ""),
+        (channel("of = \"x1\"\ndelay = 1.5"), "sensors.channel[0].delay", "whole number"),
+        (channel("of = \"x9\""), "sensors.channel[0].of", "x9"),
+        (channel("of = \"x1\"\nrate = \"x7\""), "sensors.channel[0].rate", "x7"),
+        (channel("of = \"x1 + x3\"\nrate = \"x2\""), "sensors.channel[0].rate", "expression"),
+        (channel("of = \"x1\"\nquantum = 1e-4\ncounts = 4096"), "sensors.channel[0].counts", "not both"),
+        (channel("of = \"x1\"\ncounts = 4096.5"), "sensors.channel[0].counts", ""),
+        (channel("of = \"x1\"\nnoise_sd = -1"), "sensors.channel[0].noise_sd", ""),
+        ("[[sensors.channel]]\nof = \"x1\"".into(), "sensors.channel[0].name", "what the sensor is"),
+        (format!("{}[estimator]\nkind = \"difference\"", channel("of = \"x1\"\nrate = \"x2\"")), "estimator.kind", "x3"),
+        ("[estimator]\nkind = \"ekf\"".into(), "estimator.kind", "sensors.channel"),
+        ("[estimator]\nkind = \"kalman\"".into(), "kind", "kalman"),
+        ("[estimator]\nkind = \"difference\"\nomega_f = 0.0\n[[sensors.channel]]\nname = \"e\"\nof = \"x1\"\nrate = \"x2\"\n[[sensors.channel]]\nname = \"m\"\nof = \"x3\"\nrate = \"x4\"".into(), "estimator.omega_f", ""),
+        ("[actuator]\nv_max = 0.0".into(), "actuator.v_max", ""),
+        ("[actuator]\ndelay = 9".into(), "actuator.delay", "at most 8"),
+        (format!("{}[estimator]\nkind = \"ekf\"\np0 = [1.0]", channel("of = \"x1\"")), "estimator.p0", "one value per state"),
+    ];
+    for (text, field, why) in cases {
+        let e = with(&text).expect_err(&text).to_string();
+        assert!(e.contains(field) && e.contains(why), "{text}\n→ {e}");
+    }
+}
+
+/// A plant whose third state no channel sees, through any derivative, is refused for the
+/// Kalman filter with the observability rank and the state's name; measured, it is accepted.
+#[test]
+fn an_unobservable_plant_is_refused_for_the_kalman_filter() {
+    let plant = r#"
+name = "hidden"
+horizon = 1.0
+condition = "nodz"
+x0 = [0.0, 0.0, 0.1]
+[model]
+name = "hidden"
+states = ["p", "s", "q"]
+f = ["s", "-p - s", "-q"]
+g = ["0", "1", "0"]
+h = "p"
+[estimator]
+kind = "ekf"
+[[sensors.channel]]
+name = "position"
+of = "p"
+"#;
+    let e = Scenario::from_toml(plant)
+        .unwrap()
+        .runs()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("sensors.channel") && e.contains("rank 2 < n = 3") && e.contains("q"),
+        "{e}"
+    );
+    let seen = format!("{plant}[[sensors.channel]]\nname = \"q gauge\"\nof = \"q + p\"\n");
+    assert!(Scenario::from_toml(&seen).unwrap().runs().is_ok());
+}

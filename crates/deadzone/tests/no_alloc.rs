@@ -338,13 +338,21 @@ fn the_sensed_loop_allocates_nothing_after_start_up() {
                 p0_sd: [1e-3; 4],
                 input_sd: 0.0,
                 disturbance_sd: 1e-3,
+                param_rel: 0.02,
                 state_sd: [0.0; 4],
                 ts: 1e-3,
                 substeps: 1,
             };
             let functions = ChannelFunctions::new(&channels, &text).unwrap();
             StateEstimator::Model(Box::new(
-                Ekf::<_, 4, 5>::new(&arm, functions, &channels, &settings).unwrap(),
+                Ekf::<_, 4, 5>::new(
+                    &arm,
+                    functions,
+                    &channels,
+                    Some(ParamModel::new(&text, None).unwrap()),
+                    &settings,
+                )
+                .unwrap(),
             ))
         } else {
             StateEstimator::Difference(DifferenceEstimator::new(&channels, 100.0, 1e-3).unwrap())

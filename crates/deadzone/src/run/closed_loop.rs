@@ -19,7 +19,7 @@ use super::{RunError, RunRecorder};
 use crate::normal_form::Engine;
 use crate::plant::model::MAX_STATES;
 use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant, Remembering};
-use crate::robust::{Degree, ObserverOrder};
+use crate::robust::{Degree, ObserverOrder, ParamModel};
 use crate::scenario::{Case, Channel, Estimator, LinearizationKind, PlantSpec, RunSpec};
 use crate::sensing::{
     ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, Estimate, Measured, Sensed, Sensors,
@@ -221,6 +221,7 @@ where
         Estimator::Ekf {
             input_sd,
             disturbance_sd,
+            param_rel,
             state_sd,
             p0,
         } => {
@@ -230,11 +231,22 @@ where
                 p0_sd: state::<N>(p0, n, rho)?,
                 input_sd: *input_sd,
                 disturbance_sd: *disturbance_sd,
+                param_rel: *param_rel,
                 state_sd: state::<N>(state_sd, n, rho)?,
                 ts,
                 substeps: spec.experiment.substeps,
             };
-            StateEstimator::Model(kalman(nominal, functions, &s.channels, &settings, rho)?)
+            let params = (*param_rel > 0.0)
+                .then(|| ParamModel::new(&spec.nominal_plant().text_model(), None))
+                .transpose()?;
+            StateEstimator::Model(kalman(
+                nominal,
+                functions,
+                &s.channels,
+                params,
+                &settings,
+                rho,
+            )?)
         }
     };
     Ok(Some(Measured::new(lin, sensors, estimator, s.drive()?)))
@@ -247,13 +259,16 @@ fn kalman<'a, Q: ControlAffine<N>, const N: usize>(
     nominal: &'a Q,
     functions: ChannelFunctions,
     channels: &[Channel],
+    params: Option<ParamModel>,
     settings: &EkfSettings<N>,
     rho: usize,
 ) -> Result<Box<dyn Estimate<N> + 'a>, RunError> {
     Ok(match N {
-        4 => Box::new(Ekf::<Q, N, 5>::new(nominal, functions, channels, settings)?),
+        4 => Box::new(Ekf::<Q, N, 5>::new(
+            nominal, functions, channels, params, settings,
+        )?),
         MAX_STATES => Box::new(Ekf::<Q, N, { MAX_STATES + 1 }>::new(
-            nominal, functions, channels, settings,
+            nominal, functions, channels, params, settings,
         )?),
         n => return Err(RunError::Dimensions { n, rho }),
     })

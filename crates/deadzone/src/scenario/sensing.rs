@@ -107,6 +107,11 @@ pub struct EstimatorSpec {
     /// `design.d_nom / 200`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub disturbance_sd: Option<f64>,
+    /// The Kalman filter's model uncertainty: the relative standard deviation of every plant
+    /// parameter, entering as process noise `T_s² Σ_j σ_θj² (∂f/∂θ_j)(∂f/∂θ_j)ᵀ` (exact
+    /// `∂f/∂θ`); default 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub param_rel: Option<f64>,
     /// The Kalman filter's process noise on each state, per control period \[units of the
     /// state\] (default 0: the input noise only).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -124,6 +129,7 @@ impl Default for EstimatorSpec {
             omega_f: 100.0,
             input_sd: None,
             disturbance_sd: None,
+            param_rel: None,
             state_sd: None,
             p0: None,
         }
@@ -199,6 +205,8 @@ pub enum Estimator {
         input_sd: f64,
         /// Input disturbance change a period \[units of `u`\].
         disturbance_sd: f64,
+        /// Relative parameter uncertainty.
+        param_rel: f64,
         /// Process noise standard deviation per state and period.
         state_sd: Vec<f64>,
         /// Initial standard deviation per state.
@@ -313,6 +321,7 @@ pub(crate) fn resolve(
             Estimator::Ekf {
                 input_sd,
                 disturbance_sd,
+                param_rel: non_negative("estimator.param_rel", estimator.param_rel.unwrap_or(0.0))?,
                 state_sd: per_state("estimator.state_sd", estimator.state_sd.as_deref(), n, 0.0)?,
                 p0: per_state("estimator.p0", estimator.p0.as_deref(), n, 1e-3)?,
             }

@@ -376,6 +376,7 @@ fn table_field<'a>(s: &'a mut Scenario, table: &str, name: &str) -> Result<Slot<
                     ("omega_f", Real(&mut e.omega_f)),
                     ("input_sd", Optional(&mut e.input_sd)),
                     ("disturbance_sd", Optional(&mut e.disturbance_sd)),
+                    ("param_rel", Optional(&mut e.param_rel)),
                 ],
             )
         }

@@ -9,6 +9,7 @@ use num_dual::{Derivative, DualSVec64, DualVec};
 
 use super::channels::{ChannelFunctions, MAX_CHANNELS};
 use crate::plant::ControlAffine;
+use crate::robust::{ParamModel, MAX_PARAMS};
 use crate::scenario::Channel;
 
 /// A state estimator behind a trait object, so that a run's controller type does not depend
@@ -45,6 +46,8 @@ pub struct EkfSettings<const N: usize> {
     pub disturbance_sd: f64,
     /// `σ_x`, per state and period.
     pub state_sd: [f64; N],
+    /// `σ_θ`: the relative uncertainty of every plant parameter (0: none).
+    pub param_rel: f64,
     /// `T_s` \[s\].
     pub ts: f64,
     /// RK4 steps a period.
@@ -83,6 +86,8 @@ pub struct Ekf<'a, Q, const N: usize, const E: usize> {
     input_var: f64,
     disturbance_var: f64,
     state_var: [f64; N],
+    /// The model's `∂f/∂θ` and the standard deviation of each parameter.
+    params: Option<(ParamModel, [f64; MAX_PARAMS])>,
     ts: f64,
     substeps: usize,
     started: bool,
@@ -96,6 +101,7 @@ impl<'a, Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<'a, Q, N, E> {
         model: &'a Q,
         functions: ChannelFunctions,
         channels: &[Channel],
+        params: Option<ParamModel>,
         s: &EkfSettings<N>,
     ) -> Result<Self, deadzone_core::Error> {
         if E != N + 1 {
@@ -129,6 +135,13 @@ impl<'a, Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<'a, Q, N, E> {
             input_var: s.input_sd * s.input_sd,
             disturbance_var,
             state_var: s.state_sd.map(|v| v * v),
+            params: params.filter(|_| s.param_rel > 0.0).map(|m| {
+                let mut sd = [0.0; MAX_PARAMS];
+                for (j, v) in m.chosen_values().enumerate() {
+                    sd[j] = s.param_rel * if v == 0.0 { 1.0 } else { v.abs() };
+                }
+                (m, sd)
+            }),
             ts: s.ts,
             substeps: s.substeps.max(1),
             started: false,
@@ -191,6 +204,18 @@ impl<'a, Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<'a, Q, N, E> {
             q[i][i] += self.state_var[i];
         }
         q[N][N] = self.disturbance_var;
+        if let Some((model, sd)) = &mut self.params {
+            let mut df = [[0.0; N]; MAX_PARAMS];
+            model.df_dtheta(&x, &mut df);
+            for (dfj, sdj) in df.iter().zip(sd.iter()) {
+                let s2 = (self.ts * sdj).powi(2);
+                for i in 0..N {
+                    for j in 0..N {
+                        q[i][j] += s2 * dfj[i] * dfj[j];
+                    }
+                }
+            }
+        }
         let mut z = [0.0; E];
         z[..N].copy_from_slice(&next);
         z[N] = self.disturbance();

@@ -220,3 +220,77 @@ of = "p"
     let seen = format!("{plant}[[sensors.channel]]\nname = \"q gauge\"\nof = \"q + p\"\n");
     assert!(Scenario::from_toml(&seen).unwrap().runs().is_ok());
 }
+
+fn example(name: &str) -> Scenario {
+    let path = format!("{}/../../examples/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    Scenario::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap()
+}
+
+/// The text-plant examples with real sensors: the compensated run through the sensors and
+/// the Kalman filter stays within 3× of `max(the exact state's error, q/√12)` of the channel
+/// that measures the output, and learns the widths it excites within 10 % (the tanks' pump
+/// never reverses: its `d₋` is not excited).
+#[test]
+fn the_sensor_examples_track_and_learn() {
+    for (name, q, excited) in [
+        ("two_tank_level_sensor", 1e-3, [true, false]),
+        (
+            "dc_motor_encoder",
+            2.0 * std::f64::consts::PI / 4096.0,
+            [true, true],
+        ),
+    ] {
+        let mut s = example(name);
+        s.condition = vec![Condition::Dzcomp];
+        let mut exact = s.clone();
+        exact.estimator.kind = deadzone::scenario::EstimatorKind::Exact;
+        let run = |s: &Scenario| {
+            let o = execute(
+                &s.runs().unwrap()[0],
+                Recording::default(),
+                &RunOptions::default(),
+            )
+            .unwrap();
+            assert!(o.failure.is_none(), "{name}: {:?}", o.failure);
+            o.metrics
+        };
+        let (m, e) = (run(&s), run(&exact));
+        let bound = 3.0 * e.rms_last20.max(q / 12f64.sqrt());
+        assert!(
+            m.rms_last20 <= bound,
+            "{name}: {:e} > {bound:e}",
+            m.rms_last20
+        );
+        let d = [s.deadzone.d_plus, s.deadzone.d_minus];
+        for ((est, truth), on) in [m.final_dhat_plus, m.final_dhat_minus]
+            .iter()
+            .zip(d)
+            .zip(excited)
+        {
+            assert!(
+                !on || (est / truth - 1.0).abs() < 0.1,
+                "{name}: {est} vs {truth}"
+            );
+        }
+    }
+}
+
+/// The acceptance studies resolve (every draw's runs), with the sensing of their files.
+#[test]
+fn the_encoder_studies_plan() {
+    for name in [
+        "arm_encoders",
+        "arm_encoders_exact",
+        "arm_encoders_model_error",
+    ] {
+        let s = example(name);
+        let jobs = deadzone::study::montecarlo::plan(&s).unwrap();
+        assert!(!jobs.is_empty());
+        let spec = jobs[0].spec.as_ref().unwrap();
+        assert_eq!(spec.sensing.channels.len(), 2, "{name}");
+        assert_eq!(spec.sensing.delay, 1, "{name}");
+        // Draws differ in their noise seed.
+        let other = jobs.last().unwrap().spec.as_ref().unwrap();
+        assert_ne!(spec.sensing.seed, other.sensing.seed, "{name}");
+    }
+}

@@ -235,7 +235,7 @@ fn chain_zoh<T: Float, const N: usize>(ts: T) -> ([[T; N]; N], [T; N]) {
 ///
 /// Computed in the scaled coordinates `s̃_j = T_s^j s_j`, in which `Φ̃_ij = 1/(j−i)!` does not
 /// depend on `T_s` (so `O` is well conditioned), and scaled back: `M_j = M̃_j / T_s^j`.
-fn current_gain<T: Float, const N: usize>(lambda: T, ts: T) -> Option<[T; N]> {
+pub(crate) fn current_gain<T: Float, const N: usize>(lambda: T, ts: T) -> Option<[T; N]> {
     let (phi, _) = chain_zoh::<T, N>(T::one());
     // O: row i = e₀ᵀ Φ̃^i.
     let mut obs = [[T::zero(); N]; N];

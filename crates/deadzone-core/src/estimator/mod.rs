@@ -7,9 +7,13 @@
 //!   transition Jacobian, sequential scalar updates in Joseph form). The model's Jacobians
 //!   come from the caller: the host computes them exactly by automatic differentiation;
 //!   firmware supplies its own.
+//! - [`high_gain`]: Khalil's high-gain observer of the output chain `y, ẏ, …, y^(ρ−1)`,
+//!   discretized exactly for the control period, its estimate saturated against peaking.
 
 pub mod difference;
+pub mod high_gain;
 pub mod kalman;
 
 pub use difference::Difference;
+pub use high_gain::HighGain;
 pub use kalman::Kalman;

@@ -283,9 +283,9 @@ fn the_recorders_allocate_nothing_after_start_up() {
     }
 }
 
-/// The loop behind sensors, an estimator and a drive (the difference estimator and the
-/// extended Kalman filter, noisy 16-bit encoders read one period late, a saturating drive
-/// with one period of delay) allocates at start-up only.
+/// The loop behind sensors, an estimator and a drive (the difference estimator, the extended
+/// Kalman filter and the high-gain observer, noisy 16-bit encoders read one period late, a
+/// saturating drive with one period of delay) allocates at start-up only.
 #[test]
 fn the_sensed_loop_allocates_nothing_after_start_up() {
     use deadzone::core::{Crisp, Drive};
@@ -295,8 +295,8 @@ fn the_sensed_loop_allocates_nothing_after_start_up() {
     };
     use deadzone::scenario::Channel;
     use deadzone::sensing::{
-        ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, Measured, Sensed, Sensors,
-        StateEstimator,
+        ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, HighGainEstimator,
+        HighGainSettings, Measured, Sensed, Sensors, StateEstimator,
     };
     let params = ArmParams::paper(0.0);
     let arm = FlexArm::new(params).unwrap();
@@ -313,7 +313,7 @@ fn the_sensed_loop_allocates_nothing_after_start_up() {
         rate: Some(state + 1),
     };
     let channels = [channel("x1", 0), channel("x3", 2)];
-    let run = |steps: usize, kalman: bool| {
+    let run = |steps: usize, kind: &str| {
         let cfg = RobustConfig {
             f: design.f,
             omega_o: 250.0,
@@ -332,7 +332,18 @@ fn the_sensed_loop_allocates_nothing_after_start_up() {
         let core = <Degree<4> as ObserverOrder<4>>::build(&cfg, Crisp).unwrap();
         let sens = ParamModel::new(&text, None).unwrap();
         let law = RobustLaw::new(&arm, core, Some(InputRegressor::new(sens)));
-        let estimator = if kalman {
+        let estimator = if kind == "high_gain" {
+            let settings = HighGainSettings {
+                epsilon: 0.05,
+                bounds: [2.0, 2.0, 40.0, 40.0],
+                channel: 0,
+                x0: [0.0; 4],
+                ts: 1e-3,
+            };
+            StateEstimator::Model(Box::new(
+                HighGainEstimator::new(&arm, &arm, &settings).unwrap(),
+            ))
+        } else if kind == "kalman" {
             let settings = EkfSettings {
                 x0: [0.0; 4],
                 p0_sd: [1e-3; 4],
@@ -383,11 +394,11 @@ fn the_sensed_loop_allocates_nothing_after_start_up() {
         assert_eq!(traj.len(), steps + 1);
         after - before
     };
-    for kalman in [false, true] {
-        let (short, long) = (run(10, kalman), run(10_000, kalman));
+    for kind in ["difference", "kalman", "high_gain"] {
+        let (short, long) = (run(10, kind), run(10_000, kind));
         assert_eq!(
             long, short,
-            "kalman {kalman}: 10 000 steps allocate {long} times, 10 steps {short} times"
+            "{kind}: 10 000 steps allocate {long} times, 10 steps {short} times"
         );
     }
 }

@@ -7,6 +7,7 @@
 //! | [`channels`] | the sensors: `c(x)`, noise, bias, quantization and delay of each channel ([`Sensors`]) |
 //! | [`estimator`] | the filtered difference of the readings |
 //! | [`ekf`] | the extended Kalman filter on the nominal model, with an input disturbance |
+//! | [`high_gain`] | Khalil's high-gain observer of the output chain, inverted to the state by Newton |
 //! | [`observability`] | whether the channels determine the state: the rank of the observability matrix |
 //! | [`law`] | a controller behind them: [`Sensed`] reads the estimate and drives through the drive |
 //!
@@ -16,12 +17,14 @@
 pub mod channels;
 pub mod ekf;
 pub mod estimator;
+pub mod high_gain;
 pub mod law;
 pub mod observability;
 
 pub use channels::{ChannelFunctions, Sensors, MAX_CHANNELS};
 pub use ekf::{Ekf, EkfSettings, Estimate};
 pub use estimator::DifferenceEstimator;
+pub use high_gain::{chain_peaks, HighGainEstimator, HighGainSettings};
 pub use law::{Measured, Sensed, StateEstimator};
 pub use observability::{observability, Observability};
 

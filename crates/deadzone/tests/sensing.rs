@@ -1,11 +1,20 @@
 //! The measured world (docs/sensing.md, issue 29): sensors, estimators and the drive as
 //! scenario tables. The difference estimator reproduces the independent implementation's
-//! numbers, the Kalman filter keeps tracking and learning through 16-bit encoders, the drive
-//! saturates and delays, the default changes nothing, and every bad field is named.
+//! numbers, the Kalman filter keeps tracking and learning through 16-bit encoders, the
+//! high-gain observer tracks from the link encoder alone, the drive saturates and delays, the
+//! default changes nothing, and every bad field is named.
 
 use deadzone::recording::Recording;
 use deadzone::run::{execute, RunOptions, RunOutcome};
 use deadzone::scenario::{Condition, Scenario};
+
+/// The 16-bit link encoder alone.
+const LINK: &str = r#"
+[[sensors.channel]]
+name = "link encoder"
+of = "x1"
+counts = 65536
+"#;
 
 const ENCODERS: &str = r#"
 [[sensors.channel]]
@@ -96,6 +105,74 @@ fn the_kalman_filter_tracks_and_learns_through_encoders() {
     }
 }
 
+/// The high-gain observer's table (a channel of the output `x1` must precede it).
+const HIGH_GAIN: &str = "[estimator]\nkind = \"high_gain\"\n";
+
+/// Khalil's high-gain observer from the 16-bit link encoder alone (`flex`, `ρ = n = 4`), the
+/// command one period late: both controllers track with bounded error, at the default
+/// `ε = 10 T_s` and at `ε = 50 T_s`. Measured (last-20 % RMS of `e`, exact state 1.08e-4
+/// for `dzcomp`, 9.5e-5 for `robust`): `dzcomp` 1.0e-2 at `10 T_s` and 1.5e-3 at `50 T_s`,
+/// `robust` 9.5e-5 and 9.3e-5; the tolerances (and those of the largest `|e|`) are 1.5 times
+/// those. The quantization,
+/// amplified by the gains `C(4, i)/ε^i`, is what costs `dzcomp` (without it `ε = 10 T_s` gives
+/// 1.7e-4); the robust mode's own observer keeps its error at the exact state's, but its
+/// width identifier, which regresses on `x̂`, runs to its bound (0.5).
+#[test]
+fn the_high_gain_observer_tracks_from_the_link_encoder() {
+    let base = format!(
+        "case = \"flex\"\ncondition = [\"dzcomp\", \"robust\"]\n{LINK}\n[actuator]\ndelay = 1\n{HIGH_GAIN}"
+    );
+    // (epsilon, [dzcomp, robust] tolerances of the last-20 % RMS and maximum of |e|)
+    let cases = [
+        ("", [(1.5e-2, 1.8e-2), (1.5e-4, 3.3e-4)]),
+        ("epsilon = 0.05\n", [(2.3e-3, 9.5e-3), (1.5e-4, 2.9e-4)]),
+    ];
+    for (epsilon, tolerances) in cases {
+        let runs = run_all(&format!("{base}{epsilon}"));
+        for (c, (rms, max)) in [Condition::Dzcomp, Condition::Robust]
+            .into_iter()
+            .zip(tolerances)
+        {
+            let o = outcome(&runs, "flex", c);
+            let m = &o.metrics;
+            assert!(o.failure.is_none(), "{epsilon}{c}: {:?}", o.failure);
+            assert!(
+                m.rms_last20 < rms && m.max_abs_last20 < max,
+                "{epsilon}{c}: last-20 % RMS {:e}, max {:e}",
+                m.rms_last20,
+                m.max_abs_last20
+            );
+        }
+    }
+}
+
+/// A text plant (`examples/dc_motor.toml`, `ρ = n = 2`, run in the loop's array of
+/// `MAX_STATES`) through a 12-bit encoder on `theta` and the default `ε`: the paper's method
+/// tracks and learns the widths. Measured: last-20 % RMS 9.7e-5 rad (the exact state 4.0e-5,
+/// the Kalman filter on the same encoder 5.7e-5), widths 0.498/0.3995 of 0.5/0.4.
+#[test]
+fn the_high_gain_observer_runs_a_text_plant() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/dc_motor.toml");
+    let plant = std::fs::read_to_string(path).unwrap();
+    let runs = run_all(&format!(
+        "condition = \"dzcomp\"\n{plant}\n[[sensors.channel]]\nname = \"motor encoder\"\nof = \"theta\"\ncounts = 4096\n{HIGH_GAIN}"
+    ));
+    let o = &runs[0];
+    assert!(o.failure.is_none(), "{:?}", o.failure);
+    let m = &o.metrics;
+    assert!(m.rms_last20 < 1.5e-4, "{:e}", m.rms_last20);
+    assert!(
+        (m.final_dhat_plus / 0.5 - 1.0).abs() < 0.02,
+        "{}",
+        m.final_dhat_plus
+    );
+    assert!(
+        (m.final_dhat_minus / 0.4 - 1.0).abs() < 0.02,
+        "{}",
+        m.final_dhat_minus
+    );
+}
+
 /// The Kalman filter's estimate matters: with the difference estimator the robust mode's
 /// identifier differences quantized angles twice and its widths run to the bound.
 #[test]
@@ -180,6 +257,12 @@ fn bad_sensing_is_named() {
         ("[actuator]\nv_max = 0.0".into(), "actuator.v_max", ""),
         ("[actuator]\ndelay = 9".into(), "actuator.delay", "at most 8"),
         (format!("{}[estimator]\nkind = \"ekf\"\np0 = [1.0]", channel("of = \"x1\"")), "estimator.p0", "one value per state"),
+        (format!("case = \"flexdamp\"\n{}{HIGH_GAIN}", channel("of = \"x1\"")), "estimator.kind", "rho = 3 < n = 4"),
+        (format!("case = \"flex\"\n{}{HIGH_GAIN}", channel("of = \"x3\"")), "estimator.kind", "of = \"x1\""),
+        (format!("case = \"flex\"\n{}{HIGH_GAIN}epsilon = 0.0", channel("of = \"x1\"")), "estimator.epsilon", ""),
+        (format!("case = \"flex\"\n{}{HIGH_GAIN}epsilon = 1e300", channel("of = \"x1\"")), "estimator.epsilon", "rounds to 1"),
+        (format!("case = \"flex\"\n{}{HIGH_GAIN}bounds = [1.0, 2.0]", channel("of = \"x1\"")), "estimator.bounds", "4 values"),
+        (format!("case = \"flex\"\n{}{HIGH_GAIN}bounds = [1.0, -2.0, 1.0, 1.0]", channel("of = \"x1\"")), "estimator.bounds[1]", ""),
     ];
     for (text, field, why) in cases {
         let e = with(&text).expect_err(&text).to_string();

@@ -22,8 +22,8 @@ use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant, Rememberin
 use crate::robust::{Degree, ObserverOrder};
 use crate::scenario::{Case, Channel, Estimator, LinearizationKind, PlantSpec, RunSpec};
 use crate::sensing::{
-    ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, Estimate, Measured, Sensed, Sensors,
-    StateEstimator,
+    ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, Estimate, HighGainEstimator,
+    HighGainSettings, Measured, Sensed, Sensors, StateEstimator,
 };
 use crate::sim::{
     Cancel, Claim, Linear, Progress, ReferenceTape, SimBuilder, SimError, Simulation, Sine,
@@ -235,6 +235,20 @@ where
                 substeps: spec.experiment.substeps,
             };
             StateEstimator::Model(kalman(nominal, functions, &s.channels, &settings, rho)?)
+        }
+        Estimator::HighGain {
+            epsilon,
+            bounds,
+            channel,
+        } => {
+            let settings = HighGainSettings {
+                epsilon: *epsilon,
+                bounds: array::<R>(bounds, n, rho)?,
+                channel: *channel,
+                x0: state::<N>(&spec.experiment.x0, n, rho)?,
+                ts,
+            };
+            StateEstimator::Model(Box::new(HighGainEstimator::new(nominal, lin, &settings)?))
         }
     };
     Ok(Some(Measured::new(lin, sensors, estimator, s.drive()?)))

@@ -10,6 +10,7 @@ use crate::design::{self, LinearDesign};
 use crate::format::number;
 use crate::plant::{FlexArm, Linearization, ModelPlant, ModelSpec};
 
+mod high_gain;
 mod robust;
 
 /// A plant as resolution finds it: its relative degree, `α(x₀)`, how it is linearized, the
@@ -140,16 +141,9 @@ impl Scenario {
         )
     }
 
-    /// The channels of `sensing` determine the state of `plant` at one point at least of the
-    /// analysis region (the observability rank, [`crate::sensing::observability`]).
-    fn check_observable(
-        &self,
-        plant: &PlantSpec,
-        sensing: &Sensing,
-        signals: &Signals,
-    ) -> Result<(), ScenarioError> {
-        const POINTS: usize = 64;
-        let n = plant.n();
+    /// The corners of the analysis region of a plant of `n` states: `[analysis] lo, hi`, or
+    /// `x0 ∓ 1` (per state) where the file gives no box of that size.
+    fn analysis_box(&self, n: usize) -> (Vec<f64>, Vec<f64>) {
         let (x0, scale) = (self.x0(n), self.region_scale(n));
         let lo: Vec<f64> = match &self.analysis.lo {
             Some(lo) if lo.len() == n => lo.clone(),
@@ -159,6 +153,19 @@ impl Scenario {
             Some(hi) if hi.len() == n => hi.clone(),
             _ => x0.iter().zip(&scale).map(|(x, s)| x + s).collect(),
         };
+        (lo, hi)
+    }
+
+    /// The channels of `sensing` determine the state of `plant` at one point at least of the
+    /// analysis region (the observability rank, [`crate::sensing::observability`]).
+    fn check_observable(
+        &self,
+        plant: &PlantSpec,
+        sensing: &Sensing,
+        signals: &Signals,
+    ) -> Result<(), ScenarioError> {
+        const POINTS: usize = 64;
+        let (lo, hi) = self.analysis_box(plant.n());
         let o = crate::sensing::observability(plant, &sensing.channels, &lo, &hi, POINTS)
             .map_err(|e| invalid("sensors", e.to_string()))?;
         if o.observable() {
@@ -404,6 +411,7 @@ impl Scenario {
         });
         let text = plant.text_model();
         let params: Vec<&str> = text.params.keys().map(String::as_str).collect();
+        let chain = self.output_chain(&plant, rho)?;
         let sensing = sensing::resolve(
             self.sensors.as_ref(),
             &self.actuator,
@@ -411,6 +419,7 @@ impl Scenario {
             &signals,
             &params,
             self.design.d_nom,
+            chain.as_ref(),
         )?;
         if matches!(sensing.estimator, Estimator::Ekf { .. }) {
             self.check_observable(&plant, &sensing, &signals)?;

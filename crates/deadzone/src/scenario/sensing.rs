@@ -25,6 +25,9 @@ use super::{FieldPath, Reason, ScenarioError};
 use crate::expr::{self, excerpt};
 use crate::signals::Signals;
 
+mod high_gain;
+pub(crate) use high_gain::OutputChain;
+
 /// The longest delay of a channel or of the actuator, in control periods.
 pub const MAX_DELAY: usize = 64;
 
@@ -115,6 +118,14 @@ pub struct EstimatorSpec {
     /// the state\] (default 1e-3 each).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub p0: Option<Vec<f64>>,
+    /// The high-gain observer's `ε` \[s\] (its poles at `−1/ε`); default
+    /// [`HIGH_GAIN_EPSILON_PERIODS`] control periods.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub epsilon: Option<f64>,
+    /// The high-gain observer's saturation bounds `M_i` of `ξ̂_i = y^(i)`, one per entry of
+    /// the output chain (default: twice the largest `|ξ_i|` over the analysis region).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bounds: Option<Vec<f64>>,
 }
 
 impl Default for EstimatorSpec {
@@ -126,6 +137,8 @@ impl Default for EstimatorSpec {
             disturbance_sd: None,
             state_sd: None,
             p0: None,
+            epsilon: None,
+            bounds: None,
         }
     }
 }
@@ -148,6 +161,10 @@ pub enum EstimatorKind {
     Difference,
     /// An extended Kalman filter on the nominal plant model.
     Ekf,
+    /// Khalil's high-gain observer of the output chain `y, ẏ, …, y^(ρ−1)` on the nominal
+    /// model, saturated against peaking ([`deadzone_core::estimator::HighGain`]), for a plant
+    /// with `ρ = n`.
+    HighGain,
 }
 
 /// A resolved channel.
@@ -204,7 +221,25 @@ pub enum Estimator {
         /// Initial standard deviation per state.
         p0: Vec<f64>,
     },
+    /// The high-gain observer of the output chain.
+    HighGain {
+        /// `ε` \[s\].
+        epsilon: f64,
+        /// The saturation bounds `M_i`, one per entry of the chain.
+        bounds: Vec<f64>,
+        /// The channel that measures the output `y`.
+        channel: usize,
+    },
 }
+
+/// The default `ε` of the high-gain observer, in control periods: `ε = 10 T_s`. Its discrete
+/// poles `e^{−T_s/ε} = e^{−0.1} ≈ 0.905` are stable with margin (the exact discretization is
+/// stable for every `ε`; forward Euler would need `ε > T_s/2`), far from the deadbeat
+/// observer of `ε ≪ T_s`, and `T_s/ε = 0.1` keeps the discrete gains near `T_s` times the
+/// continuous ones, `K_i ≈ (1 − ρ T_s/2ε) T_s C(ρ, i+1)/ε^(i+1)` (0.82 of them at `ρ = 4`).
+/// A quantized output calls for a larger `ε`: the quantum reaches `ξ̂_i` amplified by about
+/// `1/ε^i` (on the arm with a 16-bit link encoder, `50 T_s` to `100 T_s` track best).
+pub const HIGH_GAIN_EPSILON_PERIODS: f64 = 10.0;
 
 /// How a run's controller sees the plant and drives it: the default is the exact state and
 /// an ideal drive.
@@ -263,6 +298,7 @@ pub(crate) fn resolve(
     signals: &Signals,
     params: &[&str],
     d_nom: f64,
+    chain: Option<&OutputChain>,
 ) -> Result<Sensing, ScenarioError> {
     let states: Vec<&str> = signals.states.iter().map(|s| s.name.as_str()).collect();
     let n = states.len();
@@ -317,6 +353,7 @@ pub(crate) fn resolve(
                 p0: per_state("estimator.p0", estimator.p0.as_deref(), n, 1e-3)?,
             }
         }
+        EstimatorKind::HighGain => high_gain::resolve(estimator, &channels, &states, chain)?,
     };
     Ok(Sensing {
         channels,

@@ -376,6 +376,8 @@ fn table_field<'a>(s: &'a mut Scenario, table: &str, name: &str) -> Result<Slot<
                     ("omega_f", Real(&mut e.omega_f)),
                     ("input_sd", Optional(&mut e.input_sd)),
                     ("disturbance_sd", Optional(&mut e.disturbance_sd)),
+                    ("epsilon", Optional(&mut e.epsilon)),
+                    ("bounds", List(e.bounds.as_deref_mut())),
                 ],
             )
         }
@@ -541,6 +543,25 @@ mod tests {
             .collect();
         let xs: Vec<f64> = values.iter().map(|(_, x)| *x).collect();
         assert_eq!(with_values(&s, &vars, &xs).unwrap(), one_by_one);
+    }
+
+    /// The high-gain observer's `ε` is a variable (given by it when the file has none), and
+    /// an entry of its bounds when the file gives them.
+    #[test]
+    fn the_high_gain_observers_numbers_are_variables() {
+        let s = Scenario::main();
+        assert_eq!(
+            set(&s, "estimator.epsilon", 0.02)
+                .unwrap()
+                .estimator
+                .epsilon,
+            Some(0.02)
+        );
+        assert!(Variable::resolve(&s, "estimator.bounds[0]").is_err());
+        let mut with = s.clone();
+        with.estimator.bounds = Some(vec![1.0; 4]);
+        let t = set(&with, "estimator.bounds[2]", 30.0).unwrap();
+        assert_eq!(t.estimator.bounds, Some(vec![1.0, 1.0, 30.0, 1.0]));
     }
 
     /// On a text plant (not the arm): a model parameter and its model error are variables,

@@ -325,6 +325,9 @@ fn the_sensor_examples_track_and_learn() {
     ] {
         let mut s = example(name);
         s.condition = vec![Condition::Dzcomp];
+        // Half the file's horizon (two periods of the reference): the widths are learned by
+        // then, and a debug build runs the Kalman filter's dual numbers unoptimized.
+        s.horizon /= 2.0;
         let mut exact = s.clone();
         exact.estimator.kind = deadzone::scenario::EstimatorKind::Exact;
         let run = |s: &Scenario| {

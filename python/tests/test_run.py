@@ -196,3 +196,30 @@ def test_a_dict_takes_numpy_values_and_names_a_field_that_is_not_finite():
         deadzone.run({**base, "deadzone": {"d_plus": float("nan")}})
     with pytest.raises(ValueError, match=r"^x0\[1\]: must be finite"):
         deadzone.run({**base, "x0": [0.0, np.inf, 0.0, 0.0]})
+
+
+@pytest.mark.parametrize(
+    "fields, message",
+    [
+        # An unknown key: its path and the keys its table knows.
+        ({"deadzone": {"d_pluss": 0.2}}, "deadzone.d_pluss: unknown field `d_pluss`, expected `d_plus` or `d_minus`"),
+        ({"horizonn": 1.0}, "horizonn: unknown field `horizonn`, expected one of `name`, `case`"),
+        # A value of the wrong type, in a list too.
+        ({"horizon": "ten"}, 'horizon: invalid type: string "ten", expected f64'),
+        ({"flex": {"F": [1.0, "a", 1.0, 1.0]}}, 'flex.F[1]: invalid type: string "a", expected f64'),
+        ({"case": ["flex", "stiff"]}, "case[1]: unknown variant `stiff`, expected `flex` or `flexdamp`"),
+    ],
+)
+def test_a_dict_names_a_bad_key_or_value_by_its_path(fields, message):
+    """Not by a line and column of the TOML text the dict was turned into, which the user
+    never wrote ("TOML parse error at line 5, column 1")."""
+    base = {"case": "flex", "condition": "nodz", "horizon": 0.01}
+    for call in (deadzone.run, deadzone.analyze, deadzone.compare):
+        with pytest.raises(ValueError) as info:
+            call({**base, **fields})
+        text = str(info.value)
+        assert text.startswith(message), text
+        assert "TOML" not in text and "line" not in text, text
+    # TOML text keeps the parser's line and column: that text is the user's.
+    with pytest.raises(ValueError, match="line 2, column 1"):
+        deadzone.run("horizon = 0.01\nhorizonn = 1.0\n")

@@ -60,6 +60,16 @@ pub enum BindingError {
     /// A dict that has no TOML form.
     #[error("scenario")]
     DictToml(#[source] toml::ser::Error),
+    /// A dict's key or value the scenario parser refuses, by its path in the dict
+    /// (`deadzone.d_pluss`, `flex.F[1]`; `.` for the dict itself) and the parser's reason
+    /// (`unknown field `d_pluss`, expected `d_plus` or `d_minus``).
+    #[error("{path}: {reason}")]
+    DictField {
+        /// The path of the key or value.
+        path: String,
+        /// Why the parser refuses it.
+        reason: String,
+    },
     /// A run's report that does not serialize.
     #[error("report")]
     Report(#[source] serde_json::Error),

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Any, Dict, Iterator, List, Optional, Sequence, Union, overload
 
 import numpy as np
+import numpy.typing as npt
 
 from . import ScenarioLike, _native, _resolve
 
@@ -29,8 +30,19 @@ class Analysis:
     ``"undetermined"``, ``reason`` says why (empty where it applies); ``text`` is what
     ``deadzone analyze`` prints.
 
-    With ``points``: ``points`` (``(m, n)``), ``xi = T(x)`` (``(m, ρ)``), ``alpha_at`` and
-    ``beta_at`` (``(m,)``) there, as the plant's controller computes them.
+    At the ``points`` given to :func:`analyze` (``(m, n)``), as the plant's controller
+    computes them: ``xi = T(x)`` (``(m, ρ)``), ``alpha_at`` and ``beta_at`` (``(m,)``), and
+    ``defined`` (``(m,)``, booleans): whether the relative degree at the point is ``rho``.
+    Where it is not (``defined[k]`` is False), ``alpha_at[k]`` and ``beta_at[k]`` are still
+    ``L_g L_f^{ρ−1} h`` and ``L_f^ρ h`` there, but ``α`` is zero (or below the analysis'
+    tolerance ``analysis.rel_tol``: the input does not reach the output through ``ρ``
+    derivatives) and the linearizing law ``w = (r − β)/α`` is not defined: mask those points,
+    ``a.alpha_at[a.defined]``. Where ``rho`` is None (not defined at ``x0``) there is no
+    normal form at all: ``xi`` has no columns, ``alpha_at`` and ``beta_at`` are NaN and
+    ``defined`` is False everywhere. For one point (shape ``(n,)``) ``xi`` is ``(ρ,)`` and
+    ``alpha_at``, ``beta_at``, ``defined`` are 0-d arrays (``float(a.alpha_at)``); without
+    points every one of them has zero rows (``points`` is ``(0, n)``). They are arrays in
+    every case, so that ``a.alpha_at[0]`` and ``a.xi[0]`` type-check.
     """
 
     plant: str
@@ -50,10 +62,11 @@ class Analysis:
     reason: str
     verdict_text: str
     text: str
-    points: Optional[np.ndarray] = None
-    xi: Optional[np.ndarray] = None
-    alpha_at: Optional[Union[np.ndarray, float]] = None
-    beta_at: Optional[Union[np.ndarray, float]] = None
+    points: npt.NDArray[np.float64]
+    xi: npt.NDArray[np.float64]
+    alpha_at: npt.NDArray[np.float64]
+    beta_at: npt.NDArray[np.float64]
+    defined: npt.NDArray[np.bool_]
 
     @property
     def applies(self) -> bool:
@@ -119,10 +132,20 @@ class Analyses(Sequence[Analysis]):
 
 def _analysis_from(d: Dict[str, Any], points: Optional[np.ndarray], single: bool) -> Analysis:
     zd = np.array([complex(re, im) for re, im in d["zero_dynamics"]], dtype=complex)
-    xi, alpha_at, beta_at = d.get("xi"), d.get("alpha_at"), d.get("beta_at")
-    if single and points is not None and xi is not None and alpha_at is not None and beta_at is not None:
-        points, xi = points[0], xi[0]
-        alpha_at, beta_at = float(alpha_at[0]), float(beta_at[0])
+    n, rho = int(d["n"]), d["rho"]
+    if points is None:
+        # No points: every per-point array with zero rows.
+        points = np.empty((0, n))
+        xi = np.empty((0, rho or 0))
+        alpha_at, beta_at = np.empty(0), np.empty(0)
+        defined = np.empty(0, dtype=bool)
+    else:
+        xi, alpha_at, beta_at = d["xi"], d["alpha_at"], d["beta_at"]
+        defined = np.asarray(d["defined"], dtype=bool)
+        if single:
+            # One point in, one point out: xi (ρ,), the rest 0-d arrays.
+            points, xi = points[0], xi[0]
+            alpha_at, beta_at, defined = alpha_at[0, ...], beta_at[0, ...], defined[0, ...]
     return Analysis(
         plant=d["plant"],
         n=d["n"],
@@ -141,10 +164,11 @@ def _analysis_from(d: Dict[str, Any], points: Optional[np.ndarray], single: bool
         reason=d["reason"],
         verdict_text=d["verdict_text"],
         text=d["text"],
-        points=points if xi is not None else None,
+        points=points,
         xi=xi,
         alpha_at=alpha_at,
         beta_at=beta_at,
+        defined=defined,
     )
 
 
@@ -158,13 +182,17 @@ def analyze(
 
     ``scenario`` is what :func:`deadzone.run` takes, or ``"flex"``, ``"flexdamp"``,
     ``"arm"`` (the arm cases of ``main``, as the CLI). ``points`` are states: one (shape
-    ``(n,)``; ``xi`` is then ``(ρ,)`` and ``alpha_at``, ``beta_at`` floats) or several (shape
-    ``(m, n)``; ``xi`` is ``(m, ρ)``, ``alpha_at`` and ``beta_at`` ``(m,)``).
+    ``(n,)``; ``xi`` is then ``(ρ,)`` and ``alpha_at``, ``beta_at``, ``defined`` 0-d arrays)
+    or several (shape ``(m, n)``; ``xi`` is ``(m, ρ)``, ``alpha_at``, ``beta_at`` and
+    ``defined`` ``(m,)``). ``defined`` flags the points where the relative degree is ``rho``
+    (see :class:`Analysis`).
     ``along_trajectory`` samples the region along the closed-loop run of condition ``nodz``
     instead of the box (``deadzone analyze --along-trajectory``).
 
     Bad input (a field, the points' length) raises ``ValueError`` naming it. A plant the
-    method does not apply to is no error here: see each ``verdict`` and ``applicable``.
+    method does not apply to is no error here, nor is one whose relative degree is not
+    defined at ``x0`` (``rho`` is None, the verdict ``"not_applicable"`` with its reason, as
+    ``deadzone analyze`` and its ``--json`` say): see each ``verdict`` and ``applicable``.
     """
     if isinstance(scenario, str) and scenario in ARM_CASES:
         text, is_json = _resolve("main" if scenario == "arm" else {"case": scenario})

@@ -51,10 +51,16 @@ def test_t_of_x_alpha_and_beta_at_points_follow_the_arm_equations():
     np.testing.assert_allclose(a.xi, np.column_stack([x1, x2, dx2, xi4]), rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(a.alpha_at, KE / (I * J), rtol=1e-12)
     np.testing.assert_allclose(a.beta_at, beta, rtol=1e-10, atol=1e-10)
-    # One point in, one point out.
+    assert a.defined.dtype == bool and a.defined.all()
+    # One point in, one point out: xi (ρ,), alpha, beta and defined 0-d arrays.
     one = deadzone.analyze("flex", points=x[2])[0]
-    assert one.xi.shape == (4,) and isinstance(one.alpha_at, float)
+    assert one.xi.shape == (4,) and one.alpha_at.shape == () and one.defined.shape == ()
+    assert float(one.alpha_at) == a.alpha_at[2] and bool(one.defined)
     np.testing.assert_array_equal(one.xi, a.xi[2])
+    # No points: every per-point array has zero rows (arrays, never None).
+    none = deadzone.analyze("flex")[0]
+    assert (none.points.shape, none.xi.shape, none.alpha_at.shape, none.defined.shape) == (
+        (0, 4), (0, 4), (0,), (0,))
 
 
 def test_a_text_plant_and_its_verdict_with_reasons():
@@ -92,3 +98,34 @@ def test_a_text_plant_and_its_verdict_with_reasons():
 def test_bad_input_raises_value_error_naming_it(scenario, points, words):
     with pytest.raises(ValueError, match=words.replace(".", r"\.")):
         deadzone.analyze(scenario, points=points)
+
+
+# g = x1: the input reaches y = x1 only where x1 != 0 (L_g h = x1).
+VANISHING = {"name": "vanishing", "condition": "nodz", "horizon": 1.0,
+             "model": {"f": ["0"], "g": ["x1"], "h": "x1"}}
+
+
+def test_a_relative_degree_not_defined_at_x0_is_rho_none_and_a_verdict():
+    """As `deadzone analyze` (and --json: rho null, verdict not_applicable with its reason),
+    not a ValueError; at given points nothing is defined."""
+    a = deadzone.analyze({**VANISHING, "x0": [0.0]})
+    v = a[0]
+    assert v.rho is None and v.verdict == "not_applicable" and not v.applies
+    assert "relative degree is not defined at x = [0]" in v.reason
+    assert np.isnan(v.alpha) and "undefined" in v.text
+    assert not a.applicable and "does not apply" in a.refusal
+    at = deadzone.analyze({**VANISHING, "x0": [0.0]}, points=[[0.0], [1.0]])[0]
+    assert at.rho is None and at.xi.shape == (2, 0)
+    assert np.isnan(at.alpha_at).all() and np.isnan(at.beta_at).all()
+    assert at.defined.tolist() == [False, False]
+
+
+def test_a_point_where_the_relative_degree_is_not_rho_is_flagged():
+    """rho = 1 at x0 = 1, but at x = 0 alpha = beta = 0: the input does not reach the output
+    there. The values are the Lie derivatives; defined says the law is not."""
+    a = deadzone.analyze({**VANISHING, "x0": [1.0]}, points=[[0.0], [1.0], [-2.0]])[0]
+    assert (a.rho, a.verdict) == (1, "full")
+    np.testing.assert_array_equal(a.alpha_at, [0.0, 1.0, -2.0])
+    np.testing.assert_array_equal(a.beta_at, [0.0, 0.0, 0.0])
+    assert a.defined.tolist() == [False, True, True]
+    np.testing.assert_array_equal(a.alpha_at[a.defined], [1.0, -2.0])

@@ -13,8 +13,9 @@ use crate::error::{error_chain, BindingError};
 use crate::run::scenario;
 
 /// The analysis of each plant of a scenario (each arm case, or the model), as dicts; with
-/// `points` (an `(m, n)` array of states), also `xi` `(m, ρ)`, `alpha_at` and `beta_at`
-/// `(m,)` there, as the controller of the plant's first run computes them. Returns the
+/// `points` (an `(m, n)` array of states), also `xi` `(m, ρ)`, `alpha_at`, `beta_at` and
+/// `defined` `(m,)` there, as the controller of the plant's first run computes them
+/// ([`at_points`]). Returns the
 /// analyses and the scenario's binding verdict `(applicable, warnings, refusal)`.
 #[pyfunction]
 #[pyo3(signature = (text, json = false, points = None, along_trajectory = false))]
@@ -53,7 +54,11 @@ pub fn analyze_scenario<'py>(
     Ok((out, applicable, warnings, refusal))
 }
 
-/// `ξ`, `α`, `β` at the `m` points (rows of `flat`) of the plant `plant`, into `d`.
+/// `ξ`, `α`, `β` at the `m` points (rows of `flat`) of the plant `plant`, into `d`, and
+/// `defined`: whether the relative degree at each point is the plant's `ρ` (where it is
+/// not, `α` is 0 or below the test's tolerance and the linearizing law is not defined).
+/// Where `ρ` is not defined at `x0`, no run has a normal form: `xi` has no columns, `α` and
+/// `β` are NaN and no point is defined.
 #[allow(clippy::too_many_arguments)]
 fn at_points<'py>(
     py: Python<'py>,
@@ -72,24 +77,31 @@ fn at_points<'py>(
             n: a.n,
         });
     }
-    let specs = s.runs()?;
-    let spec = specs
-        .iter()
-        .find(|r| r.case() == plant)
-        .ok_or_else(|| BindingError::NoRunOf(plant.into()))?;
-    let nf = NormalFormOf::of(spec)?;
-    let rho = spec.rho();
-    let (mut xi, mut alpha, mut beta) = (Vec::with_capacity(m * rho), vec![0.0; m], vec![0.0; m]);
-    for k in 0..m {
-        let x = &flat[k * n..(k + 1) * n];
-        let (x_xi, x_alpha, x_beta) = nf.at(x, rho)?;
-        xi.extend_from_slice(&x_xi);
-        alpha[k] = x_alpha;
-        beta[k] = x_beta;
+    let (mut xi, mut alpha, mut beta) = (Vec::new(), vec![f64::NAN; m], vec![f64::NAN; m]);
+    let mut defined = vec![false; m];
+    let mut rho = 0;
+    if a.rho.is_some() {
+        let specs = s.runs()?;
+        let spec = specs
+            .iter()
+            .find(|r| r.case() == plant)
+            .ok_or_else(|| BindingError::NoRunOf(plant.into()))?;
+        let nf = NormalFormOf::of(spec)?;
+        rho = spec.rho();
+        xi.reserve(m * rho);
+        for k in 0..m {
+            let x = &flat[k * n..(k + 1) * n];
+            let (x_xi, x_alpha, x_beta) = nf.at(x, rho)?;
+            xi.extend_from_slice(&x_xi);
+            alpha[k] = x_alpha;
+            beta[k] = x_beta;
+            defined[k] = nf.degree_at(x, s.analysis.rel_tol)? == Some(rho);
+        }
     }
     d.set_item("xi", PyArray1::from_vec(py, xi).reshape([m, rho])?)?;
     d.set_item("alpha_at", PyArray1::from_vec(py, alpha))?;
     d.set_item("beta_at", PyArray1::from_vec(py, beta))?;
+    d.set_item("defined", PyArray1::from_vec(py, defined))?;
     Ok(())
 }
 

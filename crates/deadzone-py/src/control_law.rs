@@ -7,7 +7,7 @@
 //! `ξ, α, β` of the nominal plant at `x`, the core controller's step, and the RK4 steps of
 //! `ż_m = A_m z_m + b r_d` over `[t_k, t_{k+1}]`, in the simulator's arithmetic.
 
-use deadzone::normal_form::Engine;
+use deadzone::normal_form::{relative_degree, Engine};
 use deadzone::plant::model::MAX_STATES;
 use deadzone::plant::{FlexArm, Linearization, ModelPlant};
 use deadzone::scenario::{Case, LinearizationKind, MembershipKind, PlantSpec, RunSpec};
@@ -71,6 +71,32 @@ impl NormalFormOf {
             }
             PlantSpec::Model(m) => Self::Model(Box::new(ModelPlant::new(m)?)),
         })
+    }
+
+    /// The relative degree at `x` (`None` where it is not defined there), by the library's
+    /// test with relative tolerance `rel_tol` (`analysis.rel_tol`).
+    pub(crate) fn degree_at(&self, x: &[f64], rel_tol: f64) -> Result<Option<usize>, BindingError> {
+        let degree = match self {
+            Self::ArmHand(arm, _) | Self::ArmEngine(arm, _) => {
+                let x: [f64; 4] = x.try_into().map_err(|_| BindingError::StateLength {
+                    len: x.len(),
+                    plant: "arm",
+                    n: 4,
+                })?;
+                relative_degree(arm, &x, rel_tol)
+            }
+            Self::Model(p) => {
+                if x.len() != p.n() {
+                    return Err(BindingError::StateLength {
+                        len: x.len(),
+                        plant: "plant",
+                        n: p.n(),
+                    });
+                }
+                p.relative_degree_at(x, None, rel_tol)
+            }
+        };
+        Ok(degree.ok().map(|d| d.rho))
     }
 
     /// `(ξ, α, β)` at `x`, for the relative degree `rho` of the run.

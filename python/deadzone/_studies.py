@@ -18,9 +18,12 @@ ShardLike = Union[str, Tuple[int, int]]
 
 
 class Comparison(Table):
-    """The rows of ``compare.csv`` (``case``, ``compensator``, every metric, ``status``,
+    """The rows of ``compare.csv`` (``case``, ``condition``, every metric, ``status``,
     ``failure``), one a run, and :attr:`runs`, the runs themselves (named
-    ``"<case>: <compensator>"``) with their signals."""
+    ``"<case>: <condition>"``) with their signals. ``condition`` is the compared condition's
+    label (``"no deadzone"``, ``"fixed inverse, true widths"``, ``"adaptive fuzzy, crisp"``,
+    …; ``compare.csv`` calls that column ``compensator``), the column the rows of
+    :func:`sweep` and :func:`montecarlo` name ``condition`` too."""
 
     def __init__(self, rows: List[Dict[str, Any]], runs: Runs, dir: Optional[str], files: List[str]):
         super().__init__(rows)

@@ -48,9 +48,10 @@ def same(a, b):
 def test_compare_gives_the_six_compensators_with_their_runs(tmp_path):
     c = deadzone.compare(SHORT, out=tmp_path)
     assert len(c) == 6
-    assert c.columns == ["case", "compensator", *METRICS, "status", "failure"]
-    assert c[0]["compensator"] == "no deadzone" and c[4]["compensator"] == "adaptive fuzzy, crisp"
-    # The runs are there, named by case and compensator, and their metrics are the table's.
+    # `condition`, as the other studies' rows name it (compare.csv's `compensator`).
+    assert c.columns == ["case", "condition", *METRICS, "status", "failure"]
+    assert c[0]["condition"] == "no deadzone" and c[4]["condition"] == "adaptive fuzzy, crisp"
+    # The runs are there, named by case and condition, and their metrics are the table's.
     r = c.runs["flex: adaptive fuzzy, crisp"]
     assert r.metrics["rms"] == c[4]["rms"] and len(r["t"]) == 3001
     # The ideal inverse (true widths) tracks better than the uncompensated deadzone.
@@ -58,7 +59,7 @@ def test_compare_gives_the_six_compensators_with_their_runs(tmp_path):
     # The folder is the CLI's, and its CSV holds the same numbers.
     assert c.dir == str(tmp_path / "main" / "compare")
     rows = read_csv(tmp_path / "main" / "compare" / "compare.csv")
-    assert [row["compensator"] for row in rows] == [row["compensator"] for row in c]
+    assert [row["compensator"] for row in rows] == [row["condition"] for row in c]
     for row, mine in zip(rows, c):
         assert all(same(float(row[m]), mine[m]) for m in METRICS)
     assert any(f.endswith("flex_error.png") for f in c.files)

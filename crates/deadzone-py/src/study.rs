@@ -21,8 +21,9 @@ use crate::error::BindingError;
 use crate::interrupt::interruptible;
 use crate::run::{outcome, scenario};
 
-/// The comparison of `deadzone compare`: one row a run (`case`, `compensator`, every metric,
-/// `status`, `failure`) and the runs themselves (`(label, report_json, signals)`, as
+/// The comparison of `deadzone compare`: one row a run (`case`, `condition`, every metric,
+/// `status`, `failure`; `condition` is the compared variant's label, `compare.csv`'s
+/// `compensator` column, named as in the other studies' rows) and the runs themselves (`(label, report_json, signals)`, as
 /// `run_scenario` gives them); with `out`, also written to `<out>/<name>/compare` as the
 /// CLI does (the folder and the files are returned).
 #[pyfunction]
@@ -58,7 +59,7 @@ pub fn compare_scenario<'py>(
     for r in runs {
         let row = PyDict::new(py);
         row.set_item("case", r.outcome.spec.case())?;
-        row.set_item("compensator", &r.label)?;
+        row.set_item("condition", &r.label)?;
         metric_items(&row, Some(&r.outcome))?;
         row.set_item("status", r.outcome.report().status.name())?;
         row.set_item("failure", r.outcome.report().failure)?;

@@ -2,6 +2,8 @@
 python-control's own model of the arm (written here from docs/scenario.md, eq. (46)), matches
 deadzone.run."""
 
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -72,7 +74,6 @@ def test_control_law_replays_a_text_plant_whose_output_is_not_its_first_state():
     """The control law of deadzone.control, fed the states of a run of the two-tank plant
     (a text plant, output y = h2, the second state), gives the run's v bit for bit: the
     same normal form by the engine, the same controller step, the same reference model."""
-    import pathlib
 
     path = pathlib.Path(__file__).resolve().parents[2] / "examples" / "two_tank.toml"
     runs = deadzone.run(path)
@@ -109,3 +110,25 @@ def test_control_law_refuses_the_robust_family(condition):
     text = f'name = "r"\ncase = "flexdamp"\ncondition = "{condition}"\n'
     with pytest.raises(ValueError, match=f"condition {condition} is not available"):
         deadzone.control.controller(text)
+
+
+def test_the_docs_say_the_plant_is_discrete_at_t_s_with_a_zero_order_hold():
+    for doc in (deadzone.control.__doc__, deadzone.control.controller.__doc__):
+        assert "dt = T_s" in doc and "zero-order hold" in doc, doc
+    readme = (pathlib.Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = readme.split("## deadzone.control")[1]
+    assert "dt = T_s" in section and "zero-order hold" in section
+
+
+def test_the_readme_example_closes_the_loop_as_deadzone_run():
+    """The README's python-control example runs as written, and its loop (a ZOH-sampled
+    plant at dt = T_s) is deadzone.run's to rounding."""
+    readme = (pathlib.Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = readme.split("## deadzone.control")[1]
+    code = section.split("```python\n")[1].split("```")[0]
+    scope = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    ctl, run, resp = scope["ctl"], scope["run"], scope["resp"]
+    assert ctl.dt == run.spec["ts"] == 1e-3
+    np.testing.assert_allclose(resp.outputs[0], run["y"], rtol=0, atol=1e-12)
+    assert abs(run["y"]).max() > 0.1  # the loop tracked something

@@ -15,9 +15,11 @@ HERE = pathlib.Path(__file__).parent / "typing"
 
 BAD = """\
 import deadzone
+import deadzone.control
 n: int = deadzone.analyze('flex')[0].verdict
 deadzone.montecarlo('mc.toml', runs='ten')
 deadzone.Controller([1.0], [1.0]).step([0.0], [0.0], 1.0, 0.0, 0.0)
+s: str = deadzone.control.controller('main').dt
 """
 
 
@@ -35,11 +37,12 @@ def mypy_output(tmp_path_factory):
 
 
 def test_a_typed_use_of_the_public_api_passes_mypy_strict(mypy_output):
-    assert "bad.py:2:" in mypy_output, "mypy did not check the files: " + mypy_output
+    assert "bad.py:3:" in mypy_output, "mypy did not check the files: " + mypy_output
     assert "usage.py" not in mypy_output, mypy_output
 
 
 def test_a_wrong_use_is_a_type_error(mypy_output):
-    # A str verdict into an int, a str for runs, a step without ts.
-    for line in (2, 3, 4):
+    # A str verdict into an int, a str for runs, a step without ts, the controller's float
+    # sample time into a str (it would pass if controller() returned Any).
+    for line in (3, 4, 5, 6):
         assert f"bad.py:{line}:" in mypy_output, mypy_output

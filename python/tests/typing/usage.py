@@ -29,7 +29,13 @@ def use() -> None:
     first: deadzone.Analysis = a["flex"]
     verdict: str = first.verdict
     applies: bool = first.applies and a.applicable
-    xi: Optional[np.ndarray] = first.xi
+    xi: np.ndarray = first.xi
+    # Indexing the per-point arrays, as a user does.
+    alpha0: float = float(first.alpha_at[0])
+    xi0: np.ndarray = first.xi[0]
+    defined: bool = bool(first.defined[0])
+    beta_ok: np.ndarray = first.beta_at[first.defined]
+    rho_at_x0: Optional[int] = first.rho
 
     cmp: deadzone.Comparison = deadzone.compare({"horizon": 1.0})
     table: deadzone.Table = cmp
@@ -42,5 +48,9 @@ def use() -> None:
     files: List[str] = mc.files
     summary: Optional[str] = mc.summary
 
-    ctl = deadzone.control.controller("main", run="flex_dzcomp")
+    ctl: deadzone.control.ControllerSystem = deadzone.control.controller("main", run="flex_dzcomp")
+    ts: float = ctl.dt
+    xc0: np.ndarray = ctl.x0
+    law_rho: int = ctl.law.rho
     print(y, ok, failure, metrics, rows, v, rho, verdict, applies, xi, arr, col, row, sw, stats, files, summary, ctl)
+    print(alpha0, xi0, defined, beta_ok, rho_at_x0, ts, xc0, law_rho)

@@ -76,7 +76,7 @@ typedef enum {
   /*
    The buffer given to `dz_*_last_error` was too small; it holds a truncated message.
    */
-  DZ_STATUS_TRUNCATED = 10,
+  DZ_STATUS_TRUNCATED = 10
 } DzStatus;
 
 /*
@@ -94,7 +94,7 @@ typedef enum {
   /*
    The adaptive compensator: `d̂` tuned by the corrected law (34)/E6.
    */
-  DZ_MODE_ADAPTIVE = 2,
+  DZ_MODE_ADAPTIVE = 2
 } DzMode;
 
 /*

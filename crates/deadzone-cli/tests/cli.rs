@@ -1051,3 +1051,394 @@ fn a_run_folder_is_one_set_of_runs() {
     assert_eq!(left, ["same"], "left beside the set");
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+// ---- Issue 31: `deadzone run` fuzzed and killed. ----
+
+/// SplitMix64: the fuzz's random numbers, the same for a seed on every machine.
+struct Random(u64);
+
+impl Random {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// A number in `0..n` (`n > 0`).
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+
+    fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {
+        &items[self.below(items.len())]
+    }
+}
+
+/// Values that no numeric field takes, or that TOML does not parse.
+const BAD_NUMBERS: [&str; 14] = [
+    "-1", "0", "-0.0", "nan", "inf", "-inf", "1e308", "-1e308", "5e-324", "1e999", "\"one\"", "[]",
+    "true", "0x10",
+];
+
+/// Strings that no name, case, condition or expression takes.
+const BAD_STRINGS: [&str; 8] = [
+    "\"\"",
+    "\"stiff\"",
+    "\"sin(\"",
+    "\"x1 +\"",
+    "\"../x\"",
+    "\"関節_θ\"",
+    "\"x9\"",
+    "\"1e308 * x1\"",
+];
+
+/// Lines whose field, or whose table with the file's, is refused.
+const BAD_LINES: [&str; 16] = [
+    "horizon = 0",
+    "horizon = -1",
+    "horizon = 1e308",
+    "x0 = []",
+    "x0 = [1e308, 0, 0, 0]",
+    "dhat0 = [-1, 0]",
+    "case = []",
+    "condition = [\"nodz\", \"stiff\"]",
+    "name = \"a b\"",
+    "[sim]\nts = 0",
+    "[sim]\nsubsteps = 0",
+    "[deadzone]\nd_plus = -1",
+    "[design]\nlambda = -1",
+    "[reference]\nperiod = 0",
+    "[analysis]\nrel_tol = -1",
+    "[model]\nf = [\"x2\"]\ng = [\"0\", \"1\"]\nh = \"x1\"",
+];
+
+/// `text` with one random edit that most often makes it a bad scenario.
+fn bad_edit(text: &str, rng: &mut Random) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    let at = rng.below(lines.len().max(1));
+    match rng.below(7) {
+        // A number (after a `=` or in a list) replaced.
+        0 | 1 => {
+            let numbered: Vec<usize> = (0..lines.len())
+                .filter(|&i| {
+                    let l = lines[i].trim_start();
+                    let value = l.split_once('=').map_or("", |(_, v)| v);
+                    !l.starts_with('#') && value.bytes().any(|b| b.is_ascii_digit())
+                })
+                .collect();
+            if let Some(&i) = numbered.get(rng.below(numbered.len().max(1))) {
+                let l = &lines[i];
+                let start = l.find('=').unwrap() + 1;
+                let digits: Vec<usize> = (start..l.len())
+                    .filter(|&k| l.as_bytes()[k].is_ascii_digit())
+                    .collect();
+                let s = digits[rng.below(digits.len())];
+                let e = (s..l.len())
+                    .find(|&k| {
+                        !(l.as_bytes()[k].is_ascii_alphanumeric()
+                            || b".+-_".contains(&l.as_bytes()[k]))
+                    })
+                    .unwrap_or(l.len());
+                let s = if s > 0 && l.as_bytes()[s - 1] == b'-' {
+                    s - 1
+                } else {
+                    s
+                };
+                lines[i] = format!("{}{}{}", &l[..s], rng.pick(&BAD_NUMBERS), &l[e..]);
+            }
+        }
+        // A key misspelt: an unknown field.
+        2 => {
+            let keyed: Vec<usize> = (0..lines.len())
+                .filter(|&i| {
+                    let l = lines[i].trim_start();
+                    l.split('=').next().is_some_and(|k| {
+                        let k = k.trim();
+                        !k.is_empty()
+                            && l.contains('=')
+                            && k.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_')
+                    })
+                })
+                .collect();
+            if let Some(&i) = keyed.get(rng.below(keyed.len().max(1))) {
+                let eq = lines[i].find('=').unwrap();
+                let key = lines[i][..eq].trim_end().to_owned();
+                lines[i] = format!("{key}x {}", &lines[i][eq..]);
+            }
+        }
+        // A quoted string replaced.
+        3 => {
+            let quoted: Vec<usize> = (0..lines.len())
+                .filter(|&i| {
+                    !lines[i].trim_start().starts_with('#') && lines[i].matches('"').count() >= 2
+                })
+                .collect();
+            if let Some(&i) = quoted.get(rng.below(quoted.len().max(1))) {
+                let l = &lines[i];
+                let s = l.find('"').unwrap();
+                let e = s + 1 + l[s + 1..].find('"').unwrap() + 1;
+                lines[i] = format!("{}{}{}", &l[..s], rng.pick(&BAD_STRINGS), &l[e..]);
+            }
+        }
+        // A bad line inserted (in the table it lands in).
+        4 => lines.insert(at, rng.pick(&BAD_LINES).to_string()),
+        // A line deleted, or the file cut short.
+        5 => {
+            if !lines.is_empty() {
+                lines.remove(at);
+            }
+        }
+        _ => lines.truncate(at),
+    }
+    lines.join("\n") + "\n"
+}
+
+/// The shipped scenario files, by name.
+fn example_files() -> Vec<(String, String)> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    files
+        .into_iter()
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read_to_string(&p).unwrap())
+        })
+        .collect()
+}
+
+/// What the library says of a scenario file's bytes before any run, as `deadzone run` checks
+/// it (parse, the analysis verdict, the runs' resolution): the error, or `None` for a
+/// scenario that runs.
+fn library_refusal(bytes: &[u8]) -> Option<deadzone::scenario::ScenarioError> {
+    use deadzone::scenario::Scenario;
+    let s = match Scenario::from_bytes(bytes) {
+        Ok(s) => s,
+        Err(e) => return Some(e),
+    };
+    s.check_applicable().and_then(|_| s.runs()).err()
+}
+
+/// Issue 31: random bad scenarios (the shipped examples with one to three edits: a number,
+/// key or string replaced, a bad line inserted, a line deleted, the file cut short, a byte
+/// that is not UTF-8) given to `deadzone run`: each exits 2 with one `error:` line, which says
+/// what the library says (the field and why, or the line and column of the TOML error), and
+/// writes nothing; never a panic, a signal or exit 1. `DEADZONE_FUZZ_CASES=N` and
+/// `DEADZONE_FUZZ_SEED=S` run more (the default: 80 edited files, seed 31).
+#[test]
+fn run_fuzzed_bad_scenarios_are_one_error_naming_the_field() {
+    use deadzone::scenario::ScenarioError;
+    let env = |name: &str, default: u64| {
+        std::env::var(name)
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(default)
+    };
+    let cases = env("DEADZONE_FUZZ_CASES", 80);
+    let mut rng = Random(env("DEADZONE_FUZZ_SEED", 31));
+    let dir = tmp("runfuzz");
+    let out = dir.join("out");
+    let files = example_files();
+    // Refusals by kind: a field's value, the parser's (syntax, unknown key, wrong type),
+    // not text, the verdict.
+    let mut kinds = [0usize; 4];
+    for case in 0..cases {
+        let (name, example) = rng.pick(&files);
+        let mut edited = example.clone();
+        for _ in 0..1 + rng.below(3) {
+            edited = bad_edit(&edited, &mut rng);
+        }
+        let mut bytes = edited.into_bytes();
+        if rng.below(20) == 0 {
+            let at = rng.below(bytes.len() + 1);
+            bytes.insert(at, 0xff);
+        }
+        let Some(refusal) = library_refusal(&bytes) else {
+            continue; // still a scenario that runs: not this test's
+        };
+        let f = dir.join(format!("{case}.toml"));
+        std::fs::write(&f, &bytes).unwrap();
+        let o = deadzone(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let e = text(&o.stderr);
+        let what = format!("case {case} ({name}, {}): {e}", f.display());
+        assert_eq!(o.status.code(), Some(2), "{what}");
+        assert!(!e.contains("panicked"), "{what}");
+        // One error line (after the warnings the analysis may print).
+        assert_eq!(
+            e.lines().filter(|l| l.starts_with("error:")).count(),
+            1,
+            "{what}"
+        );
+        // The library's words, the field or the position first.
+        let said = refusal.to_string();
+        assert!(
+            e.contains(said.trim_end()),
+            "{what}\nthe library says: {said}"
+        );
+        match &refusal {
+            ScenarioError::Invalid { field, .. } => {
+                assert!(!field.to_string().is_empty(), "{what}");
+                kinds[0] += 1;
+            }
+            ScenarioError::Parse(_) => {
+                assert!(e.contains("TOML parse error at line"), "{what}");
+                kinds[1] += 1;
+            }
+            ScenarioError::NotText { .. } => {
+                assert!(e.contains("not UTF-8"), "{what}");
+                kinds[2] += 1;
+            }
+            ScenarioError::NotApplicable { .. } => {
+                assert!(e.contains("analysis.accept_not_applicable"), "{what}");
+                kinds[3] += 1;
+            }
+        }
+        // Refused before anything is written: no folder, no lock, no staging.
+        let written: Vec<_> = std::fs::read_dir(&out)
+            .map(|d| d.map(|e| e.unwrap().file_name()).collect())
+            .unwrap_or_default();
+        assert!(written.is_empty(), "{what}\nwrote {written:?}");
+    }
+    let bad: usize = kinds.iter().sum();
+    println!(
+        "{bad} of {cases} edited files refused: {} a field's value, {} by the parser, {} not \
+         text, {} by the verdict",
+        kinds[0], kinds[1], kinds[2], kinds[3]
+    );
+    // The edits reach both the fields' checks and the parser's.
+    assert!(
+        bad * 2 >= cases as usize && kinds[0] * 8 >= bad && kinds[1] * 8 >= bad,
+        "{kinds:?} of {cases}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Issue 31: `deadzone run` killed (SIGKILL) while it computes, as it starts writing, while it
+/// writes and after it has written leaves `<out>/<name>` the previous set of runs, the new one
+/// whole, or absent (visibly incomplete: the instant between the commit's two renames); never
+/// files of both. The next run cleans up and replaces the set whole.
+#[test]
+fn run_killed_at_any_point_leaves_one_whole_set() {
+    type Tree = std::collections::BTreeMap<PathBuf, Vec<u8>>;
+    let dir = tmp("runkill");
+    let file = |name: &str, toml: &str| {
+        let f = dir.join(name);
+        std::fs::write(&f, toml).unwrap();
+        f
+    };
+    let short = file(
+        "short.toml",
+        "name = \"same\"\ncase = \"flex\"\ncondition = \"nodz\"\nhorizon = 0.5\n",
+    );
+    // Two runs of 200 000 instants with every one in the CSV (74 MB): about as long to
+    // write as to compute in the test build.
+    let long = file(
+        "long.toml",
+        "name = \"same\"\ncase = \"flex\"\ncondition = [\"nodz\", \"dz\"]\nhorizon = 200.0\n\
+         [output]\ncsv_rows = 0\n",
+    );
+    let run = |f: &PathBuf, out: &PathBuf| {
+        deadzone(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()])
+    };
+    let whole = dir.join("whole");
+    assert_eq!(code(&run(&long, &whole)), 0);
+    let new: Tree = tree(&whole.join("same"));
+    let out = dir.join("out");
+    assert_eq!(code(&run(&short, &out)), 0);
+    let previous: Tree = tree(&out.join("same"));
+    assert!(new.len() > previous.len() && previous.len() > 3);
+    // The files the writer has put in its staging folder so far.
+    let staged = |out: &PathBuf| -> usize {
+        std::fs::read_dir(out)
+            .unwrap()
+            .flatten()
+            .filter(|e| e.file_name().to_string_lossy().starts_with(".same.tmp-"))
+            .filter_map(|e| std::fs::read_dir(e.path().join("same")).ok())
+            .map(|d| d.count())
+            .sum()
+    };
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    enum At {
+        /// 300 ms after the start: the runs are computed.
+        Computing,
+        /// The first file of the set staged.
+        FirstFile,
+        /// Half of the set's files staged.
+        Writing,
+        /// The process has exited (killed after it wrote).
+        Done,
+    }
+    let mut during_writing = 0;
+    for at in [At::Computing, At::FirstFile, At::Writing, At::Done] {
+        let mut writer = Command::new(env!("CARGO_BIN_EXE_deadzone"))
+            .args([
+                "run",
+                long.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let start = std::time::Instant::now();
+        loop {
+            let reached = match at {
+                At::Computing => start.elapsed().as_millis() >= 300,
+                At::FirstFile => staged(&out) >= 1,
+                At::Writing => staged(&out) >= new.len() / 2,
+                At::Done => false,
+            };
+            if reached || writer.try_wait().unwrap().is_some() {
+                break;
+            }
+            assert!(start.elapsed().as_secs() < 120, "{at:?} never reached");
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        let (files, finished) = (staged(&out), writer.try_wait().unwrap().is_some());
+        let _ = writer.kill();
+        writer.wait().unwrap();
+        if files > 0 && !finished {
+            during_writing += 1;
+        }
+        let same = out.join("same");
+        let got = if same.exists() {
+            tree(&same)
+        } else {
+            Tree::new()
+        };
+        let state = if got == previous {
+            "the previous set"
+        } else if got == new {
+            "the new set"
+        } else if !same.exists() {
+            "absent"
+        } else {
+            let mixed: Vec<_> = got.keys().collect();
+            panic!("killed at {at:?} ({files} files staged): a mix: {mixed:?}");
+        };
+        println!("killed at {at:?}, {files} files staged, finished {finished}: {state}");
+        if at == At::Done {
+            assert_eq!(state, "the new set");
+        }
+    }
+    assert!(
+        during_writing >= 1,
+        "no kill landed while the set was written"
+    );
+    // The next run cleans what the killed ones left and replaces the set whole.
+    assert_eq!(code(&run(&short, &out)), 0);
+    assert_eq!(tree(&out.join("same")), previous);
+    let left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["same"], "left beside the set");
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -10,7 +10,7 @@ those features itself (its "Feature unification" block); this script shows what 
     scripts/feature-unification.py
 
 Expected output: only the Python-specific crates (pyo3*, numpy, ndarray, target-lexicon,
-rustc-hash, serde_path_to_error, the extension itself). It reads cargo's unit graph, which stable cargo prints only
+rustc-hash, the extension itself). It reads cargo's unit graph, which stable cargo prints only
 with RUSTC_BOOTSTRAP=1 (`-Z unstable-options --unit-graph`); nothing is built.
 """
 import json
@@ -19,7 +19,7 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PYTHON_ONLY = ("pyo3", "numpy", "ndarray", "target-lexicon", "rustc-hash", "serde_path_to_error", "0.1.0")
+PYTHON_ONLY = ("pyo3", "numpy", "ndarray", "target-lexicon", "rustc-hash", "0.1.0")
 
 
 def units(args):

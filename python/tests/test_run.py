@@ -207,7 +207,23 @@ def test_a_dict_takes_numpy_values_and_names_a_field_that_is_not_finite():
         # A value of the wrong type, in a list too.
         ({"horizon": "ten"}, 'horizon: invalid type: string "ten", expected f64'),
         ({"flex": {"F": [1.0, "a", 1.0, 1.0]}}, 'flex.F[1]: invalid type: string "a", expected f64'),
-        ({"case": ["flex", "stiff"]}, "case[1]: unknown variant `stiff`, expected `flex` or `flexdamp`"),
+        ({"case": ["flex", "stiff"]}, "case: unknown variant `stiff`, expected `flex` or `flexdamp`"),
+        ({"x0": [0.0, [1.0], 0.0, 0.0]}, "x0[1]: invalid type: sequence, expected f64"),
+        # In an array of tables, and in a table of one of its elements.
+        (
+            {"montecarlo": {"runs": 2, "vary": [
+                {"field": "deadzone.d_plus", "uniform": [0.1, 0.2]},
+                {"field": "plant.I", "normal": {"mean": 1.5, "sdd": 0.1}},
+            ]}},
+            "montecarlo.vary[1].normal.sdd: unknown field `sdd`",
+        ),
+        (
+            {"montecarlo": {"runs": 2, "vary": [
+                {"field": "deadzone.d_plus", "uniform": [0.1, 0.2]},
+                {"field": "deadzone.d_minus", "uniform": [0.1, "wide"]},
+            ]}},
+            'montecarlo.vary[1].uniform[1]: invalid type: string "wide", expected f64',
+        ),
     ],
 )
 def test_a_dict_names_a_bad_key_or_value_by_its_path(fields, message):

@@ -61,7 +61,7 @@ pub enum BindingError {
     #[error("scenario")]
     DictToml(#[source] toml::ser::Error),
     /// A dict's key or value the scenario parser refuses, by its path in the dict
-    /// (`deadzone.d_pluss`, `flex.F[1]`; `.` for the dict itself) and the parser's reason
+    /// (`deadzone.d_pluss`, `flex.F[1]`, `montecarlo.vary[1].uniform`) and the parser's reason
     /// (`unknown field `d_pluss`, expected `d_plus` or `d_minus``).
     #[error("{path}: {reason}")]
     DictField {

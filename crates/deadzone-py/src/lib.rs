@@ -7,6 +7,7 @@
 mod analyze;
 mod control_law;
 mod controller;
+mod dict;
 mod error;
 mod interrupt;
 mod run;

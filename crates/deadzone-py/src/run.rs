@@ -3,7 +3,7 @@
 //! a dict as well and wraps the result in `deadzone.Run`.
 
 use deadzone::run::RunOutcome;
-use deadzone::scenario::{Scenario, ScenarioError};
+use deadzone::scenario::Scenario;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -12,37 +12,14 @@ use crate::error::BindingError;
 use crate::interrupt::interruptible;
 
 /// Parses a scenario from TOML text, or from the JSON text of a Python dict (converted to the
-/// same TOML, so that both are checked by one parser with the same field names).
-///
-/// A dict's key or value that the parser refuses is named by its path in the dict
-/// ([`BindingError::DictField`]: `deadzone.d_pluss: unknown field …, expected …`), not by a
-/// line and column of the TOML text the user never wrote.
+/// same TOML, so that both are checked by one parser with the same field names; a refusal
+/// is named by its path in the dict, [`crate::dict`]).
 pub fn scenario(text: &str, json: bool) -> Result<Scenario, BindingError> {
-    if !json {
-        return Ok(Scenario::from_toml(text)?);
+    if json {
+        crate::dict::scenario(text)
+    } else {
+        Ok(Scenario::from_toml(text)?)
     }
-    let table: toml::Table = serde_json::from_str(text).map_err(BindingError::DictJson)?;
-    let toml_text = toml::to_string(&table).map_err(BindingError::DictToml)?;
-    Scenario::from_toml(&toml_text).map_err(|e| match e {
-        ScenarioError::Parse(_) => dict_field(table).unwrap_or(e.into()),
-        e => e.into(),
-    })
-}
-
-/// The dict's field that the parser refuses, by its path: the same deserialization, from
-/// the table instead of its text, tracking the keys and indices it passes through. `None`
-/// where that finds no field (the TOML error then stands).
-fn dict_field(table: toml::Table) -> Option<BindingError> {
-    let e = serde_path_to_error::deserialize::<_, Scenario>(table).err()?;
-    let path = e.path().to_string();
-    let mut reason = e.into_inner().message().trim_end().to_owned();
-    // `case` and `condition` name themselves in their reason ("case: unknown variant …"):
-    // the path says it already.
-    let key = path.split(['.', '[']).next().unwrap_or_default();
-    if let Some(rest) = reason.strip_prefix(&format!("{key}: ")) {
-        reason = rest.to_owned();
-    }
-    Some(BindingError::DictField { path, reason })
 }
 
 /// Runs every run of the scenario (in parallel, without the GIL; Ctrl-C stops them,

@@ -40,7 +40,7 @@ pub fn run_scenario<'py>(
     // Ctrl-C's exception (the outer `?`), or the runs' error.
     let outcomes = interruptible(py, |cancel| {
         let options = deadzone::run::RunOptions::default().cancel(cancel);
-        deadzone::run::execute_all(&specs, &deadzone::run::full, &options)
+        deadzone::recording::execute_recorded(&specs, &deadzone::run::full, &options)
     })??;
     outcomes.into_iter().map(|o| outcome(py, o)).collect()
 }
@@ -79,8 +79,9 @@ pub fn outcome<'py>(
 }
 
 /// For `python/bench/bench.py`: the best of `repeats` wall times \[s\] of the library's
-/// `execute_all` over the scenario's runs, in process and in this build, without the binding
-/// (no parsing, no applicability check, no conversion to Python).
+/// `execute_all` (through `execute_recorded`) over the scenario's runs, in process and in
+/// this build, without the binding (no parsing, no applicability check, no conversion to
+/// Python).
 #[pyfunction]
 #[pyo3(signature = (text, json = false, repeats = 10))]
 pub fn bench_execute(
@@ -94,8 +95,11 @@ pub fn bench_execute(
         let mut best = f64::INFINITY;
         for _ in 0..repeats.max(1) {
             let t0 = std::time::Instant::now();
-            let outcomes =
-                deadzone::run::execute_all(&specs, &deadzone::run::full, &Default::default())?;
+            let outcomes = deadzone::recording::execute_recorded(
+                &specs,
+                &deadzone::run::full,
+                &Default::default(),
+            )?;
             best = best.min(t0.elapsed().as_secs_f64());
             drop(outcomes);
         }

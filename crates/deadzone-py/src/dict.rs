@@ -8,7 +8,7 @@
 //! path back from the headers above it, the key of its line and the commas before it in the
 //! line's arrays. Nothing is deserialized a second time: a second deserialization (through
 //! `serde_path_to_error`) would monomorphize the scenario's whole `Deserialize` again for
-//! another deserializer, a quarter of this crate's machine code.
+//! another deserializer, a quarter of this crate's LLVM IR.
 
 use std::collections::HashMap;
 

@@ -12,15 +12,14 @@ use crate::error::BindingError;
 use crate::interrupt::interruptible;
 
 /// Parses a scenario from TOML text, or from the JSON text of a Python dict (converted to the
-/// same TOML, so that both are checked by one parser with the same field names).
+/// same TOML, so that both are checked by one parser with the same field names; a refusal
+/// is named by its path in the dict, [`crate::dict`]).
 pub fn scenario(text: &str, json: bool) -> Result<Scenario, BindingError> {
-    let toml_text = if json {
-        let table: toml::Table = serde_json::from_str(text).map_err(BindingError::DictJson)?;
-        toml::to_string(&table).map_err(BindingError::DictToml)?
+    if json {
+        crate::dict::scenario(text)
     } else {
-        text.to_owned()
-    };
-    Ok(Scenario::from_toml(&toml_text)?)
+        Ok(Scenario::from_toml(text)?)
+    }
 }
 
 /// Runs every run of the scenario (in parallel, without the GIL; Ctrl-C stops them,
@@ -41,7 +40,7 @@ pub fn run_scenario<'py>(
     // Ctrl-C's exception (the outer `?`), or the runs' error.
     let outcomes = interruptible(py, |cancel| {
         let options = deadzone::run::RunOptions::default().cancel(cancel);
-        deadzone::run::execute_all(&specs, &deadzone::run::full, &options)
+        deadzone::recording::execute_recorded(&specs, &deadzone::run::full, &options)
     })??;
     outcomes.into_iter().map(|o| outcome(py, o)).collect()
 }
@@ -80,8 +79,9 @@ pub fn outcome<'py>(
 }
 
 /// For `python/bench/bench.py`: the best of `repeats` wall times \[s\] of the library's
-/// `execute_all` over the scenario's runs, in process and in this build, without the binding
-/// (no parsing, no applicability check, no conversion to Python).
+/// `execute_all` (through `execute_recorded`) over the scenario's runs, in process and in
+/// this build, without the binding (no parsing, no applicability check, no conversion to
+/// Python).
 #[pyfunction]
 #[pyo3(signature = (text, json = false, repeats = 10))]
 pub fn bench_execute(
@@ -95,8 +95,11 @@ pub fn bench_execute(
         let mut best = f64::INFINITY;
         for _ in 0..repeats.max(1) {
             let t0 = std::time::Instant::now();
-            let outcomes =
-                deadzone::run::execute_all(&specs, &deadzone::run::full, &Default::default())?;
+            let outcomes = deadzone::recording::execute_recorded(
+                &specs,
+                &deadzone::run::full,
+                &Default::default(),
+            )?;
             best = best.min(t0.elapsed().as_secs_f64());
             drop(outcomes);
         }

@@ -11,7 +11,7 @@
 //!
 //! - [`case_figure`]: tracking comparison of several runs (paper Fig. 4/5).
 //! - [`zoom_figure`]: the commands `w`, `v`, `u` around a sign change of `w`.
-//! - [`line_plot`], [`log_line_plot`], [`heat_map`], [`histogram`], [`histogram_marked`],
+//! - [`line_plot`], [`log_line_plot`], [`log_log_plot`], [`heat_map`], [`histogram`], [`histogram_marked`],
 //!   [`bands_plot`]: generic figures for studies.
 //!
 //! Every legend sits in the corner of its chart where it covers no data (or, when every
@@ -27,7 +27,8 @@ mod zoom;
 
 pub use case_run::CaseRun;
 pub use generic::{
-    bands_plot, heat_map, histogram, histogram_marked, line_plot, log_line_plot, LOG_FLOOR,
+    bands_plot, heat_map, histogram, histogram_marked, line_plot, log_line_plot, log_log_plot,
+    LOG_FLOOR,
 };
 pub use render::WIDTH;
 pub use runs::case_figure;

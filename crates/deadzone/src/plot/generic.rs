@@ -13,7 +13,7 @@ mod lines;
 pub use bands::bands_plot;
 pub use heat::heat_map;
 pub use histogram::{histogram, histogram_marked};
-pub use lines::{line_plot, log_line_plot, LOG_FLOOR};
+pub use lines::{line_plot, log_line_plot, log_log_plot, LOG_FLOOR};
 
 /// Height of the line plot and the histogram \[px\].
 const PLOT_H: u32 = 900;

@@ -17,7 +17,8 @@ mod trace;
 
 pub(crate) use axes::{finite_range, padded, tick_formatter, tight};
 pub(crate) use chrome::{
-    draw_legend, draw_title, house_style, legend_sample, Frame, LEGEND_MARGIN, LEGEND_SAMPLE,
+    draw_caption, draw_legend, draw_title, house_style, legend_sample, Frame, LEGEND_MARGIN,
+    LEGEND_SAMPLE,
 };
 pub(crate) use trace::{draw_envelope, pattern, step_path, Pattern, Stroke, Trace};
 

@@ -121,6 +121,33 @@ pub(crate) fn draw_title<DB: DrawingBackend>(
     Ok(body)
 }
 
+/// Height of a caption line under a title \[px\].
+pub(crate) const CAPTION_H: u32 = 36;
+
+/// Draws `caption` centred in the top [`CAPTION_H`] pixels of `area`, in the axis titles'
+/// font (smaller, down to 14 px, if it is wider than the figure less 40 px), and returns the
+/// rest.
+pub(crate) fn draw_caption<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    caption: &str,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let (head, body) = area.split_vertically(CAPTION_H);
+    let room = head.dim_in_pixel().0.saturating_sub(40).max(1);
+    let width = head
+        .estimate_text_size(caption, &font(DESC_SIZE))
+        .map_or(0, |(w, _)| w);
+    let size = if width > room {
+        ((DESC_SIZE as u64 * room as u64 / width as u64) as u32).max(14)
+    } else {
+        DESC_SIZE
+    };
+    let style = font(size).pos(Pos::new(HPos::Center, VPos::Center));
+    let x = head.dim_in_pixel().0 as i32 / 2;
+    head.draw_text(caption, &style, (x, CAPTION_H as i32 / 2))
+        .reason()?;
+    Ok(body)
+}
+
 /// A short legend sample in `style`: a 30 px line, solid or in `pattern` (a solid one is a
 /// single dash longer than the sample, so both are the same element type).
 pub(crate) fn legend_sample(

@@ -66,7 +66,9 @@ pub(crate) enum Command {
         out: PathBuf,
     },
     /// Run the grid of the file's `[[sweep]]` axes: one summary row per run in
-    /// `<OUT>/<name>/sweep/summary.csv`, a line plot (one axis) or heat maps (two axes).
+    /// `<OUT>/<name>/sweep/summary.csv`, a line plot (one axis) or heat maps (two axes); an
+    /// axis over a sensor's resolution is also drawn log-log with the quantization floor
+    /// q/sqrt(12) of the channel measuring the output (docs/studies.md).
     Sweep {
         /// The scenario file with `[[sweep]]` axes.
         file: PathBuf,

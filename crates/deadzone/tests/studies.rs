@@ -520,3 +520,163 @@ fn shared_reference_tapes_change_no_bit() {
         assert_eq!(format!("{shared:?}"), format!("{alone:?}"));
     }
 }
+
+/// The two encoders of the arm (issue 29), short runs through the Kalman filter and a delay.
+const ENCODERS: &str = r#"
+name = "res"
+case = "flex"
+condition = "dzcomp"
+horizon = 0.5
+
+[[sensors.channel]]
+name = "link encoder"
+of = "x1"
+counts = 65536
+rate = "x2"
+
+[[sensors.channel]]
+name = "motor encoder"
+of = "x3"
+counts = 65536
+rate = "x4"
+
+[actuator]
+delay = 1
+
+[estimator]
+kind = "ekf"
+"#;
+
+/// Runs the sweep of `text` into a fresh folder: the summary's header and rows (split at
+/// commas: the columns read here come before any quoted text), and the files written.
+fn resolution_sweep(name: &str, text: &str) -> (Vec<String>, Vec<Vec<String>>, Vec<PathBuf>) {
+    let s = Scenario::from_toml(text).unwrap();
+    let jobs = sweep::plan(&s).unwrap();
+    let dir = tmp(name);
+    let folder = open(&dir, StudyKind::Sweep, &s, Start::Fresh);
+    let records = folder.run_jobs(&jobs, Shard::ALL, &|_| {}).unwrap();
+    assert!(records.iter().all(|r| r.ok()), "{records:?}");
+    let files = sweep::write(&dir, &s, &records, Metric::RmsLast20).unwrap();
+    let csv = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
+    let mut lines = csv
+        .lines()
+        .map(|l| l.split(',').map(String::from).collect());
+    let header: Vec<String> = lines.next().unwrap();
+    let rows = lines.collect();
+    drop(folder);
+    std::fs::remove_dir_all(&dir).unwrap();
+    let names = files
+        .iter()
+        .map(|f| f.strip_prefix(&dir).unwrap().into())
+        .collect();
+    (header, rows, names)
+}
+
+/// Issue 29: a sweep over both encoders' counts on one axis sets both fields (a column
+/// each) and writes the link encoder's floor `q/√12`, `q = 2π/counts` (x1 is the output), in
+/// `summary.csv`, with the log–log figures that draw it; a sweep of the motor encoder alone
+/// has no floor and says why; with a second axis the heat maps and a floor figure per case
+/// and condition are written.
+#[test]
+fn a_resolution_sweep_writes_the_quantization_floor() {
+    let col = |h: &[String], name: &str| h.iter().position(|c| c == name).unwrap();
+    let floor_of = |counts: f64| 2.0 * std::f64::consts::PI / counts / 12f64.sqrt();
+    let linked = format!(
+        "{ENCODERS}[[sweep]]\nfield = [\"sensors.channel[0].counts\", \"sensors.channel[1].counts\"]\nvalues = [1024, 65536]\n"
+    );
+    let s = Scenario::from_toml(&linked).unwrap();
+    assert_eq!(
+        sweep::axis_label(&s, 0),
+        "sensors.channel[0].counts = sensors.channel[1].counts [counts/rev]"
+    );
+    let floor = sweep::SweepFloor::of(&s).unwrap();
+    assert_eq!(floor.at(65536.0), Some(floor_of(65536.0)));
+    assert!(floor.drawn_for(Metric::RmsLast20).is_ok());
+    let why = floor.drawn_for(Metric::MaxAbs).unwrap_err();
+    assert!(why.contains("max_abs is not an RMS of e"), "{why}");
+    let (h, rows, files) = resolution_sweep("res-linked", &linked);
+    let (link, motor) = (
+        col(&h, "sensors.channel[0].counts"),
+        col(&h, "sensors.channel[1].counts"),
+    );
+    let (floor, source) = (
+        col(&h, "quantization_floor"),
+        col(&h, "quantization_floor_of"),
+    );
+    assert_eq!(h.last().unwrap(), "failure");
+    assert_eq!(rows.len(), 2);
+    for (row, counts) in rows.iter().zip([1024.0, 65536.0]) {
+        assert_eq!(row[link].parse::<f64>().unwrap(), counts);
+        assert_eq!(row[motor], row[link]);
+        let f: f64 = row[floor].parse().unwrap();
+        assert!((f / floor_of(counts) - 1.0).abs() < 1e-15, "{f}");
+        assert!(
+            row[source].contains("sensors.channel[0] (link encoder)"),
+            "{row:?}"
+        );
+    }
+    assert!((rows[1][floor].parse::<f64>().unwrap() - 2.7676e-5).abs() < 1e-9);
+    for f in ["sweep_rms_last20.png", "sweep_rms_last20_flex_log.svg"] {
+        assert!(files.iter().any(|p| p.ends_with(f)), "{f}: {files:?}");
+    }
+    // The motor encoder measures x3, not the output: no floor, and why.
+    let motor_only =
+        format!("{ENCODERS}[[sweep]]\nfield = \"sensors.channel[1].counts\"\nvalues = [1024]\n");
+    let (h, rows, _) = resolution_sweep("res-motor", &motor_only);
+    assert_eq!(rows[0][col(&h, "quantization_floor")], "");
+    let why = rows[0][col(&h, "quantization_floor")..].join(",");
+    assert!(
+        why.contains("none: sensors.channel[1] (motor encoder) measures x3, not the output y = x1"),
+        "{why}"
+    );
+    // Two axes: the floor follows the resolution axis, whichever it is.
+    let two = format!(
+        "{ENCODERS}[[sweep]]\nfield = \"deadzone.d_plus\"\nvalues = [0.1, 0.2]\n[[sweep]]\nfield = [\"sensors.channel[0].counts\", \"sensors.channel[1].counts\"]\nvalues = [1024, 65536]\n"
+    );
+    let (h, rows, files) = resolution_sweep("res-two", &two);
+    assert_eq!(rows.len(), 4);
+    for row in &rows {
+        let counts: f64 = row[col(&h, "sensors.channel[0].counts")].parse().unwrap();
+        let f: f64 = row[col(&h, "quantization_floor")].parse().unwrap();
+        assert!((f / floor_of(counts) - 1.0).abs() < 1e-15);
+    }
+    for f in [
+        "sweep_rms_last20_flex_dzcomp.png",
+        "sweep_rms_last20_flex_dzcomp_log.png",
+    ] {
+        assert!(files.iter().any(|p| p.ends_with(f)), "{f}: {files:?}");
+    }
+}
+
+/// A list of fields on one axis is checked by name: empty, a field twice, a field of
+/// another axis, and a misspelt one are refused, naming the entry.
+#[test]
+fn linked_sweep_fields_are_checked_by_name() {
+    let axis = |fields: &str| format!("{ENCODERS}[[sweep]]\nfield = {fields}\nvalues = [1024]\n");
+    let parse = |t: &str| Scenario::from_toml(t).map(|_| ()).unwrap_err().to_string();
+    assert!(parse(&axis("[]")).contains("names no field"));
+    let e = parse(&axis(
+        "[\"sensors.channel[0].counts\", \"sensors.channel[0].counts\"]",
+    ));
+    assert!(e.contains("listed twice"), "{e}");
+    let plan = |t: &str| {
+        sweep::plan(&Scenario::from_toml(t).unwrap())
+            .unwrap_err()
+            .to_string()
+    };
+    let e = plan(&axis(
+        "[\"sensors.channel[0].counts\", \"sensors.channel[1].count\"]",
+    ));
+    assert!(
+        e.starts_with("sweep[0].field[1]: ") && e.contains("counts"),
+        "{e}"
+    );
+    let e = plan(&format!(
+        "{}[[sweep]]\nfield = \"sensors.channel[1].counts\"\nvalues = [2048]\n",
+        axis("[\"sensors.channel[0].counts\", \"sensors.channel[1].counts\"]")
+    ));
+    assert!(
+        e.starts_with("sweep[1].field: ") && e.contains("already swept by sweep[0].field[1]"),
+        "{e}"
+    );
+}

@@ -83,8 +83,8 @@ pub use schema::{
     PidSpec, ReferenceSpec, RobustSpec, Scenario, SimSpec, DEFAULT_CSV_ROWS,
 };
 pub use sensing::{
-    ActuatorSpec, Channel, ChannelSpec, Estimator, EstimatorKind, EstimatorSpec, Sensing,
-    SensorsSpec,
+    counts_quantum, ActuatorSpec, Channel, ChannelSpec, Estimator, EstimatorKind, EstimatorSpec,
+    Sensing, SensorsSpec,
 };
 pub use spec::{
     ControllerDesign, DesignParts, Experiment, PlantSpec, RobustDesign, RunParts, RunSpec,

@@ -352,7 +352,7 @@ fn channel(
             if counts.fract() != 0.0 {
                 return Err(invalid(at("counts"), Reason::NotWhole(counts)));
             }
-            2.0 * std::f64::consts::PI / counts
+            counts_quantum(counts)
         }
         (None, None) => 0.0,
     };
@@ -393,6 +393,11 @@ fn channel(
         delay: periods(at("delay"), c.delay, MAX_DELAY)?,
         rate,
     })
+}
+
+/// The quantum of an angle encoder of `counts` counts per revolution, `q = 2π/counts` \[rad\].
+pub fn counts_quantum(counts: f64) -> f64 {
+    2.0 * std::f64::consts::PI / counts
 }
 
 /// A delay in whole control periods, `0..=max`.

@@ -38,21 +38,74 @@ pub enum AxisValues {
     },
 }
 
-/// One swept field.
+/// One swept axis: a field, or several fields set to the same value at each point
+/// (`field = ["sensors.channel[0].counts", "sensors.channel[1].counts"]`: both encoders of
+/// the same resolution).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "SweepAxisFile", into = "SweepAxisFile")]
 pub struct SweepAxis {
-    /// The field's path in the scenario file (`deadzone.d_plus`, `plant.I`, `model.params.k`).
+    /// The field's path in the scenario file (`deadzone.d_plus`, `plant.I`, `model.params.k`);
+    /// of a list, the first.
     pub field: String,
+    /// The other fields of a list, set to the same values as `field` (empty for one field).
+    pub linked: Vec<String>,
     /// Its values.
     pub values: AxisValues,
+}
+
+impl SweepAxis {
+    /// Every field of the axis: `field`, then the linked ones.
+    pub fn fields(&self) -> impl Iterator<Item = &str> {
+        std::iter::once(self.field.as_str()).chain(self.linked.iter().map(String::as_str))
+    }
+
+    /// The axis in words: its field, or its fields joined by ` = `.
+    pub fn name(&self) -> String {
+        self.fields().collect::<Vec<_>>().join(" = ")
+    }
+}
+
+/// `field` as written in the file: one path, or a list of paths set together.
+#[derive(Serialize)]
+#[serde(untagged)]
+enum FieldsFile {
+    One(String),
+    Many(Vec<String>),
+}
+
+impl<'de> Deserialize<'de> for FieldsFile {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Paths;
+        impl<'de> serde::de::Visitor<'de> for Paths {
+            type Value = FieldsFile;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "a field path (\"deadzone.d_plus\") or a list of field paths set together",
+                )
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<FieldsFile, E> {
+                Ok(FieldsFile::One(v.to_string()))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut a: A,
+            ) -> Result<FieldsFile, A::Error> {
+                let mut paths = Vec::new();
+                while let Some(p) = a.next_element::<String>()? {
+                    paths.push(p);
+                }
+                Ok(FieldsFile::Many(paths))
+            }
+        }
+        d.deserialize_any(Paths)
+    }
 }
 
 /// A `[[sweep]]` entry as written in the file.
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SweepAxisFile {
-    field: String,
+    field: FieldsFile,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     values: Option<Vec<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -69,7 +122,26 @@ impl TryFrom<SweepAxisFile> for SweepAxis {
     type Error = String;
 
     fn try_from(f: SweepAxisFile) -> Result<Self, String> {
-        let which = |s: &str| format!("sweep axis {:?}: {s}", f.field);
+        let (field, linked) = match f.field {
+            FieldsFile::One(one) => (one, Vec::new()),
+            FieldsFile::Many(many) => {
+                let mut many = many.into_iter();
+                let Some(first) = many.next() else {
+                    return Err("sweep axis: field = [] names no field; give one path or a list of paths set together".into());
+                };
+                let linked: Vec<String> = many.collect();
+                let all: Vec<&String> = std::iter::once(&first).chain(&linked).collect();
+                for (i, path) in all.iter().enumerate() {
+                    if all[..i].contains(path) {
+                        return Err(format!(
+                            "sweep axis {first:?}: field {path:?} is listed twice"
+                        ));
+                    }
+                }
+                (first, linked)
+            }
+        };
+        let which = |s: &str| format!("sweep axis {field:?}: {s}");
         let values = match (f.values, f.from, f.to, f.steps) {
             (Some(_), Some(_), _, _) | (Some(_), _, Some(_), _) | (Some(_), _, _, Some(_)) => {
                 return Err(which(
@@ -105,7 +177,8 @@ impl TryFrom<SweepAxisFile> for SweepAxis {
             }
         };
         Ok(Self {
-            field: f.field,
+            field,
+            linked,
             values,
         })
     }
@@ -122,8 +195,14 @@ impl From<SweepAxis> for SweepAxisFile {
                 scale,
             } => (None, Some(from), Some(to), Some(steps), scale),
         };
+        // One field is written as a string, as the file has always had it.
+        let field = if a.linked.is_empty() {
+            FieldsFile::One(a.field)
+        } else {
+            FieldsFile::Many(std::iter::once(a.field).chain(a.linked).collect())
+        };
         Self {
-            field: a.field,
+            field,
             values,
             from,
             to,

@@ -6,6 +6,17 @@ use super::record::RunRecord;
 /// The records as CSV: index, the study variables, case, condition, true widths, status,
 /// every metric, and the failure reason.
 pub fn records_csv(records: &[RunRecord]) -> String {
+    records_csv_with(records, &[], |_| Vec::new())
+}
+
+/// As [`records_csv`], with the columns `extra` before the failure reason, their cells of a
+/// record given by `cells` (one a column, written as given: text that may hold a comma must
+/// come quoted).
+pub fn records_csv_with(
+    records: &[RunRecord],
+    extra: &[&str],
+    cells: impl Fn(&RunRecord) -> Vec<String>,
+) -> String {
     let names: Vec<&str> = records
         .first()
         .map(|r| r.values.iter().map(|(n, _)| n.as_str()).collect())
@@ -17,6 +28,9 @@ pub fn records_csv(records: &[RunRecord]) -> String {
     s += ",case,condition,d_plus,d_minus,status";
     for m in Metric::ALL {
         s += &format!(",{m}");
+    }
+    for e in extra {
+        s += &format!(",{e}");
     }
     s += ",failure\n";
     let mut buf = crate::output::Shortest::new();
@@ -36,6 +50,14 @@ pub fn records_csv(records: &[RunRecord]) -> String {
             if let Some(x) = r.metrics.as_ref().map(|mm| m.of(mm)) {
                 s += buf.format(x);
             }
+        }
+        for c in cells(r)
+            .iter()
+            .chain(std::iter::repeat(&String::new()))
+            .take(extra.len())
+        {
+            s.push(',');
+            s += c;
         }
         s.push(',');
         if let Some(f) = &r.failure {

@@ -51,7 +51,7 @@ pub mod shard;
 mod stats;
 pub mod sweep;
 
-pub use csv::records_csv;
+pub use csv::{records_csv, records_csv_with};
 pub use error::StudyError;
 pub use failures::Failures;
 pub use folder::{

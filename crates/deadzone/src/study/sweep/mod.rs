@@ -11,9 +11,15 @@
 //! to = 4.0
 //! steps = 5
 //! scale = "log"
+//!
+//! [[sweep]]                    # one axis, two fields set to each value
+//! field = ["sensors.channel[0].counts", "sensors.channel[1].counts"]
+//! values = [1024, 65536, 4194304]
 //! ```
 //!
-//! Every grid point runs the scenario's cases and conditions; one summary row per run.
+//! Every grid point runs the scenario's cases and conditions; one summary row per run. An
+//! axis over a channel's resolution is drawn against on log–log axes with its quantization
+//! floor `q/√12` ([`floor`](SweepFloor)).
 
 use std::path::{Path, PathBuf};
 
@@ -24,7 +30,13 @@ use crate::scenario::{Condition, FieldPath, Reason, Scenario, ScenarioError, Var
 /// The axes, defined with the scenario schema.
 pub use crate::scenario::studies::{AxisValues, Scale, SweepAxis};
 
-use super::{profile, records_csv, runs_with, Job, Metric, RunRecord};
+use super::{profile, records_csv, records_csv_with, runs_with, Job, Metric, RunRecord};
+
+mod floor;
+pub use floor::{
+    quantization_floor, resolution_field, FloorChannel, Resolution, SweepFloor,
+    COLUMNS as FLOOR_COLUMNS,
+};
 
 /// The values of each axis, and the grid points (one value per axis).
 pub type Grid = (Vec<Vec<f64>>, Vec<Vec<f64>>);
@@ -74,25 +86,17 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
     let per_point = base.len();
     let (_, points) = grid(s)?;
     // Every field is resolved once on the base scenario, so a typo is an error, not failed runs.
-    let variables: Vec<Variable> = s
-        .sweep
-        .iter()
-        .enumerate()
-        .map(|(i, a)| {
-            Variable::resolve(s, &a.field).map_err(|e| ScenarioError::Invalid {
-                field: FieldPath::new("sweep").index(i).key("field"),
-                reason: Reason::Other(e.to_string()),
-            })
-        })
-        .collect::<Result<_, _>>()?;
+    let variables = axis_variables(s)?;
     let mut grid_free = s.clone();
     grid_free.sweep.clear();
     let mut jobs = Vec::with_capacity(points.len() * per_point);
     for (gi, point) in points.iter().enumerate() {
-        let values: Vec<(String, f64)> = (s.sweep.iter().map(|a| a.field.clone()))
-            .zip(point.iter().copied())
+        // Every field of an axis takes the axis' value: a column each in the records.
+        let values: Vec<(String, f64)> = (s.sweep.iter().zip(point))
+            .flat_map(|(a, v)| a.fields().map(move |f| (f.to_string(), *v)))
             .collect();
-        let specs = runs_with(&grid_free, &variables, point);
+        let at: Vec<f64> = values.iter().map(|v| v.1).collect();
+        let specs = runs_with(&grid_free, &variables, &at);
         for j in 0..per_point {
             jobs.push(Job {
                 index: gi * per_point + j,
@@ -108,14 +112,81 @@ pub fn plan(s: &Scenario) -> Result<Vec<Job>, ScenarioError> {
     Ok(jobs)
 }
 
+/// The variables of the axes' fields, in order (the linked fields of an axis after its
+/// first): each resolved on `s`, and none swept twice. The path of an error is the field's,
+/// `sweep[i].field`, or `sweep[i].field[j]` in a list.
+fn axis_variables(s: &Scenario) -> Result<Vec<Variable>, ScenarioError> {
+    let mut seen: Vec<(&str, FieldPath)> = Vec::new();
+    let mut variables = Vec::new();
+    for (i, a) in s.sweep.iter().enumerate() {
+        for (j, f) in a.fields().enumerate() {
+            let path = FieldPath::new("sweep").index(i).key("field");
+            let path = if a.linked.is_empty() {
+                path
+            } else {
+                path.index(j)
+            };
+            if let Some((_, first)) = seen.iter().find(|(g, _)| *g == f) {
+                return Err(ScenarioError::Invalid {
+                    field: path,
+                    reason: format!("{f:?} is already swept by {first}").into(),
+                });
+            }
+            variables.push(Variable::resolve(s, f).map_err(|e| ScenarioError::Invalid {
+                field: path.clone(),
+                reason: Reason::Other(e.to_string()),
+            })?);
+            seen.push((f, path));
+        }
+    }
+    Ok(variables)
+}
+
+/// The value of axis `axis` in a record of the sweep of `s` (the value of its first field).
+fn axis_value(s: &Scenario, r: &RunRecord, axis: usize) -> f64 {
+    let at: usize = s.sweep[..axis].iter().map(|a| 1 + a.linked.len()).sum();
+    r.values.get(at).map_or(f64::NAN, |v| v.1)
+}
+
+/// An axis value in a label: six significant digits ([`crate::format::number`]), but a whole
+/// number from 1e6 to 1e15 in full (`1048576` counts, not `1.04858e6`).
+fn axis_number(v: f64) -> String {
+    if v.fract() == 0.0 && (1e6..1e15).contains(&v.abs()) {
+        format!("{v:.0}")
+    } else {
+        crate::format::number(v)
+    }
+}
+
 /// The unit of a scenario field, where it is plain from the scenario: the deadzone widths
 /// and `design.d_nom` in the plant input's unit, `reference.a` and `reference.offset` in the
 /// output's, `horizon`, `reference.period` and `sim.ts` in s, `design.p` in 1/s, and the
 /// built-in arm's `plant.*` parameters in SI units (`examples/main.toml`). `None` for every
-/// other field (a user model's parameters, dimensionless gains): no unit is invented.
+/// other field (a user model's parameters, dimensionless gains): no unit is invented. A
+/// channel's `counts` are per revolution (`counts/rev`), its `quantum`, `noise_sd` and
+/// `bias` in the unit of the state it measures (none for an expression), its `delay` in
+/// control periods.
 pub fn field_unit(s: &Scenario, field: &str) -> Option<String> {
     let signals = s.signals();
     let arm = s.model.is_none();
+    if let Some(rest) = field.strip_prefix("sensors.channel[") {
+        let (i, name) = rest.split_once("].")?;
+        let of = s
+            .sensors
+            .as_ref()?
+            .channels
+            .get(i.parse::<usize>().ok()?)?
+            .of
+            .trim();
+        let state = signals.states.iter().find(|x| x.name == of);
+        return match name {
+            "counts" => Some("counts/rev".into()),
+            "quantum" | "noise_sd" | "bias" => state.and_then(|x| x.unit.clone()),
+            "delay" => Some("periods".into()),
+            _ => None,
+        }
+        .filter(|u| !u.is_empty());
+    }
     match field {
         "deadzone.d_plus" | "deadzone.d_minus" | "design.d_nom" => signals.input.unit,
         "reference.a" | "reference.offset" => signals.output.unit,
@@ -145,6 +216,21 @@ pub fn field_label(s: &Scenario, field: &str) -> String {
     }
 }
 
+/// An axis title for sweep axis `axis`: its field's [`field_label`], or for linked fields
+/// their names joined by ` = ` with the unit they share (none if they differ).
+pub fn axis_label(s: &Scenario, axis: usize) -> String {
+    let a = &s.sweep[axis];
+    if a.linked.is_empty() {
+        return field_label(s, &a.field);
+    }
+    let unit = field_unit(s, &a.field);
+    let shared = a.fields().all(|f| field_unit(s, f) == unit);
+    match unit.filter(|_| shared) {
+        Some(u) => format!("{} [{u}]", a.name()),
+        None => a.name(),
+    }
+}
+
 /// An axis title for a metric with its unit from the scenario's signals: the error metrics
 /// in the output's unit (times s, s² or squared for IAE, ITAE, ISE), the estimates and
 /// `min_abs_w` in the input's; the name alone where the signal has no unit.
@@ -167,7 +253,9 @@ pub fn metric_label(s: &Scenario, metric: Metric) -> String {
 /// Writes `summary.csv` (one row per run) and the figures: for one axis a line plot of
 /// `metric` against the value per case and condition, for two a heat map per case and
 /// condition; and the error over time per value of the first axis (`bands.csv`,
-/// `profile_<case>_<condition>`, see `write_profiles`).
+/// `profile_<case>_<condition>`, see `write_profiles`). A sweep over a channel's resolution
+/// ([`SweepFloor`]) has the summary's floor columns and its figures against the resolution
+/// log–log with the quantization floor `q/√12` (the heat maps of two axes stay).
 pub fn write(
     dir: &Path,
     s: &Scenario,
@@ -175,10 +263,12 @@ pub fn write(
     metric: Metric,
 ) -> Result<Vec<PathBuf>, OutputError> {
     let metric_name = metric.name();
-    let mut files = vec![write_atomic(
-        &dir.join("summary.csv"),
-        records_csv(records).as_bytes(),
-    )?];
+    let floor = SweepFloor::of(s);
+    let csv = match &floor {
+        None => records_csv(records),
+        Some(f) => records_csv_with(records, &FLOOR_COLUMNS, |r| f.cells(s, r).to_vec()),
+    };
+    let mut files = vec![write_atomic(&dir.join("summary.csv"), csv.as_bytes())?];
     let Ok((axes, _)) = grid(s) else {
         return Ok(files);
     };
@@ -195,6 +285,7 @@ pub fn write(
         _ => f64::NAN,
     };
     match axes.len() {
+        1 if floor.is_some() => {}
         1 => {
             let data: Vec<(String, Vec<f64>, Vec<f64>)> = groups
                 .iter()
@@ -202,7 +293,7 @@ pub fn write(
                     let mut pts: Vec<(f64, f64)> = records
                         .iter()
                         .filter(|r| &r.case == c && r.condition == *k)
-                        .map(|r| (r.values[0].1, value_of(r)))
+                        .map(|r| (axis_value(s, r, 0), value_of(r)))
                         .collect();
                     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
                     (
@@ -218,8 +309,8 @@ pub fn write(
                 .collect();
             files.extend(plot::line_plot(
                 &dir.join(format!("sweep_{metric_name}")),
-                &format!("{metric_name} against {}", s.sweep[0].field),
-                &field_label(s, &s.sweep[0].field),
+                &format!("{metric_name} against {}", s.sweep[0].name()),
+                &axis_label(s, 0),
                 &metric_label(s, metric),
                 &series,
             )?);
@@ -240,8 +331,8 @@ pub fn write(
                     .collect();
                 files.extend(plot::log_line_plot(
                     &dir.join(format!("sweep_{metric_name}_{case}_log")),
-                    &format!("{metric_name} against {}, {case}", s.sweep[0].field),
-                    &field_label(s, &s.sweep[0].field),
+                    &format!("{metric_name} against {}, {case}", s.sweep[0].name()),
+                    &axis_label(s, 0),
                     &metric_label(s, metric),
                     &of_case,
                 )?);
@@ -257,8 +348,8 @@ pub fn write(
             for (c, k) in &groups {
                 let mut z = vec![f64::NAN; xs.len() * ys.len()];
                 for r in records.iter().filter(|r| &r.case == c && r.condition == *k) {
-                    let i = xs.iter().position(|x| *x == r.values[0].1);
-                    let j = ys.iter().position(|y| *y == r.values[1].1);
+                    let i = xs.iter().position(|x| *x == axis_value(s, r, 0));
+                    let j = ys.iter().position(|y| *y == axis_value(s, r, 1));
                     if let (Some(i), Some(j)) = (i, j) {
                         z[j * xs.len() + i] = value_of(r);
                     }
@@ -267,8 +358,8 @@ pub fn write(
                     files.extend(plot::heat_map(
                         &dir.join(format!("sweep_{metric_name}_{c}_{k}")),
                         &format!("{metric_name}, {c} {k}"),
-                        &field_label(s, &s.sweep[0].field),
-                        &field_label(s, &s.sweep[1].field),
+                        &axis_label(s, 0),
+                        &axis_label(s, 1),
                         &xs,
                         &ys,
                         &z,
@@ -278,6 +369,9 @@ pub fn write(
             }
         }
         _ => {}
+    }
+    if let Some(f) = floor.as_ref().filter(|_| axes.len() <= 2) {
+        files.extend(floor::figures(dir, s, records, metric, &groups, f)?);
     }
     files.extend(write_profiles(dir, s, records, &groups)?);
     Ok(files)
@@ -304,7 +398,7 @@ fn write_profiles(
             .iter()
             .filter(|r| &r.case == c && r.condition == *k && r.ok())
             .collect();
-        let mut values: Vec<f64> = rs.iter().map(|r| r.values[0].1).collect();
+        let mut values: Vec<f64> = rs.iter().map(|r| axis_value(s, r, 0)).collect();
         values.sort_by(f64::total_cmp);
         values.dedup();
         let mut lines: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
@@ -312,14 +406,14 @@ fn write_profiles(
         for v in values {
             let at = rs
                 .iter()
-                .filter(|r| r.values[0].1 == v)
+                .filter(|r| axis_value(s, r, 0) == v)
                 .filter_map(|r| r.profile.as_ref());
             if let Some(b) = profile::bands(at) {
                 csv += &profile::bands_csv(&format!("{c},{k},{}", buf.format(v)), &b);
                 width = b.horizon / b.q.len().max(1) as f64;
                 let label = match field_unit(s, field) {
-                    Some(u) => format!("{field} = {} {u}", crate::format::number(v)),
-                    None => format!("{field} = {}", crate::format::number(v)),
+                    Some(u) => format!("{field} = {} {u}", axis_number(v)),
+                    None => format!("{field} = {}", axis_number(v)),
                 };
                 lines.push((label, b.centres(), b.series(2)));
             }
@@ -336,7 +430,7 @@ fn write_profiles(
             };
             files.extend(plot::log_line_plot(
                 &dir.join(format!("profile_{c}_{k}")),
-                &format!("|e| over time by {field}, {c} {k} ({what})"),
+                &format!("|e| over time by {}, {c} {k} ({what})", s.sweep[0].name()),
                 "t [s] (bin centre)",
                 &profile::bands_label(width, &output),
                 &series,

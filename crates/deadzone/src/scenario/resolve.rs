@@ -166,8 +166,14 @@ impl Scenario {
     ) -> Result<(), ScenarioError> {
         const POINTS: usize = 64;
         let (lo, hi) = self.analysis_box(plant.n());
-        let o = crate::sensing::observability(plant, &sensing.channels, &lo, &hi, POINTS)
-            .map_err(|e| invalid("sensors", e.to_string()))?;
+        let o = crate::sensing::observability::observability(
+            plant,
+            &sensing.channels,
+            &lo,
+            &hi,
+            POINTS,
+        )
+        .map_err(|e| invalid("sensors", e.to_string()))?;
         if o.observable() {
             return Ok(());
         }

@@ -26,7 +26,7 @@ pub use ekf::{Ekf, EkfSettings, Estimate};
 pub use estimator::DifferenceEstimator;
 pub use high_gain::{chain_peaks, HighGainEstimator, HighGainSettings};
 pub use law::{Measured, Sensed, StateEstimator};
-pub use observability::{observability, Observability};
+pub use observability::Observability;
 
 /// Why the sensing of a run cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -40,7 +40,7 @@ pub fn run_scenario<'py>(
     // Ctrl-C's exception (the outer `?`), or the runs' error.
     let outcomes = interruptible(py, |cancel| {
         let options = deadzone::run::RunOptions::default().cancel(cancel);
-        deadzone::recording::execute_recorded(&specs, &deadzone::run::full, &options)
+        deadzone::run::execute_recorded(&specs, &deadzone::run::full, &options)
     })??;
     outcomes.into_iter().map(|o| outcome(py, o)).collect()
 }
@@ -95,11 +95,8 @@ pub fn bench_execute(
         let mut best = f64::INFINITY;
         for _ in 0..repeats.max(1) {
             let t0 = std::time::Instant::now();
-            let outcomes = deadzone::recording::execute_recorded(
-                &specs,
-                &deadzone::run::full,
-                &Default::default(),
-            )?;
+            let outcomes =
+                deadzone::run::execute_recorded(&specs, &deadzone::run::full, &Default::default())?;
             best = best.min(t0.elapsed().as_secs_f64());
             drop(outcomes);
         }

@@ -22,27 +22,8 @@ use std::path::PathBuf;
 
 use crate::metrics::{Metrics, OnlineMetrics};
 use crate::output::OutputError;
-use crate::run::{RunError, RunOptions, RunOutcome};
-use crate::scenario::RunSpec;
 use crate::sim::Recorder;
 use crate::trajectory::{Row, Trajectory};
-
-/// [`execute_all`](crate::run::execute_all) with each run recorded into the [`Recording`]
-/// `recording` gives it ([`full`](crate::run::full), [`Recording::bounded`], …): every run
-/// of `specs`, in parallel, each with its [`RunOutcome`].
-///
-/// Not generic: the simulator it runs is compiled here, in this crate, once. A crate that
-/// calls `execute_all` itself compiles the whole simulator again for its own use (generic
-/// code is monomorphized where it is called, and an optimized build does not share the
-/// copies of another crate): the Python extension calls this instead, which takes that copy
-/// off its build.
-pub fn execute_recorded(
-    specs: &[RunSpec],
-    recording: &(dyn Fn(&RunSpec) -> Result<Recording, RunError> + Sync),
-    options: &RunOptions<'_>,
-) -> Result<Vec<RunOutcome>, RunError> {
-    crate::run::execute_all(specs, recording, options)
-}
 
 /// Metrics online, a bounded trajectory and optional `.npy` streams (see the module). Its
 /// default keeps every instant ([`Recording::full`]).

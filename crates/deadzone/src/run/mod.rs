@@ -155,3 +155,20 @@ pub fn tape_key(spec: &RunSpec) -> TapeKey {
     let (design, reference) = (&spec.design, spec.reference());
     TapeKey::new(&design.f, &design.zm0, &reference, &spec.sim_config())
 }
+
+/// [`execute_all`] with each run recorded into the [`Recording`]
+/// `recording` gives it ([`full`], [`Recording::bounded`], …): every run
+/// of `specs`, in parallel, each with its [`RunOutcome`].
+///
+/// Not generic: the simulator it runs is compiled here, in this crate, once. A crate that
+/// calls `execute_all` itself compiles the whole simulator again for its own use (generic
+/// code is monomorphized where it is called, and an optimized build does not share the
+/// copies of another crate): the Python extension calls this instead, which takes that copy
+/// off its build.
+pub fn execute_recorded(
+    specs: &[RunSpec],
+    recording: &(dyn Fn(&RunSpec) -> Result<Recording, RunError> + Sync),
+    options: &RunOptions<'_>,
+) -> Result<Vec<RunOutcome>, RunError> {
+    execute_all(specs, recording, options)
+}

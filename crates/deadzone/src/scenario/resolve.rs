@@ -8,7 +8,10 @@ use super::validate::*;
 use super::*;
 use crate::design::{self, LinearDesign};
 use crate::format::number;
+use crate::plant::model::MAX_STATES;
 use crate::plant::{FlexArm, Linearization, ModelPlant, ModelSpec};
+use crate::sensing::observability::observability;
+use crate::sensing::ChannelFunctions;
 
 mod high_gain;
 mod robust;
@@ -157,7 +160,7 @@ impl Scenario {
     }
 
     /// The channels of `sensing` determine the state of `plant` at one point at least of the
-    /// analysis region (the observability rank, [`crate::sensing::observability`]).
+    /// analysis region (the observability rank, [`observability`]).
     fn check_observable(
         &self,
         plant: &PlantSpec,
@@ -166,14 +169,18 @@ impl Scenario {
     ) -> Result<(), ScenarioError> {
         const POINTS: usize = 64;
         let (lo, hi) = self.analysis_box(plant.n());
-        let o = crate::sensing::observability::observability(
-            plant,
-            &sensing.channels,
-            &lo,
-            &hi,
-            POINTS,
-        )
-        .map_err(|e| invalid("sensors", e.to_string()))?;
+        let functions = ChannelFunctions::new(&sensing.channels, &plant.text_model())
+            .map_err(|e| invalid("sensors", e.to_string()))?;
+        let o = match plant {
+            PlantSpec::Arm { params, .. } => {
+                let arm = FlexArm::new(*params).map_err(|e| invalid("plant", e.to_string()))?;
+                observability(&arm, &functions, &lo, &hi, POINTS)
+            }
+            PlantSpec::Model(m) => {
+                let model = ModelPlant::new(m).map_err(|e| invalid("model", e.to_string()))?;
+                observability::<_, MAX_STATES>(&model, &functions, &lo, &hi, POINTS)
+            }
+        };
         if o.observable() {
             return Ok(());
         }

@@ -4,11 +4,10 @@
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::spec::{Channel, MAX_DELAY};
 use super::SensingError;
 use crate::expr::{parse, Program};
 use crate::plant::ModelSpec;
-use crate::scenario::sensing::MAX_DELAY;
-use crate::scenario::Channel;
 
 /// The most channels a run measures.
 pub const MAX_CHANNELS: usize = 8;
@@ -163,14 +162,12 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
 mod tests {
     use super::*;
     use crate::plant::ArmParams;
-    use crate::scenario::{Case, PlantSpec};
 
     fn arm() -> ModelSpec {
-        PlantSpec::Arm {
-            case: Case::Flex,
-            params: ArmParams::default(),
-        }
-        .text_model()
+        crate::robust::arm_model(&ArmParams {
+            b: 0.0,
+            ..ArmParams::default()
+        })
     }
 
     fn channel(of: &str, quantum: f64, delay: usize) -> Channel {

@@ -8,9 +8,9 @@ use nalgebra::{Const, U1};
 use num_dual::{Derivative, DualSVec64, DualVec};
 
 use super::channels::{ChannelFunctions, MAX_CHANNELS};
+use super::spec::Channel;
 use crate::plant::ControlAffine;
 use crate::robust::{ParamModel, MAX_PARAMS};
-use crate::scenario::Channel;
 
 /// A state estimator behind a trait object, so that a run's controller type does not depend
 /// on the estimator's own sizes.

@@ -4,7 +4,7 @@
 use deadzone_core::estimator::Difference;
 
 use super::channels::MAX_CHANNELS;
-use crate::scenario::Channel;
+use super::spec::Channel;
 
 /// The difference estimator: each channel over a state gives that state as read, and the
 /// state named by its `rate` by the filtered backward difference of the readings

@@ -6,11 +6,8 @@ use deadzone_core::estimator::HighGain;
 
 use super::channels::MAX_CHANNELS;
 use super::ekf::Estimate;
-use super::SensingError;
 use crate::lie::{lie_f, lie_f_along, Output};
-use crate::plant::model::MAX_STATES;
-use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant};
-use crate::scenario::PlantSpec;
+use crate::plant::{ControlAffine, Linearization};
 
 /// The most Newton iterations of a step.
 pub const NEWTON_ITERATIONS: usize = 8;
@@ -208,18 +205,7 @@ fn solve<const R: usize>(mut a: [[f64; R]; R], mut b: [f64; R]) -> Option<[f64; 
 
 /// The largest `|ξ_i| = |L_f^i h|`, `i < ρ`, of the nominal plant `plant` over `points`
 /// (the default saturation bounds of the high-gain observer are twice these).
-pub fn chain_peaks(
-    plant: &PlantSpec,
-    rho: usize,
-    points: &[Vec<f64>],
-) -> Result<Vec<f64>, SensingError> {
-    Ok(match plant {
-        PlantSpec::Arm { params, .. } => peaks::<_, 4>(&FlexArm::new(*params)?, rho, points),
-        PlantSpec::Model(m) => peaks::<_, MAX_STATES>(&ModelPlant::new(m)?, rho, points),
-    })
-}
-
-fn peaks<P: ControlAffine<N>, const N: usize>(
+pub fn chain_peaks<P: ControlAffine<N>, const N: usize>(
     plant: &P,
     rho: usize,
     points: &[Vec<f64>],
@@ -240,7 +226,7 @@ fn peaks<P: ControlAffine<N>, const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plant::ArmParams;
+    use crate::plant::{ArmParams, FlexArm};
     use deadzone_core::rk4::rk4_step;
 
     fn arm() -> FlexArm {
@@ -330,13 +316,10 @@ mod tests {
     /// (k_e/I)(x₁ − x₃)` reaches nearly `(MgL/I) sin 1 + 2 k_e/I` at a corner.
     #[test]
     fn peaks_of_the_arms_chain() {
-        let arm = PlantSpec::Arm {
-            case: crate::scenario::Case::Flex,
-            params: ArmParams::paper(0.0),
-        };
+        let arm = arm();
         let mut points = crate::analysis::halton_box(&[-1.0; 4], &[1.0; 4], 500);
         points.push(vec![1.0, 0.0, -1.0, 0.0]);
-        let p = chain_peaks(&arm, 4, &points).unwrap();
+        let p = chain_peaks(&arm, 4, &points);
         assert!(p[0] <= 1.0 && p[0] > 0.99, "{p:?}");
         let corner = 9.8 / 1.5 * 1f64.sin() + 2.0 * 10.0 / 1.5;
         assert!((p[2] - corner).abs() < 1e-12, "{p:?}");

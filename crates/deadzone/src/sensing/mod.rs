@@ -9,6 +9,7 @@
 //! | [`ekf`] | the extended Kalman filter on the nominal model, with an input disturbance |
 //! | [`high_gain`] | Khalil's high-gain observer of the output chain, inverted to the state by Newton |
 //! | [`observability`] | whether the channels determine the state: the rank of the observability matrix |
+//! | [`spec`] | the resolved sensing of a run: channels, estimator, drive, as plain data |
 //! | [`law`] | a controller behind them: [`Sensed`] reads the estimate and drives through the drive |
 //!
 //! The default (the exact state, an ideal drive) passes every sample and command through
@@ -20,6 +21,7 @@ pub mod estimator;
 pub mod high_gain;
 pub mod law;
 pub mod observability;
+pub mod spec;
 
 pub use channels::{ChannelFunctions, Sensors, MAX_CHANNELS};
 pub use ekf::{Ekf, EkfSettings, Estimate};

@@ -4,13 +4,10 @@
 use nalgebra::DMatrix;
 
 use super::channels::ChannelFunctions;
-use super::SensingError;
 use crate::analysis::halton_box;
 use crate::lie::{lie_f_jacobian, ScalarField};
-use crate::plant::model::MAX_STATES;
-use crate::plant::{ControlAffine, FlexArm, ModelPlant};
+use crate::plant::ControlAffine;
 use crate::scalar::Scalar;
-use crate::scenario::{Channel, PlantSpec};
 
 /// The observability of a plant from its channels at the sampled points of a region.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,30 +32,21 @@ impl Observability {
 }
 
 /// The observability matrix `O(x) = [∇(L_f^k c_i)(x)]`, `k = 0 … n−1` over every channel
-/// `c_i` (the drift's derivatives: the rank condition of local weak observability with the
-/// input held at 0), ranked by its singular values (relative tolerance `1e-9`) at `samples`
-/// Halton points of the box `[lo, hi]` (and at its centre), for the nominal plant `plant`.
-pub fn observability(
-    plant: &PlantSpec,
-    channels: &[Channel],
+/// `c_i` of `functions` (the drift's derivatives: the rank condition of local weak
+/// observability with the input held at 0), ranked by its singular values (relative
+/// tolerance `1e-9`) at `samples` Halton points of the box `[lo, hi]` and at its centre, for
+/// the nominal plant `plant` of `n` states.
+pub fn observability<P: ControlAffine<N>, const N: usize>(
+    plant: &P,
+    functions: &ChannelFunctions,
     lo: &[f64],
     hi: &[f64],
     samples: usize,
-) -> Result<Observability, SensingError> {
-    let functions = ChannelFunctions::new(channels, &plant.text_model())?;
+) -> Observability {
     let centre: Vec<f64> = lo.iter().zip(hi).map(|(l, h)| 0.5 * (l + h)).collect();
     let mut points = halton_box(lo, hi, samples);
     points.push(centre);
-    Ok(match plant {
-        PlantSpec::Arm { params, .. } => {
-            let arm = FlexArm::new(*params)?;
-            over::<_, 4>(&arm, &functions, 4, &points)
-        }
-        PlantSpec::Model(m) => {
-            let model = ModelPlant::new(m)?;
-            over::<_, MAX_STATES>(&model, &functions, m.f.len(), &points)
-        }
-    })
+    over(plant, functions, plant.n(), &points)
 }
 
 /// Channel `index` of `functions` as a scalar field.

@@ -2,9 +2,12 @@
 //! number of states, its output, and the size of its output chain over the analysis region.
 
 use crate::analysis::halton_box;
+use crate::plant::model::MAX_STATES;
+use crate::plant::{FlexArm, ModelPlant};
 use crate::scenario::error::invalid;
 use crate::scenario::sensing::OutputChain;
 use crate::scenario::{EstimatorKind, PlantSpec, Scenario, ScenarioError};
+use crate::sensing::chain_peaks;
 
 impl Scenario {
     /// The output chain of `plant` (the nominal plant, of relative degree `rho`) for the
@@ -34,8 +37,16 @@ impl Scenario {
         let (lo, hi) = self.analysis_box(n);
         let mut points = halton_box(&lo, &hi, self.analysis.samples);
         points.push(lo.iter().zip(&hi).map(|(l, h)| 0.5 * (l + h)).collect());
-        let peaks = crate::sensing::chain_peaks(plant, rho, &points)
-            .map_err(|e| invalid("estimator", e.to_string()))?;
+        let peaks = match plant {
+            PlantSpec::Arm { params, .. } => {
+                let arm = FlexArm::new(*params).map_err(|e| invalid("plant", e.to_string()))?;
+                chain_peaks(&arm, rho, &points)
+            }
+            PlantSpec::Model(m) => {
+                let model = ModelPlant::new(m).map_err(|e| invalid("model", e.to_string()))?;
+                chain_peaks::<_, MAX_STATES>(&model, rho, &points)
+            }
+        };
         Ok(Some(OutputChain {
             output: plant.text_model().h,
             ts: self.sim.ts,

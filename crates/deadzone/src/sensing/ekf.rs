@@ -163,15 +163,15 @@ impl<'a, Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<'a, Q, N, E> {
         self.kalman.covariance()
     }
 
-    fn predict(&mut self, u_believed: f64) {
-        let x = self.state();
-        let u = u_believed + self.disturbance();
+    /// The model's step over one period from `x` with the input `u` held, and the transition
+    /// Jacobian `Φ` of `[x; δ]` there (the `predict` of [`Ekf`]'s documentation).
+    fn transition(&self, x: &[f64; N], u: f64) -> ([f64; N], [[f64; E]; E]) {
         let h = self.ts / self.substeps as f64;
-        let mut next = x;
+        let mut next = *x;
         for j in 0..self.substeps {
             next = rk4_step(|_, x| self.model.dynamics(x, u), j as f64 * h, &next, h);
         }
-        let xd = seeded(&x);
+        let xd = seeded(x);
         let (f, g) = (self.model.f(&xd), self.model.g(&xd));
         let gx: [f64; N] = core::array::from_fn(|i| g[i].re);
         let mut at = [[0.0; N]; N];
@@ -195,6 +195,14 @@ impl<'a, Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<'a, Q, N, E> {
             phi[i][N] = self.ts * (gx[i] + 0.5 * ag);
         }
         phi[N][N] = 1.0;
+        (next, phi)
+    }
+
+    fn predict(&mut self, u_believed: f64) {
+        let x = self.state();
+        let u = u_believed + self.disturbance();
+        let (next, phi) = self.transition(&x, u);
+        let gx = self.model.g(&x);
         let mut q = [[0.0; E]; E];
         let scale = self.ts * self.ts * self.input_var;
         for i in 0..N {
@@ -259,4 +267,65 @@ fn seeded<const N: usize>(x: &[f64; N]) -> [DualSVec64<N>; N] {
 fn gradient<const N: usize>(d: &DualSVec64<N>) -> [f64; N] {
     let v = d.eps.unwrap_generic(Const::<N>, U1);
     core::array::from_fn(|j| v[j])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::{ArmParams, FlexArm};
+    use crate::robust::arm_model;
+
+    /// `Φ` against central differences of the model's step: in `x` (the second-order
+    /// `I + AT + (AT)²/2`) and in the disturbance `δ` (`T(I + AT/2)g`). A flipped sign in
+    /// either block, or `g` left out, is far outside the tolerance.
+    #[test]
+    fn the_transition_jacobian_is_the_steps_derivative() {
+        let params = ArmParams::paper(0.07);
+        let arm = FlexArm::new(params).unwrap();
+        let channels = [Channel {
+            name: "encoder".into(),
+            of: "x1".into(),
+            state: Some(0),
+            quantum: 0.0,
+            noise_sd: 0.0,
+            bias: 0.0,
+            delay: 0,
+            rate: None,
+        }];
+        let functions = ChannelFunctions::new(&channels, &arm_model(&params)).unwrap();
+        let settings = EkfSettings {
+            x0: [0.0; 4],
+            p0_sd: [1e-3; 4],
+            input_sd: 0.0,
+            disturbance_sd: 1e-3,
+            state_sd: [0.0; 4],
+            param_rel: 0.0,
+            ts: 1e-3,
+            substeps: 2,
+        };
+        let ekf = Ekf::<_, 4, 5>::new(&arm, functions, &channels, None, &settings).unwrap();
+        let (x, u, h) = ([0.4, -0.3, 0.2, 0.5], 0.7, 1e-6);
+        let (_, phi) = ekf.transition(&x, u);
+        for j in 0..5 {
+            let step = |s: f64| {
+                let (mut xs, mut us) = (x, u);
+                if j < 4 {
+                    xs[j] += s;
+                } else {
+                    us += s;
+                }
+                ekf.transition(&xs, us).0
+            };
+            let (plus, minus) = (step(h), step(-h));
+            for i in 0..4 {
+                let fd = (plus[i] - minus[i]) / (2.0 * h);
+                assert!(
+                    (phi[i][j] - fd).abs() < 1e-6,
+                    "phi[{i}][{j}] = {} against {fd}",
+                    phi[i][j]
+                );
+            }
+        }
+        assert_eq!(phi[4], [0.0, 0.0, 0.0, 0.0, 1.0]);
+    }
 }

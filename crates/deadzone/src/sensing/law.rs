@@ -34,7 +34,6 @@ pub struct Measured<'a, L, const N: usize> {
     pub drive: Drive<f64>,
     /// The input believed applied over the period that started at the last step.
     believed: f64,
-    initial_drive: Drive<f64>,
 }
 
 impl<'a, L, const N: usize> Measured<'a, L, N> {
@@ -51,7 +50,6 @@ impl<'a, L, const N: usize> Measured<'a, L, N> {
             estimator,
             drive,
             believed: 0.0,
-            initial_drive: drive,
         }
     }
 }
@@ -129,7 +127,7 @@ where
         self.inner.reset();
         if let Some(m) = self.measured.as_deref_mut() {
             m.sensors.reset();
-            m.drive = m.initial_drive;
+            m.drive.reset();
             m.believed = 0.0;
             match &mut m.estimator {
                 StateEstimator::Exact => {}

@@ -23,7 +23,8 @@ use crate::robust::{Degree, ObserverOrder, ParamModel};
 use crate::scenario::{Case, Channel, Estimator, LinearizationKind, PlantSpec, RunSpec};
 use crate::sensing::{
     ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, Estimate, HighGainEstimator,
-    HighGainSettings, Measured, Sensed, Sensors, StateEstimator,
+    HighGainSettings, Joint, JointModel, Measured, Sensed, SensingError, Sensors, StateEstimator,
+    MAX_JOINT_STATES,
 };
 use crate::sim::{
     Cancel, Claim, Linear, Progress, ReferenceTape, SimBuilder, SimError, Simulation, Sine,
@@ -222,6 +223,7 @@ where
             input_sd,
             disturbance_sd,
             param_rel,
+            params: estimated,
             state_sd,
             p0,
         } => {
@@ -236,6 +238,15 @@ where
                 ts,
                 substeps: spec.experiment.substeps,
             };
+            if !estimated.is_empty() {
+                let model = JointModel::new(&spec.nominal_plant().text_model(), estimated)?;
+                return Ok(Some(Measured::new(
+                    lin,
+                    sensors,
+                    StateEstimator::Model(joint(model, functions, &s.channels, &settings)?),
+                    s.drive()?,
+                )));
+            }
             let params = (*param_rel > 0.0)
                 .then(|| ParamModel::new(&spec.nominal_plant().text_model(), None))
                 .transpose()?;
@@ -278,14 +289,64 @@ fn kalman<'a, Q: ControlAffine<N>, const N: usize>(
     rho: usize,
 ) -> Result<Box<dyn Estimate<N> + 'a>, RunError> {
     Ok(match N {
-        4 => Box::new(Ekf::<Q, N, 5>::new(
+        4 => Box::new(Ekf::<&Q, N, 5>::new(
             nominal, functions, channels, params, settings,
         )?),
-        MAX_STATES => Box::new(Ekf::<Q, N, { MAX_STATES + 1 }>::new(
+        MAX_STATES => Box::new(Ekf::<&Q, N, { MAX_STATES + 1 }>::new(
             nominal, functions, channels, params, settings,
         )?),
         n => return Err(RunError::Dimensions { n, rho }),
     })
+}
+
+/// The joint Kalman filter of `[x; θ]` ([`JointModel`]) for a plant of `N` states (in an
+/// array of `N`): the sizes chosen here, a joint state of at most 9 entries (the arm and its
+/// five uncertain parameters) or of [`MAX_JOINT_STATES`]. The estimated parameters start at
+/// their nominal values with standard deviation `param_rel · |θ̄|` (so a parameter of
+/// nominal 0, the undamped arm's `b`, stays 0), and are constants of the model (no process
+/// noise).
+fn joint<'a, const N: usize>(
+    model: JointModel,
+    functions: ChannelFunctions,
+    channels: &[Channel],
+    s: &EkfSettings<N>,
+) -> Result<Box<dyn Estimate<N> + 'a>, RunError> {
+    fn filter<'a, const N: usize, const K: usize, const E: usize>(
+        model: JointModel,
+        functions: ChannelFunctions,
+        channels: &[Channel],
+        s: &EkfSettings<N>,
+    ) -> Result<Box<dyn Estimate<N> + 'a>, RunError> {
+        let n = model.plant_states();
+        let (mut x0, mut p0_sd, mut state_sd) = ([0.0; K], [0.0; K], [0.0; K]);
+        x0[..n].copy_from_slice(&s.x0[..n]);
+        p0_sd[..n].copy_from_slice(&s.p0_sd[..n]);
+        state_sd[..n].copy_from_slice(&s.state_sd[..n]);
+        for (j, &theta) in model.nominal().iter().enumerate() {
+            x0[n + j] = theta;
+            p0_sd[n + j] = s.param_rel * theta.abs();
+        }
+        let settings = EkfSettings {
+            x0,
+            p0_sd,
+            state_sd,
+            input_sd: s.input_sd,
+            disturbance_sd: s.disturbance_sd,
+            param_rel: 0.0,
+            ts: s.ts,
+            substeps: s.substeps,
+        };
+        let ekf = Ekf::<_, K, E>::new(model, functions, channels, None, &settings)?;
+        Ok(Box::new(Joint::<_, K>::new(ekf, n)))
+    }
+    let size = model.plant_states() + model.nominal().len();
+    if size <= 9 {
+        filter::<N, 9, 10>(model, functions, channels, s)
+    } else if size <= MAX_JOINT_STATES {
+        filter::<N, MAX_JOINT_STATES, { MAX_JOINT_STATES + 1 }>(model, functions, channels, s)
+    } else {
+        Err(SensingError::JointTooLarge(size).into())
+    }
 }
 
 /// The tape of `spec`'s reference model trajectory, if the runs it belongs to share one

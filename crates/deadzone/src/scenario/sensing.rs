@@ -23,6 +23,7 @@ use super::error::invalid;
 use super::validate::{finite, non_negative, positive};
 use super::{FieldPath, Reason, ScenarioError};
 use crate::expr::{self, excerpt};
+use crate::sensing::joint::MAX_JOINT_STATES;
 use crate::signals::Signals;
 
 mod high_gain;
@@ -111,6 +112,11 @@ pub struct EstimatorSpec {
     /// `∂f/∂θ`); default 0.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub param_rel: Option<f64>,
+    /// The plant parameters the Kalman filter estimates with the state (a joint filter on
+    /// `[x; θ]`, each a constant of prior standard deviation `param_rel · |θ̄|`); default
+    /// none (the filter's model is the nominal plant).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub params: Option<Vec<String>>,
     /// The Kalman filter's process noise on each state, per control period \[units of the
     /// state\] (default 0: the input noise only).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -137,6 +143,7 @@ impl Default for EstimatorSpec {
             input_sd: None,
             disturbance_sd: None,
             param_rel: None,
+            params: None,
             state_sd: None,
             p0: None,
             epsilon: None,
@@ -236,10 +243,13 @@ pub(crate) fn resolve(
                 "estimator.disturbance_sd",
                 estimator.disturbance_sd.unwrap_or(d_nom / 200.0),
             )?;
+            let param_rel =
+                non_negative("estimator.param_rel", estimator.param_rel.unwrap_or(0.0))?;
             Estimator::Ekf {
                 input_sd,
                 disturbance_sd,
-                param_rel: non_negative("estimator.param_rel", estimator.param_rel.unwrap_or(0.0))?,
+                param_rel,
+                params: estimated(estimator.params.as_deref(), params, n, param_rel)?,
                 state_sd: per_state("estimator.state_sd", estimator.state_sd.as_deref(), n, 0.0)?,
                 p0: per_state("estimator.p0", estimator.p0.as_deref(), n, 1e-3)?,
             }
@@ -365,6 +375,50 @@ fn difference_covers(channels: &[Channel], states: &[&str]) -> Result<(), Scenar
 }
 
 /// A list of `n` values `≥ 0`, or `default` for each.
+/// `[estimator] params`: names of the plant's parameters, each once, at most
+/// [`MAX_JOINT_STATES`] states and parameters together, with a prior `param_rel > 0`.
+fn estimated(
+    list: Option<&[String]>,
+    params: &[&str],
+    n: usize,
+    param_rel: f64,
+) -> Result<Vec<String>, ScenarioError> {
+    let list = list.unwrap_or_default();
+    for (k, name) in list.iter().enumerate() {
+        let at = FieldPath::new("estimator").key("params").index(k);
+        if !params.contains(&name.as_str()) {
+            return Err(invalid(
+                at,
+                Reason::UnknownName {
+                    name: name.clone(),
+                    what: "a parameter of the plant",
+                    known_as: "its parameters",
+                    known: params.iter().map(|s| s.to_string()).collect(),
+                },
+            ));
+        }
+        if list[..k].contains(name) {
+            return Err(invalid(at, format!("{name:?} is named twice")));
+        }
+    }
+    if n + list.len() > MAX_JOINT_STATES {
+        return Err(invalid(
+            "estimator.params",
+            format!(
+                "{} parameters with {n} states: the joint filter has at most {MAX_JOINT_STATES} states and parameters together",
+                list.len()
+            ),
+        ));
+    }
+    if !list.is_empty() && param_rel == 0.0 {
+        return Err(invalid(
+            "estimator.param_rel",
+            "must be positive when estimator.params names parameters: it is their prior relative standard deviation",
+        ));
+    }
+    Ok(list.to_vec())
+}
+
 fn per_state(
     field: &str,
     v: Option<&[f64]>,
@@ -382,5 +436,32 @@ fn per_state(
             .enumerate()
             .map(|(i, x)| non_negative(FieldPath::new(field).index(i), *x))
             .collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `[estimator] params`: known names once each, a joint state within its size, a prior.
+    #[test]
+    fn estimated_parameters_are_checked() {
+        let known = ["a", "b", "c"];
+        let list = |names: &[&str]| names.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            estimated(Some(&list(&["c", "a"])), &known, 4, 0.05).unwrap(),
+            list(&["c", "a"])
+        );
+        assert!(estimated(None, &known, 4, 0.0).unwrap().is_empty());
+        let err = |names: &[&str], n: usize, rel: f64| {
+            estimated(Some(&list(names)), &known, n, rel)
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(err(&["a", "d"], 4, 0.05).contains("estimator.params[1]"));
+        assert!(err(&["a", "a"], 4, 0.05).contains("twice"));
+        assert!(err(&["a", "b", "c"], MAX_JOINT_STATES - 2, 0.05).contains("at most 14"));
+        assert!(estimated(Some(&list(&["a", "b"])), &known, MAX_JOINT_STATES - 2, 0.05).is_ok());
+        assert!(err(&["a"], 4, 0.0).contains("estimator.param_rel"));
     }
 }

@@ -76,8 +76,8 @@ pub struct EkfSettings<const N: usize> {
 /// regressing on `x̂` confirms its own estimate. The first update is at `k = 0`, from
 /// `x̂₀ = x(0)`, `δ̂₀ = 0` with covariance `diag(p0², σ_δ²)`.
 #[derive(Clone)]
-pub struct Ekf<'a, Q, const N: usize, const E: usize> {
-    model: &'a Q,
+pub struct Ekf<Q, const N: usize, const E: usize> {
+    model: Q,
     channels: ChannelFunctions,
     kalman: Kalman<f64, E>,
     z0: [f64; E],
@@ -93,12 +93,12 @@ pub struct Ekf<'a, Q, const N: usize, const E: usize> {
     started: bool,
 }
 
-impl<'a, Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<'a, Q, N, E> {
+impl<Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<Q, N, E> {
     /// The filter on `model` (the nominal plant) with the controller's model of the
     /// channels (`functions`, over the nominal parameters) and their settings `channels`.
     /// `E` must be `N + 1`.
     pub fn new(
-        model: &'a Q,
+        model: Q,
         functions: ChannelFunctions,
         channels: &[Channel],
         params: Option<ParamModel>,
@@ -231,7 +231,7 @@ impl<'a, Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<'a, Q, N, E> {
     }
 }
 
-impl<Q: ControlAffine<N>, const N: usize, const E: usize> Estimate<N> for Ekf<'_, Q, N, E> {
+impl<Q: ControlAffine<N>, const N: usize, const E: usize> Estimate<N> for Ekf<Q, N, E> {
     fn estimate(
         &mut self,
         m: &[f64; MAX_CHANNELS],

@@ -7,6 +7,7 @@
 //! | [`channels`] | the sensors: `c(x)`, noise, bias, quantization and delay of each channel ([`Sensors`]) |
 //! | [`estimator`] | the filtered difference of the readings |
 //! | [`ekf`] | the extended Kalman filter on the nominal model, with an input disturbance |
+//! | [`joint`] | the plant's parameters as states of the Kalman filter's model, estimated with the state |
 //! | [`high_gain`] | Khalil's high-gain observer of the output chain, inverted to the state by Newton |
 //! | [`observability`] | whether the channels determine the state: the rank of the observability matrix |
 //! | [`spec`] | the resolved sensing of a run: channels, estimator, drive, as plain data |
@@ -19,6 +20,7 @@ pub mod channels;
 pub mod ekf;
 pub mod estimator;
 pub mod high_gain;
+pub mod joint;
 pub mod law;
 pub mod observability;
 pub mod spec;
@@ -27,6 +29,7 @@ pub use channels::{ChannelFunctions, Sensors, MAX_CHANNELS};
 pub use ekf::{Ekf, EkfSettings, Estimate};
 pub use estimator::DifferenceEstimator;
 pub use high_gain::{chain_peaks, HighGainEstimator, HighGainSettings};
+pub use joint::{Joint, JointModel, MAX_JOINT_STATES};
 pub use law::{Measured, Sensed, StateEstimator};
 pub use observability::Observability;
 
@@ -51,6 +54,9 @@ pub enum SensingError {
     /// The text plant cannot be built.
     #[error(transparent)]
     Model(#[from] crate::plant::ModelError),
+    /// A joint filter larger than the sizes a run is built for.
+    #[error("estimator.params: {0} states and parameters together; at most {MAX_JOINT_STATES}")]
+    JointTooLarge(usize),
     /// A setting the core refuses.
     #[error("sensing: {0}")]
     Core(#[from] deadzone_core::Error),

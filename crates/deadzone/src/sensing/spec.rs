@@ -61,6 +61,8 @@ pub enum Estimator {
         disturbance_sd: f64,
         /// Relative parameter uncertainty.
         param_rel: f64,
+        /// The parameters estimated as states of the filter (empty: the nominal model).
+        params: Vec<String>,
         /// Process noise standard deviation per state and period.
         state_sd: Vec<f64>,
         /// Initial standard deviation per state.

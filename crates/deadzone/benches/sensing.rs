@@ -1,6 +1,7 @@
 //! What the controller's view of the plant costs (docs/sensing.md, "Cost"): one whole run of
 //! the arm (case flex, 72 001 control instants, robust mode and the paper's method) with the
-//! exact state, the difference estimator and the extended Kalman filter, 16-bit encoders on
+//! exact state, the difference estimator, the extended Kalman filter on the nominal model and
+//! the joint filter that estimates `I`, `M`, `b` with the state, 16-bit encoders on
 //! the link and the motor and one period of delay. The ratios, measured side by side in one
 //! run, are the estimator's share of a step.
 
@@ -31,12 +32,20 @@ delay = 1
 fn estimators(c: &mut Criterion) {
     let mut g = c.benchmark_group("sensing_flex");
     g.sample_size(10);
-    for kind in ["exact", "difference", "ekf"] {
-        let text = format!("{ENCODERS}[estimator]\nkind = \"{kind}\"\n");
+    for (label, estimator) in [
+        ("exact", "kind = \"exact\""),
+        ("difference", "kind = \"difference\""),
+        ("ekf", "kind = \"ekf\""),
+        (
+            "ekf_joint",
+            "kind = \"ekf\"\nparam_rel = 0.05\nparams = [\"I\", \"M\", \"b\"]",
+        ),
+    ] {
+        let text = format!("{ENCODERS}[estimator]\n{estimator}\n");
         let specs = Scenario::from_toml(&text).unwrap().runs().unwrap();
         for spec in &specs {
             g.throughput(Throughput::Elements(spec.experiment.steps as u64 + 1));
-            g.bench_function(format!("{}_{kind}", spec.condition), |b| {
+            g.bench_function(format!("{}_{label}", spec.condition), |b| {
                 b.iter(|| {
                     black_box(
                         execute(

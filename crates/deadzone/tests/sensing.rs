@@ -105,6 +105,33 @@ fn the_kalman_filter_tracks_and_learns_through_encoders() {
     }
 }
 
+/// ±5 % model error on the link and the motor (`I` +4 %, `M` −5 %, `ke` +5 %, `J` −3 %),
+/// flex, robust mode, 24 s: reading the joint filter on `[x; I, M, b]`, it tracks within 3×
+/// of the exact state (measured: 3.10e-4 against 2.97e-4 rad); with the nominal model in the
+/// filter, `x̂₁` drifts off the encoder and the error is more than 10× (measured: 2.71e-2).
+#[test]
+fn the_joint_filter_tracks_under_model_error() {
+    let base = format!(
+        "case = \"flex\"\ncondition = \"robust\"\nhorizon = 24.0\n{ENCODERS}\n[actuator]\ndelay = 1\n\
+         [robust]\n[truth.rel]\nI = 0.04\nM = -0.05\nke = 0.05\nJ = -0.03\n"
+    );
+    let rms = |estimator: &str| {
+        let runs = run_all(&format!("{base}[estimator]\n{estimator}\n"));
+        outcome(&runs, "flex", Condition::Robust).metrics.rms_last20
+    };
+    let exact = rms("kind = \"exact\"");
+    let nominal = rms("kind = \"ekf\"\nparam_rel = 0.05");
+    let joint = rms("kind = \"ekf\"\nparam_rel = 0.05\nparams = [\"I\", \"M\", \"b\"]");
+    assert!(
+        joint <= 3.0 * exact,
+        "joint {joint:e} against exact {exact:e}"
+    );
+    assert!(
+        nominal > 10.0 * exact,
+        "nominal {nominal:e} against exact {exact:e}"
+    );
+}
+
 /// The high-gain observer's table (a channel of the output `x1` must precede it).
 const HIGH_GAIN: &str = "[estimator]\nkind = \"high_gain\"\n";
 

@@ -300,8 +300,9 @@ fn kalman<'a, Q: ControlAffine<N>, const N: usize>(
 }
 
 /// The joint Kalman filter of `[x; θ]` ([`JointModel`]) for a plant of `N` states (in an
-/// array of `N`): the sizes chosen here, a joint state of at most 9 entries (the arm and its
-/// five uncertain parameters) or of [`MAX_JOINT_STATES`]. The estimated parameters start at
+/// array of `N`): the sizes chosen here, a joint state of at most 7 entries (the arm and the
+/// three parameters of its link), 9 (the arm and its five uncertain parameters) or
+/// [`MAX_JOINT_STATES`]; the entries past the plant's and the parameters stay 0 (inert). The estimated parameters start at
 /// their nominal values with standard deviation `param_rel · |θ̄|` (so a parameter of
 /// nominal 0, the undamped arm's `b`, stays 0), and are constants of the model (no process
 /// noise).
@@ -340,7 +341,9 @@ fn joint<'a, const N: usize>(
         Ok(Box::new(Joint::<_, K>::new(ekf, n)))
     }
     let size = model.plant_states() + model.nominal().len();
-    if size <= 9 {
+    if size <= 7 {
+        filter::<N, 7, 8>(model, functions, channels, s)
+    } else if size <= 9 {
         filter::<N, 9, 10>(model, functions, channels, s)
     } else if size <= MAX_JOINT_STATES {
         filter::<N, MAX_JOINT_STATES, { MAX_JOINT_STATES + 1 }>(model, functions, channels, s)

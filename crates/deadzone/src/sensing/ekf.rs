@@ -248,7 +248,9 @@ impl<Q: ControlAffine<N>, const N: usize, const E: usize> Estimate<N> for Ekf<Q,
             residual[i] = m[i] - c[i].re;
             h[i][..N].copy_from_slice(&gradient(&c[i]));
         }
-        self.kalman.update(&residual, &h, &self.r)?;
+        let count = self.channels.count();
+        self.kalman
+            .update_channels(&residual[..count], &h[..count], &self.r[..count])?;
         Ok(self.state())
     }
 

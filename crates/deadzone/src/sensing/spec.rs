@@ -61,7 +61,9 @@ pub enum Estimator {
         disturbance_sd: f64,
         /// Relative parameter uncertainty.
         param_rel: f64,
-        /// The parameters estimated as states of the filter (empty: the nominal model).
+        /// The parameters estimated as states of the filter (empty: the nominal model; then
+        /// not written out).
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
         params: Vec<String>,
         /// Process noise standard deviation per state and period.
         state_sd: Vec<f64>,

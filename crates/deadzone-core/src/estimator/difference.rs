@@ -60,6 +60,22 @@ impl<T: Float> Difference<T> {
         self.v
     }
 
+    /// [`update`](Self::update) refusing, with the estimator unchanged, a NaN or infinite
+    /// sample ([`Error::NonFinite`], `"m"`) and a velocity that overflows
+    /// ([`Error::Overflow`], `"v"`).
+    pub fn try_update(&mut self, m: T) -> Result<T, Error> {
+        if let Some(e) = Error::non_finite("m", &[m], false) {
+            return Err(e);
+        }
+        let before = *self;
+        let v = self.update(m);
+        if let Some(e) = Error::overflow("v", &[v], false) {
+            *self = before;
+            return Err(e);
+        }
+        Ok(v)
+    }
+
     /// The last `v_k` (0 before the second sample).
     pub fn velocity(&self) -> T {
         self.v
@@ -103,6 +119,24 @@ mod tests {
             v = d.update(2.0 * k as f32 * 1e-3);
         }
         assert!((v - 2.0).abs() < 1e-3, "{v}");
+    }
+
+    #[test]
+    fn try_update_refuses_and_keeps_the_state() {
+        let mut d = Difference::new(100.0f32, 1e-3).unwrap();
+        d.try_update(1.0).unwrap();
+        let before = d;
+        assert!(matches!(
+            d.try_update(f32::NAN),
+            Err(Error::NonFinite { signal: "m", .. })
+        ));
+        assert!(matches!(
+            d.try_update(3e38),
+            Err(Error::Overflow { signal: "v", .. })
+        ));
+        assert_eq!(d, before);
+        let mut e = before;
+        assert_eq!(d.try_update(1.5).unwrap(), e.update(1.5));
     }
 
     #[test]

@@ -37,7 +37,7 @@ pub struct Kalman<T, const N: usize> {
 }
 
 impl<T: Float, const N: usize> Kalman<T, N> {
-    /// The filter at `x̂₀` with covariance `P₀` (finite).
+    /// The filter at `x̂₀` with covariance `P₀` (finite, its variances `P₀,ii ≥ 0`).
     pub fn new(x0: [T; N], p0: [[T; N]; N]) -> Result<Self, Error> {
         if let Some(e) = Error::non_finite("x0", &x0, true) {
             return Err(e);
@@ -46,6 +46,9 @@ impl<T: Float, const N: usize> Kalman<T, N> {
             if let Some(e) = Error::non_finite("p0", row, true) {
                 return Err(e);
             }
+        }
+        for i in 0..N {
+            Error::check_positive("p0", p0[i][i], true)?;
         }
         Ok(Self { x: x0, p: p0 })
     }
@@ -61,6 +64,8 @@ impl<T: Float, const N: usize> Kalman<T, N> {
     }
 
     /// The prediction: `x̂⁻ = x_pred` (the model's step from `x̂`), `P⁻ = Φ P Φᵀ + Q`.
+    /// Unchecked: a NaN in `x_pred`, `Φ` or `Q` propagates into the filter (use
+    /// [`try_predict`](Self::try_predict) for inputs from outside).
     pub fn predict(&mut self, x_pred: [T; N], phi: &[[T; N]; N], q: &[[T; N]; N]) {
         // A = Φ P, then P⁻ = A Φᵀ + Q.
         let mut a = [[T::zero(); N]; N];
@@ -85,6 +90,51 @@ impl<T: Float, const N: usize> Kalman<T, N> {
         self.x = x_pred;
     }
 
+    /// [`predict`](Self::predict) after checking its inputs: every entry of `x_pred`, `Φ`
+    /// and `Q` finite ([`Error::NonFinite`]: `"x_pred"`, `"phi"`, `"q"`, the index that of the
+    /// row-major entry `i N + j`), the variances `Q_ii ≥ 0` ([`Error::InvalidParameter`],
+    /// `"q"`), and a finite `P⁻` ([`Error::Overflow`], `"p"`). A refused prediction leaves the
+    /// filter unchanged.
+    pub fn try_predict(
+        &mut self,
+        x_pred: [T; N],
+        phi: &[[T; N]; N],
+        q: &[[T; N]; N],
+    ) -> Result<(), Error> {
+        if let Some(e) = Error::non_finite("x_pred", &x_pred, true) {
+            return Err(e);
+        }
+        for (signal, m) in [("phi", phi), ("q", q)] {
+            for (i, row) in m.iter().enumerate() {
+                if let Some(Error::NonFinite { index, value, .. }) =
+                    Error::non_finite(signal, row, true)
+                {
+                    return Err(Error::NonFinite {
+                        signal,
+                        index: index.map(|j| i * N + j),
+                        value,
+                    });
+                }
+            }
+        }
+        for i in 0..N {
+            Error::check_positive("q", q[i][i], true)?;
+        }
+        let before = *self;
+        self.predict(x_pred, phi, q);
+        for (i, row) in self.p.iter().enumerate() {
+            if let Some(Error::Overflow { index, value, .. }) = Error::overflow("p", row, true) {
+                *self = before;
+                return Err(Error::Overflow {
+                    signal: "p",
+                    index: index.map(|j| i * N + j),
+                    value,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// The update with `M` scalar channels: `residual[i] = m_i − c_i(x̂⁻)` at the predicted
     /// `x̂⁻` (the current estimate), `h[i] = ∂c_i/∂x` there, `r[i] > 0` the channel's
     /// variance. A refused update (a non-positive `r`, a non-finite result) leaves the filter
@@ -95,8 +145,37 @@ impl<T: Float, const N: usize> Kalman<T, N> {
         h: &[[T; N]; M],
         r: &[T; M],
     ) -> Result<(), Error> {
+        self.update_channels(residual, h, r)
+    }
+
+    /// [`update`](Self::update) with the channels as slices of one length `M` (a count known
+    /// at run time): the same arithmetic. Refused, leaving the filter unchanged, when the
+    /// lengths differ ([`Error::WrongLength`], `"h"` or `"r"`, with `rho` the length of
+    /// `residual`), when an input is not finite ([`Error::NonFinite`]: `"residual"`, `"h"`
+    /// with the row-major index `i N + j`, `"r"`), for a variance `r_i ≤ 0`
+    /// ([`Error::InvalidParameter`], `"r"`), or when the result is not finite
+    /// ([`Error::Overflow`], `"x_hat"` or `"p"`).
+    pub fn update_channels(&mut self, residual: &[T], h: &[[T; N]], r: &[T]) -> Result<(), Error> {
+        let m = residual.len();
+        for (field, len) in [("h", h.len()), ("r", r.len())] {
+            if len != m {
+                return Err(Error::WrongLength { field, len, rho: m });
+            }
+        }
+        if let Some(e) = Error::non_finite("residual", residual, true) {
+            return Err(e);
+        }
+        for (i, row) in h.iter().enumerate() {
+            if let Some(Error::NonFinite { value, index, .. }) = Error::non_finite("h", row, true) {
+                return Err(Error::NonFinite {
+                    signal: "h",
+                    index: index.map(|j| i * N + j),
+                    value,
+                });
+            }
+        }
         let (prior, mut x, mut p) = (self.x, self.x, self.p);
-        for i in 0..M {
+        for i in 0..m {
             Error::check_positive("r", r[i], false)?;
             let hi = &h[i];
             let mut nu = residual[i];
@@ -127,6 +206,15 @@ impl<T: Float, const N: usize> Kalman<T, N> {
         }
         if let Some(e) = Error::overflow("x_hat", &x, true) {
             return Err(e);
+        }
+        for (i, row) in p.iter().enumerate() {
+            if let Some(Error::Overflow { index, value, .. }) = Error::overflow("p", row, true) {
+                return Err(Error::Overflow {
+                    signal: "p",
+                    index: index.map(|j| i * N + j),
+                    value,
+                });
+            }
         }
         self.x = x;
         self.p = p;
@@ -239,5 +327,110 @@ mod tests {
         assert!(kf.update(&[1.0], &[[1.0, 0.0]], &[0.0]).is_err());
         assert_eq!(kf, before);
         assert!(Kalman::new([f64::NAN, 0.0], identity(1.0)).is_err());
+    }
+
+    /// `try_predict` computes what `predict` does, and refuses a NaN, a negative variance and
+    /// an overflow, each leaving the filter as it was.
+    #[test]
+    fn try_predict_checks_and_keeps_the_filter() {
+        let phi = [[1.0, 0.1], [0.0, 1.0]];
+        let mut a = Kalman::new([0.0; 2], identity(1.0)).unwrap();
+        let mut b = a;
+        a.predict([5.0, 6.0], &phi, &identity(0.5));
+        b.try_predict([5.0, 6.0], &phi, &identity(0.5)).unwrap();
+        assert_eq!(a, b);
+        let before = b;
+        let mut bad_phi = phi;
+        bad_phi[1][0] = f64::NAN;
+        let e = b
+            .try_predict([0.0; 2], &bad_phi, &identity(0.5))
+            .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::NonFinite {
+                    signal: "phi",
+                    index: Some(2),
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let e = b.try_predict([0.0; 2], &phi, &identity(-0.5)).unwrap_err();
+        assert!(
+            matches!(e, Error::InvalidParameter { field: "q", .. }),
+            "{e}"
+        );
+        let e = b
+            .try_predict([f64::INFINITY, 0.0], &phi, &identity(0.5))
+            .unwrap_err();
+        assert!(matches!(
+            e,
+            Error::NonFinite {
+                signal: "x_pred",
+                index: Some(0),
+                ..
+            }
+        ));
+        let e = b
+            .try_predict([0.0; 2], &identity(1e200), &identity(0.0))
+            .unwrap_err();
+        assert!(matches!(e, Error::Overflow { signal: "p", .. }), "{e}");
+        assert_eq!(b, before);
+        assert!(Kalman::new([0.0; 2], identity(-1.0)).is_err());
+    }
+
+    /// The update of channels given as slices is the const-generic one, bit for bit, and
+    /// refuses lengths that differ and non-finite inputs without changing the filter.
+    #[test]
+    fn update_channels_is_update() {
+        let p0 = [[2.0f32, 0.3, 0.1], [0.3, 1.0, -0.2], [0.1, -0.2, 0.5]];
+        let h = [[1.0, 0.5, 0.0], [0.0, -1.0, 2.0]];
+        let (res, r) = ([0.4, -0.3], [0.2, 0.1]);
+        let mut a = Kalman::new([0.1, 0.2, 0.3], p0).unwrap();
+        let mut b = a;
+        a.update(&res, &h, &r).unwrap();
+        b.update_channels(&res, &h, &r).unwrap();
+        assert_eq!(a, b);
+        let before = b;
+        let e = b.update_channels(&res, &h[..1], &r).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::WrongLength {
+                    field: "h",
+                    len: 1,
+                    rho: 2
+                }
+            ),
+            "{e}"
+        );
+        let mut bad = h;
+        bad[1][2] = f32::NAN;
+        let e = b.update_channels(&res, &bad, &r).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::NonFinite {
+                    signal: "h",
+                    index: Some(5),
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let e = b.update_channels(&[f32::NAN, 0.0], &h, &r).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::NonFinite {
+                    signal: "residual",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(b.update_channels(&res, &h, &[0.2, -0.1]).is_err());
+        assert_eq!(b, before);
     }
 }

@@ -9,11 +9,15 @@
 //!   firmware supplies its own.
 //! - [`high_gain`]: Khalil's high-gain observer of the output chain `y, ẏ, …, y^(ρ−1)`,
 //!   discretized exactly for the control period, its estimate saturated against peaking.
+//! - [`any_size`]: the Kalman filter of a number of states chosen at run time ([`AnyKalman`]),
+//!   for the C interface and the Python package.
 
+pub mod any_size;
 pub mod difference;
 pub mod high_gain;
 pub mod kalman;
 
+pub use any_size::{AnyKalman, MAX_KALMAN_CHANNELS, MAX_KALMAN_STATES};
 pub use difference::Difference;
 pub use high_gain::HighGain;
 pub use kalman::Kalman;

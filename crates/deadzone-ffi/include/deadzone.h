@@ -29,6 +29,36 @@ extern "C" {
 #define DZ_CONTROLLER_SIZE 512
 
 /*
+ Bytes of a difference estimator handle (`DzDifferenceF32`, `DzDifferenceF64`).
+ */
+#define DZ_DIFFERENCE_SIZE 128
+
+/*
+ Bytes of a drive handle (`DzDriveF32`, `DzDriveF64`).
+ */
+#define DZ_DRIVE_SIZE 192
+
+/*
+ Bytes of a Kalman filter handle (`DzKalmanF32`, `DzKalmanF64`).
+ */
+#define DZ_KALMAN_SIZE 704
+
+/*
+ The most states of a Kalman filter handle.
+ */
+#define DZ_MAX_STATES 8
+
+/*
+ The most channels of one `dz_*_kalman_update`.
+ */
+#define DZ_MAX_CHANNELS 8
+
+/*
+ The longest delay of a drive, in control periods.
+ */
+#define DZ_MAX_DRIVE_DELAY 8
+
+/*
  The result of every function of the interface.
  */
 typedef enum {
@@ -66,7 +96,8 @@ typedef enum {
    */
   DZ_STATUS_SINGULAR_ALPHA = 7,
   /*
-   A measurement is NaN or infinite; `dz_*_last_error` names it (`xi[2]`, `alpha`, …).
+   A measurement or an input is NaN or infinite; `dz_*_last_error` names it (`xi[2]`,
+   `alpha`, `m`, `phi[7]`, …).
    */
   DZ_STATUS_NON_FINITE = 8,
   /*
@@ -76,7 +107,12 @@ typedef enum {
   /*
    The buffer given to `dz_*_last_error` was too small; it holds a truncated message.
    */
-  DZ_STATUS_TRUNCATED = 10
+  DZ_STATUS_TRUNCATED = 10,
+  /*
+   A size (`n` states of a Kalman filter, `m` channels of an update) is not in 1 to
+   `DZ_MAX_STATES` / `DZ_MAX_CHANNELS`.
+   */
+  DZ_STATUS_INVALID_SIZE = 11
 } DzStatus;
 
 /*
@@ -449,6 +485,17 @@ DzStatus dz_f32_deadzone(float d_plus, float d_minus, float v, float *u);
 DzConfigF32 dz_f32_default_config(void);
 
 /*
+ `*s = sin x`, `*c = cos x` (`x` in rad) by `libm`'s `sinf` and `cosf`: the functions
+ the Rust firmware's closed forms use (`embedded/src/arm.rs`), so that the same forms
+ written in C compute the same bits, on a board without a C math library too. A NaN or
+ infinite `x` is refused (`DZ_STATUS_NON_FINITE`).
+
+ # Safety
+ `s` and `c` are null or point to writable floats.
+ */
+DzStatus dz_f32_sin_cos(float x, float *s, float *c);
+
+/*
  As `dz_f32_init`, in `double`.
 
  # Safety
@@ -500,6 +547,312 @@ DzStatus dz_f64_deadzone(double d_plus, double d_minus, double v, double *u);
  As `dz_f32_default_config`, in `double` (`α_min` = `DBL_EPSILON`).
  */
 DzConfigF64 dz_f64_default_config(void);
+
+/*
+ Fills `*handle` with the difference estimator of bandwidth `omega_f > 0` [rad/s] at the
+ period `ts > 0` [s], before its first sample:
+ `v_k = a v_{k−1} + (1 − a)(m_k − m_{k−1})/T_s`, `a = exp(−ω_f T_s)`, `v_0 = 0`, no update
+ at `k = 0` (docs/sensing.md). A refused parameter leaves the handle unusable
+ (`DZ_STATUS_NOT_INITIALIZED`) with its `last_error`.
+
+ # Safety
+ `handle` is null or points to a valid, aligned `DzDifferenceF32`.
+ */
+DzStatus dz_f32_difference_init(DzDifferenceF32 *handle,
+                                float omega_f,
+                                float ts);
+
+/*
+ The sample `m_k` (in its unit: rad, counts) goes in; `*v` (unless `v` is null) gets
+ `v_k` [unit of `m` per second]. A NaN or infinite `m` (`DZ_STATUS_NON_FINITE`) or an
+ overflowing `v` (`DZ_STATUS_OVERFLOW`) is refused, the estimator unchanged.
+
+ # Safety
+ `handle` is null or valid; `v` is null or points to a writable float.
+ */
+DzStatus dz_f32_difference_update(DzDifferenceF32 *handle, float m, float *v);
+
+/*
+ `*v` = the last `v_k` (0 before the second sample).
+
+ # Safety
+ `handle` is null or valid; `v` is null or points to a writable float.
+ */
+DzStatus dz_f32_difference_velocity(DzDifferenceF32 *handle, float *v);
+
+/*
+ Back to the state before the first sample.
+
+ # Safety
+ `handle` is null or valid.
+ */
+DzStatus dz_f32_difference_reset(DzDifferenceF32 *handle);
+
+/*
+ The error of this handle's last failed call in words (as `dz_f32_last_error`).
+
+ # Safety
+ `handle` is null or valid; `buf` is null or points to `len` writable bytes.
+ */
+DzStatus dz_f32_difference_last_error(DzDifferenceF32 *handle, char *buf, size_t len);
+
+/*
+ Fills `*handle` with the drive that saturates the command, `|v| ≤ v_max` [unit of `u`]
+ (`v_max` = 0 or +infinity: no limit; else finite and > 0), and applies it `delay`
+ control periods after it was computed (at most `DZ_MAX_DRIVE_DELAY`; 0 before the first
+ one arrives): `applied_k = sat(v_{k−delay})`.
+
+ # Safety
+ `handle` is null or points to a valid, aligned `DzDriveF32`.
+ */
+DzStatus dz_f32_drive_init(DzDriveF32 *handle, float v_max, uint32_t delay);
+
+/*
+ The command `v_k` computed now goes in; `*applied` (unless null) gets the command applied
+ over the period that starts now. A NaN or infinite `v` is refused (`DZ_STATUS_NON_FINITE`,
+ the drive unchanged).
+
+ # Safety
+ `handle` is null or valid; `applied` is null or points to a writable float.
+ */
+DzStatus dz_f32_drive_command(DzDriveF32 *handle, float v, float *applied);
+
+/*
+ Back to the state before the first command.
+
+ # Safety
+ `handle` is null or valid.
+ */
+DzStatus dz_f32_drive_reset(DzDriveF32 *handle);
+
+/*
+ The error of this handle's last failed call in words (as `dz_f32_last_error`).
+
+ # Safety
+ `handle` is null or valid; `buf` is null or points to `len` writable bytes.
+ */
+DzStatus dz_f32_drive_last_error(DzDriveF32 *handle, char *buf, size_t len);
+
+/*
+ Fills `*handle` with the Kalman filter of `n` states (1 to `DZ_MAX_STATES`, else
+ `DZ_STATUS_INVALID_SIZE`) at `x̂₀ = x0[0..n]` with covariance `P₀ = p0[0..n²]` (row-major:
+ `p0[i n + j]`; finite, variances ≥ 0).
+
+ # Safety
+ `handle` is null or valid; `x0` and `p0` are null or point to `n` and `n²` floats.
+ */
+DzStatus dz_f32_kalman_init(DzKalmanF32 *handle, uint32_t n, const float *x0, const float *p0);
+
+/*
+ The prediction with the caller's model: `x̂⁻ = x_pred` (the model's step from `x̂` over
+ the period), `P⁻ = Φ P Φᵀ + Q`, `Φ = phi[0..n²]` (the step's Jacobian), `Q = q[0..n²]`
+ (row-major). Refused, the filter unchanged, for a non-finite entry
+ (`DZ_STATUS_NON_FINITE`, e.g. `phi[7]`), a negative variance `Q_ii`
+ (`DZ_STATUS_INVALID_PARAMETER`, `q`) or an overflowing `P⁻` (`DZ_STATUS_OVERFLOW`).
+
+ # Safety
+ `handle` is null or valid; `x_pred` is null or points to `n` floats, `phi` and `q` to `n²`.
+ */
+DzStatus dz_f32_kalman_predict(DzKalmanF32 *handle,
+                               const float *x_pred,
+                               const float *phi,
+                               const float *q);
+
+/*
+ The update with `m` scalar channels (1 to `DZ_MAX_CHANNELS`), in order, in Joseph form:
+ `residual[i] = m_i − c_i(x̂⁻)`, `h[i n + j] = ∂c_i/∂x_j` at `x̂⁻`, `r[i] > 0` the channel's
+ variance. Sequential scalar updates: equal to the batch update with a diagonal `R`.
+ Refused, the filter unchanged, for a non-finite input, a variance `r_i ≤ 0` or an
+ overflowing result.
+
+ # Safety
+ `handle` is null or valid; `residual` and `r` are null or point to `m` floats, `h` to
+ `m n`.
+ */
+DzStatus dz_f32_kalman_update(DzKalmanF32 *handle,
+                              uint32_t m,
+                              const float *residual,
+                              const float *h,
+                              const float *r);
+
+/*
+ Writes the estimate `x̂` to `x[0..n]` and its covariance `P` to `p[0..n²]` (row-major);
+ either may be null (not written).
+
+ # Safety
+ `handle` is null or valid; `x` is null or points to `n` writable floats, `p` to `n²`.
+ */
+DzStatus dz_f32_kalman_state(DzKalmanF32 *handle, float *x, float *p);
+
+/*
+ Restarts at `x̂₀`, `P₀` (of the filter's `n`), checked as `dz_f32_kalman_init` checks
+ them; refused, the filter unchanged, otherwise.
+
+ # Safety
+ `handle` is null or valid; `x0` and `p0` are null or point to `n` and `n²` floats.
+ */
+DzStatus dz_f32_kalman_reset(DzKalmanF32 *handle, const float *x0, const float *p0);
+
+/*
+ The error of this handle's last failed call in words (as `dz_f32_last_error`).
+
+ # Safety
+ `handle` is null or valid; `buf` is null or points to `len` writable bytes.
+ */
+DzStatus dz_f32_kalman_last_error(DzKalmanF32 *handle, char *buf, size_t len);
+
+/*
+ Fills `*handle` with the difference estimator of bandwidth `omega_f > 0` [rad/s] at the
+ period `ts > 0` [s], before its first sample:
+ `v_k = a v_{k−1} + (1 − a)(m_k − m_{k−1})/T_s`, `a = exp(−ω_f T_s)`, `v_0 = 0`, no update
+ at `k = 0` (docs/sensing.md). A refused parameter leaves the handle unusable
+ (`DZ_STATUS_NOT_INITIALIZED`) with its `last_error`.
+
+ # Safety
+ `handle` is null or points to a valid, aligned `DzDifferenceF64`.
+ */
+DzStatus dz_f64_difference_init(DzDifferenceF64 *handle,
+                                double omega_f,
+                                double ts);
+
+/*
+ The sample `m_k` (in its unit: rad, counts) goes in; `*v` (unless `v` is null) gets
+ `v_k` [unit of `m` per second]. A NaN or infinite `m` (`DZ_STATUS_NON_FINITE`) or an
+ overflowing `v` (`DZ_STATUS_OVERFLOW`) is refused, the estimator unchanged.
+
+ # Safety
+ `handle` is null or valid; `v` is null or points to a writable double.
+ */
+DzStatus dz_f64_difference_update(DzDifferenceF64 *handle, double m, double *v);
+
+/*
+ `*v` = the last `v_k` (0 before the second sample).
+
+ # Safety
+ `handle` is null or valid; `v` is null or points to a writable double.
+ */
+DzStatus dz_f64_difference_velocity(DzDifferenceF64 *handle, double *v);
+
+/*
+ Back to the state before the first sample.
+
+ # Safety
+ `handle` is null or valid.
+ */
+DzStatus dz_f64_difference_reset(DzDifferenceF64 *handle);
+
+/*
+ The error of this handle's last failed call in words (as `dz_f64_last_error`).
+
+ # Safety
+ `handle` is null or valid; `buf` is null or points to `len` writable bytes.
+ */
+DzStatus dz_f64_difference_last_error(DzDifferenceF64 *handle, char *buf, size_t len);
+
+/*
+ Fills `*handle` with the drive that saturates the command, `|v| ≤ v_max` [unit of `u`]
+ (`v_max` = 0 or +infinity: no limit; else finite and > 0), and applies it `delay`
+ control periods after it was computed (at most `DZ_MAX_DRIVE_DELAY`; 0 before the first
+ one arrives): `applied_k = sat(v_{k−delay})`.
+
+ # Safety
+ `handle` is null or points to a valid, aligned `DzDriveF64`.
+ */
+DzStatus dz_f64_drive_init(DzDriveF64 *handle, double v_max, uint32_t delay);
+
+/*
+ The command `v_k` computed now goes in; `*applied` (unless null) gets the command applied
+ over the period that starts now. A NaN or infinite `v` is refused (`DZ_STATUS_NON_FINITE`,
+ the drive unchanged).
+
+ # Safety
+ `handle` is null or valid; `applied` is null or points to a writable double.
+ */
+DzStatus dz_f64_drive_command(DzDriveF64 *handle, double v, double *applied);
+
+/*
+ Back to the state before the first command.
+
+ # Safety
+ `handle` is null or valid.
+ */
+DzStatus dz_f64_drive_reset(DzDriveF64 *handle);
+
+/*
+ The error of this handle's last failed call in words (as `dz_f64_last_error`).
+
+ # Safety
+ `handle` is null or valid; `buf` is null or points to `len` writable bytes.
+ */
+DzStatus dz_f64_drive_last_error(DzDriveF64 *handle, char *buf, size_t len);
+
+/*
+ Fills `*handle` with the Kalman filter of `n` states (1 to `DZ_MAX_STATES`, else
+ `DZ_STATUS_INVALID_SIZE`) at `x̂₀ = x0[0..n]` with covariance `P₀ = p0[0..n²]` (row-major:
+ `p0[i n + j]`; finite, variances ≥ 0).
+
+ # Safety
+ `handle` is null or valid; `x0` and `p0` are null or point to `n` and `n²` doubles.
+ */
+DzStatus dz_f64_kalman_init(DzKalmanF64 *handle, uint32_t n, const double *x0, const double *p0);
+
+/*
+ The prediction with the caller's model: `x̂⁻ = x_pred` (the model's step from `x̂` over
+ the period), `P⁻ = Φ P Φᵀ + Q`, `Φ = phi[0..n²]` (the step's Jacobian), `Q = q[0..n²]`
+ (row-major). Refused, the filter unchanged, for a non-finite entry
+ (`DZ_STATUS_NON_FINITE`, e.g. `phi[7]`), a negative variance `Q_ii`
+ (`DZ_STATUS_INVALID_PARAMETER`, `q`) or an overflowing `P⁻` (`DZ_STATUS_OVERFLOW`).
+
+ # Safety
+ `handle` is null or valid; `x_pred` is null or points to `n` doubles, `phi` and `q` to `n²`.
+ */
+DzStatus dz_f64_kalman_predict(DzKalmanF64 *handle,
+                               const double *x_pred,
+                               const double *phi,
+                               const double *q);
+
+/*
+ The update with `m` scalar channels (1 to `DZ_MAX_CHANNELS`), in order, in Joseph form:
+ `residual[i] = m_i − c_i(x̂⁻)`, `h[i n + j] = ∂c_i/∂x_j` at `x̂⁻`, `r[i] > 0` the channel's
+ variance. Sequential scalar updates: equal to the batch update with a diagonal `R`.
+ Refused, the filter unchanged, for a non-finite input, a variance `r_i ≤ 0` or an
+ overflowing result.
+
+ # Safety
+ `handle` is null or valid; `residual` and `r` are null or point to `m` doubles, `h` to
+ `m n`.
+ */
+DzStatus dz_f64_kalman_update(DzKalmanF64 *handle,
+                              uint32_t m,
+                              const double *residual,
+                              const double *h,
+                              const double *r);
+
+/*
+ Writes the estimate `x̂` to `x[0..n]` and its covariance `P` to `p[0..n²]` (row-major);
+ either may be null (not written).
+
+ # Safety
+ `handle` is null or valid; `x` is null or points to `n` writable doubles, `p` to `n²`.
+ */
+DzStatus dz_f64_kalman_state(DzKalmanF64 *handle, double *x, double *p);
+
+/*
+ Restarts at `x̂₀`, `P₀` (of the filter's `n`), checked as `dz_f64_kalman_init` checks
+ them; refused, the filter unchanged, otherwise.
+
+ # Safety
+ `handle` is null or valid; `x0` and `p0` are null or point to `n` and `n²` doubles.
+ */
+DzStatus dz_f64_kalman_reset(DzKalmanF64 *handle, const double *x0, const double *p0);
+
+/*
+ The error of this handle's last failed call in words (as `dz_f64_last_error`).
+
+ # Safety
+ `handle` is null or valid; `buf` is null or points to `len` writable bytes.
+ */
+DzStatus dz_f64_kalman_last_error(DzKalmanF64 *handle, char *buf, size_t len);
 
 #endif  /* DEADZONE_H */
 

@@ -2,7 +2,7 @@
 
 use crate::handle::DzControllerF32;
 use crate::handle::{deadzone, default_config, dhat, init, last_error, set_dhat, step};
-use crate::status::DzStatus;
+use crate::status::{check_ptr, DzStatus};
 use crate::types::{DzConfigF32, DzMeasurementF32, DzStepF32};
 
 /// Fills `*handle` with a controller built from `*config`. On an error the handle is left
@@ -105,4 +105,27 @@ pub unsafe extern "C" fn dz_f32_deadzone(
 #[no_mangle]
 pub extern "C" fn dz_f32_default_config() -> DzConfigF32 {
     default_config::<f32>()
+}
+
+/// `*s = sin x`, `*c = cos x` (`x` in rad) by `libm`'s `sinf` and `cosf`: the functions
+/// the Rust firmware's closed forms use (`embedded/src/arm.rs`), so that the same forms
+/// written in C compute the same bits, on a board without a C math library too. A NaN or
+/// infinite `x` is refused (`DZ_STATUS_NON_FINITE`).
+///
+/// # Safety
+/// `s` and `c` are null or point to writable floats.
+#[no_mangle]
+pub unsafe extern "C" fn dz_f32_sin_cos(x: f32, s: *mut f32, c: *mut f32) -> DzStatus {
+    if let Err(e) = check_ptr(s).and_then(|()| check_ptr(c)) {
+        return e;
+    }
+    if !x.is_finite() {
+        return DzStatus::NonFinite;
+    }
+    // SAFETY: `s` and `c` are non-null, aligned and writable (checked, and the contract).
+    unsafe {
+        s.write(libm::sinf(x));
+        c.write(libm::cosf(x));
+    }
+    DzStatus::Ok
 }

@@ -1,36 +1,15 @@
 //! The controller handle in caller memory, what it holds, and the generic operations on it
 //! behind the `extern "C"` functions.
 
-use core::fmt::Write as _;
 use core::mem::{align_of, size_of};
 
 use deadzone_core::{AnyDegree, Crisp, Deadzone, Error, Mode, WidthEstimator};
 
+use crate::slot::{Held, Slot};
 use crate::status::{check_ptr, DzMode, DzStatus};
 use crate::types::{first, DzConfig, DzMeasurement, DzStep, Scalar};
 use crate::DZ_CONTROLLER_SIZE;
 use crate::DZ_MAX_RHO;
-
-/// A `core::fmt::Write` into a byte buffer that keeps the first `len − 1` bytes and a NUL.
-struct CBuf<'a> {
-    buf: &'a mut [u8],
-    at: usize,
-    truncated: bool,
-}
-
-impl core::fmt::Write for CBuf<'_> {
-    fn write_str(&mut self, s: &str) -> core::fmt::Result {
-        for &b in s.as_bytes() {
-            if self.at + 1 < self.buf.len() {
-                self.buf[self.at] = b;
-                self.at += 1;
-            } else {
-                self.truncated = true;
-            }
-        }
-        Ok(())
-    }
-}
 
 /// An `f32` controller handle: opaque storage in the caller's memory, filled by
 /// `dz_f32_init`. Declare it as a static, global or local variable; copying the bytes
@@ -82,13 +61,12 @@ impl Default for DzControllerF64 {
 /// the sizes, with crisp memberships.
 type Inner<T> = AnyDegree<T, Crisp>;
 
-/// What a handle holds: the tag, the controller (none after an init that failed), and the
-/// error of the last call that failed (cleared by one that succeeds).
-struct State<T> {
-    tag: u64,
-    inner: Option<Inner<T>>,
-    last_error: Option<Error>,
+impl<T: Scalar> Held for Inner<T> {
+    const TAG: u64 = T::TAG;
 }
+
+/// What a handle holds.
+type State<T> = Slot<Inner<T>>;
 
 const _: () = assert!(size_of::<State<f64>>() <= DZ_CONTROLLER_SIZE);
 const _: () = assert!(size_of::<State<f32>>() <= DZ_CONTROLLER_SIZE);
@@ -120,57 +98,13 @@ fn build<T: Scalar>(c: &DzConfig<T>) -> Result<Inner<T>, Error> {
     )
 }
 
-impl<T: Scalar> State<T> {
-    /// The state of an initialized handle, or why not.
-    ///
-    /// # Safety
-    /// `h` is null or points to a handle of `T` (`DZ_CONTROLLER_SIZE` bytes, aligned to 8)
-    /// valid for reads and writes, not aliased during the call.
-    unsafe fn of<'a>(h: *mut u8) -> Result<&'a mut State<T>, DzStatus> {
-        check_ptr(h.cast::<u64>())?;
-        let p = h.cast::<State<T>>();
-        // SAFETY: `h` is non-null, aligned and valid (checked, and the caller's contract);
-        // the storage is at least as large and as aligned as `State<T>` (asserted above),
-        // and its first 8 bytes are plain bytes, so reading the tag is defined whatever the
-        // handle holds.
-        let tag = unsafe { core::ptr::addr_of!((*p).tag).read() };
-        if tag != T::TAG {
-            return Err(DzStatus::NotInitialized);
-        }
-        // SAFETY: only `init` writes this tag, and it writes a whole valid `State<T>` with it.
-        Ok(unsafe { &mut *p })
-    }
-
-    /// The controller of an initialized handle whose init succeeded.
-    fn controller(&mut self) -> Result<&mut Inner<T>, DzStatus> {
-        self.inner.as_mut().ok_or(DzStatus::NotInitialized)
-    }
-
-    /// `status` of a call, recording its error (or clearing the last one on success).
-    fn outcome(&mut self, result: Result<(), Error>) -> DzStatus {
-        match result {
-            Ok(()) => {
-                self.last_error = None;
-                DzStatus::Ok
-            }
-            Err(e) => {
-                self.last_error = Some(e);
-                DzStatus::from(e)
-            }
-        }
-    }
-}
-
 /// # Safety
 /// See `dz_f32_init`.
 pub(crate) unsafe fn init<T: Scalar>(handle: *mut u8, config: *const DzConfig<T>) -> DzStatus {
-    if let Err(s) = check_ptr(handle.cast::<u64>()) {
+    // SAFETY: the caller's contract; a failed init is unusable from here on.
+    if let Err(s) = unsafe { State::<T>::clear(handle) } {
         return s;
     }
-    let p = handle.cast::<State<T>>();
-    // SAFETY: `handle` is non-null, aligned and valid for writes (checked, and the caller's
-    // contract); writing the tag first makes a failed init unusable.
-    unsafe { core::ptr::addr_of_mut!((*p).tag).write(0) };
     if let Err(s) = check_ptr(config) {
         return s;
     }
@@ -200,21 +134,8 @@ pub(crate) unsafe fn init<T: Scalar>(handle: *mut u8, config: *const DzConfig<T>
             build(c).map_err(|e| (DzStatus::from(e), e))
         }
     };
-    // A handle whose init failed holds no controller but its error, for
-    // `dz_*_last_error`; its other calls return `DZ_STATUS_NOT_INITIALIZED`.
-    let (inner, status, last_error) = match built {
-        Ok(inner) => (Some(inner), DzStatus::Ok, None),
-        Err((status, e)) => (None, status, Some(e)),
-    };
-    // SAFETY: `p` is valid for writes of a `State<T>` (size and alignment asserted).
-    unsafe {
-        p.write(State {
-            tag: T::TAG,
-            inner,
-            last_error,
-        })
-    };
-    status
+    // SAFETY: `clear` accepted the handle.
+    unsafe { State::<T>::fill(handle, built) }
 }
 
 /// # Safety
@@ -238,7 +159,7 @@ pub(crate) unsafe fn step<T: Scalar>(
     }
     // SAFETY: `m` is non-null, aligned and valid (checked, and the contract).
     let m = unsafe { &*m };
-    let inner = match st.controller() {
+    let inner = match st.get() {
         Ok(c) => c,
         Err(s) => return s,
     };
@@ -264,7 +185,7 @@ pub(crate) unsafe fn dhat<T: Scalar>(handle: *mut u8, out: *mut T) -> DzStatus {
     if let Err(s) = check_ptr(out) {
         return s;
     }
-    let d = match st.controller() {
+    let d = match st.get() {
         Ok(c) => c.dhat(),
         Err(s) => return s,
     };
@@ -280,15 +201,7 @@ pub(crate) unsafe fn dhat<T: Scalar>(handle: *mut u8, out: *mut T) -> DzStatus {
 /// See `dz_f32_set_dhat`.
 pub(crate) unsafe fn set_dhat<T: Scalar>(handle: *mut u8, d_plus: T, d_minus: T) -> DzStatus {
     // SAFETY: the caller's contract.
-    let st = match unsafe { State::<T>::of(handle) } {
-        Ok(st) => st,
-        Err(s) => return s,
-    };
-    let result = match st.controller() {
-        Ok(c) => c.set_dhat([d_plus, d_minus]),
-        Err(s) => return s,
-    };
-    st.outcome(result)
+    unsafe { State::<T>::with(handle, |c| c.set_dhat([d_plus, d_minus])) }
 }
 
 /// # Safety
@@ -299,34 +212,7 @@ pub(crate) unsafe fn last_error<T: Scalar>(
     len: usize,
 ) -> DzStatus {
     // SAFETY: the caller's contract.
-    let st = match unsafe { State::<T>::of(handle) } {
-        Ok(st) => st,
-        Err(s) => return s,
-    };
-    if buf.is_null() {
-        return DzStatus::NullPointer;
-    }
-    if len == 0 {
-        return DzStatus::Truncated;
-    }
-    // SAFETY: `buf` points to `len` writable bytes (the contract); `u8` and `c_char` have
-    // the same size and alignment.
-    let bytes = unsafe { core::slice::from_raw_parts_mut(buf.cast::<u8>(), len) };
-    let mut w = CBuf {
-        buf: bytes,
-        at: 0,
-        truncated: false,
-    };
-    if let Some(e) = st.last_error {
-        let _ = write!(w, "{e}");
-    }
-    let (at, truncated) = (w.at, w.truncated);
-    bytes[at] = 0;
-    if truncated {
-        DzStatus::Truncated
-    } else {
-        DzStatus::Ok
-    }
+    unsafe { State::<T>::last_error(handle, buf, len) }
 }
 
 /// # Safety

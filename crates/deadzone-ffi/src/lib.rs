@@ -13,6 +13,13 @@
 //!   are refused (`DZ_STATUS_NULL_POINTER`, `DZ_STATUS_MISALIGNED`), a handle that
 //!   `dz_*_init` did not fill is refused (`DZ_STATUS_NOT_INITIALIZED`, by a 64-bit tag), a
 //!   relative degree outside 1 to `DZ_MAX_RHO` is refused (`DZ_STATUS_INVALID_RHO`).
+//! - **Estimators and the drive.** The difference estimator (`dz_*_difference_*`), the
+//!   numerics of a Kalman filter of 1 to `DZ_MAX_STATES` states with the caller's model
+//!   (`dz_*_kalman_*`: predict with the caller's `Φ`, `Q` and predicted state; sequential
+//!   scalar updates in Joseph form) and the drive (`dz_*_drive_*`: saturation and delay) of
+//!   `deadzone-core`, each a handle of its own in caller memory with its own `last_error`;
+//!   and `dz_f32_sin_cos`, the `sinf`/`cosf` Rust firmware uses, for closed forms in C that
+//!   must agree with Rust bit for bit (and for C without a libm).
 //! - **The same arithmetic.** Each call runs `deadzone_core::Controller::<T, R, Crisp>` for
 //!   the configured `R` (the handle holds a `deadzone_core::AnyDegree<T, Crisp>`), so a C
 //!   program computes bit for bit what Rust computes (`tests/ffi.rs`, and the C tests of
@@ -41,16 +48,25 @@ mod status;
 
 mod api_f32;
 mod api_f64;
+mod estimator_f32;
+mod estimator_f64;
+mod estimators;
 mod handle;
+mod slot;
 mod types;
 
 pub use api_f32::{
     dz_f32_deadzone, dz_f32_default_config, dz_f32_dhat, dz_f32_init, dz_f32_last_error,
-    dz_f32_set_dhat, dz_f32_step,
+    dz_f32_set_dhat, dz_f32_sin_cos, dz_f32_step,
 };
 pub use api_f64::{
     dz_f64_deadzone, dz_f64_default_config, dz_f64_dhat, dz_f64_init, dz_f64_last_error,
     dz_f64_set_dhat, dz_f64_step,
+};
+pub use estimator_f32::*;
+pub use estimator_f64::*;
+pub use estimators::{
+    DzDifferenceF32, DzDifferenceF64, DzDriveF32, DzDriveF64, DzKalmanF32, DzKalmanF64,
 };
 pub use handle::{DzControllerF32, DzControllerF64};
 pub use status::{dz_status_str, DzMode, DzStatus};
@@ -66,6 +82,19 @@ const _: () = assert!(DZ_MAX_RHO == deadzone_core::MAX_RELATIVE_DEGREE);
 
 /// Bytes of a controller handle (`DzControllerF32`, `DzControllerF64`).
 pub const DZ_CONTROLLER_SIZE: usize = 512;
+
+/// Bytes of a difference estimator handle (`DzDifferenceF32`, `DzDifferenceF64`).
+pub const DZ_DIFFERENCE_SIZE: usize = 128;
+/// Bytes of a drive handle (`DzDriveF32`, `DzDriveF64`).
+pub const DZ_DRIVE_SIZE: usize = 192;
+/// Bytes of a Kalman filter handle (`DzKalmanF32`, `DzKalmanF64`).
+pub const DZ_KALMAN_SIZE: usize = 704;
+/// The most states of a Kalman filter handle.
+pub const DZ_MAX_STATES: usize = 8;
+/// The most channels of one `dz_*_kalman_update`.
+pub const DZ_MAX_CHANNELS: usize = 8;
+/// The longest delay of a drive, in control periods.
+pub const DZ_MAX_DRIVE_DELAY: usize = 8;
 
 /// The halt loop a bare-metal staticlib needs (feature `panic-handler`). Never reached:
 /// nothing in this crate panics on any input.

@@ -23,12 +23,16 @@ pub enum DzStatus {
     InvalidParameter = 6,
     /// `|α| < α_min`: the linearizing law is singular at this sample.
     SingularAlpha = 7,
-    /// A measurement is NaN or infinite; `dz_*_last_error` names it (`xi[2]`, `alpha`, …).
+    /// A measurement or an input is NaN or infinite; `dz_*_last_error` names it (`xi[2]`,
+    /// `alpha`, `m`, `phi[7]`, …).
     NonFinite = 8,
     /// Finite inputs gave a non-finite `w`, `v`, `σ`, `‖z̃‖` or `d̂`: the step is refused.
     Overflow = 9,
     /// The buffer given to `dz_*_last_error` was too small; it holds a truncated message.
     Truncated = 10,
+    /// A size (`n` states of a Kalman filter, `m` channels of an update) is not in 1 to
+    /// `DZ_MAX_STATES` / `DZ_MAX_CHANNELS`.
+    InvalidSize = 11,
 }
 
 /// How the controller compensates the deadzone (`Mode` of `deadzone-core`).
@@ -64,7 +68,7 @@ impl From<Error> for DzStatus {
 /// `"unknown status"`).
 #[no_mangle]
 pub extern "C" fn dz_status_str(status: i32) -> *const core::ffi::c_char {
-    const ALL: [DzStatus; 11] = [
+    const ALL: [DzStatus; 12] = [
         DzStatus::Ok,
         DzStatus::NullPointer,
         DzStatus::Misaligned,
@@ -76,6 +80,7 @@ pub extern "C" fn dz_status_str(status: i32) -> *const core::ffi::c_char {
         DzStatus::NonFinite,
         DzStatus::Overflow,
         DzStatus::Truncated,
+        DzStatus::InvalidSize,
     ];
     let s: &'static core::ffi::CStr = match ALL.into_iter().find(|s| *s as i32 == status) {
         Some(DzStatus::Ok) => c"ok",
@@ -91,6 +96,7 @@ pub extern "C" fn dz_status_str(status: i32) -> *const core::ffi::c_char {
         Some(DzStatus::NonFinite) => c"a measurement is not finite",
         Some(DzStatus::Overflow) => c"overflow: the step is refused",
         Some(DzStatus::Truncated) => c"message truncated",
+        Some(DzStatus::InvalidSize) => c"n or m must be in 1 to DZ_MAX_STATES or DZ_MAX_CHANNELS",
         None => c"unknown status",
     };
     s.as_ptr()

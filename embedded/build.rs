@@ -1,7 +1,9 @@
-//! Puts `memory.x` where the linker finds it, and the recorded input sequence of the QEMU
-//! target test where `src/bin/replay.rs` includes it: the file named by the environment
-//! variable `DEADZONE_SEQUENCE` (written by `cargo run -p deadzone-ffi --example replay --
-//! record FILE`), or an empty one (the replay then says so and fails).
+//! Puts `memory.x` where the linker finds it, and the recorded sequences of the QEMU target
+//! tests where the replays include them: the files named by the environment variables
+//! `DEADZONE_SEQUENCE` (states, for `src/bin/replay.rs`; written by `cargo run -p
+//! deadzone-ffi --example replay -- record FILE`) and `DEADZONE_COUNTS` (encoder counts, for
+//! `src/bin/replay_counts.rs`; `… -- record-counts FILE`), or empty ones (the replay then
+//! says so and fails).
 use std::{env, fs, path::PathBuf};
 
 fn main() {
@@ -9,15 +11,19 @@ fn main() {
     fs::copy("memory.x", out.join("memory.x")).unwrap();
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rerun-if-changed=memory.x");
-    println!("cargo:rerun-if-env-changed=DEADZONE_SEQUENCE");
-    let seq = out.join("sequence.bin");
-    match env::var_os("DEADZONE_SEQUENCE") {
-        Some(path) => {
-            let path = PathBuf::from(path);
-            println!("cargo:rerun-if-changed={}", path.display());
-            fs::copy(&path, &seq)
-                .unwrap_or_else(|e| panic!("DEADZONE_SEQUENCE={}: {e}", path.display()));
+    for (var, file) in [
+        ("DEADZONE_SEQUENCE", "sequence.bin"),
+        ("DEADZONE_COUNTS", "counts.bin"),
+    ] {
+        println!("cargo:rerun-if-env-changed={var}");
+        let seq = out.join(file);
+        match env::var_os(var) {
+            Some(path) => {
+                let path = PathBuf::from(path);
+                println!("cargo:rerun-if-changed={}", path.display());
+                fs::copy(&path, &seq).unwrap_or_else(|e| panic!("{var}={}: {e}", path.display()));
+            }
+            None => fs::write(&seq, []).unwrap(),
         }
-        None => fs::write(&seq, []).unwrap(),
     }
 }

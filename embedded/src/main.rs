@@ -3,8 +3,12 @@
 //! allocation and no `std`.
 //!
 //! What you change for your machine is marked `BOARD:`:
-//! - [`read_state`]: read your sensors; [`measure`]: compute `ξ = T(x)`, `α(x)`, `β(x)` of
-//!   your plant from them (docs/firmware.md says how to get the formulas);
+//! - [`read_encoders`]: read your encoder counters; `arm::Encoders` turns them into the
+//!   state estimate `x̂` (angles as counted, velocities by the filtered difference of
+//!   `deadzone_core::estimator::Difference`), and `arm::measure` computes `ξ = T(x̂)`,
+//!   `α(x̂)`, `β(x̂)` of the arm: for your plant, its sensors and its forms (in `src/arm.rs`;
+//!   docs/firmware.md says how to get the formulas);
+//! - [`OMEGA_F`], the velocity filter's bandwidth, and [`V_MAX`], the drive's torque limit;
 //! - [`command`]: write the actuator command (a PWM duty, a DAC, a drive's torque register);
 //! - [`CORE_HZ`]: the core clock SysTick counts (16 MHz is the STM32F4's HSI after reset;
 //!   168 MHz once your clock setup runs the PLL);
@@ -23,7 +27,7 @@ use cortex_m::peripheral::{syst::SystClkSource, SYST};
 use cortex_m_rt::{entry, exception};
 use deadzone_core::num_traits::Float;
 use deadzone_core::{
-    Controller, Crisp, Error, Measurement, Mode, ReferenceModel, TickClock, WidthEstimator,
+    Controller, Crisp, Drive, Error, Measurement, Mode, ReferenceModel, TickClock, WidthEstimator,
 };
 use panic_halt as _;
 
@@ -42,56 +46,20 @@ const FAULT_AFTER: u32 = 50;
 static ERRORS: AtomicU32 = AtomicU32::new(0);
 static FAULT: AtomicBool = AtomicBool::new(false);
 
-/// What the plant's sensors give at one control instant.
-pub struct Sample {
-    /// `ξ = T(x) = [θ₁, θ̇₁, θ̈₁, θ⃛₁]` of the arm \[rad, rad/s, rad/s², rad/s³\].
-    pub xi: [f32; 4],
-    /// `α(x) = L_g L_f³ h` \[rad/s⁴ per N m\].
-    pub alpha: f32,
-    /// `β(x) = L_f⁴ h` \[rad/s⁴\].
-    pub beta: f32,
-}
+mod arm;
 
-/// BOARD: read the state `x = [q₁, q̇₁, q₂, q̇₂]` (link angle and velocity, motor angle
-/// and velocity \[rad, rad/s\]) from the encoders. This stub returns the arm at rest.
+/// BOARD: the filter bandwidth `ω_f` \[rad/s\] of the velocity estimates (docs/sensing.md).
+const OMEGA_F: f32 = 100.0;
+/// BOARD: the drive's torque limit `|v| ≤ v_max` \[N m\].
+const V_MAX: f32 = 20.0;
+
+/// BOARD: read the two encoder counters, 16 bits a revolution (the register wraps every
+/// revolution, [`arm::Encoder`] unwraps it): the link's (`x1`) and the motor's (`x3`), in
+/// that order. On an STM32F4 these are two timers in encoder mode (`TIMx->CNT`, the timer's
+/// auto-reload at 65 535). This stub returns the arm at rest.
 #[inline(never)]
-fn read_state(_ticks: u64) -> [f32; 4] {
-    [0.0; 4]
-}
-
-/// The arm's parameters (docs/scenario.md, case `flex`, `b = 0`): `MgL/I`, `k_e/I`, `k_e/J`
-/// \[1/s²\] and `α = k_e/(I J)` \[1/(kg m² s²)\].
-const MGL_I: f32 = 1.0 * 9.8 * 1.0 / 1.5;
-const KE_I: f32 = 10.0 / 1.5;
-const KE_J: f32 = 10.0 / 0.2;
-const KE_IJ: f32 = 10.0 / (1.5 * 0.2);
-
-/// `ξ = T(x)`, `α(x)`, `β(x)` of the flexible-joint arm without damping (relative degree
-/// 4), the closed forms of `deadzone::plant::FlexArm` (tested there against the automatic
-/// Lie derivatives of the engine):
-///
-/// ```text
-/// ξ = [x₁, x₂, −a sin x₁ − kᵢ(x₁ − x₃), −a x₂ cos x₁ − kᵢ(x₂ − x₄)],  a = MgL/I, kᵢ = k_e/I
-/// α = k_e/(I J)
-/// β = a sin x₁ (x₂² + a cos x₁ + kᵢ) + kᵢ (x₁ − x₃)(kᵢ + k_e/J + a cos x₁)
-/// ```
-///
-/// BOARD: for your plant, replace these with its forms (docs/firmware.md).
-#[inline(never)]
-fn measure(ticks: u64) -> Sample {
-    let x = read_state(ticks);
-    let (s, c) = (x[0].sin(), x[0].cos());
-    Sample {
-        xi: [
-            x[0],
-            x[1],
-            -MGL_I * s - KE_I * (x[0] - x[2]),
-            -MGL_I * x[1] * c - KE_I * (x[1] - x[3]),
-        ],
-        alpha: KE_IJ,
-        beta: MGL_I * s * (x[1] * x[1] + MGL_I * c + KE_I)
-            + KE_I * (x[0] - x[2]) * (KE_I + KE_J + MGL_I * c),
-    }
+fn read_encoders() -> (u16, u16) {
+    (0, 0)
 }
 
 /// BOARD: write the torque command `v` \[N m\] to the drive. The deadzone is in the drive:
@@ -114,7 +82,9 @@ fn controller() -> Result<Controller<f32, 4, Crisp>, Error> {
 
 /// Everything the control interrupt keeps between periods.
 struct Loop {
+    encoders: arm::Encoders,
     ctl: Controller<f32, 4, Crisp>,
+    drive: Drive<f32>,
     model: ReferenceModel<f32, 4>,
     zm: [f32; 4],
     clock: TickClock,
@@ -124,7 +94,10 @@ struct Loop {
 impl Loop {
     fn new() -> Result<Self, Error> {
         Ok(Self {
+            encoders: arm::Encoders::new(OMEGA_F, TS)?,
             ctl: controller()?,
+            // The saturation only: the computation delay is the machine's own, not added here.
+            drive: Drive::new(Some(V_MAX), 0)?,
             model: ReferenceModel::new([625.0, 500.0, 150.0, 20.0])?,
             zm: [0.0; 4],
             // (k mod 18 000) T_s ∈ [0, 18 s): the reference's phase time, exact at any k.
@@ -133,10 +106,13 @@ impl Loop {
         })
     }
 
-    /// One control period: measure, step, command, advance the reference model and time.
+    /// One control period: read the encoders, estimate the state, measure, step, command,
+    /// advance the reference model and time.
     fn period(&mut self) {
         let t = self.clock.phase_time(TS);
-        let s = measure(self.clock.ticks());
+        let (link, motor) = read_encoders();
+        let x = self.encoders.estimate(link, motor);
+        let s = arm::measure(&x);
         let m = Measurement {
             xi: s.xi,
             zm: self.zm,
@@ -165,7 +141,7 @@ impl Loop {
                 0.0
             }
         };
-        command(v);
+        command(self.drive.command(v));
         // The reference model sees the phase time and a finite r_d; a refused step (an
         // overflow) keeps its state, like the controller.
         if let Ok(next) = self.model.try_rk4_step(&self.zm, t, TS, r_d) {

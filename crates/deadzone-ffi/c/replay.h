@@ -1,5 +1,6 @@
 /* The replay of the recorded sequence through the C interface, shared by the host C test
-   (host.c) and the C firmware image (firmware/). Formats: tests/common/sequence.rs. */
+   (host.c) and the C firmware image (firmware/). Formats: tests/common/sequence.rs (states,
+   version 1) and tests/common/counts.rs (encoder counts, version 2). */
 #ifndef DEADZONE_REPLAY_H
 #define DEADZONE_REPLAY_H
 #include <stddef.h>
@@ -13,5 +14,11 @@ typedef void (*dz_emit_fn)(const char *text);
    the sequence is malformed or a check of the interface's error handling fails (then it
    prints why). */
 int dz_replay(const uint8_t *seq, size_t len, dz_emit_fn emit);
+
+/* Runs the encoder counts `seq[0..len]` (version 2, tests/common/counts.rs) through the
+   difference estimator, the arm's forms, the controller and the drive: prints
+   "DZCOUNTS N", one line of "v applied u dhat+ dhat- xhat2 xhat4" per step, "END".
+   dz_replay calls it for a sequence of version 2. */
+int dz_replay_counts(const uint8_t *seq, size_t len, dz_emit_fn emit);
 
 #endif

@@ -5,11 +5,18 @@
 //! cargo run -p deadzone-ffi --example replay -- record FILE [STEPS]   # sequence.bin
 //! cargo run -p deadzone-ffi --example replay -- check LABEL OUTPUT    # judge a target's output
 //! cargo run -p deadzone-ffi --example replay -- expected [STEPS]      # what a target must print
+//! cargo run -p deadzone-ffi --example replay -- record-counts FILE [STEPS]   # counts.bin
+//! cargo run -p deadzone-ffi --example replay -- check-counts LABEL OUTPUT
+//! cargo run -p deadzone-ffi --example replay -- expected-counts [STEPS]
 //! ```
 //!
 //! `check` exits 1 unless every `v`, `u`, `d̂` equals the host's `f32` controller bit for
-//! bit and follows the host's `f64` simulation within the single-precision bound.
+//! bit and follows the host's `f64` simulation within the single-precision bound;
+//! `check-counts` the same for the replay of encoder counts (`tests/common/counts.rs`): the
+//! estimator, the arm's forms, the controller and the drive.
 
+#[path = "../tests/common/counts.rs"]
+mod counts;
 #[path = "../tests/common/sequence.rs"]
 mod sequence;
 
@@ -29,6 +36,67 @@ fn main() -> ExitCode {
             std::fs::write(&args[1], rec.to_bytes(n)).expect("write the sequence");
             println!("{}: {n} steps of main/flex_dzcomp (rho = 4), f32", args[1]);
             ExitCode::SUCCESS
+        }
+        Some("record-counts") if args.len() >= 2 => {
+            let rec = counts::record();
+            let n = steps(2);
+            std::fs::write(&args[1], rec.to_bytes(n)).expect("write the counts");
+            println!(
+                "{}: {n} steps of main/flex_dzcomp through two 16-bit encoders (rho = 4), \
+                 counter registers and f32",
+                args[1]
+            );
+            ExitCode::SUCCESS
+        }
+        Some("expected-counts") => {
+            let rec = counts::record();
+            print!("{}", counts::expected_text(&rec, steps(1)));
+            ExitCode::SUCCESS
+        }
+        Some("check-counts") if args.len() == 3 => {
+            let (label, path) = (&args[1], &args[2]);
+            let lines = match std::fs::read_to_string(path)
+                .map_err(|e| format!("cannot read {path}: {e}"))
+                .and_then(|t| counts::parse(&t).map_err(|e| format!("{path}: {e}")))
+            {
+                Ok(l) => l,
+                Err(e) => {
+                    eprintln!("FAILED {label}: {e}");
+                    return ExitCode::FAILURE;
+                }
+            };
+            let v = counts::judge(&counts::record(), &lines);
+            let worst: Vec<String> = v
+                .worst_f64
+                .iter()
+                .zip(counts::NAMES)
+                .map(|((d, k), n)| format!("{n} {d:.1e} (step {k})"))
+                .collect();
+            if v.passed() {
+                println!(
+                    "{label}: {} steps from encoder counts, {} equal the host's f32 path \
+                     (embedded/src/arm.rs) bit for bit; against the host's f64 simulation, \
+                     max |a-b|/(1+|a|): {} (bound {:e})",
+                    v.steps,
+                    counts::NAMES.join(", "),
+                    worst.join(", "),
+                    sequence::F32_BOUND
+                );
+                ExitCode::SUCCESS
+            } else {
+                eprintln!(
+                    "FAILED {label}: {} of {} steps differ from the host's f32 path; \
+                     against f64: {} (bound {:e})",
+                    v.mismatch_count,
+                    v.steps,
+                    worst.join(", "),
+                    sequence::F32_BOUND
+                );
+                for m in &v.mismatches {
+                    eprintln!("  {m}");
+                }
+                ExitCode::FAILURE
+            }
         }
         Some("expected") => {
             let rec = sequence::record();
@@ -85,7 +153,11 @@ fn main() -> ExitCode {
             }
         }
         _ => {
-            eprintln!("usage: replay record FILE [STEPS] | expected [STEPS] | check LABEL OUTPUT");
+            eprintln!(
+                "usage: replay record FILE [STEPS] | expected [STEPS] | check LABEL OUTPUT \
+                 | record-counts FILE [STEPS] | expected-counts [STEPS] \
+                 | check-counts LABEL OUTPUT"
+            );
             ExitCode::from(2)
         }
     }

@@ -410,6 +410,68 @@ typedef struct {
 typedef DzStep_f64 DzStepF64;
 
 /*
+ An `f32` difference estimator (`v_k = a v_{k−1} + (1 − a)(m_k − m_{k−1})/T_s`), filled
+ by `dz_f32_difference_init`: opaque storage in the caller's memory (a static, a global or
+ a local).
+ */
+typedef struct DZ_ALIGNED(8) {
+  /*
+   Private: read and written by the library only.
+   */
+  uint8_t opaque[DZ_DIFFERENCE_SIZE];
+} DzDifferenceF32;
+
+/*
+ An `f32` drive (saturation and delay), filled by `dz_f32_drive_init`.
+ */
+typedef struct DZ_ALIGNED(8) {
+  /*
+   Private: read and written by the library only.
+   */
+  uint8_t opaque[DZ_DRIVE_SIZE];
+} DzDriveF32;
+
+/*
+ An `f32` Kalman filter of 1 to `DZ_MAX_STATES` states, filled by `dz_f32_kalman_init`.
+ */
+typedef struct DZ_ALIGNED(8) {
+  /*
+   Private: read and written by the library only.
+   */
+  uint8_t opaque[DZ_KALMAN_SIZE];
+} DzKalmanF32;
+
+/*
+ An `f64` difference estimator, filled by `dz_f64_difference_init`.
+ */
+typedef struct DZ_ALIGNED(8) {
+  /*
+   Private: read and written by the library only.
+   */
+  uint8_t opaque[DZ_DIFFERENCE_SIZE];
+} DzDifferenceF64;
+
+/*
+ An `f64` drive, filled by `dz_f64_drive_init`.
+ */
+typedef struct DZ_ALIGNED(8) {
+  /*
+   Private: read and written by the library only.
+   */
+  uint8_t opaque[DZ_DRIVE_SIZE];
+} DzDriveF64;
+
+/*
+ An `f64` Kalman filter, filled by `dz_f64_kalman_init`.
+ */
+typedef struct DZ_ALIGNED(8) {
+  /*
+   Private: read and written by the library only.
+   */
+  uint8_t opaque[DZ_KALMAN_SIZE];
+} DzKalmanF64;
+
+/*
  `"ok"`, `"null pointer"`, …: a static, NUL-terminated description of a status code
  (a `DzStatus`; an int, so that any value C passes is defined: unknown ones give
  `"unknown status"`).

@@ -21,15 +21,10 @@ const _: () = assert!(DZ_MAX_STATES == MAX_KALMAN_STATES);
 const _: () = assert!(DZ_MAX_CHANNELS == MAX_KALMAN_CHANNELS);
 const _: () = assert!(DZ_MAX_DRIVE_DELAY == deadzone_core::MAX_DRIVE_DELAY);
 
+/// The constructor, the tag and the size checks of a handle type (written out above, where
+/// cbindgen reads it).
 macro_rules! handle {
-    ($(#[$doc:meta])* $name:ident, $size:ident, $object:ty, $tag:expr) => {
-        $(#[$doc])*
-        #[repr(C, align(8))]
-        pub struct $name {
-            /// Private: read and written by the library only.
-            pub opaque: [u8; $size],
-        }
-
+    ($name:ident, $size:ident, $object:ty, $tag:expr) => {
         impl $name {
             /// An empty (not initialized) handle, for Rust callers and tests.
             pub const fn new() -> Self {
@@ -52,30 +47,75 @@ macro_rules! handle {
     };
 }
 
+/// An `f32` difference estimator (`v_k = a v_{k−1} + (1 − a)(m_k − m_{k−1})/T_s`), filled
+/// by `dz_f32_difference_init`: opaque storage in the caller's memory (a static, a global or
+/// a local).
+#[repr(C, align(8))]
+pub struct DzDifferenceF32 {
+    /// Private: read and written by the library only.
+    pub opaque: [u8; DZ_DIFFERENCE_SIZE],
+}
+
+/// An `f64` difference estimator, filled by `dz_f64_difference_init`.
+#[repr(C, align(8))]
+pub struct DzDifferenceF64 {
+    /// Private: read and written by the library only.
+    pub opaque: [u8; DZ_DIFFERENCE_SIZE],
+}
+
+/// An `f32` drive (saturation and delay), filled by `dz_f32_drive_init`.
+#[repr(C, align(8))]
+pub struct DzDriveF32 {
+    /// Private: read and written by the library only.
+    pub opaque: [u8; DZ_DRIVE_SIZE],
+}
+
+/// An `f64` drive, filled by `dz_f64_drive_init`.
+#[repr(C, align(8))]
+pub struct DzDriveF64 {
+    /// Private: read and written by the library only.
+    pub opaque: [u8; DZ_DRIVE_SIZE],
+}
+
+/// An `f32` Kalman filter of 1 to `DZ_MAX_STATES` states, filled by `dz_f32_kalman_init`.
+#[repr(C, align(8))]
+pub struct DzKalmanF32 {
+    /// Private: read and written by the library only.
+    pub opaque: [u8; DZ_KALMAN_SIZE],
+}
+
+/// An `f64` Kalman filter, filled by `dz_f64_kalman_init`.
+#[repr(C, align(8))]
+pub struct DzKalmanF64 {
+    /// Private: read and written by the library only.
+    pub opaque: [u8; DZ_KALMAN_SIZE],
+}
+
 handle!(
-    /// An `f32` difference estimator (`v_k = a v_{k−1} + (1 − a)(m_k − m_{k−1})/T_s`), filled
-    /// by `dz_f32_difference_init`; opaque, in the caller's memory.
-    DzDifferenceF32, DZ_DIFFERENCE_SIZE, Difference<f32>, 0x445A_4446_0000_0020
+    DzDifferenceF32,
+    DZ_DIFFERENCE_SIZE,
+    Difference<f32>,
+    0x445A_4446_0000_0020
 );
 handle!(
-    /// An `f64` difference estimator, filled by `dz_f64_difference_init`.
-    DzDifferenceF64, DZ_DIFFERENCE_SIZE, Difference<f64>, 0x445A_4446_0000_0040
+    DzDifferenceF64,
+    DZ_DIFFERENCE_SIZE,
+    Difference<f64>,
+    0x445A_4446_0000_0040
+);
+handle!(DzDriveF32, DZ_DRIVE_SIZE, Drive<f32>, 0x445A_4452_0000_0020);
+handle!(DzDriveF64, DZ_DRIVE_SIZE, Drive<f64>, 0x445A_4452_0000_0040);
+handle!(
+    DzKalmanF32,
+    DZ_KALMAN_SIZE,
+    AnyKalman<f32>,
+    0x445A_4B46_0000_0020
 );
 handle!(
-    /// An `f32` drive (saturation and delay), filled by `dz_f32_drive_init`.
-    DzDriveF32, DZ_DRIVE_SIZE, Drive<f32>, 0x445A_4452_0000_0020
-);
-handle!(
-    /// An `f64` drive, filled by `dz_f64_drive_init`.
-    DzDriveF64, DZ_DRIVE_SIZE, Drive<f64>, 0x445A_4452_0000_0040
-);
-handle!(
-    /// An `f32` Kalman filter of 1 to `DZ_MAX_STATES` states, filled by `dz_f32_kalman_init`.
-    DzKalmanF32, DZ_KALMAN_SIZE, AnyKalman<f32>, 0x445A_4B46_0000_0020
-);
-handle!(
-    /// An `f64` Kalman filter, filled by `dz_f64_kalman_init`.
-    DzKalmanF64, DZ_KALMAN_SIZE, AnyKalman<f64>, 0x445A_4B46_0000_0040
+    DzKalmanF64,
+    DZ_KALMAN_SIZE,
+    AnyKalman<f64>,
+    0x445A_4B46_0000_0040
 );
 
 /// `Err` unless `p` is null or aligned (an optional output).

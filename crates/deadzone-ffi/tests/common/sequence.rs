@@ -51,23 +51,25 @@ pub struct Recording {
     pub measurements: Vec<Measurement<f64, RHO>>,
 }
 
-/// Runs `main`'s `flex_dzcomp` on the host and reconstructs the controller's inputs: `ξ`,
-/// `α`, `β` from the recorded states through the same normal form, `z_m` by the same RK4
-/// of the reference model, `r_d` from the same sine. (`tests/replay.rs` checks that the
-/// host's `f64` controller on them gives the trajectory's `v` and `d̂` bit for bit.)
-pub fn record() -> Recording {
-    let spec = Scenario::main()
+/// `main`'s `flex_dzcomp` run, resolved (`counts.rs` adds sensors to it).
+pub fn flex_dzcomp(scenario: Scenario) -> RunSpec {
+    scenario
         .runs()
-        .expect("the main scenario resolves")
+        .expect("the scenario resolves")
         .into_iter()
         .find(|s| {
             s.case() == "flex"
                 && s.condition == Condition::Dzcomp
                 && s.design.compensator.kind == CompensatorKind::Adaptive
         })
-        .expect("main has flex_dzcomp");
+        .expect("the scenario has flex_dzcomp")
+}
+
+/// The run on the host, the arm it ran, and at each control instant the reference model's
+/// state `z_m` (by the same RK4 as the simulator) and `r_d` (the same sine).
+pub fn simulate(spec: &RunSpec) -> (Trajectory, FlexArm, Vec<([f64; RHO], f64)>) {
     let outcome = execute(
-        &spec,
+        spec,
         deadzone::recording::Recording::default(),
         &RunOptions::default(),
     )
@@ -87,22 +89,39 @@ pub fn record() -> Recording {
     let sine = spec.reference();
     let h = spec.experiment.ts / spec.experiment.substeps as f64;
     let mut zm: [f64; RHO] = spec.design.zm0.clone().try_into().unwrap();
-    let mut measurements = Vec::with_capacity(traj.len());
+    let mut reference = Vec::with_capacity(traj.len());
     for k in 0..traj.len() {
-        let x: [f64; 4] = core::array::from_fn(|i| traj.x[i][k]);
-        let nf = Linearization::<4, RHO>::normal_form(&arm, &x);
         let t = k as f64 * spec.experiment.ts;
-        measurements.push(Measurement {
-            xi: nf.xi,
-            zm,
-            alpha: nf.alpha,
-            beta: nf.beta,
-            r_d: sine.r_d(t),
-        });
+        reference.push((zm, sine.r_d(t)));
         for j in 0..spec.experiment.substeps {
             zm = model.rk4_step(&zm, t + j as f64 * h, h, |t| sine.r_d(t));
         }
     }
+    (traj, arm, reference)
+}
+
+/// Runs `main`'s `flex_dzcomp` on the host and reconstructs the controller's inputs: `ξ`,
+/// `α`, `β` from the recorded states through the same normal form, `z_m` by the same RK4
+/// of the reference model, `r_d` from the same sine. (`tests/replay.rs` checks that the
+/// host's `f64` controller on them gives the trajectory's `v` and `d̂` bit for bit.)
+pub fn record() -> Recording {
+    let spec = flex_dzcomp(Scenario::main());
+    let (traj, arm, reference) = simulate(&spec);
+    let measurements = reference
+        .iter()
+        .enumerate()
+        .map(|(k, &(zm, r_d))| {
+            let x: [f64; 4] = core::array::from_fn(|i| traj.x[i][k]);
+            let nf = Linearization::<4, RHO>::normal_form(&arm, &x);
+            Measurement {
+                xi: nf.xi,
+                zm,
+                alpha: nf.alpha,
+                beta: nf.beta,
+                r_d,
+            }
+        })
+        .collect();
     Recording {
         spec,
         trajectory: traj,
@@ -123,20 +142,57 @@ pub struct Params {
     pub pb: [f32; RHO],
 }
 
+/// The controller parameters of a run in `f32`.
+pub fn params_of(s: &RunSpec) -> Params {
+    assert!(s.design.d_max.is_none(), "main has no bounds on d̂");
+    Params {
+        ts: s.experiment.ts as f32,
+        alpha_min: s.design.alpha_min as f32,
+        gamma: [s.design.gamma as f32; 2],
+        k_e: s.design.k_e as f32,
+        dhat0: s.dhat0().map(|v| v as f32),
+        d: s.d().map(|v| v as f32),
+        f: core::array::from_fn(|i| s.design.f[i] as f32),
+        pb: core::array::from_fn(|i| s.design.pb[i] as f32),
+    }
+}
+
+impl Params {
+    /// The header's parameter words after the 4 of magic, version, steps and `ρ`.
+    pub fn words(&self) -> Vec<u32> {
+        [
+            self.ts,
+            self.alpha_min,
+            self.gamma[0],
+            self.gamma[1],
+            self.k_e,
+            self.dhat0[0],
+            self.dhat0[1],
+            self.d[0],
+            self.d[1],
+        ]
+        .into_iter()
+        .chain(self.f)
+        .chain(self.pb)
+        .map(f32::to_bits)
+        .collect()
+    }
+
+    /// The `f32` controller of these parameters.
+    pub fn controller(&self) -> Controller<f32, RHO> {
+        let est = WidthEstimator::new(self.gamma, self.k_e).unwrap();
+        Controller::<f32, RHO>::builder(self.f, self.pb)
+            .mode(Mode::Adaptive(est))
+            .dhat0(self.dhat0)
+            .alpha_min(self.alpha_min)
+            .build()
+            .unwrap()
+    }
+}
+
 impl Recording {
     pub fn params(&self) -> Params {
-        let s = &self.spec;
-        assert!(s.design.d_max.is_none(), "main has no bounds on d̂");
-        Params {
-            ts: s.experiment.ts as f32,
-            alpha_min: s.design.alpha_min as f32,
-            gamma: [s.design.gamma as f32; 2],
-            k_e: s.design.k_e as f32,
-            dhat0: s.dhat0().map(|v| v as f32),
-            d: s.d().map(|v| v as f32),
-            f: core::array::from_fn(|i| s.design.f[i] as f32),
-            pb: core::array::from_fn(|i| s.design.pb[i] as f32),
-        }
+        params_of(&self.spec)
     }
 
     /// The first `steps` measurements in `f32`.
@@ -160,23 +216,9 @@ impl Recording {
             "at most {} steps",
             self.measurements.len() - 1
         );
-        let p = self.params();
         let mut words: Vec<u32> = vec![MAGIC, 1, steps as u32, RHO as u32];
+        words.extend(self.params().words());
         let mut put = |v: f32| words.push(v.to_bits());
-        for v in [
-            p.ts,
-            p.alpha_min,
-            p.gamma[0],
-            p.gamma[1],
-            p.k_e,
-            p.dhat0[0],
-            p.dhat0[1],
-            p.d[0],
-            p.d[1],
-        ] {
-            put(v);
-        }
-        p.f.into_iter().chain(p.pb).for_each(&mut put);
         for m in self.measurements_f32(steps) {
             m.xi.into_iter()
                 .chain(m.zm)
@@ -199,13 +241,7 @@ pub struct Out<T> {
 /// a target must reproduce bit for bit.
 pub fn host_f32(rec: &Recording, steps: usize) -> Vec<Result<Out<f32>, deadzone_core::Error>> {
     let p = rec.params();
-    let est = WidthEstimator::new(p.gamma, p.k_e).unwrap();
-    let mut ctl = Controller::<f32, RHO>::builder(p.f, p.pb)
-        .mode(Mode::Adaptive(est))
-        .dhat0(p.dhat0)
-        .alpha_min(p.alpha_min)
-        .build()
-        .unwrap();
+    let mut ctl = p.controller();
     let dz = Deadzone::new(p.d[0], p.d[1]).unwrap();
     rec.measurements_f32(steps)
         .iter()

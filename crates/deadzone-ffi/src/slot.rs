@@ -15,7 +15,9 @@ pub(crate) trait Held: Sized {
     const TAG: u64;
 }
 
-/// The contents of a handle of `X`.
+/// The contents of a handle of `X`. `repr(C)`: the tag is the first 8 bytes of every handle,
+/// whatever it holds, so a handle of one type is never taken for another.
+#[repr(C)]
 pub(crate) struct Slot<X> {
     tag: u64,
     inner: Option<X>,
@@ -54,7 +56,7 @@ impl<X: Held> Slot<X> {
         check_ptr(h.cast::<u64>())?;
         let p = h.cast::<Self>();
         // SAFETY: `h` is non-null, aligned and valid (checked, and the caller's contract);
-        // its first 8 bytes are plain bytes, so reading the tag is defined whatever the
+        // the tag is its first 8 bytes, plain bytes, so reading it is defined whatever the
         // handle holds.
         let tag = unsafe { core::ptr::addr_of!((*p).tag).read() };
         if tag != X::TAG {

@@ -10,7 +10,9 @@ The library behind the ``deadzone`` command, with numpy arrays in and out:
   return :class:`Table` s (rows as dicts, ``to_numpy()``, ``to_pandas()``), in memory or
   written to the study folder as the CLI writes it;
 * :class:`Controller` is the core's discrete controller, stepped one control period at a time
-  for a user's own simulation loop or a lab rig;
+  for a user's own simulation loop or a lab rig; :class:`Difference`, :class:`Kalman` and
+  :class:`Drive` are the core's estimators and drive, stepped the same way (the scenario's
+  ``sensors``, ``actuator`` and ``estimator`` tables run them inside :func:`run`);
 * :mod:`deadzone.control` (optional, needs python-control) wraps the compensated controller
   as a discrete ``NonlinearIOSystem``.
 
@@ -32,13 +34,16 @@ from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _native
-from ._native import Controller, Step
+from ._native import Controller, Difference, Drive, Kalman, Step
 
 __all__ = [
     "Analyses",
     "Analysis",
     "Comparison",
     "Controller",
+    "Difference",
+    "Drive",
+    "Kalman",
     "Run",
     "Runs",
     "Step",

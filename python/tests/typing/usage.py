@@ -24,6 +24,13 @@ def use() -> None:
     s: deadzone.Step = c.step([0.0, 0.0], [0.0, 0.0], alpha=2.0, beta=-1.0, r_d=1.0, ts=1e-3)
     v: float = s.v
     rho: int = c.rho
+    vel: float = deadzone.Difference(100.0, 1e-3).update(0.5)
+    applied: float = deadzone.Drive(v_max=5.0, delay=1).command(v)
+    kf = deadzone.Kalman([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]])
+    kf.predict([0.0, 0.0], [[1.0, 1e-3], [0.0, 1.0]], [[0.0, 0.0], [0.0, 1e-6]])
+    kf.update([0.1], [[1.0, 0.0]], [1e-4])
+    x_hat: List[float] = kf.state
+    p_hat: List[List[float]] = kf.covariance
 
     a: deadzone.Analyses = deadzone.analyze("flex", points=np.zeros((3, 4)))
     first: deadzone.Analysis = a["flex"]

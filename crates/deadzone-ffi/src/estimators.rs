@@ -213,6 +213,7 @@ where
     // SAFETY: the caller's contract.
     let slot = tri!(unsafe { Slot::<Difference<T>>::of(h) });
     let d = tri!(slot.get());
+    // SAFETY: `v` is null or points to a writable scalar (the contract).
     let out = tri!(unsafe { output(v, 1) });
     out[0] = d.velocity();
     DzStatus::Ok

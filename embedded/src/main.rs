@@ -31,6 +31,8 @@ use deadzone_core::{
 };
 use panic_halt as _;
 
+mod arm;
+
 /// BOARD: the core clock that SysTick counts \[Hz\].
 const CORE_HZ: u32 = 16_000_000;
 /// The control period `T_s` \[s\] (1 kHz) and the same in SysTick counts.
@@ -45,8 +47,6 @@ const FAULT_AFTER: u32 = 50;
 /// fieldbus reads.
 static ERRORS: AtomicU32 = AtomicU32::new(0);
 static FAULT: AtomicBool = AtomicBool::new(false);
-
-mod arm;
 
 /// BOARD: the filter bandwidth `ω_f` \[rad/s\] of the velocity estimates (docs/sensing.md).
 const OMEGA_F: f32 = 100.0;

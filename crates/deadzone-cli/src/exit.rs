@@ -1,6 +1,6 @@
 //! The exit codes and the report of an error.
 
-/// The exit codes, listed after `--help` (and in the README's "Exit codes").
+/// The exit codes, listed after `--help` (and in docs/outputs.md, "Exit codes").
 pub(crate) const EXIT_CODES: &str = "\
 Exit codes:
   0  success

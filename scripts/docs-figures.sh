@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates the figures the README shows (docs/*.png) from the commands the README lists.
+# Regenerates the figures the README and docs show (docs/*.png) from the commands they list.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=target/docs-figures
@@ -22,4 +22,6 @@ cp "$out/sweep_model_error/sweep/profile_flexdamp_dzcomp.png" docs/sweep_model_e
 cp "$out/sweep_model_error/sweep/sweep_rms_last20_flex_log.png" docs/modes_flex.png
 "$bin" run examples/two_tank.toml --out "$out" > /dev/null
 cp "$out/two_tank/two_tank.png" docs/two_tank.png
+"$bin" sweep examples/sweep_resolution.toml --out "$out" > /dev/null
+cp "$out/sweep_resolution/sweep/sweep_rms_last20_flex_log.png" docs/sweep_resolution_flex.png
 echo "updated docs/*.png"

@@ -238,26 +238,20 @@ where
                 ts,
                 substeps: spec.experiment.substeps,
             };
-            if !estimated.is_empty() {
-                let model = JointModel::new(&spec.nominal_plant().text_model(), estimated)?;
-                return Ok(Some(Measured::new(
-                    lin,
-                    sensors,
-                    StateEstimator::Model(joint(model, functions, &s.channels, &settings)?),
-                    s.drive()?,
-                )));
-            }
-            let params = (*param_rel > 0.0)
-                .then(|| ParamModel::new(&spec.nominal_plant().text_model(), None))
-                .transpose()?;
-            StateEstimator::Model(kalman(
-                nominal,
-                functions,
-                &s.channels,
-                params,
-                &settings,
-                rho,
-            )?)
+            let text = spec.nominal_plant().text_model();
+            StateEstimator::Model(if estimated.is_empty() {
+                let params = (*param_rel > 0.0)
+                    .then(|| ParamModel::new(&text, None))
+                    .transpose()?;
+                kalman(nominal, functions, &s.channels, params, &settings, rho)?
+            } else {
+                joint(
+                    JointModel::new(&text, estimated)?,
+                    functions,
+                    &s.channels,
+                    &settings,
+                )?
+            })
         }
         Estimator::HighGain {
             epsilon,
@@ -300,12 +294,12 @@ fn kalman<'a, Q: ControlAffine<N>, const N: usize>(
 }
 
 /// The joint Kalman filter of `[x; θ]` ([`JointModel`]) for a plant of `N` states (in an
-/// array of `N`): the sizes chosen here, a joint state of at most 7 entries (the arm and the
+/// array of `N`), of a size chosen here: a joint state of at most 7 entries (the arm and the
 /// three parameters of its link), 9 (the arm and its five uncertain parameters) or
-/// [`MAX_JOINT_STATES`]; the entries past the plant's and the parameters stay 0 (inert). The estimated parameters start at
-/// their nominal values with standard deviation `param_rel · |θ̄|` (so a parameter of
-/// nominal 0, the undamped arm's `b`, stays 0), and are constants of the model (no process
-/// noise).
+/// [`MAX_JOINT_STATES`]; the entries past the plant's and the parameters stay 0 (inert).
+/// The estimated parameters start at their nominal values with standard deviation
+/// `param_rel · |θ̄|` (so a parameter of nominal 0, the undamped arm's `b`, stays 0), and
+/// are constants of the model (no process noise).
 fn joint<'a, const N: usize>(
     model: JointModel,
     functions: ChannelFunctions,

@@ -1,6 +1,7 @@
 //! The extended Kalman filter of `[estimator] kind = "ekf"` (docs/sensing.md, "The extended
-//! Kalman filter"): the nominal plant model with an input disturbance state, its Jacobians
-//! exact by dual numbers, the numerics of [`deadzone_core::estimator::Kalman`].
+//! Kalman filter"): the nominal plant model (or the plant with parameters as states,
+//! [`super::joint`]) with an input disturbance state, its Jacobians exact by dual numbers,
+//! the numerics of [`deadzone_core::estimator::Kalman`].
 
 use deadzone_core::estimator::Kalman;
 use deadzone_core::rk4::rk4_step;
@@ -94,7 +95,8 @@ pub struct Ekf<Q, const N: usize, const E: usize> {
 }
 
 impl<Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<Q, N, E> {
-    /// The filter on `model` (the nominal plant) with the controller's model of the
+    /// The filter on `model` (the nominal plant, or the plant with parameters as states of
+    /// [`JointModel`](super::JointModel)) with the controller's model of the
     /// channels (`functions`, over the nominal parameters) and their settings `channels`.
     /// `E` must be `N + 1`.
     pub fn new(

@@ -72,3 +72,4 @@ pub mod sensing;
 pub mod signals;
 #[cfg(feature = "scenario-files")]
 pub mod study;
+pub mod theorem;

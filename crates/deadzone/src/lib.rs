@@ -41,6 +41,7 @@ pub use deadzone_core as core;
 pub mod acceptance;
 pub mod design;
 pub mod format;
+pub mod guarantee;
 pub mod metrics;
 pub mod plant;
 pub mod recording;

@@ -5,10 +5,13 @@
 //!
 //! Layout: `DIR/<scenario>/<case>_<condition>.{csv,json}`, `DIR/<scenario>/<case>.{png,svg}`,
 //! `DIR/<scenario>/<case>_zoom.{png,svg}`, `DIR/<scenario>/metrics.md`,
-//! `DIR/<scenario>/scenario.toml` (the scenario as run).
+//! `DIR/<scenario>/scenario.toml` (the scenario as run), and beside Theorem 1's bound
+//! (docs/theorem.md) `DIR/<scenario>/theorem.md` and, per run of the adaptive compensator,
+//! `DIR/<scenario>/<case>_<condition>_theorem.{png,svg}`.
 
 use std::path::{Path, PathBuf};
 
+use crate::guarantee::{figure::theorem_figure, Guarantee};
 use crate::output::{
     csv::{save_csv, stride as csv_stride},
     remove_stale_temps, write_atomic, OutputError,
@@ -67,13 +70,66 @@ fn write_scenario_file(dir: &Path, scenario: &Scenario) -> Result<PathBuf, Outpu
     write_atomic(&dir.join(name), text.as_bytes())
 }
 
+/// The Markdown table of the runs of `outcomes` beside Theorem 1's bound of their case in
+/// `g` (docs/theorem.md §5; 4 significant digits, `-` where the theorem does not cover the
+/// run).
+pub fn theorem_table(outcomes: &[RunOutcome], g: &[Guarantee]) -> String {
+    let mut s = String::from(
+        "| scenario | case | condition | B_z | B_d | after t [s] | max abs z~ after | max abs z~ / B_z | B_z sampled | max abs d~ after | V(0) | V last | within B_z |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let opt =
+        |v: Option<crate::output::Real>| v.map_or("-".to_string(), |v| format!("{:.3e}", v.0));
+    for o in outcomes {
+        let Some(t) = o.theorem_beside(g) else {
+            continue;
+        };
+        let within = match (t.within, t.within_sampled) {
+            (Some(true), _) => "yes",
+            (Some(false), Some(true)) => "sampled bound only",
+            (Some(false), _) => "NO",
+            (None, _) => "-",
+        };
+        s += &format!(
+            "| {} | {} | {} | {} | {} | {} | {:.3e} | {} | {} | {:.3e} | {:.3e} | {:.3e} | {within} |\n",
+            o.spec.scenario,
+            o.spec.case(),
+            o.spec.condition.name(),
+            opt(t.b_z),
+            opt(t.b_d),
+            crate::format::time(t.t_after.0),
+            t.z_max_after.0,
+            opt(t.ratio),
+            opt(t.b_z_sampled),
+            t.d_max_after.0,
+            t.v0.0,
+            t.v_last.0,
+        );
+    }
+    s
+}
+
 /// Writes every output of one scenario's `outcomes` under `dir/<scenario name>/` and returns
-/// the files written. Every file is written atomically; first, the temporary files a killed
-/// process left in that folder are removed ([`remove_stale_temps`]).
+/// the files written ([`write_scenario_with`] the scenario's own [`Scenario::guarantees`],
+/// none where they cannot be computed).
 pub fn write_scenario(
     dir: &Path,
     scenario: &Scenario,
     outcomes: &[RunOutcome],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let g = scenario.guarantees().unwrap_or_default();
+    write_scenario_with(dir, scenario, outcomes, &g)
+}
+
+/// Writes every output of one scenario's `outcomes` under `dir/<scenario name>/`, beside the
+/// guarantees `g` of its cases, and returns the files written. Every file is written
+/// atomically; first, the temporary files a killed process left in that folder are removed
+/// ([`remove_stale_temps`]).
+pub fn write_scenario_with(
+    dir: &Path,
+    scenario: &Scenario,
+    outcomes: &[RunOutcome],
+    g: &[Guarantee],
 ) -> Result<Vec<PathBuf>, OutputError> {
     let dir = dir.join(&scenario.name);
     // What a run killed while it wrote into this folder left (see `remove_stale_temps`).
@@ -98,11 +154,16 @@ pub fn write_scenario(
             ]
         })
         .collect();
+    jobs.extend(outcomes.iter().map(WriteJob::Theorem));
     let figure_jobs = jobs.len();
     jobs.extend(outcomes.iter().map(WriteJob::Run));
     let mut written = crate::parallel::map(&jobs, |job| match job {
         WriteJob::Figure(figure) => figure.draw(&dir, &scenario.name),
-        WriteJob::Run(o) => write_run(&dir, o, scenario.output.csv_rows),
+        WriteJob::Theorem(o) => match o.theorem_beside(g) {
+            Some(t) => theorem_figure(&dir, &o.spec, &o.trajectory, &t),
+            None => Ok(Vec::new()),
+        },
+        WriteJob::Run(o) => write_run(&dir, o, scenario.output.csv_rows, g),
     });
     // The files of the runs, then those of the figures.
     let runs = written.split_off(figure_jobs);
@@ -113,21 +174,33 @@ pub fn write_scenario(
         &dir.join("metrics.md"),
         metrics_table(outcomes).as_bytes(),
     )?);
+    files.push(write_atomic(
+        &dir.join("theorem.md"),
+        theorem_table(outcomes, g).as_bytes(),
+    )?);
     Ok(files)
 }
 
 /// One job of [`write_scenario`]: a figure, or the CSV and JSON of a run.
 enum WriteJob<'a> {
     Figure(FigureJob<'a>),
+    /// The figure of a run beside Theorem 1's radii.
+    Theorem(&'a RunOutcome),
     Run(&'a RunOutcome),
 }
 
 /// Writes `<stem>.csv` (about `csv_rows` rows, [`save_run_csv`]) and `<stem>.json` (the
-/// run's report) of the outcome `o` under `dir`.
-fn write_run(dir: &Path, o: &RunOutcome, csv_rows: usize) -> Result<Vec<PathBuf>, OutputError> {
+/// run's report, with its measurement beside the guarantees `g`) of the outcome `o` under
+/// `dir`.
+fn write_run(
+    dir: &Path,
+    o: &RunOutcome,
+    csv_rows: usize,
+    g: &[Guarantee],
+) -> Result<Vec<PathBuf>, OutputError> {
     let stem = o.spec.stem();
     let csv = save_run_csv(&dir.join(format!("{stem}.csv")), o, csv_rows)?;
-    let json = serde_json::to_string_pretty(&o.report()).expect("reports serialize");
+    let json = serde_json::to_string_pretty(&o.report_with(g)).expect("reports serialize");
     let json = write_atomic(&dir.join(format!("{stem}.json")), json.as_bytes())?;
     Ok(vec![csv, json])
 }

@@ -4,6 +4,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use deadzone::analysis::AnalysisJson;
+use deadzone::guarantee::GuaranteeJson;
 use deadzone::scenario::Scenario;
 
 use super::{load, to_stdout};
@@ -27,15 +28,30 @@ pub(crate) fn analyze(plant: String, along_trajectory: bool, json: bool) -> Resu
         scenario.analyze()
     }
     .with_context(|| format!("cannot analyse {plant}"))?;
+    // Theorem 1's bound for each plant's design over the same region (docs/theorem.md).
+    let guarantees = scenario
+        .guarantees_of(&reports)
+        .with_context(|| format!("cannot compute Theorem 1's bound for {plant}"))?;
+    let theorem = |name: &str| guarantees.iter().find(|g| g.plant == name);
     if json {
-        let all: Vec<AnalysisJson> = (reports.iter())
-            .map(|(name, a)| AnalysisJson::of(name, a))
-            .collect();
+        let mut all = Vec::new();
+        for (name, a) in &reports {
+            let mut v =
+                serde_json::to_value(AnalysisJson::of(name, a)).context("cannot write the JSON")?;
+            v["theorem"] = match theorem(name) {
+                Some(g) => {
+                    serde_json::to_value(GuaranteeJson::from(g)).context("cannot write the JSON")?
+                }
+                None => serde_json::Value::Null,
+            };
+            all.push(v);
+        }
         let text = serde_json::to_string_pretty(&all).context("cannot write the JSON")?;
         to_stdout(&format!("{text}\n"));
     } else {
         for (name, a) in &reports {
-            to_stdout(&format!("== {name}\n{a}\n\n"));
+            let g = theorem(name).map_or(String::new(), |g| format!("\n{g}"));
+            to_stdout(&format!("== {name}\n{a}{g}\n\n"));
         }
     }
     let verdicts: Vec<(String, String)> = (reports.iter())

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use deadzone::output::OutputError;
 use deadzone::recording::{NpyStreams, Recording};
-use deadzone::report::{metrics_table, write_scenario};
+use deadzone::report::{metrics_table, theorem_table, write_scenario_with};
 use deadzone::run::{execute_all, RunError, RunOptions};
 use deadzone::run_folder::RunFolder;
 use deadzone::scenario::RunSpec;
@@ -85,7 +85,9 @@ pub(crate) fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
         let rest = outcomes.split_off(runs.len());
         let these = std::mem::replace(&mut outcomes, rest);
         bar.set_message(format!("writing {}", s.name));
-        let files = write_scenario(folder.root(), s, &these)
+        // Theorem 1's bound of each case (none where the analysis cannot give it).
+        let guarantees = s.guarantees().unwrap_or_default();
+        let files = write_scenario_with(folder.root(), s, &these, &guarantees)
             .with_context(|| format!("writing the outputs of scenario {:?}", s.name))?;
         folder
             .commit()
@@ -127,6 +129,15 @@ pub(crate) fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
             }
         }
         tables += &metrics_table(&these);
+        if these
+            .iter()
+            .any(|o| deadzone::guarantee::run::covered(&o.spec))
+        {
+            for g in &guarantees {
+                tables += &format!("\n{} {}: {g}\n", s.name, g.plant);
+            }
+            tables += &format!("\n{}", theorem_table(&these, &guarantees));
+        }
         // The main scenario, however it is linearized, is checked against docs/scenario.md.
         let mut plain = s.clone();
         plain.design.linearization = LinearizationKind::Auto;

@@ -7,10 +7,13 @@
 //!   ([`Decimated`]: the instants `k = 0, m, 2m, …` and the last one, `m = 1` while the run
 //!   has at most `LIMIT` instants, else `m = ⌈(N + 1)/(LIMIT − 1)⌉`);
 //! - optionally every instant as `.npy` files streamed to disk as the run goes
-//!   ([`NpyStreams`]).
+//!   ([`NpyStreams`]);
+//! - optionally `‖z̃‖`, `‖d̃‖`, `V` of every instant beside Theorem 1's bound
+//!   ([`TheoremMonitor`], its largest values per block of the horizon).
 //!
 //! Memory: at most `LIMIT` rows of `n + ρ + 8` numbers, plus the last 20 % of the errors for
-//! the metrics (8 bytes a planned step; see [`OnlineMetrics`]), whatever the horizon.
+//! the metrics (8 bytes a planned step; see [`OnlineMetrics`]) and the theorem's
+//! [`BLOCKS`](crate::theorem::monitor::BLOCKS) blocks, whatever the horizon.
 
 pub mod decimated;
 pub mod npy;
@@ -23,6 +26,7 @@ use std::path::PathBuf;
 use crate::metrics::{Metrics, OnlineMetrics};
 use crate::output::OutputError;
 use crate::sim::Recorder;
+use crate::theorem::{Measured, TheoremMonitor};
 use crate::trajectory::{Row, Trajectory};
 
 /// Metrics online, a bounded trajectory and optional `.npy` streams (see the module). Its
@@ -32,6 +36,7 @@ pub struct Recording {
     metrics: OnlineMetrics,
     rows: Decimated,
     npy: Option<NpyStreams>,
+    theorem: Option<TheoremMonitor>,
 }
 
 impl Default for Recording {
@@ -65,7 +70,24 @@ impl Recording {
             metrics: OnlineMetrics::default(),
             rows,
             npy: None,
+            theorem: None,
         }
+    }
+
+    /// Also measures `‖z̃‖`, `‖d̃‖` and `V` beside Theorem 1's bound.
+    pub fn with_theorem(mut self, monitor: TheoremMonitor) -> Self {
+        self.theorem = Some(monitor);
+        self
+    }
+
+    /// Whether it measures for Theorem 1.
+    pub fn has_theorem(&self) -> bool {
+        self.theorem.is_some()
+    }
+
+    /// What the theorem's monitor measured (none without [`with_theorem`](Self::with_theorem)).
+    pub fn theorem(&self) -> Option<Measured> {
+        self.theorem.as_ref().map(TheoremMonitor::measured)
     }
 
     /// Also streams every instant to `.npy` files.
@@ -121,6 +143,9 @@ impl Recorder for Recording {
         if let Some(npy) = &mut self.npy {
             npy.start(n, rho, ts, rows);
         }
+        if let Some(m) = &mut self.theorem {
+            m.start(n, rho, ts, rows);
+        }
     }
 
     #[inline(always)]
@@ -129,6 +154,9 @@ impl Recorder for Recording {
         self.rows.record(k, row);
         if let Some(npy) = &mut self.npy {
             npy.record(k, row);
+        }
+        if let Some(m) = &mut self.theorem {
+            m.record(k, row);
         }
     }
 

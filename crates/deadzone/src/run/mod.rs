@@ -39,6 +39,12 @@ pub trait RunRecorder: Recorder + Send + Sized {
     /// What a run gives back.
     type Outcome: Send;
 
+    /// Before the run of `spec` (nothing by default; a [`Recording`] adds Theorem 1's
+    /// monitor).
+    fn prepare(&mut self, spec: &RunSpec) {
+        let _ = spec;
+    }
+
     /// The outcome of the run of `spec` recorded here; `failure` if it stopped early (its
     /// partial trajectory is then in the recorder).
     fn finish(self, spec: &RunSpec, failure: Option<SimError>) -> Result<Self::Outcome, RunError>;
@@ -115,6 +121,8 @@ pub fn execute<Rec: RunRecorder>(
         cancel: options.cancel,
         tape: &claim,
     };
+    let mut recorder = recorder;
+    recorder.prepare(spec);
     match closed_loop::run(spec, recorder, ctx)? {
         Ok(rec) => rec.finish(spec, None),
         // The recorder moves out; the error keeps when, where and why.

@@ -4,10 +4,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::{RunError, RunRecorder};
+use crate::guarantee::{Guarantee, RunTheorem};
 use crate::metrics::Metrics;
 use crate::recording::Recording;
 use crate::scenario::RunSpec;
 use crate::sim::SimError;
+use crate::theorem::{Measured, TheoremMonitor};
 use crate::trajectory::Trajectory;
 
 /// The result of one run: what was kept of its trajectory (complete, or up to the failure)
@@ -29,6 +31,8 @@ pub struct RunOutcome {
     /// The full-rate `.npy` files streamed by the run (none unless its [`Recording`] had
     /// them).
     pub npy: Vec<std::path::PathBuf>,
+    /// `‖z̃‖`, `‖d̃‖`, `V` of every instant, beside Theorem 1's bound (docs/theorem.md).
+    pub theorem: Option<Measured>,
 }
 
 /// Whether a run completed.
@@ -78,6 +82,9 @@ pub struct RunReport<'a> {
     /// The failure, in words.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub failure: Option<String>,
+    /// The measurement beside Theorem 1's bound ([`report_with`](RunOutcome::report_with)).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub theorem: Option<RunTheorem>,
 }
 
 impl RunOutcome {
@@ -91,7 +98,23 @@ impl RunOutcome {
                 .failure
                 .as_ref()
                 .map(|e| e.describe(&self.spec.signals)),
+            theorem: None,
         }
+    }
+
+    /// The JSON report with the measurement beside the guarantee of its case, from `g` (the
+    /// guarantees of the scenario's cases).
+    pub fn report_with(&self, g: &[Guarantee]) -> RunReport<'_> {
+        RunReport {
+            theorem: self.theorem_beside(g),
+            ..self.report()
+        }
+    }
+
+    /// The measurement of the run beside the guarantee of its case in `g`.
+    pub fn theorem_beside(&self, g: &[Guarantee]) -> Option<RunTheorem> {
+        let case = g.iter().find(|g| g.plant == self.spec.case());
+        (self.theorem.as_ref()).map(|m| RunTheorem::of(&self.spec, m, case))
     }
 }
 
@@ -99,6 +122,21 @@ impl RunOutcome {
 /// and the `.npy` files streamed.
 impl RunRecorder for Recording {
     type Outcome = RunOutcome;
+
+    /// Measures for Theorem 1 unless the caller chose already: `P`, `Γ` and the widths of
+    /// `spec` (zero without a deadzone).
+    fn prepare(&mut self, spec: &RunSpec) {
+        if !self.has_theorem() {
+            let d = if spec.condition.has_deadzone() {
+                spec.d()
+            } else {
+                [0.0; 2]
+            };
+            let gamma = [spec.design.gamma; 2];
+            let monitor = TheoremMonitor::new(&spec.design.p, gamma, d);
+            *self = std::mem::take(self).with_theorem(monitor);
+        }
+    }
 
     fn finish(mut self, spec: &RunSpec, failure: Option<SimError>) -> Result<RunOutcome, RunError> {
         let npy = self.take_npy().map_err(|e| match e {
@@ -115,6 +153,7 @@ impl RunRecorder for Recording {
             trajectory: self.take_trajectory(),
             failure,
             npy,
+            theorem: self.theorem(),
         })
     }
 }

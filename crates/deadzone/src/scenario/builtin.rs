@@ -37,6 +37,7 @@ impl Scenario {
             sweep: Vec::new(),
             montecarlo: None,
             output: OutputSpec::default(),
+            theorem: TheoremSpec::default(),
         }
     }
 

@@ -80,7 +80,8 @@ pub use error::{FieldPath, Reason, ScenarioError, Segment};
 pub use kinds::{Case, CompensatorKind, Condition, LinearizationKind, MembershipKind, Route};
 pub use schema::{
     Amplitude, AnalysisSpec, CaseOverrides, CompensatorSpec, DeadzoneSpec, DesignSpec, OutputSpec,
-    PidSpec, ReferenceSpec, RobustSpec, Scenario, SimSpec, DEFAULT_CSV_ROWS,
+    PidSpec, ReferenceSpec, RobustSpec, Scenario, SimSpec, TheoremSpec, DEFAULT_CSV_ROWS,
+    DEFAULT_TRANSIENT,
 };
 pub use sensing::{
     counts_quantum, ActuatorSpec, Channel, ChannelSpec, Estimator, EstimatorKind, EstimatorSpec,

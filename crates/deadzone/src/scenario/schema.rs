@@ -82,6 +82,42 @@ pub struct Scenario {
     /// before).
     #[serde(skip_serializing_if = "OutputSpec::is_default")]
     pub output: OutputSpec,
+    /// Theorem 1's bound beside the runs (docs/theorem.md); not written when it is the
+    /// default.
+    #[serde(skip_serializing_if = "TheoremSpec::is_default")]
+    pub theorem: TheoremSpec,
+}
+
+/// `[theorem]`: what Theorem 1's bound is computed with, beyond the design (docs/theorem.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TheoremSpec {
+    /// Bounds `[d₊, d₋]` on the true widths, `> 0` \[units of `u`\]: `d_M = ‖d_max‖`
+    /// (default `robust.d_max`, else `design.d_max`, else `2.5 design.d_nom` each).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub d_max: Option<[f64; 2]>,
+    /// The transient: the share of the horizon, in `[0, 1)`, after which the measured
+    /// `‖z̃‖` is compared with the bound.
+    pub transient: f64,
+}
+
+/// The default of [`TheoremSpec::transient`]: the second half of the horizon.
+pub const DEFAULT_TRANSIENT: f64 = 0.5;
+
+impl Default for TheoremSpec {
+    fn default() -> Self {
+        Self {
+            d_max: None,
+            transient: DEFAULT_TRANSIENT,
+        }
+    }
+}
+
+impl TheoremSpec {
+    /// Whether it is the default (then not written out).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 /// `[output]`: the files of a run for its readers (docs/outputs.md). The metrics always use

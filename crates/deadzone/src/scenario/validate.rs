@@ -28,6 +28,15 @@ impl Scenario {
         if self.condition.is_empty() {
             return Err(invalid("condition", "at least one condition is needed"));
         }
+        if !(0.0..1.0).contains(&self.theorem.transient) {
+            return Err(invalid(
+                "theorem.transient",
+                "must be in [0, 1) (a share of the horizon)",
+            ));
+        }
+        for (i, v) in self.theorem.d_max.iter().flatten().enumerate() {
+            positive(FieldPath::new("theorem").key("d_max").index(i), *v)?;
+        }
         for (field, dup) in [
             ("case", has_duplicates(&self.case)),
             ("condition", has_duplicates(&self.condition)),

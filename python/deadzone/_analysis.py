@@ -6,6 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Dict, Iterator, List, Optional, Sequence, Union, overload
 
+import json
+
 import numpy as np
 import numpy.typing as npt
 
@@ -67,6 +69,8 @@ class Analysis:
     alpha_at: npt.NDArray[np.float64]
     beta_at: npt.NDArray[np.float64]
     defined: npt.NDArray[np.bool_]
+    theorem: Optional[Dict[str, Any]] = None
+    theorem_text: str = ""
 
     @property
     def applies(self) -> bool:
@@ -169,6 +173,8 @@ def _analysis_from(d: Dict[str, Any], points: Optional[np.ndarray], single: bool
         alpha_at=alpha_at,
         beta_at=beta_at,
         defined=defined,
+        theorem=json.loads(d["theorem_json"]) if "theorem_json" in d else None,
+        theorem_text=d.get("theorem_text", ""),
     )
 
 

@@ -129,3 +129,24 @@ def test_a_point_where_the_relative_degree_is_not_rho_is_flagged():
     np.testing.assert_array_equal(a.beta_at, [0.0, 0.0, 0.0])
     assert a.defined.tolist() == [False, True, True]
     np.testing.assert_array_equal(a.alpha_at[a.defined], [1.0, -2.0])
+
+
+def test_theorem_bounds_come_with_their_quantities():
+    """Theorem 1's radii (docs/theorem.md) from the quantities returned beside them."""
+    for a in deadzone.analyze("arm"):
+        t = a.theorem
+        assert t is not None and t["no_bound"] is None
+        g = t["alpha_sup"] * t["pb_norm"]
+        c = g * t["delta_m"] + t["k_e"] * t["d_m"]
+        assert t["b_z"] == pytest.approx((c * c / (4 * t["k_e"]) + g * t["eps_m"]) / t["q_min"], rel=1e-12)
+        # The paper's corrected form (43), (42): alpha |Pb| c0^2 / (4 Q_min k), c0 / k.
+        k = t["k_e"] / g
+        c0 = k * t["d_m"] + t["delta_m"]
+        assert t["c0"] == pytest.approx(c0, rel=1e-12)
+        assert t["b_z"] == pytest.approx(g * c0 * c0 / (4 * t["q_min"] * k), rel=1e-12)
+        assert t["b_d"] == pytest.approx(c0 / k, rel=1e-12)
+        assert t["derivatives"]["dbz_dgamma"] == 0.0 and t["derivatives"]["dbd_dke"] < 0
+        holds = {x["name"]: x["holds"] for x in t["assumptions"]}
+        assert holds["zero dynamics stable"] and holds["widths bounded, |d| <= d_M"]
+        assert "B_z" in a.theorem_text
+    assert deadzone.analyze("flexdamp")[0].theorem["b_z"] == pytest.approx(32.5826, rel=1e-5)

@@ -43,9 +43,18 @@ pub fn analyze_scenario<'py>(
         let (m, n) = (shape[0], shape[1]);
         (p.as_array().iter().copied().collect(), m, n)
     });
+    // Theorem 1's bound of each plant's design over the same region (docs/theorem.md), as
+    // the JSON `deadzone analyze --json` writes under `theorem` (every number to the bit).
+    let guarantees = s.guarantees_of(&reports)?;
     let mut out = Vec::new();
     for (plant, a) in reports {
         let d = analysis_dict(py, &plant, &a)?;
+        if let Some(g) = guarantees.iter().find(|g| g.plant == plant) {
+            let json = serde_json::to_string(&deadzone::guarantee::GuaranteeJson::from(g))
+                .map_err(BindingError::Report)?;
+            d.set_item("theorem_json", json)?;
+            d.set_item("theorem_text", g.to_string())?;
+        }
         if let Some((flat, m, n)) = &points {
             at_points(py, &d, &s, &plant, &a, flat, *m, *n)?;
         }

@@ -28,4 +28,6 @@ mod fuzz;
 #[cfg(feature = "scenario-files")]
 mod studies;
 #[cfg(feature = "scenario-files")]
+mod theorem;
+#[cfg(feature = "scenario-files")]
 mod user_plants;

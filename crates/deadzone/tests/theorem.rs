@@ -8,10 +8,14 @@
 use deadzone::run::{execute_all, full, RunOptions};
 use deadzone::scenario::{Condition, Scenario};
 
+/// A run beside its bound: `(stem, B_z, max ‖z̃‖ after the transient, within B_z, within
+/// the sampled bound, the assumptions that fail)`.
+type Beside = (String, f64, f64, bool, bool, Vec<&'static str>);
+
 /// The runs of `s` (condition `dzcomp` only, horizon at most `horizon`) beside their bound:
 /// `(stem, B_z, max ‖z̃‖ after the transient, within B_z, within the sampled bound, the
 /// assumptions that fail)`.
-fn beside(mut s: Scenario, horizon: f64) -> Vec<(String, f64, f64, bool, bool, Vec<&'static str>)> {
+fn beside(mut s: Scenario, horizon: f64) -> Vec<Beside> {
     s.condition = vec![Condition::Dzcomp];
     s.horizon = (s.horizon.min(horizon) / s.sim.ts).round() * s.sim.ts;
     let g = s.guarantees().unwrap();

@@ -59,14 +59,14 @@ impl LyapunovData {
         let q = (&q + q.transpose()) / 2.0;
         let (q_min, _) = extremes(&q);
         let (p_min, p_max) = extremes(&pm);
-        if !(p_min > 0.0) {
+        if p_min.is_nan() || p_min <= 0.0 {
             return Err(TheoremError::Invalid {
                 field: "P",
                 expected: "positive definite (smallest eigenvalue > 0)",
                 value: p_min,
             });
         }
-        if !(q_min > 0.0) {
+        if q_min.is_nan() || q_min <= 0.0 {
             return Err(TheoremError::NotPositiveDefinite { q_min });
         }
         Ok(Self {

@@ -499,10 +499,13 @@ fn analyze_prints_plain_numbers() {
     assert!(t.contains("alpha(x0)                33.3333\n"), "{t}");
     assert!(t.contains("beta(x0)                 0\n"), "{t}");
     assert!(t.contains("x0                       [0, 0, 0, 0]"), "{t}");
+    // The analysis itself (Theorem 1's section after it has negative derivatives, -0.11).
+    let (analysis, theorem) = t.split_once("Theorem 1").expect("the bound is printed");
     assert!(
-        !t.contains("e0") && !t.contains("e1") && !t.contains("-0"),
+        !analysis.contains("e0") && !analysis.contains("e1") && !analysis.contains("-0"),
         "{t}"
     );
+    assert!(theorem.contains("bound |z~| <= B_z       2.04748e6"), "{t}");
 }
 
 #[test]

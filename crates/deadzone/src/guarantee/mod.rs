@@ -105,7 +105,9 @@ impl Scenario {
     }
 
     /// Theorem 1's guarantee for each case of `analyses` (as [`analyze`](Self::analyze) gives
-    /// them), with the design of the case's first run.
+    /// them), with the design of the case's first run. None when the scenario resolves to
+    /// no runs (a relative degree not defined at `x0`: the analysis's verdict says why); an
+    /// error for a bad `[theorem]` field.
     pub fn guarantees_of(
         &self,
         analyses: &[(String, Analysis)],
@@ -115,7 +117,9 @@ impl Scenario {
         if !(0.0..1.0).contains(&transient) {
             return Err(invalid("theorem.transient", "must be in [0, 1)"));
         }
-        let specs = self.runs()?;
+        let Ok(specs) = self.runs() else {
+            return Ok(Vec::new());
+        };
         let mut out = Vec::new();
         for (plant, a) in analyses {
             let Some(spec) = specs.iter().find(|s| s.case() == plant) else {

@@ -41,6 +41,7 @@ pub use deadzone_core as core;
 pub mod acceptance;
 pub mod design;
 pub mod format;
+pub mod guarantee;
 pub mod metrics;
 pub mod plant;
 pub mod recording;
@@ -72,3 +73,4 @@ pub mod sensing;
 pub mod signals;
 #[cfg(feature = "scenario-files")]
 pub mod study;
+pub mod theorem;

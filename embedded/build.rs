@@ -2,7 +2,9 @@
 //! tests where the replays include them: the files named by the environment variables
 //! `DEADZONE_SEQUENCE` (states, for `src/bin/replay.rs`; written by `cargo run -p
 //! deadzone-ffi --example replay -- record FILE`) and `DEADZONE_COUNTS` (encoder counts, for
-//! `src/bin/replay_counts.rs`; `… -- record-counts FILE`), or empty ones (the replay then
+//! `src/bin/replay_counts.rs`; `… -- record-counts FILE`) and `DEADZONE_COUNTS_EKF` (encoder
+//! counts of the run with the Kalman filter, for `src/bin/replay_ekf.rs`; `… --
+//! record-counts-ekf FILE`), or empty ones (the replay then
 //! says so and fails).
 use std::{env, fs, path::PathBuf};
 
@@ -14,6 +16,7 @@ fn main() {
     for (var, file) in [
         ("DEADZONE_SEQUENCE", "sequence.bin"),
         ("DEADZONE_COUNTS", "counts.bin"),
+        ("DEADZONE_COUNTS_EKF", "counts_ekf.bin"),
     ] {
         println!("cargo:rerun-if-env-changed={var}");
         let seq = out.join(file);

@@ -48,8 +48,29 @@ const FAULT_AFTER: u32 = 50;
 static ERRORS: AtomicU32 = AtomicU32::new(0);
 static FAULT: AtomicBool = AtomicBool::new(false);
 
+/// BOARD: the state estimator (docs/firmware.md, "Which estimator"): the Kalman filter on
+/// the arm's model ([`Kind::Ekf`], the settings [`EKF`]) or the filtered difference of the
+/// counts ([`Kind::Difference`], the bandwidth [`OMEGA_F`]).
+const ESTIMATOR: Kind = Kind::Ekf;
 /// BOARD: the filter bandwidth `ω_f` \[rad/s\] of the velocity estimates (docs/sensing.md).
 const OMEGA_F: f32 = 100.0;
+/// BOARD: the Kalman filter's settings (docs/sensing.md, `kind = "ekf"`): the arm at rest at
+/// reset within 1e-3 rad, rad/s; the input disturbance's change a period `σ_δ = d_nom/200`
+/// \[N m\] with `d_nom = 0.2` N m; no input noise.
+const EKF: arm::EkfSettings = arm::EkfSettings {
+    p0_sd: [1e-3; 4],
+    input_sd: 0.0,
+    disturbance_sd: 0.2 / 200.0,
+    ts: TS,
+    substeps: 1,
+};
+
+/// The estimators to choose from.
+#[allow(dead_code)]
+enum Kind {
+    Difference,
+    Ekf,
+}
 /// BOARD: the drive's torque limit `|v| ≤ v_max` \[N m\].
 const V_MAX: f32 = 20.0;
 
@@ -82,7 +103,9 @@ fn controller() -> Result<Controller<f32, 4, Crisp>, Error> {
 
 /// Everything the control interrupt keeps between periods.
 struct Loop {
-    encoders: arm::Encoders,
+    estimator: arm::Estimator,
+    /// The input \[N m\] believed applied over the period since the last reading.
+    believed: f32,
     ctl: Controller<f32, 4, Crisp>,
     drive: Drive<f32>,
     model: ReferenceModel<f32, 4>,
@@ -94,7 +117,11 @@ struct Loop {
 impl Loop {
     fn new() -> Result<Self, Error> {
         Ok(Self {
-            encoders: arm::Encoders::new(OMEGA_F, TS)?,
+            estimator: match ESTIMATOR {
+                Kind::Difference => arm::Estimator::Difference(arm::Encoders::new(OMEGA_F, TS)?),
+                Kind::Ekf => arm::Estimator::Kalman(arm::Ekf::new(&EKF)?),
+            },
+            believed: 0.0,
             ctl: controller()?,
             // The saturation only: the computation delay is the machine's own, not added here.
             drive: Drive::new(Some(V_MAX), 0)?,
@@ -111,16 +138,21 @@ impl Loop {
     fn period(&mut self) {
         let t = self.clock.phase_time(TS);
         let (link, motor) = read_encoders();
-        let x = self.encoders.estimate(link, motor);
-        let s = arm::measure(&x);
-        let m = Measurement {
-            xi: s.xi,
-            zm: self.zm,
-            alpha: s.alpha,
-            beta: s.beta,
-            r_d: r_d(t),
-        };
-        let v = match self.ctl.step(&m, TS) {
+        let step = self
+            .estimator
+            .estimate(link, motor, self.believed)
+            .and_then(|x| {
+                let s = arm::measure(&x);
+                let m = Measurement {
+                    xi: s.xi,
+                    zm: self.zm,
+                    alpha: s.alpha,
+                    beta: s.beta,
+                    r_d: r_d(t),
+                };
+                self.ctl.step(&m, TS)
+            });
+        let v = match step {
             Ok(step) if !FAULT.load(Ordering::Relaxed) => {
                 self.consecutive_errors = 0;
                 step.v
@@ -141,7 +173,9 @@ impl Loop {
                 0.0
             }
         };
-        command(self.drive.command(v));
+        let applied = self.drive.command(v);
+        command(applied);
+        self.believed = arm::believed(applied, self.ctl.dhat());
         // The reference model sees the phase time and a finite r_d; a refused step (an
         // overflow) keeps its state, like the controller.
         if let Ok(next) = self.model.try_rk4_step(&self.zm, t, TS, r_d) {

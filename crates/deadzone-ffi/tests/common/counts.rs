@@ -14,8 +14,14 @@
 //! 0..4       magic "DZSQ" (0x5153_5A44), version 2, steps N, rho (4)
 //! 4..13+2ρ   f32 as in version 1 (sequence.rs): ts, alpha_min, gamma±, k_e, dhat0±, d±, F, Pb
 //! 13+2ρ..    f32 omega_f [rad/s], f32 v_max [N m] (0: no limit), u32 delay [periods]
+//! version 3 only (the Kalman filter, [`record_ekf`]): f32 p0_sd[4], f32 input_sd [N m],
+//!            f32 disturbance_sd [N m], u32 substeps
 //! then N records of 6 words: link register | motor register << 16, f32 zm[0..ρ], f32 r_d
 //! ```
+//!
+//! Version 2 is the run with the difference estimator ([`record`]); version 3 the same run
+//! with `[estimator] kind = "ekf"` ([`SENSORS_EKF`]), whose counts differ because its
+//! closed loop does.
 //!
 //! A target prints `DZCOUNTS <N>`, then one line per step of 7 hexadecimal `f32` bits,
 //! `v applied u dhat+ dhat- xhat2 xhat4`: the controller's command (0 for a refused step),
@@ -28,6 +34,8 @@ pub mod arm;
 
 use deadzone::plant::{FlexArm, Linearization};
 use deadzone::scenario::{RunSpec, Scenario};
+use deadzone::sensing::spec::Estimator;
+use deadzone::sensing::{ChannelFunctions, Ekf, EkfSettings, Estimate, MAX_CHANNELS};
 use deadzone::trajectory::Trajectory;
 use deadzone_core::estimator::Difference;
 use deadzone_core::{Controller, Deadzone, Drive, Measurement, Mode, WidthEstimator};
@@ -57,11 +65,56 @@ kind = "difference"
 omega_f = 100.0
 "#;
 
+/// [`SENSORS`] with the Kalman filter on the model (its defaults: `p0 = 1e-3`, `σ_δ =
+/// d_nom/200`, no input noise) instead of the difference estimator.
+pub const SENSORS_EKF: &str = r#"
+[[sensors.channel]]
+name = "link encoder"
+of = "x1"
+counts = 65536
+
+[[sensors.channel]]
+name = "motor encoder"
+of = "x3"
+counts = 65536
+
+[actuator]
+v_max = 8.0
+delay = 1
+
+[estimator]
+kind = "ekf"
+"#;
+
+/// The Kalman filter's settings of a run with `kind = "ekf"`, as resolved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EkfParams {
+    pub p0_sd: [f64; 4],
+    pub input_sd: f64,
+    pub disturbance_sd: f64,
+    pub substeps: usize,
+}
+
+impl EkfParams {
+    /// The firmware's settings of the filter, in `f32`.
+    pub fn firmware(&self, ts: f32) -> arm::EkfSettings {
+        arm::EkfSettings {
+            p0_sd: self.p0_sd.map(|v| v as f32),
+            input_sd: self.input_sd as f32,
+            disturbance_sd: self.disturbance_sd as f32,
+            ts,
+            substeps: self.substeps as u32,
+        }
+    }
+}
+
 /// The signals of a line, in order.
 pub const NAMES: [&str; 7] = ["v", "applied", "u", "dhat+", "dhat-", "xhat2", "xhat4"];
 /// Words of the header and of a record.
 pub const HEADER: usize = 4 + 9 + 2 * RHO + 3;
 pub const RECORD: usize = 1 + RHO + 1;
+/// Words of the Kalman filter's settings after the header in version 3.
+pub const EKF_WORDS: usize = 7;
 
 /// The quantum `q = 2π/65 536` \[rad\] in `f64`, as the simulator's channel computes it.
 pub fn quantum() -> f64 {
@@ -79,17 +132,51 @@ pub struct Counts {
     pub omega_f: f64,
     pub v_max: f64,
     pub delay: usize,
+    /// The Kalman filter's settings (`None`: the difference estimator at `omega_f`).
+    pub ekf: Option<EkfParams>,
 }
 
 /// Runs `main`'s `flex_dzcomp` with [`SENSORS`] and reads its encoders.
 pub fn record() -> Counts {
+    record_with(SENSORS)
+}
+
+/// Runs `main`'s `flex_dzcomp` with [`SENSORS_EKF`] and reads its encoders.
+pub fn record_ekf() -> Counts {
+    record_with(SENSORS_EKF)
+}
+
+fn record_with(sensors: &str) -> Counts {
     let mut scenario = Scenario::main();
-    let extra = Scenario::from_toml(SENSORS).expect("SENSORS parses");
+    let extra = Scenario::from_toml(sensors).expect("the sensors parse");
     scenario.sensors = extra.sensors;
     scenario.actuator = extra.actuator;
     scenario.estimator = extra.estimator;
     let spec = sequence::flex_dzcomp(scenario);
     let (trajectory, arm, reference) = sequence::simulate(&spec);
+    assert!(
+        spec.experiment.x0.iter().all(|v| *v == 0.0),
+        "the firmware starts at rest"
+    );
+    let ekf = match &spec.sensing.estimator {
+        Estimator::Ekf {
+            input_sd,
+            disturbance_sd,
+            param_rel,
+            state_sd,
+            p0,
+            ..
+        } => {
+            assert!(*param_rel == 0.0 && state_sd.iter().all(|v| *v == 0.0));
+            Some(EkfParams {
+                p0_sd: p0.clone().try_into().expect("four states"),
+                input_sd: *input_sd,
+                disturbance_sd: *disturbance_sd,
+                substeps: spec.experiment.substeps,
+            })
+        }
+        _ => None,
+    };
     let q = quantum();
     let counts = (0..trajectory.len())
         .map(|k| [0, 2].map(|i| (trajectory.x[i][k] / q).round() as i64))
@@ -103,6 +190,7 @@ pub fn record() -> Counts {
         omega_f: 100.0,
         v_max: 8.0,
         delay: 1,
+        ekf,
     }
 }
 
@@ -123,13 +211,22 @@ impl Counts {
     /// `counts.bin` of the first `steps` control instants.
     pub fn to_bytes(&self, steps: usize) -> Vec<u8> {
         assert!(steps < self.counts.len());
-        let mut words: Vec<u32> = vec![MAGIC, 2, steps as u32, RHO as u32];
+        let version = if self.ekf.is_some() { 3 } else { 2 };
+        let mut words: Vec<u32> = vec![MAGIC, version, steps as u32, RHO as u32];
         words.extend(self.params().words());
         words.extend([
             (self.omega_f as f32).to_bits(),
             (self.v_max as f32).to_bits(),
             self.delay as u32,
         ]);
+        if let Some(e) = &self.ekf {
+            words.extend(e.p0_sd.map(|v| (v as f32).to_bits()));
+            words.extend([
+                (e.input_sd as f32).to_bits(),
+                (e.disturbance_sd as f32).to_bits(),
+                e.substeps as u32,
+            ]);
+        }
         for k in 0..steps {
             let (zm, r_d) = self.reference[k];
             words.push(self.registers(k));
@@ -144,13 +241,21 @@ impl Counts {
     pub fn host_f32(&self, steps: usize) -> Vec<Line> {
         let p = self.params();
         let mut ctl = p.controller();
-        let mut encoders = arm::Encoders::new(self.omega_f as f32, p.ts).unwrap();
+        let mut estimator = match &self.ekf {
+            Some(e) => arm::Estimator::Kalman(arm::Ekf::new(&e.firmware(p.ts)).unwrap()),
+            None => {
+                arm::Estimator::Difference(arm::Encoders::new(self.omega_f as f32, p.ts).unwrap())
+            }
+        };
         let mut drive = Drive::new(Some(self.v_max as f32), self.delay).unwrap();
         let dz = Deadzone::new(p.d[0], p.d[1]).unwrap();
+        let mut believed = 0.0;
         (0..steps)
             .map(|k| {
                 let w = self.registers(k);
-                let x = encoders.estimate(w as u16, (w >> 16) as u16);
+                let x = estimator
+                    .estimate(w as u16, (w >> 16) as u16, believed)
+                    .expect("the recorded run's filter accepts every reading");
                 let s = arm::measure(&x);
                 let (zm, r_d) = self.reference[k];
                 let m = Measurement {
@@ -163,13 +268,16 @@ impl Counts {
                 let v = ctl.step(&m, p.ts).map(|s| s.v).unwrap_or(0.0);
                 let applied = drive.command(v);
                 let d = ctl.dhat();
+                believed = arm::believed(applied, d);
                 [v, applied, dz.apply(applied), d[0], d[1], x[1], x[3]]
             })
             .collect()
     }
 
-    /// The same map in `f64` on angles, as the simulator's difference estimator and its
-    /// controller compute it: `m = q c`, `v_k = a v_{k−1} + (1 − a)(m_k − m_{k−1})/T_s`,
+    /// The same map in `f64` on angles, as the simulator's estimator and its controller
+    /// compute it: `m = q c`; the difference estimator
+    /// `v_k = a v_{k−1} + (1 − a)(m_k − m_{k−1})/T_s` or the host's Kalman filter
+    /// (`deadzone::sensing::Ekf`, with the believed input),
     /// `ξ`, `α`, `β` of `x̂` by the arm's forms, the controller, the drive. (`tests/replay.rs`
     /// checks that it is the simulation's, bit for bit.)
     pub fn host_f64(&self, steps: usize) -> Vec<[f64; 7]> {
@@ -186,6 +294,22 @@ impl Counts {
         .unwrap();
         let ts = s.experiment.ts;
         let mut rates = [0; 2].map(|_| Difference::new(self.omega_f, ts).unwrap());
+        let mut ekf = self.ekf.map(|e| {
+            let channels = &s.sensing.channels;
+            let functions = ChannelFunctions::new(channels, &s.plant.text_model()).unwrap();
+            let settings = EkfSettings {
+                x0: [0.0; 4],
+                p0_sd: e.p0_sd,
+                input_sd: e.input_sd,
+                disturbance_sd: e.disturbance_sd,
+                state_sd: [0.0; 4],
+                param_rel: 0.0,
+                ts,
+                substeps: e.substeps,
+            };
+            Ekf::<_, 4, 5>::new(&self.arm, functions, channels, None, &settings).unwrap()
+        });
+        let mut believed = 0.0;
         let mut drive = Drive::new(Some(self.v_max), self.delay).unwrap();
         let d = s.d();
         let dz = Deadzone::new(d[0], d[1]).unwrap();
@@ -193,7 +317,20 @@ impl Counts {
         (0..steps)
             .map(|k| {
                 let m = self.counts[k].map(|c| q * c as f64);
-                let x = [m[0], rates[0].update(m[0]), m[1], rates[1].update(m[1])];
+                let x = match &mut ekf {
+                    Some(f) => {
+                        // The simulator computes the normal form at the true state before
+                        // the law estimates; `FlexArm` keeps the sine of its last `sin_cos`
+                        // for `dynamics` (the platform's `sincos` may differ from `sin` in
+                        // the last bit), so the filter's model step sees the same sines.
+                        let truth: [f64; 4] = core::array::from_fn(|i| self.trajectory.x[i][k]);
+                        let _ = Linearization::<4, RHO>::normal_form(&self.arm, &truth);
+                        let mut read = [0.0; MAX_CHANNELS];
+                        read[..2].copy_from_slice(&m);
+                        f.estimate(&read, believed).unwrap()
+                    }
+                    None => [m[0], rates[0].update(m[0]), m[1], rates[1].update(m[1])],
+                };
                 let nf = Linearization::<4, RHO>::normal_form(&self.arm, &x);
                 let (zm, r_d) = self.reference[k];
                 let meas = Measurement {
@@ -206,6 +343,8 @@ impl Counts {
                 let v = ctl.step(&meas, ts).map(|s| s.v).unwrap_or(0.0);
                 let applied = drive.command(v);
                 let d = ctl.dhat();
+                let widths = Deadzone::new(d[0].max(0.0), d[1].max(0.0)).unwrap();
+                believed = widths.apply(applied);
                 [v, applied, dz.apply(applied), d[0], d[1], x[1], x[3]]
             })
             .collect()

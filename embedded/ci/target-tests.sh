@@ -11,7 +11,9 @@
 #   4. the C firmware images: the same C against libdeadzone_ffi.a for thumbv7em-none-eabihf,
 #      linked by arm-none-eabi-gcc, in QEMU, judged the same;
 #   5. flash and RAM of the firmware example and of the images; instructions of one step,
-#      with and without the estimator.
+#      without an estimator, with the difference estimator and with the Kalman filter
+#      (replay_ekf: the same run recorded with [estimator] kind = "ekf", counts_ekf.bin;
+#      Rust only, the C replay of it is not written).
 # Every judgement is bit for bit against the host's f32 path and within the f32 bound
 # against the host's f64 simulation; any difference, or a missing tool, fails the script.
 set -euo pipefail
@@ -41,12 +43,13 @@ replay() { "$target/debug/examples/replay" "$@"; }
 echo "== target tests: recorded sequences"
 replay record "$work/sequence.bin"
 replay record-counts "$work/counts.bin"
+replay record-counts-ekf "$work/counts_ekf.bin"
 
 echo "== target tests: Rust replay image in qemu-system-arm (netduinoplus2, Cortex-M4F)"
 # Its own target folder: the embedded project is not in the workspace.
 emb_target="$target/embedded"
 (cd embedded && DEADZONE_SEQUENCE="$work/sequence.bin" DEADZONE_COUNTS="$work/counts.bin" \
-  CARGO_TARGET_DIR="$emb_target" cargo build -q --release)
+  DEADZONE_COUNTS_EKF="$work/counts_ekf.bin" CARGO_TARGET_DIR="$emb_target" cargo build -q --release)
 elf_dir="$emb_target/thumbv7em-none-eabihf/release"
 qemu -icount shift=0 -kernel "$elf_dir/replay" > "$work/rust-target.out"
 replay check "Rust on QEMU Cortex-M4F" "$work/rust-target.out"
@@ -57,6 +60,12 @@ replay check-counts "Rust on QEMU Cortex-M4F, from encoder counts" "$work/rust-c
 awk '/^CYCLES/ { per = $3; step = $5; n = $7 } /^ESTIMATE/ { est = $3 }
      END { printf "instructions per period from encoder counts (f32, rho = 4) on the Cortex-M4F: %.0f = estimate (counts, difference estimator, xi, alpha, beta with sinf/cosf) %.0f + Controller::step %.0f (mean of %d steps)\n", (est + step) / n * 1000 / per, est / n * 1000 / per, step / n * 1000 / per, n }' \
   "$work/rust-counts.out"
+qemu -icount shift=0 -kernel "$elf_dir/replay_ekf" > "$work/rust-ekf.out"
+replay check-counts-ekf "Rust on QEMU Cortex-M4F, from encoder counts, Kalman filter" \
+  "$work/rust-ekf.out"
+awk '/^CYCLES/ { per = $3; step = $5; n = $7 } /^ESTIMATE/ { est = $3 }
+     END { printf "instructions per period from encoder counts with the Kalman filter (f32, rho = 4) on the Cortex-M4F: %.0f = estimate (counts, EKF predict and update, xi, alpha, beta) %.0f + Controller::step %.0f (mean of %d steps)\n", (est + step) / n * 1000 / per, est / n * 1000 / per, step / n * 1000 / per, n }' \
+  "$work/rust-ekf.out"
 
 echo "== target tests: C test on the host (cc + libdeadzone_ffi.a)"
 cargo build -q -p deadzone-ffi --release
@@ -90,8 +99,8 @@ replay check-counts "C firmware on QEMU Cortex-M4F, from encoder counts" "$work/
 
 echo "== target tests: flash and RAM (text+data in flash, data+bss in RAM, stack not counted)"
 arm-none-eabi-size "$elf_dir/deadzone-embedded" "$elf_dir/replay" "$elf_dir/replay_counts" \
-  "$work/c-firmware.elf" "$work/c-firmware-counts.elf" \
+  "$elf_dir/replay_ekf" "$work/c-firmware.elf" "$work/c-firmware-counts.elf" \
   | awk 'NR == 1 { print "   flash     RAM  file (flash = text + data, RAM = data + bss)"; next }
          { printf "%8d %7d  %s\n", $1 + $2, $2 + $3, $6 }'
 echo "(replay and c-firmware.elf include the 880 kB recorded sequence in flash,"
-echo " replay_counts and c-firmware-counts.elf the 480 kB recorded counts)"
+echo " replay_counts, replay_ekf and c-firmware-counts.elf the 480 kB recorded counts)"

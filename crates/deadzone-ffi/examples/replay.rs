@@ -8,12 +8,17 @@
 //! cargo run -p deadzone-ffi --example replay -- record-counts FILE [STEPS]   # counts.bin
 //! cargo run -p deadzone-ffi --example replay -- check-counts LABEL OUTPUT
 //! cargo run -p deadzone-ffi --example replay -- expected-counts [STEPS]
+//! cargo run -p deadzone-ffi --example replay -- record-counts-ekf FILE [STEPS]   # counts_ekf.bin
+//! cargo run -p deadzone-ffi --example replay -- check-counts-ekf LABEL OUTPUT
+//! cargo run -p deadzone-ffi --example replay -- expected-counts-ekf [STEPS]
 //! ```
 //!
 //! `check` exits 1 unless every `v`, `u`, `d̂` equals the host's `f32` controller bit for
 //! bit and follows the host's `f64` simulation within the single-precision bound;
 //! `check-counts` the same for the replay of encoder counts (`tests/common/counts.rs`): the
-//! estimator, the arm's forms, the controller and the drive.
+//! estimator, the arm's forms, the controller and the drive; the `-ekf` forms the same for the
+//! run with the Kalman filter (`[estimator] kind = "ekf"`), judged against the host's `f64`
+//! filter.
 
 #[path = "../tests/common/counts.rs"]
 mod counts;
@@ -37,23 +42,26 @@ fn main() -> ExitCode {
             println!("{}: {n} steps of main/flex_dzcomp (rho = 4), f32", args[1]);
             ExitCode::SUCCESS
         }
-        Some("record-counts") if args.len() >= 2 => {
-            let rec = counts::record();
+        Some(cmd @ ("record-counts" | "record-counts-ekf")) if args.len() >= 2 => {
+            let ekf = cmd.ends_with("-ekf");
+            let rec = record_counts(ekf);
             let n = steps(2);
             std::fs::write(&args[1], rec.to_bytes(n)).expect("write the counts");
             println!(
-                "{}: {n} steps of main/flex_dzcomp through two 16-bit encoders (rho = 4), \
-                 counter registers and f32",
-                args[1]
+                "{}: {n} steps of main/flex_dzcomp through two 16-bit encoders (rho = 4, \
+                 estimator {}), counter registers and f32",
+                args[1],
+                if ekf { "ekf" } else { "difference" }
             );
             ExitCode::SUCCESS
         }
-        Some("expected-counts") => {
-            let rec = counts::record();
+        Some(cmd @ ("expected-counts" | "expected-counts-ekf")) => {
+            let rec = record_counts(cmd.ends_with("-ekf"));
             print!("{}", counts::expected_text(&rec, steps(1)));
             ExitCode::SUCCESS
         }
-        Some("check-counts") if args.len() == 3 => {
+        Some(cmd @ ("check-counts" | "check-counts-ekf")) if args.len() == 3 => {
+            let ekf = cmd.ends_with("-ekf");
             let (label, path) = (&args[1], &args[2]);
             let lines = match std::fs::read_to_string(path)
                 .map_err(|e| format!("cannot read {path}: {e}"))
@@ -65,7 +73,7 @@ fn main() -> ExitCode {
                     return ExitCode::FAILURE;
                 }
             };
-            let v = counts::judge(&counts::record(), &lines);
+            let v = counts::judge(&record_counts(ekf), &lines);
             let worst: Vec<String> = v
                 .worst_f64
                 .iter()
@@ -74,10 +82,11 @@ fn main() -> ExitCode {
                 .collect();
             if v.passed() {
                 println!(
-                    "{label}: {} steps from encoder counts, {} equal the host's f32 path \
+                    "{label}: {} steps from encoder counts ({}), {} equal the host's f32 path \
                      (embedded/src/arm.rs) bit for bit; against the host's f64 simulation, \
                      max |a-b|/(1+|a|): {} (bound {:e})",
                     v.steps,
+                    if ekf { "ekf" } else { "difference" },
                     counts::NAMES.join(", "),
                     worst.join(", "),
                     sequence::F32_BOUND
@@ -156,9 +165,19 @@ fn main() -> ExitCode {
             eprintln!(
                 "usage: replay record FILE [STEPS] | expected [STEPS] | check LABEL OUTPUT \
                  | record-counts FILE [STEPS] | expected-counts [STEPS] \
-                 | check-counts LABEL OUTPUT"
+                 | check-counts LABEL OUTPUT | record-counts-ekf FILE [STEPS] \
+                 | expected-counts-ekf [STEPS] | check-counts-ekf LABEL OUTPUT"
             );
             ExitCode::from(2)
         }
+    }
+}
+
+/// The recorded run with the difference estimator, or with the Kalman filter (`ekf`).
+fn record_counts(ekf: bool) -> counts::Counts {
+    if ekf {
+        counts::record_ekf()
+    } else {
+        counts::record()
     }
 }

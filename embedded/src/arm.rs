@@ -310,8 +310,8 @@ impl Ekf {
             let mut ag = 0.0;
             for j in 0..4 {
                 let mut sq = 0.0;
-                for l in 0..4 {
-                    sq += at[i][l] * at[l][j];
+                for (ail, row) in at[i].iter().zip(&at) {
+                    sq += ail * row[j];
                 }
                 phi[i][j] = f32::from(u8::from(i == j)) + at[i][j] + 0.5 * sq;
                 ag += at[i][j] * g[j];

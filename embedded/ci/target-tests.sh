@@ -12,8 +12,8 @@
 #      linked by arm-none-eabi-gcc, in QEMU, judged the same;
 #   5. flash and RAM of the firmware example and of the images; instructions of one step,
 #      without an estimator, with the difference estimator and with the Kalman filter
-#      (replay_ekf: the same run recorded with [estimator] kind = "ekf", counts_ekf.bin;
-#      Rust only, the C replay of it is not written).
+#      (replay_ekf and c/replay_counts.c on version 3: the same run recorded with
+#      [estimator] kind = "ekf", counts_ekf.bin).
 # Every judgement is bit for bit against the host's f32 path and within the f32 bound
 # against the host's f64 simulation; any difference, or a missing tool, fails the script.
 set -euo pipefail
@@ -78,6 +78,8 @@ cc -std=c99 -O2 -ffp-contract=off -Wall -Wextra -Werror -I "$ffi/include" "$ffi/
 replay check "C on the host" "$work/c-host.out"
 "$work/replay-c" "$work/counts.bin" > "$work/c-host-counts.out"
 replay check-counts "C on the host, from encoder counts" "$work/c-host-counts.out"
+"$work/replay-c" "$work/counts_ekf.bin" > "$work/c-host-ekf.out"
+replay check-counts-ekf "C on the host, from encoder counts, Kalman filter" "$work/c-host-ekf.out"
 
 echo "== target tests: C firmware image (arm-none-eabi-gcc + libdeadzone_ffi.a) in QEMU"
 cargo build -q -p deadzone-ffi --release --target thumbv7em-none-eabihf
@@ -96,11 +98,17 @@ replay check "C firmware on QEMU Cortex-M4F" "$work/c-target.out"
 c_firmware "$work/counts.bin" "$work/c-firmware-counts.elf"
 qemu -kernel "$work/c-firmware-counts.elf" > "$work/c-target-counts.out"
 replay check-counts "C firmware on QEMU Cortex-M4F, from encoder counts" "$work/c-target-counts.out"
+c_firmware "$work/counts_ekf.bin" "$work/c-firmware-ekf.elf"
+qemu -kernel "$work/c-firmware-ekf.elf" > "$work/c-target-ekf.out"
+replay check-counts-ekf "C firmware on QEMU Cortex-M4F, from encoder counts, Kalman filter" \
+  "$work/c-target-ekf.out"
 
 echo "== target tests: flash and RAM (text+data in flash, data+bss in RAM, stack not counted)"
 arm-none-eabi-size "$elf_dir/deadzone-embedded" "$elf_dir/replay" "$elf_dir/replay_counts" \
   "$elf_dir/replay_ekf" "$work/c-firmware.elf" "$work/c-firmware-counts.elf" \
+  "$work/c-firmware-ekf.elf" \
   | awk 'NR == 1 { print "   flash     RAM  file (flash = text + data, RAM = data + bss)"; next }
          { printf "%8d %7d  %s\n", $1 + $2, $2 + $3, $6 }'
 echo "(replay and c-firmware.elf include the 880 kB recorded sequence in flash,"
-echo " replay_counts, replay_ekf and c-firmware-counts.elf the 480 kB recorded counts)"
+echo " replay_counts, replay_ekf, c-firmware-counts.elf and c-firmware-ekf.elf the 480 kB"
+echo " recorded counts)"

@@ -54,7 +54,7 @@ static int starts_with(const char *s, const char *prefix) {
 }
 
 int dz_replay(const uint8_t *seq, size_t len, dz_emit_fn emit) {
-    if (len >= 8 && word(seq, 0) == MAGIC && word(seq, 1) == 2)
+    if (len >= 8 && word(seq, 0) == MAGIC && (word(seq, 1) == 2 || word(seq, 1) == 3))
         return dz_replay_counts(seq, len, emit);
     if (len < 4 * HEADER || word(seq, 0) != MAGIC || word(seq, 1) != 1 || word(seq, 3) != RHO)
         return fail(emit, "no recorded sequence (or not version 1, rho 4)");

@@ -15,10 +15,11 @@ typedef void (*dz_emit_fn)(const char *text);
    prints why). */
 int dz_replay(const uint8_t *seq, size_t len, dz_emit_fn emit);
 
-/* Runs the encoder counts `seq[0..len]` (version 2, tests/common/counts.rs) through the
-   difference estimator, the arm's forms, the controller and the drive: prints
-   "DZCOUNTS N", one line of "v applied u dhat+ dhat- xhat2 xhat4" per step, "END".
-   dz_replay calls it for a sequence of version 2. */
+/* Runs the encoder counts `seq[0..len]` (tests/common/counts.rs) through the estimator
+   (version 2: the difference estimator; version 3: the Kalman filter on the arm's model),
+   the arm's forms, the controller and the drive: prints "DZCOUNTS N", one line of
+   "v applied u dhat+ dhat- xhat2 xhat4" per step, "END". dz_replay calls it for a sequence
+   of version 2 or 3. */
 int dz_replay_counts(const uint8_t *seq, size_t len, dz_emit_fn emit);
 
 #endif

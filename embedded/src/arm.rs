@@ -294,34 +294,52 @@ impl Ekf {
         self.kalman.state()[4]
     }
 
-    /// The model's step from `x̂` with `u` \[N m\] held, and `Φ` (see [`Ekf`]).
+    /// The model's step from `x̂` with `u` \[N m\] held and `δ̂` kept, and `Φ` (see [`Ekf`]).
     fn transition(&self, u: f32) -> ([f32; EKF_STATES], [[f32; EKF_STATES]; EKF_STATES]) {
-        let x = self.state();
-        let h = self.ts / self.substeps as f32;
-        let mut next = x;
-        for j in 0..self.substeps {
-            next = deadzone_core::rk4::rk4_step(|_, x| dynamics(x, u), j as f32 * h, &next, h);
-        }
-        let a = jacobian(&x);
-        let g = [0.0, 0.0, 0.0, 1.0 / J];
-        let at = a.map(|row| row.map(|v| v * self.ts));
-        let mut phi = [[0.0; EKF_STATES]; EKF_STATES];
-        for i in 0..4 {
-            let mut ag = 0.0;
-            for j in 0..4 {
-                let mut sq = 0.0;
-                for (ail, row) in at[i].iter().zip(&at) {
-                    sq += ail * row[j];
-                }
-                phi[i][j] = f32::from(u8::from(i == j)) + at[i][j] + 0.5 * sq;
-                ag += at[i][j] * g[j];
-            }
-            phi[i][4] = self.ts * (g[i] + 0.5 * ag);
-        }
-        phi[4][4] = 1.0;
+        let (next, phi) = transition(&self.state(), u, self.ts, self.substeps);
         let z = [next[0], next[1], next[2], next[3], self.disturbance()];
         (z, phi)
     }
+}
+
+/// The arm's step over `T_s` = `ts` \[s\] from `x` with `u` \[N m\] held (RK4 of
+/// [`dynamics`], `substeps` steps), and the transition Jacobian of `z = [x; δ]` there,
+///
+/// ```text
+/// Φ = [ I + A T_s + (A T_s)²/2   T_s (I + A T_s/2) g ]     A = jacobian(x), g = [0, 0, 0, 1/J]
+///     [ 0                        1                   ]
+/// ```
+///
+/// the second-order expansion of `∂(step)/∂[x; u]` that the host filter builds.
+pub fn transition(
+    x: &[f32; 4],
+    u: f32,
+    ts: f32,
+    substeps: u32,
+) -> ([f32; 4], [[f32; EKF_STATES]; EKF_STATES]) {
+    let h = ts / substeps as f32;
+    let mut next = *x;
+    for j in 0..substeps {
+        next = deadzone_core::rk4::rk4_step(|_, x| dynamics(x, u), j as f32 * h, &next, h);
+    }
+    let a = jacobian(x);
+    let g = [0.0, 0.0, 0.0, 1.0 / J];
+    let at = a.map(|row| row.map(|v| v * ts));
+    let mut phi = [[0.0; EKF_STATES]; EKF_STATES];
+    for i in 0..4 {
+        let mut ag = 0.0;
+        for j in 0..4 {
+            let mut sq = 0.0;
+            for (ail, row) in at[i].iter().zip(&at) {
+                sq += ail * row[j];
+            }
+            phi[i][j] = f32::from(u8::from(i == j)) + at[i][j] + 0.5 * sq;
+            ag += at[i][j] * g[j];
+        }
+        phi[i][4] = ts * (g[i] + 0.5 * ag);
+    }
+    phi[4][4] = 1.0;
+    (next, phi)
 }
 
 /// The input \[N m\] the controller believes the plant received from the applied command

@@ -112,3 +112,51 @@ fn the_ekf_check_passes_the_host_and_fails_on_one_bit() {
         4 * (counts::HEADER + counts::EKF_WORDS + 10 * counts::RECORD)
     );
 }
+
+/// The firmware's `Φ` (`arm::transition`, `f32`) is the derivative of the host arm's `f64`
+/// RK4 step over `T_s` in `[x; u]`, by central differences, at 400 states: the `x` block
+/// (`I + AT + (AT)²/2`) and the input column (`T(I + AT/2)g`, the disturbance's) within
+/// `1e-6 + T² (MgL/I) |x₂|` (the expansion holds `A` at `x̂` over the period, so it leaves out
+/// `(T²/2)(∂A/∂x₁) ẋ₁`: at `|x₂| = 5` rad/s 1.6e-5), the last row `[0, 0, 0, 0, 1]`. A
+/// flipped sign in `A T` (its smallest nonzero term 1e-3) or in `T g` (5e-3), or `g` left
+/// out, is far outside.
+#[test]
+fn the_firmware_transition_is_the_steps_derivative() {
+    use deadzone::plant::ControlAffine;
+    use deadzone_core::rk4::rk4_step;
+    let arm = FlexArm::new(ArmParams::paper(0.0)).unwrap();
+    let (ts, u, d) = (1e-3, 0.7, 1e-5);
+    let step = |x: &[f64; 4], u: f64| rk4_step(|_, x| arm.dynamics(x, u), 0.0, x, ts);
+    let mut worst = 0.0f64;
+    for x in states() {
+        let (next, phi) = counts::arm::transition(&x.map(|v| v as f32), u as f32, ts as f32, 1);
+        let exact = step(&x, u);
+        for i in 0..4 {
+            assert!((f64::from(next[i]) - exact[i]).abs() < 1e-5 * (1.0 + exact[i].abs()));
+        }
+        for j in 0..5 {
+            let (mut xp, mut xm, mut up, mut um) = (x, x, u, u);
+            if j < 4 {
+                xp[j] += d;
+                xm[j] -= d;
+            } else {
+                up += d;
+                um -= d;
+            }
+            let (fp, fm) = (step(&xp, up), step(&xm, um));
+            for i in 0..4 {
+                let fd = (fp[i] - fm[i]) / (2.0 * d);
+                let e = (f64::from(phi[i][j]) - fd).abs();
+                worst = worst.max(e);
+                let bound = 1e-6 + ts * ts * (9.8 / 1.5) * x[1].abs();
+                assert!(
+                    e < bound,
+                    "phi[{i}][{j}] at {x:?}: {} against {fd}",
+                    phi[i][j]
+                );
+            }
+        }
+        assert_eq!(phi[4], [0.0, 0.0, 0.0, 0.0, 1.0]);
+    }
+    assert!(worst > 0.0);
+}

@@ -3,12 +3,14 @@
 //! allocation and no `std`.
 //!
 //! What you change for your machine is marked `BOARD:`:
-//! - [`read_encoders`]: read your encoder counters; `arm::Encoders` turns them into the
-//!   state estimate `x̂` (angles as counted, velocities by the filtered difference of
+//! - [`read_encoders`]: read your encoder counters; the estimator [`ESTIMATOR`] turns them
+//!   into the state estimate `x̂` (`arm::Ekf`, the Kalman filter on the arm's model, or
+//!   `arm::Encoders`, angles as counted and velocities by the filtered difference of
 //!   `deadzone_core::estimator::Difference`), and `arm::measure` computes `ξ = T(x̂)`,
 //!   `α(x̂)`, `β(x̂)` of the arm: for your plant, its sensors and its forms (in `src/arm.rs`;
 //!   docs/firmware.md says how to get the formulas);
-//! - [`OMEGA_F`], the velocity filter's bandwidth, and [`V_MAX`], the drive's torque limit;
+//! - [`ESTIMATOR`] and its settings ([`EKF`] or [`OMEGA_F`], the velocity filter's
+//!   bandwidth), and [`V_MAX`], the drive's torque limit;
 //! - [`command`]: write the actuator command (a PWM duty, a DAC, a drive's torque register);
 //! - [`CORE_HZ`]: the core clock SysTick counts (16 MHz is the STM32F4's HSI after reset;
 //!   168 MHz once your clock setup runs the PLL);
@@ -65,12 +67,13 @@ const EKF: arm::EkfSettings = arm::EkfSettings {
     substeps: 1,
 };
 
-/// The estimators to choose from.
+/// The estimators to choose from (the one [`ESTIMATOR`] does not name is never built).
 #[allow(dead_code)]
 enum Kind {
     Difference,
     Ekf,
 }
+
 /// BOARD: the drive's torque limit `|v| ≤ v_max` \[N m\].
 const V_MAX: f32 = 20.0;
 

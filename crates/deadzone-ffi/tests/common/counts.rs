@@ -279,7 +279,8 @@ impl Counts {
     /// `v_k = a v_{k−1} + (1 − a)(m_k − m_{k−1})/T_s` or the host's Kalman filter
     /// (`deadzone::sensing::Ekf`, with the believed input),
     /// `ξ`, `α`, `β` of `x̂` by the arm's forms, the controller, the drive. (`tests/replay.rs`
-    /// checks that it is the simulation's, bit for bit.)
+    /// checks that it is the simulation's, bit for bit, with the difference estimator;
+    /// `tests/replay_ekf.rs` that it follows it within 5e-5 with the Kalman filter.)
     pub fn host_f64(&self, steps: usize) -> Vec<[f64; 7]> {
         let s = &self.spec;
         let est = WidthEstimator::new([s.design.gamma; 2], s.design.k_e).unwrap();

@@ -279,6 +279,7 @@ fn bad_sensing_is_named() {
         ("[[sensors.channel]]\nof = \"x1\"".into(), "sensors.channel[0].name", "what the sensor is"),
         (format!("{}[estimator]\nkind = \"difference\"", channel("of = \"x1\"\nrate = \"x2\"")), "estimator.kind", "x3"),
         ("[estimator]\nkind = \"ekf\"".into(), "estimator.kind", "sensors.channel"),
+        (format!("{}[estimator]\nkind = \"ekf\"", channel("of = \"x1 * 1e300 * 1e300\"")), "sensors.channel", "not finite"),
         ("[estimator]\nkind = \"kalman\"".into(), "kind", "kalman"),
         ("[estimator]\nkind = \"difference\"\nomega_f = 0.0\n[[sensors.channel]]\nname = \"e\"\nof = \"x1\"\nrate = \"x2\"\n[[sensors.channel]]\nname = \"m\"\nof = \"x3\"\nrate = \"x4\"".into(), "estimator.omega_f", ""),
         ("[actuator]\nv_max = 0.0".into(), "actuator.v_max", ""),

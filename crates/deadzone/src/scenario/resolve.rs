@@ -184,6 +184,15 @@ impl Scenario {
         if o.observable() {
             return Ok(());
         }
+        if o.not_finite == o.points {
+            return Err(invalid(
+                "sensors.channel",
+                format!(
+                    "estimator.kind = \"ekf\" needs the observability matrix [d(L_f^k c_i)/dx], which is not finite at any of the {} points sampled over the analysis region (a channel or the drift overflows there)",
+                    o.points
+                ),
+            ));
+        }
         let names = |idx: &[usize]| {
             idx.iter()
                 .map(|&i| signals.states[i].name.clone())
@@ -201,8 +210,15 @@ impl Scenario {
         Err(invalid(
             "sensors.channel",
             format!(
-                "estimator.kind = \"ekf\" needs a plant observable from its channels: the observability matrix [d(L_f^k c_i)/dx] has rank {} < n = {} at every one of the {} points sampled over the analysis region{unseen}",
-                o.rank, o.n, o.points
+                "estimator.kind = \"ekf\" needs a plant observable from its channels: the observability matrix [d(L_f^k c_i)/dx] has rank {} < n = {} at every one of the {} points sampled over the analysis region{}{unseen}",
+                o.rank,
+                o.n,
+                o.points,
+                if o.not_finite > 0 {
+                    format!(" (not finite at {} of them)", o.not_finite)
+                } else {
+                    String::new()
+                }
             ),
         ))
     }

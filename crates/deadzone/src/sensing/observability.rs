@@ -21,6 +21,9 @@ pub struct Observability {
     /// The states no row of `O(x)` depends on at any point: no channel, nor any of its
     /// derivatives along the drift, sees them.
     pub unseen: Vec<usize>,
+    /// The points where `O(x)` is not finite (a channel or the drift overflows there): not
+    /// ranked.
+    pub not_finite: usize,
 }
 
 impl Observability {
@@ -67,7 +70,7 @@ fn over<P: ControlAffine<N>, const N: usize>(
     n: usize,
     points: &[Vec<f64>],
 ) -> Observability {
-    let mut rank = 0;
+    let (mut rank, mut not_finite) = (0, 0);
     let mut seen = vec![false; n];
     for p in points {
         let mut x = [0.0; N];
@@ -78,6 +81,12 @@ fn over<P: ControlAffine<N>, const N: usize>(
             rows.extend(lie_f_jacobian(plant, &field, &x, n - 1));
         }
         let o = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
+        if o.iter().any(|v| !v.is_finite()) {
+            // The singular values of a matrix with an infinite or NaN entry are not defined
+            // (nalgebra's SVD panics on them).
+            not_finite += 1;
+            continue;
+        }
         for (j, s) in seen.iter_mut().enumerate() {
             *s |= o.column(j).iter().any(|v| *v != 0.0);
         }
@@ -97,5 +106,43 @@ fn over<P: ControlAffine<N>, const N: usize>(
         rank,
         points: points.len(),
         unseen: (0..n).filter(|j| !seen[*j]).collect(),
+        not_finite,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::{ArmParams, FlexArm};
+    use crate::robust::arm_model;
+    use crate::sensing::spec::Channel;
+
+    fn channel(of: &str) -> Channel {
+        Channel {
+            name: "encoder".into(),
+            of: of.into(),
+            state: None,
+            quantum: 0.0,
+            noise_sd: 0.0,
+            bias: 0.0,
+            delay: 0,
+            rate: None,
+        }
+    }
+
+    /// The link angle sees the whole arm; a channel that overflows everywhere gives no rank
+    /// (and no panic in the singular value decomposition), and says so.
+    #[test]
+    fn ranks_finite_matrices_and_counts_the_others() {
+        let p = ArmParams::paper(0.0);
+        let arm = FlexArm::new(p).unwrap();
+        let rank = |of: &str| {
+            let functions = ChannelFunctions::new(&[channel(of)], &arm_model(&p)).unwrap();
+            observability(&arm, &functions, &[-1.0; 4], &[1.0; 4], 8)
+        };
+        let link = rank("x1");
+        assert!(link.observable() && link.not_finite == 0 && link.unseen.is_empty());
+        let overflow = rank("x1 * 1e300 * 1e300");
+        assert_eq!((overflow.rank, overflow.not_finite), (0, overflow.points));
     }
 }

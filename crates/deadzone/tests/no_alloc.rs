@@ -284,8 +284,9 @@ fn the_recorders_allocate_nothing_after_start_up() {
 }
 
 /// The loop behind sensors, an estimator and a drive (the difference estimator, the extended
-/// Kalman filter and the high-gain observer, noisy 16-bit encoders read one period late, a
-/// saturating drive with one period of delay) allocates at start-up only.
+/// Kalman filter, the joint filter on `[x; I, M, b]` and the high-gain observer, noisy 16-bit
+/// encoders read one period late, a saturating drive with one period of delay) allocates at
+/// start-up only.
 #[test]
 fn the_sensed_loop_allocates_nothing_after_start_up() {
     use deadzone::core::{Crisp, Drive};
@@ -296,7 +297,7 @@ fn the_sensed_loop_allocates_nothing_after_start_up() {
     use deadzone::scenario::Channel;
     use deadzone::sensing::{
         ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, HighGainEstimator,
-        HighGainSettings, Measured, Sensed, Sensors, StateEstimator,
+        HighGainSettings, Joint, JointModel, Measured, Sensed, Sensors, StateEstimator,
     };
     let params = ArmParams::paper(0.0);
     let arm = FlexArm::new(params).unwrap();
@@ -365,6 +366,24 @@ fn the_sensed_loop_allocates_nothing_after_start_up() {
                 )
                 .unwrap(),
             ))
+        } else if kind == "joint" {
+            // The joint filter on [x; I, M, b] (z of 7 entries, δ the 8th).
+            let model = JointModel::new(&text, &["I".into(), "M".into(), "b".into()]).unwrap();
+            let mut x0 = [0.0; 7];
+            x0[4..].copy_from_slice(model.nominal());
+            let settings = EkfSettings {
+                x0,
+                p0_sd: [1e-3, 1e-3, 1e-3, 1e-3, 0.05, 0.05, 0.0],
+                input_sd: 0.0,
+                disturbance_sd: 1e-3,
+                param_rel: 0.0,
+                state_sd: [0.0; 7],
+                ts: 1e-3,
+                substeps: 1,
+            };
+            let functions = ChannelFunctions::new(&channels, &text).unwrap();
+            let ekf = Ekf::<_, 7, 8>::new(model, functions, &channels, None, &settings).unwrap();
+            StateEstimator::Model(Box::new(Joint::<_, 7>::new(ekf, 4)))
         } else {
             StateEstimator::Difference(DifferenceEstimator::new(&channels, 100.0, 1e-3).unwrap())
         };
@@ -402,7 +421,7 @@ fn the_sensed_loop_allocates_nothing_after_start_up() {
         assert_eq!(traj.len(), steps + 1);
         after - before
     };
-    for kind in ["difference", "kalman", "high_gain"] {
+    for kind in ["difference", "kalman", "joint", "high_gain"] {
         let (short, long) = (run(10, kind), run(10_000, kind));
         assert_eq!(
             long, short,

@@ -5,7 +5,7 @@
 //! `src/arm.rs`, `arm::measure`, `Controller::step` and the drive, each step's outputs printed
 //! over semihosting, the instructions of the estimate and of the step counted by SysTick.
 
-use deadzone_core::{Controller, Deadzone, Drive, Measurement, Mode, WidthEstimator};
+use deadzone_core::{Drive, Measurement};
 
 use crate::arm;
 use crate::replay_io::{self, exit, Out, Ticks};
@@ -36,13 +36,11 @@ pub fn run(seq: &[u8]) -> ! {
     if seq.len() != 4 * (header + steps * RECORD) {
         out.fail(b"the sequence's length does not match its header");
     }
-    let (ts, alpha_min) = (real(4), real(5));
-    let gamma = [real(6), real(7)];
-    let k_e = real(8);
-    let dhat0 = [real(9), real(10)];
-    let d = [real(11), real(12)];
-    let f: [f32; RHO] = core::array::from_fn(|i| real(13 + i));
-    let pb: [f32; RHO] = core::array::from_fn(|i| real(13 + RHO + i));
+    let replay_io::Recorded {
+        ts,
+        deadzone: dz,
+        controller: mut ctl,
+    } = replay_io::recorded::<RHO>(seq, &mut out);
     let omega_f = real(13 + 2 * RHO);
     let v_max = real(14 + 2 * RHO);
     let delay = word(15 + 2 * RHO).unwrap_or(u32::MAX) as usize;
@@ -59,21 +57,8 @@ pub fn run(seq: &[u8]) -> ! {
     } else {
         arm::Encoders::new(omega_f, ts).map(arm::Estimator::Difference)
     };
-    let (Ok(est), Ok(dz), Ok(mut drive), Ok(mut estimator)) = (
-        WidthEstimator::new(gamma, k_e),
-        Deadzone::new(d[0], d[1]),
-        Drive::new(v_max, delay),
-        estimator,
-    ) else {
+    let (Ok(mut drive), Ok(mut estimator)) = (Drive::new(v_max, delay), estimator) else {
         out.fail(b"invalid parameters in the sequence");
-    };
-    let Ok(mut ctl) = Controller::<f32, RHO>::builder(f, pb)
-        .mode(Mode::Adaptive(est))
-        .dhat0(dhat0)
-        .alpha_min(alpha_min)
-        .build()
-    else {
-        out.fail(b"invalid gains in the sequence");
     };
 
     let mut cp = cortex_m::Peripherals::take().unwrap();

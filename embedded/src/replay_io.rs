@@ -1,10 +1,52 @@
-//! What the two QEMU replays (`src/bin/replay.rs`: recorded states; `src/bin/replay_counts.rs`:
-//! recorded encoder counts) share: the sequence's words, the output over semihosting in
-//! blocks, the instruction count by SysTick, and the exit code. Formats:
+//! What the QEMU replays (`src/bin/replay.rs`: recorded states; `src/bin/replay_counts.rs`
+//! and `replay_ekf.rs`: recorded encoder counts) share: the sequence's words, the design in
+//! its header, the output over semihosting in blocks, the instruction count by SysTick, and
+//! the exit code. Formats:
 //! `crates/deadzone-ffi/tests/common/sequence.rs` and `…/counts.rs`.
 
 use cortex_m::peripheral::{syst::SystClkSource, SYST};
 use cortex_m_semihosting::{debug, hio};
+use deadzone_core::{Controller, Deadzone, Mode, WidthEstimator};
+
+/// The design both formats' headers carry in words 4 to `12 + 2ρ`: `T_s`, `α_min`, `Γ`,
+/// `k_e`, `d̂(0)`, the deadzone's widths `d₊`, `d₋`, `F`, `Pb`; built into the adaptive
+/// controller and the deadzone they describe.
+pub struct Recorded<const R: usize> {
+    /// `T_s` \[s\].
+    pub ts: f32,
+    /// The plant's deadzone.
+    pub deadzone: Deadzone<f32>,
+    /// The controller of the recorded gains, at `d̂(0)`.
+    pub controller: Controller<f32, R>,
+}
+
+/// [`Recorded`] from the header of `seq` (a failed exit, with the reason, when the core
+/// refuses a value).
+pub fn recorded<const R: usize>(seq: &[u8], out: &mut Out) -> Recorded<R> {
+    let real = |i: usize| real(seq, i);
+    let (ts, alpha_min) = (real(4), real(5));
+    let (gamma, k_e) = ([real(6), real(7)], real(8));
+    let (dhat0, d) = ([real(9), real(10)], [real(11), real(12)]);
+    let f: [f32; R] = core::array::from_fn(|i| real(13 + i));
+    let pb: [f32; R] = core::array::from_fn(|i| real(13 + R + i));
+    let (Ok(est), Ok(deadzone)) = (WidthEstimator::new(gamma, k_e), Deadzone::new(d[0], d[1]))
+    else {
+        out.fail(b"invalid parameters in the sequence");
+    };
+    let Ok(controller) = Controller::<f32, R>::builder(f, pb)
+        .mode(Mode::Adaptive(est))
+        .dhat0(dhat0)
+        .alpha_min(alpha_min)
+        .build()
+    else {
+        out.fail(b"invalid gains in the sequence");
+    };
+    Recorded {
+        ts,
+        deadzone,
+        controller,
+    }
+}
 
 /// The 32-bit little-endian word `i` of `bytes` (`None` past the end).
 pub fn word(bytes: &[u8], i: usize) -> Option<u32> {

@@ -15,7 +15,7 @@
 #![no_main]
 
 use cortex_m_rt::entry;
-use deadzone_core::{Controller, Deadzone, Measurement, Mode, WidthEstimator};
+use deadzone_core::Measurement;
 use panic_halt as _;
 
 #[path = "../replay_io.rs"]
@@ -53,24 +53,11 @@ fn main() -> ! {
     if SEQ_LEN != 4 * (HEADER + steps * RECORD) {
         out.fail(b"the sequence's length does not match its header");
     }
-    let (ts, alpha_min) = (real(4), real(5));
-    let gamma = [real(6), real(7)];
-    let k_e = real(8);
-    let dhat0 = [real(9), real(10)];
-    let d = [real(11), real(12)];
-    let f: [f32; RHO] = core::array::from_fn(|i| real(13 + i));
-    let pb: [f32; RHO] = core::array::from_fn(|i| real(13 + RHO + i));
-    let (Ok(est), Ok(dz)) = (WidthEstimator::new(gamma, k_e), Deadzone::new(d[0], d[1])) else {
-        out.fail(b"invalid parameters in the sequence");
-    };
-    let Ok(mut ctl) = Controller::<f32, RHO>::builder(f, pb)
-        .mode(Mode::Adaptive(est))
-        .dhat0(dhat0)
-        .alpha_min(alpha_min)
-        .build()
-    else {
-        out.fail(b"invalid gains in the sequence");
-    };
+    let replay_io::Recorded {
+        ts,
+        deadzone: dz,
+        controller: mut ctl,
+    } = replay_io::recorded::<RHO>(&SEQUENCE.0, &mut out);
 
     let mut cp = cortex_m::Peripherals::take().unwrap();
     let clock = Ticks::start(&mut cp.SYST);

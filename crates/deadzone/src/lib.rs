@@ -54,6 +54,7 @@ pub mod analysis;
 pub mod applicability;
 pub mod expr;
 pub mod lie;
+pub mod margin;
 pub mod normal_form;
 pub mod output;
 pub mod parallel;

@@ -47,12 +47,14 @@ pub mod plant;
 pub mod recording;
 pub mod sim;
 pub mod trajectory;
+pub mod tuning;
 
 pub use metrics::Metrics;
 pub use trajectory::Trajectory;
 pub mod analysis;
 pub mod applicability;
 pub mod expr;
+pub mod learning;
 pub mod lie;
 pub mod margin;
 pub mod normal_form;

@@ -22,6 +22,7 @@ use nalgebra::DMatrix;
 use crate::lie::{lie_f_and_g, Output};
 use crate::plant::model::MAX_STATES;
 use crate::plant::{ControlAffine, ModelError, ModelPlant, ModelSpec};
+use crate::scenario::RunSpec;
 
 /// The smallest relative error searched (0.01 %) and the largest (100 %).
 const SEARCH: (f64, f64) = (1e-4, 1.0);
@@ -82,9 +83,28 @@ pub fn abscissa(j: &DMatrix<f64>) -> f64 {
         .fold(f64::NEG_INFINITY, |m, z| m.max(z.re))
 }
 
+/// Whether a spectral abscissa is that of a stable linearization (`< 0`; NaN is not).
+pub fn stable(abscissa: f64) -> bool {
+    abscissa < 0.0
+}
+
 /// The spectral abscissa of the nominal design on a plant `truth` (its own parameters).
 pub fn abscissa_on(truth: &ModelSpec, d: &Design<'_>) -> Result<f64, ModelError> {
     Ok(abscissa(&jacobian(&ModelPlant::new(truth)?, d)))
+}
+
+/// The spectral abscissa of a run's loop: the linearizing law of its nominal model (the
+/// design's `F`, `r_d(0)` = the reference's bias, `x₀`) on its true plant. `None` when a
+/// model cannot be built.
+pub fn abscissa_of(run: &RunSpec) -> Option<f64> {
+    let nominal = ModelPlant::new(&run.nominal_plant().text_model()).ok()?;
+    let d = Design {
+        nominal: &nominal,
+        f: &run.design.f,
+        r_d: run.design.bias,
+        x0: &run.experiment.x0,
+    };
+    abscissa_on(&run.plant.text_model(), &d).ok()
 }
 
 /// One parameter's margin: the relative errors below and above its nominal value at which
@@ -118,14 +138,14 @@ impl ParamMargin {
 /// error otherwise.
 pub fn margins(nominal: &ModelSpec, d: &Design<'_>) -> Result<Vec<ParamMargin>, Unstable> {
     let base = abscissa_on(nominal, d).map_err(|_| Unstable(f64::NAN))?;
-    if !(base < 0.0) {
+    if !stable(base) {
         return Err(Unstable(base));
     }
     let unstable = |name: &str, value: f64| {
         let mut spec = nominal.clone();
         spec.params.insert(name.to_string(), value);
         // A parameter value the model cannot be built with (a division by zero) is unstable.
-        abscissa_on(&spec, d).map_or(true, |a| !(a < 0.0))
+        abscissa_on(&spec, d).map_or(true, |a| !stable(a))
     };
     let mut out = Vec::new();
     for (name, &value) in nominal.params.iter().filter(|(_, v)| **v != 0.0) {
@@ -258,7 +278,7 @@ mod tests {
         let below = r.below.unwrap();
         assert!((below - want).abs() < 1e-3 * want, "{below} vs {want}");
         // More resistance damps the fast loop: no loss of stability above within 100 %.
-        assert!(r.above.map_or(true, |a| a > 0.5), "{r:?}");
+        assert!(r.above.is_none_or(|a| a > 0.5), "{r:?}");
         assert_eq!(r.margin(), Some(below));
         // B = 0 is left out.
         assert!(m.iter().all(|m| m.name != "B"));

@@ -30,4 +30,6 @@ mod studies;
 #[cfg(feature = "scenario-files")]
 mod theorem;
 #[cfg(feature = "scenario-files")]
+mod tuning;
+#[cfg(feature = "scenario-files")]
 mod user_plants;

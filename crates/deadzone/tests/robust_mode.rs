@@ -138,7 +138,6 @@ fn every_field_is_checked_and_named() {
     for (table, want) in [
         ("[robust]\nomega_o = -1.0", "robust.omega_o"),
         ("[robust]\nomega_o = 600.0", "omega_o*sim.ts = 0.6 > 0.5"),
-        ("[design]\np = 12.0", "(the default, 50 design.p)"),
         ("[robust]\nk_i = -1.0", "robust.k_i"),
         ("[robust]\nk_i = 2000.0", "robust.k_i: 2000 makes"),
         ("[robust]\nd_max = [0.5, -0.1]", "robust.d_max[1]"),
@@ -154,6 +153,11 @@ fn every_field_is_checked_and_named() {
     }
     // A table is checked even when no condition uses it.
     assert!(error_of("[robust]\nk_i = -1.0").contains("robust.k_i"));
+    // The default bandwidth keeps ω_o T_s at 0.25 where 50 p would exceed it (p = 12 at
+    // T_s = 1 ms: 600 rad/s, 0.6), so a fast design resolves with ω_o = 250.
+    let s = scenario("condition = [\"robust\"]\n[design]\np = 12.0");
+    let r = s.runs().unwrap()[0].design.robust.clone().unwrap();
+    assert_eq!(r.omega_o, 250.0);
     // Valid tables resolve.
     assert_eq!(
         error_of("condition = [\"robust\", \"pid\"]\n[robust]\nk_i = 100.0\n[pid]\np = 4.0"),

@@ -6,6 +6,7 @@ use anyhow::{Context, Result};
 use deadzone::analysis::AnalysisJson;
 use deadzone::guarantee::GuaranteeJson;
 use deadzone::scenario::Scenario;
+use deadzone::tuning::TuningJson;
 
 use super::{load, to_stdout};
 use crate::exit::NotApplicable;
@@ -33,6 +34,10 @@ pub(crate) fn analyze(plant: String, along_trajectory: bool, json: bool) -> Resu
         .guarantees_of(&reports)
         .with_context(|| format!("cannot compute Theorem 1's bound for {plant}"))?;
     let theorem = |name: &str| guarantees.iter().find(|g| g.plant == name);
+    // The adaptation rate and the robustness margin of each plant's design (docs/tuning.md);
+    // none when the scenario cannot be resolved into runs (the analysis says why).
+    let tunings = scenario.tunings().unwrap_or_default();
+    let tuning = |name: &str| tunings.iter().find(|t| t.plant == name);
     if json {
         let mut all = Vec::new();
         for (name, a) in &reports {
@@ -44,6 +49,12 @@ pub(crate) fn analyze(plant: String, along_trajectory: bool, json: bool) -> Resu
                 }
                 None => serde_json::Value::Null,
             };
+            v["tuning"] = match tuning(name) {
+                Some(t) => {
+                    serde_json::to_value(TuningJson::from(t)).context("cannot write the JSON")?
+                }
+                None => serde_json::Value::Null,
+            };
             all.push(v);
         }
         let text = serde_json::to_string_pretty(&all).context("cannot write the JSON")?;
@@ -51,7 +62,8 @@ pub(crate) fn analyze(plant: String, along_trajectory: bool, json: bool) -> Resu
     } else {
         for (name, a) in &reports {
             let g = theorem(name).map_or(String::new(), |g| format!("\n{g}"));
-            to_stdout(&format!("== {name}\n{a}{g}\n\n"));
+            let t = tuning(name).map_or(String::new(), |t| format!("\n{t}"));
+            to_stdout(&format!("== {name}\n{a}{g}{t}\n\n"));
         }
     }
     let verdicts: Vec<(String, String)> = (reports.iter())

@@ -6,7 +6,9 @@ pub mod gains;
 pub mod lyapunov;
 pub mod poles;
 
-pub use gains::{adaptation_gain, emod_gain};
+pub use gains::{
+    adaptation_gain, break_free_rate, default_rate, emod_gain, observer_bandwidth, rate_cap,
+};
 pub use lyapunov::solve_lyapunov;
 pub use poles::{place, repeated_root};
 

@@ -146,6 +146,28 @@ impl Scenario {
 
     /// The corners of the analysis region of a plant of `n` states: `[analysis] lo, hi`, or
     /// `x0 ∓ 1` (per state) where the file gives no box of that size.
+    /// `design.lambda`, or where it is `"auto"` the plant-scaled default
+    /// [`design::default_rate`] from `|α(x₀)|`, `d_nom`, `F₀`, the amplitude of `z_m1`
+    /// (`a`, or `amp/F₀`), the reference's period, `p` and `T_s`.
+    pub(crate) fn lambda(&self, alpha: f64, f0: f64) -> f64 {
+        self.design.lambda.unwrap_or_else(|| {
+            let a = match self.reference.amplitude {
+                Amplitude::OfOutput(a) => a,
+                Amplitude::OfInput(amp) => amp / f0,
+            };
+            let d = &self.design;
+            design::default_rate(
+                alpha,
+                d.d_nom,
+                f0,
+                a,
+                self.reference.period,
+                d.p,
+                self.sim.ts,
+            )
+        })
+    }
+
     fn analysis_box(&self, n: usize) -> (Vec<f64>, Vec<f64>) {
         let (x0, scale) = (self.x0(n), self.region_scale(n));
         let lo: Vec<f64> = match &self.analysis.lo {
@@ -333,7 +355,7 @@ impl Scenario {
         // The recipe uses |α| so that a plant with α < 0 gets the same positive gains.
         let gamma = match ov.gamma {
             Some(g) => positive(FieldPath::new(table).key("gamma"), g)?,
-            None => design::adaptation_gain(self.design.lambda, self.design.p, alpha),
+            None => design::adaptation_gain(self.lambda(alpha, lin.f[0]), self.design.p, alpha),
         };
         let k_e = match ov.k_e {
             Some(k) => non_negative(FieldPath::new(table).key("k_e"), k)?,
@@ -370,7 +392,7 @@ impl Scenario {
                 format!(
                     "gamma = lambda p / alpha(x0)^2 = {} is not finite and > 0 (lambda = {}, p = {}, alpha(x0) = {})",
                     number(gamma),
-                    number(self.design.lambda),
+                    number(self.lambda(alpha, lin.f[0])),
                     number(self.design.p),
                     number(alpha)
                 ),

@@ -250,7 +250,8 @@ impl Default for CompensatorSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct RobustSpec {
     /// Observer bandwidth `ω_o` \[rad/s\]: all `ρ + 1` observer poles at `−ω_o` (default
-    /// `50 design.p`; `ω_o sim.ts` must be at most 0.5).
+    /// `min(50 design.p, 0.25/sim.ts)`, [`crate::design::observer_bandwidth`]; `ω_o sim.ts`
+    /// must be at most 0.5).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub omega_o: Option<f64>,
     /// Integral gain `k_I ≥ 0` on `y − z_m1` (0: off; `s^{ρ+1} + F s… + k_I` must be Hurwitz).
@@ -307,8 +308,12 @@ pub struct PidSpec {
 pub struct DesignSpec {
     /// Closed-loop pole `−p` of multiplicity `ρ` \[1/s\].
     pub p: f64,
-    /// Quasi-static adaptation rate `λ` [1/s]: `γ = λ p / α²`.
-    pub lambda: f64,
+    /// Quasi-static adaptation rate `λ` [1/s]: `γ = λ p / α²`. `"auto"` (the default of a
+    /// scenario file) is [`design::default_rate`](crate::design::default_rate): the recipe's
+    /// `λ = 1` unless the plant would stay stuck in the deadband for more than one half period
+    /// of the reference (docs/tuning.md); for the built-in `main` and `paper` it is 1.
+    #[serde(with = "auto_or_number")]
+    pub lambda: Option<f64>,
     /// Relative leakage `κ`: `k_e = κ α F₀ / (p d_nom)`.
     pub kappa: f64,
     /// Nominal width `d_nom` \[N·m\] used for `k_e` (not the true width).
@@ -381,7 +386,7 @@ impl Default for DesignSpec {
     fn default() -> Self {
         Self {
             p: 5.0,
-            lambda: 1.0,
+            lambda: None,
             kappa: 0.01,
             d_nom: 0.2,
             route: Route::Sigma,
@@ -453,4 +458,42 @@ where
             D::Error::custom(format!("{field}: {text}"))
         }
     })
+}
+
+/// `"auto"` (`None`) or a number, for a field whose default follows from the plant.
+mod auto_or_number {
+    use serde::{de, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(x) => s.serialize_f64(*x),
+            None => s.serialize_str("auto"),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+        struct Visitor;
+        impl de::Visitor<'_> for Visitor {
+            type Value = Option<f64>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or \"auto\"")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Ok(Some(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                Ok(Some(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                Ok(Some(v as f64))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                match v {
+                    "auto" => Ok(None),
+                    _ => Err(E::invalid_value(de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }

@@ -104,7 +104,9 @@ impl Scenario {
             non_negative("compensator.nominal[1]", n[1])?;
         }
         positive("design.p", self.design.p)?;
-        positive("design.lambda", self.design.lambda)?;
+        if let Some(lambda) = self.design.lambda {
+            positive("design.lambda", lambda)?;
+        }
         non_negative("design.kappa", self.design.kappa)?;
         positive("design.d_nom", self.design.d_nom)?;
         if !self.design.d_nom.is_normal() {

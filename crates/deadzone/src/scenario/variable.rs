@@ -284,7 +284,7 @@ fn table_field<'a>(s: &'a mut Scenario, table: &str, name: &str) -> Result<Slot<
                 name,
                 [
                     ("p", Real(&mut d.p)),
-                    ("lambda", Real(&mut d.lambda)),
+                    ("lambda", Optional(&mut d.lambda)),
                     ("kappa", Real(&mut d.kappa)),
                     ("d_nom", Real(&mut d.d_nom)),
                     ("q", Real(&mut d.q)),

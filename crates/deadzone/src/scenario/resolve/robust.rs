@@ -23,13 +23,13 @@ impl Scenario {
         let ts = self.sim.ts;
         let omega_o = match spec.omega_o {
             Some(w) => positive("robust.omega_o", w)?,
-            None => 50.0 * self.design.p,
+            None => design::observer_bandwidth(self.design.p, ts),
         };
         if !(omega_o.is_finite() && omega_o > 0.0) {
             return Err(invalid(
                 "design.p",
                 format!(
-                    "the default robust.omega_o = 50 p = {} is not finite and > 0",
+                    "the default robust.omega_o = min(50 p, 0.25/sim.ts) = {} is not finite and > 0",
                     number(omega_o)
                 ),
             ));
@@ -38,7 +38,7 @@ impl Scenario {
             let given = if spec.omega_o.is_some() {
                 ""
             } else {
-                " (the default, 50 design.p)"
+                " (the default, min(50 design.p, 0.25/sim.ts))"
             };
             return Err(invalid(
                 "robust.omega_o",

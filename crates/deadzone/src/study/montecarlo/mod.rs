@@ -20,8 +20,10 @@
 //!
 //! - `plan`: the draws and the jobs ([`draw`], [`plan`](plan()), [`plan_shard`]);
 //! - `summary`: the summary files of [`write()`] and [`converged`];
+//! - `margin_calls`: how well the robustness margin called the failing draws;
 //! - `worst`: the worst runs of every case and condition, run again under `worst/`.
 
+mod margin_calls;
 mod plan;
 mod summary;
 mod worst;

@@ -154,6 +154,12 @@ pub(super) fn write_summary(
         }
     }
     md += &crate::study::Failures::of(records).markdown();
+    // The jobs are planned again (resolving specs, no run) for the margin's calls.
+    if let Ok(jobs) = super::plan(s) {
+        if let Some(calls) = super::margin_calls::section(s, &jobs, records) {
+            md += &calls;
+        }
+    }
     files.push(write_atomic(&dir.join("stats.csv"), stats_csv.as_bytes())?);
     files.push(write_atomic(&dir.join("bands.csv"), bands_csv.as_bytes())?);
     files.push(write_atomic(&dir.join("summary.md"), md.as_bytes())?);

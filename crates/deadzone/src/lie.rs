@@ -543,7 +543,12 @@ mod tests {
                 "sqrt(x1)*tanh(x3) - atan(x2) + abs(x1 - x3)/x2 + x1^3 - x2^2.5".into(),
                 "x1^x2 + 2^x3 - x3^-2 + k*x1 - (x2 - k)/k + x3^n".into(),
             ],
-            g: vec!["0".into(), "1 + x1^2".into(), "cos(x2)/(2 + x1)".into()],
+            g: vec![
+                "0".to_string(),
+                "1 + x1^2".into(),
+                "cos(x2)/(2 + x1)".into(),
+            ]
+            .into(),
             h: "x1 + exp(x2)/10".into(),
             eta: vec![],
             params: [("k".to_string(), 1.5), ("n".to_string(), 2.0)]
@@ -551,6 +556,8 @@ mod tests {
                 .collect(),
             output: None,
             input: None,
+            outputs: None,
+            inputs: None,
             units: crate::plant::UnitsSpec::default(),
         };
         crate::plant::ModelPlant::new(&spec).unwrap()

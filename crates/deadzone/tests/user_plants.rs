@@ -32,7 +32,10 @@ fn a_state_permutation_gives_the_same_metrics() {
     let m = swapped.model.as_mut().unwrap();
     m.states = Some(vec!["omega".into(), "theta".into()]);
     m.f.reverse();
-    m.g.reverse();
+    match &mut m.g {
+        deadzone::plant::model::InputField::One(g) => g.reverse(),
+        other => panic!("dc_motor has one input, got {other:?}"),
+    }
     for v in [&mut swapped.analysis.lo, &mut swapped.analysis.hi] {
         v.as_mut().unwrap().reverse();
     }

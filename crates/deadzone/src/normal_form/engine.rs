@@ -239,13 +239,14 @@ mod tests {
                 .map(|i| format!("x{} - 0.1*sin(x{i})", i % 6 + 1))
                 .collect(),
             g: vec![
-                "0".into(),
+                "0".to_string(),
                 "0".into(),
                 "0".into(),
                 "0".into(),
                 "0".into(),
                 "1 / (2 + cos(x1))".into(),
-            ],
+            ]
+            .into(),
             h: "x1".into(),
             ..crate::plant::model::tests::arm_spec(0.0)
         })
@@ -345,7 +346,7 @@ mod tests {
     fn a_plant_with_abs_is_not_compiled() {
         let m = ModelPlant::new(&crate::plant::ModelSpec {
             f: vec!["x2".into(), "-sin(x1) - c*abs(x2)*x2".into()],
-            g: vec!["0".into(), "1".into()],
+            g: vec!["0".to_string(), "1".into()].into(),
             h: "x1".into(),
             params: [("c".to_string(), 0.3)].into_iter().collect(),
             ..crate::plant::model::tests::arm_spec(0.0)

@@ -23,10 +23,12 @@
 
 mod compiled;
 mod remembering;
+mod shape;
 mod spec;
 
 #[cfg(test)]
 pub(crate) use compiled::tests;
 pub use compiled::{ModelPlant, MAX_STATES};
 pub(crate) use remembering::Remembering;
+pub use shape::{InputField, OutputMap};
 pub use spec::{ModelError, ModelSpec, UnitsSpec};

@@ -128,7 +128,7 @@ mod tests {
             name: "lin".into(),
             states: None,
             f: vec!["x2".into(), "-a*x1 - c*x2 + e".into()],
-            g: vec!["0".into(), "k".into()],
+            g: vec!["0".to_string(), "k".into()].into(),
             h: "x1".into(),
             eta: vec![],
             params: [("a", a), ("c", c), ("e", e), ("k", k)]
@@ -137,6 +137,8 @@ mod tests {
                 .collect(),
             output: None,
             input: None,
+            outputs: None,
+            inputs: None,
             units: UnitsSpec::default(),
         }
     }

@@ -28,7 +28,7 @@ pub fn arm_model(p: &ArmParams) -> ModelSpec {
             "x4".into(),
             "(ke/J)*(x1 - x3) + (b/J)*(x2 - x4)".into(),
         ],
-        g: vec!["0".into(), "0".into(), "0".into(), "1/J".into()],
+        g: vec!["0".to_string(), "0".into(), "0".into(), "1/J".into()].into(),
         h: "x1".into(),
         eta: vec![],
         params: [
@@ -43,6 +43,8 @@ pub fn arm_model(p: &ArmParams) -> ModelSpec {
         .into_iter()
         .collect(),
         output: None,
+        outputs: None,
+        inputs: None,
         input: None,
         units: UnitsSpec::default(),
     }

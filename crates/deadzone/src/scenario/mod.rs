@@ -79,9 +79,9 @@ pub(crate) use error::invalid;
 pub use error::{FieldPath, Reason, ScenarioError, Segment};
 pub use kinds::{Case, CompensatorKind, Condition, LinearizationKind, MembershipKind, Route};
 pub use schema::{
-    Amplitude, AnalysisSpec, CaseOverrides, CompensatorSpec, DeadzoneSpec, DesignSpec, OutputSpec,
-    PidSpec, ReferenceSpec, RobustSpec, Scenario, SimSpec, TheoremSpec, DEFAULT_CSV_ROWS,
-    DEFAULT_TRANSIENT,
+    Amplitude, AnalysisSpec, CaseOverrides, CompensatorSpec, DeadzoneSpec, DesignSpec,
+    InputDeadzone, OutputSpec, PidSpec, ReferenceSpec, RobustSpec, Scenario, SimSpec, TheoremSpec,
+    DEFAULT_CSV_ROWS, DEFAULT_TRANSIENT,
 };
 pub use sensing::{
     counts_quantum, ActuatorSpec, Channel, ChannelSpec, Estimator, EstimatorKind, EstimatorSpec,

@@ -194,14 +194,104 @@ impl Default for AnalysisSpec {
     }
 }
 
-/// True deadzone widths (10), both positive, in N·m.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// True deadzone widths (10), both positive, in N·m: `[deadzone]` for a single-input plant,
+/// or one `[[deadzone]]` table per input of a multi-input one (each naming its input,
+/// [`InputDeadzone`]; then `d_plus`, `d_minus` keep their defaults and are not used).
+#[derive(Debug, Clone, PartialEq)]
 pub struct DeadzoneSpec {
     /// Right width `d₊` (breakpoint `+d₊`).
     pub d_plus: f64,
     /// Left width `d₋` (breakpoint `−d₋`).
     pub d_minus: f64,
+    /// The widths of each input of a multi-input plant (`[[deadzone]]`; empty for one input).
+    pub inputs: Vec<InputDeadzone>,
+}
+
+/// One `[[deadzone]]` table: the true widths of one input of a multi-input plant.
+///
+/// ```toml
+/// [[deadzone]]
+/// input = "tau1"      # a name of model.inputs
+/// d_plus = 0.5
+/// d_minus = 0.3
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputDeadzone {
+    /// The input, as `model.inputs` names it.
+    pub input: String,
+    /// Right width `d₊` (breakpoint `+d₊`).
+    pub d_plus: f64,
+    /// Left width `d₋` (breakpoint `−d₋`).
+    pub d_minus: f64,
+}
+
+/// `[deadzone]` as the file writes it for one input (its fields and defaults).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct OneDeadzone {
+    d_plus: f64,
+    d_minus: f64,
+}
+
+impl Default for OneDeadzone {
+    fn default() -> Self {
+        let d = DeadzoneSpec::default();
+        Self {
+            d_plus: d.d_plus,
+            d_minus: d.d_minus,
+        }
+    }
+}
+
+/// A single-input deadzone writes as the `[deadzone]` table it was read from; a multi-input
+/// one as its `[[deadzone]]` tables.
+impl Serialize for DeadzoneSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if self.inputs.is_empty() {
+            OneDeadzone {
+                d_plus: self.d_plus,
+                d_minus: self.d_minus,
+            }
+            .serialize(s)
+        } else {
+            self.inputs.serialize(s)
+        }
+    }
+}
+
+/// A table (`[deadzone]`, one input) or a list of tables (`[[deadzone]]`, one per input);
+/// each form with the messages of its own fields.
+impl<'de> Deserialize<'de> for DeadzoneSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{self, value, MapAccess, SeqAccess};
+        struct Visitor;
+        impl<'de> de::Visitor<'de> for Visitor {
+            type Value = DeadzoneSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(
+                    "a [deadzone] table (d_plus, d_minus) or one [[deadzone]] table per input",
+                )
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<DeadzoneSpec, A::Error> {
+                let one = OneDeadzone::deserialize(value::MapAccessDeserializer::new(map))?;
+                Ok(DeadzoneSpec {
+                    d_plus: one.d_plus,
+                    d_minus: one.d_minus,
+                    inputs: Vec::new(),
+                })
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<DeadzoneSpec, A::Error> {
+                let inputs =
+                    Vec::<InputDeadzone>::deserialize(value::SeqAccessDeserializer::new(seq))?;
+                Ok(DeadzoneSpec {
+                    inputs,
+                    ..DeadzoneSpec::default()
+                })
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }
 
 /// Sampling, integration and output density.
@@ -362,6 +452,7 @@ impl Default for DeadzoneSpec {
         Self {
             d_plus: 0.2,
             d_minus: 0.2,
+            inputs: Vec::new(),
         }
     }
 }

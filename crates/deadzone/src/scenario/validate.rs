@@ -92,6 +92,19 @@ impl Scenario {
         positive("sim.state_bound", self.sim.state_bound)?;
         non_negative("deadzone.d_plus", self.deadzone.d_plus)?;
         non_negative("deadzone.d_minus", self.deadzone.d_minus)?;
+        let multi = self.model.as_ref().is_some_and(ModelSpec::is_multi);
+        if !self.deadzone.inputs.is_empty() && !multi {
+            return Err(invalid(
+                "deadzone",
+                "[[deadzone]] tables (one per input) are for a plant of several inputs; \
+                 a single-input plant has one [deadzone] table",
+            ));
+        }
+        for (i, d) in self.deadzone.inputs.iter().enumerate() {
+            let field = FieldPath::new("deadzone").index(i);
+            non_negative(field.clone().key("d_plus"), d.d_plus)?;
+            non_negative(field.key("d_minus"), d.d_minus)?;
+        }
         match self.reference.amplitude {
             Amplitude::OfOutput(a) => finite("reference.a", a)?,
             Amplitude::OfInput(amp) => finite("reference.amp", amp)?,

@@ -89,11 +89,12 @@ impl JointModel {
                 source: Some(Box::new(e)),
             })
         };
+        let (g, h) = spec.single()?;
         Ok(Self {
             n,
             f: program("model.f", &spec.f)?,
-            g: program("model.g", &spec.g)?,
-            h: program("model.h", std::slice::from_ref(&spec.h))?,
+            g: program("model.g", g)?,
+            h: program("model.h", &[h.to_string()])?,
             theta0,
         })
     }
@@ -249,12 +250,14 @@ mod tests {
             name: "inertia".into(),
             states: None,
             f: names(&["x2", "-(b/J)*x2"]),
-            g: names(&["0", "1/J"]),
+            g: names(&["0", "1/J"]).into(),
             h: "x1".into(),
             eta: vec![],
             params: BTreeMap::from([("b".to_string(), b), ("J".to_string(), 0.01)]),
             output: None,
             input: None,
+            outputs: None,
+            inputs: None,
             units: UnitsSpec::default(),
         };
         let truth = ModelPlant::new(&spec(0.55)).unwrap();

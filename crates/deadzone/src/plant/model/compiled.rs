@@ -46,6 +46,7 @@ fn field_of(k: usize, n: usize) -> String {
 impl ModelPlant {
     /// Parses and checks a model: lengths, names, every expression.
     pub fn new(spec: &ModelSpec) -> Result<Self, ModelError> {
+        let (g_src, h_src) = spec.single()?;
         let n = spec.f.len();
         if n == 0 || n > MAX_STATES {
             return Err(err(
@@ -53,12 +54,12 @@ impl ModelPlant {
                 format!("needs 1 to {MAX_STATES} entries (one per state), got {n}"),
             ));
         }
-        if spec.g.len() != n {
+        if g_src.len() != n {
             return Err(err(
                 "model.g",
                 format!(
                     "needs {n} entries (one per state, as f), got {}",
-                    spec.g.len()
+                    g_src.len()
                 ),
             ));
         }
@@ -121,13 +122,12 @@ impl ModelPlant {
             .enumerate()
             .map(|(i, s)| parse_field(format!("model.f[{i}]"), s))
             .collect::<Result<Vec<_>, _>>()?;
-        let g = spec
-            .g
+        let g = g_src
             .iter()
             .enumerate()
             .map(|(i, s)| parse_field(format!("model.g[{i}]"), s))
             .collect::<Result<Vec<_>, _>>()?;
-        let h = parse_field("model.h".into(), &spec.h)?;
+        let h = parse_field("model.h".into(), h_src)?;
         let eta = spec
             .eta
             .iter()
@@ -329,7 +329,7 @@ pub(crate) mod tests {
     pub(crate) fn coupled() -> ModelPlant {
         let spec = ModelSpec {
             f: vec!["x2".into(), "-sin(x1) * cos(x2) - c*x2".into()],
-            g: vec!["0".into(), "1 / (2 + cos(x1))".into()],
+            g: vec!["0".to_string(), "1 / (2 + cos(x1))".into()].into(),
             h: "x1".into(),
             params: [("c".to_string(), 0.3)].into_iter().collect(),
             ..arm_spec(0.0)
@@ -423,7 +423,9 @@ pub(crate) mod tests {
             "{e}"
         );
         let mut s = arm_spec(0.0);
-        s.g.pop();
+        if let crate::plant::model::InputField::One(g) = &mut s.g {
+            g.pop();
+        }
         assert!(error_of(s).starts_with("model.g: needs 4 entries"));
         let mut s = arm_spec(0.0);
         s.h = "x1 + q".into();

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::shape::{InputField, OutputMap};
 use crate::expr::{excerpt, ExprError};
 use crate::signals::{Signal, Signals};
 
@@ -21,10 +22,11 @@ pub struct ModelSpec {
     pub states: Option<Vec<String>>,
     /// The drift `f(x)`, one expression per state.
     pub f: Vec<String>,
-    /// The input field `g(x)`, one expression per state.
-    pub g: Vec<String>,
-    /// The output `h(x)`.
-    pub h: String,
+    /// The input field `g(x)`, one expression per state; or, for `m` inputs, `m` columns
+    /// `g_j(x)` of one expression per state each.
+    pub g: InputField,
+    /// The output `h(x)`; or, for `m` outputs, `m` expressions `h_i(x)`.
+    pub h: OutputMap,
     /// Zero-dynamics coordinates `η(x)` (`n − ρ` expressions, each with `L_g η = 0`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub eta: Vec<String>,
@@ -37,6 +39,12 @@ pub struct ModelSpec {
     /// The name of the input `u` (default `u`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub input: Option<String>,
+    /// The names of the `m` outputs of a multi-output plant (default `y1 … ym`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outputs: Option<Vec<String>>,
+    /// The names of the `m` inputs of a multi-input plant (default `u1 … um`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inputs: Option<Vec<String>>,
     /// Units of the states, the input, the output and time, for files, figures and messages.
     #[serde(default, skip_serializing_if = "UnitsSpec::is_empty")]
     pub units: UnitsSpec,
@@ -63,6 +71,12 @@ pub struct UnitsSpec {
     /// The unit of the output `y` (and of `z_m1` and the tracking error).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub output: Option<String>,
+    /// One unit per input of a multi-input plant (empty: none given).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub inputs: Vec<String>,
+    /// One unit per output of a multi-output plant (empty: none given).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub outputs: Vec<String>,
     /// The unit of time (default `s`; the simulator works in seconds).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time: Option<String>,
@@ -82,7 +96,56 @@ impl ModelSpec {
     /// The names and units of the model's signals (checked as
     /// [`ModelPlant::new`](super::ModelPlant::new) checks them).
     pub fn signals(&self) -> Result<Signals, ModelError> {
+        self.single()?;
         signals(self, &self.state_names())
+    }
+
+    /// Whether it is written as a plant of several inputs or outputs: `g` as a list of
+    /// columns, `h` as a list, or `inputs`, `outputs` (or their units) given.
+    pub fn is_multi(&self) -> bool {
+        self.g.one().is_none()
+            || self.h.one().is_none()
+            || self.inputs.is_some()
+            || self.outputs.is_some()
+            || !self.units.inputs.is_empty()
+            || !self.units.outputs.is_empty()
+    }
+
+    /// The single-input `g` and single-output `h`, or the error of a plant written with
+    /// several (`model.g`, `model.h`, …: what a run cannot take yet).
+    pub fn single(&self) -> Result<(&[String], &str), ModelError> {
+        let refuse = |field: &str, what: &str| {
+            err(
+                field,
+                format!(
+                    "{what}: multi-input plants: analyze only for now (deadzone analyze; \
+                     docs/mimo.md); a run needs g as one list of n expressions and h as one"
+                ),
+            )
+        };
+        let (g, h) = match (&self.g, &self.h) {
+            (InputField::Columns(c), _) => {
+                return Err(refuse(
+                    "model.g",
+                    &format!("is a list of {} columns", c.len()),
+                ))
+            }
+            (_, OutputMap::Many(h)) => {
+                return Err(refuse("model.h", &format!("lists {} outputs", h.len())))
+            }
+            (InputField::One(g), OutputMap::One(h)) => (g, h),
+        };
+        for (field, given) in [
+            ("model.inputs", self.inputs.is_some()),
+            ("model.outputs", self.outputs.is_some()),
+            ("model.units.inputs", !self.units.inputs.is_empty()),
+            ("model.units.outputs", !self.units.outputs.is_empty()),
+        ] {
+            if given {
+                return Err(refuse(field, "is given"));
+            }
+        }
+        Ok((g, h))
     }
 
     /// The state names: `states`, or `x1 … xn` where it gives none.

@@ -48,7 +48,11 @@ impl Scenario {
             }
         };
         Ok(Some(OutputChain {
-            output: plant.text_model().h,
+            output: plant
+                .text_model()
+                .h
+                .one()
+                .map_or_else(String::new, str::to_string),
             ts: self.sim.ts,
             peaks,
         }))

@@ -87,7 +87,7 @@ pub struct SweepFloor {
 
 /// The plant's output `h(x)` as written (the arm's is `x1`).
 fn output_expression(s: &Scenario) -> &str {
-    s.model.as_ref().map_or("x1", |m| m.h.as_str())
+    s.model.as_ref().map_or("x1", |m| m.h.one().unwrap_or(""))
 }
 
 /// `text` without white space.

@@ -33,6 +33,8 @@ for f in examples/*.toml; do
     paper.toml) continue ;;  # the 1800 s reference: the same runs as `paper --scenario paper`
     # Study files of model error (issue 11), run by the acceptance, not pinned here.
     *model_error*.toml) continue ;;
+    # Plants of several inputs: `analyze` only until their controller is built (docs/mimo.md).
+    two_link_arm.toml|three_tank.toml|gantry.toml) continue ;;
   esac
   step run "$f" --out run
 done

@@ -69,6 +69,45 @@ impl Scenario {
         along: Option<Vec<(String, Vec<Vec<f64>>)>>,
     ) -> Result<Vec<(String, Analysis)>, ScenarioError> {
         self.check_common()?;
+        let cfg = self.analysis_config()?;
+        // The region of each case: the box, or the states along its trajectory.
+        let cfg_for = |case: &str| {
+            let mut c = cfg.clone();
+            if let Some(along) = &along {
+                c.samples = along
+                    .iter()
+                    .find(|(name, _)| name == case)
+                    .map(|(_, s)| s.clone())
+                    .unwrap_or_default();
+            }
+            c
+        };
+        if let Some(model) = &self.model {
+            let cfg = cfg_for(&model.name);
+            let plant = self.model_plant(model)?;
+            // In the array of MAX_STATES a run carries it in (ControlAffine::n).
+            let mut result = analyze::<_, MAX_STATES>(&plant, &cfg);
+            result.region.nonsmooth = nonsmooth(&cfg.samples, |x| plant.check_smooth(x));
+            return Ok(vec![(model.name.clone(), result)]);
+        }
+        let mut out = Vec::new();
+        for &case in &self.case {
+            let mut params = self.plant;
+            if case == Case::Flex {
+                params.b = 0.0;
+            }
+            let arm = FlexArm::new(params).map_err(|e| invalid("plant", e.to_string()))?;
+            out.push((
+                case.name().to_string(),
+                analyze::<_, 4>(&arm, &cfg_for(case.name())),
+            ));
+        }
+        Ok(out)
+    }
+
+    /// The region and tolerances of `[analysis]`, checked: `x0`, the equilibrium, the Halton
+    /// samples of the box `[lo, hi]` (default `x0 ± 1`) and its half widths.
+    pub(crate) fn analysis_config(&self) -> Result<AnalysisConfig, ScenarioError> {
         let n = self.model.as_ref().map_or(4, |m| m.f.len());
         let x0 = self.x0(n);
         let a = &self.analysis;
@@ -95,55 +134,33 @@ impl Scenario {
         }
         positive("analysis.rel_tol", a.rel_tol)?;
         positive("analysis.singular_ratio", a.singular_ratio)?;
-        let cfg = AnalysisConfig {
+        Ok(AnalysisConfig {
             x0: x0.clone(),
             equilibrium: vec_n("equilibrium", &a.equilibrium, x0.clone())?,
             samples: halton_box(&lo, &hi, a.samples),
             rel_tol: a.rel_tol,
             singular_ratio: a.singular_ratio,
             scale: lo.iter().zip(&hi).map(|(l, h)| 0.5 * (h - l)).collect(),
-        };
-        // The region of each case: the box, or the states along its trajectory.
-        let cfg_for = |case: &str| {
-            let mut c = cfg.clone();
-            if let Some(along) = &along {
-                c.samples = along
-                    .iter()
-                    .find(|(name, _)| name == case)
-                    .map(|(_, s)| s.clone())
-                    .unwrap_or_default();
-            }
-            c
-        };
-        if let Some(model) = &self.model {
-            let cfg = cfg_for(&model.name);
-            let plant = self.model_plant(model)?;
-            // In the array of MAX_STATES a run carries it in (ControlAffine::n).
-            let mut result = analyze::<_, MAX_STATES>(&plant, &cfg);
-            // Dual numbers would differentiate abs or sqrt at 0 silently: say where it happens.
-            for x in &cfg.samples {
-                if let Err((field, ns)) = plant.check_smooth(x) {
-                    let n = &mut result.region.nonsmooth;
-                    n.0 += 1;
-                    if n.1.len() < 3 {
-                        n.1.push(format!("{field}: {ns} at x = {}", crate::format::vector(x)));
-                    }
-                }
-            }
-            return Ok(vec![(model.name.clone(), result)]);
-        }
-        let mut out = Vec::new();
-        for &case in &self.case {
-            let mut params = self.plant;
-            if case == Case::Flex {
-                params.b = 0.0;
-            }
-            let arm = FlexArm::new(params).map_err(|e| invalid("plant", e.to_string()))?;
-            out.push((
-                case.name().to_string(),
-                analyze::<_, 4>(&arm, &cfg_for(case.name())),
-            ));
-        }
-        Ok(out)
+        })
     }
+}
+
+/// The samples at which `check` finds an expression that is not differentiable: how many,
+/// and the first three in words. Dual numbers would differentiate `abs` or `sqrt` at 0
+/// silently: the analysis says where it happens.
+pub(crate) fn nonsmooth(
+    samples: &[Vec<f64>],
+    check: impl Fn(&[f64]) -> Result<(), (String, crate::expr::Nonsmooth)>,
+) -> (usize, Vec<String>) {
+    let mut out = (0, Vec::new());
+    for x in samples {
+        if let Err((field, ns)) = check(x) {
+            out.0 += 1;
+            if out.1.len() < 3 {
+                out.1
+                    .push(format!("{field}: {ns} at x = {}", crate::format::vector(x)));
+            }
+        }
+    }
+    out
 }

@@ -43,6 +43,7 @@ pub mod design;
 pub mod format;
 pub mod guarantee;
 pub mod metrics;
+pub mod mimo;
 pub mod plant;
 pub mod recording;
 pub mod sim;

@@ -22,6 +22,17 @@ pub(crate) fn analyze(plant: String, along_trajectory: bool, json: bool) -> Resu
         }
         file => load(Path::new(file))?,
     };
+    if scenario.model.as_ref().is_some_and(|m| m.is_multi()) {
+        if along_trajectory {
+            anyhow::bail!(deadzone::scenario::ScenarioError::Invalid {
+                field: "model.g".into(),
+                reason: "--along-trajectory runs the plant, and a run of a plant of several \
+                         inputs is not built yet: analyze it over the [analysis] box"
+                    .into(),
+            });
+        }
+        return analyze_square(&plant, &scenario, json);
+    }
     let reports = if along_trajectory {
         scenario.analyze_along_trajectory()
     } else {
@@ -62,5 +73,38 @@ pub(crate) fn analyze(plant: String, along_trajectory: bool, json: bool) -> Resu
         Ok(())
     } else {
         Err(NotApplicable { verdicts }.into())
+    }
+}
+
+/// `deadzone analyze` on a plant of several inputs and outputs (docs/mimo.md): the vector
+/// relative degree, `A(x0)`, `b(x0)`, the condition of `A(x)` over the region, the zero
+/// dynamics and the verdict, which binds as for one input.
+fn analyze_square(plant: &str, scenario: &Scenario, json: bool) -> Result<()> {
+    let (square, a) = scenario
+        .analyze_square()
+        .with_context(|| format!("cannot analyse {plant}"))?;
+    let name = square.name().to_string();
+    if json {
+        let names = |s: &[deadzone::signals::Signal]| -> Vec<String> {
+            s.iter().map(|s| s.name.clone()).collect()
+        };
+        let v = deadzone::mimo::SquareAnalysisJson::of(
+            &name,
+            &names(square.inputs()),
+            &names(square.outputs()),
+            &a,
+        );
+        let text = serde_json::to_string_pretty(&[v]).context("cannot write the JSON")?;
+        to_stdout(&format!("{text}\n"));
+    } else {
+        to_stdout(&format!("== {name}\n{a}\n\n"));
+    }
+    if a.verdict.applies() {
+        Ok(())
+    } else {
+        Err(NotApplicable {
+            verdicts: vec![(name, a.verdict.to_string())],
+        }
+        .into())
     }
 }

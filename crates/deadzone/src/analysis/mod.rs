@@ -250,29 +250,48 @@ fn verdict(a: &Analysis, m: usize, cfg: &AnalysisConfig) -> Verdict {
     if !(a.det.is_finite() && a.det.abs() > 0.0 && a.condition.is_finite()) {
         return Verdict::NotApplicable("the Jacobian of [xi; eta] is singular at x0".into());
     }
-    let re_max = a
-        .zero_dynamics
+    match stability(&a.zero_dynamics, cfg.rel_tol) {
+        Stability::Stable => Verdict::PartialStable,
+        Stability::Unstable(re_max) => Verdict::NotApplicable(format!(
+            "the zero dynamics are unstable at the equilibrium (eigenvalue with real part {re_max:.4}): \
+             keeping the output on the reference lets the internal state diverge"
+        )),
+        Stability::Marginal => Verdict::Undetermined(
+            "the zero dynamics' linearization has eigenvalues on the imaginary axis: inconclusive"
+                .into(),
+        ),
+    }
+}
+
+/// The stability of a linearization from its eigenvalues.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Stability {
+    /// Every real part below `−rel_tol · max(1, max |λ|)`: exponentially stable.
+    Stable,
+    /// A real part above `rel_tol · max(1, max |λ|)` (the largest): unstable.
+    Unstable(f64),
+    /// The largest real part within the tolerance of 0: the linearization cannot tell.
+    Marginal,
+}
+
+/// The [`Stability`] of the eigenvalues `eigenvalues`, each real part against a tolerance
+/// relative to the largest modulus (at least 1).
+pub(crate) fn stability(eigenvalues: &[Complex<f64>], rel_tol: f64) -> Stability {
+    let re_max = eigenvalues
         .iter()
         .map(|z| z.re)
         .fold(f64::NEG_INFINITY, f64::max);
-    let size = a
-        .zero_dynamics
+    let size = eigenvalues
         .iter()
         .map(|z| z.norm())
         .fold(0.0, f64::max)
         .max(1.0);
-    if re_max < -cfg.rel_tol * size {
-        Verdict::PartialStable
-    } else if re_max > cfg.rel_tol * size {
-        Verdict::NotApplicable(format!(
-            "the zero dynamics are unstable at the equilibrium (eigenvalue with real part {re_max:.4}): \
-             keeping the output on the reference lets the internal state diverge"
-        ))
+    if re_max < -rel_tol * size {
+        Stability::Stable
+    } else if re_max > rel_tol * size {
+        Stability::Unstable(re_max)
     } else {
-        Verdict::Undetermined(
-            "the zero dynamics' linearization has eigenvalues on the imaginary axis: inconclusive"
-                .into(),
-        )
+        Stability::Marginal
     }
 }
 
@@ -299,13 +318,13 @@ impl fmt::Display for Verdict {
 }
 
 /// `[a, b, …]`, each number to 6 significant digits ([`number`]).
-fn list(v: &[f64]) -> String {
+pub(crate) fn list(v: &[f64]) -> String {
     let items: Vec<String> = v.iter().map(|x| number(*x)).collect();
     format!("[{}]", items.join(", "))
 }
 
 /// `re`, or `re ± im i` when the imaginary part is not zero, to 6 significant digits.
-fn complex(re: f64, im: f64) -> String {
+pub(crate) fn complex(re: f64, im: f64) -> String {
     if im == 0.0 {
         number(re)
     } else {

@@ -111,7 +111,7 @@ fn lg_lf_terms<P: ControlAffine<N>, const N: usize>(
 }
 
 /// Whether `value` is nonzero beyond rounding of terms of total size `size`.
-fn is_nonzero(value: f64, size: f64, rel_tol: f64) -> bool {
+pub(crate) fn is_nonzero(value: f64, size: f64, rel_tol: f64) -> bool {
     size > 0.0 && value.abs() > rel_tol * size
 }
 
@@ -149,7 +149,7 @@ pub fn relative_degree_near<P: ControlAffine<N>, const N: usize>(
 /// with every component's size in `[0.5, 1]` (so that products of components, as in
 /// `L_g L_f² h = 2B x₁x₄`, are nonzero) and both signs. Components from the plant's `n` on
 /// stay 0 ([`ControlAffine::n`]).
-fn neighbours<const N: usize>(
+pub(crate) fn neighbours<const N: usize>(
     x0: &[f64; N],
     scale: &[f64; N],
     n: usize,

@@ -23,11 +23,13 @@ mod tests_common;
 mod zero_dynamics;
 
 pub use crate::plant::InternalCoordinates;
+pub(crate) use degree::{is_nonzero, neighbours};
 pub use degree::{
     relative_degree, relative_degree_near, PointDegree, RelativeDegreeError, NEIGHBOURHOOD,
     NEIGHBOURS,
 };
 pub use engine::Engine;
+pub(crate) use zero_dynamics::coordinates_of;
 pub use zero_dynamics::{coordinates, eigenvalues, Coordinates, NoInternal};
 
 /// The highest relative degree the engine linearizes: the core's.

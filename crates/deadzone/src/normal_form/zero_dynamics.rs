@@ -30,7 +30,8 @@ pub struct Coordinates {
     pub det: f64,
     /// The 2-norm condition number of `∂Φ/∂x` (∞ if singular).
     pub condition: f64,
-    /// `L_g η_j(x)` (must vanish).
+    /// `L_g η_j(x)` (must vanish); for several inputs `L_{g_l} η_j(x)`, every input `l`
+    /// of `η_1`, then of `η_2`, ….
     pub lg_eta: Vec<f64>,
     /// `η̇ = q(ξ, η) = L_f η(x)` at this state.
     pub eta_dot: Vec<f64>,
@@ -53,12 +54,40 @@ where
     Z: InternalCoordinates<N>,
 {
     assert!((1..=MAX_ORDER).contains(&rho));
-    let m = eta.count();
     let out = Output(plant);
     let phi_chain = lie_f(plant, &out, x, rho - 1);
-    let mut rows = lie_f_jacobian(plant, &out, x, rho - 1);
-    let mut phi: Vec<f64> = phi_chain[..rho].to_vec();
-    let g = plant.g(x);
+    let rows = lie_f_jacobian(plant, &out, x, rho - 1);
+    coordinates_of(
+        plant,
+        eta,
+        x,
+        phi_chain[..rho].to_vec(),
+        rows,
+        &[plant.g(x)],
+    )
+}
+
+/// [`coordinates`] from `ξ` and its Jacobian rows `∇ξ_k` (any number `r = ξ.len()` of
+/// them: one output's chain, or the chains of several outputs one after another) and the
+/// input fields `g_l` (`L_{g_l} η_j` for every `η_j` and every `g_l`, in that order).
+///
+/// `∂q/∂η = ∇ₓ(L_f η) · (∂Φ/∂x)⁻¹[:, r..n]` with `Φ = [ξ; η]` (`η̇ = L_f η` as every
+/// `L_{g_l} η = 0`).
+pub(crate) fn coordinates_of<P, Z, const N: usize>(
+    plant: &P,
+    eta: &Z,
+    x: &[f64; N],
+    xi: Vec<f64>,
+    mut rows: Vec<[f64; N]>,
+    inputs: &[[f64; N]],
+) -> Coordinates
+where
+    P: ControlAffine<N>,
+    Z: InternalCoordinates<N>,
+{
+    let rho = xi.len();
+    let m = eta.count();
+    let mut phi = xi;
     let mut lg_eta = Vec::new();
     let mut eta_dot = Vec::new();
     let mut grad_lf_eta = Vec::new();
@@ -68,7 +97,9 @@ where
         let c = lie_f(plant, &e, x, 1);
         phi.push(c[0]);
         eta_dot.push(c[1]);
-        lg_eta.push(r[0].iter().zip(&g).map(|(a, b)| a * b).sum());
+        for g in inputs {
+            lg_eta.push(r[0].iter().zip(g).map(|(a, b)| a * b).sum());
+        }
         rows.push(r[0]);
         grad_lf_eta.push(r[1]);
     }

@@ -31,4 +31,5 @@ pub(crate) use compiled::tests;
 pub use compiled::{ModelPlant, MAX_STATES};
 pub(crate) use remembering::Remembering;
 pub use shape::{InputField, OutputMap};
+pub(crate) use spec::is_identifier;
 pub use spec::{ModelError, ModelSpec, UnitsSpec};

@@ -244,20 +244,7 @@ impl Scenario {
     }
 
     pub(crate) fn model_plant(&self, model: &ModelSpec) -> Result<ModelPlant, ScenarioError> {
-        if !model
-            .name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-            || model.name.is_empty()
-        {
-            return Err(invalid(
-                "model.name",
-                format!(
-                    "must be a word of ASCII letters, digits, '-' or '_', got {}",
-                    quoted(&model.name)
-                ),
-            ));
-        }
+        check_model_name(model)?;
         let plant = ModelPlant::new(model).map_err(|e| invalid(e.field, e.reason))?;
         let x0 = self.x0(plant.n());
         if let Err((field, ns)) = plant.check_smooth(&x0) {
@@ -265,6 +252,25 @@ impl Scenario {
         }
         Ok(plant)
     }
+}
+
+/// `model.name`: a word of ASCII letters, digits, `-` or `_` (it names files).
+pub(crate) fn check_model_name(model: &ModelSpec) -> Result<(), ScenarioError> {
+    if !model
+        .name
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        || model.name.is_empty()
+    {
+        return Err(invalid(
+            "model.name",
+            format!(
+                "must be a word of ASCII letters, digits, '-' or '_', got {}",
+                quoted(&model.name)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The most control steps a run may have: `2⁵³`, up to which every step index `k` (and so

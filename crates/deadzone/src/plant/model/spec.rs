@@ -251,7 +251,7 @@ pub(super) fn signals(spec: &ModelSpec, states: &[String]) -> Result<Signals, Mo
     })
 }
 
-pub(super) fn is_identifier(s: &str) -> bool {
+pub(crate) fn is_identifier(s: &str) -> bool {
     let mut c = s.chars();
     matches!(c.next(), Some(ch) if ch.is_ascii_alphabetic() || ch == '_')
         && c.all(|ch| ch.is_ascii_alphanumeric() || ch == '_')

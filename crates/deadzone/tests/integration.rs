@@ -26,6 +26,8 @@ mod examples;
 #[cfg(feature = "scenario-files")]
 mod fuzz;
 #[cfg(feature = "scenario-files")]
+mod mimo;
+#[cfg(feature = "scenario-files")]
 mod studies;
 #[cfg(feature = "scenario-files")]
 mod theorem;

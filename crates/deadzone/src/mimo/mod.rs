@@ -10,7 +10,8 @@
 //!   single-input compiler;
 //! - `normal_form`: the vector relative degree, `A(x)`, `b(x)`, `ξ`, `[ξ; η]` and the zero
 //!   dynamics;
-//! - `analysis`: the region, the condition of `A(x)`, and the verdict ([`SquareVerdict`]);
+//! - `analysis`: the region and the condition of `A(x)` ([`analyze`]);
+//! - `verdict`: the verdict ([`SquareVerdict`]) and its refusals ([`Refusal`]);
 //! - `json`: the analysis as JSON;
 //! - `scenario`: a scenario's square plant and its analysis.
 
@@ -20,6 +21,7 @@ mod normal_form;
 mod plant;
 mod scenario;
 mod text;
+mod verdict;
 
 pub use analysis::{analyze, Refusal, SquareAnalysis, SquareRegion, SquareVerdict, ZeroDynamics};
 pub use json::SquareAnalysisJson;

@@ -22,7 +22,8 @@
 //!
 //! Below them: the plants ([`plant`]), their Lie derivatives and normal form ([`lie`],
 //! [`normal_form`]), the linear design ([`design`]), the analysis of a plant ([`analysis`])
-//! and the simulator ([`sim`]).
+//! and the simulator ([`sim`]); beside them, plants of several inputs and outputs, their
+//! normal form and analysis ([`mimo`], docs/mimo.md; no controller yet).
 //!
 //! # Cargo features
 //!

@@ -580,3 +580,15 @@ fn the_json_has_a_by_rows_to_the_bit() {
     assert_eq!(v["rho"], serde_json::json!([2, 2]));
     assert_eq!(v["verdict"]["kind"], "full");
 }
+
+/// A scenario of a square plant reads back from its own TOML: `[[deadzone]]`, `g`'s columns
+/// and `h`'s list included.
+#[test]
+fn a_square_scenario_round_trips_through_toml() {
+    for name in ["two_link_arm", "three_tank", "gantry"] {
+        let s = load(name);
+        let text = s.to_toml();
+        assert!(text.contains("[[deadzone]]"), "{name}");
+        assert_eq!(Scenario::from_toml(&text).unwrap(), s, "{name}");
+    }
+}

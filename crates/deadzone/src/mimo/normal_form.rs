@@ -245,3 +245,61 @@ pub fn condition(a: &DMatrix<f64>) -> f64 {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scalar::Scalar;
+
+    /// `ẋ₁ = u₁`, `ẋ₂ = x₃ + x₁ u₁`, `ẋ₃ = u₂`, `y = (x₁, x₂)`: output 2 meets input 1 at
+    /// order 1 through `x₁`, which vanishes at `x₁ = 0` only, and input 2 at order 2.
+    struct Glancing;
+    impl SquarePlant<3, 2> for Glancing {
+        fn f<D: Scalar>(&self, x: &[D; 3]) -> [D; 3] {
+            [D::from(0.0), x[2], D::from(0.0)]
+        }
+        fn g<D: Scalar>(&self, x: &[D; 3], j: usize) -> [D; 3] {
+            match j {
+                0 => [D::from(1.0), x[0], D::from(0.0)],
+                _ => [D::from(0.0), D::from(0.0), D::from(1.0)],
+            }
+        }
+        fn h<D: Scalar>(&self, x: &[D; 3], i: usize) -> D {
+            x[i]
+        }
+    }
+
+    /// Away from `x₁ = 0` the degrees are (1, 1) and `A = [[1, 0], [x₁, 0]]`; at `x₁ = 0` the
+    /// point alone says (1, 2), which does not hold on any neighbourhood.
+    #[test]
+    fn a_degree_that_holds_at_the_point_only_is_not_defined() {
+        let scale = [1.0; 3];
+        let x = [0.4, 0.1, -0.2];
+        assert_eq!(
+            vector_degree_near(&Glancing, &x, &scale, 1e-9),
+            Ok(vec![1, 1])
+        );
+        let nf = normal_form(&Glancing, &x, &[1, 1]);
+        assert_eq!(
+            nf.a.as_slice(),
+            &[1.0, 0.4, 0.0, 0.0],
+            "column-major: A_21 = x1"
+        );
+        assert_eq!(nf.b, vec![0.0, -0.2]);
+        assert_eq!(condition(&nf.a), f64::INFINITY);
+        let x0 = [0.0, 0.1, -0.2];
+        assert_eq!(vector_degree(&Glancing, &x0, 1e-9), Ok(vec![1, 2]));
+        match vector_degree_near(&Glancing, &x0, &scale, 1e-9) {
+            Err(DegreeError::NotDefinedNear {
+                output: 1,
+                input: 0,
+                k: 0,
+                ..
+            }) => {}
+            other => panic!("{other:?}"),
+        }
+        let nf = normal_form(&Glancing, &x0, &[1, 2]);
+        assert_eq!(nf.a.as_slice(), &[1.0, 0.0, 0.0, 1.0]);
+        assert_eq!(nf.xi, vec![vec![0.0], vec![0.1, -0.2]]);
+    }
+}

@@ -88,47 +88,51 @@ impl From<Vec<String>> for OutputMap {
     }
 }
 
-/// One entry of `g`'s list: an expression (the one-input form) or a column.
-enum Entry {
-    Expr(String),
-    Column(Vec<String>),
+/// A string or a list of strings, read as [`OutputMap::One`] or [`OutputMap::Many`]; the
+/// message of anything else says `expecting`.
+fn string_or_list<'de, D: Deserializer<'de>>(
+    d: D,
+    expecting: &'static str,
+) -> Result<OutputMap, D::Error> {
+    struct V(&'static str);
+    impl<'de> Visitor<'de> for V {
+        type Value = OutputMap;
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str(self.0)
+        }
+        fn visit_str<E: de::Error>(self, v: &str) -> Result<OutputMap, E> {
+            Ok(OutputMap::One(v.into()))
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<OutputMap, A::Error> {
+            Vec::<String>::deserialize(value::SeqAccessDeserializer::new(seq)).map(OutputMap::Many)
+        }
+    }
+    d.deserialize_any(V(expecting))
 }
+
+/// One entry of `g`'s list: an expression (`One`, the one-input form) or a column (`Many`).
+struct Entry(OutputMap);
 
 impl<'de> Deserialize<'de> for Entry {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = Entry;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("an expression (a string) or a column of g (a list of strings)")
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<Entry, E> {
-                Ok(Entry::Expr(v.into()))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Entry, A::Error> {
-                Vec::<String>::deserialize(value::SeqAccessDeserializer::new(seq))
-                    .map(Entry::Column)
-            }
-        }
-        d.deserialize_any(V)
+        string_or_list(
+            d,
+            "an expression (a string) or a column of g (a list of strings)",
+        )
+        .map(Entry)
     }
 }
 
 impl<'de> Deserialize<'de> for InputField {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let entries = Vec::<Entry>::deserialize(d)?;
-        let columns = entries
-            .iter()
-            .filter(|e| matches!(e, Entry::Column(_)))
+        let columns = (entries.iter())
+            .filter(|e| matches!(e.0, OutputMap::Many(_)))
             .count();
         if columns == 0 {
             return Ok(Self::One(
-                entries
-                    .into_iter()
-                    .filter_map(|e| match e {
-                        Entry::Expr(s) => Some(s),
-                        Entry::Column(_) => None,
-                    })
+                (entries.into_iter())
+                    .filter_map(|e| e.0.one().map(str::to_string))
                     .collect(),
             ));
         }
@@ -139,11 +143,10 @@ impl<'de> Deserialize<'de> for InputField {
             ));
         }
         Ok(Self::Columns(
-            entries
-                .into_iter()
-                .filter_map(|e| match e {
-                    Entry::Column(c) => Some(c),
-                    Entry::Expr(_) => None,
+            (entries.into_iter())
+                .filter_map(|e| match e.0 {
+                    OutputMap::Many(c) => Some(c),
+                    OutputMap::One(_) => None,
                 })
                 .collect(),
         ))
@@ -152,21 +155,10 @@ impl<'de> Deserialize<'de> for InputField {
 
 impl<'de> Deserialize<'de> for OutputMap {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = OutputMap;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("an expression (a string) or a list of them (one per output)")
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<OutputMap, E> {
-                Ok(OutputMap::One(v.into()))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<OutputMap, A::Error> {
-                Vec::<String>::deserialize(value::SeqAccessDeserializer::new(seq))
-                    .map(OutputMap::Many)
-            }
-        }
-        d.deserialize_any(V)
+        string_or_list(
+            d,
+            "an expression (a string) or a list of them (one per output)",
+        )
     }
 }
 

@@ -92,6 +92,19 @@ impl Scenario {
         positive("sim.state_bound", self.sim.state_bound)?;
         non_negative("deadzone.d_plus", self.deadzone.d_plus)?;
         non_negative("deadzone.d_minus", self.deadzone.d_minus)?;
+        let multi = self.model.as_ref().is_some_and(ModelSpec::is_multi);
+        if !self.deadzone.inputs.is_empty() && !multi {
+            return Err(invalid(
+                "deadzone",
+                "[[deadzone]] tables (one per input) are for a plant of several inputs; \
+                 a single-input plant has one [deadzone] table",
+            ));
+        }
+        for (i, d) in self.deadzone.inputs.iter().enumerate() {
+            let field = FieldPath::new("deadzone").index(i);
+            non_negative(field.clone().key("d_plus"), d.d_plus)?;
+            non_negative(field.key("d_minus"), d.d_minus)?;
+        }
         match self.reference.amplitude {
             Amplitude::OfOutput(a) => finite("reference.a", a)?,
             Amplitude::OfInput(amp) => finite("reference.amp", amp)?,
@@ -233,20 +246,7 @@ impl Scenario {
     }
 
     pub(crate) fn model_plant(&self, model: &ModelSpec) -> Result<ModelPlant, ScenarioError> {
-        if !model
-            .name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-            || model.name.is_empty()
-        {
-            return Err(invalid(
-                "model.name",
-                format!(
-                    "must be a word of ASCII letters, digits, '-' or '_', got {}",
-                    quoted(&model.name)
-                ),
-            ));
-        }
+        check_model_name(model)?;
         let plant = ModelPlant::new(model).map_err(|e| invalid(e.field, e.reason))?;
         let x0 = self.x0(plant.n());
         if let Err((field, ns)) = plant.check_smooth(&x0) {
@@ -254,6 +254,25 @@ impl Scenario {
         }
         Ok(plant)
     }
+}
+
+/// `model.name`: a word of ASCII letters, digits, `-` or `_` (it names files).
+pub(crate) fn check_model_name(model: &ModelSpec) -> Result<(), ScenarioError> {
+    if !model
+        .name
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        || model.name.is_empty()
+    {
+        return Err(invalid(
+            "model.name",
+            format!(
+                "must be a word of ASCII letters, digits, '-' or '_', got {}",
+                quoted(&model.name)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The most control steps a run may have: `2⁵³`, up to which every step index `k` (and so

@@ -71,6 +71,8 @@ class Analysis:
     defined: npt.NDArray[np.bool_]
     theorem: Optional[Dict[str, Any]] = None
     theorem_text: str = ""
+    tuning: Optional[Dict[str, Any]] = None
+    tuning_text: str = ""
 
     @property
     def applies(self) -> bool:
@@ -175,6 +177,8 @@ def _analysis_from(d: Dict[str, Any], points: Optional[np.ndarray], single: bool
         defined=defined,
         theorem=json.loads(d["theorem_json"]) if "theorem_json" in d else None,
         theorem_text=d.get("theorem_text", ""),
+        tuning=json.loads(d["tuning_json"]) if "tuning_json" in d else None,
+        tuning_text=d.get("tuning_text", ""),
     )
 
 

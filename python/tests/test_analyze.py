@@ -150,3 +150,18 @@ def test_theorem_bounds_come_with_their_quantities():
         assert holds["zero dynamics stable"] and holds["widths bounded, |d| <= d_M"]
         assert "B_z" in a.theorem_text
     assert deadzone.analyze("flexdamp")[0].theorem["b_z"] == pytest.approx(32.5826, rel=1e-5)
+
+
+def test_analyze_returns_the_tuning_and_the_margins():
+    """The adaptation rate and the robustness margin of docs/tuning.md, beside the analysis."""
+    joint = str(EXAMPLES / "robot_joint.toml")
+    t = deadzone.analyze(joint)[0].tuning
+    assert t["rate"]["auto"] and t["rate"]["lambda"] == 10.0
+    assert t["rate"]["lambda_b"] == pytest.approx(11.7267, rel=1e-4)
+    r = next(m for m in t["margins"] if m["name"] == "R")
+    assert r["below"] == pytest.approx(0.0072, abs=2e-4) and r["above"] is None
+    # The recipe's lambda = 1 for the paper's arm.
+    for a in deadzone.analyze("arm"):
+        assert a.tuning["rate"]["lambda"] == 1.0
+        assert "robustness margin" in a.tuning_text
+

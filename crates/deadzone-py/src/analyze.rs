@@ -46,6 +46,9 @@ pub fn analyze_scenario<'py>(
     // Theorem 1's bound of each plant's design over the same region (docs/theorem.md), as
     // the JSON `deadzone analyze --json` writes under `theorem` (every number to the bit).
     let guarantees = s.guarantees_of(&reports)?;
+    // The adaptation rate and the robustness margins (docs/tuning.md), as `analyze --json`
+    // writes them under `tuning`; none when the scenario does not resolve into runs.
+    let tunings = s.tunings().unwrap_or_default();
     let mut out = Vec::new();
     for (plant, a) in reports {
         let d = analysis_dict(py, &plant, &a)?;
@@ -54,6 +57,12 @@ pub fn analyze_scenario<'py>(
                 .map_err(BindingError::Report)?;
             d.set_item("theorem_json", json)?;
             d.set_item("theorem_text", g.to_string())?;
+        }
+        if let Some(t) = tunings.iter().find(|t| t.plant == plant) {
+            let json = serde_json::to_string(&deadzone::tuning::TuningJson::from(t))
+                .map_err(BindingError::Report)?;
+            d.set_item("tuning_json", json)?;
+            d.set_item("tuning_text", t.to_string())?;
         }
         if let Some((flat, m, n)) = &points {
             at_points(py, &d, &s, &plant, &a, flat, *m, *n)?;

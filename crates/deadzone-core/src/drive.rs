@@ -95,6 +95,32 @@ impl<T: Float> Drive<T> {
         out
     }
 
+    /// The delay in control periods.
+    pub fn delay(&self) -> usize {
+        self.delay
+    }
+
+    /// The commands in flight: before the next [`command`](Self::command) (of instant `k`),
+    /// the one applied over `[t_{k+j}, t_{k+j+1})`, `j < delay`, that is `sat(v_{k+j−delay})`
+    /// (0 for an instant before the first command). What a predictor integrates its model
+    /// over to see the state that the command computed now will act on.
+    ///
+    /// ```
+    /// use deadzone_core::Drive;
+    /// let mut d = Drive::new(None, 2).unwrap();
+    /// d.command(0.5);
+    /// d.command(0.7);
+    /// // At k = 2: 0.5 is applied over [t_2, t_3), 0.7 over [t_3, t_4).
+    /// assert_eq!((d.in_flight(0), d.in_flight(1)), (0.5, 0.7));
+    /// ```
+    #[inline]
+    pub fn in_flight(&self, j: usize) -> T {
+        if j >= self.delay || self.k + j < self.delay {
+            return T::zero();
+        }
+        self.queue[(self.k + j - self.delay) % (self.delay + 1)]
+    }
+
     /// Back to the state before the first command.
     pub fn reset(&mut self) {
         self.queue = [T::zero(); MAX_DRIVE_DELAY + 1];
@@ -128,6 +154,25 @@ mod tests {
         assert_eq!(out, [0.0, 0.0, 0.5, -1.0, 0.2]);
         d.reset();
         assert_eq!(d.command(0.7), 0.0);
+    }
+
+    /// What is in flight is what comes out next, in order; nothing before the first command.
+    #[test]
+    fn in_flight_is_what_comes_out_next() {
+        let mut d = Drive::new(None, 3).unwrap();
+        assert_eq!([0, 1, 2].map(|j| d.in_flight(j)), [0.0; 3]);
+        let mut out = [0.0; 6];
+        for (k, v) in [1.0, 2.0, 3.0, 4.0, 5.0, 6.0].into_iter().enumerate() {
+            let ahead = [0, 1, 2].map(|j| d.in_flight(j));
+            if k == 1 {
+                assert_eq!(ahead, [0.0, 0.0, 1.0]);
+            }
+            out[k] = d.command(v);
+            assert_eq!(out[k], ahead[0]);
+        }
+        assert_eq!(out, [0.0, 0.0, 0.0, 1.0, 2.0, 3.0]);
+        assert_eq!([0, 1, 2].map(|j| d.in_flight(j)), [4.0, 5.0, 6.0]);
+        assert_eq!(d.in_flight(3), 0.0);
     }
 
     #[test]

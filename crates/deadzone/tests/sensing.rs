@@ -105,6 +105,38 @@ fn the_kalman_filter_tracks_and_learns_through_encoders() {
     }
 }
 
+/// The drive's delay, predicted over (`[estimator] predict`): through the same encoders read
+/// one period late, the Kalman filter's model carries `x̂` to the instant the command acts,
+/// and the delayed loop tracks within 3× of the undelayed loop on the exact state (or of
+/// the encoder's `q/√12 = 2.8e-5 rad`), where without the prediction the robust mode is ~100×
+/// off (measured over 36 s, flex: 1.2e-6 against 9.5e-5 without; undelayed exact 5.0e-7).
+#[test]
+fn the_prediction_over_the_delay_recovers_the_undelayed_loop() {
+    let base = format!(
+        "case = \"flex\"\ncondition = [\"dzcomp\", \"robust\"]\nhorizon = 36.0\n{ENCODERS}\n"
+    );
+    let undelayed = run_all(&base);
+    let late = format!("{base}[actuator]\ndelay = 1\n[estimator]\nkind = \"ekf\"\n");
+    let plain = run_all(&late);
+    let predicted = run_all(&format!("{late}predict = true\n"));
+    let floor = std::f64::consts::TAU / 65536.0 / 12f64.sqrt();
+    let rms = |runs: &[RunOutcome], c| outcome(runs, "flex", c).metrics.rms_last20;
+    for c in [Condition::Dzcomp, Condition::Robust] {
+        let (exact, without, with) = (rms(&undelayed, c), rms(&plain, c), rms(&predicted, c));
+        assert!(
+            with <= (3.0 * exact).max(floor),
+            "{c}: {with:e} against {exact:e} undelayed"
+        );
+        assert!(with < without, "{c}: {with:e} against {without:e} without");
+        let m = &outcome(&predicted, "flex", c).metrics;
+        for d in [m.final_dhat_plus, m.final_dhat_minus] {
+            assert!((d / 0.2 - 1.0).abs() < 0.1, "{c}: d̂ = {d}");
+        }
+    }
+    let robust = Condition::Robust;
+    assert!(rms(&predicted, robust) * 10.0 < rms(&plain, robust));
+}
+
 /// ±5 % model error on the link and the motor (`I` +4 %, `M` −5 %, `ke` +5 %, `J` −3 %),
 /// flex, robust mode, 24 s: reading the joint filter on `[x; I, M, b]`, it tracks within 3×
 /// of the exact state (measured: 3.10e-4 against 2.97e-4 rad); with the nominal model in the
@@ -288,6 +320,8 @@ fn bad_sensing_is_named() {
         (format!("{}[estimator]\nkind = \"ekf\"\nparam_rel = 0.05\nparams = [\"I\", \"Q\"]", channel("of = \"x1\"")), "estimator.params[1]", "Q"),
         (format!("{}[estimator]\nkind = \"ekf\"\nparam_rel = 0.05\nparams = [\"I\", \"I\"]", channel("of = \"x1\"")), "estimator.params[1]", "twice"),
         (format!("{}[estimator]\nkind = \"ekf\"\nparams = [\"I\"]", channel("of = \"x1\"")), "estimator.param_rel", "prior"),
+        (format!("{}[estimator]\nkind = \"ekf\"\npredict = true", channel("of = \"x1\"")), "estimator.predict", "no delay"),
+        (format!("case = \"flex\"\n{}[actuator]\ndelay = 1\n{HIGH_GAIN}predict = true", channel("of = \"x1\"")), "estimator.predict", "\"ekf\""),
         (format!("case = \"flexdamp\"\n{}{HIGH_GAIN}", channel("of = \"x1\"")), "estimator.kind", "rho = 3 < n = 4"),
         (format!("case = \"flex\"\n{}{HIGH_GAIN}", channel("of = \"x3\"")), "estimator.kind", "of = \"x1\""),
         (format!("case = \"flex\"\n{}{HIGH_GAIN}epsilon = 0.0", channel("of = \"x1\"")), "estimator.epsilon", ""),

@@ -12,7 +12,7 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use deadzone_core::{dispatch_rho, Deadzone, ReferenceModel};
+use deadzone_core::{dispatch_rho, Deadzone, ReferenceModel, MAX_RELATIVE_DEGREE};
 
 use super::law::{law, RunLaw, RunMembership};
 use super::{RunError, RunRecorder};
@@ -22,7 +22,7 @@ use crate::plant::{ControlAffine, FlexArm, Linearization, ModelPlant, Rememberin
 use crate::robust::{Degree, ObserverOrder, ParamModel};
 use crate::scenario::{Case, Channel, Estimator, LinearizationKind, PlantSpec, RunSpec};
 use crate::sensing::{
-    ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, Estimate, HighGainEstimator,
+    Ahead, ChannelFunctions, DifferenceEstimator, Ekf, EkfSettings, Estimate, HighGainEstimator,
     HighGainSettings, Joint, JointModel, Measured, Sensed, SensingError, Sensors, StateEstimator,
     MAX_JOINT_STATES,
 };
@@ -268,7 +268,18 @@ where
             StateEstimator::Model(Box::new(HighGainEstimator::new(nominal, lin, &settings)?))
         }
     };
-    Ok(Some(Measured::new(lin, sensors, estimator, s.drive()?)))
+    let measured = Measured::new(lin, sensors, estimator, s.drive()?);
+    Ok(Some(if s.predict {
+        let mut f = [0.0; MAX_RELATIVE_DEGREE];
+        f[..rho].copy_from_slice(&spec.design.f[..rho]);
+        measured.ahead(Ahead {
+            f,
+            reference: spec.reference(),
+            substeps: spec.experiment.substeps,
+        })
+    } else {
+        measured
+    }))
 }
 
 /// The extended Kalman filter of `N` states and the input disturbance: `N + 1` entries, a

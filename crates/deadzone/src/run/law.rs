@@ -111,7 +111,7 @@ where
     let sens = rd.sensitivity(spec.nominal_plant())?;
     let xi0 = lin.normal_form(&x0).xi;
     let mut cfg = rd.config(f, exp.ts, spec.dhat0(), design.alpha_min, xi0, &sens);
-    cfg.drive = spec.sensing.drive()?;
+    cfg.drive = spec.sensing.law_drive()?;
     let core = <Degree<R> as ObserverOrder<R>>::build(&cfg, membership)?;
     let regressor = rd.identify.then(|| InputRegressor::new(sens));
     Ok(RunLaw::Robust(RobustLaw::new(nominal, core, regressor)))

@@ -125,6 +125,11 @@ pub struct EstimatorSpec {
     /// the state\] (default 1e-3 each).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub p0: Option<Vec<f64>>,
+    /// Whether the controller acts on the estimate carried over the actuator's delay by the
+    /// Kalman filter's model, with the commands in flight, and the reference model carried
+    /// to the same instant (docs/sensing.md, "The drive's delay, predicted"); default false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub predict: bool,
     /// The high-gain observer's `ε` \[s\] (its poles at `−1/ε`); default
     /// [`HIGH_GAIN_EPSILON_PERIODS`] control periods.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -146,6 +151,7 @@ impl Default for EstimatorSpec {
             params: None,
             state_sd: None,
             p0: None,
+            predict: false,
             epsilon: None,
             bounds: None,
         }
@@ -223,6 +229,7 @@ pub(crate) fn resolve(
         actuator.delay,
         MAX_ACTUATOR_DELAY,
     )?;
+    let predict = estimator.predict;
     let estimator = match estimator.kind {
         EstimatorKind::Exact => Estimator::Exact,
         EstimatorKind::Difference => {
@@ -256,12 +263,25 @@ pub(crate) fn resolve(
         }
         EstimatorKind::HighGain => high_gain::resolve(estimator, &channels, &states, chain)?,
     };
+    if predict && !matches!(estimator, Estimator::Ekf { .. }) {
+        return Err(invalid(
+            "estimator.predict",
+            "needs kind = \"ekf\": the prediction runs the Kalman filter's model over the delay",
+        ));
+    }
+    if predict && delay == 0 {
+        return Err(invalid(
+            "estimator.predict",
+            "the actuator has no delay to predict over (actuator.delay = 0)",
+        ));
+    }
     Ok(Sensing {
         channels,
         seed: sensors.seed,
         estimator,
         v_max,
         delay,
+        predict,
     })
 }
 

@@ -24,6 +24,16 @@ pub trait Estimate<const N: usize> {
         u_prev: f64,
     ) -> Result<[f64; N], deadzone_core::Error>;
 
+    /// `x` carried by the estimator's model over one control period per entry of `inputs`,
+    /// each held over its period: the state at the instant the command computed now will
+    /// act on, behind a drive whose commands `inputs` are in flight (the believed inputs,
+    /// docs/sensing.md, "The drive's delay, predicted"). The default, for an estimator
+    /// without a model of the input, is `x` itself.
+    fn ahead(&self, x: &[f64; N], inputs: &[f64]) -> [f64; N] {
+        let _ = inputs;
+        *x
+    }
+
     /// Back to the state before the first reading.
     fn reset(&mut self);
 }
@@ -168,11 +178,7 @@ impl<Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<Q, N, E> {
     /// The model's step over one period from `x` with the input `u` held, and the transition
     /// Jacobian `Φ` of `[x; δ]` there (the `predict` of [`Ekf`]'s documentation).
     fn transition(&self, x: &[f64; N], u: f64) -> ([f64; N], [[f64; E]; E]) {
-        let h = self.ts / self.substeps as f64;
-        let mut next = *x;
-        for j in 0..self.substeps {
-            next = rk4_step(|_, x| self.model.dynamics(x, u), j as f64 * h, &next, h);
-        }
+        let next = self.flow(x, u);
         let xd = seeded(x);
         let (f, g) = (self.model.f(&xd), self.model.g(&xd));
         let gx: [f64; N] = core::array::from_fn(|i| g[i].re);
@@ -198,6 +204,16 @@ impl<Q: ControlAffine<N>, const N: usize, const E: usize> Ekf<Q, N, E> {
         }
         phi[N][N] = 1.0;
         (next, phi)
+    }
+
+    /// The model's RK4 step over one period (in `substeps`) from `x`, the input `u` held.
+    fn flow(&self, x: &[f64; N], u: f64) -> [f64; N] {
+        let h = self.ts / self.substeps as f64;
+        let mut next = *x;
+        for j in 0..self.substeps {
+            next = rk4_step(|_, x| self.model.dynamics(x, u), j as f64 * h, &next, h);
+        }
+        next
     }
 
     fn predict(&mut self, u_believed: f64) {
@@ -254,6 +270,13 @@ impl<Q: ControlAffine<N>, const N: usize, const E: usize> Estimate<N> for Ekf<Q,
         self.kalman
             .update_channels(&residual[..count], &h[..count], &self.r[..count])?;
         Ok(self.state())
+    }
+
+    /// `x` carried over the inputs by the filter's model with its input disturbance `δ̂`
+    /// added: `x ← RK4(f + g (u_j + δ̂))` over each period.
+    fn ahead(&self, x: &[f64; N], inputs: &[f64]) -> [f64; N] {
+        let d = self.disturbance();
+        inputs.iter().fold(*x, |x, u| self.flow(&x, u + d))
     }
 
     fn reset(&mut self) {

@@ -145,12 +145,19 @@ impl<const K: usize> ControlAffine<K> for JointModel {
 pub struct Joint<F, const K: usize> {
     filter: F,
     n: usize,
+    /// The last estimate of `[x; θ]`, whose parameters [`Estimate::ahead`] carries the
+    /// state with.
+    last: [f64; K],
 }
 
 impl<F, const K: usize> Joint<F, K> {
     /// The filter `filter` of a plant of `n` states.
     pub fn new(filter: F, n: usize) -> Self {
-        Self { filter, n }
+        Self {
+            filter,
+            n,
+            last: [0.0; K],
+        }
     }
 }
 
@@ -161,14 +168,27 @@ impl<F: Estimate<K>, const N: usize, const K: usize> Estimate<N> for Joint<F, K>
         u_prev: f64,
     ) -> Result<[f64; N], deadzone_core::Error> {
         let z = self.filter.estimate(m, u_prev)?;
+        self.last = z;
         let mut x = [0.0; N];
         let n = self.n.min(N).min(K);
         x[..n].copy_from_slice(&z[..n]);
         Ok(x)
     }
 
+    /// The plant's states carried with the parameters last estimated.
+    fn ahead(&self, x: &[f64; N], inputs: &[f64]) -> [f64; N] {
+        let n = self.n.min(N).min(K);
+        let mut z = self.last;
+        z[..n].copy_from_slice(&x[..n]);
+        let z = self.filter.ahead(&z, inputs);
+        let mut out = *x;
+        out[..n].copy_from_slice(&z[..n]);
+        out
+    }
+
     fn reset(&mut self) {
         self.filter.reset();
+        self.last = [0.0; K];
     }
 }
 

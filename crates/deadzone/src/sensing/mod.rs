@@ -30,7 +30,7 @@ pub use ekf::{Ekf, EkfSettings, Estimate};
 pub use estimator::DifferenceEstimator;
 pub use high_gain::{chain_peaks, HighGainEstimator, HighGainSettings};
 pub use joint::{Joint, JointModel, MAX_JOINT_STATES};
-pub use law::{Measured, Sensed, StateEstimator};
+pub use law::{Ahead, Measured, Sensed, StateEstimator};
 pub use observability::Observability;
 
 /// Why the sensing of a run cannot be built.

@@ -96,6 +96,10 @@ pub struct Sensing {
     pub v_max: Option<f64>,
     /// The actuator's delay in control periods.
     pub delay: usize,
+    /// Whether the controller acts on the estimate predicted over the delay (`[estimator]
+    /// predict`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub predict: bool,
 }
 
 impl Default for Sensing {
@@ -106,6 +110,7 @@ impl Default for Sensing {
             estimator: Estimator::Exact,
             v_max: None,
             delay: 0,
+            predict: false,
         }
     }
 }
@@ -125,5 +130,13 @@ impl Sensing {
     /// The drive of `[actuator]`.
     pub fn drive(&self) -> Result<deadzone_core::Drive<f64>, deadzone_core::Error> {
         deadzone_core::Drive::new(self.v_max, self.delay)
+    }
+
+    /// The drive as the controller sees it: the drive of `[actuator]`, or with the delay
+    /// predicted over (`predict`) its saturation alone, since the controller then acts in
+    /// the frame of the instant its command arrives.
+    pub fn law_drive(&self) -> Result<deadzone_core::Drive<f64>, deadzone_core::Error> {
+        let delay = if self.predict { 0 } else { self.delay };
+        deadzone_core::Drive::new(self.v_max, delay)
     }
 }

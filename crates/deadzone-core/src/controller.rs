@@ -189,7 +189,7 @@ impl<T: Float, const R: usize, M> ControllerBuilder<T, R, M> {
 }
 
 /// The projection bounds of `mode`'s estimator, if it has them.
-fn bounds<T: Float>(mode: &Mode<T>) -> Option<[T; 2]> {
+pub(crate) fn bounds<T: Float>(mode: &Mode<T>) -> Option<[T; 2]> {
     match mode {
         Mode::Adaptive(est) => est.bounds(),
         Mode::Off | Mode::Fixed => None,
@@ -197,7 +197,7 @@ fn bounds<T: Float>(mode: &Mode<T>) -> Option<[T; 2]> {
 }
 
 /// Width estimates `d` are `≥ 0` and within `bounds` (`[0, d_max]`) where there are bounds.
-fn check_widths<T: Float>(
+pub(crate) fn check_widths<T: Float>(
     field: &'static str,
     d: [T; 2],
     bounds: Option<[T; 2]>,

@@ -73,6 +73,20 @@ pub enum Error {
         /// The relative degree `ρ`: the length it should have.
         rho: usize,
     },
+    /// The decoupling matrix `A(x)` of a square plant is singular (to the threshold): the
+    /// linearizing law `w = A(x)⁻¹ (r − b(x))` does not exist here (docs/mimo.md).
+    #[error(
+        "the decoupling matrix A(x) is singular: the pivot of column {column} is {pivot:?} \
+         (|pivot| < {pivot_min:?})"
+    )]
+    SingularDecoupling {
+        /// The column of the elimination whose pivot failed.
+        column: usize,
+        /// The largest candidate pivot of that column (after elimination).
+        pivot: f64,
+        /// The configured threshold.
+        pivot_min: f64,
+    },
     /// The width identifier's input equation cannot be formed: the nominal input field
     /// `g(x)` is zero over a hold interval, so `ḡᵀ(Δx/T_s − f̄)/‖ḡ‖²` is undefined
     /// (docs/robust.md, (R7)).

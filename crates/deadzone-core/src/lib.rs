@@ -23,6 +23,8 @@
 //! | [`observer`] | extended-state observer on `y` and its derivatives, exact ZOH | robust.md (R1)-(R3) |
 //! | [`regression`] | width identification from the input equation (RLS, projection) | robust.md (R4), (R5) |
 //! | [`robust`] | the robust mode: observer + tracking + compensator + identification | robust.md (R6) |
+//! | [`lu`] | LU with partial pivoting of a small square matrix | — |
+//! | [`square`] | the controller of a square plant: `w = A(x)⁻¹(r − b)`, one compensator and law per input | mimo.md |
 //!
 //! ```
 //! use deadzone_core::{Controller, Measurement, Mode, WidthEstimator, Crisp};
@@ -58,11 +60,13 @@ pub mod degree;
 pub mod drive;
 mod error;
 pub mod estimator;
+pub mod lu;
 pub mod membership;
 pub mod observer;
 pub mod regression;
 pub mod rk4;
 pub mod robust;
+pub mod square;
 pub mod tracking;
 
 pub use adaptation::WidthEstimator;
@@ -78,6 +82,7 @@ pub use membership::{Crisp, Membership, Tanh};
 pub use observer::Eso;
 pub use regression::InputRegression;
 pub use robust::{RobustBuilder, RobustController, RobustMeasurement, RobustStep};
+pub use square::{SquareBuilder, SquareController, SquareMeasurement, SquareStep};
 pub use tracking::{linearizing_input, tracking_input, ReferenceModel};
 
 /// Euclidean dot product `aᵀb` of two fixed-size vectors, summed in ascending index order.

@@ -114,3 +114,13 @@ pub fn zoom_figure(
 ) -> Result<Vec<PathBuf>, OutputError> {
     Ok(Vec::new())
 }
+
+/// No figure: no files.
+pub fn square_figure(
+    _stem: &Path,
+    _title: &str,
+    _outputs: &[(&Signals, CaseRun<'_>)],
+    _inputs: &[(&Signals, CaseRun<'_>, [f64; 2])],
+) -> Result<Vec<PathBuf>, OutputError> {
+    Ok(Vec::new())
+}

@@ -10,6 +10,7 @@
 //! line, so a single-sample spike still shows.
 //!
 //! - [`case_figure`]: tracking comparison of several runs (paper Fig. 4/5).
+//! - [`square_figure`]: a run of a plant of several inputs, a panel per output and input.
 //! - [`zoom_figure`]: the commands `w`, `v`, `u` around a sign change of `w`.
 //! - [`line_plot`], [`log_line_plot`], [`log_log_plot`], [`heat_map`], [`histogram`], [`histogram_marked`],
 //!   [`bands_plot`]: generic figures for studies.
@@ -23,6 +24,7 @@ mod generic;
 mod legend;
 mod render;
 mod runs;
+mod square;
 mod zoom;
 
 pub use case_run::CaseRun;
@@ -32,6 +34,7 @@ pub use generic::{
 };
 pub use render::WIDTH;
 pub use runs::case_figure;
+pub use square::square_figure;
 pub use zoom::zoom_figure;
 
 /// Min/max envelope of the samples `(t[k], y[k])` with `t[k]` in `[t0, t1]`, one bucket per

@@ -59,7 +59,7 @@ pub fn metrics_table(outcomes: &[RunOutcome]) -> String {
 
 /// The scenario as run: `scenario.toml`, or `scenario.json` without the feature
 /// `scenario-files`.
-fn write_scenario_file(dir: &Path, scenario: &Scenario) -> Result<PathBuf, OutputError> {
+pub(crate) fn write_scenario_file(dir: &Path, scenario: &Scenario) -> Result<PathBuf, OutputError> {
     #[cfg(feature = "scenario-files")]
     let (name, text) = ("scenario.toml", scenario.to_toml());
     #[cfg(not(feature = "scenario-files"))]

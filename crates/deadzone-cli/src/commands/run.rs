@@ -11,10 +11,18 @@ use deadzone::run_folder::RunFolder;
 use deadzone::scenario::RunSpec;
 use deadzone::scenario::{LinearizationKind, Scenario};
 
-use super::{load_applicable, progress_bar, to_stdout};
+use super::{load, load_applicable, progress_bar, to_stdout};
 use crate::exit::RunsFailed;
 
 pub(crate) fn run(file: PathBuf, out: PathBuf, npy: bool) -> Result<()> {
+    let scenario = load(&file)?;
+    if scenario.model.as_ref().is_some_and(|m| m.is_multi()) {
+        if npy {
+            anyhow::bail!("--npy: not built for a plant of several inputs yet (docs/mimo.md)");
+        }
+        return run_square_file(&scenario, &out)
+            .with_context(|| format!("scenario file {}", file.display()));
+    }
     let mut scenario = load_applicable(&file)?;
     scenario.output.npy |= npy;
     run_scenarios(&[scenario], &out).with_context(|| format!("scenario file {}", file.display()))
@@ -168,6 +176,56 @@ pub(crate) fn run_scenarios(scenarios: &[Scenario], out: &Path) -> Result<()> {
         return Err(RunsFailed {
             failed,
             total: all.len(),
+            what: "stopped early; their partial trajectories were written".into(),
+            first: String::new(),
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// The runs of a scenario whose plant has several inputs (docs/mimo.md): every condition,
+/// its CSV, JSON and figure, `metrics.md`, printed as well.
+fn run_square_file(scenario: &Scenario, out: &Path) -> Result<()> {
+    let runs = deadzone::mimo::run_square(scenario)
+        .with_context(|| format!("scenario {:?} is not runnable", scenario.name))?;
+    let folder = RunFolder::open(out, &scenario.name).with_context(|| {
+        format!(
+            "cannot write the runs of {:?} into {}",
+            scenario.name,
+            out.display()
+        )
+    })?;
+    let files = deadzone::mimo::output::write_square(folder.root(), scenario, &runs)
+        .with_context(|| format!("writing the outputs of scenario {:?}", scenario.name))?;
+    folder.commit().with_context(|| {
+        format!(
+            "putting the outputs of scenario {:?} in place",
+            scenario.name
+        )
+    })?;
+    let failed: Vec<&str> = runs
+        .runs
+        .iter()
+        .filter_map(|r| r.failure.as_deref())
+        .collect();
+    for (r, f) in runs
+        .runs
+        .iter()
+        .filter_map(|r| r.failure.as_ref().map(|f| (r, f)))
+    {
+        eprintln!("warning: {} {}: {f}", scenario.name, r.condition.name());
+    }
+    eprintln!(
+        "wrote {} files to {}",
+        files.len(),
+        out.join(&scenario.name).display()
+    );
+    to_stdout(&deadzone::mimo::output::metrics_table(&runs));
+    if !failed.is_empty() {
+        return Err(RunsFailed {
+            failed: failed.len(),
+            total: runs.runs.len(),
             what: "stopped early; their partial trajectories were written".into(),
             first: String::new(),
         }

@@ -171,21 +171,47 @@ pub fn normal_form<P: SquarePlant<N, M>, const N: usize, const M: usize>(
 ) -> SquareNormalForm {
     let m = plant.m();
     assert_eq!(rho.len(), m, "one relative degree per output");
-    let mut xi = Vec::with_capacity(m);
-    let mut b = Vec::with_capacity(m);
+    let mut xi = vec![0.0; rho.iter().sum()];
+    let mut b = vec![0.0; m];
     let mut a = DMatrix::zeros(m, m);
+    normal_form_into(plant, x, rho, &mut xi, &mut b, |i, j, v| a[(i, j)] = v);
+    let mut start = 0;
+    let xi = rho
+        .iter()
+        .map(|&r| {
+            start += r;
+            xi[start - r..start].to_vec()
+        })
+        .collect();
+    SquareNormalForm { xi, a, b }
+}
+
+/// [`normal_form`] into the caller's storage, allocating nothing (the simulator's form):
+/// the stacked `ξ` into `xi[..Σρ_i]`, `b_i` into `b[i]`, and `A_ij` through `a(i, j, A_ij)`.
+///
+/// # Panics
+/// If an entry of `rho` is 0 or above [`crate::lie::MAX_ORDER`], or `xi`, `b` are short.
+pub fn normal_form_into<P: SquarePlant<N, M>, const N: usize, const M: usize>(
+    plant: &P,
+    x: &[f64; N],
+    rho: &[usize],
+    xi: &mut [f64],
+    b: &mut [f64],
+    mut a: impl FnMut(usize, usize, f64),
+) {
+    let mut start = 0;
     for (i, &r) in rho.iter().enumerate() {
         assert!(r >= 1, "relative degrees are at least 1");
         let ch = Channel::<P, M>::new(plant, i, 0);
         let chain = lie_f(&ch, &Output(&ch), x, r);
-        xi.push(chain[..r].to_vec());
-        b.push(chain[r]);
-        for j in 0..m {
+        xi[start..start + r].copy_from_slice(&chain[..r]);
+        b[i] = chain[r];
+        for j in 0..rho.len() {
             let ch = Channel::<P, M>::new(plant, i, j);
-            a[(i, j)] = lie_g_lie_f(&ch, &Output(&ch), x, r - 1).1[r - 1];
+            a(i, j, lie_g_lie_f(&ch, &Output(&ch), x, r - 1).1[r - 1]);
         }
+        start += r;
     }
-    SquareNormalForm { xi, a, b }
 }
 
 /// `Φ(x) = [ξ; η]`, `∂Φ/∂x`, `L_{g_j} η`, `L_f η` and the zero dynamics' `∂q/∂η` at `x`

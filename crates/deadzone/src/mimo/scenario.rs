@@ -82,6 +82,17 @@ impl Scenario {
     /// field it comes from (`x0: the decoupling matrix A(x0) is singular …`).
     pub fn check_square_applicable(&self) -> Result<SquareAnalysis, ScenarioError> {
         let (plant, a) = self.analyze_square()?;
+        self.binding(&plant, &a)?;
+        Ok(a)
+    }
+
+    /// The verdict of `a` binding: [`ScenarioError::NotApplicable`] unless the method
+    /// applies or `analysis.accept_not_applicable` is set.
+    pub(super) fn binding(
+        &self,
+        plant: &TextSquarePlant,
+        a: &SquareAnalysis,
+    ) -> Result<(), ScenarioError> {
         match &a.verdict {
             super::SquareVerdict::NotApplicable(r) if !self.analysis.accept_not_applicable => {
                 Err(ScenarioError::NotApplicable {
@@ -89,7 +100,7 @@ impl Scenario {
                     reason: r.to_string(),
                 })
             }
-            _ => Ok(a),
+            _ => Ok(()),
         }
     }
 }

@@ -22,7 +22,9 @@ const MAIN_H: u32 = 330;
 /// Height of the error plot under it \[px\].
 const ERR_H: u32 = 185;
 /// Height of the width-estimate panel \[px\].
-const WIDTH_H: u32 = 420;
+pub(super) const WIDTH_H: u32 = 420;
+/// Height of a run's panel, its tracking plot and its error plot \[px\].
+pub(super) const RUN_H: u32 = MAIN_H + ERR_H;
 
 /// Rows of a trajectory usable for plotting: the common length of `t` and `cols`.
 pub(super) fn rows(
@@ -64,8 +66,11 @@ struct Run<'a> {
 }
 
 /// Paper-style tracking comparison (see [`case_figure`]).
-struct CaseFigure<'a> {
+pub(super) struct CaseFigure<'a> {
     title: &'a str,
+    /// The letter of its first panel, from `a` (a figure of several channels continues the
+    /// letters of the one before, [`square_figure`](super::square_figure)).
+    letter0: usize,
     signals: &'a Signals,
     runs: Vec<Run<'a>>,
     /// The envelopes of `d̂₊`, `d̂₋` of every run that estimates the widths (or of the last
@@ -78,6 +83,18 @@ struct CaseFigure<'a> {
 }
 
 impl CaseFigure<'_> {
+    /// Draws its first run's panel (output and error) into `area`, as tall as
+    /// [`RUN_H`].
+    pub(super) fn draw_first_run<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), String> {
+        match self.runs.first() {
+            Some(run) => self.draw_run(area, 0, run),
+            None => Ok(()),
+        }
+    }
+
     fn draw_run<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
@@ -86,7 +103,7 @@ impl CaseFigure<'_> {
     ) -> Result<(), String> {
         let (t0, t1) = self.t_range;
         let (top, bottom) = area.split_vertically(MAIN_H);
-        let letter = (b'a' + (index % 26) as u8) as char;
+        let letter = (b'a' + ((self.letter0 + index) % 26) as u8) as char;
 
         // Tracking: the output y = h(x) against zm1, the reference dashed on top of the
         // thicker output so that both show where they coincide.
@@ -186,9 +203,12 @@ impl CaseFigure<'_> {
         draw_legend(&mut chart, legend.corner)
     }
 
-    fn draw_widths<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    pub(super) fn draw_widths<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), String> {
         let (t0, t1) = self.t_range;
-        let letter = (b'a' + (self.runs.len() % 26) as u8) as char;
+        let letter = (b'a' + ((self.letter0 + self.runs.len()) % 26) as u8) as char;
         let caption = match self.dhat.as_slice() {
             [_] => format!("({letter}) width estimates, {}", self.width_label),
             many => {
@@ -327,6 +347,18 @@ pub fn case_figure(
     runs: &[CaseRun<'_>],
     d_true: [f64; 2],
 ) -> Result<Vec<PathBuf>, OutputError> {
+    render(stem, &prepare(stem, title, signals, runs, d_true, 0)?)
+}
+
+/// The [`case_figure`] of `runs`, ready to draw, its panels lettered from `letter0`.
+pub(super) fn prepare<'a>(
+    stem: &Path,
+    title: &'a str,
+    signals: &'a Signals,
+    runs: &[CaseRun<'a>],
+    d_true: [f64; 2],
+    letter0: usize,
+) -> Result<CaseFigure<'a>, OutputError> {
     if runs.is_empty() {
         return Err(invalid(stem, "case figure without runs"));
     }
@@ -378,14 +410,14 @@ pub fn case_figure(
             (r.name, env(t, &d[0][..n]), env(t, &d[1][..n]))
         })
         .collect();
-    let fig = CaseFigure {
+    Ok(CaseFigure {
         title,
+        letter0,
         signals,
         runs: prepared,
         dhat,
         width_label: estimating[0].label,
         d_true,
         t_range,
-    };
-    render(stem, &fig)
+    })
 }

@@ -38,6 +38,7 @@ impl Scenario {
             montecarlo: None,
             output: OutputSpec::default(),
             theorem: TheoremSpec::default(),
+            mimo: None,
         }
     }
 

@@ -8,6 +8,8 @@
 //! - [`schema`]: the serde types of the file, every table with its default, and
 //!   [`studies`]: the `[[sweep]]` and `[montecarlo]` tables;
 //! - [`reference`](mod@reference): `[reference]`, the reference input and its amplitude;
+//! - [`square`]: `[mimo]`, the references and gains per output and input of a plant of several
+//!   inputs;
 //! - [`truth`]: `[truth]`, the true plant as offsets from the nominal one (model error);
 //! - [`builtin`]: the `main` and `paper` scenarios;
 //! - [`error`]: [`ScenarioError`] and the [`FieldPath`] it names;
@@ -68,6 +70,7 @@ pub mod schema;
 pub mod sensing;
 pub mod spec;
 pub mod spec_file;
+pub mod square;
 pub mod studies;
 #[cfg(all(test, feature = "scenario-files"))]
 mod tests;

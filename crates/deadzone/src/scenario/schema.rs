@@ -5,6 +5,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 use super::kinds::*;
 pub use super::reference::{Amplitude, ReferenceSpec};
 use super::sensing::{ActuatorSpec, EstimatorSpec, SensorsSpec};
+use super::square::SquareSpec;
 use super::studies::{MonteCarloSpec, SweepAxis};
 use super::truth::TruthSpec;
 use crate::plant::{ArmParams, ModelSpec};
@@ -86,6 +87,10 @@ pub struct Scenario {
     /// default.
     #[serde(skip_serializing_if = "TheoremSpec::is_default")]
     pub theorem: TheoremSpec,
+    /// What a plant of several inputs adds: references and poles per output, gains per
+    /// input (docs/mimo.md); not written when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mimo: Option<SquareSpec>,
 }
 
 /// `[theorem]`: what Theorem 1's bound is computed with, beyond the design (docs/theorem.md).

@@ -24,4 +24,6 @@ cp "$out/sweep_model_error/sweep/sweep_rms_last20_flex_log.png" docs/modes_flex.
 cp "$out/two_tank/two_tank.png" docs/two_tank.png
 "$bin" sweep examples/sweep_resolution.toml --out "$out" > /dev/null
 cp "$out/sweep_resolution/sweep/sweep_rms_last20_flex_log.png" docs/sweep_resolution_flex.png
+"$bin" run examples/two_link_arm.toml --out "$out" > /dev/null
+cp "$out/two_link_arm/two_link_arm_dzcomp.png" docs/two_link_arm_dzcomp.png
 echo "updated docs/*.png"

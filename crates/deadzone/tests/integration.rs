@@ -28,6 +28,8 @@ mod fuzz;
 #[cfg(feature = "scenario-files")]
 mod mimo;
 #[cfg(feature = "scenario-files")]
+mod mimo_run;
+#[cfg(feature = "scenario-files")]
 mod studies;
 #[cfg(feature = "scenario-files")]
 mod theorem;

@@ -419,10 +419,10 @@ fn bad_square_plants_name_the_field_and_the_reason() {
         "[0.0]",
     );
     assert!(error_of(&five).starts_with("model.g: needs 1 to 4 columns (one per input), got 5"));
-    // A run refuses a plant of several inputs, naming g.
+    // A single-input run spec refuses a plant of several inputs, naming g and the way.
     let e = load("two_link_arm").runs().unwrap_err().to_string();
     assert!(
-        e.starts_with("model.g: is a list of 2 columns: multi-input plants: analyze only for now"),
+        e.starts_with("model.g: is a list of 2 columns: a plant of several inputs: its runs are deadzone::mimo::run_square's"),
         "{e}"
     );
     // [[deadzone]] tables on a single-input plant.

@@ -27,8 +27,8 @@ pub(crate) fn analyze(plant: String, along_trajectory: bool, json: bool) -> Resu
         if along_trajectory {
             anyhow::bail!(deadzone::scenario::ScenarioError::Invalid {
                 field: "model.g".into(),
-                reason: "--along-trajectory runs the plant, and a run of a plant of several \
-                         inputs is not built yet: analyze it over the [analysis] box"
+                reason: "--along-trajectory is not built for a plant of several inputs yet: \
+                         analyze it over the [analysis] box, or run it (deadzone run)"
                     .into(),
             });
         }

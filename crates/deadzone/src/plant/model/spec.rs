@@ -112,14 +112,15 @@ impl ModelSpec {
     }
 
     /// The single-input `g` and single-output `h`, or the error of a plant written with
-    /// several (`model.g`, `model.h`, …: what a run cannot take yet).
+    /// several (`model.g`, `model.h`, …: what a single-input run spec cannot take).
     pub fn single(&self) -> Result<(&[String], &str), ModelError> {
         let refuse = |field: &str, what: &str| {
             err(
                 field,
                 format!(
-                    "{what}: multi-input plants: analyze only for now (deadzone analyze; \
-                     docs/mimo.md); a run needs g as one list of n expressions and h as one"
+                    "{what}: a plant of several inputs: its runs are deadzone::mimo::run_square's \
+                     (deadzone run; docs/mimo.md), not single-input run specs, which need g as \
+                     one list of n expressions and h as one"
                 ),
             )
         };

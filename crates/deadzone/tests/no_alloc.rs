@@ -429,3 +429,33 @@ fn the_sensed_loop_allocates_nothing_after_start_up() {
         );
     }
 }
+
+/// The loop of a square plant (`mimo::simulate`, the two-link arm under `dzcomp`): a run of
+/// 10 control steps and one of 2 000 make the same number of allocations (the recorder's
+/// columns are reserved before the loop; the normal form, the controller and the RK4 steps
+/// work on fixed arrays).
+#[cfg(feature = "scenario-files")]
+#[test]
+fn the_square_loop_allocates_nothing_after_start_up() {
+    use deadzone::mimo::simulate_m;
+    use deadzone::scenario::Condition;
+    let path = format!(
+        "{}/../../examples/two_link_arm.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let s = Scenario::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let (plant, _, design) = s.square_design().unwrap();
+    let count = |steps: usize| {
+        let config = SimConfig {
+            steps,
+            ..SimConfig::default()
+        };
+        let before = allocations_so_far();
+        let r = simulate_m(&plant, &design, Condition::Dzcomp, &config).unwrap();
+        let after = allocations_so_far();
+        assert_eq!(r.len(), steps + 1);
+        drop(r);
+        after - before
+    };
+    assert_eq!(count(10), count(2_000));
+}

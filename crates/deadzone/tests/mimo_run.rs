@@ -164,7 +164,8 @@ hi = [1.5, 1.0]
     assert_eq!(e.partial.len(), n);
 }
 
-/// The tables of `[mimo]` name outputs and inputs the model has, each once.
+/// The tables of `[mimo]` name outputs and inputs the model has, each once; the tables of a
+/// single-input run that this run does not read are refused by name.
 #[test]
 fn mimo_tables_are_checked_by_name() {
     let base = example("two_link_arm");
@@ -199,4 +200,9 @@ fn mimo_tables_are_checked_by_name() {
         "condition = [\"robust\"]",
     ));
     assert!(e.starts_with("condition:"), "{e}");
+    // What a single-input run reads and a run of several inputs does not: refused, not unread.
+    let e = err(format!("dhat0 = [0.1, 0.1]\n{base}"));
+    assert!(e.starts_with("dhat0: not built for a plant of several inputs yet"), "{e}");
+    let e = err(format!("{base}\n[compensator]\nmembership = \"tanh\"\n"));
+    assert!(e.starts_with("compensator: not built for a plant of several inputs yet"), "{e}");
 }

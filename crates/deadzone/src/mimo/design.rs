@@ -7,9 +7,12 @@
 //! k_e = κ a_M max_i F_i[0] / (min_i p_i d_nom),   a_M = σ_max(A(x0))   (m = 1: κ α F₀/(p d_nom))
 //! ```
 
-use crate::design::{emod_gain, sigma_design};
+use crate::design::{emod_gain, lyapunov_design, repeated_root, sigma_design};
 use crate::scenario::validate::{finite, positive};
-use crate::scenario::{invalid, Amplitude, Condition, FieldPath, Reason, Scenario, ScenarioError};
+use crate::scenario::{
+    invalid, Amplitude, CaseOverrides, CompensatorSpec, Condition, FieldPath, Reason, Route,
+    Scenario, ScenarioError,
+};
 use crate::sim::Sine;
 
 use super::analysis::SquareAnalysis;
@@ -123,6 +126,7 @@ impl Scenario {
                 ),
             ));
         }
+        self.refuse_single_input_tables()?;
         let spec = self.mimo.clone().unwrap_or_default();
         let outputs: Vec<String> = plant.outputs().iter().map(|s| s.name.clone()).collect();
         let inputs: Vec<String> = plant.inputs().iter().map(|s| s.name.clone()).collect();
@@ -157,7 +161,14 @@ impl Scenario {
                 field("offset"),
                 o.and_then(|o| o.offset).unwrap_or(self.reference.offset),
             )?;
-            let d = sigma_design(p, r).map_err(|e| invalid(field("p"), e.to_string()))?;
+            let d = match self.design.route {
+                Route::Sigma => sigma_design(p, r),
+                Route::Lyapunov => lyapunov_design(
+                    repeated_root(p, r)[..r].to_vec(),
+                    &(nalgebra::DMatrix::identity(r, r) * self.design.q),
+                ),
+            };
+            let d = d.map_err(|e| invalid(field("p"), e.to_string()))?;
             let f0 = d.f[0];
             let (a, amp) = match (o.and_then(|o| o.a), self.reference.amplitude) {
                 (Some(a), _) | (None, Amplitude::OfOutput(a)) => (finite(field("a"), a)?, f0 * a),
@@ -254,6 +265,44 @@ impl Scenario {
             conditions: self.condition.clone(),
         };
         Ok((plant, analysis, design))
+    }
+}
+
+impl Scenario {
+    /// The tables and fields of a single-input run that a run of several inputs does not
+    /// read: given, they are an error naming them rather than left unread.
+    fn refuse_single_input_tables(&self) -> Result<(), ScenarioError> {
+        let given = [
+            ("dhat0", self.dhat0 != [0.0; 2], "[[mimo.input]] dhat0"),
+            (
+                "tuning",
+                self.tuning != CaseOverrides::default(),
+                "[[mimo.input]] gamma, [mimo] k_e",
+            ),
+            (
+                "compensator",
+                self.compensator != CompensatorSpec::default(),
+                "the adaptive crisp compensator",
+            ),
+            ("truth", self.truth.is_some(), "the nominal plant"),
+            ("sensors", self.sensors.is_some(), "the exact state"),
+            ("estimator", !self.estimator.is_default(), "the exact state"),
+            (
+                "actuator",
+                !self.actuator.is_default(),
+                "the deadzone alone",
+            ),
+        ];
+        match given.iter().find(|g| g.1) {
+            Some((field, _, instead)) => Err(invalid(
+                *field,
+                format!(
+                    "not built for a plant of several inputs yet (it runs with {instead}; \
+                     docs/mimo.md)"
+                ),
+            )),
+            None => Ok(()),
+        }
     }
 }
 

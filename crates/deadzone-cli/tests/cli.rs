@@ -1217,14 +1217,17 @@ fn example_files() -> Vec<(String, String)> {
 }
 
 /// What the library says of a scenario file's bytes before any run, as `deadzone run` checks
-/// it (parse, the analysis verdict, the runs' resolution): the error, or `None` for a
-/// scenario that runs.
+/// it (parse, the analysis verdict, the runs' resolution; for a plant of several inputs, its
+/// design, `mimo::run_square`'s checks): the error, or `None` for a scenario that runs.
 fn library_refusal(bytes: &[u8]) -> Option<deadzone::scenario::ScenarioError> {
     use deadzone::scenario::Scenario;
     let s = match Scenario::from_bytes(bytes) {
         Ok(s) => s,
         Err(e) => return Some(e),
     };
+    if s.model.as_ref().is_some_and(|m| m.is_multi()) {
+        return s.square_design().err();
+    }
     s.check_applicable().and_then(|_| s.runs()).err()
 }
 

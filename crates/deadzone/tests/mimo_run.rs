@@ -202,7 +202,13 @@ fn mimo_tables_are_checked_by_name() {
     assert!(e.starts_with("condition:"), "{e}");
     // What a single-input run reads and a run of several inputs does not: refused, not unread.
     let e = err(format!("dhat0 = [0.1, 0.1]\n{base}"));
-    assert!(e.starts_with("dhat0: not built for a plant of several inputs yet"), "{e}");
+    assert!(
+        e.starts_with("dhat0: not built for a plant of several inputs yet"),
+        "{e}"
+    );
     let e = err(format!("{base}\n[compensator]\nmembership = \"tanh\"\n"));
-    assert!(e.starts_with("compensator: not built for a plant of several inputs yet"), "{e}");
+    assert!(
+        e.starts_with("compensator: not built for a plant of several inputs yet"),
+        "{e}"
+    );
 }

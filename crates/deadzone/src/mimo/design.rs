@@ -127,6 +127,9 @@ impl Scenario {
             ));
         }
         self.refuse_single_input_tables()?;
+        if self.sim.substeps == 0 {
+            return Err(invalid("sim.substeps", "must be at least 1"));
+        }
         let spec = self.mimo.clone().unwrap_or_default();
         let outputs: Vec<String> = plant.outputs().iter().map(|s| s.name.clone()).collect();
         let inputs: Vec<String> = plant.inputs().iter().map(|s| s.name.clone()).collect();

@@ -3,7 +3,7 @@
 
 use crate::metrics::Metrics;
 use crate::plant::model::MAX_STATES;
-use crate::scenario::{invalid, Condition, Scenario, ScenarioError};
+use crate::scenario::{Condition, Scenario, ScenarioError};
 use crate::signals::{Signal, Signals};
 use crate::sim::SimConfig;
 
@@ -64,9 +64,6 @@ pub fn run_square(scenario: &Scenario) -> Result<SquareRuns, ScenarioError> {
     let (plant, _analysis, design) = scenario.square_design()?;
     // check_common (through square_design) holds horizon to a whole number of sim.ts.
     let steps = (scenario.horizon / scenario.sim.ts).round() as usize;
-    if scenario.sim.substeps == 0 {
-        return Err(invalid("sim.substeps", "must be at least 1"));
-    }
     let config = SimConfig {
         ts: scenario.sim.ts,
         steps,

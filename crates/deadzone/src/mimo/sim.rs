@@ -152,12 +152,13 @@ pub fn simulate<P: SquarePlant<N, MP>, const N: usize, const MP: usize, const M:
         .pivot_min(design.pivot_min)
         .build();
     let mut ctl = ctl.map_err(refuse)?;
-    let deadzones: [Option<Deadzone<f64>>; M] = core::array::from_fn(|j| {
-        let [dp, dm] = design.inputs[j].d_true;
-        (condition != Condition::Nodz)
-            .then(|| Deadzone::new(dp, dm).ok())
-            .flatten()
-    });
+    let mut deadzones: [Option<Deadzone<f64>>; M] = [None; M];
+    if condition != Condition::Nodz {
+        for (dz, input) in deadzones.iter_mut().zip(&design.inputs) {
+            let [dp, dm] = input.d_true;
+            *dz = Some(Deadzone::new(dp, dm).map_err(refuse)?);
+        }
+    }
     let mut x = [0.0; N];
     x[..n].copy_from_slice(&design.x0[..n]);
     let (substeps, h) = config.rk4_steps();

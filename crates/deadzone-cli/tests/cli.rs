@@ -1448,3 +1448,52 @@ fn run_killed_at_any_point_leaves_one_whole_set() {
     assert_eq!(left, ["same"], "left beside the set");
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// Issue 32: `deadzone run` on a plant of several inputs (the two-link arm, 2 s) writes per
+/// condition a CSV with every output's and input's signals named as the file names them, a
+/// JSON with the metrics of every output by name and a summary, a figure, and `metrics.md`
+/// with a row per output and condition; exit 0.
+#[test]
+fn run_of_a_plant_of_several_inputs_writes_every_channel() {
+    let dir = tmp("square");
+    let toml = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/two_link_arm.toml"),
+    )
+    .unwrap()
+    .replace("horizon = 60.0", "horizon = 2.0");
+    let f = dir.join("arm.toml");
+    std::fs::write(&f, toml).unwrap();
+    let out = dir.join("out");
+    let o = deadzone(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let set = out.join("two_link_arm");
+    let csv = std::fs::read_to_string(set.join("two_link_arm_dzcomp.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "t,q1,q2,w1,w2,theta1,theta2,zm1_theta1,zm1_theta2,w_tau1,w_tau2,v_tau1,v_tau2,tau1,tau2,\
+         dhat_plus_tau1,dhat_minus_tau1,dhat_plus_tau2,dhat_minus_tau2"
+    );
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(set.join("two_link_arm_dzcomp.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(json["outputs"]["theta2"]["metrics"]["rms_last20"].is_number());
+    assert_eq!(
+        json["inputs"]["tau1"]["true"],
+        serde_json::json!([0.5, 0.3])
+    );
+    assert_eq!(json["summary"]["completed"], serde_json::json!(true));
+    for c in ["nodz", "dz", "dzcomp"] {
+        assert!(set.join(format!("two_link_arm_{c}.png")).exists(), "{c}");
+    }
+    let table = std::fs::read_to_string(set.join("metrics.md")).unwrap();
+    assert_eq!(
+        table
+            .lines()
+            .filter(|l| l.starts_with("| two_link_arm |"))
+            .count(),
+        6
+    );
+    assert!(text(&o.stdout).contains("| two_link_arm | dzcomp | theta2 [rad] |"));
+    std::fs::remove_dir_all(dir).unwrap();
+}

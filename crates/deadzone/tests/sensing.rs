@@ -395,6 +395,8 @@ fn the_sensor_examples_track_and_learn() {
         s.horizon /= 2.0;
         let mut exact = s.clone();
         exact.estimator.kind = deadzone::scenario::EstimatorKind::Exact;
+        // The exact state has no model to predict over the delay with.
+        exact.estimator.predict = false;
         let run = |s: &Scenario| {
             let o = execute(
                 &s.runs().unwrap()[0],

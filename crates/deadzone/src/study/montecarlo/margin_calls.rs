@@ -2,6 +2,8 @@
 //! beforehand: each run's true plant under the nominal linearizing law is called stable or
 //! not from its linearization at `x₀`, and set beside what the run did.
 
+use std::collections::HashMap;
+
 use crate::margin::{abscissa_of, stable};
 use crate::scenario::{Condition, Scenario};
 use crate::study::job::Job;
@@ -37,24 +39,24 @@ pub(super) fn section(s: &Scenario, jobs: &[Job], records: &[RunRecord]) -> Opti
     if groups.is_empty() {
         return None;
     }
+    // The call depends on the draw's true plant and the nominal design, which the paper's
+    // three conditions share: one linearization per draw and case, from its first such job.
+    let mut called: HashMap<(usize, &str), Option<bool>> = HashMap::new();
+    for j in jobs.iter().filter(|j| uses_nominal_law(j.labels.1)) {
+        called
+            .entry((j.index, j.labels.0.as_str()))
+            .or_insert_with(|| j.spec.as_ref().ok().and_then(abscissa_of).map(stable));
+    }
     for (case, cond) in &groups {
         let mut n = [[0usize; 2]; 2];
         for r in records
             .iter()
             .filter(|r| &r.case == case && r.condition == *cond)
         {
-            let Some(job) = jobs
-                .iter()
-                .find(|j| j.index == r.index && j.labels.0 == r.case && j.labels.1 == r.condition)
-            else {
+            let Some(Some(stable)) = called.get(&(r.index, r.case.as_str())) else {
                 continue;
             };
-            let Some(abscissa) = job.spec.as_ref().ok().and_then(abscissa_of) else {
-                continue;
-            };
-            let unstable = !stable(abscissa);
-            let failed = !r.ok();
-            n[usize::from(!unstable)][usize::from(!failed)] += 1;
+            n[usize::from(*stable)][usize::from(r.ok())] += 1;
         }
         let total: usize = n.iter().flatten().sum();
         md += &format!(

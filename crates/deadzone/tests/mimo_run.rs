@@ -212,3 +212,43 @@ fn mimo_tables_are_checked_by_name() {
         "{e}"
     );
 }
+
+/// The normal form the loop evaluates (`CompiledNormalForm`, one native program per channel)
+/// is `normal_form_into`'s over dual numbers bit for bit, for the two-link arm (`ρ = (2, 2)`)
+/// and the three tanks (`ρ = (1, 1)`), over 200 states of each: the programs change the cost
+/// of a step, not its values.
+#[test]
+fn the_compiled_normal_form_is_the_dual_numbers_to_the_bit() {
+    use deadzone::mimo::{normal_form_into, CompiledNormalForm, MAX_INPUTS};
+    use deadzone::plant::model::MAX_STATES;
+    for (name, scale) in [("two_link_arm", 3.0), ("three_tank", 0.5)] {
+        let s = Scenario::from_toml(&example(name)).unwrap();
+        let (plant, _, design) = s.square_design().unwrap();
+        let rho = design.rho();
+        let compiled = CompiledNormalForm::new::<_, MAX_STATES, MAX_INPUTS>(&plant, &rho)
+            .expect("both plants trace");
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        for _ in 0..200 {
+            let mut x = [0.0; MAX_STATES];
+            for (k, v) in x.iter_mut().take(plant.states().len()).enumerate() {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
+                *v = design.x0[k] + scale * (u - 0.5);
+            }
+            let (mut xi, mut b, mut a) = ([0.0; 8], [0.0; 4], [[0.0; 4]; 4]);
+            let (mut xi2, mut b2, mut a2) = ([0.0; 8], [0.0; 4], [[0.0; 4]; 4]);
+            compiled.eval(&x, &rho, &mut xi, &mut b, |i, j, v| a[i][j] = v);
+            normal_form_into(&plant, &x, &rho, &mut xi2, &mut b2, |i, j, v| a2[i][j] = v);
+            let bits = |v: &[f64]| v.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&xi), bits(&xi2), "{name} xi at {x:?}");
+            assert_eq!(bits(&b), bits(&b2), "{name} b at {x:?}");
+            assert_eq!(
+                bits(a.as_flattened()),
+                bits(a2.as_flattened()),
+                "{name} A at {x:?}"
+            );
+        }
+    }
+}

@@ -433,7 +433,8 @@ fn the_sensed_loop_allocates_nothing_after_start_up() {
 /// The loop of a square plant (`mimo::simulate`, the two-link arm under `dzcomp`): a run of
 /// 10 control steps and one of 2 000 make the same number of allocations (the recorder's
 /// columns are reserved before the loop; the normal form, the controller and the RK4 steps
-/// work on fixed arrays).
+/// work on fixed arrays). The first run also makes the native code of the channels'
+/// programs, which later runs take from the process's cache: it is left out.
 #[cfg(feature = "scenario-files")]
 #[test]
 fn the_square_loop_allocates_nothing_after_start_up() {
@@ -457,5 +458,6 @@ fn the_square_loop_allocates_nothing_after_start_up() {
         drop(r);
         after - before
     };
+    count(10);
     assert_eq!(count(10), count(2_000));
 }

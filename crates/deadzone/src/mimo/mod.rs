@@ -15,11 +15,13 @@
 //! - `json`: the analysis as JSON;
 //! - `scenario`: a scenario's square plant and its analysis;
 //! - `design`: the design of its runs from a scenario ([`SquareDesign`]);
+//! - `compiled`: the normal form from native programs, one per channel;
 //! - `sim`: the closed loop of one condition ([`simulate`]);
 //! - `run`: the runs of a scenario and their metrics ([`run_square`]);
 //! - [`output`]: their files ([`output::write_square`]).
 
 mod analysis;
+mod compiled;
 mod design;
 pub mod json;
 mod normal_form;
@@ -32,6 +34,7 @@ mod text;
 mod verdict;
 
 pub use analysis::{analyze, Refusal, SquareAnalysis, SquareRegion, SquareVerdict, ZeroDynamics};
+pub use compiled::CompiledNormalForm;
 pub use design::{InputDesign, OutputDesign, SquareDesign};
 pub use json::SquareAnalysisJson;
 pub use normal_form::{

@@ -35,6 +35,20 @@ pub trait SquarePlant<const N: usize, const M: usize> {
     fn m(&self) -> usize {
         M
     }
+
+    /// The state derivative `ẋ = f(x) + Σ_j g_j(x) u_j` in `f64` (`u` one entry per input),
+    /// summed in that order. Plants may override it with a faster form of the same
+    /// arithmetic.
+    #[inline]
+    fn dynamics(&self, x: &[f64; N], u: &[f64]) -> [f64; N] {
+        let mut d = self.f(x);
+        for (j, uj) in u.iter().enumerate() {
+            for (di, gi) in d.iter_mut().zip(self.g(x, j)) {
+                *di += gi * uj;
+            }
+        }
+        d
+    }
 }
 
 /// Output `i` and input `j` of a square plant as a single-input single-output plant:

@@ -22,6 +22,7 @@ use crate::scenario::Condition;
 use crate::sim::{Component, Failure, Reference, SimConfig, SimError, Sine};
 use crate::trajectory::Trajectory;
 
+use super::compiled::CompiledNormalForm;
 use super::design::SquareDesign;
 use super::normal_form::normal_form_into;
 use super::plant::SquarePlant;
@@ -159,6 +160,7 @@ pub fn simulate<P: SquarePlant<N, MP>, const N: usize, const MP: usize, const M:
             *dz = Some(Deadzone::new(dp, dm).map_err(refuse)?);
         }
     }
+    let compiled = CompiledNormalForm::new(plant, &rho);
     let mut x = [0.0; N];
     x[..n].copy_from_slice(&design.x0[..n]);
     let (substeps, h) = config.rk4_steps();
@@ -172,9 +174,11 @@ pub fn simulate<P: SquarePlant<N, MP>, const N: usize, const MP: usize, const M:
             b: [0.0; M],
             r_d: core::array::from_fn(|i| sines[i].r_d(t)),
         };
-        normal_form_into(plant, &x, &rho, &mut m.xi, &mut m.b, |i, j, v| {
-            m.a[i][j] = v
-        });
+        let a = |i: usize, j: usize, v| m.a[i][j] = v;
+        match &compiled {
+            Some(c) => c.eval(&x, &rho, &mut m.xi, &mut m.b, a),
+            None => normal_form_into(plant, &x, &rho, &mut m.xi, &mut m.b, a),
+        }
         let s = match ctl.step(&m, config.ts) {
             Ok(s) => s,
             Err(e) => return Err(stop(k, t, &x[..n], Failure::Controller(e), rec)),
@@ -199,7 +203,7 @@ pub fn simulate<P: SquarePlant<N, MP>, const N: usize, const MP: usize, const M:
         }
         for sub in 0..substeps {
             let t0 = t + sub as f64 * h;
-            x = rk4_step(|_, x| plant_rate(plant, x, &u), t0, &x, h);
+            x = rk4_step(|_, x| plant.dynamics(x, &u), t0, &x, h);
             zm = rk4_step(|t, z| model_rate(&f, &rho, &sines, z, t), t0, &zm, h);
         }
         let (k1, t1) = (k + 1, (k + 1) as f64 * config.ts);
@@ -231,23 +235,6 @@ pub fn simulate<P: SquarePlant<N, MP>, const N: usize, const MP: usize, const M:
         }
     }
     Ok(rec)
-}
-
-/// `ẋ = f(x) + Σ_j g_j(x) u_j`.
-#[inline]
-fn plant_rate<P: SquarePlant<N, MP>, const N: usize, const MP: usize, const M: usize>(
-    plant: &P,
-    x: &[f64; N],
-    u: &[f64; M],
-) -> [f64; N] {
-    let mut d = plant.f(x);
-    for (j, uj) in u.iter().enumerate() {
-        let g = plant.g(x, j);
-        for (di, gi) in d.iter_mut().zip(g) {
-            *di += gi * uj;
-        }
-    }
-    d
 }
 
 /// The stacked reference models, `ż_m,i = A_{ρ_i} z_m,i + e_i (−F_i z_m,i + r_d,i(t))`.

@@ -309,6 +309,24 @@ impl SquarePlant<MAX_STATES, MAX_INPUTS> for TextSquarePlant {
     fn m(&self) -> usize {
         self.columns.len()
     }
+
+    /// `f + g_1 u_1` from column 1's program for both, then `g_j u_j` from column `j`'s
+    /// (native code where it can be made, [`ControlAffine::fields`]): the default's values
+    /// and order of sums, without the interpreter.
+    #[inline]
+    fn dynamics(&self, x: &[f64; MAX_STATES], u: &[f64]) -> [f64; MAX_STATES] {
+        let (mut d, g) = ControlAffine::fields(&self.columns[0], x);
+        for (j, uj) in u.iter().enumerate() {
+            let g = match j {
+                0 => g,
+                j => ControlAffine::fields(&self.columns[j], x).1,
+            };
+            for (di, gi) in d.iter_mut().zip(g) {
+                *di += gi * uj;
+            }
+        }
+        d
+    }
 }
 
 /// The zero-dynamics coordinates `η` written in the model (`model.eta`).

@@ -216,10 +216,11 @@ fn mimo_tables_are_checked_by_name() {
 /// The normal form the loop evaluates (`CompiledNormalForm`, one native program per channel)
 /// is `normal_form_into`'s over dual numbers bit for bit, for the two-link arm (`ρ = (2, 2)`)
 /// and the three tanks (`ρ = (1, 1)`), over 200 states of each: the programs change the cost
-/// of a step, not its values.
+/// of a step, not its values. So is `f + Σ g_j u_j` from the plant's one program of `f` and
+/// every `g_j`.
 #[test]
 fn the_compiled_normal_form_is_the_dual_numbers_to_the_bit() {
-    use deadzone::mimo::{normal_form_into, CompiledNormalForm, MAX_INPUTS};
+    use deadzone::mimo::{normal_form_into, CompiledNormalForm, SquarePlant, MAX_INPUTS};
     use deadzone::plant::model::MAX_STATES;
     for (name, scale) in [("two_link_arm", 3.0), ("three_tank", 0.5)] {
         let s = Scenario::from_toml(&example(name)).unwrap();
@@ -248,6 +249,19 @@ fn the_compiled_normal_form_is_the_dual_numbers_to_the_bit() {
                 bits(a.as_flattened()),
                 bits(a2.as_flattened()),
                 "{name} A at {x:?}"
+            );
+            // The RK4 stages' f + Σ g_j u_j from the traced program of f, g_1 … g_m.
+            let u = [0.7, -1.3];
+            let mut d = SquarePlant::f(&plant, &x);
+            for (j, uj) in u.iter().enumerate() {
+                for (di, gi) in d.iter_mut().zip(SquarePlant::g(&plant, &x, j)) {
+                    *di += gi * uj;
+                }
+            }
+            assert_eq!(
+                bits(&plant.dynamics(&x, &u)),
+                bits(&d),
+                "{name} dynamics at {x:?}"
             );
         }
     }

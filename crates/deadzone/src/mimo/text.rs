@@ -4,7 +4,7 @@
 //! (`f`, `g_j`, `h_1`, and the zero-dynamics coordinates `η`) and once per further output
 //! (`f`, `g_1`, `h_i`): no compiler of its own.
 
-use crate::expr::{excerpt, Nonsmooth};
+use crate::expr::{excerpt, trace, Nonsmooth, Program, Sym};
 use crate::plant::model::is_identifier;
 use crate::plant::model::{InputField, OutputMap, MAX_STATES};
 use crate::plant::{
@@ -26,6 +26,10 @@ pub struct TextSquarePlant {
     states: Vec<Signal>,
     input_signals: Vec<Signal>,
     output_signals: Vec<Signal>,
+    /// `f, g_1 … g_m` traced into one program (their common terms once), native code where
+    /// it can be made: what every RK4 stage evaluates ([`SquarePlant::dynamics`]). `None`
+    /// where the plant cannot be traced.
+    fields: Option<Program>,
 }
 
 fn err(field: impl Into<String>, reason: impl Into<String>) -> ModelError {
@@ -174,7 +178,7 @@ impl TextSquarePlant {
                 .map(|(n, u)| Signal::new(n, u.as_deref()))
                 .collect()
         };
-        Ok(Self {
+        let mut plant = Self {
             name: spec.name.clone(),
             input_signals: signal(inputs, units("model.units.inputs", &spec.units.inputs)?),
             output_signals: signal(
@@ -184,7 +188,20 @@ impl TextSquarePlant {
             columns: plants,
             outputs: rows,
             states,
+            fields: None,
+        };
+        plant.fields = trace(|x: &[Sym; MAX_STATES]| {
+            let mut out = plant.f(x).to_vec();
+            for j in 0..plant.columns.len() {
+                out.extend(plant.g(x, j));
+            }
+            out
         })
+        .map(|mut p| {
+            p.make_native();
+            p
+        });
+        Ok(plant)
     }
 
     /// The model's name.
@@ -310,11 +327,23 @@ impl SquarePlant<MAX_STATES, MAX_INPUTS> for TextSquarePlant {
         self.columns.len()
     }
 
+    /// `f, g_1 … g_m` from the one traced program, or, where it could not be traced,
     /// `f + g_1 u_1` from column 1's program for both, then `g_j u_j` from column `j`'s
-    /// (native code where it can be made, [`ControlAffine::fields`]): the default's values
-    /// and order of sums, without the interpreter.
+    /// ([`ControlAffine::fields`]): the default's values and order of sums, without the
+    /// interpreter.
     #[inline]
     fn dynamics(&self, x: &[f64; MAX_STATES], u: &[f64]) -> [f64; MAX_STATES] {
+        if let Some(p) = &self.fields {
+            let mut fg = [[0.0; MAX_STATES]; MAX_INPUTS + 1];
+            p.eval_f64(x, fg.as_flattened_mut());
+            let mut d = fg[0];
+            for (uj, g) in u.iter().zip(&fg[1..]) {
+                for (di, gi) in d.iter_mut().zip(g) {
+                    *di += gi * uj;
+                }
+            }
+            return d;
+        }
         let (mut d, g) = ControlAffine::fields(&self.columns[0], x);
         for (j, uj) in u.iter().enumerate() {
             let g = match j {

@@ -1,6 +1,7 @@
 //! Closed-loop throughput on the `main` scenario: one whole compensated run per case
 //! (72 001 control instants each: controller step, deadzone, one RK4 step of plant and
-//! reference model, recording), and the Lyapunov solve of the design.
+//! reference model, recording), and the Lyapunov solve of the design; the simulator's steps
+//! of the flexible joint beside those of the two-link arm (`sim_steps`).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use deadzone::recording::Recording;
@@ -143,7 +144,37 @@ fn sim_steps(c: &mut Criterion) {
         &damp,
         &Engine::<_, 4, 3>::new(damp),
     );
+    #[cfg(feature = "scenario-files")]
+    two_link_arm(&mut g);
     g.finish();
+}
+
+/// 2 000 control steps of the two-link arm (`examples/two_link_arm.toml`, `m = 2`, `n = 4`,
+/// `ρ = (2, 2)`) under `dzcomp`, beside the flexible joint's above (issue 32, acceptance 5:
+/// at most 3x `flex`'s): the text plant through `mimo::simulate_m`, as `deadzone run` runs it
+/// (normal form, controller with the LU of `A(x)`, deadzones, RK4, recording).
+#[cfg(feature = "scenario-files")]
+fn two_link_arm(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
+    use deadzone::mimo::simulate_m;
+    use deadzone::scenario::{Condition, Scenario};
+    use deadzone::sim::SimConfig;
+    const STEPS: usize = 2_000;
+    let text = include_str!("../../../examples/two_link_arm.toml");
+    let scenario = Scenario::from_toml(text).unwrap();
+    let (plant, _analysis, design) = scenario.square_design().unwrap();
+    let config = SimConfig {
+        ts: scenario.sim.ts,
+        steps: STEPS - 1,
+        substeps: scenario.sim.substeps,
+        state_bound: scenario.sim.state_bound,
+        ..SimConfig::default()
+    };
+    g.throughput(Throughput::Elements(STEPS as u64));
+    g.bench_function("two_link_arm", |b| {
+        b.iter(|| {
+            black_box(simulate_m(black_box(&plant), &design, Condition::Dzcomp, &config).unwrap())
+        })
+    });
 }
 
 criterion_group!(benches, main_runs, lyapunov, normal_forms, sim_steps);

@@ -240,7 +240,7 @@ fn the_compiled_normal_form_is_the_dual_numbers_to_the_bit() {
             }
             let (mut xi, mut b, mut a) = ([0.0; 8], [0.0; 4], [[0.0; 4]; 4]);
             let (mut xi2, mut b2, mut a2) = ([0.0; 8], [0.0; 4], [[0.0; 4]; 4]);
-            compiled.eval(&x, &rho, &mut xi, &mut b, |i, j, v| a[i][j] = v);
+            compiled.eval(&x, &mut xi, &mut b, |i, j, v| a[i][j] = v);
             normal_form_into(&plant, &x, &rho, &mut xi2, &mut b2, |i, j, v| a2[i][j] = v);
             let bits = |v: &[f64]| v.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&xi), bits(&xi2), "{name} xi at {x:?}");

@@ -13,7 +13,7 @@ use super::plant::{Channel, SquarePlant};
 /// One program per channel: row `i` (output), column `j` (input), `m²` in all.
 #[derive(Debug, Clone)]
 pub struct CompiledNormalForm {
-    m: usize,
+    rho: Vec<usize>,
     programs: Vec<Program>,
 }
 
@@ -38,26 +38,29 @@ impl CompiledNormalForm {
                 programs.push(p);
             }
         }
-        Some(Self { m, programs })
+        Some(Self {
+            rho: rho.to_vec(),
+            programs,
+        })
     }
 
-    /// As [`normal_form_into`](super::normal_form_into): `ξ` stacked, `b_i` and
-    /// `a(i, j, A_ij)` at `x`, for the degrees the programs were made for.
+    /// As [`normal_form_into`](super::normal_form_into) at the degrees the programs were made
+    /// for: `ξ` stacked into `xi`, `b_i` into `b`, and `a(i, j, A_ij)`.
     #[inline]
     pub fn eval<const N: usize>(
         &self,
         x: &[f64; N],
-        rho: &[usize],
         xi: &mut [f64],
         b: &mut [f64],
         mut a: impl FnMut(usize, usize, f64),
     ) {
+        let m = self.rho.len();
         let mut start = 0;
-        for (i, &r) in rho.iter().enumerate().take(self.m) {
-            for j in 0..self.m {
+        for (i, &r) in self.rho.iter().enumerate() {
+            for j in 0..m {
                 let mut rows = [[0.0; N]; 6];
                 let out = rows.as_flattened_mut();
-                self.programs[i * self.m + j].eval_f64(x, out);
+                self.programs[i * m + j].eval_f64(x, out);
                 if j == 0 {
                     xi[start..start + r].copy_from_slice(&out[..r]);
                     b[i] = out[r];

@@ -176,7 +176,7 @@ pub fn simulate<P: SquarePlant<N, MP>, const N: usize, const MP: usize, const M:
         };
         let a = |i: usize, j: usize, v| m.a[i][j] = v;
         match &compiled {
-            Some(c) => c.eval(&x, &rho, &mut m.xi, &mut m.b, a),
+            Some(c) => c.eval(&x, &mut m.xi, &mut m.b, a),
             None => normal_form_into(plant, &x, &rho, &mut m.xi, &mut m.b, a),
         }
         let s = match ctl.step(&m, config.ts) {

@@ -13,7 +13,7 @@ use crate::design;
 use crate::format::{number, significant};
 use crate::margin::{margins, Design, ParamMargin, Unstable};
 use crate::plant::ModelPlant;
-use crate::scenario::{Amplitude, Distribution, RunSpec, Scenario, ScenarioError};
+use crate::scenario::{Distribution, RunSpec, Scenario, ScenarioError};
 
 /// The adaptation rate of a case and where it comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -22,6 +22,8 @@ pub struct Rate {
     pub lambda: f64,
     /// Whether it is the default (`design.lambda = "auto"`, or not given).
     pub auto: bool,
+    /// What the default would be [1/s] (equal to `lambda` when `auto`).
+    pub default: f64,
     /// The break-free rate `λ_b = π|α| d_nom/(F₀ a T)` [1/s].
     pub lambda_b: f64,
     /// The cap `max(1, min(2p, 0.1/T_s))` of the default [1/s].
@@ -59,15 +61,13 @@ impl Scenario {
 
     fn tuning(&self, run: &RunSpec) -> Tuning {
         let (alpha, f0) = (run.design.alpha, run.design.f[0]);
-        let a = match self.reference.amplitude {
-            Amplitude::OfOutput(a) => a,
-            Amplitude::OfInput(amp) => amp / f0,
-        };
+        let (a, period) = (self.reference.zm_amplitude(f0), self.reference.period);
         let d = &self.design;
         let rate = Rate {
             lambda: self.lambda(alpha, f0),
             auto: d.lambda.is_none(),
-            lambda_b: design::break_free_rate(alpha, d.d_nom, f0, a, self.reference.period),
+            default: design::default_rate(alpha, d.d_nom, f0, a, period, d.p, self.sim.ts),
+            lambda_b: design::break_free_rate(alpha, d.d_nom, f0, a, period),
             cap: design::rate_cap(d.p, self.sim.ts),
         };
         let spec = run.nominal_plant().text_model();
@@ -140,7 +140,7 @@ impl fmt::Display for Tuning {
                 f,
                 "  adaptation rate lambda  {} (design.lambda; the default would be {}: break-free rate {} within [1, {}])",
                 number(r.lambda),
-                number(r.lambda_b.clamp(1.0, r.cap)),
+                number(r.default),
                 number(r.lambda_b),
                 number(r.cap)
             )?;

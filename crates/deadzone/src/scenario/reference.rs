@@ -25,6 +25,17 @@ pub struct ReferenceSpec {
     pub offset: f64,
 }
 
+impl ReferenceSpec {
+    /// The amplitude `a` of `z_m1` (units of `y`): the file's `a`, or `amp/F₀` when it gives
+    /// `amp` (the DC gain from `r_d` to `z_m1` is `1/F₀`).
+    pub fn zm_amplitude(&self, f0: f64) -> f64 {
+        match self.amplitude {
+            Amplitude::OfOutput(a) => a,
+            Amplitude::OfInput(amp) => amp / f0,
+        }
+    }
+}
+
 /// `[reference]` as written in the file: `a` and `amp` exclude each other.
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -151,10 +151,7 @@ impl Scenario {
     /// (`a`, or `amp/F₀`), the reference's period, `p` and `T_s`.
     pub(crate) fn lambda(&self, alpha: f64, f0: f64) -> f64 {
         self.design.lambda.unwrap_or_else(|| {
-            let a = match self.reference.amplitude {
-                Amplitude::OfOutput(a) => a,
-                Amplitude::OfInput(amp) => amp / f0,
-            };
+            let a = self.reference.zm_amplitude(f0);
             let d = &self.design;
             design::default_rate(
                 alpha,
